@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(orebreak VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(OREBREAK_BUILD_TESTS "Build the test suite" ON)
+option(OREBREAK_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
+option(OREBREAK_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+# All dependencies come from Debian packages (tools/setup.sh); nothing is downloaded.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(OREBREAK_NATIVE)
+  add_compile_options(-march=native)
+endif()
+# Floating-point results must not depend on contraction choices the compiler makes differently per
+# loop: keep IEEE semantics (no -ffast-math) and forbid FMA contraction so 1- and 2-thread runs and
+# different optimisation levels agree bit for bit.
+add_compile_options(-ffp-contract=off)
+
+add_subdirectory(src)
+add_subdirectory(examples)
+
+if(OREBREAK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(OREBREAK_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

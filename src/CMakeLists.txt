@@ -1,0 +1,27 @@
+# The orebreak library: every module except the command-line front end. Sources are listed
+# explicitly, grouped by module in dependency order (core <- state <- neighbor <- physics <-
+# integrate <- engine <- scenario/analysis <- io).
+add_library(orebreak_lib
+  state/particle_store.cpp
+  state/rigid_bodies.cpp
+  neighbor/verlet_list.cpp
+  physics/material.cpp
+  integrate/time_step.cpp
+  scenario/impact.cpp
+  io/config_reader.cpp
+  io/case_config.cpp
+  io/atomic_file.cpp
+  io/impact_output.cpp
+  engine/simulation.cpp
+)
+target_include_directories(orebreak_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+  nlohmann_json::nlohmann_json fmt::fmt)
+set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
+
+# The command-line front end as a library, so tests can run subcommands in-process.
+add_library(orebreak_cli cli/cli.cpp)
+target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
+
+add_executable(orebreak cli/main.cpp)
+target_link_libraries(orebreak PRIVATE orebreak_cli)

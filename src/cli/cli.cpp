@@ -1,0 +1,166 @@
+#include "cli/cli.hpp"
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/case_config.hpp"
+#include "io/impact_output.hpp"
+#include "scenario/impact.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <ostream>
+#include <sstream>
+
+namespace ob {
+
+namespace {
+
+struct CaseOptions {
+    std::string case_file;
+    std::vector<std::string> overrides;
+};
+
+/// Chooses the step: the requested one if it is stable (or forced), else refuses; the stable one if
+/// none was requested.
+double choose_time_step(const CaseSpec& spec, const TimeStepReport& report) {
+    if (!spec.time.dt) return report.stable;
+    const double dt = *spec.time.dt;
+    if (dt > report.stable && !spec.time.force_dt) {
+        const SourceRef& s = spec.time.dt_source;
+        throw InputError(s.file, s.line, s.key,
+                         fmt::format("{:.4g} s is above the stable step {:.4g} s (governing criterion: {}); lower "
+                                     "it, use \"auto\", or set time.force_dt = true to run anyway",
+                                     dt, report.stable, report.governing));
+    }
+    return dt;
+}
+
+TimeStepReport time_step_report(const CaseSpec& spec, const MaterialTable& mt) {
+    return impact_time_step(spec, mt);
+}
+
+void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
+    out << "time-step criteria:\n";
+    for (const auto& c : r.criteria) out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
+    out << fmt::format("  stable step = {:.3g} x {:.5g} s = {:.5g} s (governing: {})\n", r.safety_factor,
+                       r.stable / r.safety_factor, r.stable, r.governing);
+    out << fmt::format("  chosen step = {:.5g} s\n", dt);
+}
+
+std::string rel_diff(double sim, double theory) {
+    if (theory == 0.0) return "";
+    return fmt::format("{:+.3f}%", 100.0 * (sim - theory) / theory);
+}
+
+int command_check(const CaseOptions& o, std::ostream& out) {
+    const CaseSpec spec = load_case(o.case_file, o.overrides);
+    const MaterialTable mt(spec.materials, spec.material_pairs);
+    const TimeStepReport report = time_step_report(spec, mt);
+    const double dt = choose_time_step(spec, report);
+    out << "# " << o.case_file << ": valid\n";
+    out << resolved_case_table(spec, report, dt) << "\n\n";
+    print_criteria(out, report, dt);
+    return 0;
+}
+
+int command_run(const CaseOptions& o, const std::string& out_dir, int threads, std::ostream& out) {
+    const CaseSpec spec = load_case(o.case_file, o.overrides);
+    const MaterialTable mt(spec.materials, spec.material_pairs);
+    const TimeStepReport report = time_step_report(spec, mt);
+    const double dt = choose_time_step(spec, report);
+    const std::filesystem::path dir = out_dir.empty()
+                                          ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
+                                          : std::filesystem::path(out_dir);
+    ensure_directory(dir);
+    std::ostringstream resolved;
+    resolved << resolved_case_table(spec, report, dt) << "\n";
+    write_file_atomic(dir / "config.resolved.toml", resolved.str());
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const ImpactResult r = run_impact(spec, mt, dt, threads);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    nlohmann::json j = impact_summary_json(r);
+    j["case_file"] = o.case_file;
+    j["threads"] = threads;
+    j["wall_time_s"] = wall;
+    write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
+    if (spec.impact.time_series) write_file_atomic(dir / "impact_series.csv", impact_series_csv(r));
+
+    out << fmt::format("impact {}: dt = {:.4g} s ({}), {} steps, {:.3f} s wall\n", o.case_file, dt, report.governing,
+                       r.steps, wall);
+    out << fmt::format("  {:<22} {:>14} {:>14} {:>10}\n", "", "simulated", "Hertz elastic", "diff");
+    out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "max overlap [m]", r.max_overlap, r.hertz.max_overlap,
+                       rel_diff(r.max_overlap, r.hertz.max_overlap));
+    out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "max normal force [N]", r.max_normal_force,
+                       r.hertz.max_normal_force, rel_diff(r.max_normal_force, r.hertz.max_normal_force));
+    out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "contact duration [s]", r.contact_duration,
+                       r.hertz.contact_duration, rel_diff(r.contact_duration, r.hertz.contact_duration));
+    out << fmt::format("  {:<22} {:>14.6f}\n", "restitution (normal)", r.restitution_normal);
+    out << fmt::format("  {:<22} [{:.6g}, {:.6g}, {:.6g}] m/s\n", "rebound velocity", r.rebound_velocity.x(),
+                       r.rebound_velocity.y(), r.rebound_velocity.z());
+    out << fmt::format("  {:<22} [{:.6g}, {:.6g}, {:.6g}] rad/s\n", "rebound spin", r.rebound_angular_velocity.x(),
+                       r.rebound_angular_velocity.y(), r.rebound_angular_velocity.z());
+    if (!r.separated) out << "  warning: the bodies had not separated by time.max_time_s\n";
+    out << "  outputs: " << dir.string() << "/{summary.json,config.resolved.toml"
+        << (spec.impact.time_series ? ",impact_series.csv" : "") << "}\n";
+    return 0;
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
+    CLI::App app{"orebreak: bonded-particle DEM for ore breakage (drop weight test simulation and calibration)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "orebreak 0.1.0");
+
+    CaseOptions opts;
+    std::string out_dir;
+    int threads = omp_get_num_procs();
+
+    CLI::App* run = app.add_subcommand("run", "Run the scenario a case file describes and write its outputs");
+    run->add_option("case", opts.case_file, "Case file (TOML)")->required();
+    run->add_option("--out", out_dir, "Output directory (default: out/<case name>)");
+    run->add_option("--threads", threads, "OpenMP threads (results are identical for any count)")
+        ->check(CLI::Range(1, 1024));
+    run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
+
+    CLI::App* check = app.add_subcommand("check", "Validate a case file; print the resolved values and time step");
+    check->add_option("case", opts.case_file, "Case file (TOML)")->required();
+    check->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        std::ostringstream o, er;
+        const int code = app.exit(e, o, er);
+        out << o.str();
+        err << er.str();
+        return code == 0 ? 0 : static_cast<int>(ExitCode::bad_input);
+    }
+
+    try {
+        if (*run) return command_run(opts, out_dir, threads, out);
+        if (*check) return command_check(opts, out);
+    } catch (const InputError& e) {
+        err << "error: " << e.what() << "\n";
+        return static_cast<int>(ExitCode::bad_input);
+    } catch (const NumericalError& e) {
+        err << "error: " << e.what() << "\n";
+        return static_cast<int>(ExitCode::numerical_failure);
+    } catch (const IoError& e) {
+        err << "error: " << e.what() << "\n";
+        return static_cast<int>(ExitCode::io_error);
+    } catch (const std::exception& e) {
+        err << "internal error: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace ob

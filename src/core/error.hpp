@@ -1,0 +1,48 @@
+#pragma once
+// Error types and the program's exit-code contract:
+//   0 success, 2 bad input, 3 numerical failure, 4 I/O error.
+#include <stdexcept>
+#include <string>
+
+namespace ob {
+
+enum class ExitCode : int { success = 0, bad_input = 2, numerical_failure = 3, io_error = 4 };
+
+/// Bad user input. Carries where it came from so the message can name file, line and key.
+class InputError : public std::runtime_error {
+public:
+    InputError(std::string file, int line, std::string key, const std::string& message)
+        : std::runtime_error(format(file, line, key, message)), m_file(std::move(file)), m_line(line),
+          m_key(std::move(key)) {}
+
+    const std::string& file() const { return m_file; }
+    int line() const { return m_line; }
+    const std::string& key() const { return m_key; }
+
+private:
+    static std::string format(const std::string& file, int line, const std::string& key,
+                              const std::string& message) {
+        std::string out = file.empty() ? std::string("input") : file;
+        if (line > 0) out += ":" + std::to_string(line);
+        out += ": ";
+        if (!key.empty()) out += key + ": ";
+        return out + message;
+    }
+    std::string m_file;
+    int m_line;
+    std::string m_key;
+};
+
+/// The simulation blew up or cannot continue (NaN, particle left the domain, runaway overlap).
+class NumericalError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// A file could not be read or written.
+class IoError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+}  // namespace ob

@@ -1,0 +1,398 @@
+#include "engine/simulation.hpp"
+
+#include "core/error.hpp"
+#include "core/reduce.hpp"
+#include "integrate/rotation.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace ob {
+
+Simulation::Simulation(ParticleStore particles, MaterialTable materials, SimulationSettings settings)
+    : m_particles(std::move(particles)), m_materials(std::move(materials)), m_settings(settings),
+      m_neighbors(NeighborSettings{settings.neighbor.skin, settings.threads}) {
+    if (!(m_settings.dt > 0.0)) throw std::invalid_argument("Simulation: time step must be positive");
+}
+
+void Simulation::add_wall(const PlaneWall& wall) {
+    PlaneWall w = wall;
+    w.normal.normalize();
+    m_walls.push_back(w);
+    m_initialised = false;
+}
+
+void Simulation::set_hammer(const GuidedCylinder& hammer) {
+    GuidedCylinder h = hammer;
+    h.axis.normalize();
+    m_hammer = h;
+    m_initialised = false;
+}
+
+void Simulation::initialise() {
+    const std::size_t n = m_particles.size();
+    m_wall_history.assign(m_walls.size(), std::vector<ContactHistory>(n));
+    m_wall_state.assign(m_walls.size(), std::vector<BoundaryContactState>(n));
+    m_hammer_history.assign(m_hammer ? n : 0, ContactHistory{});
+    m_hammer_state.assign(m_hammer ? n : 0, BoundaryContactState{});
+    m_boundary_force.assign(n, Vec3::Zero());
+    m_boundary_torque.assign(n, Vec3::Zero());
+    m_boundary_energy.assign(n, 0.0);
+    m_boundary_dissipation.assign(n, 0.0);
+    m_boundary_power.assign(n, 0.0);
+    m_hammer_axial.assign(n, 0.0);
+    m_flags.assign(n, 0);
+    m_neighbors.build(m_particles);
+    m_initialised = true;
+    compute_forces(0.0);  // evaluate at t = 0 without advancing any contact history
+    check_state();
+}
+
+void Simulation::refresh_forces() {
+    if (!m_initialised) {
+        initialise();
+        return;
+    }
+    if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
+    compute_forces(0.0);
+}
+
+void Simulation::run_steps(std::uint64_t n) {
+    for (std::uint64_t k = 0; k < n; ++k) step();
+}
+
+void Simulation::step() {
+    if (!m_initialised) initialise();
+    const double dt = m_settings.dt;
+    half_kick();
+    drift();
+    if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
+    compute_forces(dt);
+    half_kick();
+    m_time += dt;
+    ++m_steps;
+
+    // Accumulate dissipation and boundary work over the step (fixed-order sums).
+    const int threads = m_settings.threads;
+    const double pair_diss = deterministic_sum(m_pair_dissipation.size(), threads, 0.0,
+                                               [&](std::size_t k) { return m_pair_dissipation[k]; });
+    const double wall_diss = deterministic_sum(m_boundary_dissipation.size(), threads, 0.0,
+                                               [&](std::size_t k) { return m_boundary_dissipation[k]; });
+    const double power = deterministic_sum(m_boundary_power.size(), threads, 0.0,
+                                           [&](std::size_t k) { return m_boundary_power[k]; });
+    m_dissipated += (pair_diss + wall_diss) * dt;
+    m_boundary_work += power * dt;
+    check_state();
+}
+
+void Simulation::half_kick() {
+    const double h = 0.5 * m_settings.dt;
+    ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < n; ++k) {
+        if (!(p.dof_lock[k] & dof_lock_translation)) p.velocity[k] += (h * p.inv_mass[k]) * p.force[k];
+        if (!(p.dof_lock[k] & dof_lock_rotation)) p.angular_velocity[k] += (h * p.inv_inertia[k]) * p.torque[k];
+    }
+    if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
+}
+
+void Simulation::drift() {
+    const double dt = m_settings.dt;
+    ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < n; ++k) {
+        if (!(p.dof_lock[k] & dof_lock_translation)) p.position[k] += dt * p.velocity[k];
+        if (!(p.dof_lock[k] & dof_lock_rotation))
+            p.orientation[k] = rotate_orientation(p.orientation[k], p.angular_velocity[k], dt);
+    }
+    for (auto& w : m_walls) w.point += dt * w.velocity;
+    if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
+}
+
+void Simulation::compute_forces(double history_dt) {
+    std::visit(
+        [&](const auto& law) {
+            compute_pair_forces(law, history_dt);
+            compute_boundary_forces(law, history_dt);
+        },
+        m_settings.contact);
+
+    // Reduce onto particles in a fixed order: j-side pairs (ascending), i-side pairs, boundaries,
+    // gravity. Each particle is written by one thread only.
+    ParticleStore& p = m_particles;
+    const VerletList& nl = m_neighbors;
+    const std::size_t n = p.size();
+    const Vec3 g = m_settings.gravity;
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t a = 0; a < n; ++a) {
+        Vec3 f = Vec3::Zero();
+        Vec3 t = Vec3::Zero();
+        for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
+            const std::uint32_t k = nl.j_pairs[s];
+            f -= m_pair_force[k];
+            t += m_pair_torque_j[k];
+        }
+        for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
+            f += m_pair_force[k];
+            t += m_pair_torque_i[k];
+        }
+        f += m_boundary_force[a];
+        t += m_boundary_torque[a];
+        f += p.mass[a] * g;
+        p.force[a] = f;
+        p.torque[a] = t;
+    }
+
+    if (m_hammer) {
+        m_hammer_axial_force =
+            deterministic_sum(n, m_settings.threads, 0.0, [&](std::size_t k) { return m_hammer_axial[k]; });
+        m_hammer_acceleration = m_hammer_axial_force / m_hammer->mass + g.dot(m_hammer->axis);
+    }
+}
+
+template <class Law>
+void Simulation::compute_pair_forces(const Law& law, double dt) {
+    const ParticleStore& p = m_particles;
+    VerletList& nl = m_neighbors;
+    const std::size_t np = nl.size();
+    m_pair_force.resize(np);
+    m_pair_torque_i.resize(np);
+    m_pair_torque_j.resize(np);
+    m_pair_overlap.resize(np);
+    m_pair_normal_force.resize(np);
+    m_pair_energy.resize(np);
+    m_pair_dissipation.resize(np);
+    const MaterialTable& mt = m_materials;
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < np; ++k) {
+        const std::uint32_t i = nl.pair_i[k];
+        const std::uint32_t j = nl.pair_j[k];
+        const Vec3 d = p.position[i] - p.position[j];
+        const double ri = p.radius[i];
+        const double rj = p.radius[j];
+        const double rsum = ri + rj;
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= rsum * rsum) {
+            nl.history[k] = ContactHistory{};
+            m_pair_force[k].setZero();
+            m_pair_torque_i[k].setZero();
+            m_pair_torque_j[k].setZero();
+            m_pair_overlap[k] = 0.0;
+            m_pair_normal_force[k] = 0.0;
+            m_pair_energy[k] = 0.0;
+            m_pair_dissipation[k] = 0.0;
+            continue;
+        }
+        const double dist = std::sqrt(dist2);
+        ContactKinematics kin;
+        kin.overlap = rsum - dist;
+        kin.normal = d / dist;
+        kin.lever_i = -(ri - 0.5 * kin.overlap) * kin.normal;
+        kin.lever_j = (rj - 0.5 * kin.overlap) * kin.normal;
+        kin.angular_velocity_i = p.angular_velocity[i];
+        kin.angular_velocity_j = p.angular_velocity[j];
+        kin.relative_velocity = (p.velocity[i] + kin.angular_velocity_i.cross(kin.lever_i)) -
+                                (p.velocity[j] + kin.angular_velocity_j.cross(kin.lever_j));
+        kin.effective_radius = ri * rj / rsum;
+        kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        const double ii = p.inertia[i] + p.mass[i] * ri * ri;
+        const double ij = p.inertia[j] + p.mass[j] * rj * rj;
+        kin.rolling_inertia = ii * ij / (ii + ij);
+        const ContactResponse r = law.respond(kin, mt.pair(p.material[i], p.material[j]), nl.history[k], dt);
+        m_pair_force[k] = r.force;
+        m_pair_torque_i[k] = r.torque_i;
+        m_pair_torque_j[k] = r.torque_j;
+        m_pair_overlap[k] = kin.overlap;
+        m_pair_normal_force[k] = r.normal_force;
+        m_pair_energy[k] = r.elastic_energy;
+        m_pair_dissipation[k] = r.dissipation_power;
+    }
+}
+
+template <class Law>
+void Simulation::compute_boundary_forces(const Law& law, double dt) {
+    const ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+    const MaterialTable& mt = m_materials;
+    const std::size_t nw = m_walls.size();
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t a = 0; a < n; ++a) {
+        Vec3 f = Vec3::Zero();
+        Vec3 t = Vec3::Zero();
+        double energy = 0.0;
+        double diss = 0.0;
+        double power = 0.0;
+        const double r = p.radius[a];
+        for (std::size_t w = 0; w < nw; ++w) {
+            const PlaneWall& wall = m_walls[w];
+            const double gap = (p.position[a] - wall.point).dot(wall.normal) - r;
+            BoundaryContactState& st = m_wall_state[w][a];
+            if (gap >= 0.0) {
+                m_wall_history[w][a] = ContactHistory{};
+                st = BoundaryContactState{};
+                continue;
+            }
+            ContactKinematics kin;
+            kin.overlap = -gap;
+            kin.normal = wall.normal;
+            kin.lever_i = -(r - kin.overlap) * wall.normal;
+            kin.angular_velocity_i = p.angular_velocity[a];
+            kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - wall.velocity;
+            kin.effective_radius = r;
+            kin.effective_mass = p.mass[a];
+            kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
+            const ContactResponse res =
+                law.respond(kin, mt.pair(p.material[a], wall.material), m_wall_history[w][a], dt);
+            f += res.force;
+            t += res.torque_i;
+            energy += res.elastic_energy;
+            diss += res.dissipation_power;
+            power += res.force.dot(wall.velocity);
+            st.overlap = kin.overlap;
+            st.normal_force = res.normal_force;
+            st.force = res.force;
+        }
+        m_hammer_axial[a] = 0.0;
+        if (m_hammer) {
+            const GuidedCylinder& hm = *m_hammer;
+            BoundaryContactState& st = m_hammer_state[a];
+            const auto cp = closest_point_on_cylinder(hm, p.position[a]);
+            bool touching = false;
+            if (!cp) {
+                // Centre inside the hammer: flagged by check_state() as a blow-up.
+                m_flags[a] |= 8;
+            } else {
+                const Vec3 d = p.position[a] - *cp;
+                const double dist2 = d.squaredNorm();
+                if (dist2 < r * r && dist2 > 0.0) {
+                    touching = true;
+                    const double dist = std::sqrt(dist2);
+                    ContactKinematics kin;
+                    kin.overlap = r - dist;
+                    kin.normal = d / dist;
+                    kin.lever_i = -dist * kin.normal;
+                    kin.angular_velocity_i = p.angular_velocity[a];
+                    const Vec3 v_hammer = hm.velocity * hm.axis;
+                    kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
+                    kin.effective_radius = r;
+                    kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
+                    kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
+                    const ContactResponse res =
+                        law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
+                    f += res.force;
+                    t += res.torque_i;
+                    energy += res.elastic_energy;
+                    diss += res.dissipation_power;
+                    m_hammer_axial[a] = -res.force.dot(hm.axis);
+                    st.overlap = kin.overlap;
+                    st.normal_force = res.normal_force;
+                    st.force = res.force;
+                }
+            }
+            if (!touching) {
+                m_hammer_history[a] = ContactHistory{};
+                st = BoundaryContactState{};
+            }
+        }
+        m_boundary_force[a] = f;
+        m_boundary_torque[a] = t;
+        m_boundary_energy[a] = energy;
+        m_boundary_dissipation[a] = diss;
+        m_boundary_power[a] = power;
+    }
+}
+
+void Simulation::check_state() const {
+    const ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+    const Vec3 lo = m_settings.domain_lo;
+    const Vec3 hi = m_settings.domain_hi;
+    int any = 0;
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : any)
+    for (std::size_t k = 0; k < n; ++k) {
+        std::uint8_t f = m_flags[k] & 8;
+        if (!p.position[k].allFinite() || !p.velocity[k].allFinite() || !p.angular_velocity[k].allFinite()) f |= 1;
+        else if ((p.position[k].array() < lo.array()).any() || (p.position[k].array() > hi.array()).any()) f |= 2;
+        m_flags[k] = f;
+        any |= f;
+    }
+    // Runaway overlap between particles.
+    const double limit = m_settings.max_overlap_ratio;
+    const auto& nl = m_neighbors;
+    std::size_t worst_pair = nl.size();
+    for (std::size_t k = 0; k < nl.size(); ++k) {
+        const double rmin = std::min(p.radius[nl.pair_i[k]], p.radius[nl.pair_j[k]]);
+        if (m_pair_overlap[k] > limit * rmin) {
+            worst_pair = k;
+            break;
+        }
+    }
+    if (!any && worst_pair == nl.size() && (!m_hammer || std::isfinite(m_hammer->velocity))) return;
+
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "numerical failure at t = " << m_time << " s (step " << m_steps << "): ";
+    for (std::size_t k = 0; k < n; ++k) {
+        if (m_flags[k] & 1) {
+            msg << "particle " << p.id[k] << " has a non-finite position or velocity. Likely cause: the time "
+                << "step is too large for the stiffest contact or bond; lower time.dt_s or time.safety_factor.";
+            throw NumericalError(msg.str());
+        }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        if (m_flags[k] & 2) {
+            msg << "particle " << p.id[k] << " left the domain at (" << p.position[k].transpose()
+                << ") m with speed " << p.velocity[k].norm() << " m/s. Likely cause: a contact or bond "
+                << "force that the time step cannot resolve (lower time.dt_s or time.safety_factor), or a "
+                << "domain too small for the scenario.";
+            throw NumericalError(msg.str());
+        }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        if (m_flags[k] & 8) {
+            msg << "particle " << p.id[k] << " has its centre inside the hammer. Likely cause: the hammer is "
+                << "too fast for the time step; lower time.dt_s or time.safety_factor.";
+            throw NumericalError(msg.str());
+        }
+    }
+    if (worst_pair < nl.size()) {
+        const auto i = nl.pair_i[worst_pair];
+        const auto j = nl.pair_j[worst_pair];
+        msg << "particles " << p.id[i] << " and " << p.id[j] << " overlap by " << m_pair_overlap[worst_pair]
+            << " m, more than " << limit << " of the smaller radius. Likely cause: impact speed too high for "
+            << "the stiffness, or a time step too large; lower time.dt_s, or raise limits.max_overlap_ratio "
+            << "if this is intended.";
+        throw NumericalError(msg.str());
+    }
+    msg << "the hammer velocity is not finite; lower time.dt_s.";
+    throw NumericalError(msg.str());
+}
+
+EnergyLedger Simulation::energy() const {
+    const ParticleStore& p = m_particles;
+    const int th = m_settings.threads;
+    const Vec3 g = m_settings.gravity;
+    EnergyLedger e;
+    e.kinetic_translational = deterministic_sum(p.size(), th, 0.0, [&](std::size_t k) {
+        return 0.5 * p.mass[k] * p.velocity[k].squaredNorm();
+    });
+    e.kinetic_rotational = deterministic_sum(p.size(), th, 0.0, [&](std::size_t k) {
+        return 0.5 * p.inertia[k] * p.angular_velocity[k].squaredNorm();
+    });
+    e.gravitational = deterministic_sum(p.size(), th, 0.0,
+                                        [&](std::size_t k) { return -p.mass[k] * g.dot(p.position[k]); });
+    e.contact_elastic =
+        deterministic_sum(m_pair_energy.size(), th, 0.0, [&](std::size_t k) { return m_pair_energy[k]; }) +
+        deterministic_sum(m_boundary_energy.size(), th, 0.0, [&](std::size_t k) { return m_boundary_energy[k]; });
+    if (m_hammer) {
+        e.hammer_kinetic = 0.5 * m_hammer->mass * m_hammer->velocity * m_hammer->velocity;
+        e.gravitational += -m_hammer->mass * g.dot(m_hammer->base_centre);
+    }
+    e.dissipated_contact = m_dissipated;
+    e.boundary_work = m_boundary_work;
+    return e;
+}
+
+}  // namespace ob

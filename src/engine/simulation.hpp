@@ -1,0 +1,155 @@
+#pragma once
+// Simulation: owns the particle store, the boundaries and the neighbour list, and advances them with
+// velocity Verlet. The whole step order lives in step() (see ARCHITECTURE.md):
+//
+//   1. half kick      v += F/m dt/2,  w += T/I dt/2,  hammer V += A dt/2
+//   2. drift          x += v dt,  q <- exp(w dt) q,  hammer moves along its axis
+//   3. neighbours     rebuild the Verlet list if some particle moved more than skin/2
+//   4. forces         gravity; particle pairs (parallel, one result per pair); walls and hammer
+//                     (parallel per particle); fixed-order reduction onto particles
+//   5. half kick      with the new forces
+//   6. checks         NaN/Inf, particles outside the domain, runaway overlap -> NumericalError
+//
+// No global state: thread count, laws and tolerances are settings of this object.
+#include "core/types.hpp"
+#include "neighbor/verlet_list.hpp"
+#include "physics/contact/hertz_mindlin.hpp"
+#include "physics/material.hpp"
+#include "state/particle_store.hpp"
+#include "state/rigid_bodies.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <variant>
+#include <vector>
+
+namespace ob {
+
+/// Runtime choice of the contact law; visited once per loop, never per pair.
+using ContactLaw = std::variant<HertzMindlin>;
+
+struct SimulationSettings {
+    double dt = 0.0;                ///< time step (s)
+    Vec3 gravity = Vec3::Zero();    ///< m/s^2
+    ContactLaw contact = HertzMindlin{};
+    NeighborSettings neighbor{};
+    int threads = 1;
+    Vec3 domain_lo = Vec3::Constant(-1e30);  ///< particles must stay inside [domain_lo, domain_hi] (m)
+    Vec3 domain_hi = Vec3::Constant(1e30);
+    double max_overlap_ratio = 0.25;  ///< overlap / smaller radius that counts as a blow-up
+};
+
+/// Energies at one instant and dissipation accumulated since the start (J).
+struct EnergyLedger {
+    double kinetic_translational = 0.0;
+    double kinetic_rotational = 0.0;
+    double gravitational = 0.0;  ///< -m g . x summed over particles and hammer (zero at the origin)
+    double contact_elastic = 0.0;
+    double hammer_kinetic = 0.0;
+    double dissipated_contact = 0.0;  ///< damping, friction and rolling resistance, accumulated
+    double boundary_work = 0.0;       ///< work done on the particles by moving walls, accumulated
+
+    /// Total mechanical energy plus what has left it; constant for a closed system.
+    double balance() const {
+        return kinetic_translational + kinetic_rotational + gravitational + contact_elastic + hammer_kinetic +
+               dissipated_contact - boundary_work;
+    }
+};
+
+/// Last evaluated state of one contact with a boundary body (for output and tests).
+struct BoundaryContactState {
+    double overlap = 0.0;       ///< m, > 0 when in contact
+    double normal_force = 0.0;  ///< N
+    Vec3 force = Vec3::Zero();  ///< on the particle (N)
+};
+
+class Simulation {
+public:
+    Simulation(ParticleStore particles, MaterialTable materials, SimulationSettings settings);
+
+    void add_wall(const PlaneWall& wall);
+    void set_hammer(const GuidedCylinder& hammer);
+
+    /// Advances one time step (initialises forces on the first call).
+    void step();
+    void run_steps(std::uint64_t n);
+
+    double time() const { return m_time; }
+    std::uint64_t step_count() const { return m_steps; }
+    double dt() const { return m_settings.dt; }
+    const SimulationSettings& settings() const { return m_settings; }
+    const ParticleStore& particles() const { return m_particles; }
+    const MaterialTable& materials() const { return m_materials; }
+    const std::vector<PlaneWall>& walls() const { return m_walls; }
+    const std::optional<GuidedCylinder>& hammer() const { return m_hammer; }
+    const VerletList& neighbors() const { return m_neighbors; }
+
+    /// Contact force of the particles on the hammer along its axis at the last step (N).
+    double hammer_axial_force() const { return m_hammer_axial_force; }
+
+    /// Per-pair results of the last force evaluation, indexed like neighbors().
+    const std::vector<double>& pair_overlap() const { return m_pair_overlap; }
+    const std::vector<double>& pair_normal_force() const { return m_pair_normal_force; }
+    const std::vector<Vec3>& pair_force() const { return m_pair_force; }
+    /// Contact state of particle (storage index) k with wall w, and with the hammer.
+    const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
+    const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
+
+    /// Energies now; the dissipation terms are accumulated over all steps taken.
+    EnergyLedger energy() const;
+
+    /// Recomputes forces at the current state without advancing (e.g. after editing particles).
+    void refresh_forces();
+
+private:
+    void initialise();
+    /// Evaluates all forces; contact histories advance by history_dt (0 when re-evaluating in place).
+    void compute_forces(double history_dt);
+    template <class Law>
+    void compute_pair_forces(const Law& law, double dt);
+    template <class Law>
+    void compute_boundary_forces(const Law& law, double dt);
+    void half_kick();
+    void drift();
+    void check_state() const;
+
+    ParticleStore m_particles;
+    MaterialTable m_materials;
+    SimulationSettings m_settings;
+    std::vector<PlaneWall> m_walls;
+    std::optional<GuidedCylinder> m_hammer;
+    VerletList m_neighbors;
+
+    bool m_initialised = false;
+    double m_time = 0.0;
+    std::uint64_t m_steps = 0;
+
+    // Per-pair results (same indexing as the neighbour list).
+    std::vector<Vec3> m_pair_force;
+    std::vector<Vec3> m_pair_torque_i;
+    std::vector<Vec3> m_pair_torque_j;
+    std::vector<double> m_pair_overlap;
+    std::vector<double> m_pair_normal_force;
+    std::vector<double> m_pair_energy;
+    std::vector<double> m_pair_dissipation;
+    // Per-particle results of boundary contacts.
+    std::vector<std::vector<ContactHistory>> m_wall_history;  // [wall][particle]
+    std::vector<std::vector<BoundaryContactState>> m_wall_state;
+    std::vector<ContactHistory> m_hammer_history;
+    std::vector<BoundaryContactState> m_hammer_state;
+    std::vector<Vec3> m_boundary_force;
+    std::vector<Vec3> m_boundary_torque;
+    std::vector<double> m_boundary_energy;
+    std::vector<double> m_boundary_dissipation;
+    std::vector<double> m_boundary_power;  // power delivered by moving walls to each particle
+    std::vector<double> m_hammer_axial;    // per-particle axial force on the hammer
+    double m_hammer_axial_force = 0.0;
+    double m_hammer_acceleration = 0.0;
+
+    double m_dissipated = 0.0;
+    double m_boundary_work = 0.0;
+    mutable std::vector<std::uint8_t> m_flags;  // per-particle check results
+    std::vector<double> m_overlap_excess;         // per-pair: overlap ratio when above the limit
+};
+
+}  // namespace ob

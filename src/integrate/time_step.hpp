@@ -1,0 +1,41 @@
+#pragma once
+// Stable time-step criteria (verification.md §5).
+//
+//   Rayleigh:   T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766)      (smallest particle governs)
+//   Hertz:      t_c = 2.87 (m*^2 / (R* E*^2 v))^{1/5} at the highest expected impact speed v
+//   Bond/spring (Gershgorin): min_i sqrt(2 m_i / sum_j K_ij), and the rotational analogue
+// The stable step is  safety * min(rayleigh_fraction * T_R, t_c / steps_per_contact, bond criteria).
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+double rayleigh_time_step(double radius, double density, double shear_modulus, double poisson_ratio);
+double hertz_contact_duration(double effective_mass, double effective_radius, double effective_youngs,
+                              double impact_speed);
+
+struct TimeStepSettings {
+    double safety_factor = 0.8;        ///< applied to the smallest criterion
+    double rayleigh_fraction = 0.2;    ///< fraction of T_R allowed (EDEM: 0.1-0.4)
+    double steps_per_contact = 50.0;   ///< resolution of the fastest Hertz contact
+    double max_impact_speed = 0.0;     ///< m/s; 0 = derive from the scenario
+};
+
+struct TimeStepCriterion {
+    std::string name;
+    double value = std::numeric_limits<double>::infinity();  ///< s (already divided / scaled)
+    std::string detail;
+};
+
+struct TimeStepReport {
+    std::vector<TimeStepCriterion> criteria;  ///< each limit on dt, before the safety factor
+    double safety_factor = 1.0;
+    double stable = std::numeric_limits<double>::infinity();  ///< safety * min(criteria)
+    std::string governing;                                      ///< name of the smallest criterion
+};
+
+/// Fills `stable` and `governing` from the criteria.
+void finalise(TimeStepReport& r);
+
+}  // namespace ob

@@ -1,0 +1,258 @@
+#include "io/case_config.hpp"
+
+#include "io/config_reader.hpp"
+#include "physics/material.hpp"
+
+#include <cmath>
+#include <map>
+
+namespace ob {
+
+namespace {
+
+const std::vector<std::string> scenarios{"impact"};
+
+MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map<std::string, MaterialIndex>& names) {
+    const std::string name = r.string(key);
+    auto it = names.find(name);
+    if (it == names.end()) {
+        std::string list;
+        for (const auto& [n, i] : names) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
+        r.fail(key, "unknown material \"" + name + "\"; defined materials: " + list);
+    }
+    return it->second;
+}
+
+void read_time(ConfigReader t, TimeSpec& out) {
+    if (t.has("dt_s")) {
+        out.dt_source = SourceRef{t.file(), t.line_of("dt_s"), t.path().empty() ? "dt_s" : t.path() + ".dt_s"};
+        if (t.is_string("dt_s")) {
+            if (t.string("dt_s") != "auto") t.fail("dt_s", "expected a positive number of seconds or \"auto\"");
+        } else {
+            out.dt = t.number("dt_s", Range::positive());
+        }
+    }
+    out.criteria.safety_factor = t.number_or("safety_factor", out.criteria.safety_factor, Range::open_closed(0.0, 1.0));
+    out.criteria.rayleigh_fraction =
+        t.number_or("rayleigh_fraction", out.criteria.rayleigh_fraction, Range::open_closed(0.0, 1.0));
+    out.criteria.steps_per_contact =
+        t.number_or("steps_per_contact", out.criteria.steps_per_contact, Range::closed(1.0, 1e9));
+    out.criteria.max_impact_speed = t.number_or("max_impact_speed_m_s", 0.0, Range::non_negative());
+    out.force_dt = t.boolean_or("force_dt", false);
+    out.max_time = t.optional_number("max_time_s", Range::positive());
+    t.finish();
+}
+
+void read_contact(ConfigReader c, HertzMindlin& law) {
+    c.choice_or("law", {"hertz_mindlin"}, "hertz_mindlin");
+    law.clip_attractive = c.boolean_or("clip_attractive", false);
+    const std::string rolling = c.choice_or("rolling", {"none", "constant_torque", "epsd"}, "none");
+    law.rolling = rolling == "none" ? RollingModel::none
+                  : rolling == "constant_torque" ? RollingModel::constant_torque
+                                                 : RollingModel::epsd;
+    law.rolling_viscous_ratio = c.number_or("rolling_viscous_ratio", 0.0, Range::non_negative());
+    c.finish();
+}
+
+Material read_material(ConfigReader m) {
+    Material mat;
+    mat.name = m.string("name");
+    if (mat.name.empty()) m.fail("name", "must not be empty");
+    mat.rigid = m.boolean_or("rigid", false);
+    if (mat.rigid) {
+        mat.density = m.number_or("density_kg_m3", 0.0, Range::non_negative());
+        mat.youngs_modulus = std::numeric_limits<double>::infinity();
+        m.accept("youngs_modulus_pa");
+        if (m.has("youngs_modulus_pa")) m.fail("youngs_modulus_pa", "a rigid material has no finite modulus; remove the key or set rigid = false");
+        mat.poisson_ratio = m.number_or("poisson_ratio", 0.25, Range::open(-1.0, 0.5));
+    } else {
+        mat.density = m.number("density_kg_m3", Range::positive());
+        mat.youngs_modulus = m.number("youngs_modulus_pa", Range::positive());
+        mat.poisson_ratio = m.number("poisson_ratio", Range::open(-1.0, 0.5));
+    }
+    mat.restitution = m.optional_number("restitution", Range::open_closed(0.0, 1.0));
+    mat.friction = m.optional_number("friction", Range::non_negative());
+    mat.rolling_friction = m.optional_number("rolling_friction", Range::non_negative());
+    m.finish();
+    return mat;
+}
+
+ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>& names, bool projectile) {
+    ImpactBody body;
+    body.material = material_ref(b, "material", names);
+    body.radius = b.number("radius_m", Range::positive());
+    const bool has_v = b.has("velocity_m_s");
+    const bool has_speed = b.has("speed_m_s");
+    if (has_v && has_speed) b.fail("speed_m_s", "give either velocity_m_s or speed_m_s (+ incidence_angle_deg), not both");
+    if (has_speed) {
+        const double speed = b.number("speed_m_s", Range::non_negative());
+        const double angle = b.number_or("incidence_angle_deg", 0.0, Range::closed(0.0, 90.0)) * pi / 180.0;
+        // Incidence angle from the contact normal (+z); tangential motion along +x.
+        const double sign = projectile ? -1.0 : 1.0;
+        body.velocity = Vec3(speed * std::sin(angle), 0.0, sign * speed * std::cos(angle));
+    } else {
+        if (b.has("incidence_angle_deg")) b.fail("incidence_angle_deg", "needs speed_m_s");
+        body.velocity = projectile ? b.vec3("velocity_m_s") : b.vec3_or("velocity_m_s", Vec3::Zero());
+    }
+    body.angular_velocity = b.vec3_or("angular_velocity_rad_s", Vec3::Zero());
+    b.finish();
+    return body;
+}
+
+}  // namespace
+
+CaseSpec read_case(const toml::table& root, const std::string& file) {
+    ConfigReader r(root, "", file);
+    CaseSpec spec;
+    spec.file = file;
+    spec.scenario = r.choice("scenario", scenarios);
+
+    std::map<std::string, MaterialIndex> names;
+    for (ConfigReader m : r.tables("materials")) {
+        Material mat = read_material(m);
+        if (names.count(mat.name)) m.fail("name", "material \"" + mat.name + "\" is defined twice");
+        names[mat.name] = static_cast<MaterialIndex>(spec.materials.size());
+        spec.materials.push_back(mat);
+    }
+    if (spec.materials.empty()) r.fail("materials", "at least one [[materials]] table is required");
+    for (ConfigReader pr : r.tables("material_pairs")) {
+        MaterialPairOverride o;
+        std::vector<std::string> pair = pr.strings("materials");
+        if (pair.size() != 2) pr.fail("materials", "expected two material names");
+        for (int k = 0; k < 2; ++k)
+            if (!names.count(pair[k])) pr.fail("materials", "unknown material \"" + pair[k] + "\"");
+        o.a = names[pair[0]];
+        o.b = names[pair[1]];
+        o.restitution = pr.optional_number("restitution", Range::open_closed(0.0, 1.0));
+        o.friction = pr.optional_number("friction", Range::non_negative());
+        o.rolling_friction = pr.optional_number("rolling_friction", Range::non_negative());
+        pr.finish();
+        spec.material_pairs.push_back(o);
+    }
+    try {
+        MaterialTable check(spec.materials, spec.material_pairs);
+    } catch (const std::invalid_argument& e) {
+        r.fail("material_pairs", std::string(e.what()) + "; give it in the materials or in a [[material_pairs]] table");
+    }
+
+    read_time(r.table_or_empty("time"), spec.time);
+    read_contact(r.table_or_empty("contact"), spec.contact);
+    {
+        ConfigReader l = r.table_or_empty("limits");
+        spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open_closed(0.0, 1.0));
+        l.finish();
+    }
+    spec.gravity = r.vec3_or("gravity_m_s2", Vec3::Zero());
+    r.accept("derived");  // written into config.resolved.toml for the record; ignored on input
+
+    if (spec.scenario == "impact") {
+        ConfigReader im = r.table("impact");
+        ImpactSpec& s = spec.impact;
+        s.wall_target = im.choice("target", {"wall", "sphere"}) == "wall";
+        s.projectile = read_body(im.table("projectile"), names, true);
+        if (s.wall_target) {
+            s.wall_material = material_ref(im, "wall_material", names);
+            if (im.has("target_sphere")) im.fail("target_sphere", "only used with target = \"sphere\"");
+        } else {
+            s.target = read_body(im.table("target_sphere"), names, false);
+            if (im.has("wall_material")) im.fail("wall_material", "only used with target = \"wall\"");
+        }
+        s.gap = im.number_or("gap_m", 0.0);
+        if (s.gap < 0.0)
+            im.fail("gap_m", "the bodies overlap at the start by " + std::to_string(-s.gap) +
+                                 " m; the initial gap must be >= 0");
+        s.time_series = im.boolean_or("time_series", true);
+        s.series_every = im.integer_or("series_every", 1, 1, 1000000000);
+        const double v_rel = s.projectile.velocity.z() - (s.wall_target ? 0.0 : s.target.velocity.z());
+        if (!(v_rel < 0.0))
+            im.fail("projectile", "the projectile must approach the target (relative velocity along -z)");
+        im.finish();
+    }
+    r.finish();
+    return spec;
+}
+
+CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides) {
+    toml::table root = parse_toml_file(file);
+    for (const auto& o : overrides) apply_override(root, o);
+    return read_case(root, file);
+}
+
+namespace {
+toml::array vec(const Vec3& v) { return toml::array{v.x(), v.y(), v.z()}; }
+void put_optional(toml::table& t, const char* key, const std::optional<double>& v) {
+    if (v) t.insert(key, *v);
+}
+toml::table body_table(const ImpactBody& b, const CaseSpec& spec) {
+    return toml::table{{"material", spec.materials[b.material].name},
+                       {"radius_m", b.radius},
+                       {"velocity_m_s", vec(b.velocity)},
+                       {"angular_velocity_rad_s", vec(b.angular_velocity)}};
+}
+}  // namespace
+
+toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt) {
+    toml::table root;
+    root.insert("scenario", spec.scenario);
+    root.insert("gravity_m_s2", vec(spec.gravity));
+    toml::array mats;
+    for (const Material& m : spec.materials) {
+        toml::table t{{"name", m.name}, {"rigid", m.rigid}, {"density_kg_m3", m.density}, {"poisson_ratio", m.poisson_ratio}};
+        if (!m.rigid) t.insert("youngs_modulus_pa", m.youngs_modulus);
+        put_optional(t, "restitution", m.restitution);
+        put_optional(t, "friction", m.friction);
+        put_optional(t, "rolling_friction", m.rolling_friction);
+        mats.push_back(std::move(t));
+    }
+    root.insert("materials", std::move(mats));
+    toml::array pairs;
+    const MaterialTable table(spec.materials, spec.material_pairs);
+    for (std::size_t a = 0; a < spec.materials.size(); ++a)
+        for (std::size_t b = a; b < spec.materials.size(); ++b) {
+            const PairCoefficients& c = table.pair(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b));
+            toml::table t{{"materials", toml::array{spec.materials[a].name, spec.materials[b].name}},
+                          {"restitution", c.restitution},
+                          {"friction", c.friction},
+                          {"rolling_friction", c.rolling_friction}};
+            pairs.push_back(std::move(t));
+        }
+    root.insert("material_pairs", std::move(pairs));
+    toml::table time{{"dt_s", dt},
+                     {"safety_factor", spec.time.criteria.safety_factor},
+                     {"rayleigh_fraction", spec.time.criteria.rayleigh_fraction},
+                     {"steps_per_contact", spec.time.criteria.steps_per_contact},
+                     {"max_impact_speed_m_s", spec.time.criteria.max_impact_speed},
+                     {"force_dt", spec.time.force_dt}};
+    put_optional(time, "max_time_s", spec.time.max_time);
+    root.insert("time", std::move(time));
+    const char* rolling = spec.contact.rolling == RollingModel::none ? "none"
+                          : spec.contact.rolling == RollingModel::constant_torque ? "constant_torque"
+                                                                                   : "epsd";
+    root.insert("contact", toml::table{{"law", "hertz_mindlin"},
+                                       {"clip_attractive", spec.contact.clip_attractive},
+                                       {"rolling", rolling},
+                                       {"rolling_viscous_ratio", spec.contact.rolling_viscous_ratio}});
+    root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
+    if (spec.scenario == "impact") {
+        const ImpactSpec& s = spec.impact;
+        toml::table im{{"target", s.wall_target ? "wall" : "sphere"},
+                       {"gap_m", s.gap},
+                       {"time_series", s.time_series},
+                       {"series_every", s.series_every},
+                       {"projectile", body_table(s.projectile, spec)}};
+        if (s.wall_target) im.insert("wall_material", spec.materials[s.wall_material].name);
+        else im.insert("target_sphere", body_table(s.target, spec));
+        root.insert("impact", std::move(im));
+    }
+    // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
+    // file can be run again as it is.
+    toml::array crit;
+    for (const auto& c : report.criteria)
+        crit.push_back(toml::table{{"name", c.name}, {"limit_s", c.value}, {"detail", c.detail}});
+    root.insert("derived", toml::table{{"stable_dt_s", report.stable},
+                                       {"governing_criterion", report.governing},
+                                       {"time_step_criteria", std::move(crit)}});
+    return root;
+}
+
+}  // namespace ob

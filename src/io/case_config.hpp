@@ -1,0 +1,22 @@
+#pragma once
+// Case files: TOML -> CaseSpec (once, at the edge), and CaseSpec -> the resolved TOML that records
+// every value a run used, derived ones included. See docs/case_file.md for the keys.
+#include "integrate/time_step.hpp"
+#include "scenario/case_spec.hpp"
+
+#include <toml++/toml.h>
+
+#include <string>
+#include <vector>
+
+namespace ob {
+
+/// Reads a case file, applies "--set key=value" overrides, validates everything.
+CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides);
+/// Validates an already parsed table (overrides applied) into a CaseSpec.
+CaseSpec read_case(const toml::table& root, const std::string& file);
+
+/// Every value used by the run, including the chosen step and the criteria behind it.
+toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt);
+
+}  // namespace ob

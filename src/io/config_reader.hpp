@@ -1,0 +1,98 @@
+#pragma once
+// A thin typed reader over one TOML table. Every value a parser takes is checked for type and range
+// and recorded; finish() rejects any key that was not taken, listing the valid ones. Errors are
+// InputError with the file, line and full dotted key.
+#include "core/error.hpp"
+#include "core/types.hpp"
+
+#include <toml++/toml.h>
+
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ob {
+
+/// Allowed range of a number. Bounds are inclusive unless marked open.
+struct Range {
+    double lo = -std::numeric_limits<double>::infinity();
+    double hi = std::numeric_limits<double>::infinity();
+    bool lo_open = false;
+    bool hi_open = false;
+
+    static Range any() { return {}; }
+    static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
+    static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
+    static Range closed(double a, double b) { return {a, b, false, false}; }
+    static Range open(double a, double b) { return {a, b, true, true}; }
+    static Range open_closed(double a, double b) { return {a, b, true, false}; }
+    bool contains(double v) const;
+    std::string describe() const;
+};
+
+class ConfigReader {
+public:
+    ConfigReader(const toml::table& table, std::string path, std::string file);
+
+    bool has(std::string_view key) const;
+    bool is_string(std::string_view key) const;
+    /// Source line of a key (or of this table if the key is absent).
+    int line_of(std::string_view key) const;
+
+    double number(std::string_view key, Range range = Range::any());
+    double number_or(std::string_view key, double fallback, Range range = Range::any());
+    std::optional<double> optional_number(std::string_view key, Range range = Range::any());
+    std::int64_t integer(std::string_view key, std::int64_t lo, std::int64_t hi);
+    std::int64_t integer_or(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi);
+    bool boolean_or(std::string_view key, bool fallback);
+    std::string string(std::string_view key);
+    std::string string_or(std::string_view key, std::string fallback);
+    /// A string that must be one of `choices`.
+    std::string choice(std::string_view key, const std::vector<std::string>& choices);
+    std::string choice_or(std::string_view key, const std::vector<std::string>& choices, std::string fallback);
+    Vec3 vec3(std::string_view key, Range range = Range::any());
+    Vec3 vec3_or(std::string_view key, const Vec3& fallback, Range range = Range::any());
+    std::vector<double> numbers(std::string_view key, Range range = Range::any());
+    std::vector<std::string> strings(std::string_view key);
+
+    /// A sub-table (required, or empty if absent with table_or_empty).
+    ConfigReader table(std::string_view key);
+    ConfigReader table_or_empty(std::string_view key);
+    /// An array of tables ([[key]]); empty if absent.
+    std::vector<ConfigReader> tables(std::string_view key);
+
+    /// Marks a key as known without reading it (e.g. handled elsewhere).
+    void accept(std::string_view key) { m_taken.insert(std::string(key)); }
+
+    /// Rejects unknown keys: call after all values have been read.
+    void finish() const;
+
+    /// An InputError for `key` at its line (or the table's line if absent).
+    [[noreturn]] void fail(std::string_view key, const std::string& message) const;
+
+    const std::string& path() const { return m_path; }
+    const std::string& file() const { return m_file; }
+    int line() const;
+
+private:
+    const toml::node* get(std::string_view key);
+    std::string full(std::string_view key) const;
+    double as_number(std::string_view key, const toml::node& node, Range range) const;
+
+    const toml::table* m_table;
+    std::string m_path;
+    std::string m_file;
+    std::set<std::string> m_taken;
+};
+
+/// Parses a TOML file into a table. Syntax errors become InputError with line and column; a missing
+/// or unreadable file is InputError too (it is the user's input).
+toml::table parse_toml_file(const std::string& file);
+
+/// Applies one "--set dotted.key=value" override. The value is read as a TOML value; if it is not
+/// valid TOML it is taken as a string. Numeric path parts index arrays of tables.
+void apply_override(toml::table& root, const std::string& assignment);
+
+}  // namespace ob

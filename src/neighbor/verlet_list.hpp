@@ -1,0 +1,70 @@
+#pragma once
+// Cell grid + Verlet list with a skin.
+//
+// Pairs (i, j) with i < j (storage indices) whose surfaces are closer than `skin` are listed, sorted by
+// i then j, so each particle's "i-side" pairs are one contiguous range. A CSR index of each particle's
+// "j-side" pairs is kept as well, which lets forces be reduced per particle in a fixed order without
+// atomics (bit-identical results for any thread count).
+//
+// The list stays valid while no particle has moved more than skin/2 since the build (then no pair can
+// have closed a gap of `skin`). Contact history lives next to each pair and is carried across rebuilds
+// by the particle-id pair (histories are stored oriented from the smaller id to the larger).
+#include "core/types.hpp"
+#include "physics/contact/hertz_mindlin.hpp"
+#include "state/particle_store.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace ob {
+
+struct NeighborSettings {
+    double skin = 0.0;  ///< extra search distance beyond touching (m); 0 = choose from the radii
+    int threads = 1;
+};
+
+class VerletList {
+public:
+    explicit VerletList(NeighborSettings settings = {}) : m_settings(settings) {}
+
+    /// Rebuilds from scratch, carrying the contact history of pairs present before.
+    void build(const ParticleStore& p);
+    /// True when some particle has moved more than skin/2 since the last build (or never built).
+    bool needs_rebuild(const ParticleStore& p) const;
+
+    std::size_t size() const { return pair_i.size(); }
+    double skin() const { return m_skin; }
+    std::size_t builds() const { return m_builds; }
+
+    // Pair arrays (index k): particles i < j and their contact history.
+    std::vector<std::uint32_t> pair_i;
+    std::vector<std::uint32_t> pair_j;
+    std::vector<ContactHistory> history;
+
+    /// i-side range of particle p: pairs [i_begin[p], i_begin[p+1]).
+    std::vector<std::uint32_t> i_begin;
+    /// j-side pairs of particle p: j_pairs[j_begin[p] .. j_begin[p+1]), ascending pair index.
+    std::vector<std::uint32_t> j_begin;
+    std::vector<std::uint32_t> j_pairs;
+
+    /// Called when the particle store has been permuted: forces a rebuild and keeps history by id.
+    void invalidate() { m_built = false; }
+
+private:
+    NeighborSettings m_settings;
+    double m_skin = 0.0;
+    bool m_built = false;
+    std::size_t m_builds = 0;
+    std::vector<Vec3> m_position_at_build;
+    std::vector<ParticleId> m_id_i_at_build;  // ids of the pair members when the history was written
+    std::vector<ParticleId> m_id_j_at_build;
+    std::vector<std::uint32_t> m_cell_of;
+    std::vector<std::uint32_t> m_cell_start;
+    std::vector<std::uint32_t> m_cell_particles;
+    std::vector<std::uint32_t> m_count;
+};
+
+/// All pairs i < j whose surface gap is below `skin`, by brute force (test oracle), sorted.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const ParticleStore& p, double skin);
+
+}  // namespace ob

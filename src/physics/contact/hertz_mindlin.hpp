@@ -1,0 +1,176 @@
+#pragma once
+// Hertz-Mindlin (no slip) contact law, EDEM form (models.md §2; EDEM "Hertz-Mindlin (no slip)").
+//
+// Normal (overlap d > 0, unit normal n pointing from body j to body i):
+//   F_n^el = 4/3 E* sqrt(R*) d^{3/2},        stiffness S_n = 2 E* sqrt(R* d)
+//   F_n^d  = -2 sqrt(5/6) beta sqrt(S_n m*) v_n,   beta = ln e / sqrt(ln^2 e + pi^2)  (beta <= 0)
+// Tangential (Mindlin no-slip spring with history delta_t):
+//   S_t = 8 G* sqrt(R* d);  delta_t is rotated into the current tangent plane (magnitude kept) and
+//   incremented by v_t dt;  F_t = -S_t delta_t - 2 sqrt(5/6) beta sqrt(S_t m*) v_t
+//   Coulomb limit |F_t| <= mu |F_n|; on slip F_t is scaled to the limit, delta_t = -F_t / S_t and the
+//   tangential damping is dropped (MUSEN).
+// Rolling resistance (optional):
+//   constant_torque (EDEM "standard", type A):  tau_i = -mu_r |F_n^el| R_i w_i/|w_i|  per body
+//   epsd (EDEM type C; Ai, Chen, Rotter & Ooi 2011): spring k_r = 2.25 S_n mu_r^2 R*^2 on the relative
+//   rolling rotation, limit mu_r R* |F_n^el|, viscous part eta_r 2 sqrt(I_r k_r) w_r while not at limit.
+//
+// Attractive tail: with `clip_attractive = false` (default, EDEM) the damped normal force may turn
+// slightly attractive just before separation and contact ends at d = 0; this reproduces e exactly.
+// With `clip_attractive = true` the total normal force is clipped at 0 (restitution then rises above
+// the input value; verification.md §1.2).
+//
+// Sign conventions: every vector result is the action on body i; body j receives -force.
+// History owned per contact: tangential spring displacement delta_t (m), rolling spring torque (N m).
+#include "core/types.hpp"
+#include "physics/material.hpp"
+
+#include <cmath>
+
+namespace ob {
+
+enum class RollingModel { none, constant_torque, epsd };
+
+struct ContactHistory {
+    Vec3 tangential = Vec3::Zero();  ///< tangential spring displacement delta_t (m)
+    Vec3 rolling = Vec3::Zero();     ///< EPSD rolling spring torque on body i (N m)
+};
+
+/// Geometric and kinematic state of one contact at the current step.
+struct ContactKinematics {
+    double overlap = 0.0;               ///< d > 0 (m)
+    Vec3 normal = Vec3::UnitZ();        ///< unit vector from j to i
+    Vec3 relative_velocity = Vec3::Zero();  ///< velocity of i's contact point minus j's (m/s)
+    Vec3 lever_i = Vec3::Zero();        ///< contact point minus centre of i (m)
+    Vec3 lever_j = Vec3::Zero();        ///< contact point minus centre of j (m); zero for walls
+    Vec3 angular_velocity_i = Vec3::Zero();  ///< rad/s
+    Vec3 angular_velocity_j = Vec3::Zero();  ///< rad/s (zero for walls)
+    double effective_radius = 0.0;      ///< R* (m)
+    double effective_mass = 0.0;        ///< m* (kg)
+    double rolling_inertia = 0.0;       ///< I_r for EPSD damping (kg m^2)
+};
+
+struct ContactResponse {
+    Vec3 force = Vec3::Zero();     ///< total force on i (N)
+    Vec3 torque_i = Vec3::Zero();  ///< torque on i about its centre (N m)
+    Vec3 torque_j = Vec3::Zero();  ///< torque on j about its centre (N m)
+    double normal_force = 0.0;     ///< signed total normal force (N), > 0 repulsive
+    double elastic_energy = 0.0;   ///< stored energy of the springs (J)
+    double dissipation_power = 0.0;  ///< rate of energy dissipation (W), >= 0
+};
+
+struct HertzMindlin {
+    RollingModel rolling = RollingModel::none;
+    double rolling_viscous_ratio = 0.0;  ///< eta_r of the EPSD model (dimensionless)
+    bool clip_attractive = false;
+
+    /// Elastic normal force 4/3 E* sqrt(R*) d^{3/2} (N).
+    static double normal_elastic_force(double e_star, double r_star, double overlap) {
+        return 4.0 / 3.0 * e_star * std::sqrt(r_star) * overlap * std::sqrt(overlap);
+    }
+    /// Elastic normal energy 8/15 E* sqrt(R*) d^{5/2} (J), so that F = dU/dd.
+    static double normal_elastic_energy(double e_star, double r_star, double overlap) {
+        return 8.0 / 15.0 * e_star * std::sqrt(r_star) * overlap * overlap * std::sqrt(overlap);
+    }
+
+    /// Evaluates the law for one step of length dt, updating the history.
+    ContactResponse respond(const ContactKinematics& k, const PairCoefficients& c, ContactHistory& h,
+                            double dt) const {
+        constexpr double damping_factor = 1.8257418583505538;  // 2 sqrt(5/6)
+        ContactResponse out;
+        const Vec3& n = k.normal;
+        const double d = k.overlap;
+        const double sqrt_rd = std::sqrt(k.effective_radius * d);
+
+        // Normal.
+        const double f_el = 4.0 / 3.0 * c.effective_youngs * sqrt_rd * d;
+        const double s_n = 2.0 * c.effective_youngs * sqrt_rd;
+        const double v_n = k.relative_velocity.dot(n);
+        double f_damp = -damping_factor * c.damping_ratio * std::sqrt(s_n * k.effective_mass) * v_n;
+        double f_n = f_el + f_damp;
+        if (clip_attractive && f_n < 0.0) {
+            f_n = 0.0;
+            f_damp = -f_el;
+        }
+        out.normal_force = f_n;
+        out.elastic_energy = 0.4 * f_el * d;  // 8/15 E* sqrt(R*) d^{5/2} = 2/5 F_el d
+        out.dissipation_power = -f_damp * v_n;
+
+        // Tangential: rotate the history into the current tangent plane, keeping its magnitude.
+        const Vec3 v_t = k.relative_velocity - v_n * n;
+        Vec3& dt_hist = h.tangential;
+        const double old_len2 = dt_hist.squaredNorm();
+        if (old_len2 > 0.0) {
+            dt_hist -= dt_hist.dot(n) * n;
+            const double new_len2 = dt_hist.squaredNorm();
+            if (new_len2 > 0.0) dt_hist *= std::sqrt(old_len2 / new_len2);
+        }
+        dt_hist += v_t * dt;
+        const double s_t = 8.0 * c.effective_shear * sqrt_rd;
+        const Vec3 f_t_spring = -s_t * dt_hist;
+        const Vec3 f_t_damp = -damping_factor * c.damping_ratio * std::sqrt(s_t * k.effective_mass) * v_t;
+        Vec3 f_t = f_t_spring + f_t_damp;
+        const double f_t_max = c.friction * std::abs(f_n);
+        const double f_t_len2 = f_t.squaredNorm();
+        if (f_t_len2 > f_t_max * f_t_max) {
+            // Gross slip: force at the Coulomb limit along the trial direction, spring re-set to it.
+            f_t *= f_t_max / std::sqrt(f_t_len2);
+            dt_hist = s_t > 0.0 ? Vec3(-f_t / s_t) : Vec3(Vec3::Zero());
+            out.dissipation_power += -f_t.dot(v_t);
+        } else {
+            out.dissipation_power += -f_t_damp.dot(v_t);
+        }
+        out.elastic_energy += 0.5 * s_t * dt_hist.squaredNorm();
+
+        out.force = f_n * n + f_t;
+        out.torque_i = k.lever_i.cross(f_t);
+        out.torque_j = k.lever_j.cross(-f_t);
+
+        // Rolling resistance.
+        if (rolling == RollingModel::constant_torque && c.rolling_friction > 0.0) {
+            const double m_roll = c.rolling_friction * f_el;
+            const double wi = k.angular_velocity_i.norm();
+            const double wj = k.angular_velocity_j.norm();
+            if (wi > 0.0) {
+                const Vec3 t = -m_roll * k.lever_i.norm() / wi * k.angular_velocity_i;
+                out.torque_i += t;
+                out.dissipation_power += -t.dot(k.angular_velocity_i);
+            }
+            if (wj > 0.0 && k.lever_j.squaredNorm() > 0.0) {
+                const Vec3 t = -m_roll * k.lever_j.norm() / wj * k.angular_velocity_j;
+                out.torque_j += t;
+                out.dissipation_power += -t.dot(k.angular_velocity_j);
+            }
+        } else if (rolling == RollingModel::epsd && c.rolling_friction > 0.0) {
+            const double r_r = k.effective_radius;
+            const double k_r = 2.25 * s_n * c.rolling_friction * c.rolling_friction * r_r * r_r;
+            Vec3 w_r = k.angular_velocity_i - k.angular_velocity_j;
+            w_r -= w_r.dot(n) * n;  // rolling only: twisting about the normal is not resisted
+            Vec3& m_k = h.rolling;
+            const double old2 = m_k.squaredNorm();
+            if (old2 > 0.0) {
+                m_k -= m_k.dot(n) * n;
+                const double new2 = m_k.squaredNorm();
+                if (new2 > 0.0) m_k *= std::sqrt(old2 / new2);
+            }
+            m_k -= k_r * w_r * dt;
+            const double m_max = c.rolling_friction * r_r * f_el;
+            const double len2 = m_k.squaredNorm();
+            Vec3 m_total;
+            if (len2 > m_max * m_max) {
+                m_k *= m_max / std::sqrt(len2);
+                m_total = m_k;
+                out.dissipation_power += -m_total.dot(w_r);
+            } else {
+                const Vec3 m_d = -rolling_viscous_ratio * 2.0 * std::sqrt(k.rolling_inertia * k_r) * w_r;
+                m_total = m_k + m_d;
+                out.dissipation_power += -m_d.dot(w_r);
+            }
+            if (k_r > 0.0) out.elastic_energy += 0.5 * m_k.squaredNorm() / k_r;
+            out.torque_i += m_total;
+            out.torque_j -= m_total;
+        }
+        return out;
+    }
+};
+
+}  // namespace ob

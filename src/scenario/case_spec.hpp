@@ -1,0 +1,67 @@
+#pragma once
+// Typed description of a case file, produced once by the config layer (io/case_config) and consumed
+// by the scenarios. Everything here is SI; names have been resolved to indices.
+#include "core/types.hpp"
+#include "integrate/time_step.hpp"
+#include "physics/contact/hertz_mindlin.hpp"
+#include "physics/material.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+/// Where a value came from, for errors raised after parsing (e.g. a time step found unstable).
+struct SourceRef {
+    std::string file;
+    int line = 0;
+    std::string key;
+};
+
+struct TimeSpec {
+    std::optional<double> dt;      ///< requested step (s); nullopt = "auto" (the stable step)
+    SourceRef dt_source;
+    TimeStepSettings criteria;
+    bool force_dt = false;         ///< accept a requested step above the stable one
+    std::optional<double> max_time;  ///< s; scenario default when absent
+};
+
+struct LimitsSpec {
+    double max_overlap_ratio = 0.25;  ///< overlap / smaller radius that counts as a blow-up
+};
+
+/// One sphere of the impact scenario.
+struct ImpactBody {
+    MaterialIndex material = 0;
+    double radius = 0.0;                   ///< m
+    Vec3 velocity = Vec3::Zero();          ///< m/s
+    Vec3 angular_velocity = Vec3::Zero();  ///< rad/s
+};
+
+/// Two spheres, or a sphere and a plane wall. The contact normal is +z: the wall is the plane z = 0
+/// (or the target sphere sits below the origin) and the projectile starts above it, `gap` away.
+struct ImpactSpec {
+    bool wall_target = true;
+    MaterialIndex wall_material = 0;
+    ImpactBody projectile;
+    ImpactBody target;  ///< used when !wall_target
+    double gap = 0.0;   ///< initial surface gap (m), >= 0
+    SourceRef gap_source;
+    bool time_series = true;
+    std::int64_t series_every = 1;  ///< write every n-th step to the time series
+};
+
+struct CaseSpec {
+    std::string file;
+    std::string scenario;  ///< "impact"
+    std::vector<Material> materials;
+    std::vector<MaterialPairOverride> material_pairs;
+    TimeSpec time;
+    HertzMindlin contact;
+    LimitsSpec limits;
+    Vec3 gravity = Vec3::Zero();
+    ImpactSpec impact;
+};
+
+}  // namespace ob

@@ -1,0 +1,205 @@
+#include "scenario/impact.hpp"
+
+#include "engine/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace ob {
+
+namespace {
+
+double sphere_mass(const MaterialTable& mt, const ImpactBody& b) {
+    return mt.material(b.material).density * 4.0 / 3.0 * pi * b.radius * b.radius * b.radius;
+}
+
+/// Highest relative speed a contact point can see: translation plus spin surface speeds.
+double max_contact_speed(const ImpactSpec& s) {
+    double v = (s.projectile.velocity - (s.wall_target ? Vec3::Zero() : s.target.velocity)).norm();
+    v += s.projectile.angular_velocity.norm() * s.projectile.radius;
+    if (!s.wall_target) v += s.target.angular_velocity.norm() * s.target.radius;
+    return v;
+}
+
+}  // namespace
+
+ImpactPair impact_pair(const CaseSpec& spec, const MaterialTable& mt) {
+    const ImpactSpec& s = spec.impact;
+    ImpactPair p;
+    const double m1 = sphere_mass(mt, s.projectile);
+    if (s.wall_target) {
+        p.effective_youngs = mt.pair(s.projectile.material, s.wall_material).effective_youngs;
+        p.effective_radius = s.projectile.radius;
+        p.effective_mass = m1;
+        p.approach_speed = -s.projectile.velocity.z();
+    } else {
+        const double m2 = sphere_mass(mt, s.target);
+        p.effective_youngs = mt.pair(s.projectile.material, s.target.material).effective_youngs;
+        p.effective_radius = s.projectile.radius * s.target.radius / (s.projectile.radius + s.target.radius);
+        p.effective_mass = m1 * m2 / (m1 + m2);
+        p.approach_speed = -(s.projectile.velocity.z() - s.target.velocity.z());
+    }
+    return p;
+}
+
+HertzPrediction hertz_prediction(const ImpactPair& p) {
+    HertzPrediction h;
+    const double v = p.approach_speed;
+    if (!(v > 0.0)) return h;
+    h.max_overlap = std::pow(15.0 * p.effective_mass * v * v / (16.0 * p.effective_youngs * std::sqrt(p.effective_radius)),
+                             0.4);
+    h.max_normal_force = 4.0 / 3.0 * p.effective_youngs * std::sqrt(p.effective_radius) * std::pow(h.max_overlap, 1.5);
+    h.contact_duration = 2.9432751 * h.max_overlap / v;
+    return h;
+}
+
+TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
+    const ImpactSpec& s = spec.impact;
+    const TimeStepSettings& ts = spec.time.criteria;
+    TimeStepReport r;
+    r.safety_factor = ts.safety_factor;
+
+    // Rayleigh: every deformable sphere.
+    std::vector<const ImpactBody*> bodies{&s.projectile};
+    if (!s.wall_target) bodies.push_back(&s.target);
+    double t_r = std::numeric_limits<double>::infinity();
+    for (const ImpactBody* b : bodies) {
+        const Material& m = mt.material(b->material);
+        if (m.rigid) continue;
+        t_r = std::min(t_r, rayleigh_time_step(b->radius, m.density, m.shear_modulus(), m.poisson_ratio));
+    }
+    std::ostringstream d;
+    d.precision(4);
+    d << ts.rayleigh_fraction << " x T_R, T_R = " << t_r << " s";
+    r.criteria.push_back({"rayleigh", ts.rayleigh_fraction * t_r, d.str()});
+
+    // Hertz contact duration at the highest expected contact speed.
+    ImpactPair pair = impact_pair(spec, mt);
+    const double v = ts.max_impact_speed > 0.0 ? ts.max_impact_speed : max_contact_speed(s);
+    const double t_c = hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs, v);
+    std::ostringstream h;
+    h.precision(4);
+    h << "t_c / " << ts.steps_per_contact << ", t_c = " << t_c << " s at " << v << " m/s";
+    r.criteria.push_back({"hertz_contact", t_c / ts.steps_per_contact, h.str()});
+    finalise(r);
+    return r;
+}
+
+ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt, int threads) {
+    const ImpactSpec& s = spec.impact;
+    ParticleStore store;
+    ParticleInit a;
+    a.radius = s.projectile.radius;
+    a.density = mt.material(s.projectile.material).density;
+    a.material = s.projectile.material;
+    a.velocity = s.projectile.velocity;
+    a.angular_velocity = s.projectile.angular_velocity;
+    const double half_gap = s.wall_target ? s.gap : 0.5 * s.gap;
+    a.position = Vec3(0.0, 0.0, s.projectile.radius + half_gap);
+    store.add(a);
+    if (!s.wall_target) {
+        ParticleInit b;
+        b.radius = s.target.radius;
+        b.density = mt.material(s.target.material).density;
+        b.material = s.target.material;
+        b.velocity = s.target.velocity;
+        b.angular_velocity = s.target.angular_velocity;
+        b.position = Vec3(0.0, 0.0, -s.target.radius - half_gap);
+        store.add(b);
+    }
+
+    const ImpactPair pair = impact_pair(spec, mt);
+    ImpactResult res;
+    res.dt = dt;
+    res.hertz = hertz_prediction(pair);
+    const double t_c_est = hertz_contact_duration(pair.effective_mass, pair.effective_radius,
+                                                  pair.effective_youngs, std::max(pair.approach_speed, 1e-12));
+    const double gap_time = pair.approach_speed > 0.0 ? s.gap / pair.approach_speed : 0.0;
+    const double max_time = spec.time.max_time.value_or(gap_time + 20.0 * t_c_est);
+
+    SimulationSettings ss;
+    ss.dt = dt;
+    ss.gravity = spec.gravity;
+    ss.contact = spec.contact;
+    ss.threads = threads;
+    ss.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    const double reach = 10.0 * (s.projectile.radius + s.target.radius) +
+                         2.0 * max_time * (max_contact_speed(s) + spec.gravity.norm() * max_time);
+    ss.domain_lo = Vec3::Constant(-reach);
+    ss.domain_hi = Vec3::Constant(reach);
+    Simulation sim(std::move(store), mt, ss);
+    if (s.wall_target) {
+        PlaneWall w;
+        w.name = "target";
+        w.normal = Vec3::UnitZ();
+        w.material = s.wall_material;
+        sim.add_wall(w);
+    }
+
+    // Signed overlap and force of the one contact, from the positions (so gaps are negative too).
+    auto sample = [&]() {
+        const ParticleStore& p = sim.particles();
+        ImpactSample out;
+        out.time = sim.time();
+        Vec3 f = Vec3::Zero();
+        if (s.wall_target) {
+            out.overlap = p.radius[0] - p.position[0].z();
+            const BoundaryContactState& c = sim.wall_contact(0, 0);
+            out.normal_force = c.normal_force;
+            f = c.force;
+        } else {
+            out.overlap = p.radius[0] + p.radius[1] - (p.position[0] - p.position[1]).norm();
+            const auto& nl = sim.neighbors();
+            for (std::size_t k = 0; k < nl.size(); ++k) {
+                out.normal_force = sim.pair_normal_force()[k];
+                f = sim.pair_force()[k];
+                if (nl.pair_i[k] != p.index_of(0)) f = -f;
+            }
+        }
+        Vec3 n = s.wall_target ? Vec3::UnitZ() : Vec3((p.position[0] - p.position[1]).normalized());
+        out.tangential_force = (f - f.dot(n) * n).norm();
+        return out;
+    };
+
+    const Vec3 v_rel0 = s.projectile.velocity - (s.wall_target ? Vec3::Zero() : s.target.velocity);
+    ImpactSample prev = sample();
+    if (s.time_series) res.series.push_back(prev);
+    bool in_contact = prev.overlap > 0.0;
+    double t_start = in_contact ? 0.0 : -1.0;
+    if (prev.overlap == 0.0) t_start = 0.0;
+    while (sim.time() < max_time) {
+        sim.step();
+        ImpactSample cur = sample();
+        if (s.time_series && sim.step_count() % static_cast<std::uint64_t>(s.series_every) == 0)
+            res.series.push_back(cur);
+        res.max_overlap = std::max(res.max_overlap, cur.overlap);
+        res.max_normal_force = std::max(res.max_normal_force, cur.normal_force);
+        if (!in_contact && cur.overlap > 0.0) {
+            in_contact = true;
+            if (t_start < 0.0) t_start = prev.time + (cur.time - prev.time) * (-prev.overlap) / (cur.overlap - prev.overlap);
+        } else if (in_contact && cur.overlap <= 0.0) {
+            const double t_end = prev.time + (cur.time - prev.time) * prev.overlap / (prev.overlap - cur.overlap);
+            res.contact_duration = t_end - std::max(t_start, 0.0);
+            res.separated = true;
+            break;
+        }
+        prev = cur;
+    }
+    const ParticleStore& p = sim.particles();
+    const std::size_t i0 = p.index_of(0);
+    res.rebound_velocity = p.velocity[i0];
+    res.rebound_angular_velocity = p.angular_velocity[i0];
+    Vec3 v_rel1 = res.rebound_velocity;
+    if (!s.wall_target) {
+        const std::size_t i1 = p.index_of(1);
+        res.target_rebound_velocity = p.velocity[i1];
+        res.target_rebound_angular_velocity = p.angular_velocity[i1];
+        v_rel1 -= res.target_rebound_velocity;
+    }
+    res.restitution_normal = v_rel0.z() != 0.0 ? -v_rel1.z() / v_rel0.z() : 0.0;
+    res.steps = sim.step_count();
+    return res;
+}
+
+}  // namespace ob

@@ -1,0 +1,17 @@
+include(GoogleTest)
+
+# One executable per test file; every test is registered explicitly with its label.
+# OREBREAK_SOURCE_DIR lets tests find examples/ and the shared data in place.
+function(orebreak_test name label source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE orebreak_cli GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+orebreak_test(test_config          unit    unit/test_config.cpp)
+orebreak_test(test_neighbor        unit    unit/test_neighbor.cpp)
+orebreak_test(test_hertz_mindlin   unit    unit/test_hertz_mindlin.cpp)
+orebreak_test(test_time_step       unit    unit/test_time_step.cpp)
+orebreak_test(test_chung_ooi       physics physics/test_chung_ooi.cpp)
+orebreak_test(test_dynamics        physics physics/test_dynamics.cpp)
