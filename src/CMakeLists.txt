@@ -6,6 +6,7 @@ add_library(orebreak_lib
   state/rigid_bodies.cpp
   neighbor/verlet_list.cpp
   physics/material.cpp
+  physics/contact/normal_damping.cpp
   integrate/time_step.cpp
   scenario/impact.cpp
   io/config_reader.cpp

@@ -59,7 +59,7 @@ std::string rel_diff(double sim, double theory) {
 
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
-    const MaterialTable mt(spec.materials, spec.material_pairs);
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = time_step_report(spec, mt);
     const double dt = choose_time_step(spec, report);
     out << "# " << o.case_file << ": valid\n";
@@ -70,7 +70,7 @@ int command_check(const CaseOptions& o, std::ostream& out) {
 
 int command_run(const CaseOptions& o, const std::string& out_dir, int threads, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
-    const MaterialTable mt(spec.materials, spec.material_pairs);
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = time_step_report(spec, mt);
     const double dt = choose_time_step(spec, report);
     const std::filesystem::path dir = out_dir.empty()
@@ -94,6 +94,7 @@ int command_run(const CaseOptions& o, const std::string& out_dir, int threads, s
 
     out << fmt::format("impact {}: dt = {:.4g} s ({}), {} steps, {:.3f} s wall\n", o.case_file, dt, report.governing,
                        r.steps, wall);
+    if (!r.elastic) out << "  (the Hertz columns are the elastic e = 1 reference; this impact is damped)\n";
     out << fmt::format("  {:<22} {:>14} {:>14} {:>10}\n", "", "simulated", "Hertz elastic", "diff");
     out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "max overlap [m]", r.max_overlap, r.hertz.max_overlap,
                        rel_diff(r.max_overlap, r.hertz.max_overlap));

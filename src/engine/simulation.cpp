@@ -35,6 +35,8 @@ void Simulation::initialise() {
     m_wall_state.assign(m_walls.size(), std::vector<BoundaryContactState>(n));
     m_hammer_history.assign(m_hammer ? n : 0, ContactHistory{});
     m_hammer_state.assign(m_hammer ? n : 0, BoundaryContactState{});
+    m_velocity_end = m_particles.velocity;
+    m_angular_velocity_end = m_particles.angular_velocity;
     m_boundary_force.assign(n, Vec3::Zero());
     m_boundary_torque.assign(n, Vec3::Zero());
     m_boundary_energy.assign(n, 0.0);
@@ -54,6 +56,8 @@ void Simulation::refresh_forces() {
         return;
     }
     if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
+    m_velocity_end = m_particles.velocity;
+    m_angular_velocity_end = m_particles.angular_velocity;
     compute_forces(0.0);
 }
 
@@ -67,6 +71,7 @@ void Simulation::step() {
     half_kick();
     drift();
     if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
+    predict_end_velocities(dt);
     compute_forces(dt);
     half_kick();
     m_time += dt;
@@ -95,6 +100,20 @@ void Simulation::half_kick() {
         if (!(p.dof_lock[k] & dof_lock_rotation)) p.angular_velocity[k] += (h * p.inv_inertia[k]) * p.torque[k];
     }
     if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
+}
+
+void Simulation::predict_end_velocities(double dt) {
+    // Forces still hold the previous step's values here: v(t+dt) ~ v(t+dt/2) + F(t)/m dt/2.
+    const double h = 0.5 * dt;
+    const ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < n; ++k) {
+        m_velocity_end[k] = p.velocity[k];
+        m_angular_velocity_end[k] = p.angular_velocity[k];
+        if (!(p.dof_lock[k] & dof_lock_translation)) m_velocity_end[k] += (h * p.inv_mass[k]) * p.force[k];
+        if (!(p.dof_lock[k] & dof_lock_rotation)) m_angular_velocity_end[k] += (h * p.inv_inertia[k]) * p.torque[k];
+    }
 }
 
 void Simulation::drift() {
@@ -195,6 +214,10 @@ void Simulation::compute_pair_forces(const Law& law, double dt) {
         kin.angular_velocity_j = p.angular_velocity[j];
         kin.relative_velocity = (p.velocity[i] + kin.angular_velocity_i.cross(kin.lever_i)) -
                                 (p.velocity[j] + kin.angular_velocity_j.cross(kin.lever_j));
+        kin.damping_angular_velocity_i = m_angular_velocity_end[i];
+        kin.damping_angular_velocity_j = m_angular_velocity_end[j];
+        kin.damping_velocity = (m_velocity_end[i] + kin.damping_angular_velocity_i.cross(kin.lever_i)) -
+                               (m_velocity_end[j] + kin.damping_angular_velocity_j.cross(kin.lever_j));
         kin.effective_radius = ri * rj / rsum;
         kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         const double ii = p.inertia[i] + p.mass[i] * ri * ri;
@@ -240,6 +263,9 @@ void Simulation::compute_boundary_forces(const Law& law, double dt) {
             kin.lever_i = -(r - kin.overlap) * wall.normal;
             kin.angular_velocity_i = p.angular_velocity[a];
             kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - wall.velocity;
+            kin.damping_angular_velocity_i = m_angular_velocity_end[a];
+            kin.damping_velocity =
+                m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
             kin.effective_radius = r;
             kin.effective_mass = p.mass[a];
             kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
@@ -276,6 +302,10 @@ void Simulation::compute_boundary_forces(const Law& law, double dt) {
                     kin.angular_velocity_i = p.angular_velocity[a];
                     const Vec3 v_hammer = hm.velocity * hm.axis;
                     kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
+                    kin.damping_angular_velocity_i = m_angular_velocity_end[a];
+                    const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
+                    kin.damping_velocity =
+                        m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
                     kin.effective_radius = r;
                     kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
                     kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;

@@ -110,6 +110,7 @@ private:
     template <class Law>
     void compute_boundary_forces(const Law& law, double dt);
     void half_kick();
+    void predict_end_velocities(double dt);
     void drift();
     void check_state() const;
 
@@ -137,6 +138,9 @@ private:
     std::vector<std::vector<BoundaryContactState>> m_wall_state;
     std::vector<ContactHistory> m_hammer_history;
     std::vector<BoundaryContactState> m_hammer_state;
+    // End-of-step velocity estimates v + F/m dt/2 for the viscous terms (see ContactKinematics).
+    std::vector<Vec3> m_velocity_end;
+    std::vector<Vec3> m_angular_velocity_end;
     std::vector<Vec3> m_boundary_force;
     std::vector<Vec3> m_boundary_torque;
     std::vector<double> m_boundary_energy;

@@ -43,9 +43,13 @@ void read_time(ConfigReader t, TimeSpec& out) {
     t.finish();
 }
 
-void read_contact(ConfigReader c, HertzMindlin& law) {
+void read_contact(ConfigReader c, HertzMindlin& law, NormalDamping& damping) {
     c.choice_or("law", {"hertz_mindlin"}, "hertz_mindlin");
-    law.clip_attractive = c.boolean_or("clip_attractive", false);
+    const std::string nd = c.choice_or("normal_damping", {"no_tension", "edem", "edem_clipped"}, "no_tension");
+    damping = nd == "no_tension" ? NormalDamping::no_tension
+              : nd == "edem"     ? NormalDamping::edem
+                                 : NormalDamping::edem_clipped;
+    law.clip_attractive = damping != NormalDamping::edem;
     const std::string rolling = c.choice_or("rolling", {"none", "constant_torque", "epsd"}, "none");
     law.rolling = rolling == "none" ? RollingModel::none
                   : rolling == "constant_torque" ? RollingModel::constant_torque
@@ -101,8 +105,9 @@ ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>&
 
 }  // namespace
 
-CaseSpec read_case(const toml::table& root, const std::string& file) {
-    ConfigReader r(root, "", file);
+CaseSpec read_case(const toml::table& root, const std::string& file,
+                   std::shared_ptr<const std::set<std::string>> overridden) {
+    ConfigReader r(root, "", file, std::move(overridden));
     CaseSpec spec;
     spec.file = file;
     spec.scenario = r.choice("scenario", scenarios);
@@ -129,14 +134,13 @@ CaseSpec read_case(const toml::table& root, const std::string& file) {
         pr.finish();
         spec.material_pairs.push_back(o);
     }
+    read_time(r.table_or_empty("time"), spec.time);
+    read_contact(r.table_or_empty("contact"), spec.contact, spec.normal_damping);
     try {
-        MaterialTable check(spec.materials, spec.material_pairs);
+        MaterialTable check(spec.materials, spec.material_pairs, NormalDamping::edem);  // coefficients exist?
     } catch (const std::invalid_argument& e) {
         r.fail("material_pairs", std::string(e.what()) + "; give it in the materials or in a [[material_pairs]] table");
     }
-
-    read_time(r.table_or_empty("time"), spec.time);
-    read_contact(r.table_or_empty("contact"), spec.contact);
     {
         ConfigReader l = r.table_or_empty("limits");
         spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open_closed(0.0, 1.0));
@@ -174,8 +178,9 @@ CaseSpec read_case(const toml::table& root, const std::string& file) {
 
 CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides) {
     toml::table root = parse_toml_file(file);
-    for (const auto& o : overrides) apply_override(root, o);
-    return read_case(root, file);
+    auto keys = std::make_shared<std::set<std::string>>();
+    for (const auto& o : overrides) keys->insert(apply_override(root, o));
+    return read_case(root, file, keys);
 }
 
 namespace {
@@ -206,7 +211,8 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     }
     root.insert("materials", std::move(mats));
     toml::array pairs;
-    const MaterialTable table(spec.materials, spec.material_pairs);
+    toml::array coefficients;
+    const MaterialTable table(spec.materials, spec.material_pairs, spec.normal_damping);
     for (std::size_t a = 0; a < spec.materials.size(); ++a)
         for (std::size_t b = a; b < spec.materials.size(); ++b) {
             const PairCoefficients& c = table.pair(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b));
@@ -215,6 +221,10 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
                           {"friction", c.friction},
                           {"rolling_friction", c.rolling_friction}};
             pairs.push_back(std::move(t));
+            coefficients.push_back(toml::table{{"materials", toml::array{spec.materials[a].name, spec.materials[b].name}},
+                                               {"damping_ratio", c.damping_ratio},
+                                               {"effective_youngs_modulus_pa", c.effective_youngs},
+                                               {"effective_shear_modulus_pa", c.effective_shear}});
         }
     root.insert("material_pairs", std::move(pairs));
     toml::table time{{"dt_s", dt},
@@ -228,8 +238,11 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     const char* rolling = spec.contact.rolling == RollingModel::none ? "none"
                           : spec.contact.rolling == RollingModel::constant_torque ? "constant_torque"
                                                                                    : "epsd";
+    const char* nd = spec.normal_damping == NormalDamping::no_tension ? "no_tension"
+                     : spec.normal_damping == NormalDamping::edem   ? "edem"
+                                                                    : "edem_clipped";
     root.insert("contact", toml::table{{"law", "hertz_mindlin"},
-                                       {"clip_attractive", spec.contact.clip_attractive},
+                                       {"normal_damping", nd},
                                        {"rolling", rolling},
                                        {"rolling_viscous_ratio", spec.contact.rolling_viscous_ratio}});
     root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
@@ -251,6 +264,7 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
         crit.push_back(toml::table{{"name", c.name}, {"limit_s", c.value}, {"detail", c.detail}});
     root.insert("derived", toml::table{{"stable_dt_s", report.stable},
                                        {"governing_criterion", report.governing},
+                                       {"pair_coefficients", std::move(coefficients)},
                                        {"time_step_criteria", std::move(crit)}});
     return root;
 }

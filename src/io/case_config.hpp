@@ -6,6 +6,8 @@
 
 #include <toml++/toml.h>
 
+#include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -14,7 +16,9 @@ namespace ob {
 /// Reads a case file, applies "--set key=value" overrides, validates everything.
 CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides);
 /// Validates an already parsed table (overrides applied) into a CaseSpec.
-CaseSpec read_case(const toml::table& root, const std::string& file);
+/// `overridden`: keys given with --set, so messages name them as such.
+CaseSpec read_case(const toml::table& root, const std::string& file,
+                   std::shared_ptr<const std::set<std::string>> overridden = nullptr);
 
 /// Every value used by the run, including the chosen step and the criteria behind it.
 toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt);

@@ -25,8 +25,9 @@ std::string Range::describe() const {
     return s.str();
 }
 
-ConfigReader::ConfigReader(const toml::table& table, std::string path, std::string file)
-    : m_table(&table), m_path(std::move(path)), m_file(std::move(file)) {}
+ConfigReader::ConfigReader(const toml::table& table, std::string path, std::string file,
+                           std::shared_ptr<const std::set<std::string>> overridden)
+    : m_table(&table), m_path(std::move(path)), m_file(std::move(file)), m_overridden(std::move(overridden)) {}
 
 std::string ConfigReader::full(std::string_view key) const {
     return m_path.empty() ? std::string(key) : m_path + "." + std::string(key);
@@ -36,13 +37,9 @@ int ConfigReader::line() const { return static_cast<int>(m_table->source().begin
 
 void ConfigReader::fail(std::string_view key, const std::string& message) const {
     const toml::node* node = m_table->get(key);
-    int line_no = node ? static_cast<int>(node->source().begin.line) : line();
-    std::string file = m_file;
-    if (node && node->source().path && *node->source().path == "--set") {
-        file = "--set";
-        line_no = 0;
-    }
-    throw InputError(file, line_no, full(key), message);
+    if (m_overridden && m_overridden->count(full(key))) throw InputError("--set", 0, full(key), message);
+    const int line_no = node ? static_cast<int>(node->source().begin.line) : line();
+    throw InputError(m_file, line_no, full(key), message);
 }
 
 bool ConfigReader::has(std::string_view key) const { return m_table->contains(key); }
@@ -207,14 +204,14 @@ ConfigReader ConfigReader::table(std::string_view key) {
     if (!n) fail(key, "required table [" + full(key) + "] is missing");
     auto t = n->as_table();
     if (!t) fail(key, std::string("expected a table, got ") + type_name(*n));
-    return ConfigReader(*t, full(key), m_file);
+    return ConfigReader(*t, full(key), m_file, m_overridden);
 }
 
 ConfigReader ConfigReader::table_or_empty(std::string_view key) {
     static const toml::table empty;
     if (!has(key)) {
         accept(key);
-        return ConfigReader(empty, full(key), m_file);
+        return ConfigReader(empty, full(key), m_file, m_overridden);
     }
     return table(key);
 }
@@ -228,7 +225,7 @@ std::vector<ConfigReader> ConfigReader::tables(std::string_view key) {
     for (std::size_t k = 0; k < a->size(); ++k) {
         auto t = a->get(k)->as_table();
         if (!t) fail(key, "element " + std::to_string(k) + ": expected a table");
-        out.emplace_back(*t, full(key) + "[" + std::to_string(k) + "]", m_file);
+        out.emplace_back(*t, full(key) + "[" + std::to_string(k) + "]", m_file, m_overridden);
     }
     return out;
 }
@@ -241,7 +238,7 @@ void ConfigReader::finish() const {
         for (const auto& t : m_taken) valid += (valid.empty() ? "" : ", ") + t;
         if (valid.empty()) valid = "(none)";
         const int line_no = static_cast<int>(v.source().begin.line);
-        const bool from_set = v.source().path && *v.source().path == "--set";
+        const bool from_set = m_overridden && m_overridden->count(full(key));
         throw InputError(from_set ? "--set" : m_file, from_set ? 0 : line_no, full(key),
                          "unknown key; valid keys here: " + valid);
     }
@@ -263,7 +260,7 @@ toml::table parse_toml_file(const std::string& file) {
     }
 }
 
-void apply_override(toml::table& root, const std::string& assignment) {
+std::string apply_override(toml::table& root, const std::string& assignment) {
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)
         throw InputError("--set", 0, assignment, "expected key.path=value");
@@ -309,6 +306,12 @@ void apply_override(toml::table& root, const std::string& assignment) {
     auto t = cur->as_table();
     if (!t) throw InputError("--set", 0, path, "the parent of the last key is not a table");
     holder.get("v")->visit([&](auto& value_node) { t->insert_or_assign(parts.back(), value_node); });
+    std::string key;
+    for (const auto& p : parts) {
+        const bool index = !p.empty() && p.find_first_not_of("0123456789") == std::string::npos;
+        key += index ? "[" + p + "]" : (key.empty() ? p : "." + p);
+    }
+    return key;
 }
 
 }  // namespace ob

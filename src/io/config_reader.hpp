@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -34,7 +35,9 @@ struct Range {
 
 class ConfigReader {
 public:
-    ConfigReader(const toml::table& table, std::string path, std::string file);
+    /// `overridden` lists the full keys set with --set (messages then name "--set", not the file).
+    ConfigReader(const toml::table& table, std::string path, std::string file,
+                 std::shared_ptr<const std::set<std::string>> overridden = nullptr);
 
     bool has(std::string_view key) const;
     bool is_string(std::string_view key) const;
@@ -85,6 +88,7 @@ private:
     std::string m_path;
     std::string m_file;
     std::set<std::string> m_taken;
+    std::shared_ptr<const std::set<std::string>> m_overridden;
 };
 
 /// Parses a TOML file into a table. Syntax errors become InputError with line and column; a missing
@@ -93,6 +97,7 @@ toml::table parse_toml_file(const std::string& file);
 
 /// Applies one "--set dotted.key=value" override. The value is read as a TOML value; if it is not
 /// valid TOML it is taken as a string. Numeric path parts index arrays of tables.
-void apply_override(toml::table& root, const std::string& assignment);
+/// Returns the key in the form messages use ("materials[0].restitution").
+std::string apply_override(toml::table& root, const std::string& assignment);
 
 }  // namespace ob

@@ -22,7 +22,8 @@ nlohmann::json impact_summary_json(const ImpactResult& r) {
     j["separated"] = r.separated;
     j["steps"] = r.steps;
     j["dt_s"] = r.dt;
-    j["hertz_elastic_theory"] = {{"max_overlap_m", r.hertz.max_overlap},
+    j["hertz_elastic_theory"] = {{"applies", r.elastic},
+                                 {"max_overlap_m", r.hertz.max_overlap},
                                  {"max_normal_force_n", r.hertz.max_normal_force},
                                  {"contact_duration_s", r.hertz.contact_duration}};
     return j;

@@ -25,9 +25,19 @@ std::optional<double> mix(const Material& a, const Material& b, std::optional<do
 
 }  // namespace
 
-MaterialTable::MaterialTable(std::vector<Material> materials, const std::vector<MaterialPairOverride>& overrides)
-    : m_materials(std::move(materials)), m_n(m_materials.size()) {
+MaterialTable::MaterialTable(std::vector<Material> materials, const std::vector<MaterialPairOverride>& overrides,
+                             NormalDamping damping)
+    : m_materials(std::move(materials)), m_n(m_materials.size()), m_damping(damping) {
     m_pairs.resize(m_n * m_n);
+    // The no-tension mapping needs a small ODE solve; pairs often share e, so solve each e once.
+    std::vector<std::pair<double, double>> solved;
+    auto ratio = [&](double e) {
+        for (const auto& [ev, b] : solved)
+            if (ev == e) return b;
+        const double b = hertz_damping_ratio(e, damping);
+        solved.emplace_back(e, b);
+        return b;
+    };
     for (std::size_t a = 0; a < m_n; ++a) {
         for (std::size_t b = 0; b < m_n; ++b) {
             const Material& ma = m_materials[a];
@@ -58,10 +68,19 @@ MaterialTable::MaterialTable(std::vector<Material> materials, const std::vector<
                 if (o.rolling_friction) mur = o.rolling_friction;
             }
             const std::string pair_name = "'" + ma.name + "'-'" + mb.name + "'";
+            if (ma.rigid && mb.rigid) {
+                // Two rigid boundaries never interact; no coefficients are needed.
+                c.restitution = e.value_or(1.0);
+                c.damping_ratio = 0.0;
+                c.friction = mu.value_or(0.0);
+                c.rolling_friction = mur.value_or(0.0);
+                m_pairs[a * m_n + b] = c;
+                continue;
+            }
             if (!e) throw std::invalid_argument("no restitution for material pair " + pair_name);
             if (!mu) throw std::invalid_argument("no friction for material pair " + pair_name);
             c.restitution = *e;
-            c.damping_ratio = damping_ratio_from_restitution(*e);
+            c.damping_ratio = ratio(*e);
             c.friction = *mu;
             c.rolling_friction = mur.value_or(0.0);
             m_pairs[a * m_n + b] = c;

@@ -11,6 +11,7 @@
 // given; else, if one partner is rigid and leaves the value unset, the other partner's value; else the
 // arithmetic mean of the two materials' values (documented in docs/models/hertz_mindlin.md).
 #include "core/types.hpp"
+#include "physics/contact/normal_damping.hpp"
 
 #include <optional>
 #include <string>
@@ -45,7 +46,7 @@ struct PairCoefficients {
     double effective_youngs = 0.0;  ///< E* (Pa); infinite if both rigid
     double effective_shear = 0.0;   ///< G* (Pa)
     double restitution = 1.0;       ///< e
-    double damping_ratio = 0.0;     ///< -beta = -ln e / sqrt(ln^2 e + pi^2)  (>= 0)
+    double damping_ratio = 0.0;     ///< |beta| of the Hertz damping, mapped from e (normal_damping.hpp)
     double friction = 0.0;          ///< mu_s
     double rolling_friction = 0.0;  ///< mu_r
 };
@@ -55,17 +56,20 @@ class MaterialTable {
 public:
     MaterialTable() = default;
     /// Throws std::invalid_argument naming the pair if a coefficient cannot be determined.
-    MaterialTable(std::vector<Material> materials, const std::vector<MaterialPairOverride>& overrides);
+    MaterialTable(std::vector<Material> materials, const std::vector<MaterialPairOverride>& overrides,
+                  NormalDamping damping);
 
     const Material& material(MaterialIndex m) const { return m_materials[m]; }
     std::size_t size() const { return m_materials.size(); }
     const PairCoefficients& pair(MaterialIndex a, MaterialIndex b) const { return m_pairs[a * m_n + b]; }
+    NormalDamping damping() const { return m_damping; }
     std::optional<MaterialIndex> find(const std::string& name) const;
 
 private:
     std::vector<Material> m_materials;
     std::vector<PairCoefficients> m_pairs;
     std::size_t m_n = 0;
+    NormalDamping m_damping = NormalDamping::no_tension;
 };
 
 /// -ln e / sqrt(ln^2 e + pi^2): the damping ratio that the EDEM Hertz-Mindlin form maps from e.

@@ -59,6 +59,7 @@ struct CaseSpec {
     std::vector<MaterialPairOverride> material_pairs;
     TimeSpec time;
     HertzMindlin contact;
+    NormalDamping normal_damping = NormalDamping::no_tension;
     LimitsSpec limits;
     Vec3 gravity = Vec3::Zero();
     ImpactSpec impact;

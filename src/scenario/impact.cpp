@@ -113,6 +113,8 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
     ImpactResult res;
     res.dt = dt;
     res.hertz = hertz_prediction(pair);
+    const MaterialIndex other = s.wall_target ? s.wall_material : s.target.material;
+    res.elastic = mt.pair(s.projectile.material, other).restitution == 1.0;
     const double t_c_est = hertz_contact_duration(pair.effective_mass, pair.effective_radius,
                                                   pair.effective_youngs, std::max(pair.approach_speed, 1e-12));
     const double gap_time = pair.approach_speed > 0.0 ? s.gap / pair.approach_speed : 0.0;
@@ -162,6 +164,7 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
         return out;
     };
 
+    sim.refresh_forces();  // initialises the contact state sampled below
     const Vec3 v_rel0 = s.projectile.velocity - (s.wall_target ? Vec3::Zero() : s.target.velocity);
     ImpactSample prev = sample();
     if (s.time_series) res.series.push_back(prev);

@@ -14,16 +14,18 @@
 //   epsd (EDEM type C; Ai, Chen, Rotter & Ooi 2011): spring k_r = 2.25 S_n mu_r^2 R*^2 on the relative
 //   rolling rotation, limit mu_r R* |F_n^el|, viscous part eta_r 2 sqrt(I_r k_r) w_r while not at limit.
 //
-// Attractive tail: with `clip_attractive = false` (default, EDEM) the damped normal force may turn
-// slightly attractive just before separation and contact ends at d = 0; this reproduces e exactly.
-// With `clip_attractive = true` the total normal force is clipped at 0 (restitution then rises above
-// the input value; verification.md §1.2).
+// Attractive tail: with `clip_attractive = true` the total normal force is clipped at 0 (no tension);
+// with false (EDEM) it may turn slightly attractive just before separation. How beta is mapped from e
+// for each choice is in normal_damping.hpp; the default (no_tension) clips and solves beta so that
+// the restitution is exactly e. The Coulomb limit uses the compressive part of the normal force,
+// mu max(F_n, 0): an attractive tail carries no friction.
 //
 // Sign conventions: every vector result is the action on body i; body j receives -force.
 // History owned per contact: tangential spring displacement delta_t (m), rolling spring torque (N m).
 #include "core/types.hpp"
 #include "physics/material.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ob {
@@ -39,7 +41,13 @@ struct ContactHistory {
 struct ContactKinematics {
     double overlap = 0.0;               ///< d > 0 (m)
     Vec3 normal = Vec3::UnitZ();        ///< unit vector from j to i
-    Vec3 relative_velocity = Vec3::Zero();  ///< velocity of i's contact point minus j's (m/s)
+    Vec3 relative_velocity = Vec3::Zero();  ///< contact-point velocity of i minus j over the step (m/s)
+    /// The same at the end of the step, for the viscous terms. Velocity Verlet evaluates forces between
+    /// the two half kicks, when velocities are half a step old; the engine passes v + a dt/2 here so
+    /// the damping is second-order accurate (with the half-step value it is only first order).
+    Vec3 damping_velocity = Vec3::Zero();
+    Vec3 damping_angular_velocity_i = Vec3::Zero();  ///< end-of-step angular velocities (rad/s)
+    Vec3 damping_angular_velocity_j = Vec3::Zero();
     Vec3 lever_i = Vec3::Zero();        ///< contact point minus centre of i (m)
     Vec3 lever_j = Vec3::Zero();        ///< contact point minus centre of j (m); zero for walls
     Vec3 angular_velocity_i = Vec3::Zero();  ///< rad/s
@@ -61,7 +69,7 @@ struct ContactResponse {
 struct HertzMindlin {
     RollingModel rolling = RollingModel::none;
     double rolling_viscous_ratio = 0.0;  ///< eta_r of the EPSD model (dimensionless)
-    bool clip_attractive = false;
+    bool clip_attractive = true;
 
     /// Elastic normal force 4/3 E* sqrt(R*) d^{3/2} (N).
     static double normal_elastic_force(double e_star, double r_star, double overlap) {
@@ -84,7 +92,7 @@ struct HertzMindlin {
         // Normal.
         const double f_el = 4.0 / 3.0 * c.effective_youngs * sqrt_rd * d;
         const double s_n = 2.0 * c.effective_youngs * sqrt_rd;
-        const double v_n = k.relative_velocity.dot(n);
+        const double v_n = k.damping_velocity.dot(n);
         double f_damp = -damping_factor * c.damping_ratio * std::sqrt(s_n * k.effective_mass) * v_n;
         double f_n = f_el + f_damp;
         if (clip_attractive && f_n < 0.0) {
@@ -96,7 +104,8 @@ struct HertzMindlin {
         out.dissipation_power = -f_damp * v_n;
 
         // Tangential: rotate the history into the current tangent plane, keeping its magnitude.
-        const Vec3 v_t = k.relative_velocity - v_n * n;
+        const Vec3 v_t = k.relative_velocity - k.relative_velocity.dot(n) * n;
+        const Vec3 v_t_end = k.damping_velocity - v_n * n;
         Vec3& dt_hist = h.tangential;
         const double old_len2 = dt_hist.squaredNorm();
         if (old_len2 > 0.0) {
@@ -107,17 +116,17 @@ struct HertzMindlin {
         dt_hist += v_t * dt;
         const double s_t = 8.0 * c.effective_shear * sqrt_rd;
         const Vec3 f_t_spring = -s_t * dt_hist;
-        const Vec3 f_t_damp = -damping_factor * c.damping_ratio * std::sqrt(s_t * k.effective_mass) * v_t;
+        const Vec3 f_t_damp = -damping_factor * c.damping_ratio * std::sqrt(s_t * k.effective_mass) * v_t_end;
         Vec3 f_t = f_t_spring + f_t_damp;
-        const double f_t_max = c.friction * std::abs(f_n);
+        const double f_t_max = c.friction * std::max(f_n, 0.0);
         const double f_t_len2 = f_t.squaredNorm();
         if (f_t_len2 > f_t_max * f_t_max) {
             // Gross slip: force at the Coulomb limit along the trial direction, spring re-set to it.
             f_t *= f_t_max / std::sqrt(f_t_len2);
             dt_hist = s_t > 0.0 ? Vec3(-f_t / s_t) : Vec3(Vec3::Zero());
-            out.dissipation_power += -f_t.dot(v_t);
+            out.dissipation_power += -f_t.dot(v_t_end);
         } else {
-            out.dissipation_power += -f_t_damp.dot(v_t);
+            out.dissipation_power += -f_t_damp.dot(v_t_end);
         }
         out.elastic_energy += 0.5 * s_t * dt_hist.squaredNorm();
 
@@ -161,9 +170,11 @@ struct HertzMindlin {
                 m_total = m_k;
                 out.dissipation_power += -m_total.dot(w_r);
             } else {
-                const Vec3 m_d = -rolling_viscous_ratio * 2.0 * std::sqrt(k.rolling_inertia * k_r) * w_r;
+                Vec3 w_r_end = k.damping_angular_velocity_i - k.damping_angular_velocity_j;
+                w_r_end -= w_r_end.dot(n) * n;
+                const Vec3 m_d = -rolling_viscous_ratio * 2.0 * std::sqrt(k.rolling_inertia * k_r) * w_r_end;
                 m_total = m_k + m_d;
-                out.dissipation_power += -m_d.dot(w_r);
+                out.dissipation_power += -m_d.dot(w_r_end);
             }
             if (k_r > 0.0) out.elastic_energy += 0.5 * m_k.squaredNorm() / k_r;
             out.torque_i += m_total;

@@ -1,0 +1,194 @@
+// Config layer and CLI contract: bad input never crashes; each case gives exit code 2 and a message
+// naming the file, line and key (issue contract; verification.md §6 IN-1..n). --set overrides use
+// the same validation as the file.
+#include "cli/cli.hpp"
+#include "io/case_config.hpp"
+#include "io/config_reader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace ob;
+
+namespace {
+
+std::string example(const std::string& name) { return std::string(OREBREAK_SOURCE_DIR) + "/examples/" + name; }
+
+std::string read(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+struct CliResult {
+    int code;
+    std::string out, err;
+};
+
+CliResult cli(std::vector<std::string> args) {
+    args.insert(args.begin(), "orebreak");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    std::ostringstream out, err;
+    const int code = run_cli(static_cast<int>(argv.size()), argv.data(), out, err);
+    return {code, out.str(), err.str()};
+}
+
+std::string temp_case(const std::string& name, const std::string& text) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_config";
+    std::filesystem::create_directories(dir);
+    const auto path = dir / name;
+    std::ofstream(path) << text;
+    return path.string();
+}
+
+/// Replaces the first occurrence of `from` in the glass example with `to`.
+std::string glass_with(const std::string& from, const std::string& to) {
+    std::string text = read(example("chung_ooi/test1_glass.toml"));
+    const auto pos = text.find(from);
+    EXPECT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+    return text;
+}
+
+struct BadCase {
+    const char* name;
+    const char* from;
+    const char* to;
+    const char* key;      // must appear in the message
+    const char* message;  // must appear in the message
+};
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, ExitCode2NamingFileLineAndKey) {
+    const BadCase c = GetParam();
+    const std::string path = temp_case(std::string(c.name) + ".toml", glass_with(c.from, c.to));
+    for (const char* sub : {"run", "check"}) {
+        std::vector<std::string> args{sub, path};
+        if (std::string(sub) == "run")
+            args.insert(args.end(), {"--out", (std::filesystem::temp_directory_path() / "orebreak_bad").string()});
+        const CliResult r = cli(args);
+        EXPECT_EQ(r.code, 2) << r.err;
+        EXPECT_NE(r.err.find(path + ":"), std::string::npos) << r.err;  // file:line
+        EXPECT_NE(r.err.find(c.key), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Table, BadInput,
+    ::testing::Values(
+        BadCase{"unknown_key", "friction = 0.35", "friction = 0.35\nfriktion = 0.3", "materials[0].friktion", "unknown key"},
+        BadCase{"unknown_key_lists_valid", "steps_per_contact = 100", "step_per_contact = 100", "time.step_per_contact",
+                "steps_per_contact"},
+        BadCase{"wrong_type", "radius_m = 0.010", "radius_m = \"ten\"", "impact.projectile.radius_m", "expected a number"},
+        BadCase{"radius_zero", "radius_m = 0.010", "radius_m = 0.0", "impact.projectile.radius_m", "positive"},
+        BadCase{"radius_negative", "radius_m = 0.010", "radius_m = -0.01", "impact.projectile.radius_m", "positive"},
+        BadCase{"youngs_zero", "youngs_modulus_pa = 4.8e10", "youngs_modulus_pa = 0", "materials[0].youngs_modulus_pa",
+                "positive"},
+        BadCase{"youngs_negative", "youngs_modulus_pa = 4.8e10", "youngs_modulus_pa = -4.8e10",
+                "materials[0].youngs_modulus_pa", "positive"},
+        BadCase{"poisson_high", "poisson_ratio = 0.20", "poisson_ratio = 0.5", "materials[0].poisson_ratio", "(-1, 0.5)"},
+        BadCase{"poisson_low", "poisson_ratio = 0.20", "poisson_ratio = -1.0", "materials[0].poisson_ratio", "(-1, 0.5)"},
+        BadCase{"restitution_zero", "restitution = 1.0", "restitution = 0.0", "materials[0].restitution", "(0, 1]"},
+        BadCase{"restitution_high", "restitution = 1.0", "restitution = 1.2", "materials[0].restitution", "(0, 1]"},
+        BadCase{"nan", "density_kg_m3 = 2800.0", "density_kg_m3 = nan", "materials[0].density_kg_m3", "finite"},
+        BadCase{"overlap_at_start", "target = \"sphere\"", "target = \"sphere\"\ngap_m = -1e-4", "impact.gap_m", "overlap"},
+        BadCase{"dt_above_stable", "dt_s = \"auto\"", "dt_s = 1e-5", "time.dt_s",
+                "above the stable step"},
+        BadCase{"unknown_material", "material = \"glass\"", "material = \"glas\"", "impact.projectile.material",
+                "unknown material"},
+        BadCase{"unknown_scenario", "scenario = \"impact\"", "scenario = \"impakt\"", "scenario", "is not one of"},
+        BadCase{"missing_section", "[impact.target_sphere]", "[impact.target_ball]", "impact.target_sphere",
+                "missing"},
+        BadCase{"syntax_error", "radius_m = 0.010", "radius_m = = 0.010", "", "TOML syntax error"}));
+
+TEST(Config, ValidCaseChecksAndPrintsCriteria) {
+    const CliResult r = cli({"check", example("chung_ooi/test1_glass.toml")});
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("rayleigh"), std::string::npos);
+    EXPECT_NE(r.out.find("hertz_contact"), std::string::npos);
+    EXPECT_NE(r.out.find("chosen step"), std::string::npos);
+}
+
+TEST(Config, SetOverridesAreValidatedLikeTheFile) {
+    const std::string f = example("chung_ooi/test1_glass.toml");
+    const CaseSpec s = load_case(f, {"impact.projectile.radius_m=0.02", "materials.0.restitution=0.5"});
+    EXPECT_EQ(s.impact.projectile.radius, 0.02);
+    EXPECT_EQ(*s.materials[0].restitution, 0.5);
+    const CliResult bad = cli({"check", f, "--set", "impact.projectile.radius_m=-1"});
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--set"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("impact.projectile.radius_m"), std::string::npos) << bad.err;
+    const CliResult unknown = cli({"check", f, "--set", "time.bogus=1"});
+    EXPECT_EQ(unknown.code, 2);
+    EXPECT_NE(unknown.err.find("time.bogus"), std::string::npos) << unknown.err;
+    const CliResult str = cli({"check", f, "--set", "scenario=impakt"});  // unquoted string value
+    EXPECT_EQ(str.code, 2);
+    EXPECT_NE(str.err.find("impakt"), std::string::npos) << str.err;
+}
+
+TEST(Config, ForcedTimeStepIsAccepted) {
+    const std::string f = example("chung_ooi/test1_glass.toml");
+    const CliResult r = cli({"check", f, "--set", "time.dt_s=1e-6", "--set", "time.force_dt=true"});
+    EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST(Config, MissingAndBinaryFilesAreInputErrors) {
+    EXPECT_EQ(cli({"check", "/nonexistent/case.toml"}).code, 2);
+    const std::string bin = temp_case("binary.toml", std::string("scen\0\x01\x02ario", 11));
+    const CliResult r = cli({"run", bin});
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(bin), std::string::npos);
+    EXPECT_EQ(cli({"check", temp_case("empty.toml", "")}).code, 2);
+}
+
+TEST(Config, BadCommandLineIsExitCode2) {
+    EXPECT_EQ(cli({"run"}).code, 2);
+    EXPECT_EQ(cli({"frobnicate"}).code, 2);
+    EXPECT_EQ(cli({"run", example("chung_ooi/test1_glass.toml"), "--threads", "0"}).code, 2);
+    EXPECT_EQ(cli({"--help"}).code, 0);
+}
+
+// A run writes summary.json, config.resolved.toml and the time series; the resolved file is itself a
+// valid case that gives the same result.
+TEST(Config, RunWritesOutputsAndResolvedConfigRunsAgain) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_run";
+    std::filesystem::remove_all(dir);
+    const CliResult r = cli({"run", example("chung_ooi/test2_al_alloy.toml"), "--out", dir.string()});
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"summary.json", "config.resolved.toml", "impact_series.csv"})
+        EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    const std::string summary = read((dir / "summary.json").string());
+    for (const char* key : {"contact_duration_s", "max_overlap_m", "max_normal_force_n", "restitution_normal",
+                            "rebound_velocity_m_s", "rebound_angular_velocity_rad_s"})
+        EXPECT_NE(summary.find(key), std::string::npos) << key;
+    const auto dir2 = dir / "again";
+    const CliResult again = cli({"run", (dir / "config.resolved.toml").string(), "--out", dir2.string()});
+    ASSERT_EQ(again.code, 0) << again.err;
+    auto strip = [](std::string s) {  // wall time and file name differ
+        std::string out;
+        std::istringstream in(s);
+        for (std::string line; std::getline(in, line);)
+            if (line.find("wall_time_s") == std::string::npos && line.find("case_file") == std::string::npos)
+                out += line + "\n";
+        return out;
+    };
+    EXPECT_EQ(strip(summary), strip(read((dir2 / "summary.json").string())));
+}
+
+// Blow-up when a step far above the stable one is forced: exit code 3 and a message naming the cause.
+TEST(Config, ForcedUnstableStepIsANumericalFailure) {
+    const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out",
+                             (std::filesystem::temp_directory_path() / "orebreak_blowup").string(), "--set",
+                             "time.dt_s=2e-4", "--set", "time.force_dt=true"});
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_NE(r.err.find("time step"), std::string::npos) << r.err;
+}
+
+}  // namespace
