@@ -4,11 +4,14 @@
 add_library(orebreak_lib
   state/particle_store.cpp
   state/rigid_bodies.cpp
+  state/bond_store.cpp
   neighbor/verlet_list.cpp
   physics/material.cpp
   physics/contact/normal_damping.cpp
   integrate/time_step.cpp
   scenario/impact.cpp
+  scenario/bonding.cpp
+  analysis/bond_statistics.cpp
   io/config_reader.cpp
   io/case_config.cpp
   io/atomic_file.cpp

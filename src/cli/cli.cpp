@@ -28,16 +28,12 @@ struct CaseOptions {
 /// Chooses the step: the requested one if it is stable (or forced), else refuses; the stable one if
 /// none was requested.
 double choose_time_step(const CaseSpec& spec, const TimeStepReport& report) {
-    if (!spec.time.dt) return report.stable;
-    const double dt = *spec.time.dt;
-    if (dt > report.stable && !spec.time.force_dt) {
+    try {
+        return ob::choose_time_step(spec.time.dt, spec.time.force_dt, report);
+    } catch (const std::domain_error& e) {
         const SourceRef& s = spec.time.dt_source;
-        throw InputError(s.file, s.line, s.key,
-                         fmt::format("{:.4g} s is above the stable step {:.4g} s (governing criterion: {}); lower "
-                                     "it, use \"auto\", or set time.force_dt = true to run anyway",
-                                     dt, report.stable, report.governing));
+        throw InputError(s.file, s.line, s.key, e.what());
     }
-    return dt;
 }
 
 TimeStepReport time_step_report(const CaseSpec& spec, const MaterialTable& mt) {

@@ -22,6 +22,16 @@ void Simulation::add_wall(const PlaneWall& wall) {
     m_initialised = false;
 }
 
+void Simulation::set_bonds(BondStore bonds) {
+    m_bonds = std::move(bonds);
+    m_initialised = false;
+}
+
+void Simulation::add_external_load(const ExternalLoad& load) {
+    m_loads.push_back(load);
+    m_initialised = false;
+}
+
 void Simulation::set_hammer(const GuidedCylinder& hammer) {
     GuidedCylinder h = hammer;
     h.axis.normalize();
@@ -44,6 +54,19 @@ void Simulation::initialise() {
     m_boundary_power.assign(n, 0.0);
     m_hammer_axial.assign(n, 0.0);
     m_flags.assign(n, 0);
+    m_local_power.assign(n, 0.0);
+    m_bonds.index(m_particles);
+    const std::size_t nb = m_bonds.size();
+    m_bond_force.assign(nb, Vec3::Zero());
+    m_bond_torque_i.assign(nb, Vec3::Zero());
+    m_bond_torque_j.assign(nb, Vec3::Zero());
+    m_bond_energy.assign(nb, 0.0);
+    m_bond_dissipation.assign(nb, 0.0);
+    m_bond_sigma.assign(nb, 0.0);
+    m_bond_tau.assign(nb, 0.0);
+    m_bond_failed.assign(nb, BondFailure::none);
+    for (const ExternalLoad& l : m_loads)
+        if (l.particle >= n) throw std::invalid_argument("Simulation: external load on a missing particle");
     m_neighbors.build(m_particles);
     m_initialised = true;
     compute_forces(0.0);  // evaluate at t = 0 without advancing any contact history
@@ -87,6 +110,17 @@ void Simulation::step() {
                                            [&](std::size_t k) { return m_boundary_power[k]; });
     m_dissipated += (pair_diss + wall_diss) * dt;
     m_boundary_work += power * dt;
+    if (!m_bonds.id_a.empty())
+        m_dissipated_bond += dt * deterministic_sum(m_bond_dissipation.size(), threads, 0.0,
+                                                    [&](std::size_t k) { return m_bond_dissipation[k]; });
+    if (m_settings.local_damping > 0.0)
+        m_dissipated_local +=
+            dt * deterministic_sum(m_local_power.size(), threads, 0.0, [&](std::size_t k) { return m_local_power[k]; });
+    // Work of the external loads over the step (force times the step's mean velocity).
+    for (const ExternalLoad& l : m_loads) {
+        const std::size_t k = m_particles.index_of(l.particle);
+        m_boundary_work += dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
+    }
     check_state();
 }
 
@@ -122,9 +156,8 @@ void Simulation::drift() {
     const std::size_t n = p.size();
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads)
     for (std::size_t k = 0; k < n; ++k) {
-        if (!(p.dof_lock[k] & dof_lock_translation)) p.position[k] += dt * p.velocity[k];
-        if (!(p.dof_lock[k] & dof_lock_rotation))
-            p.orientation[k] = rotate_orientation(p.orientation[k], p.angular_velocity[k], dt);
+        p.position[k] += dt * p.velocity[k];  // locked particles move at their prescribed velocity
+        p.orientation[k] = rotate_orientation(p.orientation[k], p.angular_velocity[k], dt);
     }
     for (auto& w : m_walls) w.point += dt * w.velocity;
     if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
@@ -137,11 +170,13 @@ void Simulation::compute_forces(double history_dt) {
             compute_boundary_forces(law, history_dt);
         },
         m_settings.contact);
+    compute_bond_forces(history_dt);
 
     // Reduce onto particles in a fixed order: j-side pairs (ascending), i-side pairs, boundaries,
     // gravity. Each particle is written by one thread only.
     ParticleStore& p = m_particles;
     const VerletList& nl = m_neighbors;
+    const BondStore& bs = m_bonds;
     const std::size_t n = p.size();
     const Vec3 g = m_settings.gravity;
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads)
@@ -157,12 +192,31 @@ void Simulation::compute_forces(double history_dt) {
             f += m_pair_force[k];
             t += m_pair_torque_i[k];
         }
+        if (!bs.id_a.empty()) {
+            for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
+                const std::uint32_t k = bs.a_bonds[s];
+                f += m_bond_force[k];
+                t += m_bond_torque_i[k];
+            }
+            for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
+                const std::uint32_t k = bs.b_bonds[s];
+                f -= m_bond_force[k];
+                t += m_bond_torque_j[k];
+            }
+        }
         f += m_boundary_force[a];
         t += m_boundary_torque[a];
         f += p.mass[a] * g;
         p.force[a] = f;
         p.torque[a] = t;
     }
+
+    for (const ExternalLoad& l : m_loads) {
+        const std::size_t k = p.index_of(l.particle);
+        p.force[k] += l.force;
+        p.torque[k] += l.torque;
+    }
+    if (m_settings.local_damping > 0.0) apply_local_damping();
 
     if (m_hammer) {
         m_hammer_axial_force =
@@ -184,6 +238,7 @@ void Simulation::compute_pair_forces(const Law& law, double dt) {
     m_pair_energy.resize(np);
     m_pair_dissipation.resize(np);
     const MaterialTable& mt = m_materials;
+    const bool bond_only = m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0;
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads)
     for (std::size_t k = 0; k < np; ++k) {
         const std::uint32_t i = nl.pair_i[k];
@@ -194,6 +249,17 @@ void Simulation::compute_pair_forces(const Law& law, double dt) {
         const double rsum = ri + rj;
         const double dist2 = d.squaredNorm();
         if (dist2 >= rsum * rsum) {
+            nl.history[k] = ContactHistory{};
+            m_pair_force[k].setZero();
+            m_pair_torque_i[k].setZero();
+            m_pair_torque_j[k].setZero();
+            m_pair_overlap[k] = 0.0;
+            m_pair_normal_force[k] = 0.0;
+            m_pair_energy[k] = 0.0;
+            m_pair_dissipation[k] = 0.0;
+            continue;
+        }
+        if (bond_only && m_bonds.find_intact(i, j) >= 0) {
             nl.history[k] = ContactHistory{};
             m_pair_force[k].setZero();
             m_pair_torque_i[k].setZero();
@@ -334,6 +400,103 @@ void Simulation::compute_boundary_forces(const Law& law, double dt) {
     }
 }
 
+void Simulation::compute_bond_forces(double dt) {
+    BondStore& bs = m_bonds;
+    const std::size_t nb = bs.size();
+    if (nb == 0) return;
+    const ParticleStore& p = m_particles;
+    const ParallelBond law;
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < nb; ++k) {
+        m_bond_failed[k] = BondFailure::none;
+        if (!bs.intact[k]) continue;  // results were zeroed when it broke
+        const std::uint32_t i = bs.index_a[k];
+        const std::uint32_t j = bs.index_b[k];
+        const Vec3 d = p.position[i] - p.position[j];
+        const double dist = d.norm();
+        BondKinematics kin;
+        kin.normal = d / dist;
+        // Contact point: the middle of the gap (or of the overlap) on the line of centres.
+        const double gap = dist - p.radius[i] - p.radius[j];
+        kin.lever_i = -(p.radius[i] + 0.5 * gap) * kin.normal;
+        kin.lever_j = (p.radius[j] + 0.5 * gap) * kin.normal;
+        const Vec3& wi = p.angular_velocity[i];
+        const Vec3& wj = p.angular_velocity[j];
+        kin.relative_velocity = (p.velocity[i] + wi.cross(kin.lever_i)) - (p.velocity[j] + wj.cross(kin.lever_j));
+        kin.relative_angular_velocity = wi - wj;
+        kin.mean_angular_velocity = 0.5 * (wi + wj);
+        const Vec3& wie = m_angular_velocity_end[i];
+        const Vec3& wje = m_angular_velocity_end[j];
+        kin.damping_velocity =
+            (m_velocity_end[i] + wie.cross(kin.lever_i)) - (m_velocity_end[j] + wje.cross(kin.lever_j));
+        kin.damping_angular_velocity = wie - wje;
+        kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        kin.effective_inertia = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
+        const BondResponse r = law.respond(kin, bs.params[k], bs.state[k], dt);
+        m_bond_sigma[k] = r.tensile_stress;
+        m_bond_tau[k] = r.shear_stress;
+        m_bond_failed[k] = r.failure;
+        m_bond_force[k] = r.force;
+        m_bond_torque_i[k] = r.torque_i;
+        m_bond_torque_j[k] = r.torque_j;
+        m_bond_energy[k] = r.failure == BondFailure::none ? r.elastic_energy : 0.0;
+        m_bond_dissipation[k] = r.dissipation_power;
+    }
+    // Breaks, in bond order (deterministic): mark, log, and book the released strain energy.
+    for (std::size_t k = 0; k < nb; ++k) {
+        if (m_bond_failed[k] == BondFailure::none) continue;
+        // The state still holds the forces at the break: that strain energy leaves with the bond.
+        const double released = ParallelBond::strain_energy(bs.params[k], bs.state[k]);
+        bs.intact[k] = 0;
+        bs.failure[k] = m_bond_failed[k];
+        bs.broken_time[k] = m_time + dt;
+        m_bond_released += released;
+        const std::uint32_t i = bs.index_a[k];
+        const std::uint32_t j = bs.index_b[k];
+        const Vec3 n = (p.position[i] - p.position[j]).normalized();
+        const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
+        BondBreakEvent e;
+        e.time = m_time + dt;
+        e.step = m_steps + 1;
+        e.bond = static_cast<std::uint32_t>(k);
+        e.id_a = bs.id_a[k];
+        e.id_b = bs.id_b[k];
+        e.mode = m_bond_failed[k];
+        e.tensile_stress = m_bond_sigma[k];
+        e.shear_stress = m_bond_tau[k];
+        e.energy_released = released;
+        e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * n;
+        bs.breaks.push_back(e);
+    }
+}
+
+void Simulation::apply_local_damping() {
+    // Cundall's local damping: each force and torque component is reduced by alpha |F| opposite to the
+    // velocity component. Dissipated power: alpha sum |F_c| |v_c|.
+    ParticleStore& p = m_particles;
+    const double alpha = m_settings.local_damping;
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < n; ++k) {
+        double power = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            const double v = m_velocity_end[k][c];
+            const double w = m_angular_velocity_end[k][c];
+            const double fd = alpha * std::abs(p.force[k][c]);
+            const double td = alpha * std::abs(p.torque[k][c]);
+            if (v != 0.0) {
+                p.force[k][c] -= std::copysign(fd, v);
+                power += fd * std::abs(v);
+            }
+            if (w != 0.0) {
+                p.torque[k][c] -= std::copysign(td, w);
+                power += td * std::abs(w);
+            }
+        }
+        m_local_power[k] = power;
+    }
+}
+
 void Simulation::check_state() const {
     const ParticleStore& p = m_particles;
     const std::size_t n = p.size();
@@ -420,7 +583,12 @@ EnergyLedger Simulation::energy() const {
         e.hammer_kinetic = 0.5 * m_hammer->mass * m_hammer->velocity * m_hammer->velocity;
         e.gravitational += -m_hammer->mass * g.dot(m_hammer->base_centre);
     }
+    e.bond_elastic =
+        deterministic_sum(m_bond_energy.size(), th, 0.0, [&](std::size_t k) { return m_bond_energy[k]; });
     e.dissipated_contact = m_dissipated;
+    e.dissipated_bond = m_dissipated_bond;
+    e.dissipated_local = m_dissipated_local;
+    e.bond_energy_released = m_bond_released;
     e.boundary_work = m_boundary_work;
     return e;
 }

@@ -14,7 +14,9 @@
 #include "core/types.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "physics/contact/hertz_mindlin.hpp"
+#include "physics/bond/parallel_bond.hpp"
 #include "physics/material.hpp"
+#include "state/bond_store.hpp"
 #include "state/particle_store.hpp"
 #include "state/rigid_bodies.hpp"
 
@@ -28,6 +30,12 @@ namespace ob {
 /// Runtime choice of the contact law; visited once per loop, never per pair.
 using ContactLaw = std::variant<HertzMindlin>;
 
+/// What a bonded pair does when its spheres also overlap.
+enum class BondedContact {
+    additive,   ///< the contact law acts in addition to the bond (EDEM "Hertz-Mindlin with bonding")
+    bond_only,  ///< the contact law is suppressed while the bond is intact (LAMMPS BPM special bonds)
+};
+
 struct SimulationSettings {
     double dt = 0.0;                ///< time step (s)
     Vec3 gravity = Vec3::Zero();    ///< m/s^2
@@ -37,6 +45,17 @@ struct SimulationSettings {
     Vec3 domain_lo = Vec3::Constant(-1e30);  ///< particles must stay inside [domain_lo, domain_hi] (m)
     Vec3 domain_hi = Vec3::Constant(1e30);
     double max_overlap_ratio = 0.25;  ///< overlap / smaller radius that counts as a blow-up
+    BondedContact bonded_contact = BondedContact::additive;
+    /// Cundall's non-viscous local damping alpha in [0, 1): F_i -= alpha |F_i| sign(v_i) per component
+    /// (quasi-static relaxation only; 0 for dynamics).
+    double local_damping = 0.0;
+};
+
+/// A constant external force and torque on one particle (N, N m).
+struct ExternalLoad {
+    ParticleId particle = 0;
+    Vec3 force = Vec3::Zero();
+    Vec3 torque = Vec3::Zero();
 };
 
 /// Energies at one instant and dissipation accumulated since the start (J).
@@ -46,13 +65,18 @@ struct EnergyLedger {
     double gravitational = 0.0;  ///< -m g . x summed over particles and hammer (zero at the origin)
     double contact_elastic = 0.0;
     double hammer_kinetic = 0.0;
+    double bond_elastic = 0.0;        ///< strain energy of the intact bonds
     double dissipated_contact = 0.0;  ///< damping, friction and rolling resistance, accumulated
-    double boundary_work = 0.0;       ///< work done on the particles by moving walls, accumulated
+    double dissipated_bond = 0.0;     ///< bond damping, accumulated
+    double dissipated_local = 0.0;    ///< local (Cundall) damping, accumulated
+    double bond_energy_released = 0.0;  ///< strain energy the bonds held when they broke, accumulated
+    double boundary_work = 0.0;       ///< work done on the particles by moving walls and loads, accumulated
 
     /// Total mechanical energy plus what has left it; constant for a closed system.
     double balance() const {
-        return kinetic_translational + kinetic_rotational + gravitational + contact_elastic + hammer_kinetic +
-               dissipated_contact - boundary_work;
+        return kinetic_translational + kinetic_rotational + gravitational + contact_elastic + bond_elastic +
+               hammer_kinetic + dissipated_contact + dissipated_bond + dissipated_local + bond_energy_released -
+               boundary_work;
     }
 };
 
@@ -69,6 +93,9 @@ public:
 
     void add_wall(const PlaneWall& wall);
     void set_hammer(const GuidedCylinder& hammer);
+    /// Installs the bonds (their ends are particle ids of this simulation).
+    void set_bonds(BondStore bonds);
+    void add_external_load(const ExternalLoad& load);
 
     /// Advances one time step (initialises forces on the first call).
     void step();
@@ -83,6 +110,13 @@ public:
     const std::vector<PlaneWall>& walls() const { return m_walls; }
     const std::optional<GuidedCylinder>& hammer() const { return m_hammer; }
     const VerletList& neighbors() const { return m_neighbors; }
+    const BondStore& bonds() const { return m_bonds; }
+    /// Per-bond results of the last evaluation (zero for broken bonds).
+    const std::vector<Vec3>& bond_force() const { return m_bond_force; }
+    const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
+    const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
+    /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
+    ParticleStore& particles_for_setup() { m_initialised = false; return m_particles; }
 
     /// Contact force of the particles on the hammer along its axis at the last step (N).
     double hammer_axial_force() const { return m_hammer_axial_force; }
@@ -109,6 +143,8 @@ private:
     void compute_pair_forces(const Law& law, double dt);
     template <class Law>
     void compute_boundary_forces(const Law& law, double dt);
+    void compute_bond_forces(double dt);
+    void apply_local_damping();
     void half_kick();
     void predict_end_velocities(double dt);
     void drift();
@@ -149,6 +185,21 @@ private:
     std::vector<double> m_hammer_axial;    // per-particle axial force on the hammer
     double m_hammer_axial_force = 0.0;
     double m_hammer_acceleration = 0.0;
+
+    BondStore m_bonds;
+    std::vector<ExternalLoad> m_loads;
+    std::vector<Vec3> m_bond_force;
+    std::vector<Vec3> m_bond_torque_i;
+    std::vector<Vec3> m_bond_torque_j;
+    std::vector<double> m_bond_energy;
+    std::vector<double> m_bond_dissipation;
+    std::vector<double> m_bond_sigma;
+    std::vector<double> m_bond_tau;
+    std::vector<BondFailure> m_bond_failed;  // this step's failures, processed in bond order
+    std::vector<double> m_local_power;       // per particle, local damping
+    double m_dissipated_bond = 0.0;
+    double m_dissipated_local = 0.0;
+    double m_bond_released = 0.0;
 
     double m_dissipated = 0.0;
     double m_boundary_work = 0.0;

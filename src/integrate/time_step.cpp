@@ -1,8 +1,14 @@
 #include "integrate/time_step.hpp"
 
 #include "core/types.hpp"
+#include "state/bond_store.hpp"
+#include "state/particle_store.hpp"
 
+#include <algorithm>
+#include <cstdio>
+#include <stdexcept>
 #include <cmath>
+#include <vector>
 
 namespace ob {
 
@@ -15,6 +21,55 @@ double hertz_contact_duration(double effective_mass, double effective_radius, do
     if (impact_speed <= 0.0) return std::numeric_limits<double>::infinity();
     const double m2 = effective_mass * effective_mass;
     return 2.87 * std::pow(m2 / (effective_radius * effective_youngs * effective_youngs * impact_speed), 0.2);
+}
+
+BondStepLimits bond_time_step_limits(const ParticleStore& p, const BondStore& b) {
+    const std::size_t n = p.size();
+    std::vector<double> k_trans(n, 0.0), k_rot(n, 0.0);
+    for (std::size_t k = 0; k < b.size(); ++k) {
+        if (!b.intact[k]) continue;
+        const BondParameters& q = b.params[k];
+        const std::size_t i = p.index_of(b.id_a[k]);
+        const std::size_t j = p.index_of(b.id_b[k]);
+        const double kn = q.normal_stiffness * q.area();
+        const double kt = q.shear_stiffness * q.area();
+        const double k_moment = std::max(q.normal_stiffness * q.bending_inertia(), q.shear_stiffness * q.polar_inertia());
+        const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
+        const double ri = p.radius[i] + 0.5 * gap;
+        const double rj = p.radius[j] + 0.5 * gap;
+        k_trans[i] += std::max(kn, kt);
+        k_trans[j] += std::max(kn, kt);
+        k_rot[i] += k_moment + kt * ri * ri;
+        k_rot[j] += k_moment + kt * rj * rj;
+    }
+    BondStepLimits out;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (k_trans[i] > 0.0) out.translational = std::min(out.translational, std::sqrt(2.0 * p.mass[i] / k_trans[i]));
+        if (k_rot[i] > 0.0) out.rotational = std::min(out.rotational, std::sqrt(2.0 * p.inertia[i] / k_rot[i]));
+    }
+    return out;
+}
+
+void add_bond_criteria(TimeStepReport& r, const ParticleStore& p, const BondStore& b) {
+    const BondStepLimits l = bond_time_step_limits(p, b);
+    if (std::isfinite(l.translational))
+        r.criteria.push_back({"bond_translational", l.translational, "min sqrt(2 m / sum k), Gershgorin"});
+    if (std::isfinite(l.rotational))
+        r.criteria.push_back({"bond_rotational", l.rotational, "min sqrt(2 I / sum k_rot), Gershgorin"});
+    finalise(r);
+}
+
+double choose_time_step(std::optional<double> requested, bool force, const TimeStepReport& report) {
+    if (!requested) return report.stable;
+    if (*requested > report.stable && !force) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "%.4g s is above the stable step %.4g s (governing criterion: %s); lower it, use \"auto\", "
+                      "or set time.force_dt = true to run anyway",
+                      *requested, report.stable, report.governing.c_str());
+        throw std::domain_error(buf);
+    }
+    return *requested;
 }
 
 void finalise(TimeStepReport& r) {

@@ -6,6 +6,7 @@
 //   Bond/spring (Gershgorin): min_i sqrt(2 m_i / sum_j K_ij), and the rotational analogue
 // The stable step is  safety * min(rayleigh_fraction * T_R, t_c / steps_per_contact, bond criteria).
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,25 @@ struct TimeStepReport {
     double stable = std::numeric_limits<double>::infinity();  ///< safety * min(criteria)
     std::string governing;                                      ///< name of the smallest criterion
 };
+
+class ParticleStore;
+class BondStore;
+
+/// Gershgorin bounds of the bonded network (verification.md §5), over intact bonds:
+///   translational  min_i sqrt(2 m_i / sum_b max(S_n, S_t) A)
+///   rotational     min_i sqrt(2 I_i / sum_b [max(S_n I_b, S_t J_b) + S_t A r_i^2]),  r_i = lever to the contact
+/// Infinite when no particle has a bond.
+struct BondStepLimits {
+    double translational = std::numeric_limits<double>::infinity();
+    double rotational = std::numeric_limits<double>::infinity();
+};
+BondStepLimits bond_time_step_limits(const ParticleStore& particles, const BondStore& bonds);
+/// Adds the two bond criteria to a report (no-op without intact bonds).
+void add_bond_criteria(TimeStepReport& report, const ParticleStore& particles, const BondStore& bonds);
+
+/// The step a run uses: the requested one if given (refused with std::domain_error when above the
+/// stable step, unless forced), else the stable one.
+double choose_time_step(std::optional<double> requested, bool force, const TimeStepReport& report);
 
 /// Fills `stable` and `governing` from the criteria.
 void finalise(TimeStepReport& r);

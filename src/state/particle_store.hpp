@@ -14,8 +14,8 @@ namespace ob {
 /// Degrees of freedom that the integrator leaves untouched for a particle.
 enum DofLock : std::uint8_t {
     dof_free = 0,
-    dof_lock_translation = 1,  ///< position and velocity held (velocity kept at its prescribed value)
-    dof_lock_rotation = 2,     ///< orientation and angular velocity held
+    dof_lock_translation = 1,  ///< velocity held at its prescribed value (zero: the particle is clamped)
+    dof_lock_rotation = 2,     ///< angular velocity held at its prescribed value
 };
 
 struct ParticleInit {

@@ -63,7 +63,7 @@ struct ContactResponse {
     Vec3 torque_j = Vec3::Zero();  ///< torque on j about its centre (N m)
     double normal_force = 0.0;     ///< signed total normal force (N), > 0 repulsive
     double elastic_energy = 0.0;   ///< stored energy of the springs (J)
-    double dissipation_power = 0.0;  ///< rate of energy dissipation (W), >= 0
+    double dissipation_power = 0.0;  ///< rate of dissipation (W); >= 0 except in damped slip, see respond()
 };
 
 struct HertzMindlin {
@@ -113,6 +113,7 @@ struct HertzMindlin {
             const double new_len2 = dt_hist.squaredNorm();
             if (new_len2 > 0.0) dt_hist *= std::sqrt(old_len2 / new_len2);
         }
+        const Vec3 rotated = dt_hist;
         dt_hist += v_t * dt;
         const double s_t = 8.0 * c.effective_shear * sqrt_rd;
         const Vec3 f_t_spring = -s_t * dt_hist;
@@ -122,9 +123,20 @@ struct HertzMindlin {
         const double f_t_len2 = f_t.squaredNorm();
         if (f_t_len2 > f_t_max * f_t_max) {
             // Gross slip: force at the Coulomb limit along the trial direction, spring re-set to it.
+            const Vec3 trial = dt_hist;
             f_t *= f_t_max / std::sqrt(f_t_len2);
             dt_hist = s_t > 0.0 ? Vec3(-f_t / s_t) : Vec3(Vec3::Zero());
-            out.dissipation_power += -f_t.dot(v_t_end);
+            // Dissipation over the step = work done on the contact minus the change of spring energy,
+            //   -F_t . v_t dt - S_t/2 (|d_new|^2 - |d_rot|^2)
+            //     = -F_t . (d_trial - d_new) + S_t/2 |d_new - d_rot|^2     (d_rot: history before v_t dt),
+            // written in the second form, which is >= 0 term by term when the trial force is the spring
+            // alone. (-F_t . v_t alone misses the energy the spring releases when the limit drops or the
+            // motion reverses, and turns negative even without damping.) With damping in the trial, the
+            // re-set can load the spring beyond the displacement (MUSEN's reset creates that energy), by
+            // at most |F_t| c_t |v_t| / S_t per step; the ledger then shows it as negative dissipation.
+            if (dt > 0.0)
+                out.dissipation_power +=
+                    (-f_t.dot(trial - dt_hist) + 0.5 * s_t * (dt_hist - rotated).squaredNorm()) / dt;
         } else {
             out.dissipation_power += -f_t_damp.dot(v_t_end);
         }
@@ -161,14 +173,20 @@ struct HertzMindlin {
                 const double new2 = m_k.squaredNorm();
                 if (new2 > 0.0) m_k *= std::sqrt(old2 / new2);
             }
+            const Vec3 m_rotated = m_k;
             m_k -= k_r * w_r * dt;
             const double m_max = c.rolling_friction * r_r * f_el;
             const double len2 = m_k.squaredNorm();
             Vec3 m_total;
             if (len2 > m_max * m_max) {
+                const Vec3 trial = m_k;
                 m_k *= m_max / std::sqrt(len2);
                 m_total = m_k;
-                out.dissipation_power += -m_total.dot(w_r);
+                // As for sliding: work done minus the change of spring energy, >= 0 term by term since
+                // the spring is scaled along its trial (no viscous part in the trial).
+                if (dt > 0.0)
+                    out.dissipation_power +=
+                        (m_k.dot(trial - m_k) + 0.5 * (m_k - m_rotated).squaredNorm()) / (k_r * dt);
             } else {
                 Vec3 w_r_end = k.damping_angular_velocity_i - k.damping_angular_velocity_j;
                 w_r_end -= w_r_end.dot(n) * n;

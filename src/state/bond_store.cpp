@@ -1,0 +1,59 @@
+#include "state/bond_store.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace ob {
+
+std::uint32_t BondStore::add(ParticleId a, ParticleId b, const BondParameters& p) {
+    if (a == b) throw std::invalid_argument("BondStore::add: a bond needs two particles");
+    id_a.push_back(std::min(a, b));
+    id_b.push_back(std::max(a, b));
+    params.push_back(p);
+    state.push_back(BondState{});
+    intact.push_back(1);
+    failure.push_back(BondFailure::none);
+    broken_time.push_back(0.0);
+    return static_cast<std::uint32_t>(id_a.size() - 1);
+}
+
+std::size_t BondStore::intact_count() const {
+    return static_cast<std::size_t>(std::count(intact.begin(), intact.end(), std::uint8_t{1}));
+}
+
+void BondStore::index(const ParticleStore& p) {
+    const std::size_t nb = size();
+    const std::size_t n = p.size();
+    index_a.resize(nb);
+    index_b.resize(nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+        if (id_a[k] >= n || id_b[k] >= n) throw std::out_of_range("BondStore::index: bond to a missing particle");
+        index_a[k] = static_cast<std::uint32_t>(p.index_of(id_a[k]));
+        index_b[k] = static_cast<std::uint32_t>(p.index_of(id_b[k]));
+    }
+    auto csr = [&](const std::vector<std::uint32_t>& end, std::vector<std::uint32_t>& begin,
+                   std::vector<std::uint32_t>& list) {
+        begin.assign(n + 1, 0);
+        for (std::size_t k = 0; k < nb; ++k) ++begin[end[k] + 1];
+        for (std::size_t q = 0; q < n; ++q) begin[q + 1] += begin[q];
+        list.resize(nb);
+        std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+        for (std::size_t k = 0; k < nb; ++k) list[fill[end[k]]++] = static_cast<std::uint32_t>(k);
+    };
+    csr(index_a, a_begin, a_bonds);
+    csr(index_b, b_begin, b_bonds);
+}
+
+std::int64_t BondStore::find_intact(std::uint32_t p, std::uint32_t q) const {
+    for (std::uint32_t s = a_begin[p]; s < a_begin[p + 1]; ++s) {
+        const std::uint32_t k = a_bonds[s];
+        if (index_b[k] == q && intact[k]) return k;
+    }
+    for (std::uint32_t s = b_begin[p]; s < b_begin[p + 1]; ++s) {
+        const std::uint32_t k = b_bonds[s];
+        if (index_a[k] == q && intact[k]) return k;
+    }
+    return -1;
+}
+
+}  // namespace ob

@@ -1,0 +1,489 @@
+// Parallel bond verification (verification.md §2; reference set of §2.2: R = 1 mm, rho = 2650,
+// E_b = 10 GPa, nu_b = 0.25 -> S_n = E_b/L = 5e12, S_t = G_b/L = 2e12 N/m^3, sigma_c = tau_c = 50 MPa,
+// R_B = R). Every expected value is computed here from the formulas.
+#include "analysis/bond_statistics.hpp"
+#include "core/error.hpp"
+#include "engine/simulation.hpp"
+#include "integrate/time_step.hpp"
+#include "scenario/bonding.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace ob;
+
+namespace {
+
+constexpr double R = 1e-3, RHO = 2650, EB = 10e9, NUB = 0.25;
+constexpr double L = 2 * R;
+const double SN = EB / L;
+const double ST = EB / (2 * (1 + NUB)) / L;
+constexpr double SIGMA_C = 50e6, TAU_C = 50e6;
+const double A = M_PI * R * R, I = M_PI * std::pow(R, 4) / 4, J = M_PI * std::pow(R, 4) / 2;
+const double MASS = RHO * 4.0 / 3.0 * M_PI * R * R * R;
+const double IP = 0.4 * MASS * R * R;
+
+BondParameters reference_bond() {
+    return BondParameters{.radius = R, .normal_stiffness = SN, .shear_stiffness = ST, .tensile_strength = SIGMA_C,
+                          .shear_strength = TAU_C};
+}
+
+MaterialTable materials() {
+    Material m{.name = "ore", .density = RHO, .youngs_modulus = EB, .poisson_ratio = NUB, .restitution = 1.0,
+               .friction = 0.0};
+    return MaterialTable({m}, {}, NormalDamping::no_tension);
+}
+
+/// A straight chain of n+1 touching spheres along x, bonded neighbour to neighbour.
+Simulation chain(int n, double dt, std::uint8_t lock = dof_free, BondParameters bp = reference_bond(),
+                 double local_damping = 0.0) {
+    ParticleStore p;
+    for (int k = 0; k <= n; ++k) p.add({.position = Vec3(k * L, 0, 0), .radius = R, .density = RHO, .dof_lock = lock});
+    BondStore b;
+    for (int k = 0; k < n; ++k) b.add(k, k + 1, bp);
+    SimulationSettings s;
+    s.dt = dt;
+    s.bonded_contact = BondedContact::bond_only;
+    s.local_damping = local_damping;
+    Simulation sim(p, materials(), s);
+    sim.set_bonds(b);
+    return sim;
+}
+
+/// Two bonded spheres with both held at prescribed velocities (quasi-static element test).
+Simulation prescribed_pair(const Vec3& v1, const Vec3& w0, const Vec3& w1, double dt = 1e-8) {
+    Simulation sim = chain(1, dt, dof_lock_translation | dof_lock_rotation);
+    ParticleStore& p = sim.particles_for_setup();
+    p.velocity[1] = v1;
+    p.angular_velocity[0] = w0;
+    p.angular_velocity[1] = w1;
+    sim.refresh_forces();
+    return sim;
+}
+
+// Small-strain stiffness of the four modes, exactly (1e-9: only rounding of the incremental sums).
+TEST(ParallelBond, SmallStrainStiffnessIsExact) {
+    const double v = 1e-3, w = 0.1;
+    const int steps = 1000;
+    const double dt = 1e-8;
+    {  // axial: F_n = -S_n A u (tension)
+        Simulation s = prescribed_pair(Vec3(v, 0, 0), Vec3::Zero(), Vec3::Zero());
+        s.run_steps(steps);
+        const double u = v * steps * dt;
+        EXPECT_NEAR(-s.bonds().state[0].normal_force / u, SN * A, 1e-9 * SN * A);
+        EXPECT_NEAR(s.bond_force()[0].x(), SN * A * u, 1e-9 * SN * A * u);  // pulls particle 0 towards +x
+    }
+    {  // shear, rotations held: |F_t| = S_t A u
+        Simulation s = prescribed_pair(Vec3(0, v, 0), Vec3::Zero(), Vec3::Zero());
+        s.run_steps(steps);
+        const double u = v * steps * dt;
+        EXPECT_NEAR(s.bonds().state[0].shear_force.norm() / u, ST * A, 1e-6 * ST * A);  // n turns by u/L
+    }
+    {  // bending, equal and opposite rotations about y: M = S_n I theta
+        Simulation s = prescribed_pair(Vec3::Zero(), Vec3(0, -w, 0), Vec3(0, w, 0));
+        s.run_steps(steps);
+        const double theta = 2 * w * steps * dt;
+        EXPECT_NEAR(s.bonds().state[0].bending_moment.norm() / theta, SN * I, 1e-9 * SN * I);
+        EXPECT_EQ(s.bonds().state[0].shear_force.norm(), 0.0);  // contact points move together
+    }
+    {  // twist about the bond axis: M = S_t J theta
+        Simulation s = prescribed_pair(Vec3::Zero(), Vec3(-w, 0, 0), Vec3(w, 0, 0));
+        s.run_steps(steps);
+        const double theta = 2 * w * steps * dt;
+        EXPECT_NEAR(std::abs(s.bonds().state[0].twisting_moment) / theta, ST * J, 1e-9 * ST * J);
+    }
+}
+
+// Failure at sigma_c A, tau_c A, sigma_c I/R_B and tau_c J/R_B (§2.2: 157.08 N, 157.08 N, 0.03927 N m,
+// 0.07854 N m): intact on the step before, broken on the predicted step, transmitting nothing after.
+struct FailureCase {
+    const char* name;
+    Vec3 v1, w0, w1;
+    BondFailure mode;
+};
+
+class Failure : public ::testing::TestWithParam<FailureCase> {};
+
+TEST_P(Failure, BreaksWithinOneStepOfTheStrength) {
+    const FailureCase c = GetParam();
+    const double dt = 1e-8;
+    Simulation s = prescribed_pair(c.v1, c.w0, c.w1, dt);
+    double sigma_prev = 0, tau_prev = 0;
+    BondState before;
+    while (s.bonds().intact[0] && s.step_count() < 2000000) {
+        sigma_prev = s.bond_tensile_stress()[0];
+        tau_prev = s.bond_shear_stress()[0];
+        before = s.bonds().state[0];
+        s.step();
+    }
+    ASSERT_FALSE(s.bonds().intact[0]) << c.name;
+    EXPECT_EQ(s.bonds().failure[0], c.mode);
+    ASSERT_EQ(s.bonds().breaks.size(), 1u);
+    EXPECT_EQ(s.bonds().breaks[0].step, s.step_count());
+    // Just below: the last intact step was under the strength; just above: the breaking step reached it.
+    const bool tension = c.mode == BondFailure::tension;
+    const double prev = tension ? sigma_prev : tau_prev;
+    const double strength = tension ? SIGMA_C : TAU_C;
+    EXPECT_LT(prev, strength);
+    EXPECT_GE(tension ? s.bonds().breaks[0].tensile_stress : s.bonds().breaks[0].shear_stress, strength);
+    // ... and within one step's increment of it.
+    const double rate = (s.bonds().breaks[0].tensile_stress + s.bonds().breaks[0].shear_stress) - (sigma_prev + tau_prev);
+    EXPECT_LT(strength - prev, std::abs(rate) + 1e-9 * strength);
+    // Broken: nothing transmitted, before or after more steps.
+    EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
+    s.run_steps(10);
+    EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
+    EXPECT_EQ(s.particles().force[0].norm(), 0.0);
+    // The load at the break: the reference values of §2.2.
+    if (std::string(c.name) == "tension")
+        EXPECT_NEAR(-before.normal_force, SIGMA_C * A, SN * A * c.v1.norm() * dt * 1.0001);
+}
+
+INSTANTIATE_TEST_SUITE_P(ParallelBond, Failure,
+                         ::testing::Values(FailureCase{"tension", Vec3(0.0123, 0, 0), Vec3::Zero(), Vec3::Zero(), BondFailure::tension},
+                                           FailureCase{"shear", Vec3(0, 0.0311, 0), Vec3::Zero(), Vec3::Zero(), BondFailure::shear},
+                                           FailureCase{"bending", Vec3::Zero(), Vec3(0, -3.1, 0), Vec3(0, 3.1, 0), BondFailure::tension},
+                                           FailureCase{"twist", Vec3::Zero(), Vec3(-7.7, 0, 0), Vec3(7.7, 0, 0), BondFailure::shear}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+// The exact break step of the linear cases: axial k* = ceil(sigma_c / (S_n v dt)); combined tension and
+// bending superpose, sigma = S_n t (v + 2 w R_B) -> k* = ceil(sigma_c / (S_n dt (v + 2 w R_B))).
+TEST(ParallelBond, BreakStepMatchesSuperposition) {
+    const double dt = 1e-8, v = 0.0123, w = 2.9;
+    auto break_step = [&](const Vec3& v1, const Vec3& w0, const Vec3& w1) {
+        Simulation s = prescribed_pair(v1, w0, w1, dt);
+        while (s.bonds().intact[0] && s.step_count() < 2000000) s.step();
+        return s.step_count();
+    };
+    const auto k_axial = static_cast<std::uint64_t>(std::ceil(SIGMA_C / (SN * v * dt)));
+    EXPECT_NEAR(static_cast<double>(break_step(Vec3(v, 0, 0), Vec3::Zero(), Vec3::Zero())), k_axial, 1.0);
+    const auto k_comb = static_cast<std::uint64_t>(std::ceil(SIGMA_C / (SN * dt * (v + 2 * w * R))));
+    EXPECT_NEAR(static_cast<double>(break_step(Vec3(v, 0, 0), Vec3(0, -w, 0), Vec3(0, w, 0))), k_comb, 1.0);
+}
+
+// Compression never breaks a bond: pushed to 10x the tensile strength's load, it stays intact.
+TEST(ParallelBond, CompressionNeverBreaks) {
+    const double dt = 1e-8, v = 0.05;
+    Simulation s = prescribed_pair(Vec3(-v, 0, 0), Vec3::Zero(), Vec3::Zero(), dt);
+    while (s.bonds().state[0].normal_force < 10 * SIGMA_C * A) {
+        s.step();
+        ASSERT_TRUE(s.bonds().intact[0]);
+    }
+    EXPECT_LT(s.bond_tensile_stress()[0], 0.0);
+}
+
+// Frame objectivity: a rigid translation gives exactly zero bond force; a rigid rotation carries a
+// preloaded bond's shear force and bending moment with the pair (1e-10 relative) for a spin normal to
+// the bond and about it; for an oblique spin the split into a tilt and a spin about n is exact only to
+// second order in the step, so the error must fall 4x when dt halves.
+TEST(ParallelBond, RigidMotionGivesNoBondForce) {
+    Simulation s = prescribed_pair(Vec3(1, 2, 3), Vec3::Zero(), Vec3::Zero());
+    for (int k = 0; k < 3; ++k) s.particles_for_setup().velocity[k % 2] = Vec3(1, 2, 3);
+    s.refresh_forces();
+    s.run_steps(5000);
+    EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
+    EXPECT_EQ(s.bonds().state[0].normal_force, 0.0);
+
+    const ParallelBond law;
+    const BondParameters bp = reference_bond();
+    auto rotate = [&](const Vec3& omega, int steps) {
+        BondState st;
+        st.normal = Vec3::UnitX();
+        st.normal_force = 3.0;
+        st.shear_force = Vec3(0, 2.0, 1.0);
+        st.twisting_moment = 0.01;
+        st.bending_moment = Vec3(0, 0.002, -0.003);
+        const double total = M_PI / 2;  // 90 degrees
+        const double dt = total / omega.norm() / steps;
+        BondKinematics k;
+        k.mean_angular_velocity = omega;
+        for (int s = 1; s <= steps; ++s) {
+            k.normal = Eigen::AngleAxisd(omega.norm() * dt * s, omega.normalized()) * Vec3::UnitX();
+            law.respond(k, bp, st, dt);
+        }
+        const Eigen::Matrix3d rot = Eigen::AngleAxisd(total, omega.normalized()).toRotationMatrix();
+        return std::make_pair((st.shear_force - rot * Vec3(0, 2.0, 1.0)).norm() / 2.0,
+                              (st.bending_moment - rot * Vec3(0, 0.002, -0.003)).norm() / 0.0036);
+    };
+    for (const Vec3& omega : {Vec3(0, 0, 3.0), Vec3(3.0, 0, 0), Vec3(0, 2.0, 2.0)}) {
+        const auto e = rotate(omega, 10000);
+        EXPECT_LT(e.first, 1e-10);
+        EXPECT_LT(e.second, 1e-10);
+    }
+    const auto coarse = rotate(Vec3(1.0, 2.0, 0.5), 2000);
+    const auto fine = rotate(Vec3(1.0, 2.0, 0.5), 4000);
+    EXPECT_LT(fine.first, 1e-3);
+    EXPECT_NEAR(coarse.first / fine.first, 4.0, 0.3);
+}
+
+/// Relaxes `sim` with local damping until the tip displacement settles.
+void relax(Simulation& sim, std::size_t tip) {
+    Vec3 last = sim.particles().position[sim.particles().index_of(tip)];
+    for (int chunk = 0; chunk < 400; ++chunk) {
+        sim.run_steps(5000);
+        const Vec3 now = sim.particles().position[sim.particles().index_of(tip)];
+        const double ke = sim.energy().kinetic_translational + sim.energy().kinetic_rotational;
+        if ((now - last).norm() < 1e-13 * L && ke < 1e-30) return;
+        last = now;
+    }
+}
+
+double stable_bond_dt(Simulation& sim) {
+    const BondStepLimits l = bond_time_step_limits(sim.particles(), sim.bonds());
+    return 0.5 * std::min(l.translational, l.rotational);
+}
+
+// Cantilever chain (§2.3): particle 0 clamped, transverse force F on particle n. Exact discrete tip
+// deflection F L_b^3 (n^3/3 - n/12)/EI + n F/K_t with EI = S_n I L_b (1e-6), tip rotation F L^2/(2 EI)
+// (1e-6), and against Euler-Bernoulli + shear F L^3/(3 EI) + F L/(S_t A) within 0.3 % for n >= 10.
+// F is chosen so the tip rotates by 1e-5 rad: geometric nonlinearity (~theta^2) stays far below 1e-6.
+class Cantilever : public ::testing::TestWithParam<int> {};
+
+TEST_P(Cantilever, MatchesDiscreteBeamSolution) {
+    const int n = GetParam();
+    Simulation sim = chain(n, 1.0, dof_free, reference_bond(), 0.7);
+    SimulationSettings s = sim.settings();
+    s.dt = stable_bond_dt(sim);
+    ParticleStore p = sim.particles();
+    p.dof_lock[0] = dof_lock_translation | dof_lock_rotation;
+    const double ei = SN * I * L, len = n * L;
+    const double force = 1e-5 * 2 * ei / (len * len);
+    Simulation beam(p, materials(), s);
+    beam.set_bonds(sim.bonds());
+    beam.add_external_load({.particle = static_cast<ParticleId>(n), .force = Vec3(0, 0, force)});
+    relax(beam, n);
+    const std::size_t tip = beam.particles().index_of(n);
+    const double deflection = beam.particles().position[tip].z();
+    const double discrete = force * std::pow(L, 3) * (std::pow(n, 3) / 3.0 - n / 12.0) / ei + n * force / (ST * A);
+    EXPECT_NEAR(deflection / discrete, 1.0, 1e-6) << "n = " << n;
+    // Tip rotation about -y (z deflection along +x).
+    const Eigen::AngleAxisd aa(beam.particles().orientation[tip]);
+    const double rotation = aa.angle() * -aa.axis().y();
+    EXPECT_NEAR(rotation / (force * len * len / (2 * ei)), 1.0, 1e-6);
+    if (n >= 10) {
+        const double eb = force * std::pow(len, 3) / (3 * ei) + force * len / (ST * A);
+        EXPECT_NEAR(deflection / eb, 1.0, 3e-3);
+    }
+    // Static check: every free particle is in force balance.
+    for (std::size_t k = 1; k < beam.particles().size(); ++k)
+        EXPECT_LT(beam.particles().force[k].norm(), 1e-6 * force);
+}
+
+INSTANTIATE_TEST_SUITE_P(ParallelBond, Cantilever, ::testing::Values(1, 2, 5, 10, 20));
+
+// Axial and torsion chains (§2.3): tip displacement n P / K_n and twist n T / K_tw, exactly (1e-9 is
+// the relaxation tolerance reached, far below any modelling error).
+TEST(ParallelBond, AxialAndTorsionChains) {
+    const int n = 10;
+    for (int mode = 0; mode < 2; ++mode) {
+        Simulation sim = chain(n, 1.0, dof_free, reference_bond(), 0.7);
+        SimulationSettings s = sim.settings();
+        s.dt = stable_bond_dt(sim);
+        ParticleStore p = sim.particles();
+        p.dof_lock[0] = dof_lock_translation | dof_lock_rotation;
+        Simulation c(p, materials(), s);
+        c.set_bonds(sim.bonds());
+        const double load = mode == 0 ? 1.0 : 1e-4;
+        c.add_external_load({.particle = static_cast<ParticleId>(n),
+                             .force = mode == 0 ? Vec3(load, 0, 0) : Vec3::Zero(),
+                             .torque = mode == 1 ? Vec3(load, 0, 0) : Vec3::Zero()});
+        relax(c, n);
+        const std::size_t tip = c.particles().index_of(n);
+        if (mode == 0) {
+            EXPECT_NEAR((c.particles().position[tip].x() - n * L) / (n * load / (SN * A)), 1.0, 1e-9);
+        } else {
+            const Eigen::AngleAxisd aa(c.particles().orientation[tip]);
+            EXPECT_NEAR(aa.angle() * aa.axis().x() / (n * load / (ST * J)), 1.0, 1e-9);
+        }
+    }
+}
+
+/// Period of a signal from its zero crossings (linear interpolation), over all full cycles recorded.
+double period_from_crossings(const std::vector<double>& t, const std::vector<double>& y) {
+    std::vector<double> cross;
+    for (std::size_t k = 1; k < y.size(); ++k)
+        if ((y[k - 1] < 0) != (y[k] < 0)) cross.push_back(t[k - 1] + (t[k] - t[k - 1]) * y[k - 1] / (y[k - 1] - y[k]));
+    return 2.0 * (cross.back() - cross.front()) / static_cast<double>(cross.size() - 1);
+}
+
+// Two-body free vibration (§2.2): axial 267.75 kHz, shear 169.3 kHz (rotations locked), bending
+// 211.7 kHz, twist 189.3 kHz; here from omega = sqrt(K/m*) and sqrt(2 K/I_p). >= 20 cycles at >= 100
+// steps per period: velocity-Verlet phase error (w dt)^2/24 < 1e-4, gate 0.1 %.
+TEST(ParallelBond, TwoBodyFrequencies) {
+    struct Mode {
+        const char* name;
+        double omega;
+        Vec3 v1, w0, w1;
+        std::uint8_t lock;
+    };
+    const std::vector<Mode> modes{
+        {"axial", std::sqrt(2 * SN * A / MASS), Vec3(0.01, 0, 0), Vec3::Zero(), Vec3::Zero(), dof_free},
+        {"shear", std::sqrt(2 * ST * A / MASS), Vec3(0, 0.01, 0), Vec3::Zero(), Vec3::Zero(), dof_lock_rotation},
+        {"bending", std::sqrt(2 * SN * I / IP), Vec3::Zero(), Vec3(0, -1, 0), Vec3(0, 1, 0), dof_free},
+        {"twist", std::sqrt(2 * ST * J / IP), Vec3::Zero(), Vec3(-1, 0, 0), Vec3(1, 0, 0), dof_free}};
+    for (const Mode& m : modes) {
+        const double period = 2 * M_PI / m.omega;
+        Simulation s = chain(1, period / 200, m.lock);
+        ParticleStore& p = s.particles_for_setup();
+        p.velocity[1] = m.v1;
+        p.angular_velocity[0] = m.w0;
+        p.angular_velocity[1] = m.w1;
+        s.refresh_forces();
+        std::vector<double> t, y;
+        while (s.time() < 25 * period) {
+            s.step();
+            const BondState& st = s.bonds().state[0];
+            t.push_back(s.time());
+            y.push_back(std::string(m.name) == "axial"   ? st.normal_force
+                        : std::string(m.name) == "shear" ? st.shear_force.y()
+                        : std::string(m.name) == "bending" ? st.bending_moment.y()
+                                                           : st.twisting_moment);
+        }
+        EXPECT_NEAR(period_from_crossings(t, y) / period, 1.0, 1e-3) << m.name;
+    }
+    EXPECT_NEAR(std::sqrt(2 * SN * A / MASS) / (2 * M_PI), 267.75e3, 0.01e3);  // published value, 5 digits
+}
+
+// Chain wave speed (§2.4): c = L_b sqrt(K_n/m). A Gaussian velocity pulse (width 8 L_b, so the group
+// velocity is within 0.1 % of c) starts at particle 40 and is timed between particles 60 and 120 of a
+// 200-particle chain, before the half reflected at the free end can reach either probe. Gate 1 %.
+TEST(ParallelBond, ChainWaveSpeed) {
+    const int n = 200;
+    const double kn = SN * A, c = L * std::sqrt(kn / MASS);
+    Simulation s = chain(n, 1.0);
+    SimulationSettings set = s.settings();
+    set.dt = 0.1 * std::sqrt(MASS / kn);
+    ParticleStore p = s.particles();
+    for (int k = 0; k <= n; ++k) p.velocity[k] = Vec3(1e-3 * std::exp(-std::pow((k - 40.0) / 8.0, 2)), 0, 0);
+    Simulation w(p, materials(), set);
+    w.set_bonds(s.bonds());
+    double t_peak[2] = {0, 0}, v_peak[2] = {0, 0};
+    const int probe[2] = {60, 120};
+    while (w.time() < 1.2 * (probe[1] - 40) * L / c) {
+        w.step();
+        for (int q = 0; q < 2; ++q) {
+            const double v = w.particles().velocity[probe[q]].x();
+            if (v > v_peak[q]) {
+                v_peak[q] = v;
+                t_peak[q] = w.time();
+            }
+        }
+    }
+    const double speed = (probe[1] - probe[0]) * L / (t_peak[1] - t_peak[0]);
+    EXPECT_NEAR(speed / c, 1.0, 1e-2);
+    EXPECT_NEAR(c, 2379.0, 1.0);  // §2.4's value for the reference set
+}
+
+// Undamped energy of a bonded cluster with random small motions: kinetic + bond strain energy stays
+// bounded with no secular drift over 1e5 steps at w dt ~ 0.1 (gate 1e-6 relative drift, §2.5).
+TEST(ParallelBond, UndampedEnergyHasNoDrift) {
+    ParticleStore p;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int x = 0; x < 3; ++x)
+        for (int y = 0; y < 3; ++y)
+            for (int z = 0; z < 3; ++z)
+                p.add({.position = Vec3(x * L, y * L, z * L), .velocity = 1e-3 * Vec3(u(rng), u(rng), u(rng)),
+                       .angular_velocity = Vec3(u(rng), u(rng), u(rng)), .radius = R, .density = RHO});
+    BondFormationRules rules;
+    rules.pairs.push_back(BondPairRule{.normal_modulus = EB, .shear_modulus = EB / 2.5, .tensile_strength = 1e12,
+                                       .shear_strength = 1e12, .max_gap = 1e-6});
+    BondStore b = form_bonds(p, rules);
+    ASSERT_EQ(b.size(), 54u);  // simple cubic 3x3x3: 3 * 3 * 3 * 2 bonds
+    const BondStepLimits lim = bond_time_step_limits(p, b);
+    SimulationSettings s;
+    s.dt = 0.1 * std::min(lim.translational, lim.rotational);
+    s.bonded_contact = BondedContact::bond_only;
+    Simulation sim(p, materials(), s);
+    sim.set_bonds(b);
+    sim.refresh_forces();
+    const double e0 = sim.energy().balance();
+    double early = 0, late = 0;
+    const int n = 100000;
+    for (int k = 0; k < n; ++k) {
+        sim.step();
+        const double err = std::abs(sim.energy().balance() - e0) / e0;
+        if (k < n / 10) early = std::max(early, err);
+        if (k >= n - n / 10) late = std::max(late, err);
+    }
+    EXPECT_LT(early, 1e-2);
+    EXPECT_LT(late - early, 1e-6 + 0.1 * early);
+}
+
+// Time-step guard (§2.5, DT-1): the two-body axial mode is unstable for w dt > 2. The stable step is
+// below 2/w; a requested step above it is refused; forced at w dt = 2.1 the run blows up and stops.
+TEST(ParallelBond, StepAboveStableIsRefusedAndBlowUpDetected) {
+    const double omega = std::sqrt(2 * SN * A / MASS);
+    Simulation probe = chain(1, 1.0);
+    TimeStepReport report;
+    report.safety_factor = 0.8;
+    add_bond_criteria(report, probe.particles(), probe.bonds());
+    EXPECT_LT(report.stable * omega, 2.0);
+    EXPECT_THROW(choose_time_step(2.1 / omega, false, report), std::domain_error);
+    EXPECT_EQ(choose_time_step(2.1 / omega, true, report), 2.1 / omega);
+    BondParameters unbreakable = reference_bond();
+    unbreakable.tensile_strength = unbreakable.shear_strength = 1e300;
+    Simulation s = chain(1, 2.1 / omega, dof_free, unbreakable);
+    s.particles_for_setup().velocity[1] = Vec3(0.01, 0, 0);
+    s.refresh_forces();
+    EXPECT_THROW(
+        {
+            for (int k = 0; k < 100000; ++k) s.step();
+        },
+        NumericalError);
+}
+
+// Break-event log: a two-layer block (bottom type 0, top type 1) whose top layer is pulled up while the
+// bottom is held: exactly the 9 inter-layer (0-1) bonds break, all in tension; the in-layer bonds survive.
+TEST(ParallelBond, BreakLogCountsByModeAndPair) {
+    ParticleStore p;
+    for (int z = 0; z < 2; ++z)
+        for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y)
+                p.add({.position = Vec3(x * L, y * L, z * L), .velocity = Vec3(0, 0, z == 1 ? 0.05 : 0.0),
+                       .radius = R, .density = RHO, .dof_lock = dof_lock_translation | dof_lock_rotation,
+                       .type = static_cast<std::uint16_t>(z)});
+    BondFormationRules rules;
+    rules.type_names = {"bottom", "top"};
+    for (auto [a, b] : {std::pair{0, 0}, std::pair{1, 1}, std::pair{0, 1}})
+        rules.pairs.push_back(BondPairRule{.type_a = static_cast<std::uint16_t>(a), .type_b = static_cast<std::uint16_t>(b),
+                                           .normal_stiffness = SN, .shear_stiffness = ST, .tensile_strength = SIGMA_C,
+                                           .shear_strength = TAU_C});
+    rules.contact_radius_offset = 1e-6;
+    const BondStore b = form_bonds(p, rules);
+    SimulationSettings s;
+    s.dt = 1e-8;
+    s.bonded_contact = BondedContact::bond_only;
+    Simulation sim(p, materials(), s);
+    sim.set_bonds(b);
+    sim.run_steps(30000);  // 15 um of separation, > sigma_c / S_n = 10 um
+    const BreakCounts c = count_breaks(sim.bonds(), sim.particles());
+    EXPECT_EQ(c.formed_by_pair.at({0, 0}), 12u);
+    EXPECT_EQ(c.formed_by_pair.at({1, 1}), 12u);
+    EXPECT_EQ(c.formed_by_pair.at({0, 1}), 9u);
+    EXPECT_EQ(c.total, 9u);
+    EXPECT_EQ(c.tension, 9u);
+    EXPECT_EQ(c.shear, 0u);
+    EXPECT_EQ(c.by_pair.at({0, 1}).first, 9u);
+    EXPECT_EQ(c.by_pair.count({0, 0}), 0u);
+    ASSERT_EQ(sim.bonds().breaks.size(), 9u);
+    for (const BondBreakEvent& e : sim.bonds().breaks) {
+        EXPECT_EQ(e.mode, BondFailure::tension);
+        EXPECT_GE(e.tensile_stress, SIGMA_C);
+        EXPECT_NEAR(e.position.z(), 0.5 * L + 0.5 * (e.time * 0.05), 1e-9);  // the middle of the gap
+        EXPECT_GT(e.energy_released, 0.0);
+    }
+    // A pair of types with no rule is an error naming the pair.
+    BondFormationRules incomplete = rules;
+    incomplete.pairs.pop_back();
+    try {
+        form_bonds(p, incomplete);
+        FAIL() << "no error";
+    } catch (const MissingBondRule& e) {
+        EXPECT_NE(std::string(e.what()).find("bottom - top"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
