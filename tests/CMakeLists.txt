@@ -7,7 +7,10 @@ function(orebreak_test name label source)
   target_link_libraries(${name} PRIVATE orebreak_cli GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  # Tests run two at a time on two cores: OpenMP threads must sleep, not spin, while they wait, or
+  # oversubscribed runs crawl (timing is not what tests measure; benchmarks keep the default policy).
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 orebreak_test(test_config          unit    unit/test_config.cpp)

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using namespace ob;
@@ -484,6 +485,62 @@ TEST(ParallelBond, BreakLogCountsByModeAndPair) {
     } catch (const MissingBondRule& e) {
         EXPECT_NE(std::string(e.what()).find("bottom - top"), std::string::npos) << e.what();
     }
+}
+
+}  // namespace
+
+namespace {
+
+// Determinism with bonds and breaks: a random bonded block (a few thousand bonds) crushed by a moving
+// wall gives bit-identical trajectories and the same break log on 1 and 2 threads.
+Simulation crushed_block(int threads) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    ParticleStore p;
+    for (int x = 0; x < 12; ++x)
+        for (int y = 0; y < 12; ++y)
+            for (int z = 0; z < 12; ++z)
+                p.add({.position = Vec3(x, y, z) * (2.05 * R) + Vec3(u(rng), u(rng), u(rng)) * 0.02 * R +
+                                   Vec3::Constant(1.1 * R),
+                       .radius = R * (0.9 + 0.1 * u(rng)),
+                       .density = RHO,
+                       .type = static_cast<std::uint16_t>((x + y + z) % 2)});
+    BondFormationRules rules;
+    for (auto [a, b] : {std::pair{0, 0}, std::pair{1, 1}, std::pair{0, 1}})
+        rules.pairs.push_back(BondPairRule{.type_a = static_cast<std::uint16_t>(a), .type_b = static_cast<std::uint16_t>(b),
+                                           .normal_stiffness = SN / 100, .shear_stiffness = ST / 100,
+                                           .tensile_strength = 2e5, .shear_strength = 3e5, .max_gap = 0.4 * R});
+    const BondStore b = form_bonds(p, rules, threads);
+    SimulationSettings s;
+    s.threads = threads;
+    s.gravity = Vec3(0, 0, -9.81);
+    const BondStepLimits lim = bond_time_step_limits(p, b);
+    s.dt = 0.3 * std::min(lim.translational, lim.rotational);
+    Simulation sim(p, materials(), s);
+    sim.set_bonds(b);
+    sim.add_wall(PlaneWall{.name = "floor", .normal = Vec3::UnitZ()});
+    sim.add_wall(PlaneWall{.name = "press", .point = Vec3(0, 0, 12 * 2.05 * R + 1.2 * R), .normal = -Vec3::UnitZ(),
+                           .velocity = Vec3(0, 0, -2.0)});
+    return sim;
+}
+
+TEST(ParallelBond, OneAndTwoThreadsAreBitIdenticalWithBreaks) {
+    Simulation a = crushed_block(1);
+    Simulation b = crushed_block(2);
+    a.run_steps(1500);
+    b.run_steps(1500);
+    ASSERT_GT(a.bonds().breaks.size(), 20u);  // the test exercises breakage
+    ASSERT_EQ(a.bonds().breaks.size(), b.bonds().breaks.size());
+    for (std::size_t k = 0; k < a.bonds().breaks.size(); ++k) {
+        EXPECT_EQ(a.bonds().breaks[k].bond, b.bonds().breaks[k].bond);
+        EXPECT_EQ(a.bonds().breaks[k].step, b.bonds().breaks[k].step);
+    }
+    const auto& pa = a.particles().position;
+    const auto& pb = b.particles().position;
+    EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3)), 0);
+    const auto& wa = a.particles().angular_velocity;
+    const auto& wb = b.particles().angular_velocity;
+    EXPECT_EQ(std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(Vec3)), 0);
 }
 
 }  // namespace

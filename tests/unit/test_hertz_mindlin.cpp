@@ -2,13 +2,13 @@
 //
 // Expected values are derived here from the formulas of models.md §2 (EDEM / MUSEN form), never taken
 // from the code's output. Inputs are of the size of Chung & Ooi Test 1 (glass, R* = 5 mm, E* = 25 GPa).
+#include "physics/contact/hertz_mindlin.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <random>
-
-#include "physics/contact/hertz_mindlin.hpp"
 
 namespace {
 
@@ -246,6 +246,42 @@ TEST(HertzMindlin, CoulombLimit) {
     }
 }
 
+// (c) Dissipation while slipping = work done on the contact minus the change of spring energy: mu F_n
+// |v_t| in steady sliding; when the limit has dropped to a third and the motion reverses, the spring's
+// release minus the work friction does on the bodies, mu F_n (4 L - u dt)/dt with L = mu F_n / S_t,
+// where -F_t . v_t would be negative. Reference: energy balance of the slip step, derived here; e = 1 so
+// no damping enters. Tolerance 1e-9 relative: differences of spring lengths ~1e3 times the slip.
+TEST(HertzMindlin, SlipDissipation) {
+    const HertzMindlin law;
+    const double d = 1e-5;
+    const double mu = 0.3;
+    const double dt = 1e-7;
+    const double u = 0.8;
+    const double f_limit = mu * f_elastic(d);
+    const double s_t = s_tangential(d);
+    const ContactKinematics base = at_rest(d);
+    const Vec3 x = Vec3::UnitX();
+
+    ContactKinematics k = base;
+    set_motion(k, u * x);
+    ContactHistory h;
+    h.tangential = (f_limit / s_t) * x;  // at the limit, loaded along the motion
+    const ContactResponse steady = law.respond(k, coefficients(1.0, mu), h, dt);
+    EXPECT_NEAR(steady.dissipation_power, f_limit * u, 1e-9 * f_limit * u);
+    expect_vec_near(h.tangential, (f_limit / s_t) * x, 1e-12 * f_limit / s_t, "steady sliding spring");
+
+    set_motion(k, -u * x);
+    h.tangential = (3.0 * f_limit / s_t) * x;  // the limit dropped to a third since the spring was set
+    const ContactResponse reverse = law.respond(k, coefficients(1.0, mu), h, dt);
+    const double l = f_limit / s_t;
+    const double released = 0.5 * s_t * (9.0 * l * l - l * l);  // spring energy given up in the step
+    const double work_on_bodies = f_limit * u * dt;             // friction pushes along the motion
+    const double expected = (released - work_on_bodies) / dt;
+    EXPECT_NEAR(expected, f_limit * (4.0 * l - u * dt) / dt, 1e-12 * expected);
+    EXPECT_NEAR(reverse.dissipation_power, expected, 1e-9 * expected);
+    EXPECT_GT(reverse.force.dot(k.relative_velocity), 0.0) << "friction pushes along the motion here";
+}
+
 // (d) Damping: F_n^d = -2 sqrt(5/6) beta sqrt(S_n m*) v_n opposes v_n, and the tangential analogue
 // with S_t; the dissipation is F_d . v_rel. Reference: EDEM Hertz-Mindlin (models.md §2), beta from e
 // computed here. Tolerance 1e-12 relative: closed form, round-off only.
@@ -301,29 +337,54 @@ TEST(HertzMindlin, ViscousTermsUseEndOfStepVelocity) {
     EXPECT_NEAR(r.dissipation_power, p, 1e-12 * p);
 }
 
-// (d) The dissipation power is never negative, over random states that visit every branch (stick,
-// slip, rolling limits, clipping). Reference: the doc contract of ContactResponse ("W, >= 0"); exact.
-TEST(HertzMindlin, DissipationPowerIsNonNegative) {
+// (d) The dissipation power is never negative over random states that visit every branch (stick, slip,
+// rolling limits, clipping), except in the damped-slip transient documented in respond(): there the
+// re-set spring may be loaded by at most the stretch c_t |v_t| / S_t that the damping adds to the trial
+// force, so P >= -|F_t| c_t |v_t,end| / (S_t dt), which is 0 for e = 1 (a third of the cases). Reference:
+// the ContactResponse contract and the slip note in respond(). Tolerance: rounding of the difference of
+// two spring lengths, 1e-12 |F_t| (|delta_t| + |v_t| dt) / dt, plus 1e-12 of the largest power term.
+TEST(HertzMindlin, DissipationPowerSign) {
     std::mt19937_64 rng(20240611);
-    int slipped = 0;
-    for (int trial = 0; trial < 20000; ++trial) {
+    int slipped_elastic = 0;
+    int slipped_damped = 0;
+    for (int trial = 0; trial < 30000; ++trial) {
         RandomCase c = random_case(rng);
+        if (trial % 3 == 0) c.coeff = coefficients(1.0, c.coeff.friction, c.coeff.rolling_friction);
         HertzMindlin law;
-        law.rolling = static_cast<RollingModel>(trial % 3);
-        law.rolling_viscous_ratio = (trial / 3) % 2 == 0 ? 0.0 : 0.3;
-        law.clip_attractive = (trial / 6) % 2 == 0;
-        const ContactResponse r = law.respond(c.kin, c.coeff, c.history, c.dt);
-        const Vec3 f_t = r.force - r.normal_force * c.kin.normal;
-        if (f_t.norm() >= c.coeff.friction * std::abs(r.normal_force) * (1.0 - 1e-12)) ++slipped;
-        ASSERT_GE(r.dissipation_power, 0.0) << "trial " << trial;
+        law.rolling = static_cast<RollingModel>(trial % 3 == 0 ? (trial / 3) % 3 : trial % 3);
+        law.rolling_viscous_ratio = (trial / 9) % 2 == 0 ? 0.0 : 0.3;
+        law.clip_attractive = (trial / 18) % 2 == 0;
+        const ContactKinematics& k = c.kin;
+        const Vec3 n = k.normal;
+        const double history_in = c.history.tangential.norm();
+        const ContactResponse r = law.respond(k, c.coeff, c.history, c.dt);
         ASSERT_TRUE(std::isfinite(r.dissipation_power));
         ASSERT_GE(r.elastic_energy, 0.0);
+
+        const Vec3 f_t = r.force - r.normal_force * n;
+        const Vec3 v_t = k.relative_velocity - k.relative_velocity.dot(n) * n;
+        const Vec3 v_t_end = k.damping_velocity - k.damping_velocity.dot(n) * n;
+        const double s_t = s_tangential(k.overlap);
+        const double c_t = damping_factor * c.coeff.damping_ratio * std::sqrt(s_t * k.effective_mass);
+        const double f_limit = c.coeff.friction * std::max(r.normal_force, 0.0);
+        if (f_t.norm() >= f_limit * (1.0 - 1e-12) && f_limit > 0.0)
+            ++(c.coeff.damping_ratio > 0.0 ? slipped_damped : slipped_elastic);
+        const double bound = f_t.norm() * c_t * v_t_end.norm() / (s_t * c.dt);
+        const double scale = std::max({std::abs(r.normal_force) * k.damping_velocity.norm(),
+                                       r.torque_i.norm() * k.angular_velocity_i.norm(),
+                                       r.torque_j.norm() * k.angular_velocity_j.norm(),
+                                       r.torque_i.norm() * k.damping_angular_velocity_i.norm(),
+                                       r.torque_j.norm() * k.damping_angular_velocity_j.norm()});
+        const double slack = 1e-12 * f_t.norm() * (history_in + v_t.norm() * c.dt) / c.dt + 1e-12 * scale;
+        ASSERT_GE(r.dissipation_power, -bound - slack) << "trial " << trial << ", e = " << c.coeff.restitution
+                                                       << ", rolling " << static_cast<int>(law.rolling);
     }
-    EXPECT_GT(slipped, 1000) << "the random cases should visit the slip branch often";
+    EXPECT_GT(slipped_elastic, 1000) << "the random cases should visit the undamped slip branch often";
+    EXPECT_GT(slipped_damped, 1000) << "the random cases should visit the damped slip branch often";
 }
 
 // (e) clip_attractive: a fast separation with a small overlap makes the damped normal force negative;
-// with the option it is clipped to 0 (no tension), without it the attraction is kept (EDEM default).
+// with the option it is clipped to 0 (no tension), without it the attraction is kept (EDEM).
 // Reference: verification.md §1.2 (tail allowed vs clipped). Exact: the clip sets the value to 0.
 TEST(HertzMindlin, ClipAttractive) {
     const double d = 1e-7;
@@ -483,7 +544,7 @@ TEST(HertzMindlin, ConstantTorqueRolling) {
     const double d = 1e-5;
     const double mu_r = 0.08;
     ContactKinematics k = at_rest(d, Vec3(0.0, 0.6, 0.8));
-    k.lever_i *= 0.7;                       // unequal levers: each body uses its own
+    k.lever_i *= 0.7;  // unequal levers: each body uses its own
     // Normal motion only (no tangential force or torque) and spins.
     set_motion(k, -0.2 * k.normal, Vec3(3.0, -1.0, 2.0), Vec3(-0.5, 4.0, 1.0));
     ContactHistory h;
@@ -510,8 +571,8 @@ TEST(HertzMindlin, ConstantTorqueRolling) {
 
 // (i) EPSD rolling (EDEM type C, Ai et al. 2011): the spring torque accumulates -k_r w_r dt with
 // k_r = 2.25 S_n mu_r^2 R*^2 (twist about n not resisted) and saturates at mu_r R* F_el; the viscous
-// part -eta_r 2 sqrt(I_r k_r) w_r acts only below the limit. Reference: models.md §2. Tolerance 1e-12
-// relative: a sum of up to 16 equal increments.
+// part -eta_r 2 sqrt(I_r k_r) w_r acts only below the limit; at the limit the dissipation is
+// M_max |w_r|. Reference: models.md §2. Tolerance 1e-12 relative: a sum of up to 16 equal increments.
 TEST(HertzMindlin, EpsdRollingSpringAndLimit) {
     const double d = 1e-5;
     const double mu_r = 0.05;
@@ -543,6 +604,14 @@ TEST(HertzMindlin, EpsdRollingSpringAndLimit) {
             const double u =
                 8.0 / 15.0 * e_star * std::sqrt(r_star) * std::pow(d, 2.5) + 0.5 * spring.squaredNorm() / k_r;
             EXPECT_NEAR(r.elastic_energy, u, 1e-12 * u);
+            // Below the limit only the viscous part dissipates; in sustained rolling at the limit the
+            // dissipation is M_max |w_r| (step 11 also releases the overshoot of the trial spring).
+            if (!at_limit) {
+                const double p = m_d.squaredNorm() > 0.0 ? -m_d.dot(w_r) : 0.0;
+                EXPECT_NEAR(r.dissipation_power, p, 1e-12 * p + 1e-300);
+            } else if (step > 11) {
+                EXPECT_NEAR(r.dissipation_power, m_max * w_r.norm(), 1e-12 * m_max * w_r.norm());
+            }
             if (testing::Test::HasFailure()) FAIL() << "eta " << eta << ", step " << step;
         }
         EXPECT_NEAR(h.rolling.norm(), m_max, 1e-12 * m_max);

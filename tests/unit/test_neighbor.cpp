@@ -3,6 +3,8 @@
 // Reference: brute_force_pairs, which uses the same strict test |x_b - x_a| < r_a + r_b + skin, so the
 // pair sets must agree exactly (no tolerance). History carry-over only copies and negates vectors, so
 // it is also compared exactly.
+#include "neighbor/verlet_list.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,8 +15,6 @@
 #include <set>
 #include <utility>
 #include <vector>
-
-#include "neighbor/verlet_list.hpp"
 
 namespace {
 
@@ -179,7 +179,6 @@ TEST(VerletList, EqualsBruteForceForSeveralSkins) {
     for (double skin : {0.0, 0.01 * mm, 0.1 * mm, 0.5 * mm, 2.0 * mm}) {
         VerletList nl(ob::NeighborSettings{skin, 1});
         nl.build(p);
-        const double used = skin > 0.0 ? skin : 0.4 * 0.5 * mm;
         if (skin == 0.0) {
             const double r_min = *std::min_element(p.radius.begin(), p.radius.end());
             EXPECT_DOUBLE_EQ(nl.skin(), 0.4 * r_min);
@@ -188,7 +187,7 @@ TEST(VerletList, EqualsBruteForceForSeveralSkins) {
         }
         const auto oracle = ob::brute_force_pairs(p, nl.skin());
         EXPECT_GT(oracle.size(), n_cloud / 2)
-            << "the test cloud should have many pairs (skin " << used << ")";
+            << "the test cloud should have many pairs (skin " << nl.skin() << ")";
         EXPECT_EQ(list_pairs(nl), PairSet(oracle.begin(), oracle.end())) << "skin " << skin;
         ASSERT_EQ(nl.size(), oracle.size());
         for (std::size_t k = 0; k < nl.size(); ++k) {

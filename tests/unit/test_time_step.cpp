@@ -1,13 +1,13 @@
 // Unit tests of the stable time-step criteria (integrate/time_step.hpp) against verification.md §1.2
 // and §5. Expected values are recomputed here from the closed-form Hertz solution or taken from the
 // document's tables, never from the code's output.
+#include "integrate/time_step.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <numbers>
-
-#include "integrate/time_step.hpp"
 
 namespace {
 
