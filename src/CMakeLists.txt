@@ -13,6 +13,8 @@ add_library(orebreak_lib
   scenario/bonding.cpp
   analysis/bond_statistics.cpp
   io/config_reader.cpp
+  io/csv.cpp
+  io/bond_config.cpp
   io/case_config.cpp
   io/atomic_file.cpp
   io/impact_output.cpp

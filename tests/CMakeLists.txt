@@ -1,12 +1,18 @@
 include(GoogleTest)
 
+# The read-only shared data (seed paper tables) sits beside the repository.
+set(OREBREAK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Directory of the shared reference data")
+
 # One executable per test file; every test is registered explicitly with its label.
 # OREBREAK_SOURCE_DIR lets tests find examples/ and the shared data in place.
 function(orebreak_test name label source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE orebreak_cli GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             OREBREAK_SHARED_DIR="${OREBREAK_SHARED_DIR}")
+  # Tests build ParticleInit / Material values with designated initialisers and rely on the defaults.
+  target_compile_options(${name} PRIVATE -Wno-missing-field-initializers)
   # Tests run two at a time on two cores: OpenMP threads must sleep, not spin, while they wait, or
   # oversubscribed runs crawl (timing is not what tests measure; benchmarks keep the default policy).
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
@@ -17,6 +23,7 @@ orebreak_test(test_config          unit    unit/test_config.cpp)
 orebreak_test(test_neighbor        unit    unit/test_neighbor.cpp)
 orebreak_test(test_hertz_mindlin   unit    unit/test_hertz_mindlin.cpp)
 orebreak_test(test_time_step       unit    unit/test_time_step.cpp)
+orebreak_test(test_bond_config     unit    unit/test_bond_config.cpp)
 orebreak_test(test_chung_ooi       physics physics/test_chung_ooi.cpp)
 orebreak_test(test_dynamics        physics physics/test_dynamics.cpp)
 orebreak_test(test_parallel_bond   physics physics/test_parallel_bond.cpp)

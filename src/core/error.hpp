@@ -23,10 +23,11 @@ private:
     static std::string format(const std::string& file, int line, const std::string& key,
                               const std::string& message) {
         std::string out = file.empty() ? std::string("input") : file;
-        if (line > 0) out += ":" + std::to_string(line);
-        out += ": ";
-        if (!key.empty()) out += key + ": ";
-        return out + message;
+        if (line > 0) out.append(":").append(std::to_string(line));
+        out.append(": ");
+        if (!key.empty()) out.append(key).append(": ");
+        out.append(message);
+        return out;
     }
     std::string m_file;
     int m_line;

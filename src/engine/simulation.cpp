@@ -45,6 +45,7 @@ void Simulation::initialise() {
     m_wall_state.assign(m_walls.size(), std::vector<BoundaryContactState>(n));
     m_hammer_history.assign(m_hammer ? n : 0, ContactHistory{});
     m_hammer_state.assign(m_hammer ? n : 0, BoundaryContactState{});
+    m_boundary_touching.assign(n, 0);
     m_velocity_end = m_particles.velocity;
     m_angular_velocity_end = m_particles.angular_velocity;
     m_boundary_force.assign(n, Vec3::Zero());
@@ -314,15 +315,22 @@ void Simulation::compute_boundary_forces(const Law& law, double dt) {
         double diss = 0.0;
         double power = 0.0;
         const double r = p.radius[a];
+        // A particle that touched no boundary at the last evaluation has all-zero entries already;
+        // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
+        const bool touched_before = m_boundary_touching[a] != 0;
+        bool touching_now = false;
         for (std::size_t w = 0; w < nw; ++w) {
             const PlaneWall& wall = m_walls[w];
             const double gap = (p.position[a] - wall.point).dot(wall.normal) - r;
             BoundaryContactState& st = m_wall_state[w][a];
             if (gap >= 0.0) {
-                m_wall_history[w][a] = ContactHistory{};
-                st = BoundaryContactState{};
+                if (touched_before) {
+                    m_wall_history[w][a] = ContactHistory{};
+                    st = BoundaryContactState{};
+                }
                 continue;
             }
+            touching_now = true;
             ContactKinematics kin;
             kin.overlap = -gap;
             kin.normal = wall.normal;
@@ -387,11 +395,13 @@ void Simulation::compute_boundary_forces(const Law& law, double dt) {
                     st.force = res.force;
                 }
             }
-            if (!touching) {
+            if (!touching && touched_before) {
                 m_hammer_history[a] = ContactHistory{};
                 st = BoundaryContactState{};
             }
+            touching_now = touching_now || touching;
         }
+        m_boundary_touching[a] = touching_now ? 1 : 0;
         m_boundary_force[a] = f;
         m_boundary_torque[a] = t;
         m_boundary_energy[a] = energy;
@@ -514,13 +524,12 @@ void Simulation::check_state() const {
     // Runaway overlap between particles.
     const double limit = m_settings.max_overlap_ratio;
     const auto& nl = m_neighbors;
-    std::size_t worst_pair = nl.size();
-    for (std::size_t k = 0; k < nl.size(); ++k) {
+    const std::size_t np = nl.size();
+    std::size_t worst_pair = np;  // the first offending pair, as a serial scan would find
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(min : worst_pair)
+    for (std::size_t k = 0; k < np; ++k) {
         const double rmin = std::min(p.radius[nl.pair_i[k]], p.radius[nl.pair_j[k]]);
-        if (m_pair_overlap[k] > limit * rmin) {
-            worst_pair = k;
-            break;
-        }
+        if (m_pair_overlap[k] > limit * rmin) worst_pair = std::min(worst_pair, k);
     }
     if (!any && worst_pair == nl.size() && (!m_hammer || std::isfinite(m_hammer->velocity))) return;
 

@@ -174,6 +174,9 @@ private:
     std::vector<std::vector<BoundaryContactState>> m_wall_state;
     std::vector<ContactHistory> m_hammer_history;
     std::vector<BoundaryContactState> m_hammer_state;
+    // Per particle: 1 if the last evaluation found a wall or hammer contact. When 0, all the particle's
+    // wall and hammer history/state entries above are zero (only compute_boundary_forces writes them).
+    std::vector<std::uint8_t> m_boundary_touching;
     // End-of-step velocity estimates v + F/m dt/2 for the viscous terms (see ContactKinematics).
     std::vector<Vec3> m_velocity_end;
     std::vector<Vec3> m_angular_velocity_end;

@@ -9,11 +9,6 @@ namespace ob {
 
 namespace {
 
-struct HistoryEntry {
-    std::uint64_t key;  // (min id << 32) | max id
-    ContactHistory history;  // oriented from the smaller id to the larger
-};
-
 std::uint64_t pair_key(ParticleId a, ParticleId b) {
     const ParticleId lo = std::min(a, b);
     const ParticleId hi = std::max(a, b);
@@ -44,7 +39,8 @@ void VerletList::build(const ParticleStore& p) {
         throw std::length_error("VerletList: too many particles");
 
     // Save the non-zero histories keyed by id pair before the list is rewritten.
-    std::vector<HistoryEntry> saved;
+    std::vector<SavedHistory>& saved = m_saved;
+    saved.clear();
     for (std::size_t k = 0; k < history.size(); ++k) {
         if (!is_nonzero(history[k])) continue;
         const ParticleId a = m_id_i_at_build[k];
@@ -56,7 +52,7 @@ void VerletList::build(const ParticleStore& p) {
         }
         saved.push_back({pair_key(a, b), h});
     }
-    std::sort(saved.begin(), saved.end(), [](const HistoryEntry& x, const HistoryEntry& y) { return x.key < y.key; });
+    std::sort(saved.begin(), saved.end(), [](const SavedHistory& x, const SavedHistory& y) { return x.key < y.key; });
 
     double r_max = 0.0;
     double r_min = std::numeric_limits<double>::infinity();
@@ -111,10 +107,8 @@ void VerletList::build(const ParticleStore& p) {
     }
     for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
     m_cell_particles.resize(n);
-    {
-        std::vector<std::uint32_t> fill(m_cell_start.begin(), m_cell_start.end() - 1);
-        for (std::size_t k = 0; k < n; ++k) m_cell_particles[fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
-    }
+    m_fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
 
     // Two passes over the same deterministic search: count, then fill, each particle writing its own
     // range. The result does not depend on the thread count.
@@ -166,10 +160,8 @@ void VerletList::build(const ParticleStore& p) {
     for (std::size_t k = 0; k < npairs; ++k) ++j_begin[pair_j[k] + 1];
     for (std::size_t a = 0; a < n; ++a) j_begin[a + 1] += j_begin[a];
     j_pairs.resize(npairs);
-    {
-        std::vector<std::uint32_t> fill(j_begin.begin(), j_begin.end() - 1);
-        for (std::size_t k = 0; k < npairs; ++k) j_pairs[fill[pair_j[k]]++] = static_cast<std::uint32_t>(k);
-    }
+    m_fill.assign(j_begin.begin(), j_begin.end() - 1);
+    for (std::size_t k = 0; k < npairs; ++k) j_pairs[m_fill[pair_j[k]]++] = static_cast<std::uint32_t>(k);
 
     // Restore history by id pair.
     history.assign(npairs, ContactHistory{});
@@ -186,7 +178,7 @@ void VerletList::build(const ParticleStore& p) {
             const ParticleId b = m_id_j_at_build[k];
             const std::uint64_t key = pair_key(a, b);
             auto it = std::lower_bound(saved.begin(), saved.end(), key,
-                                       [](const HistoryEntry& e, std::uint64_t v) { return e.key < v; });
+                                       [](const SavedHistory& e, std::uint64_t v) { return e.key < v; });
             if (it == saved.end() || it->key != key) continue;
             history[k] = it->history;
             if (a > b) {

@@ -62,6 +62,13 @@ private:
     std::vector<std::uint32_t> m_cell_start;
     std::vector<std::uint32_t> m_cell_particles;
     std::vector<std::uint32_t> m_count;
+    // Scratch of build(), kept so that a rebuild inside the step loop does not allocate.
+    struct SavedHistory {
+        std::uint64_t key;       // (min id << 32) | max id
+        ContactHistory history;  // oriented from the smaller id to the larger
+    };
+    std::vector<SavedHistory> m_saved;
+    std::vector<std::uint32_t> m_fill;
 };
 
 /// All pairs i < j whose surface gap is below `skin`, by brute force (test oracle), sorted.

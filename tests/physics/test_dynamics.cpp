@@ -292,7 +292,9 @@ TEST(Hammer, RimAndMantleContactGeometry) {
         const Vec3 n = (c - closest).normalized();
         EXPECT_LT((st.force.normalized() - n).norm(), 1e-12);
         EXPECT_NEAR(sim.hammer_axial_force(), -st.force.z(), 1e-12 * st.force.norm());
-        if (c == mantle_centre) EXPECT_NEAR(sim.hammer_axial_force(), 0.0, 1e-12 * st.force.norm());
+        if (c == mantle_centre) {
+            EXPECT_NEAR(sim.hammer_axial_force(), 0.0, 1e-12 * st.force.norm());
+        }
     }
 }
 

@@ -138,8 +138,9 @@ TEST_P(Failure, BreaksWithinOneStepOfTheStrength) {
     EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
     EXPECT_EQ(s.particles().force[0].norm(), 0.0);
     // The load at the break: the reference values of §2.2.
-    if (std::string(c.name) == "tension")
+    if (std::string(c.name) == "tension") {
         EXPECT_NEAR(-before.normal_force, SIGMA_C * A, SN * A * c.v1.norm() * dt * 1.0001);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(ParallelBond, Failure,

@@ -1,0 +1,37 @@
+#pragma once
+// Config for basic particle types and parallel bonds:
+//   [[particle_types]]  name, diameter_mm, material
+//   [bonds]             table_csv (+ group), contact_radius_offset_mm / contact_radius_factor,
+//                       bond_radius_factor, damping_ratio, bonded_contact, [[bonds.pairs]] inline rules
+// See docs/case_file.md. Table 3 of the seed paper is read from its CSV (shared/data).
+#include "io/config_reader.hpp"
+#include "physics/material.hpp"
+#include "scenario/bonding.hpp"
+#include "engine/simulation.hpp"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+struct ParticleTypeSpec {
+    std::string name;
+    double diameter = 0.0;  ///< m
+    MaterialIndex material = 0;
+};
+
+std::vector<ParticleTypeSpec> read_particle_types(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials);
+
+struct BondSpec {
+    BondFormationRules rules;
+    BondedContact bonded_contact = BondedContact::additive;
+    std::string table_csv;  ///< resolved path, empty if none
+    int group = 0;
+};
+
+/// Reads [bonds]; relative CSV paths are resolved against `base_dir` (the case file's directory).
+/// Every pair of types must have parameters; a missing pair is an InputError naming it.
+BondSpec read_bond_section(ConfigReader bonds, const std::vector<ParticleTypeSpec>& types, const std::string& base_dir);
+
+}  // namespace ob
