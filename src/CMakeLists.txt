@@ -11,10 +11,22 @@ add_library(orebreak_lib
   integrate/time_step.cpp
   scenario/impact.cpp
   scenario/bonding.cpp
+  scenario/envelope.cpp
+  scenario/packing.cpp
+  scenario/specimen.cpp
   analysis/bond_statistics.cpp
+  analysis/fragments.cpp
+  analysis/fragment_size.cpp
+  analysis/psd.cpp
+  analysis/score.cpp
+  analysis/specimen_stats.cpp
   io/config_reader.cpp
   io/csv.cpp
+  io/psd_csv.cpp
   io/bond_config.cpp
+  io/vtk.cpp
+  io/specimen_io.cpp
+  io/specimen_config.cpp
   io/case_config.cpp
   io/atomic_file.cpp
   io/impact_output.cpp
@@ -26,7 +38,7 @@ target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlp
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
 
 # The command-line front end as a library, so tests can run subcommands in-process.
-add_library(orebreak_cli cli/cli.cpp)
+add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)

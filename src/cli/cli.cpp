@@ -1,5 +1,7 @@
 #include "cli/cli.hpp"
 
+#include "cli/command_score.hpp"
+#include "cli/command_specimen.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
@@ -131,6 +133,12 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     check->add_option("case", opts.case_file, "Case file (TOML)")->required();
     check->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
 
+    SpecimenOptions specimen_opts;
+    CLI::App* specimen = add_specimen_command(app, specimen_opts);
+
+    ScoreOptions score_opts;
+    CLI::App* score = add_score_command(app, score_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -144,6 +152,8 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     try {
         if (*run) return command_run(opts, out_dir, threads, out);
         if (*check) return command_check(opts, out);
+        if (*specimen) return run_specimen_command(specimen_opts, out);
+        if (*score) return run_score_command(score_opts, out);
     } catch (const InputError& e) {
         err << "error: " << e.what() << "\n";
         return static_cast<int>(ExitCode::bad_input);

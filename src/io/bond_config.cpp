@@ -7,11 +7,11 @@
 
 namespace ob {
 
-std::vector<ParticleTypeSpec> read_particle_types(ConfigReader& root,
+std::vector<BasicType> read_particle_types(ConfigReader& root,
                                                   const std::map<std::string, MaterialIndex>& materials) {
-    std::vector<ParticleTypeSpec> out;
+    std::vector<BasicType> out;
     for (ConfigReader t : root.tables("particle_types")) {
-        ParticleTypeSpec s;
+        BasicType s;
         s.name = t.string("name");
         for (const auto& o : out)
             if (o.name == s.name) t.fail("name", "particle type \"" + s.name + "\" is defined twice");
@@ -29,7 +29,7 @@ std::vector<ParticleTypeSpec> read_particle_types(ConfigReader& root,
 namespace {
 
 std::uint16_t type_index(ConfigReader& r, std::string_view key, const std::string& name,
-                         const std::vector<ParticleTypeSpec>& types) {
+                         const std::vector<BasicType>& types) {
     for (std::size_t k = 0; k < types.size(); ++k)
         if (types[k].name == name) return static_cast<std::uint16_t>(k);
     std::string list;
@@ -48,7 +48,7 @@ void put_rule(std::vector<BondPairRule>& rules, const BondPairRule& r) {
 
 }  // namespace
 
-BondSpec read_bond_section(ConfigReader b, const std::vector<ParticleTypeSpec>& types, const std::string& base_dir) {
+BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, const std::string& base_dir) {
     BondSpec spec;
     BondFormationRules& rules = spec.rules;
     for (const auto& t : types) rules.type_names.push_back(t.name);

@@ -15,13 +15,7 @@
 
 namespace ob {
 
-struct ParticleTypeSpec {
-    std::string name;
-    double diameter = 0.0;  ///< m
-    MaterialIndex material = 0;
-};
-
-std::vector<ParticleTypeSpec> read_particle_types(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials);
+std::vector<BasicType> read_particle_types(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials);
 
 struct BondSpec {
     BondFormationRules rules;
@@ -32,6 +26,6 @@ struct BondSpec {
 
 /// Reads [bonds]; relative CSV paths are resolved against `base_dir` (the case file's directory).
 /// Every pair of types must have parameters; a missing pair is an InputError naming it.
-BondSpec read_bond_section(ConfigReader bonds, const std::vector<ParticleTypeSpec>& types, const std::string& base_dir);
+BondSpec read_bond_section(ConfigReader bonds, const std::vector<BasicType>& types, const std::string& base_dir);
 
 }  // namespace ob

@@ -105,21 +105,15 @@ ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>&
 
 }  // namespace
 
-CaseSpec read_case(const toml::table& root, const std::string& file,
-                   std::shared_ptr<const std::set<std::string>> overridden) {
-    ConfigReader r(root, "", file, std::move(overridden));
-    CaseSpec spec;
-    spec.file = file;
-    spec.scenario = r.choice("scenario", scenarios);
-
-    std::map<std::string, MaterialIndex> names;
+void read_materials(ConfigReader& r, std::vector<Material>& materials, std::vector<MaterialPairOverride>& pairs,
+                    std::map<std::string, MaterialIndex>& names) {
     for (ConfigReader m : r.tables("materials")) {
         Material mat = read_material(m);
         if (names.count(mat.name)) m.fail("name", "material \"" + mat.name + "\" is defined twice");
-        names[mat.name] = static_cast<MaterialIndex>(spec.materials.size());
-        spec.materials.push_back(mat);
+        names[mat.name] = static_cast<MaterialIndex>(materials.size());
+        materials.push_back(mat);
     }
-    if (spec.materials.empty()) r.fail("materials", "at least one [[materials]] table is required");
+    if (materials.empty()) r.fail("materials", "at least one [[materials]] table is required");
     for (ConfigReader pr : r.tables("material_pairs")) {
         MaterialPairOverride o;
         std::vector<std::string> pair = pr.strings("materials");
@@ -132,15 +126,26 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
         o.friction = pr.optional_number("friction", Range::non_negative());
         o.rolling_friction = pr.optional_number("rolling_friction", Range::non_negative());
         pr.finish();
-        spec.material_pairs.push_back(o);
+        pairs.push_back(o);
     }
-    read_time(r.table_or_empty("time"), spec.time);
-    read_contact(r.table_or_empty("contact"), spec.contact, spec.normal_damping);
     try {
-        MaterialTable check(spec.materials, spec.material_pairs, NormalDamping::edem);  // coefficients exist?
+        MaterialTable check(materials, pairs, NormalDamping::edem);  // every pair has its coefficients?
     } catch (const std::invalid_argument& e) {
         r.fail("material_pairs", std::string(e.what()) + "; give it in the materials or in a [[material_pairs]] table");
     }
+}
+
+CaseSpec read_case(const toml::table& root, const std::string& file,
+                   std::shared_ptr<const std::set<std::string>> overridden) {
+    ConfigReader r(root, "", file, std::move(overridden));
+    CaseSpec spec;
+    spec.file = file;
+    spec.scenario = r.choice("scenario", scenarios);
+
+    std::map<std::string, MaterialIndex> names;
+    read_materials(r, spec.materials, spec.material_pairs, names);
+    read_time(r.table_or_empty("time"), spec.time);
+    read_contact(r.table_or_empty("contact"), spec.contact, spec.normal_damping);
     {
         ConfigReader l = r.table_or_empty("limits");
         spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open_closed(0.0, 1.0));

@@ -2,10 +2,12 @@
 // Case files: TOML -> CaseSpec (once, at the edge), and CaseSpec -> the resolved TOML that records
 // every value a run used, derived ones included. See docs/case_file.md for the keys.
 #include "integrate/time_step.hpp"
+#include "io/config_reader.hpp"
 #include "scenario/case_spec.hpp"
 
 #include <toml++/toml.h>
 
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -19,6 +21,10 @@ CaseSpec load_case(const std::string& file, const std::vector<std::string>& over
 /// `overridden`: keys given with --set, so messages name them as such.
 CaseSpec read_case(const toml::table& root, const std::string& file,
                    std::shared_ptr<const std::set<std::string>> overridden = nullptr);
+
+/// Reads [[materials]] and [[material_pairs]] of `root`; fills `names`.
+void read_materials(ConfigReader& root, std::vector<Material>& materials, std::vector<MaterialPairOverride>& pairs,
+                    std::map<std::string, MaterialIndex>& names);
 
 /// Every value used by the run, including the chosen step and the criteria behind it.
 toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt);

@@ -48,6 +48,7 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& file) {
         std::vector<std::string> fields = split(line);
         if (t.m_header.empty()) {
             t.m_header = fields;
+            t.m_header_line = line_no;
             continue;
         }
         if (fields.size() != t.m_header.size())

@@ -20,6 +20,8 @@ public:
     double number(std::size_t row, const std::string& name) const;
     const std::string& text(std::size_t row, const std::string& name) const;
     int line(std::size_t row) const { return m_lines[row]; }
+    /// Source line of the header (0 if there is none).
+    int header_line() const { return m_header_line; }
     const std::string& file() const { return m_file; }
     /// Throws unless every listed column exists (the message lists the columns found).
     void require(const std::vector<std::string>& columns) const;
@@ -30,6 +32,7 @@ private:
     std::vector<std::string> m_header;
     std::vector<std::vector<std::string>> m_rows;
     std::vector<int> m_lines;
+    int m_header_line = 0;
 };
 
 }  // namespace ob

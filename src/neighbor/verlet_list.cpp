@@ -52,7 +52,8 @@ void VerletList::build(const ParticleStore& p) {
         }
         saved.push_back({pair_key(a, b), h});
     }
-    std::sort(saved.begin(), saved.end(), [](const SavedHistory& x, const SavedHistory& y) { return x.key < y.key; });
+    std::sort(saved.begin(), saved.end(),
+              [](const SavedHistory& x, const SavedHistory& y) { return x.key < y.key; });
 
     double r_max = 0.0;
     double r_min = std::numeric_limits<double>::infinity();
@@ -108,7 +109,8 @@ void VerletList::build(const ParticleStore& p) {
     for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
     m_cell_particles.resize(n);
     m_fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < n; ++k)
+        m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
 
     // Two passes over the same deterministic search: count, then fill, each particle writing its own
     // range. The result does not depend on the thread count.

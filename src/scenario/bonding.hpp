@@ -19,6 +19,13 @@
 
 namespace ob {
 
+/// A basic particle type: one of the few sizes the ore model is built from.
+struct BasicType {
+    std::string name;
+    double diameter = 0.0;  ///< m
+    MaterialIndex material = 0;
+};
+
 struct BondPairRule {
     std::uint16_t type_a = 0;
     std::uint16_t type_b = 0;

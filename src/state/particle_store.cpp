@@ -7,7 +7,7 @@ namespace ob {
 ParticleId ParticleStore::add(const ParticleInit& init) {
     const auto new_id = static_cast<ParticleId>(id.size());
     const double r = init.radius;
-    const double m = init.density * 4.0 / 3.0 * pi * r * r * r;
+    const double m = init.mass > 0.0 ? init.mass : init.density * 4.0 / 3.0 * pi * r * r * r;
     const double inertia_value = 0.4 * m * r * r;
     id.push_back(new_id);
     position.push_back(init.position);

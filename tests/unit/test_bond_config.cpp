@@ -15,11 +15,11 @@ namespace {
 
 const std::string shared = OREBREAK_SHARED_DIR;
 
-std::vector<ParticleTypeSpec> paper_types() {
+std::vector<BasicType> paper_types() {
     return {{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}};
 }
 
-BondSpec read(const std::string& toml_text, const std::vector<ParticleTypeSpec>& types = paper_types()) {
+BondSpec read(const std::string& toml_text, const std::vector<BasicType>& types = paper_types()) {
     static toml::table root;
     root = toml::parse(toml_text, std::string_view("case.toml"));
     ConfigReader r(root, "", "case.toml");

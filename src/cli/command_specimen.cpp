@@ -1,0 +1,63 @@
+#include "cli/command_specimen.hpp"
+
+#include "analysis/specimen_stats.hpp"
+#include "core/error.hpp"
+#include "io/specimen_config.hpp"
+#include "io/specimen_io.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <filesystem>
+#include <ostream>
+
+namespace ob {
+
+CLI::App* add_specimen_command(CLI::App& app, SpecimenOptions& o) {
+    o.threads = omp_get_num_procs();
+    CLI::App* c = app.add_subcommand("specimen", "Build a bonded ore specimen (dense random packing + bonds)");
+    c->add_option("spec", o.spec_file, "Specimen file (TOML)")->required();
+    c->add_option("--out", o.out_dir, "Output directory (default: out/<spec name>)");
+    c->add_option("--threads", o.threads, "OpenMP threads (the specimen does not depend on it)")->check(CLI::Range(1, 1024));
+    c->add_option("--set", o.overrides, "Override a value: key.path=value (repeatable)");
+    return c;
+}
+
+int run_specimen_command(const SpecimenOptions& o, std::ostream& out) {
+    const SpecimenCase c = load_specimen_case(o.spec_file, o.overrides);
+    const MaterialTable mt(c.materials, c.material_pairs, NormalDamping::no_tension);
+    const auto t0 = std::chrono::steady_clock::now();
+    Specimen s;
+    try {
+        s = build_specimen(c.specimen, c.types, mt, c.bonds.rules, o.threads);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(o.spec_file, 0, "specimen", e.what());
+    } catch (const MissingBondRule& e) {
+        throw InputError(o.spec_file, 0, "bonds", e.what());
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const SpecimenStats st = specimen_stats(s.particles, s.bonds, o.threads);
+    if (st.max_overlap_ratio > c.specimen.max_overlap_ratio || st.mean_overlap_ratio > c.specimen.mean_overlap_ratio)
+        throw NumericalError(fmt::format(
+            "the packing did not relax enough: max overlap {:.3g}, mean {:.3g} of the smaller radius (limits {:.3g}, "
+            "{:.3g}) after {} sweeps; raise specimen.packing.max_sweeps or lower the fill fraction",
+            st.max_overlap_ratio, st.mean_overlap_ratio, c.specimen.max_overlap_ratio, c.specimen.mean_overlap_ratio,
+            s.packing.sweeps));
+    std::vector<std::string> names;
+    for (const auto& m : c.materials) names.push_back(m.name);
+    const std::filesystem::path dir = o.out_dir.empty()
+                                          ? std::filesystem::path("out") / std::filesystem::path(o.spec_file).stem()
+                                          : std::filesystem::path(o.out_dir);
+    write_specimen(dir, s, st, c.types, names, seconds);
+    out << fmt::format("specimen {}: {} particles, fill fraction {:.4f}, {} bonds (coordination {:.2f}), mass {:.5g} kg\n",
+                       o.spec_file, st.particles, st.solid_volume / s.envelope.volume(), st.bonds,
+                       st.coordination_number, st.mass);
+    out << fmt::format("  overlap max {:.2e} mean {:.2e} of the smaller radius; fabric eigenvalues {:.3f} {:.3f} {:.3f}\n",
+                       st.max_overlap_ratio, st.mean_overlap_ratio, st.fabric_eigenvalues[0], st.fabric_eigenvalues[1],
+                       st.fabric_eigenvalues[2]);
+    out << fmt::format("  built in {:.2f} s ({} relaxation sweeps); written to {}/\n", seconds, s.packing.sweeps, dir.string());
+    return 0;
+}
+
+}  // namespace ob

@@ -1,0 +1,116 @@
+#include "io/specimen_config.hpp"
+
+#include "io/case_config.hpp"
+#include "io/config_reader.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+namespace ob {
+
+namespace {
+
+Envelope read_envelope(ConfigReader& s) {
+    Envelope e;
+    const std::string shape = s.choice("shape", {"prism", "sphere", "cylinder"});
+    if (shape == "prism") {
+        e.shape = Envelope::Shape::prism;
+        e.size = s.vec3("size_mm", Range::positive()) * 1e-3;
+    } else if (shape == "sphere") {
+        e.shape = Envelope::Shape::sphere;
+        const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
+        e.size = Vec3(d, d, d);
+    } else {
+        e.shape = Envelope::Shape::cylinder;
+        const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
+        e.size = Vec3(d, d, s.number("height_mm", Range::positive()) * 1e-3);
+    }
+    return e;
+}
+
+}  // namespace
+
+SpecimenCase load_specimen_case(const std::string& file, const std::vector<std::string>& overrides) {
+    toml::table root = parse_toml_file(file);
+    auto keys = std::make_shared<std::set<std::string>>();
+    for (const auto& o : overrides) keys->insert(apply_override(root, o));
+    ConfigReader r(root, "", file, keys);
+    SpecimenCase c;
+    c.file = file;
+    std::map<std::string, MaterialIndex> names;
+    read_materials(r, c.materials, c.material_pairs, names);
+    c.types = read_particle_types(r, names);
+    if (c.types.empty()) r.fail("particle_types", "at least one [[particle_types]] table is required");
+    const std::string base = std::filesystem::path(file).parent_path().string();
+    c.bonds = read_bond_section(r.table("bonds"), c.types, base.empty() ? "." : base);
+
+    ConfigReader s = r.table("specimen");
+    SpecimenSpec& sp = c.specimen;
+    sp.envelope = read_envelope(s);
+    for (const BasicType& t : c.types)
+        if (t.diameter > sp.envelope.smallest_dimension())
+            s.fail("shape", "particle type \"" + t.name + "\" (" + std::to_string(t.diameter * 1e3) +
+                                " mm) is larger than the envelope's smallest dimension");
+    const bool by_counts = s.has("counts");
+    const bool by_fractions = s.has("volume_fractions");
+    if (by_counts == by_fractions) s.fail("counts", "give either counts = {type = n, ...} or volume_fractions + fill_fraction");
+    if (by_counts) {
+        ConfigReader counts = s.table("counts");
+        std::size_t total = 0;
+        for (const BasicType& t : c.types) {
+            const auto n = static_cast<std::size_t>(counts.integer_or(t.name, 0, 0, 100000000));
+            sp.counts.push_back(n);
+            total += n;
+        }
+        counts.finish();
+        if (total == 0) s.fail("counts", "all counts are zero: the specimen would be empty");
+        if (s.has("fill_fraction")) s.fail("fill_fraction", "only used with volume_fractions (counts fix the fill fraction)");
+    } else {
+        ConfigReader fr = s.table("volume_fractions");
+        double sum = 0.0;
+        for (const BasicType& t : c.types) {
+            const double f = fr.number_or(t.name, 0.0, Range::closed(0.0, 1.0));
+            c.volume_fractions.push_back(f);
+            sum += f;
+        }
+        fr.finish();
+        if (std::abs(sum - 1.0) > 1e-6) s.fail("volume_fractions", "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
+        c.target_fill_fraction = s.number("fill_fraction", Range::open_closed(0.0, 1.0));
+        if (*c.target_fill_fraction > 0.64)
+            s.fail("fill_fraction", "a random packing of spheres cannot exceed about 0.64; the method reaches 0.62 reliably");
+        sp.counts = counts_from_fractions(sp.envelope, c.types, c.volume_fractions, *c.target_fill_fraction);
+        std::size_t total = 0;
+        for (auto n : sp.counts) total += n;
+        if (total == 0) s.fail("fill_fraction", "the fractions and fill fraction give zero particles");
+    }
+    double solid = 0.0;
+    for (std::size_t k = 0; k < c.types.size(); ++k) solid += sp.counts[k] * pi / 6.0 * std::pow(c.types[k].diameter, 3);
+    if (solid / sp.envelope.volume() > 0.64)
+        s.fail(by_counts ? "counts" : "fill_fraction",
+               "the particles fill " + std::to_string(solid / sp.envelope.volume()) +
+                   " of the envelope; a random packing cannot exceed about 0.64");
+    sp.seed = static_cast<std::uint64_t>(s.integer_or("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    sp.random_rotation = s.boolean_or("random_rotation", false);
+    if (s.has("particle_density_kg_m3") && s.has("ore_density_kg_m3"))
+        s.fail("ore_density_kg_m3", "give particle_density_kg_m3 or ore_density_kg_m3, not both");
+    sp.particle_density = s.optional_number("particle_density_kg_m3", Range::positive());
+    sp.ore_density = s.optional_number("ore_density_kg_m3", Range::positive());
+    sp.max_overlap_ratio = s.number_or("max_overlap_ratio", 0.02, Range::open_closed(0.0, 0.5));
+    sp.mean_overlap_ratio = s.number_or("mean_overlap_ratio", 0.005, Range::open_closed(0.0, 0.5));
+    {
+        ConfigReader pk = s.table_or_empty("packing");
+        PackingSettings& ps = sp.packing;
+        ps.initial_fill = pk.number_or("initial_fill", ps.initial_fill, Range::open(0.0, 0.4));
+        ps.growth_step = pk.number_or("growth_step", ps.growth_step, Range::open_closed(0.0, 0.5));
+        ps.relaxation = pk.number_or("relaxation", ps.relaxation, Range::open(0.0, 2.0));
+        ps.max_sweeps = pk.integer_or("max_sweeps", ps.max_sweeps, 1, 100000000);
+        pk.finish();
+        ps.final_max_overlap = std::min(ps.final_max_overlap, 0.5 * sp.max_overlap_ratio);
+        ps.stage_tolerance = std::max(ps.stage_tolerance, ps.final_max_overlap);
+    }
+    s.finish();
+    r.finish();
+    return c;
+}
+
+}  // namespace ob
