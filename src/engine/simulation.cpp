@@ -249,18 +249,8 @@ void Simulation::compute_pair_forces(const Law& law, double dt) {
         const double rj = p.radius[j];
         const double rsum = ri + rj;
         const double dist2 = d.squaredNorm();
-        if (dist2 >= rsum * rsum) {
-            nl.history[k] = ContactHistory{};
-            m_pair_force[k].setZero();
-            m_pair_torque_i[k].setZero();
-            m_pair_torque_j[k].setZero();
-            m_pair_overlap[k] = 0.0;
-            m_pair_normal_force[k] = 0.0;
-            m_pair_energy[k] = 0.0;
-            m_pair_dissipation[k] = 0.0;
-            continue;
-        }
-        if (bond_only && m_bonds.find_intact(i, j) >= 0) {
+        // Apart, or suppressed by an intact bond (bond_only policy): no contact, history cleared.
+        if (dist2 >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
             nl.history[k] = ContactHistory{};
             m_pair_force[k].setZero();
             m_pair_torque_i[k].setZero();

@@ -89,25 +89,19 @@ TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
 ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt, int threads) {
     const ImpactSpec& s = spec.impact;
     ParticleStore store;
-    ParticleInit a;
-    a.radius = s.projectile.radius;
-    a.density = mt.material(s.projectile.material).density;
-    a.material = s.projectile.material;
-    a.velocity = s.projectile.velocity;
-    a.angular_velocity = s.projectile.angular_velocity;
     const double half_gap = s.wall_target ? s.gap : 0.5 * s.gap;
-    a.position = Vec3(0.0, 0.0, s.projectile.radius + half_gap);
-    store.add(a);
-    if (!s.wall_target) {
-        ParticleInit b;
-        b.radius = s.target.radius;
-        b.density = mt.material(s.target.material).density;
-        b.material = s.target.material;
-        b.velocity = s.target.velocity;
-        b.angular_velocity = s.target.angular_velocity;
-        b.position = Vec3(0.0, 0.0, -s.target.radius - half_gap);
-        store.add(b);
-    }
+    auto add = [&](const ImpactBody& b, double z) {
+        ParticleInit init;
+        init.radius = b.radius;
+        init.density = mt.material(b.material).density;
+        init.material = b.material;
+        init.velocity = b.velocity;
+        init.angular_velocity = b.angular_velocity;
+        init.position = Vec3(0.0, 0.0, z);
+        store.add(init);
+    };
+    add(s.projectile, s.projectile.radius + half_gap);
+    if (!s.wall_target) add(s.target, -s.target.radius - half_gap);
 
     const ImpactPair pair = impact_pair(spec, mt);
     ImpactResult res;

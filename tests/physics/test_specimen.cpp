@@ -9,12 +9,15 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_runner.hpp"
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 using namespace ob;
+using namespace ob::test;
 
 namespace {
 
@@ -159,18 +162,6 @@ TEST(Specimen, FilesRoundTripBitForBit) {
     for (const char* f : {"specimen.json", "specimen.vtu"}) EXPECT_TRUE(std::filesystem::exists(dir / f));
 }
 
-struct CliResult {
-    int code;
-    std::string out, err;
-};
-CliResult cli(std::vector<std::string> args) {
-    args.insert(args.begin(), "orebreak");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    std::ostringstream out, err;
-    const int code = run_cli(static_cast<int>(argv.size()), argv.data(), out, err);
-    return {code, out.str(), err.str()};
-}
 const std::string paper = std::string(OREBREAK_SOURCE_DIR) + "/examples/specimen/paper_prism.toml";
 
 // The paper's target (§5.1, Table 5): 2500 / 1500 / 2000 spheres of 1 / 2 / 3 mm in 40 x 40 x 39 mm at a fill
@@ -198,13 +189,7 @@ TEST(Specimen, PaperPrismThroughTheCommandLine) {
 // Bad specs: exit code 2 with a message naming the key.
 TEST(Specimen, BadSpecsAreInputErrors) {
     auto with = [](const std::string& from, const std::string& to) {
-        std::ifstream in(paper);
-        std::stringstream s;
-        s << in.rdbuf();
-        std::string text = s.str();
-        const auto pos = text.find(from);
-        EXPECT_NE(pos, std::string::npos) << from;
-        text.replace(pos, from.size(), to);
+        const std::string text = edited(paper, from, to);
         const auto f = std::filesystem::path(OREBREAK_SOURCE_DIR) / "examples/specimen/bad_spec.tmp.toml";
         std::ofstream(f) << text;
         CliResult r = cli({"specimen", f.string(), "--out", (std::filesystem::temp_directory_path() / "orebreak_bad_spec").string()});

@@ -7,36 +7,20 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_runner.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 using namespace ob;
+using namespace ob::test;
 
 namespace {
 
 std::string example(const std::string& name) { return std::string(OREBREAK_SOURCE_DIR) + "/examples/" + name; }
 
-std::string read(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
-struct CliResult {
-    int code;
-    std::string out, err;
-};
-
-CliResult cli(std::vector<std::string> args) {
-    args.insert(args.begin(), "orebreak");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    std::ostringstream out, err;
-    const int code = run_cli(static_cast<int>(argv.size()), argv.data(), out, err);
-    return {code, out.str(), err.str()};
-}
 
 std::string temp_case(const std::string& name, const std::string& text) {
     const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_config";
@@ -48,7 +32,7 @@ std::string temp_case(const std::string& name, const std::string& text) {
 
 /// Replaces the first occurrence of `from` in the glass example with `to`.
 std::string glass_with(const std::string& from, const std::string& to) {
-    std::string text = read(example("chung_ooi/test1_glass.toml"));
+    std::string text = read_text(example("chung_ooi/test1_glass.toml"));
     const auto pos = text.find(from);
     EXPECT_NE(pos, std::string::npos) << from;
     text.replace(pos, from.size(), to);
@@ -164,7 +148,7 @@ TEST(Config, RunWritesOutputsAndResolvedConfigRunsAgain) {
     ASSERT_EQ(r.code, 0) << r.err;
     for (const char* f : {"summary.json", "config.resolved.toml", "impact_series.csv"})
         EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
-    const std::string summary = read((dir / "summary.json").string());
+    const std::string summary = read_text((dir / "summary.json").string());
     for (const char* key : {"contact_duration_s", "max_overlap_m", "max_normal_force_n", "restitution_normal",
                             "rebound_velocity_m_s", "rebound_angular_velocity_rad_s"})
         EXPECT_NE(summary.find(key), std::string::npos) << key;
@@ -179,7 +163,7 @@ TEST(Config, RunWritesOutputsAndResolvedConfigRunsAgain) {
                 out += line + "\n";
         return out;
     };
-    EXPECT_EQ(strip(summary), strip(read((dir2 / "summary.json").string())));
+    EXPECT_EQ(strip(summary), strip(read_text((dir2 / "summary.json").string())));
 }
 
 // Blow-up when a step far above the stable one is forced: exit code 3 and a message naming the cause.

@@ -11,48 +11,23 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "support/cli_runner.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 using namespace ob;
+using namespace ob::test;
 
 namespace {
 
 const std::string measured_csv = OREBREAK_SHARED_DIR "/data/dwt_gold_ore_table2.csv";
 const std::string simulated_csv = OREBREAK_SHARED_DIR "/data/paper_simulated_psd_table6.csv";
 
-std::string read_text(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-/// The text of `path` with the first occurrence of `from` replaced by `to`.
-std::string edited(const std::string& path, const std::string& from, const std::string& to) {
-    std::string text = read_text(path);
-    const auto pos = text.find(from);
-    EXPECT_NE(pos, std::string::npos) << from;
-    if (pos != std::string::npos) text.replace(pos, from.size(), to);
-    return text;
-}
-
 PsdTable parse(const std::string& text, const std::string& name) { return parse_psd_csv(CsvTable::parse(text, name)); }
 
-struct CliResult {
-    int code;
-    std::string out, err;
-};
 
-CliResult cli(std::vector<std::string> args) {
-    args.insert(args.begin(), "orebreak");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    std::ostringstream out, err;
-    const int code = run_cli(static_cast<int>(argv.size()), argv.data(), out, err);
-    return {code, out.str(), err.str()};
-}
 
 std::string temp_file(const std::string& name, const std::string& text) {
     const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_score";

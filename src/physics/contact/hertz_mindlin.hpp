@@ -66,6 +66,15 @@ struct ContactResponse {
     double dissipation_power = 0.0;  ///< rate of dissipation (W); >= 0 except in damped slip, see respond()
 };
 
+/// Rotates a history vector into the plane normal to n, keeping its magnitude (MUSEN's projection).
+inline void project_into_plane(Vec3& v, const Vec3& n) {
+    const double old_len2 = v.squaredNorm();
+    if (old_len2 == 0.0) return;
+    v -= v.dot(n) * n;
+    const double new_len2 = v.squaredNorm();
+    if (new_len2 > 0.0) v *= std::sqrt(old_len2 / new_len2);
+}
+
 struct HertzMindlin {
     RollingModel rolling = RollingModel::none;
     double rolling_viscous_ratio = 0.0;  ///< eta_r of the EPSD model (dimensionless)
@@ -107,12 +116,7 @@ struct HertzMindlin {
         const Vec3 v_t = k.relative_velocity - k.relative_velocity.dot(n) * n;
         const Vec3 v_t_end = k.damping_velocity - v_n * n;
         Vec3& dt_hist = h.tangential;
-        const double old_len2 = dt_hist.squaredNorm();
-        if (old_len2 > 0.0) {
-            dt_hist -= dt_hist.dot(n) * n;
-            const double new_len2 = dt_hist.squaredNorm();
-            if (new_len2 > 0.0) dt_hist *= std::sqrt(old_len2 / new_len2);
-        }
+        project_into_plane(dt_hist, n);
         const Vec3 rotated = dt_hist;
         dt_hist += v_t * dt;
         const double s_t = 8.0 * c.effective_shear * sqrt_rd;
@@ -167,12 +171,7 @@ struct HertzMindlin {
             Vec3 w_r = k.angular_velocity_i - k.angular_velocity_j;
             w_r -= w_r.dot(n) * n;  // rolling only: twisting about the normal is not resisted
             Vec3& m_k = h.rolling;
-            const double old2 = m_k.squaredNorm();
-            if (old2 > 0.0) {
-                m_k -= m_k.dot(n) * n;
-                const double new2 = m_k.squaredNorm();
-                if (new2 > 0.0) m_k *= std::sqrt(old2 / new2);
-            }
+            project_into_plane(m_k, n);
             const Vec3 m_rotated = m_k;
             m_k -= k_r * w_r * dt;
             const double m_max = c.rolling_friction * r_r * f_el;
