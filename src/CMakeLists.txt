@@ -14,6 +14,7 @@ add_library(orebreak_lib
   scenario/envelope.cpp
   scenario/packing.cpp
   scenario/specimen.cpp
+  scenario/drop_weight.cpp
   analysis/bond_statistics.cpp
   analysis/fragments.cpp
   analysis/fragment_size.cpp
@@ -38,7 +39,7 @@ target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlp
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
 
 # The command-line front end as a library, so tests can run subcommands in-process.
-add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp)
+add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)

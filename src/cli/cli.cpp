@@ -1,5 +1,6 @@
 #include "cli/cli.hpp"
 
+#include "cli/command_drop_weight.hpp"
 #include "cli/command_score.hpp"
 #include "cli/command_specimen.hpp"
 #include "core/error.hpp"
@@ -57,6 +58,11 @@ std::string rel_diff(double sim, double theory) {
 
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
+    if (spec.scenario == "drop_weight") {
+        out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()
+            << " tests; the time step is chosen per test once the specimen is built)\n";
+        return 0;
+    }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = time_step_report(spec, mt);
     const double dt = choose_time_step(spec, report);
@@ -66,8 +72,16 @@ int command_check(const CaseOptions& o, std::ostream& out) {
     return 0;
 }
 
-int command_run(const CaseOptions& o, const std::string& out_dir, int threads, std::ostream& out) {
+int command_run(const CaseOptions& o, const std::string& out_dir, int threads, std::ostream& out, std::ostream& err) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
+    if (spec.scenario == "drop_weight") {
+        try {
+            return run_drop_weight_case(spec, o.case_file, out_dir, threads, out, err);
+        } catch (const std::domain_error& e) {  // a requested step above the stable one
+            const SourceRef& s = spec.time.dt_source;
+            throw InputError(s.file, s.line, s.key, e.what());
+        }
+    }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = time_step_report(spec, mt);
     const double dt = choose_time_step(spec, report);
@@ -150,7 +164,7 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     }
 
     try {
-        if (*run) return command_run(opts, out_dir, threads, out);
+        if (*run) return command_run(opts, out_dir, threads, out, err);
         if (*check) return command_check(opts, out);
         if (*specimen) return run_specimen_command(specimen_opts, out);
         if (*score) return run_score_command(score_opts, out);

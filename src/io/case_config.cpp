@@ -2,6 +2,9 @@
 
 #include "io/config_reader.hpp"
 #include "physics/material.hpp"
+#include "io/specimen_config.hpp"
+
+#include <filesystem>
 
 #include <cmath>
 #include <map>
@@ -10,7 +13,7 @@ namespace ob {
 
 namespace {
 
-const std::vector<std::string> scenarios{"impact"};
+const std::vector<std::string> scenarios{"impact", "drop_weight"};
 
 MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map<std::string, MaterialIndex>& names) {
     const std::string name = r.string(key);
@@ -105,6 +108,85 @@ ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>&
 
 }  // namespace
 
+namespace {
+
+SizeMeasure size_measure(const std::string& s) {
+    if (s == "sieve") return SizeMeasure::sieve;
+    if (s == "obb_intermediate") return SizeMeasure::obb_intermediate;
+    if (s == "equivalent_volume") return SizeMeasure::equivalent_volume;
+    return SizeMeasure::feret_max;
+}
+
+void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
+                      CaseSpec& spec) {
+    SpecimenCase parts;
+    read_specimen_parts(r, names, file, parts);
+    spec.types = parts.types;
+    spec.bond_rules = parts.bonds.rules;
+    spec.bonded_contact = parts.bonds.bonded_contact;
+    spec.bond_table_csv = parts.bonds.table_csv;
+    spec.bond_group = parts.bonds.group;
+    spec.specimen = parts.specimen;
+
+    ConfigReader d = r.table("drop_weight");
+    DropWeightSpec& w = spec.drop_weight;
+    w.hammer_material = material_ref(d, "hammer_material", names);
+    w.anvil_material = material_ref(d, "anvil_material", names);
+    if (!(spec.materials[w.hammer_material].density > 0.0))
+        d.fail("hammer_material", "the hammer material needs a density (its height follows from mass and diameter)");
+    w.hammer_diameter = d.number_or("hammer_diameter_mm", 100.0, Range::positive()) * 1e-3;
+    if (w.hammer_diameter < spec.specimen.envelope.size.head<2>().maxCoeff())
+        d.fail("hammer_diameter_mm", "the hammer face must be at least as wide as the specimen");
+    w.replicates = static_cast<int>(d.integer_or("replicates", 1, 1, 1000));
+    w.start_gap = d.number_or("start_gap_mm", 0.1, Range::non_negative()) * 1e-3;
+    w.max_time = d.number_or("max_time_s", 0.03, Range::positive());
+    w.quiet_time = d.number_or("quiet_time_s", 0.002, Range::positive());
+    w.size_measure = size_measure(
+        d.choice_or("size_measure", {"sieve", "obb_intermediate", "equivalent_volume", "feret_max"}, "sieve"));
+    if (d.has("sieves_mm")) {
+        for (double v : d.numbers("sieves_mm", Range::positive())) w.sieves.push_back(v * 1e-3);
+        for (std::size_t k = 1; k < w.sieves.size(); ++k)
+            if (!(w.sieves[k] < w.sieves[k - 1])) d.fail("sieves_mm", "sieves must be strictly descending");
+        if (w.sieves.empty()) d.fail("sieves_mm", "at least one sieve is needed");
+    } else {
+        w.sieves = dwt_sieve_series();
+    }
+    const Vec3& e = spec.specimen.envelope.size;
+    w.original_size = d.number_or("original_size_mm", std::cbrt(e.x() * e.y() * e.z()) * 1e3, Range::positive()) * 1e-3;
+    w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
+    if (d.has("measured_psd_csv")) {
+        const std::filesystem::path p = d.string("measured_psd_csv");
+        const std::string base = std::filesystem::path(file).parent_path().string();
+        spec.measured_psd_csv =
+            p.is_absolute() ? p.string() : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
+    }
+    for (ConfigReader t : d.tables("tests")) {
+        DropWeightTest test;
+        test.hammer_mass = t.number("hammer_mass_kg", Range::positive());
+        if (t.has("ecs_kwh_t") == t.has("drop_height_cm"))
+            t.fail("ecs_kwh_t", "give exactly one of ecs_kwh_t (the drop height then follows from the specimen mass) "
+                                "and drop_height_cm");
+        if (t.has("ecs_kwh_t")) {
+            const double ecs = t.number("ecs_kwh_t", Range::positive());
+            test.specific_energy = ecs * 3600.0;
+            char b[32];
+            std::snprintf(b, sizeof b, "%.2f", ecs);
+            test.label = b;
+        } else {
+            test.drop_height = t.number("drop_height_cm", Range::positive()) * 1e-2;
+            char b[32];
+            std::snprintf(b, sizeof b, "h%.4gcm", *test.drop_height * 100);
+            test.label = b;
+        }
+        t.finish();
+        w.tests.push_back(test);
+    }
+    if (w.tests.empty()) d.fail("tests", "at least one [[drop_weight.tests]] table is required");
+    d.finish();
+}
+
+}  // namespace
+
 void read_materials(ConfigReader& r, std::vector<Material>& materials, std::vector<MaterialPairOverride>& pairs,
                     std::map<std::string, MaterialIndex>& names) {
     for (ConfigReader m : r.tables("materials")) {
@@ -177,6 +259,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
             im.fail("projectile", "the projectile must approach the target (relative velocity along -z)");
         im.finish();
     }
+    if (spec.scenario == "drop_weight") read_drop_weight(r, names, file, spec);
     r.finish();
     return spec;
 }

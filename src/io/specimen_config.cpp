@@ -39,6 +39,13 @@ SpecimenCase load_specimen_case(const std::string& file, const std::vector<std::
     c.file = file;
     std::map<std::string, MaterialIndex> names;
     read_materials(r, c.materials, c.material_pairs, names);
+    read_specimen_parts(r, names, file, c);
+    r.finish();
+    return c;
+}
+
+void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
+                         SpecimenCase& c) {
     c.types = read_particle_types(r, names);
     if (c.types.empty()) r.fail("particle_types", "at least one [[particle_types]] table is required");
     const std::string base = std::filesystem::path(file).parent_path().string();
@@ -109,8 +116,6 @@ SpecimenCase load_specimen_case(const std::string& file, const std::vector<std::
         ps.stage_tolerance = std::max(ps.stage_tolerance, ps.final_max_overlap);
     }
     s.finish();
-    r.finish();
-    return c;
 }
 
 }  // namespace ob

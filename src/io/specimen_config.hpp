@@ -2,6 +2,7 @@
 // Specimen files (`orebreak specimen SPEC.toml`): [[materials]], [[particle_types]], [bonds] and
 // [specimen] (docs/case_file.md, "Specimen files").
 #include "io/bond_config.hpp"
+#include "io/config_reader.hpp"
 #include "physics/material.hpp"
 #include "scenario/specimen.hpp"
 
@@ -22,5 +23,9 @@ struct SpecimenCase {
 };
 
 SpecimenCase load_specimen_case(const std::string& file, const std::vector<std::string>& overrides);
+
+/// Reads [[particle_types]], [bonds] and [specimen] of `root` into `c` (materials already read).
+void read_specimen_parts(ConfigReader& root, const std::map<std::string, MaterialIndex>& names,
+                         const std::string& file, SpecimenCase& c);
 
 }  // namespace ob

@@ -5,6 +5,7 @@
 #include "integrate/time_step.hpp"
 #include "physics/contact/hertz_mindlin.hpp"
 #include "physics/material.hpp"
+#include "scenario/drop_weight.hpp"
 
 #include <optional>
 #include <string>
@@ -63,6 +64,16 @@ struct CaseSpec {
     LimitsSpec limits;
     Vec3 gravity = Vec3::Zero();
     ImpactSpec impact;
+
+    // Scenario drop_weight: the specimen recipe, bonds and the tests.
+    std::vector<BasicType> types;
+    BondFormationRules bond_rules;
+    BondedContact bonded_contact = BondedContact::additive;
+    SpecimenSpec specimen;
+    DropWeightSpec drop_weight;
+    std::string measured_psd_csv;  ///< resolved path; empty if none
+    std::string bond_table_csv;    ///< resolved path of the bond table, for the record
+    int bond_group = 0;
 };
 
 }  // namespace ob
