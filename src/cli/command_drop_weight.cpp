@@ -4,6 +4,7 @@
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
 #include "io/psd_csv.hpp"
+#include "io/specimen_io.hpp"
 #include "io/vtk.hpp"
 
 #include <fmt/format.h>
@@ -62,6 +63,13 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     setup.force_dt = spec.time.force_dt;
     setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
     setup.threads = threads;
+    if (!spec.specimen_dir.empty()) {
+        LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
+        Specimen s;
+        s.particles = std::move(loaded.particles);
+        s.bonds = std::move(loaded.bonds);
+        setup.prebuilt = std::move(s);
+    }
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem() : std::filesystem::path(out_dir);
     ensure_directory(dir);

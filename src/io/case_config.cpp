@@ -119,23 +119,40 @@ SizeMeasure size_measure(const std::string& s) {
 
 void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
                       CaseSpec& spec) {
-    SpecimenCase parts;
-    read_specimen_parts(r, names, file, parts);
-    spec.types = parts.types;
-    spec.bond_rules = parts.bonds.rules;
-    spec.bonded_contact = parts.bonds.bonded_contact;
-    spec.bond_table_csv = parts.bonds.table_csv;
-    spec.bond_group = parts.bonds.group;
-    spec.specimen = parts.specimen;
-
     ConfigReader d = r.table("drop_weight");
+    const std::string base = std::filesystem::path(file).parent_path().string();
+    auto resolve = [&](const std::string& path) {
+        const std::filesystem::path p = path;
+        return p.is_absolute() ? p.string() : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
+    };
+    if (d.has("specimen_dir")) {
+        // A prebuilt specimen: its particles and bonds come from the directory; the types name the pairs.
+        spec.specimen_dir = resolve(d.string("specimen_dir"));
+        if (r.has("specimen")) r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
+        spec.types = read_particle_types(r, names);
+        ConfigReader b = r.table_or_empty("bonds");
+        const std::string policy = b.choice_or("bonded_contact", {"additive", "bond_only"}, "additive");
+        spec.bonded_contact = policy == "additive" ? BondedContact::additive : BondedContact::bond_only;
+        b.finish();
+        spec.specimen.envelope = Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
+    } else {
+        SpecimenCase parts;
+        read_specimen_parts(r, names, file, parts);
+        spec.types = parts.types;
+        spec.bond_rules = parts.bonds.rules;
+        spec.bonded_contact = parts.bonds.bonded_contact;
+        spec.bond_table_csv = parts.bonds.table_csv;
+        spec.bond_group = parts.bonds.group;
+        spec.specimen = parts.specimen;
+    }
+
     DropWeightSpec& w = spec.drop_weight;
     w.hammer_material = material_ref(d, "hammer_material", names);
     w.anvil_material = material_ref(d, "anvil_material", names);
     if (!(spec.materials[w.hammer_material].density > 0.0))
         d.fail("hammer_material", "the hammer material needs a density (its height follows from mass and diameter)");
     w.hammer_diameter = d.number_or("hammer_diameter_mm", 100.0, Range::positive()) * 1e-3;
-    if (w.hammer_diameter < spec.specimen.envelope.size.head<2>().maxCoeff())
+    if (spec.specimen_dir.empty() && w.hammer_diameter < spec.specimen.envelope.size.head<2>().maxCoeff())
         d.fail("hammer_diameter_mm", "the hammer face must be at least as wide as the specimen");
     w.replicates = static_cast<int>(d.integer_or("replicates", 1, 1, 1000));
     w.start_gap = d.number_or("start_gap_mm", 0.1, Range::non_negative()) * 1e-3;
@@ -151,15 +168,12 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     } else {
         w.sieves = dwt_sieve_series();
     }
+    if (!spec.specimen_dir.empty() && !d.has("original_size_mm"))
+        d.fail("original_size_mm", "required with specimen_dir (the size the t-family is relative to)");
     const Vec3& e = spec.specimen.envelope.size;
     w.original_size = d.number_or("original_size_mm", std::cbrt(e.x() * e.y() * e.z()) * 1e3, Range::positive()) * 1e-3;
     w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
-    if (d.has("measured_psd_csv")) {
-        const std::filesystem::path p = d.string("measured_psd_csv");
-        const std::string base = std::filesystem::path(file).parent_path().string();
-        spec.measured_psd_csv =
-            p.is_absolute() ? p.string() : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
-    }
+    if (d.has("measured_psd_csv")) spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
     for (ConfigReader t : d.tables("tests")) {
         DropWeightTest test;
         test.hammer_mass = t.number("hammer_mass_kg", Range::positive());

@@ -2,6 +2,7 @@
 
 #include "analysis/bond_statistics.hpp"
 #include "core/error.hpp"
+#include "core/rng.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -71,9 +72,21 @@ DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightS
     std::vector<SizedMass> pooled;
     for (int rep = 0; rep < spec.replicates; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();
-        SpecimenSpec ss = setup.specimen;
-        ss.seed = setup.specimen.seed + static_cast<std::uint64_t>(rep);
-        Specimen sp = build_specimen(ss, setup.types, mt, setup.bond_rules, setup.threads);
+        Specimen sp;
+        if (setup.prebuilt) {
+            sp = *setup.prebuilt;
+            if (rep > 0) {
+                Rng rng(static_cast<std::uint64_t>(rep) ^ 0x5DEECE66Dull);
+                Quat q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+                q.normalize();
+                sp.rotation = q;
+                for (auto& x : sp.particles.position) x = q * x;
+            }
+        } else {
+            SpecimenSpec ss = setup.specimen;
+            ss.seed = setup.specimen.seed + static_cast<std::uint64_t>(rep);
+            sp = build_specimen(ss, setup.types, mt, setup.bond_rules, setup.threads);
+        }
         place_on_anvil(sp.particles);
 
         DropWeightRun run;

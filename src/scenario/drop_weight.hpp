@@ -47,6 +47,9 @@ struct DropWeightSpec {
 /// Settings shared with the rest of the case.
 struct DropWeightSetup {
     SpecimenSpec specimen;
+    /// A specimen read from a directory (orebreak specimen's output) instead of building one per
+    /// replicate; replicate r > 0 then uses it under a random rotation seeded by r.
+    std::optional<Specimen> prebuilt;
     std::vector<BasicType> types;
     BondFormationRules bond_rules;
     BondedContact bonded_contact = BondedContact::additive;

@@ -545,3 +545,35 @@ TEST(ParallelBond, OneAndTwoThreadsAreBitIdenticalWithBreaks) {
 }
 
 }  // namespace
+
+namespace {
+
+// Optional bond damping: a damped two-body axial oscillation decays by exp(-zeta w t) per unit time,
+// zeta = damping_ratio (viscous, 2 zeta sqrt(m* k)); the amplitude ratio over 5 periods is checked within
+// 2 % (velocity Verlet with the end-of-step velocity estimate; w dt = 2 pi / 200). The lost energy is
+// booked as bond damping and the ledger closes to 1e-3 of the initial energy.
+TEST(ParallelBond, BondDampingDecaysAtTheRequestedRatio) {
+    BondParameters damped = reference_bond();
+    damped.damping_ratio = 0.02;
+    const double omega = std::sqrt(2 * SN * A / MASS);
+    const double period = 2 * M_PI / omega;
+    Simulation s = chain(1, period / 200, dof_free, damped);
+    s.particles_for_setup().velocity[1] = Vec3(0.01, 0, 0);
+    s.refresh_forces();
+    const double e0 = s.energy().balance();
+    auto amplitude = [&](double from, double to) {
+        double a = 0;
+        while (s.time() < to) {
+            s.step();
+            if (s.time() >= from) a = std::max(a, std::abs(s.bonds().state[0].normal_force));
+        }
+        return a;
+    };
+    const double a1 = amplitude(0, period);
+    const double a6 = amplitude(5 * period, 6 * period);
+    EXPECT_NEAR(a6 / a1, std::exp(-0.02 * omega * 5 * period), 0.02 * std::exp(-0.02 * omega * 5 * period));
+    EXPECT_GT(s.energy().dissipated_bond, 0.3 * e0);
+    EXPECT_LT(std::abs(s.energy().balance() - e0), 1e-3 * e0);
+}
+
+}  // namespace

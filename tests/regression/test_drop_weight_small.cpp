@@ -5,7 +5,15 @@
 // (verification.md §6 DW-1 asks 1 %; the contact dissipation is integrated at first order in the step);
 // retained percentages add to 100. Regression only (no published reference): bonds break and the
 // largest fragment is smaller than the specimen.
+#include "cli/cli.hpp"
 #include "io/case_config.hpp"
+#include "support/cli_runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include "scenario/drop_weight.hpp"
 
 #include <gtest/gtest.h>
@@ -43,6 +51,50 @@ TEST(DropWeightSmall, PipelineConservesMassAndClosesTheLedger) {
     EXPECT_GT(run.energy.delivered, 0.0);
     EXPECT_GT(run.bonds_broken, 0u);
     EXPECT_LT(r.pooled.largest_size, 0.016 * std::sqrt(3.0));
+}
+
+}  // namespace
+
+namespace {
+
+// `run` reads back a specimen written by `orebreak specimen` (drop_weight.specimen_dir): the particles
+// and bonds of the run are exactly the files' (same count, same total mass), and replicate 1 is the same
+// specimen under a random rotation (same bonds, different orientation).
+TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_dwt_prebuilt";
+    const std::string spec_file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    // Build the specimen with the specimen command from the same recipe.
+    std::filesystem::remove_all(dir);
+    std::vector<std::string> args{"orebreak", "specimen", std::string(OREBREAK_SOURCE_DIR) + "/examples/specimen/paper_prism.toml",
+                                  "--out", (dir / "spec").string(), "--set", "specimen.size_mm=[16,16,16]",
+                                  "--set", "specimen.counts={d1=150,d2=90,d3=120}", "--threads", "1"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    std::ostringstream out, err;
+    ASSERT_EQ(run_cli(static_cast<int>(argv.size()), argv.data(), out, err), 0) << err.str();
+
+    std::string text = test::read_text(spec_file);
+    text = text.substr(0, text.find("[bonds]")) + text.substr(text.find("[time]"));
+    text.replace(text.find("[drop_weight]"), 13,
+                 "[drop_weight]\nspecimen_dir = \"" + (dir / "spec").string() + "\"\n");
+    text.replace(text.find("replicates = 1"), 14, "replicates = 2");
+    text.replace(text.find("../../../shared/data/"), 21, std::string(OREBREAK_SHARED_DIR) + "/data/");
+    std::ofstream(dir / "case.toml") << text;
+    std::vector<std::string> run_args{"orebreak", "run", (dir / "case.toml").string(), "--out", (dir / "run").string(),
+                                      "--threads", "1", "--set", "drop_weight.max_time_s=0.001"};
+    argv.clear();
+    for (auto& a : run_args) argv.push_back(a.data());
+    std::ostringstream out2, err2;
+    ASSERT_EQ(run_cli(static_cast<int>(argv.size()), argv.data(), out2, err2), 0) << err2.str();
+    std::ifstream js(dir / "run" / "summary.json");
+    const nlohmann::json j = nlohmann::json::parse(js);
+    std::ifstream sj(dir / "spec" / "specimen.json");
+    const nlohmann::json sp = nlohmann::json::parse(sj);
+    const auto& reps = j["tests"][0]["replicates"];
+    ASSERT_EQ(reps.size(), 2u);
+    EXPECT_NEAR(reps[0]["specimen_mass_kg"].get<double>(), sp["mass_kg"].get<double>(), 1e-12);
+    EXPECT_EQ(reps[0]["bonds_formed"], sp["bonds_total"]);
+    EXPECT_EQ(reps[1]["bonds_formed"], sp["bonds_total"]);
 }
 
 }  // namespace

@@ -176,3 +176,14 @@ TEST(Config, ForcedUnstableStepIsANumericalFailure) {
 }
 
 }  // namespace
+
+namespace {
+
+// An output directory that cannot be created is an I/O error: exit code 4 with a message naming it.
+TEST(Config, UnwritableOutputIsExitCode4) {
+    const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out", "/proc/orebreak_cannot_write"});
+    EXPECT_EQ(r.code, 4) << r.err;
+    EXPECT_NE(r.err.find("/proc/orebreak_cannot_write"), std::string::npos) << r.err;
+}
+
+}  // namespace
