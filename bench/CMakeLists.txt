@@ -1,0 +1,9 @@
+# Google Benchmark programs. Timing lives only here, never in ctest (STYLE.md, "Tests").
+add_executable(bench_settling bench_settling.cpp)
+target_link_libraries(bench_settling PRIVATE orebreak_lib benchmark::benchmark)
+
+add_executable(bench_bonds bench_bonds.cpp)
+target_link_libraries(bench_bonds PRIVATE orebreak_lib benchmark::benchmark)
+
+add_executable(bench_specimen bench_specimen.cpp)
+target_link_libraries(bench_specimen PRIVATE orebreak_lib benchmark::benchmark)
