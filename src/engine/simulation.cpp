@@ -104,19 +104,19 @@ void Simulation::step() {
     // Accumulate dissipation and boundary work over the step (fixed-order sums).
     const int threads = m_settings.threads;
     const double pair_diss = deterministic_sum(m_pair_dissipation.size(), threads, 0.0,
-                                               [&](std::size_t k) { return m_pair_dissipation[k]; });
+                                               [&](std::size_t k) { return m_pair_dissipation[k]; }, m_reduce_scratch);
     const double wall_diss = deterministic_sum(m_boundary_dissipation.size(), threads, 0.0,
-                                               [&](std::size_t k) { return m_boundary_dissipation[k]; });
+                                               [&](std::size_t k) { return m_boundary_dissipation[k]; }, m_reduce_scratch);
     const double power = deterministic_sum(m_boundary_power.size(), threads, 0.0,
-                                           [&](std::size_t k) { return m_boundary_power[k]; });
+                                           [&](std::size_t k) { return m_boundary_power[k]; }, m_reduce_scratch);
     m_dissipated += (pair_diss + wall_diss) * dt;
     m_boundary_work += power * dt;
     if (!m_bonds.id_a.empty())
         m_dissipated_bond += dt * deterministic_sum(m_bond_dissipation.size(), threads, 0.0,
-                                                    [&](std::size_t k) { return m_bond_dissipation[k]; });
+                                                    [&](std::size_t k) { return m_bond_dissipation[k]; }, m_reduce_scratch);
     if (m_settings.local_damping > 0.0)
         m_dissipated_local +=
-            dt * deterministic_sum(m_local_power.size(), threads, 0.0, [&](std::size_t k) { return m_local_power[k]; });
+            dt * deterministic_sum(m_local_power.size(), threads, 0.0, [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
     // Work of the external loads over the step (force times the step's mean velocity).
     for (const ExternalLoad& l : m_loads) {
         const std::size_t k = m_particles.index_of(l.particle);
@@ -221,7 +221,7 @@ void Simulation::compute_forces(double history_dt) {
 
     if (m_hammer) {
         m_hammer_axial_force =
-            deterministic_sum(n, m_settings.threads, 0.0, [&](std::size_t k) { return m_hammer_axial[k]; });
+            deterministic_sum(n, m_settings.threads, 0.0, [&](std::size_t k) { return m_hammer_axial[k]; }, m_reduce_scratch);
         m_hammer_acceleration = m_hammer_axial_force / m_hammer->mass + g.dot(m_hammer->axis);
     }
 }

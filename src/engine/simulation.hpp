@@ -205,6 +205,7 @@ private:
     double m_bond_released = 0.0;
 
     double m_dissipated = 0.0;
+    std::vector<double> m_reduce_scratch;  // block sums of the fixed-order reductions (no allocation per step)
     double m_boundary_work = 0.0;
     mutable std::vector<std::uint8_t> m_flags;  // per-particle check results
     std::vector<double> m_overlap_excess;         // per-pair: overlap ratio when above the limit
