@@ -7,6 +7,8 @@
 #include "physics/bond/parallel_bond.hpp"
 #include "scenario/specimen.hpp"
 
+#include "bench_support.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -16,13 +18,6 @@
 using namespace ob;
 
 namespace {
-
-double peak_rss_bytes() {
-    std::ifstream in("/proc/self/status");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
-    return 0.0;
-}
 
 // The law on its own: random small relative motions of 100k bonds, updated in place.
 void BM_BondLaw(benchmark::State& state) {
@@ -100,7 +95,7 @@ void BM_BondedBlockStep(benchmark::State& state) {
     state.counters["bond_steps_per_s"] =
         benchmark::Counter(static_cast<double>(sim.bonds().size()) * state.iterations(), benchmark::Counter::kIsRate);
     state.counters["bonds"] = static_cast<double>(sim.bonds().size());
-    state.counters["peak_rss_bytes_per_particle"] = peak_rss_bytes() / n;
+    state.counters["peak_rss_bytes_per_particle"] = bench::peak_rss_bytes() / n;
 }
 BENCHMARK(BM_BondedBlockStep)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 

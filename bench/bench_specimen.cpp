@@ -4,6 +4,8 @@
 #include "analysis/specimen_stats.hpp"
 #include "scenario/specimen.hpp"
 
+#include "bench_support.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -13,13 +15,6 @@
 using namespace ob;
 
 namespace {
-
-double peak_rss_bytes() {
-    std::ifstream in("/proc/self/status");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
-    return 0.0;
-}
 
 void BM_BuildSpecimen(benchmark::State& state) {
     const double n = static_cast<double>(state.range(0));
@@ -45,7 +40,7 @@ void BM_BuildSpecimen(benchmark::State& state) {
     state.counters["fill_fraction"] = st.solid_volume / s.envelope.volume();
     state.counters["sweeps"] = static_cast<double>(sp.packing.sweeps);
     state.counters["max_overlap_ratio"] = st.max_overlap_ratio;
-    state.counters["peak_rss_bytes_per_particle"] = peak_rss_bytes() / n;
+    state.counters["peak_rss_bytes_per_particle"] = bench::peak_rss_bytes() / n;
 }
 BENCHMARK(BM_BuildSpecimen)
     ->Args({6000, 1})

@@ -52,17 +52,7 @@ nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*
 int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
                          std::ostream& out, std::ostream& err) {
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    DropWeightSetup setup;
-    setup.specimen = spec.specimen;
-    setup.types = spec.types;
-    setup.bond_rules = spec.bond_rules;
-    setup.bonded_contact = spec.bonded_contact;
-    setup.contact = spec.contact;
-    setup.time = spec.time.criteria;
-    setup.requested_dt = spec.time.dt;
-    setup.force_dt = spec.time.force_dt;
-    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
-    setup.threads = threads;
+    DropWeightSetup setup = drop_weight_setup(spec, threads);
     if (!spec.specimen_dir.empty()) {
         LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
         Specimen s;

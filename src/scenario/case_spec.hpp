@@ -77,4 +77,20 @@ struct CaseSpec {
     int bond_group = 0;
 };
 
+/// The drop weight test's settings taken from the case.
+inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
+    DropWeightSetup setup;
+    setup.specimen = spec.specimen;
+    setup.types = spec.types;
+    setup.bond_rules = spec.bond_rules;
+    setup.bonded_contact = spec.bonded_contact;
+    setup.contact = spec.contact;
+    setup.time = spec.time.criteria;
+    setup.requested_dt = spec.time.dt;
+    setup.force_dt = spec.time.force_dt;
+    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    setup.threads = threads;
+    return setup;
+}
+
 }  // namespace ob

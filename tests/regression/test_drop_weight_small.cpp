@@ -27,14 +27,7 @@ TEST(DropWeightSmall, PipelineConservesMassAndClosesTheLedger) {
     const CaseSpec spec = load_case(file, {"drop_weight.max_time_s=0.004"});
     ASSERT_EQ(spec.drop_weight.tests.size(), 3u);
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    DropWeightSetup setup;
-    setup.specimen = spec.specimen;
-    setup.types = spec.types;
-    setup.bond_rules = spec.bond_rules;
-    setup.bonded_contact = spec.bonded_contact;
-    setup.contact = spec.contact;
-    setup.time = spec.time.criteria;
-    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    const DropWeightSetup setup = drop_weight_setup(spec, 1);
     const DropWeightResult r = run_drop_weight(setup, spec.drop_weight, 2, mt);  // 1.00 kWh/t
     ASSERT_EQ(r.runs.size(), 1u);
     const DropWeightRun& run = r.runs[0];
