@@ -86,6 +86,10 @@ DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightS
             SpecimenSpec ss = setup.specimen;
             ss.seed = setup.specimen.seed + static_cast<std::uint64_t>(rep);
             sp = build_specimen(ss, setup.types, mt, setup.bond_rules, setup.threads);
+            if (!sp.packing.converged)
+                throw NumericalError("the specimen packing did not relax within specimen.packing.max_sweeps (" +
+                                     std::to_string(sp.packing.sweeps) +
+                                     " sweeps); lower the fill fraction or raise the limit");
         }
         place_on_anvil(sp.particles);
 
