@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <sstream>
 #include <ostream>
 
 namespace ob {
@@ -64,6 +65,11 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem() : std::filesystem::path(out_dir);
     ensure_directory(dir);
     const bool tty = ::isatty(STDERR_FILENO) != 0;
+    {
+        std::ostringstream resolved;
+        resolved << resolved_case_table(spec, TimeStepReport{}, spec.time.dt.value_or(0.0)) << "\n";
+        write_file_atomic(dir / "config.resolved.toml", resolved.str());
+    }
 
     std::optional<PsdTable> measured;
     if (!spec.measured_psd_csv.empty()) measured = read_psd_csv(spec.measured_psd_csv);

@@ -298,6 +298,104 @@ toml::table body_table(const ImpactBody& b, const CaseSpec& spec) {
 }
 }  // namespace
 
+namespace {
+
+const char* measure_name(SizeMeasure m) {
+    switch (m) {
+        case SizeMeasure::sieve: return "sieve";
+        case SizeMeasure::obb_intermediate: return "obb_intermediate";
+        case SizeMeasure::equivalent_volume: return "equivalent_volume";
+        case SizeMeasure::feret_max: return "feret_max";
+    }
+    return "sieve";
+}
+
+/// The drop-weight sections, written so that the resolved file runs again (bond rules are written out
+/// as inline pairs, with the table's values).
+void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
+    toml::array types;
+    for (const BasicType& t : spec.types)
+        types.push_back(toml::table{{"name", t.name}, {"diameter_mm", t.diameter * 1e3}, {"material", spec.materials[t.material].name}});
+    root.insert("particle_types", std::move(types));
+    const char* policy = spec.bonded_contact == BondedContact::additive ? "additive" : "bond_only";
+    const DropWeightSpec& w = spec.drop_weight;
+    if (spec.specimen_dir.empty()) {
+        const BondFormationRules& r = spec.bond_rules;
+        toml::table bonds{{"bonded_contact", policy}};
+        if (r.contact_radius_factor != 1.0) bonds.insert("contact_radius_factor", r.contact_radius_factor);
+        else bonds.insert("contact_radius_offset_mm", r.contact_radius_offset * 1e3);
+        toml::array pairs;
+        for (const BondPairRule& b : r.pairs) {
+            toml::table t{{"types", toml::array{spec.types[b.type_a].name, spec.types[b.type_b].name}},
+                          {"tensile_strength_pa", b.tensile_strength},
+                          {"shear_strength_pa", b.shear_strength},
+                          {"damping_ratio", b.damping_ratio}};
+            if (b.normal_modulus) t.insert("normal_modulus_pa", *b.normal_modulus);
+            else t.insert("normal_stiffness_n_m3", b.normal_stiffness);
+            if (b.shear_modulus) t.insert("shear_modulus_pa", *b.shear_modulus);
+            else t.insert("shear_stiffness_n_m3", b.shear_stiffness);
+            if (b.bond_radius) t.insert("bond_radius_mm", *b.bond_radius * 1e3);
+            else t.insert("bond_radius_factor", b.bond_radius_factor);
+            if (b.max_gap) t.insert("max_gap_mm", *b.max_gap * 1e3);
+            pairs.push_back(std::move(t));
+        }
+        bonds.insert("pairs", std::move(pairs));
+        root.insert("bonds", std::move(bonds));
+        const SpecimenSpec& sp = spec.specimen;
+        toml::table st;
+        const Vec3 mm = sp.envelope.size * 1e3;
+        st.insert("shape", sp.envelope.name());
+        if (sp.envelope.shape == Envelope::Shape::prism) st.insert("size_mm", toml::array{mm.x(), mm.y(), mm.z()});
+        else st.insert("diameter_mm", mm.x());
+        if (sp.envelope.shape == Envelope::Shape::cylinder) st.insert("height_mm", mm.z());
+        toml::table counts;
+        for (std::size_t k = 0; k < spec.types.size(); ++k) counts.insert(spec.types[k].name, static_cast<std::int64_t>(sp.counts[k]));
+        st.insert("counts", std::move(counts));
+        st.insert("seed", static_cast<std::int64_t>(sp.seed));
+        st.insert("random_rotation", sp.random_rotation);
+        if (sp.particle_density) st.insert("particle_density_kg_m3", *sp.particle_density);
+        if (sp.ore_density) st.insert("ore_density_kg_m3", *sp.ore_density);
+        st.insert("max_overlap_ratio", sp.max_overlap_ratio);
+        st.insert("mean_overlap_ratio", sp.mean_overlap_ratio);
+        st.insert("packing", toml::table{{"initial_fill", sp.packing.initial_fill},
+                                         {"growth_step", sp.packing.growth_step},
+                                         {"relaxation", sp.packing.relaxation},
+                                         {"max_sweeps", sp.packing.max_sweeps}});
+        root.insert("specimen", std::move(st));
+    } else {
+        root.insert("bonds", toml::table{{"bonded_contact", policy}});
+    }
+    toml::array sieves;
+    for (double a : w.sieves) sieves.push_back(a * 1e3);
+    toml::table d{{"hammer_material", spec.materials[w.hammer_material].name},
+                  {"anvil_material", spec.materials[w.anvil_material].name},
+                  {"hammer_diameter_mm", w.hammer_diameter * 1e3},
+                  {"replicates", w.replicates},
+                  {"start_gap_mm", w.start_gap * 1e3},
+                  {"max_time_s", w.max_time},
+                  {"quiet_time_s", w.quiet_time},
+                  {"size_measure", measure_name(w.size_measure)},
+                  {"sieves_mm", std::move(sieves)},
+                  {"original_size_mm", w.original_size * 1e3},
+                  {"frame_interval_s", w.frame_interval}};
+    // Absolute paths: the resolved file lives in the output directory, not beside the case.
+    if (!spec.measured_psd_csv.empty())
+        d.insert("measured_psd_csv", std::filesystem::absolute(spec.measured_psd_csv).lexically_normal().string());
+    if (!spec.specimen_dir.empty())
+        d.insert("specimen_dir", std::filesystem::absolute(spec.specimen_dir).lexically_normal().string());
+    toml::array tests;
+    for (const DropWeightTest& t : w.tests) {
+        toml::table tt{{"hammer_mass_kg", t.hammer_mass}};
+        if (t.specific_energy) tt.insert("ecs_kwh_t", *t.specific_energy / 3600.0);
+        else tt.insert("drop_height_cm", *t.drop_height * 100.0);
+        tests.push_back(std::move(tt));
+    }
+    d.insert("tests", std::move(tests));
+    root.insert("drop_weight", std::move(d));
+}
+
+}  // namespace
+
 toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt) {
     toml::table root;
     root.insert("scenario", spec.scenario);
@@ -329,13 +427,15 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
                                                {"effective_shear_modulus_pa", c.effective_shear}});
         }
     root.insert("material_pairs", std::move(pairs));
-    toml::table time{{"dt_s", dt},
+    toml::table time{
                      {"safety_factor", spec.time.criteria.safety_factor},
                      {"rayleigh_fraction", spec.time.criteria.rayleigh_fraction},
                      {"steps_per_contact", spec.time.criteria.steps_per_contact},
                      {"max_impact_speed_m_s", spec.time.criteria.max_impact_speed},
                      {"force_dt", spec.time.force_dt}};
     put_optional(time, "max_time_s", spec.time.max_time);
+    if (dt > 0.0) time.insert("dt_s", dt);
+    else time.insert("dt_s", "auto");  // chosen per test (drop weight): see summary.json
     root.insert("time", std::move(time));
     const char* rolling = spec.contact.rolling == RollingModel::none ? "none"
                           : spec.contact.rolling == RollingModel::constant_torque ? "constant_torque"
@@ -359,6 +459,7 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
         else im.insert("target_sphere", body_table(s.target, spec));
         root.insert("impact", std::move(im));
     }
+    if (spec.scenario == "drop_weight") insert_drop_weight(root, spec);
     // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
     // file can be run again as it is.
     toml::array crit;

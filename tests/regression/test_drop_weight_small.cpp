@@ -91,3 +91,31 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
 }
 
 }  // namespace
+
+namespace {
+
+// The drop-weight run writes config.resolved.toml (bond rules written out, absolute paths) and running
+// that file again gives the same result, exactly.
+TEST(DropWeightSmall, ResolvedConfigRunsAgainToTheSameResult) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_dwt_resolved";
+    std::filesystem::remove_all(dir);
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const auto a = test::cli({"run", file, "--out", (dir / "a").string(), "--threads", "1", "--set",
+                              "drop_weight.max_time_s=0.0005"});
+    ASSERT_EQ(a.code, 0) << a.err;
+    const auto b = test::cli({"run", (dir / "a" / "config.resolved.toml").string(), "--out", (dir / "b").string(),
+                              "--threads", "1"});
+    ASSERT_EQ(b.code, 0) << b.err;
+    std::ifstream ja(dir / "a" / "summary.json"), jb(dir / "b" / "summary.json");
+    const nlohmann::json sa = nlohmann::json::parse(ja), sb = nlohmann::json::parse(jb);
+    ASSERT_EQ(sa["tests"].size(), sb["tests"].size());
+    for (std::size_t k = 0; k < sa["tests"].size(); ++k) {
+        // (sieve_mm may differ in the 16th digit: the resolved file carries the sieves in mm)
+        EXPECT_EQ(sa["tests"][k]["psd"]["retained_pct"], sb["tests"][k]["psd"]["retained_pct"]);
+        EXPECT_EQ(sa["tests"][k]["psd"]["largest_fragment_mm"], sb["tests"][k]["psd"]["largest_fragment_mm"]);
+        EXPECT_EQ(sa["tests"][k]["replicates"][0]["delivered_energy_j"], sb["tests"][k]["replicates"][0]["delivered_energy_j"]);
+        EXPECT_EQ(sa["tests"][k]["replicates"][0]["steps"], sb["tests"][k]["replicates"][0]["steps"]);
+    }
+}
+
+}  // namespace
