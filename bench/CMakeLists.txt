@@ -7,3 +7,8 @@ target_link_libraries(bench_bonds PRIVATE orebreak_lib benchmark::benchmark)
 
 add_executable(bench_specimen bench_specimen.cpp)
 target_link_libraries(bench_specimen PRIVATE orebreak_lib benchmark::benchmark)
+
+# Benchmarks build values with designated initialisers and rely on the defaults.
+foreach(b bench_settling bench_bonds bench_specimen)
+  target_compile_options(${b} PRIVATE -Wno-missing-field-initializers)
+endforeach()

@@ -22,6 +22,8 @@
 #include "state/particle_store.hpp"
 #include "state/rigid_bodies.hpp"
 
+#include "bench_support.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -354,19 +356,6 @@ ob::Simulation make_simulation(const Bed& bed, int threads) {
 
 // ---- measurements -------------------------------------------------------------------------------
 
-/// A field of /proc/self/status in bytes (VmHWM = peak RSS, VmRSS = current RSS); 0 if unavailable.
-double proc_status_bytes(const std::string& field) {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.rfind(field + ":", 0) != 0) continue;
-        std::istringstream ss(line.substr(field.size() + 1));
-        double kib = 0.0;
-        ss >> kib;
-        return kib * 1024.0;
-    }
-    return 0.0;
-}
 
 struct ContactCount {
     std::size_t pair_contacts = 0;
@@ -478,7 +467,7 @@ void bm_settling(benchmark::State& state, std::size_t n, int threads) {
     state.counters["pairs_per_particle"] = static_cast<double>(sim.neighbors().size()) / np;
     state.counters["rebuilds"] = static_cast<double>(sim.neighbors().builds() - builds0);
     state.counters["allocs_per_step"] = static_cast<double>(allocations) / steps;
-    state.counters["peak_rss_B_per_particle"] = proc_status_bytes("VmHWM") / np;
+    state.counters["peak_rss_B_per_particle"] = ob::bench::peak_rss_bytes() / np;
     std::fprintf(stderr, "[state] N = %zu, threads = %d, step %llu: hash %016llx\n", n, threads,
                  static_cast<unsigned long long>(sim.step_count()),
                  static_cast<unsigned long long>(state_hash(sim.particles())));
