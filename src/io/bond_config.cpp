@@ -131,6 +131,12 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
         put_rule(rules.pairs, r);
     }
 
+    // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table and the inline
+    // rules, to every pair: stiffness scales k_n, k_t (or the moduli), strength scales sigma_c and tau_c.
+    const double stiffness_scale = b.number_or("stiffness_scale", 1.0, Range::positive());
+    const double strength_scale = b.number_or("strength_scale", 1.0, Range::positive());
+    for (BondPairRule& r : rules.pairs) scale_bond_rule(r, stiffness_scale, strength_scale);
+
     // Every pair of types must be covered: any two types may end up neighbours.
     for (std::size_t ta = 0; ta < types.size(); ++ta)
         for (std::size_t tb = ta; tb < types.size(); ++tb)

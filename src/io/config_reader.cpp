@@ -291,14 +291,22 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
             if (!t->contains(p)) t->insert(p, toml::table{});
             cur = t->get(p);
         } else if (auto a = cur->as_array()) {
-            std::size_t idx = 0;
-            try {
-                idx = std::stoul(p);
-            } catch (...) {
-                throw InputError("--set", 0, path, "'" + p + "' must be an array index");
+            // An element by index, or the table element whose `name` is the part (materials.gold_ore.friction).
+            toml::node* found = nullptr;
+            const bool numeric = !p.empty() && p.size() < 10 && p.find_first_not_of("0123456789") == std::string::npos;
+            if (numeric) {
+                const std::size_t idx = std::stoul(p);
+                if (idx >= a->size()) throw InputError("--set", 0, path, "array index " + p + " is out of range");
+                found = a->get(idx);
+            } else {
+                for (toml::node& e : *a)
+                    if (auto et = e.as_table(); et && et->get_as<std::string>("name") &&
+                                                 et->get_as<std::string>("name")->get() == p)
+                        found = &e;
+                if (!found)
+                    throw InputError("--set", 0, path, "'" + p + "' is neither an array index nor the name of an element");
             }
-            if (idx >= a->size()) throw InputError("--set", 0, path, "array index " + p + " is out of range");
-            cur = a->get(idx);
+            cur = found;
         } else {
             throw InputError("--set", 0, path, "'" + p + "' is not a table");
         }

@@ -41,6 +41,16 @@ struct BondPairRule {
     double damping_ratio = 0.0;            ///< bond damping, fraction of critical
 };
 
+/// Multiplies a rule's stiffness (S_n, S_t or the moduli) and strengths (sigma_c, tau_c) by the factors.
+inline void scale_bond_rule(BondPairRule& r, double stiffness_scale, double strength_scale) {
+    r.normal_stiffness *= stiffness_scale;
+    r.shear_stiffness *= stiffness_scale;
+    if (r.normal_modulus) *r.normal_modulus *= stiffness_scale;
+    if (r.shear_modulus) *r.shear_modulus *= stiffness_scale;
+    r.tensile_strength *= strength_scale;
+    r.shear_strength *= strength_scale;
+}
+
 struct BondFormationRules {
     std::vector<BondPairRule> pairs;
     double contact_radius_factor = 1.0;  ///< rc = factor * r + offset
