@@ -24,6 +24,7 @@ add_library(orebreak_lib
   io/config_reader.cpp
   io/csv.cpp
   io/psd_csv.cpp
+  io/psd_plot.cpp
   io/bond_config.cpp
   io/vtk.cpp
   io/specimen_io.cpp

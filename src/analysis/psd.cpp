@@ -97,4 +97,22 @@ TFamily t_family(const Psd& psd, double original_size) {
     return t;
 }
 
+ClassSpread class_spread(std::span<const std::vector<double>> rows) {
+    if (rows.empty()) throw std::invalid_argument("class_spread: no rows");
+    const std::size_t m = rows.front().size();
+    ClassSpread out{std::vector<double>(m, 0.0), std::vector<double>(m, 0.0)};
+    for (const auto& r : rows) {
+        if (r.size() != m) throw std::invalid_argument("class_spread: rows of unequal length");
+        for (std::size_t c = 0; c < m; ++c) out.mean[c] += r[c];
+    }
+    const double n = static_cast<double>(rows.size());
+    for (double& v : out.mean) v /= n;
+    if (rows.size() > 1) {
+        for (const auto& r : rows)
+            for (std::size_t c = 0; c < m; ++c) out.sd[c] += (r[c] - out.mean[c]) * (r[c] - out.mean[c]);
+        for (double& v : out.sd) v = std::sqrt(v / (n - 1.0));
+    }
+    return out;
+}
+
 }  // namespace ob

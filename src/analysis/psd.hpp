@@ -44,6 +44,14 @@ struct Psd {
 /// negative or non-finite size or mass, or zero total mass.
 Psd sieve_fragments(std::span<const SizedMass> fragments, std::span<const double> apertures);
 
+/// Mean and sample standard deviation (n - 1; 0 for one value) per class of equal-length rows, e.g. the
+/// retained % of each replicate. Throws std::invalid_argument on no rows or rows of unequal length.
+struct ClassSpread {
+    std::vector<double> mean;
+    std::vector<double> sd;
+};
+ClassSpread class_spread(std::span<const std::vector<double>> rows);
+
 /// % passing `size` (m) on the sieve curve of `psd` (see the header comment); nullopt below the finest
 /// sieve.
 std::optional<double> percent_passing(const Psd& psd, double size);

@@ -1,9 +1,11 @@
 #include "cli/command_drop_weight.hpp"
 
+#include "analysis/fragments.hpp"
 #include "analysis/score.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
 #include "io/psd_csv.hpp"
+#include "io/psd_plot.hpp"
 #include "io/specimen_io.hpp"
 #include "io/vtk.hpp"
 
@@ -11,7 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <ostream>
 
@@ -88,14 +92,43 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         const std::filesystem::path tdir = dir / ("E" + test.label);
         ensure_directory(tdir / "frames");
         int frame_counter = 0;
-        FrameWriter frame = [&](std::size_t, int rep, double, const Simulation& sim) {
-            const std::string name = fmt::format("frames/r{}_{:05d}.vtu", rep, frame_counter++);
-            write_file_atomic(tdir / name,
-                              particles_vtu(sim.particles(), &sim.bonds(), {}, &sim.bond_tensile_stress(), &sim.bond_shear_stress()));
+        std::map<int, std::vector<PvdEntry>> pvd;  // per replicate
+        FrameWriter frame = [&](std::size_t, int rep, double t, const Simulation& sim) {
+            const std::string name = fmt::format("frames/r{}_{:05d}.vtu", rep, frame_counter);
+            const std::string hammer_name = fmt::format("frames/r{}_{:05d}_hammer.vtu", rep, frame_counter++);
+            // Fragment id per particle (the fragment's smallest particle id), as of this frame.
+            const ParticleStore& p = sim.particles();
+            const FragmentSet fs = find_fragments(p, sim.bonds());
+            VtkPointArray frag{"fragment", std::vector<double>(p.size())};
+            VtkPointArray frag_size{"fragment_particles", std::vector<double>(p.size())};
+            for (std::size_t k = 0; k < p.size(); ++k) {
+                const Fragment& f = fs.fragments[fs.fragment_of[p.id[k]]];
+                frag.values[k] = static_cast<double>(f.particles.front());
+                frag_size.values[k] = static_cast<double>(f.particle_count);
+            }
+            write_file_atomic(tdir / name, particles_vtu(p, &sim.bonds(), {frag, frag_size}, &sim.bond_tensile_stress(),
+                                                         &sim.bond_shear_stress()));
+            pvd[rep].push_back({t, 0, name});
+            if (sim.hammer()) {
+                write_file_atomic(tdir / hammer_name, cylinder_vtu(*sim.hammer()));
+                pvd[rep].push_back({t, 1, hammer_name});
+            }
             return name;
         };
+        // Progress on a terminal: simulated time, speed, breaks, and the time left at most (to max_time; the
+        // run usually ends earlier, once breakage has stopped).
+        auto started = std::chrono::steady_clock::now();
+        std::uint64_t last_steps = 0;
         Progress progress = [&](double t, std::uint64_t steps, std::size_t broken) {
-            if (tty) err << fmt::format("\r  E = {}: t = {:.3f} ms, {} steps, {} bonds broken   ", test.label, t * 1e3, steps, broken) << std::flush;
+            if (!tty) return;
+            if (steps < last_steps) started = std::chrono::steady_clock::now();  // a new replicate
+            last_steps = steps;
+            const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+            const double rate = wall > 0.0 ? static_cast<double>(steps) / wall : 0.0;
+            const double eta = t > 0.0 ? wall * (spec.drop_weight.max_time - t) / t : 0.0;
+            err << fmt::format("\r  E = {}: t = {:.3f} ms, {:.0f} steps/s, {} bonds broken, ETA <= {:.0f} s   ", test.label,
+                               t * 1e3, rate, broken, eta)
+                << std::flush;
         };
         DropWeightResult res = run_drop_weight(setup, spec.drop_weight, ti, mt, frame, progress);
         if (tty) err << "\r" << std::string(70, ' ') << "\r";
@@ -110,7 +143,6 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         tj["original_size_mm"] = spec.drop_weight.original_size * 1e3;
         tj["largest_fragment_mm"] = res.pooled.largest_size * 1e3;
         nlohmann::json runs = nlohmann::json::array();
-        std::vector<std::pair<double, std::string>> pvd;
         double mean_ecs = 0.0;
         for (std::size_t r = 0; r < res.runs.size(); ++r) {
             const DropWeightRun& run = res.runs[r];
@@ -142,10 +174,32 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                             {"end_reason", run.end_reason},
                             {"wall_time_s", run.wall_seconds}});
             write_file_atomic(tdir / fmt::format("fragments_r{}.csv", r), fragments_csv(run));
-            for (const auto& f : run.frames) pvd.push_back(f);
         }
         tj["replicates"] = runs;
-        if (!pvd.empty()) write_file_atomic(tdir / "drop_weight.pvd", pvd_collection(pvd));
+        {
+            // Replicate spread: per-class mean and sample standard deviation of the replicates' retained %.
+            std::vector<std::vector<double>> rows;
+            std::vector<std::vector<double>> largest;
+            nlohmann::json t10s = nlohmann::json::array();
+            for (const Psd& p : res.per_replicate) {
+                rows.push_back(p.retained_pct);
+                largest.push_back({p.largest_size * 1e3});
+                t10s.push_back(opt(t_n(p, spec.drop_weight.original_size, 10.0)));
+            }
+            const ClassSpread cs = class_spread(rows);
+            const ClassSpread ls = class_spread(largest);
+            tj["replicate_spread"] = {{"replicates", rows.size()},
+                                      {"mean_retained_pct", cs.mean},
+                                      {"sd_retained_pct", cs.sd},
+                                      {"largest_fragment_mm_mean", ls.mean[0]},
+                                      {"largest_fragment_mm_sd", ls.sd[0]},
+                                      {"t10_per_replicate", t10s}};
+        }
+        // One collection per replicate (their clocks all start at 0); drop_weight.pvd is the first one.
+        for (const auto& [rep, entries] : pvd) {
+            write_file_atomic(tdir / fmt::format("drop_weight_r{}.pvd", rep), pvd_collection(entries));
+            if (rep == 0) write_file_atomic(tdir / "drop_weight.pvd", pvd_collection(entries));
+        }
         const double energy = test.specific_energy.value_or(mean_ecs);
         psds.push_back({energy, res.pooled});
         PsdSeries series;
@@ -157,21 +211,71 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         results.push_back(std::move(res));
     }
     write_file_atomic(dir / "psd.csv", psd_csv(psds, {"orebreak simulated PSD, pooled replicates; " + case_file}));
+    {
+        // The plot: simulated (lines) against measured (points) at the simulated energies.
+        std::vector<PlotSeries> series = plot_series(simulated, false, "simulated");
+        if (measured) {
+            PsdTable m = *measured;
+            std::vector<PsdSeries> keep;
+            for (const PsdSeries& sm : m.series)
+                for (std::size_t k = 0; k < simulated.series.size(); ++k)
+                    if (std::abs(sm.energy - simulated.series[k].energy) <= 1e-6 * sm.energy) keep.push_back(sm);
+            m.series = keep;
+            std::vector<PlotSeries> ms = plot_series(m, true, "measured");
+            for (auto& p : ms)
+                for (std::size_t k = 0; k < simulated.series.size(); ++k)
+                    if (p.label == "measured " + simulated.series[k].label + " kWh/t") p.colour = static_cast<int>(k);
+            series.insert(series.end(), ms.begin(), ms.end());
+        }
+        write_file_atomic(dir / "psd_plot.gp",
+                          psd_plot_script(series, "drop weight test: " + std::filesystem::path(case_file).filename().string(),
+                                          "psd_plot.png"));
+        if (const std::string why = run_gnuplot((dir / "psd_plot.gp").string(), "psd_plot.png"); !why.empty())
+            err << "note: no psd_plot.png: " << why << "\n";
+    }
 
     // Scores against the measured test, and the Table 6 style table.
     out << fmt::format("drop weight test {}: {} test(s), {} replicate(s) each\n", case_file, results.size(),
                        spec.drop_weight.replicates);
     if (measured) {
         const std::vector<EnergyScore> scores = score_psd(*measured, simulated);
+        // The same 8 classes per replicate, for the spread (sample standard deviation) across replicates.
+        const bool spread = spec.drop_weight.replicates > 1;
+        std::vector<std::vector<std::vector<double>>> rep_classes(scores.size());  // [test][replicate][class]
+        std::vector<std::vector<double>> rep_scores(scores.size());
+        if (spread)
+            for (std::size_t k = 0; k < results.size(); ++k)
+                for (const Psd& p : results[k].per_replicate) {
+                    PsdTable one = simulated;
+                    one.series = {simulated.series[k]};
+                    one.series[0].retained_pct = p.retained_pct;
+                    const EnergyScore sc = score_psd(*measured, one).front();
+                    std::vector<double> cls;
+                    for (const auto& c : sc.paper_classes) cls.push_back(c.simulated);
+                    rep_classes[k].push_back(cls);
+                    rep_scores[k].push_back(sc.paper_score);
+                }
         out << fmt::format("  {:<10}", "sieve mm");
-        for (const auto& s : scores) out << fmt::format(" {:>10} {:>10}", "meas E" + s.label, "sim");
+        for (const auto& s : scores)
+            out << fmt::format(" {:>10} {:>10}{}", "meas E" + s.label, "sim", spread ? fmt::format(" {:>6}", "+-sd") : "");
         out << "\n";
         for (std::size_t c = 0; c < scores.front().paper_classes.size(); ++c) {
             const double a = scores.front().paper_classes[c].aperture;
             out << fmt::format("  {:<10}", a > 0 ? fmt::format("{:.2f}", a * 1e3) : std::string("< 4.75"));
-            for (const auto& s : scores)
-                out << fmt::format(" {:>10.2f} {:>10.2f}", s.paper_classes[c].measured, s.paper_classes[c].simulated);
+            for (std::size_t k = 0; k < scores.size(); ++k) {
+                out << fmt::format(" {:>10.2f} {:>10.2f}", scores[k].paper_classes[c].measured,
+                                   scores[k].paper_classes[c].simulated);
+                if (spread) out << fmt::format(" {:>6.2f}", class_spread(rep_classes[k]).sd[c]);
+            }
             out << "\n";
+        }
+        for (std::size_t k = 0; spread && k < scores.size(); ++k) {
+            std::vector<std::vector<double>> sc;
+            for (double v : rep_scores[k]) sc.push_back({v});
+            const ClassSpread ss = class_spread(sc);
+            summary["tests"][k]["replicate_spread"]["paper_classes_sd_pct"] = class_spread(rep_classes[k]).sd;
+            summary["tests"][k]["replicate_spread"]["score_paper_classes_mean"] = ss.mean[0];
+            summary["tests"][k]["replicate_spread"]["score_paper_classes_sd"] = ss.sd[0];
         }
         const double paper[3] = {1.96, 3.31, 1.66};
         for (std::size_t k = 0; k < scores.size(); ++k) {
@@ -193,7 +297,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                            100 * r0.energy.closure, r0.steps, r0.wall_seconds, r0.end_reason);
     }
     write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
-    out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,E*/fragments_r*.csv,E*/drop_weight.pvd}\n";
+    out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/drop_weight.pvd}\n";
     return 0;
 }
 
