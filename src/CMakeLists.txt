@@ -20,10 +20,13 @@ add_library(orebreak_lib
   analysis/fragment_size.cpp
   analysis/psd.cpp
   analysis/score.cpp
+  analysis/size_selection.cpp
+  analysis/breakage_fit.cpp
   analysis/specimen_stats.cpp
   io/config_reader.cpp
   io/csv.cpp
   io/psd_csv.cpp
+  io/drop_weight_summary.cpp
   io/bond_config.cpp
   io/vtk.cpp
   io/specimen_io.cpp
@@ -39,7 +42,8 @@ target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlp
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
 
 # The command-line front end as a library, so tests can run subcommands in-process.
-add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp)
+add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp
+  cli/command_select_sizes.cpp cli/command_fit_ab.cpp cli/option_parsing.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)

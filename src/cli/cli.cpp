@@ -1,7 +1,9 @@
 #include "cli/cli.hpp"
 
 #include "cli/command_drop_weight.hpp"
+#include "cli/command_fit_ab.hpp"
 #include "cli/command_score.hpp"
+#include "cli/command_select_sizes.hpp"
 #include "cli/command_specimen.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -153,6 +155,12 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     ScoreOptions score_opts;
     CLI::App* score = add_score_command(app, score_opts);
 
+    SelectSizesOptions select_sizes_opts;
+    CLI::App* select_sizes = add_select_sizes_command(app, select_sizes_opts);
+
+    FitAbOptions fit_ab_opts;
+    CLI::App* fit_ab = add_fit_ab_command(app, fit_ab_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -168,6 +176,8 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         if (*check) return command_check(opts, out);
         if (*specimen) return run_specimen_command(specimen_opts, out);
         if (*score) return run_score_command(score_opts, out);
+        if (*select_sizes) return run_select_sizes_command(select_sizes_opts, out, err);
+        if (*fit_ab) return run_fit_ab_command(fit_ab_opts, out);
     } catch (const InputError& e) {
         err << "error: " << e.what() << "\n";
         return static_cast<int>(ExitCode::bad_input);
