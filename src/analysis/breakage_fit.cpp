@@ -13,8 +13,8 @@ namespace {
 double saturation(double b, double e) { return -std::expm1(-b * e); }
 
 struct Projected {
-    double A = 0.0;        ///< clamped
-    double A_free = 0.0;   ///< unclamped linear optimum
+    double A = 0.0;       ///< clamped
+    double A_free = 0.0;  ///< unclamped linear optimum
     double rss = 0.0;
 };
 
@@ -161,9 +161,10 @@ AbFit fit_ab(std::span<const T10Point> points, double A_max) {
         }
     }
     if (best == 0 || best == grid)
-        throw std::domain_error(best == grid ? "fit_ab: the best fit has b -> infinity (t10 does not grow with energy)"
-                                             : "fit_ab: the best fit has b -> 0 (t10 grows faster than linearly in "
-                                               "energy, or A would exceed its bound)");
+        throw std::domain_error(best == grid
+                                    ? "fit_ab: the best fit has b -> infinity (t10 does not grow with energy)"
+                                    : "fit_ab: the best fit has b -> 0 (t10 grows faster than linearly in "
+                                      "energy, or A would exceed its bound)");
     auto g = [&](double u) { return project(points, std::exp(u), A_max).rss; };
     double a = u_lo + (u_hi - u_lo) * (best - 1) / grid, c = u_lo + (u_hi - u_lo) * (best + 1) / grid;
     const double phi = (std::sqrt(5.0) - 1.0) / 2.0;

@@ -38,19 +38,19 @@ struct T10Point {
 double t10_model(double A, double b, double ecs);
 
 struct AbFit {
-    double A = 0.0;                 ///< %
-    double b = 0.0;                 ///< t/kWh
-    double Ab = 0.0;                ///< % t/kWh, the slope of t10 at Ecs = 0
-    bool A_at_bound = false;        ///< the unconstrained optimum has A > A_max; A = A_max
-    std::optional<double> se_A;     ///< %, standard error (none when A is on its bound)
-    double se_b = 0.0;              ///< t/kWh
-    double se_Ab = 0.0;             ///< % t/kWh (delta method)
-    double correlation_Ab = 0.0;    ///< correlation of the A and b estimates (0 when A is on its bound)
-    int dof = 0;                    ///< n − p
-    double rss = 0.0;               ///< %², residual sum of squares
-    double residual_sd = 0.0;       ///< %, s = sqrt(rss / dof)
-    std::vector<double> fitted;     ///< %, A f_i per point
-    std::vector<double> residual;   ///< %, t10_i − fitted_i
+    double A = 0.0;                ///< %
+    double b = 0.0;                ///< t/kWh
+    double Ab = 0.0;               ///< % t/kWh, the slope of t10 at Ecs = 0
+    bool A_at_bound = false;       ///< the unconstrained optimum has A > A_max; A = A_max
+    std::optional<double> se_A;    ///< %, standard error (none when A is on its bound)
+    double se_b = 0.0;             ///< t/kWh
+    double se_Ab = 0.0;            ///< % t/kWh (delta method)
+    double correlation_Ab = 0.0;   ///< correlation of the A and b estimates (0 when A is on its bound)
+    int dof = 0;                   ///< n − p
+    double rss = 0.0;              ///< %², residual sum of squares
+    double residual_sd = 0.0;      ///< %, s = sqrt(rss / dof)
+    std::vector<double> fitted;    ///< %, A f_i per point
+    std::vector<double> residual;  ///< %, t10_i − fitted_i
 };
 
 /// Fits A and b to `points` (at least 3 distinct energies > 0, t10 in [0, 100] with one > 0).

@@ -30,7 +30,8 @@ struct DpResult {
 /// The reachable sum s in [lo, hi] (µm) nearest `target`, then with the fewest particles, then the
 /// smaller sum; k >= 1 for every diameter when `every`, else k >= 0. Unbounded min-count knapsack over
 /// multiples of g = gcd(d).
-std::optional<DpResult> nearest_sum(std::span<const Micron> d, Micron target, Micron lo, Micron hi, bool every) {
+std::optional<DpResult> nearest_sum(std::span<const Micron> d, Micron target, Micron lo, Micron hi,
+                                    bool every) {
     const std::size_t n = d.size();
     Micron base = 0;
     if (every)
@@ -110,8 +111,8 @@ Micron tolerance_um(double tolerance) {
 }  // namespace
 
 std::vector<double> diameter_grid(double first, double last, double step, double below) {
-    if (!std::isfinite(first) || !std::isfinite(last) || !std::isfinite(step) || !(step > 0.0) || !(first > 0.0) ||
-        last < first)
+    if (!std::isfinite(first) || !std::isfinite(last) || !std::isfinite(step) || !(step > 0.0) ||
+        !(first > 0.0) || last < first)
         throw std::invalid_argument("diameter grid: needs 0 < first <= last and step > 0");
     const double n = std::floor((last - first) / step + 1e-9);
     if (n > 1e6) throw std::invalid_argument("diameter grid: more than a million points");
@@ -132,8 +133,8 @@ std::vector<double> sieves_above(std::span<const double> sieves, double cut) {
     return out;
 }
 
-std::optional<SieveCombination> best_combination(std::span<const double> diameters, double sieve, double tolerance,
-                                                 bool every_size_in_every_sieve) {
+std::optional<SieveCombination> best_combination(std::span<const double> diameters, double sieve,
+                                                 double tolerance, bool every_size_in_every_sieve) {
     check_sieve(sieve);
     const std::vector<Micron> d = diameters_um(diameters);
     const Micron t = tolerance_um(tolerance), D = to_um(sieve);
@@ -156,7 +157,8 @@ double closest_approach(std::span<const double> diameters, double sieve, bool ev
 }
 
 KMatrixCheck check_k_matrix(std::span<const double> diameters, std::span<const double> sieves,
-                            const std::vector<std::vector<int>>& k, double tolerance, bool every_size_in_every_sieve) {
+                            const std::vector<std::vector<int>>& k, double tolerance,
+                            bool every_size_in_every_sieve) {
     const std::vector<Micron> d = diameters_um(diameters);
     const Micron t = tolerance_um(tolerance);
     if (k.size() != sieves.size())
@@ -207,9 +209,11 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
     std::sort(cand.begin(), cand.end());
     for (std::size_t i = 0; i < cand.size(); ++i) {
         if (!std::isfinite(cand[i]) || to_um(cand[i]) <= 0)
-            throw std::invalid_argument("size selection: candidate diameters must be finite and at least 1 um");
+            throw std::invalid_argument(
+                "size selection: candidate diameters must be finite and at least 1 um");
         if (to_um(cand[i]) >= smallest_sieve)
-            throw std::invalid_argument("size selection: every candidate diameter must be below the smallest sieve");
+            throw std::invalid_argument(
+                "size selection: every candidate diameter must be below the smallest sieve");
         if (i > 0 && to_um(cand[i]) == to_um(cand[i - 1]))
             throw std::invalid_argument("size selection: candidate diameters must be distinct");
     }
@@ -217,12 +221,14 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
     double subsets = 0.0;
     for (std::size_t n = spec.min_sizes; n <= max_n; ++n) {
         double c = 1.0;
-        for (std::size_t j = 0; j < n; ++j) c = c * static_cast<double>(cand.size() - j) / static_cast<double>(j + 1);
+        for (std::size_t j = 0; j < n; ++j)
+            c = c * static_cast<double>(cand.size() - j) / static_cast<double>(j + 1);
         subsets += c;
     }
     if (subsets > max_subsets)
-        throw std::invalid_argument("size selection: more than 2e6 candidate sets; coarsen the grid or lower "
-                                    "the largest set size");
+        throw std::invalid_argument(
+            "size selection: more than 2e6 candidate sets; coarsen the grid or lower "
+            "the largest set size");
 
     SizeSelection out;
     out.sieves.resize(spec.sieves.size());
@@ -239,7 +245,8 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
         s.diameters = set;
         bool ok = true;
         for (std::size_t m = 0; m < spec.sieves.size(); ++m) {
-            const auto c = best_combination(set, spec.sieves[m], spec.tolerance, spec.every_size_in_every_sieve);
+            const auto c =
+                best_combination(set, spec.sieves[m], spec.tolerance, spec.every_size_in_every_sieve);
             if (!c) {
                 ok = false;
                 SieveBlock& b = out.sieves[m];
@@ -278,8 +285,9 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
 
     std::stable_sort(out.valid.begin(), out.valid.end(), [](const SizeSet& a, const SizeSet& b) {
         const auto err_a = to_um(a.max_abs_error), err_b = to_um(b.max_abs_error);
-        return std::make_tuple(a.diameters.size(), a.particles_for_specimen, err_a, a.mean_abs_error, a.total_k) <
-               std::make_tuple(b.diameters.size(), b.particles_for_specimen, err_b, b.mean_abs_error, b.total_k);
+        return std::make_tuple(a.diameters.size(), a.particles_for_specimen, err_a, a.mean_abs_error,
+                               a.total_k) < std::make_tuple(b.diameters.size(), b.particles_for_specimen,
+                                                            err_b, b.mean_abs_error, b.total_k);
     });
     return out;
 }

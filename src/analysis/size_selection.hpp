@@ -39,17 +39,17 @@ std::vector<double> sieves_above(std::span<const double> sieves, double cut);
 
 /// One sieve written as a combination of the basic diameters.
 struct SieveCombination {
-    double sieve = 0.0;        ///< m, D_m
-    std::vector<int> k;        ///< k_mi per diameter (same order as the set's diameters)
-    double sum = 0.0;          ///< m, Σ_i k_mi d_i
-    double error = 0.0;        ///< m, signed: sum − D_m
-    int particles = 0;         ///< Σ_i k_mi
+    double sieve = 0.0;  ///< m, D_m
+    std::vector<int> k;  ///< k_mi per diameter (same order as the set's diameters)
+    double sum = 0.0;    ///< m, Σ_i k_mi d_i
+    double error = 0.0;  ///< m, signed: sum − D_m
+    int particles = 0;   ///< Σ_i k_mi
 };
 
 /// The best combination of `diameters` (m, > 0) for `sieve` within `tolerance` (m), per the header's
 /// order; nullopt when no combination is within the tolerance.
-std::optional<SieveCombination> best_combination(std::span<const double> diameters, double sieve, double tolerance,
-                                                 bool every_size_in_every_sieve);
+std::optional<SieveCombination> best_combination(std::span<const double> diameters, double sieve,
+                                                 double tolerance, bool every_size_in_every_sieve);
 
 /// The closest any combination of `diameters` gets to `sieve` (|error|, m), ignoring the tolerance;
 /// used to explain why a sieve cannot be met. Searches sums up to 2·sieve.
@@ -62,40 +62,41 @@ struct KMatrixCheck {
     bool valid = false;
 };
 KMatrixCheck check_k_matrix(std::span<const double> diameters, std::span<const double> sieves,
-                            const std::vector<std::vector<int>>& k, double tolerance, bool every_size_in_every_sieve);
+                            const std::vector<std::vector<int>>& k, double tolerance,
+                            bool every_size_in_every_sieve);
 
 struct SizeSelectionSpec {
-    std::vector<double> sieves;      ///< m, the sieves D_m to represent (> 0, distinct)
-    std::vector<double> candidates;  ///< m, the candidate basic diameters (> 0, distinct)
-    double tolerance = 1e-3;         ///< m, τ
-    std::size_t min_sizes = 1;       ///< fewest diameters in a set
-    std::size_t max_sizes = 4;       ///< most diameters in a set
-    bool every_size_in_every_sieve = true;  ///< require k_mi >= 1 (the paper's Eq. 8)
+    std::vector<double> sieves;                      ///< m, the sieves D_m to represent (> 0, distinct)
+    std::vector<double> candidates;                  ///< m, the candidate basic diameters (> 0, distinct)
+    double tolerance = 1e-3;                         ///< m, τ
+    std::size_t min_sizes = 1;                       ///< fewest diameters in a set
+    std::size_t max_sizes = 4;                       ///< most diameters in a set
+    bool every_size_in_every_sieve = true;           ///< require k_mi >= 1 (the paper's Eq. 8)
     double specimen_volume = 40e-3 * 40e-3 * 39e-3;  ///< m³, V for the particle count (paper: 40x40x39 mm)
     double fill_fraction = 0.574;                    ///< φ for the particle count (paper, Table 5 mix)
 };
 
 struct SizeSet {
-    std::vector<double> diameters;       ///< m, ascending
-    std::vector<SieveCombination> rows;  ///< one per sieve, in the spec's sieve order
-    double particles_for_specimen = 0.0; ///< N of the header's ranking (equal volume shares)
-    double max_abs_error = 0.0;          ///< m
-    double mean_abs_error = 0.0;         ///< m
-    int total_k = 0;                     ///< Σ_m Σ_i k_mi
+    std::vector<double> diameters;        ///< m, ascending
+    std::vector<SieveCombination> rows;   ///< one per sieve, in the spec's sieve order
+    double particles_for_specimen = 0.0;  ///< N of the header's ranking (equal volume shares)
+    double max_abs_error = 0.0;           ///< m
+    double mean_abs_error = 0.0;          ///< m
+    int total_k = 0;                      ///< Σ_m Σ_i k_mi
 };
 
 /// Why a sieve blocks: how many of the tried sets fail it, and the closest any tried set gets.
 struct SieveBlock {
-    double sieve = 0.0;                 ///< m
+    double sieve = 0.0;  ///< m
     std::size_t sets_failing = 0;
-    double closest_abs_error = 0.0;     ///< m, over all tried sets
-    std::vector<double> closest_set;    ///< m, a set achieving it
+    double closest_abs_error = 0.0;   ///< m, over all tried sets
+    std::vector<double> closest_set;  ///< m, a set achieving it
 };
 
 struct SizeSelection {
-    std::vector<SizeSet> valid;          ///< ranked best first
+    std::vector<SizeSet> valid;  ///< ranked best first
     std::size_t sets_tried = 0;
-    std::vector<SieveBlock> sieves;      ///< per sieve (spec order): failures over the tried sets
+    std::vector<SieveBlock> sieves;  ///< per sieve (spec order): failures over the tried sets
 };
 
 /// N of the ranking for `diameters` (m): basic particles filling volume·fill with equal volume shares.

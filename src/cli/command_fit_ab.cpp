@@ -24,21 +24,30 @@ struct Row {
     std::optional<TFamily> t;  ///< when a PSD (or a run's t-family) is at hand
 };
 
-nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
-std::string cell(const std::optional<double>& v) { return v ? fmt::format("{:.2f}", *v) : std::string("n/a"); }
+nlohmann::json opt(const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+std::string cell(const std::optional<double>& v) {
+    return v ? fmt::format("{:.2f}", *v) : std::string("n/a");
+}
 
 }  // namespace
 
 CLI::App* add_fit_ab_command(CLI::App& app, FitAbOptions& o) {
     CLI::App* c = app.add_subcommand(
-        "fit-ab", "Fit the breakage parameters A, b (t10 = A (1 - exp(-b Ecs)), A <= 100) to t10 at >= 3 energies");
-    auto* m = c->add_option("--measured", o.measured, "Measured PSD CSV (Table 2 layout); t10 from its sieve curve");
-    auto* p = c->add_option("--points", o.points, "t10 points Ecs:t10,... (kWh/t : %), e.g. 0.1:5.1,0.25:11.7,1:40.4");
-    auto* s = c->add_option("--simulated", o.simulated, "summary.json of an `orebreak run` drop weight case (or its dir)");
+        "fit-ab",
+        "Fit the breakage parameters A, b (t10 = A (1 - exp(-b Ecs)), A <= 100) to t10 at >= 3 energies");
+    auto* m = c->add_option("--measured", o.measured,
+                            "Measured PSD CSV (Table 2 layout); t10 from its sieve curve");
+    auto* p = c->add_option("--points", o.points,
+                            "t10 points Ecs:t10,... (kWh/t : %), e.g. 0.1:5.1,0.25:11.7,1:40.4");
+    auto* s = c->add_option("--simulated", o.simulated,
+                            "summary.json of an `orebreak run` drop weight case (or its dir)");
     m->excludes(p)->excludes(s);
     p->excludes(s);
-    auto* os = c->add_option("--original-size-mm", o.original_size_mm,
-                             "Original particle size, mm (t10 = % passing it / 10); default sqrt(upper*lower)");
+    auto* os =
+        c->add_option("--original-size-mm", o.original_size_mm,
+                      "Original particle size, mm (t10 = % passing it / 10); default sqrt(upper*lower)");
     auto* fr = c->add_option("--fraction-mm", o.fraction_mm, "The test's size fraction UPPER,LOWER, mm")
                    ->capture_default_str();
     os->excludes(fr);
@@ -52,7 +61,9 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
     std::vector<Row> rows;
     std::string source, basis;
     std::optional<double> original_mm;
-    if (!o.measured.empty() || !o.points.empty()) {
+    if (!o.points.empty() && o.original_size_mm)
+        throw InputError("", 0, "--original-size-mm", "not with --points: the points are t10 values already");
+    if (!o.measured.empty()) {
         if (o.original_size_mm) {
             if (!(*o.original_size_mm > 0.0) || !std::isfinite(*o.original_size_mm))
                 throw InputError("", 0, "--original-size-mm", "must be > 0 (mm)");
@@ -61,10 +72,12 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
         } else {
             const std::vector<double> f = parse_number_list(o.fraction_mm, "--fraction-mm");
             if (f.size() != 2 || !(f[0] > 0.0) || !(f[1] > 0.0) || !(f[0] > f[1]))
-                throw InputError("", 0, "--fraction-mm",
-                                 fmt::format("\"{}\": expected UPPER,LOWER with UPPER > LOWER > 0 (mm)", o.fraction_mm));
+                throw InputError(
+                    "", 0, "--fraction-mm",
+                    fmt::format("\"{}\": expected UPPER,LOWER with UPPER > LOWER > 0 (mm)", o.fraction_mm));
             original_mm = fraction_original_size(f[0], f[1]);
-            basis = fmt::format("original size {:.4g} mm = sqrt({:g} x {:g}) (--fraction-mm)", *original_mm, f[0], f[1]);
+            basis = fmt::format("original size {:.4g} mm = sqrt({:g} x {:g}) (--fraction-mm)", *original_mm,
+                                f[0], f[1]);
         }
     }
     if (!o.measured.empty()) {
@@ -77,15 +90,17 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
                 throw InputError(t.source, t.header_line, t.series[s].column,
                                  fmt::format("t10 is not defined: {:.4g} mm is below the finest sieve",
                                              *original_mm / 10));
-            rows.push_back({t.series[s].label, {t.series[s].energy / joule_per_kg_per_kwh_per_t, *tf.t10}, tf});
+            rows.push_back(
+                {t.series[s].label, {t.series[s].energy / joule_per_kg_per_kwh_per_t, *tf.t10}, tf});
         }
     } else if (!o.points.empty()) {
         source = "--points";
-        basis.clear();  // the points are t10 values already
         for (const auto& [e, t10] : parse_pairs(o.points, "--points")) {
-            if (!(e > 0.0)) throw InputError("", 0, "--points", fmt::format("\"{}\": Ecs must be > 0 (kWh/t)", o.points));
+            if (!(e > 0.0))
+                throw InputError("", 0, "--points", fmt::format("\"{}\": Ecs must be > 0 (kWh/t)", o.points));
             if (t10 < 0.0 || t10 > 100.0)
-                throw InputError("", 0, "--points", fmt::format("\"{}\": t10 must be in [0, 100] %", o.points));
+                throw InputError("", 0, "--points",
+                                 fmt::format("\"{}\": t10 must be in [0, 100] %", o.points));
             rows.push_back({fmt::format("{:g}", e), {e, t10}, std::nullopt});
         }
     } else if (!o.simulated.empty()) {
@@ -104,7 +119,8 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
         original_mm = sim.front().original_size_mm;
         basis = fmt::format("original size {:.4g} mm (from the run)", *original_mm);
     } else {
-        throw InputError("", 0, "--measured", "give the t10 data: --measured FILE.csv, --points or --simulated");
+        throw InputError("", 0, "--measured",
+                         "give the t10 data: --measured FILE.csv, --points or --simulated");
     }
 
     std::vector<T10Point> points;
@@ -113,9 +129,11 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
     try {
         fit = fit_ab(points, o.a_max);
     } catch (const std::invalid_argument& e) {
-        throw InputError(source == "--points" ? "" : source, 0, source == "--points" ? "--points" : "", e.what());
+        throw InputError(source == "--points" ? "" : source, 0, source == "--points" ? "--points" : "",
+                         e.what());
     } catch (const std::domain_error& e) {
-        throw InputError(source == "--points" ? "" : source, 0, source == "--points" ? "--points" : "", e.what());
+        throw InputError(source == "--points" ? "" : source, 0, source == "--points" ? "--points" : "",
+                         e.what());
     }
 
     // With A on its bound, the unconstrained optimum shows how hard the data push against it.
@@ -128,38 +146,42 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
         }
     }
 
-    out << fmt::format("fit-ab: t10 = A (1 - exp(-b Ecs)), 0 <= A <= {:g} %, b > 0; least squares on {} points from "
-                       "{}\n",
-                       o.a_max, rows.size(), source);
+    out << fmt::format(
+        "fit-ab: t10 = A (1 - exp(-b Ecs)), 0 <= A <= {:g} %, b > 0; least squares on {} points from "
+        "{}\n",
+        o.a_max, rows.size(), source);
     if (!basis.empty()) out << fmt::format("  t10 = % passing one tenth of the {}\n", basis);
-    out << fmt::format("  {:<8} {:>10} {:>9} {:>9} {:>9}\n", "test", "Ecs kWh/t", "t10 %", "fitted %", "resid");
+    out << fmt::format("  {:<8} {:>10} {:>9} {:>9} {:>9}\n", "test", "Ecs kWh/t", "t10 %", "fitted %",
+                       "resid");
     for (std::size_t i = 0; i < rows.size(); ++i)
-        out << fmt::format("  {:<8} {:>10.4g} {:>9.3f} {:>9.3f} {:>+9.3f}\n", rows[i].label, rows[i].point.ecs,
-                           rows[i].point.t10, fit.fitted[i], fit.residual[i]);
+        out << fmt::format("  {:<8} {:>10.4g} {:>9.3f} {:>9.3f} {:>+9.3f}\n", rows[i].label,
+                           rows[i].point.ecs, rows[i].point.t10, fit.fitted[i], fit.residual[i]);
     out << fmt::format("  A   = {:.3f}{} %\n", fit.A,
-                       fit.se_A ? fmt::format(" +- {:.3f}", *fit.se_A) : std::string(" (on its bound A <= ") +
-                                                                              fmt::format("{:g}", o.a_max) + ")");
+                       fit.se_A ? fmt::format(" +- {:.3f}", *fit.se_A)
+                                : std::string(" (on its bound A <= ") + fmt::format("{:g}", o.a_max) + ")");
     out << fmt::format("  b   = {:.4f} +- {:.4f} t/kWh\n", fit.b, fit.se_b);
     out << fmt::format("  A*b = {:.2f} +- {:.2f}\n", fit.Ab, fit.se_Ab);
-    out << fmt::format("  residual sd {:.3f} % on {} degree(s) of freedom (standard errors: linearised covariance{})\n",
-                       fit.residual_sd, fit.dof, fit.se_A ? ", A*b by the delta method" : ", A fixed on its bound");
+    out << fmt::format(
+        "  residual sd {:.3f} % on {} degree(s) of freedom (standard errors: linearised covariance{})\n",
+        fit.residual_sd, fit.dof, fit.se_A ? ", A*b by the delta method" : ", A fixed on its bound");
     if (free && free->se_A)
-        out << fmt::format("  without the bound: A = {:.2f} +- {:.2f} %, b = {:.4f} +- {:.4f} t/kWh, A*b = {:.2f} +- {:.2f} "
-                           "({} dof)\n",
-                           free->A, *free->se_A, free->b, free->se_b, free->Ab, free->se_Ab, free->dof);
+        out << fmt::format(
+            "  without the bound: A = {:.2f} +- {:.2f} %, b = {:.4f} +- {:.4f} t/kWh, A*b = {:.2f} +- {:.2f} "
+            "({} dof)\n",
+            free->A, *free->se_A, free->b, free->se_b, free->Ab, free->se_Ab, free->dof);
     if (fit.dof == 1) out << "  (1 degree of freedom: a 95 % interval is +-12.7 standard errors)\n";
 
     bool any_t = false;
     for (const Row& r : rows) any_t = any_t || r.t.has_value();
     if (any_t) {
         out << "  t-family (% passing original size / n):\n";
-        out << fmt::format("  {:<8} {:>10} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}\n", "test", "Ecs kWh/t", "t2", "t4", "t10",
-                           "t25", "t50", "t75");
+        out << fmt::format("  {:<8} {:>10} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}\n", "test", "Ecs kWh/t", "t2",
+                           "t4", "t10", "t25", "t50", "t75");
         for (const Row& r : rows) {
             if (!r.t) continue;
-            out << fmt::format("  {:<8} {:>10.4g} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}\n", r.label, r.point.ecs,
-                               cell(r.t->t2), cell(r.t->t4), cell(r.t->t10), cell(r.t->t25), cell(r.t->t50),
-                               cell(r.t->t75));
+            out << fmt::format("  {:<8} {:>10.4g} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}\n", r.label,
+                               r.point.ecs, cell(r.t->t2), cell(r.t->t4), cell(r.t->t10), cell(r.t->t25),
+                               cell(r.t->t50), cell(r.t->t75));
         }
     }
 
@@ -195,8 +217,9 @@ int run_fit_ab_command(const FitAbOptions& o, std::ostream& out) {
                             {"residual_sd", fit.residual_sd},
                             {"points", pts}};
         if (free && free->se_A)
-            j["unconstrained"] = {{"A", free->A}, {"se_A", *free->se_A}, {"b", free->b}, {"se_b", free->se_b},
-                                  {"Ab", free->Ab}, {"se_Ab", free->se_Ab}, {"dof", free->dof}};
+            j["unconstrained"] = {{"A", free->A},       {"se_A", *free->se_A}, {"b", free->b},
+                                  {"se_b", free->se_b}, {"Ab", free->Ab},      {"se_Ab", free->se_Ab},
+                                  {"dof", free->dof}};
         write_file_atomic(o.json, j.dump(2) + "\n");
         out << fmt::format("  wrote {}\n", o.json);
     }

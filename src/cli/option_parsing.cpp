@@ -51,7 +51,8 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 GridSpec parse_grid(const std::string& text, const std::string& option) {
     const std::vector<std::string> parts = split(text, ':');
     if (parts.size() != 3) throw InputError("", 0, option, "\"" + text + "\": expected FIRST:LAST:STEP (mm)");
-    GridSpec g{number(parts[0], text, option), number(parts[1], text, option), number(parts[2], text, option)};
+    GridSpec g{number(parts[0], text, option), number(parts[1], text, option),
+               number(parts[2], text, option)};
     if (!(g.first > 0.0) || !(g.step > 0.0) || g.last < g.first)
         throw InputError("", 0, option, "\"" + text + "\": needs 0 < FIRST <= LAST and STEP > 0");
     return g;

@@ -18,14 +18,15 @@ const nlohmann::json& member(const nlohmann::json& j, const std::string& key, co
     return j.at(key);
 }
 
-double number(const nlohmann::json& j, const std::string& key, const std::string& path, const std::string& file) {
+double number(const nlohmann::json& j, const std::string& key, const std::string& path,
+              const std::string& file) {
     const nlohmann::json& v = member(j, key, path, file);
     if (!v.is_number()) throw InputError(file, 0, path + key, "must be a number, got " + v.dump());
     return v.get<double>();
 }
 
-std::optional<double> optional_number(const nlohmann::json& j, const std::string& key, const std::string& path,
-                                      const std::string& file) {
+std::optional<double> optional_number(const nlohmann::json& j, const std::string& key,
+                                      const std::string& path, const std::string& file) {
     const nlohmann::json& v = member(j, key, path, file);
     if (v.is_null()) return std::nullopt;
     if (!v.is_number()) throw InputError(file, 0, path + key, "must be a number or null, got " + v.dump());
@@ -42,7 +43,8 @@ std::vector<SimulatedBreakage> parse_drop_weight_summary(const std::string& text
         throw InputError(file, 0, "", std::string("not valid JSON: ") + e.what());
     }
     if (!j.is_object() || j.value("scenario", std::string()) != "drop_weight")
-        throw InputError(file, 0, "scenario", "not the summary of a drop_weight run (scenario = \"drop_weight\")");
+        throw InputError(file, 0, "scenario",
+                         "not the summary of a drop_weight run (scenario = \"drop_weight\")");
     const nlohmann::json& tests = member(j, "tests", "", file);
     if (!tests.is_array() || tests.empty()) throw InputError(file, 0, "tests", "must be a non-empty array");
     std::vector<SimulatedBreakage> out;
@@ -62,9 +64,11 @@ std::vector<SimulatedBreakage> parse_drop_weight_summary(const std::string& text
         s.t.t50 = optional_number(family, "t50", fam, file);
         s.t.t75 = optional_number(family, "t75", fam, file);
         const nlohmann::json& reps = member(t, "replicates", at, file);
-        if (!reps.is_array() || reps.empty()) throw InputError(file, 0, at + "replicates", "must be a non-empty array");
+        if (!reps.is_array() || reps.empty())
+            throw InputError(file, 0, at + "replicates", "must be a non-empty array");
         for (std::size_t r = 0; r < reps.size(); ++r)
-            s.ecs_kwh_t += number(reps[r], "specific_energy_kwh_t", at + "replicates[" + std::to_string(r) + "].", file);
+            s.ecs_kwh_t +=
+                number(reps[r], "specific_energy_kwh_t", at + "replicates[" + std::to_string(r) + "].", file);
         s.replicates = reps.size();
         s.ecs_kwh_t /= static_cast<double>(reps.size());
         out.push_back(std::move(s));

@@ -4,7 +4,8 @@
 // reach one tenth of the original size), tests[i].t_family {t2, t4, t10, t25, t50, t75} (%),
 // tests[i].original_size_mm and per replicate tests[i].replicates[r].specific_energy_kwh_t.
 // The test's Ecs is the mean over its replicates of the delivered specific input energy.
-// Errors are InputError naming the file and the JSON key (e.g. "tests[1].replicates[0].specific_energy_kwh_t").
+// Errors are InputError naming the file and the JSON key (e.g.
+// "tests[1].replicates[0].specific_energy_kwh_t").
 #include "analysis/psd.hpp"
 
 #include <optional>
@@ -14,11 +15,11 @@
 namespace ob {
 
 struct SimulatedBreakage {
-    std::string label;               ///< the test's label (its energy as written in the case)
-    double ecs_kwh_t = 0.0;          ///< kWh/t, mean over the replicates
+    std::string label;       ///< the test's label (its energy as written in the case)
+    double ecs_kwh_t = 0.0;  ///< kWh/t, mean over the replicates
     std::size_t replicates = 0;
-    double original_size_mm = 0.0;   ///< mm, the size t_n refers to
-    TFamily t;                       ///< %, t2 .. t75 (nullopt where not defined)
+    double original_size_mm = 0.0;  ///< mm, the size t_n refers to
+    TFamily t;                      ///< %, t2 .. t75 (nullopt where not defined)
 };
 
 /// Reads `path`: a summary.json, or a run directory holding one.

@@ -36,7 +36,8 @@ std::vector<T10Point> exact(double A, double b, std::initializer_list<double> en
     return p;
 }
 
-/// Standard normal deviates from a fixed-seed engine by Box–Muller (portable, unlike std::normal_distribution).
+/// Standard normal deviates from a fixed-seed engine by Box–Muller (portable, unlike
+/// std::normal_distribution).
 class Normal {
 public:
     explicit Normal(std::uint64_t seed) : m_engine(seed) {}
@@ -70,7 +71,8 @@ double hand_t10(double p475, double p335, double total) {
 
 // Exact data with A inside the bound: A, b and A·b back to 1e-6 relative (here to ~1e-12), zero residuals.
 TEST(BreakageFit, ExactSyntheticRecovered) {
-    for (const auto& [A, b] : std::vector<std::pair<double, double>>{{60.0, 1.5}, {45.0, 0.8}, {72.0, 3.0}, {30.0, 0.2}}) {
+    for (const auto& [A, b] :
+         std::vector<std::pair<double, double>>{{60.0, 1.5}, {45.0, 0.8}, {72.0, 3.0}, {30.0, 0.2}}) {
         const std::vector<T10Point> p = exact(A, b, {0.1, 0.25, 1.0});
         const AbFit f = fit_ab(p);
         EXPECT_FALSE(f.A_at_bound);
@@ -94,7 +96,8 @@ TEST(BreakageFit, BoundIsActive) {
     EXPECT_FALSE(f.se_A);
     EXPECT_EQ(f.dof, 3);
     double grad = 0.0;
-    for (const T10Point& q : p) grad += (q.t10 - t10_model(f.A, f.b, q.ecs)) * f.A * q.ecs * std::exp(-f.b * q.ecs);
+    for (const T10Point& q : p)
+        grad += (q.t10 - t10_model(f.A, f.b, q.ecs)) * f.A * q.ecs * std::exp(-f.b * q.ecs);
     EXPECT_LT(std::abs(grad), 1e-9);
     // And it is the best A = 100 curve: nudging b either way raises S.
     double s0 = 0.0, s1 = 0.0, s2 = 0.0;
@@ -143,8 +146,8 @@ TEST(BreakageFit, NoisyWithinReportedUncertainty) {
 
 // Bad or uninformative data.
 TEST(BreakageFit, RejectsBadData) {
-    EXPECT_THROW(fit_ab(exact(60, 1, {0.1, 0.25})), std::invalid_argument);                // 2 energies
-    EXPECT_THROW(fit_ab(exact(60, 1, {0.1, 0.25, 0.25})), std::invalid_argument);          // 2 distinct
+    EXPECT_THROW(fit_ab(exact(60, 1, {0.1, 0.25})), std::invalid_argument);        // 2 energies
+    EXPECT_THROW(fit_ab(exact(60, 1, {0.1, 0.25, 0.25})), std::invalid_argument);  // 2 distinct
     EXPECT_THROW(fit_ab(std::vector<T10Point>{{0.1, 5}, {0.2, 101}, {1, 40}}), std::invalid_argument);
     EXPECT_THROW(fit_ab(std::vector<T10Point>{{-0.1, 5}, {0.2, 10}, {1, 40}}), std::invalid_argument);
     EXPECT_THROW(fit_ab(std::vector<T10Point>{{0.1, 0}, {0.2, 0}, {1, 0}}), std::invalid_argument);
@@ -159,8 +162,6 @@ TEST(BreakageFit, RejectsBadData) {
 TEST(BreakageFit, Table2) {
     const PsdTable t = read_psd_csv(measured_csv);
     ASSERT_EQ(t.series.size(), 3u);
-    const double totals[] = {100.01, 100.0, 99.99};  // the pct columns' sums as printed
-    (void)totals;
     std::vector<double> pct_sum;
     for (const PsdSeries& s : t.series) {
         double sum = 0.0;
@@ -254,7 +255,8 @@ TEST(FitAbCli, MeasuredPointsAndSimulated) {
     EXPECT_EQ(j["points"].size(), 3u);
     EXPECT_TRUE(j["points"][0].contains("t_family"));
 
-    const CliResult pts = cli({"fit-ab", "--points", "0.1:8.3575,0.25:18.7626,1:46.6122"});  // A = 60, b = 1.5 (4 decimals)
+    const CliResult pts =
+        cli({"fit-ab", "--points", "0.1:8.3575,0.25:18.7626,1:46.6122"});  // A = 60, b = 1.5 (4 decimals)
     ASSERT_EQ(pts.code, 0) << pts.err;
     EXPECT_NE(pts.out.find("A   = 60.0"), std::string::npos) << pts.out;
 
@@ -262,12 +264,14 @@ TEST(FitAbCli, MeasuredPointsAndSimulated) {
     const double e[] = {0.1, 0.25, 1.0};
     for (int i = 0; i < 3; ++i) {
         const double t10 = 60 * (1 - std::exp(-1.5 * e[i]));
-        summary += fmt::format(R"({}{{"label": "{}", "t10": {}, "original_size_mm": 41.08, "t_family": {{"t2": null,
+        summary +=
+            fmt::format(R"({}{{"label": "{}", "t10": {}, "original_size_mm": 41.08, "t_family": {{"t2": null,
             "t4": null, "t10": {}, "t25": null, "t50": null, "t75": null}}, "replicates": [{{"specific_energy_kwh_t": {}}}]}})",
-                               i ? "," : "", e[i], t10, t10, e[i]);
+                        i ? "," : "", e[i], t10, t10, e[i]);
     }
     summary += "]}";
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "orebreak_test_breakage_fit" / "run";
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / "orebreak_test_breakage_fit" / "run";
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "summary.json") << summary;
     const CliResult sim = cli({"fit-ab", "--simulated", dir.string()});
@@ -281,8 +285,8 @@ TEST(FitAbCli, BadInputExitsTwo) {
     const std::string summary = temp_file("bad_summary.json", R"({"scenario": "drop_weight", "tests": []})");
     const std::vector<std::vector<std::string>> cases{
         {"fit-ab", "--measured", "no_such_file.csv"},
-        {"fit-ab", "--points", "0.1:5,0.25:11"},          // fewer than 3 energies
-        {"fit-ab", "--points", "0.1:5,0.1:6,0.1:7"},      // 3 points, 1 energy
+        {"fit-ab", "--points", "0.1:5,0.25:11"},      // fewer than 3 energies
+        {"fit-ab", "--points", "0.1:5,0.1:6,0.1:7"},  // 3 points, 1 energy
         {"fit-ab", "--points", "0.1:5,abc,1:40"},
         {"fit-ab", "--points", "0.1:5,0.25:150,1:40"},
         {"fit-ab", "--simulated", "no_such_dir"},

@@ -92,7 +92,8 @@ TEST(SizeSelection, PaperEq8MatrixIsValid) {
     std::vector<std::vector<int>> k;
     for (const auto& row : *s["k"].as_array()) {
         k.emplace_back();
-        for (const auto& x : *row.as_array()) k.back().push_back(static_cast<int>(x.value<int64_t>().value()));
+        for (const auto& x : *row.as_array())
+            k.back().push_back(static_cast<int>(x.value<int64_t>().value()));
     }
     const double tol = s["tolerance_mm"].value<double>().value() * mm;
     const KMatrixCheck c = check_k_matrix(d, sieves, k, tol, true);
@@ -178,8 +179,8 @@ TEST(SizeSelection, EverySizeOption) {
 // sieves up to 20 mm, the best |error| and the fewest particles at it agree with exhaustive enumeration
 // of every k vector (k_i <= (D + tol) / d_i).
 TEST(SizeSelection, KSearchMatchesBruteForce) {
-    const std::vector<std::vector<double>> sets{to_m({0.7, 1.9}), to_m({1.1, 2.3, 3.4}), to_m({0.4, 2.5, 4.1}),
-                                                to_m({1.3, 1.7, 4.6})};
+    const std::vector<std::vector<double>> sets{to_m({0.7, 1.9}), to_m({1.1, 2.3, 3.4}),
+                                                to_m({0.4, 2.5, 4.1}), to_m({1.3, 1.7, 4.6})};
     const std::vector<double> sieves = to_m({5.3, 6.7, 9.5, 13.2, 19.0});
     for (const bool every : {true, false})
         for (const double tol : {0.05 * mm, 0.3 * mm, 1.0 * mm})
@@ -188,16 +189,19 @@ TEST(SizeSelection, KSearchMatchesBruteForce) {
                     long best_err = -1;
                     int best_count = 0;
                     const int lo = every ? 1 : 0;
-                    const int hi0 = static_cast<int>((D + tol) / d[0]) + 1, hi1 = static_cast<int>((D + tol) / d[1]) + 1;
+                    const int hi0 = static_cast<int>((D + tol) / d[0]) + 1,
+                              hi1 = static_cast<int>((D + tol) / d[1]) + 1;
                     const int hi2 = d.size() > 2 ? static_cast<int>((D + tol) / d[2]) + 1 : lo;
                     for (int a = lo; a <= hi0; ++a)
                         for (int b = lo; b <= hi1; ++b)
                             for (int c = lo; c <= hi2; ++c) {
-                                const long sum = std::lround((a * d[0] + b * d[1] + (d.size() > 2 ? c * d[2] : 0.0)) * 1e6);
+                                const long sum = std::lround(
+                                    (a * d[0] + b * d[1] + (d.size() > 2 ? c * d[2] : 0.0)) * 1e6);
                                 const long err = std::labs(sum - std::lround(D * 1e6));
                                 if (err >= std::lround(tol * 1e6)) continue;
                                 const int count = a + b + (d.size() > 2 ? c : 0);
-                                if (best_err < 0 || err < best_err || (err == best_err && count < best_count)) {
+                                if (best_err < 0 || err < best_err ||
+                                    (err == best_err && count < best_count)) {
                                     best_err = err;
                                     best_count = count;
                                 }
@@ -259,7 +263,8 @@ TEST(SelectSizesCli, PaperSievesFromTable2) {
     EXPECT_EQ(j["sieves_mm"].size(), 6u);
     EXPECT_EQ(j["sets"][0]["rows"].size(), 6u);
 
-    const CliResult one = cli({"select-sizes", "--sieves", "6.7,9.5,13.2,19,26.5,37.5", "--diameters", "1,2,3"});
+    const CliResult one =
+        cli({"select-sizes", "--sieves", "6.7,9.5,13.2,19,26.5,37.5", "--diameters", "1,2,3"});
     ASSERT_EQ(one.code, 0) << one.err;
     EXPECT_NE(one.out.find("#1  d = (1, 2, 3) mm"), std::string::npos) << one.out;
 }
