@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <random>
 #include <stdexcept>
@@ -52,7 +53,8 @@ private:
 };
 
 std::string temp_file(const std::string& name, const std::string& text) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_breakage_fit";
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("orebreak_test_breakage_fit_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     const auto path = dir / name;
     std::ofstream(path) << text;
@@ -270,8 +272,8 @@ TEST(FitAbCli, MeasuredPointsAndSimulated) {
                         i ? "," : "", e[i], t10, t10, e[i]);
     }
     summary += "]}";
-    const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / "orebreak_test_breakage_fit" / "run";
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                      ("orebreak_test_breakage_fit_" + std::to_string(::getpid())) / "run";
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "summary.json") << summary;
     const CliResult sim = cli({"fit-ab", "--simulated", dir.string()});

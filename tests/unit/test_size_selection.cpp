@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <stdexcept>
 
@@ -60,7 +61,8 @@ const SizeSet* find_set(const SizeSelection& r, const std::vector<double>& d) {
 }
 
 std::string temp_path(const std::string& name) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_size_selection";
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("orebreak_test_size_selection_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     return (dir / name).string();
 }
