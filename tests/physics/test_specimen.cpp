@@ -144,7 +144,7 @@ TEST(Specimen, DensityFromOreDensityGivesTheLumpMass) {
 
 TEST(Specimen, FilesRoundTripBitForBit) {
     const Specimen sp = build_specimen(small_prism(), three_sizes(), ore(), rules(), 1);
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_specimen_rt";
+    const auto dir = ob::test::temp_dir("orebreak_specimen_rt");
     write_specimen(dir, sp, specimen_stats(sp.particles, sp.bonds), three_sizes(), {"ore"}, 0.0);
     const LoadedSpecimen back = read_specimen(dir, [](const std::string& n) -> std::optional<MaterialIndex> {
         if (n == "ore") return 0;
@@ -167,7 +167,7 @@ const std::string paper = std::string(OREBREAK_SOURCE_DIR) + "/examples/specimen
 // The paper's target (§5.1, Table 5): 2500 / 1500 / 2000 spheres of 1 / 2 / 3 mm in 40 x 40 x 39 mm at a fill
 // fraction >= 0.574, through the command line, with specimen.json carrying every reported field.
 TEST(Specimen, PaperPrismThroughTheCommandLine) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_paper_prism";
+    const auto dir = ob::test::temp_dir("orebreak_paper_prism");
     const CliResult r = cli({"specimen", paper, "--out", dir.string(), "--threads", "2"});
     ASSERT_EQ(r.code, 0) << r.err;
     std::ifstream in(dir / "specimen.json");
@@ -192,7 +192,7 @@ TEST(Specimen, BadSpecsAreInputErrors) {
         const std::string text = edited(paper, from, to);
         const auto f = std::filesystem::path(OREBREAK_SOURCE_DIR) / "examples/specimen/bad_spec.tmp.toml";
         std::ofstream(f) << text;
-        CliResult r = cli({"specimen", f.string(), "--out", (std::filesystem::temp_directory_path() / "orebreak_bad_spec").string()});
+        CliResult r = cli({"specimen", f.string(), "--out", ob::test::temp_dir("orebreak_bad_spec").string()});
         std::filesystem::remove(f);
         return r;
     };

@@ -54,7 +54,7 @@ namespace {
 // and bonds of the run are exactly the files' (same count, same total mass), and replicate 1 is the same
 // specimen under a random rotation (same bonds, different orientation).
 TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_dwt_prebuilt";
+    const auto dir = ob::test::temp_dir("orebreak_dwt_prebuilt");
     const std::string spec_file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
     // Build the specimen with the specimen command from the same recipe.
     std::filesystem::remove_all(dir);
@@ -97,7 +97,7 @@ namespace {
 // The drop-weight run writes config.resolved.toml (bond rules written out, absolute paths) and running
 // that file again gives the same result, exactly.
 TEST(DropWeightSmall, ResolvedConfigRunsAgainToTheSameResult) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_dwt_resolved";
+    const auto dir = ob::test::temp_dir("orebreak_dwt_resolved");
     std::filesystem::remove_all(dir);
     const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
     const auto a = test::cli({"run", file, "--out", (dir / "a").string(), "--threads", "1", "--set",

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -24,6 +27,11 @@ inline CliResult cli(std::vector<std::string> args) {
     std::ostringstream out, err;
     const int code = run_cli(static_cast<int>(argv.size()), argv.data(), out, err);
     return {code, out.str(), err.str()};
+}
+
+/// A temporary directory path private to this process (tests of several checkouts may run at once).
+inline std::filesystem::path temp_dir(const std::string& name) {
+    return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
 }
 
 inline std::string read_text(const std::string& path) {

@@ -23,7 +23,7 @@ std::string example(const std::string& name) { return std::string(OREBREAK_SOURC
 
 
 std::string temp_case(const std::string& name, const std::string& text) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_config";
+    const auto dir = ob::test::temp_dir("orebreak_test_config");
     std::filesystem::create_directories(dir);
     const auto path = dir / name;
     std::ofstream(path) << text;
@@ -55,7 +55,7 @@ TEST_P(BadInput, ExitCode2NamingFileLineAndKey) {
     for (const char* sub : {"run", "check"}) {
         std::vector<std::string> args{sub, path};
         if (std::string(sub) == "run")
-            args.insert(args.end(), {"--out", (std::filesystem::temp_directory_path() / "orebreak_bad").string()});
+            args.insert(args.end(), {"--out", ob::test::temp_dir("orebreak_bad").string()});
         const CliResult r = cli(args);
         EXPECT_EQ(r.code, 2) << r.err;
         EXPECT_NE(r.err.find(path + ":"), std::string::npos) << r.err;  // file:line
@@ -142,7 +142,7 @@ TEST(Config, BadCommandLineIsExitCode2) {
 // A run writes summary.json, config.resolved.toml and the time series; the resolved file is itself a
 // valid case that gives the same result.
 TEST(Config, RunWritesOutputsAndResolvedConfigRunsAgain) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_run";
+    const auto dir = ob::test::temp_dir("orebreak_test_run");
     std::filesystem::remove_all(dir);
     const CliResult r = cli({"run", example("chung_ooi/test2_al_alloy.toml"), "--out", dir.string()});
     ASSERT_EQ(r.code, 0) << r.err;
@@ -169,7 +169,7 @@ TEST(Config, RunWritesOutputsAndResolvedConfigRunsAgain) {
 // Blow-up when a step far above the stable one is forced: exit code 3 and a message naming the cause.
 TEST(Config, ForcedUnstableStepIsANumericalFailure) {
     const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out",
-                             (std::filesystem::temp_directory_path() / "orebreak_blowup").string(), "--set",
+                             ob::test::temp_dir("orebreak_blowup").string(), "--set",
                              "time.dt_s=2e-4", "--set", "time.force_dt=true"});
     EXPECT_EQ(r.code, 3) << r.err;
     EXPECT_NE(r.err.find("time step"), std::string::npos) << r.err;
