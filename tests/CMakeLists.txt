@@ -15,7 +15,11 @@ function(orebreak_test name label source)
   target_compile_options(${name} PRIVATE -Wno-missing-field-initializers)
   # Tests run two at a time on two cores: OpenMP threads must sleep, not spin, while they wait, or
   # oversubscribed runs crawl (timing is not what tests measure; benchmarks keep the default policy).
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
+  set(timeout 600)
+  if(label STREQUAL "validation")
+    set(timeout 3600)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT ${timeout}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -36,3 +40,6 @@ orebreak_test(test_parallel_bond   physics physics/test_parallel_bond.cpp)
 orebreak_test(test_specimen        physics physics/test_specimen.cpp)
 orebreak_test(test_drop_weight_small regression regression/test_drop_weight_small.cpp)
 orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_reference.cpp)
+
+# Opt-in validation (several minutes): ctest --preset release -L validation
+orebreak_test(test_paper_dwt validation validation/test_paper_dwt.cpp)

@@ -1,13 +1,11 @@
 #!/usr/bin/env bash
-# Set-up + build + the main job. Until the drop weight test lands, the main job is the Chung & Ooi
-# (2011) impact benchmark set: every example in examples/chung_ooi/ is run and its simulated values
-# are printed next to the closed-form Hertz values.
+# Set-up + build + the main job: the seed paper's drop weight test (examples/drop_weight/paper_dwt.toml):
+# the 40 x 40 x 39 mm bonded specimen hit at 0.10 / 0.25 / 1.00 kWh/t, fragments sieved and scored
+# against the measured Table 2, printed like the paper's Table 6 with the paper's own scores beside ours.
+# Outputs (summary.json, psd.csv, psd_plot.png, fragments, ParaView frames) go to out/paper_dwt/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" --target orebreak
-for case in examples/chung_ooi/*.toml; do
-  ./build/release/src/orebreak run "$case" --out "out/chung_ooi/$(basename "$case" .toml)"
-  echo
-done
+./build/release/src/orebreak run examples/drop_weight/paper_dwt.toml --out out/paper_dwt "$@"
