@@ -15,6 +15,7 @@ add_library(orebreak_lib
   scenario/packing.cpp
   scenario/specimen.cpp
   scenario/drop_weight.cpp
+  scenario/wall_press.cpp
   analysis/bond_statistics.cpp
   analysis/fragments.cpp
   analysis/fragment_size.cpp
@@ -31,6 +32,8 @@ add_library(orebreak_lib
   io/case_config.cpp
   io/atomic_file.cpp
   io/impact_output.cpp
+  io/sphere_text.cpp
+  io/import_config.cpp
   engine/simulation.cpp
 )
 target_include_directories(orebreak_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -39,7 +42,8 @@ target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlp
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
 
 # The command-line front end as a library, so tests can run subcommands in-process.
-add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp)
+add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp
+  cli/command_wall_press.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)

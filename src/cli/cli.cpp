@@ -3,6 +3,7 @@
 #include "cli/command_drop_weight.hpp"
 #include "cli/command_score.hpp"
 #include "cli/command_specimen.hpp"
+#include "cli/command_wall_press.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
@@ -58,6 +59,7 @@ std::string rel_diff(double sim, double theory) {
 
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
+    if (spec.scenario == "wall_press") return check_wall_press_case(spec, o.case_file, out);
     if (spec.scenario == "drop_weight") {
         out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()
             << " tests; the time step is chosen per test once the specimen is built)\n";
@@ -74,6 +76,7 @@ int command_check(const CaseOptions& o, std::ostream& out) {
 
 int command_run(const CaseOptions& o, const std::string& out_dir, int threads, std::ostream& out, std::ostream& err) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
+    if (spec.scenario == "wall_press") return run_wall_press_case(spec, o.case_file, out_dir, threads, out);
     if (spec.scenario == "drop_weight") {
         try {
             return run_drop_weight_case(spec, o.case_file, out_dir, threads, out, err);
@@ -134,12 +137,12 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
 
     CaseOptions opts;
     std::string out_dir;
-    int threads = omp_get_num_procs();
+    int threads = omp_get_max_threads();  // OMP_NUM_THREADS if set, else the number of processors
 
     CLI::App* run = app.add_subcommand("run", "Run the scenario a case file describes and write its outputs");
     run->add_option("case", opts.case_file, "Case file (TOML)")->required();
     run->add_option("--out", out_dir, "Output directory (default: out/<case name>)");
-    run->add_option("--threads", threads, "OpenMP threads (results are identical for any count)")
+    run->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical for any count)")
         ->check(CLI::Range(1, 1024));
     run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
 

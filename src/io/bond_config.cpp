@@ -48,6 +48,27 @@ void put_rule(std::vector<BondPairRule>& rules, const BondPairRule& r) {
 
 }  // namespace
 
+BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping, std::optional<double> radius_factor) {
+    BondPairRule r;
+    if (pr.has("normal_modulus_pa") == pr.has("normal_stiffness_n_m3"))
+        pr.fail("normal_stiffness_n_m3", "give exactly one of normal_stiffness_n_m3 and normal_modulus_pa");
+    if (pr.has("shear_modulus_pa") == pr.has("shear_stiffness_n_m3"))
+        pr.fail("shear_stiffness_n_m3", "give exactly one of shear_stiffness_n_m3 and shear_modulus_pa");
+    r.normal_stiffness = pr.number_or("normal_stiffness_n_m3", 0.0, Range::positive());
+    r.shear_stiffness = pr.number_or("shear_stiffness_n_m3", 0.0, Range::positive());
+    r.normal_modulus = pr.optional_number("normal_modulus_pa", Range::positive());
+    r.shear_modulus = pr.optional_number("shear_modulus_pa", Range::positive());
+    r.tensile_strength = pr.number("tensile_strength_pa", Range::positive());
+    r.shear_strength = pr.number("shear_strength_pa", Range::positive());
+    if (pr.has("bond_radius_mm") && pr.has("bond_radius_factor"))
+        pr.fail("bond_radius_factor", "give bond_radius_mm or bond_radius_factor, not both");
+    if (auto mm = pr.optional_number("bond_radius_mm", Range::positive())) r.bond_radius = *mm * 1e-3;
+    r.bond_radius_factor =
+        pr.number_or("bond_radius_factor", radius_factor.value_or(1.0), Range::open_closed(0.0, 1.0));
+    r.damping_ratio = pr.number_or("damping_ratio", default_damping, Range::closed(0.0, 10.0));
+    return r;
+}
+
 BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, const std::string& base_dir) {
     BondSpec spec;
     BondFormationRules& rules = spec.rules;
@@ -107,26 +128,10 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
     for (ConfigReader pr : b.tables("pairs")) {
         const std::vector<std::string> names = pr.strings("types");
         if (names.size() != 2) pr.fail("types", "expected two particle type names");
-        BondPairRule r;
+        BondPairRule r = read_bond_rule_values(pr, default_damping, radius_factor);
         r.type_a = type_index(pr, "types", names[0], types);
         r.type_b = type_index(pr, "types", names[1], types);
-        if (pr.has("normal_modulus_pa") == pr.has("normal_stiffness_n_m3"))
-            pr.fail("normal_stiffness_n_m3", "give exactly one of normal_stiffness_n_m3 and normal_modulus_pa");
-        if (pr.has("shear_modulus_pa") == pr.has("shear_stiffness_n_m3"))
-            pr.fail("shear_stiffness_n_m3", "give exactly one of shear_stiffness_n_m3 and shear_modulus_pa");
-        r.normal_stiffness = pr.number_or("normal_stiffness_n_m3", 0.0, Range::positive());
-        r.shear_stiffness = pr.number_or("shear_stiffness_n_m3", 0.0, Range::positive());
-        r.normal_modulus = pr.optional_number("normal_modulus_pa", Range::positive());
-        r.shear_modulus = pr.optional_number("shear_modulus_pa", Range::positive());
-        r.tensile_strength = pr.number("tensile_strength_pa", Range::positive());
-        r.shear_strength = pr.number("shear_strength_pa", Range::positive());
-        if (pr.has("bond_radius_mm") && pr.has("bond_radius_factor"))
-            pr.fail("bond_radius_factor", "give bond_radius_mm or bond_radius_factor, not both");
-        if (auto mm = pr.optional_number("bond_radius_mm", Range::positive())) r.bond_radius = *mm * 1e-3;
-        r.bond_radius_factor =
-            pr.number_or("bond_radius_factor", radius_factor.value_or(1.0), Range::open_closed(0.0, 1.0));
         if (auto g = pr.optional_number("max_gap_mm", Range::non_negative())) r.max_gap = *g * 1e-3;
-        r.damping_ratio = pr.number_or("damping_ratio", default_damping, Range::closed(0.0, 10.0));
         pr.finish();
         put_rule(rules.pairs, r);
     }

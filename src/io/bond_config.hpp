@@ -24,6 +24,10 @@ struct BondSpec {
     int group = 0;
 };
 
+/// Reads the parameter keys of one bond rule (everything of a [[bonds.pairs]] entry except `types` and
+/// `max_gap_mm`): stiffness or modulus, strengths, bond radius, damping. The caller calls finish().
+BondPairRule read_bond_rule_values(ConfigReader& rule, double default_damping, std::optional<double> radius_factor);
+
 /// Reads [bonds]; relative CSV paths are resolved against `base_dir` (the case file's directory).
 /// Every pair of types must have parameters; a missing pair is an InputError naming it.
 BondSpec read_bond_section(ConfigReader bonds, const std::vector<BasicType>& types, const std::string& base_dir);

@@ -1,6 +1,7 @@
 #include "io/case_config.hpp"
 
 #include "io/config_reader.hpp"
+#include "io/import_config.hpp"
 #include "physics/material.hpp"
 #include "io/specimen_config.hpp"
 
@@ -13,7 +14,7 @@ namespace ob {
 
 namespace {
 
-const std::vector<std::string> scenarios{"impact", "drop_weight"};
+const std::vector<std::string> scenarios{"impact", "drop_weight", "wall_press"};
 
 MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map<std::string, MaterialIndex>& names) {
     const std::string name = r.string(key);
@@ -244,7 +245,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     read_contact(r.table_or_empty("contact"), spec.contact, spec.normal_damping);
     {
         ConfigReader l = r.table_or_empty("limits");
-        spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open_closed(0.0, 1.0));
+        spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open(0.0, 2.0));
         l.finish();
     }
     spec.gravity = r.vec3_or("gravity_m_s2", Vec3::Zero());
@@ -274,6 +275,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
         im.finish();
     }
     if (spec.scenario == "drop_weight") read_drop_weight(r, names, file, spec);
+    if (spec.scenario == "wall_press") read_wall_press(r, names, file, spec);
     r.finish();
     return spec;
 }
@@ -460,6 +462,7 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
         root.insert("impact", std::move(im));
     }
     if (spec.scenario == "drop_weight") insert_drop_weight(root, spec);
+    if (spec.scenario == "wall_press") insert_wall_press(root, spec);
     // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
     // file can be run again as it is.
     toml::array crit;

@@ -6,6 +6,7 @@
 #include "physics/contact/hertz_mindlin.hpp"
 #include "physics/material.hpp"
 #include "scenario/drop_weight.hpp"
+#include "scenario/wall_press.hpp"
 
 #include <optional>
 #include <string>
@@ -53,6 +54,15 @@ struct ImpactSpec {
     std::int64_t series_every = 1;  ///< write every n-th step to the time series
 };
 
+/// An imported specimen (scenario wall_press): sphere and bond text files, already read.
+struct ImportSpec {
+    std::string spheres_txt;  ///< resolved path
+    std::string bonds_txt;    ///< resolved path; empty: no bonds
+    std::optional<MaterialIndex> material;  ///< every sphere's material (no [[particle_types]])
+    bool inline_rule = false;  ///< the bonds take the single [import.bond] rule
+    ImportedSpecimen specimen;
+};
+
 struct CaseSpec {
     std::string file;
     std::string scenario;  ///< "impact"
@@ -75,6 +85,10 @@ struct CaseSpec {
     std::string specimen_dir;      ///< resolved path of a prebuilt specimen; empty: build from [specimen]
     std::string bond_table_csv;    ///< resolved path of the bond table, for the record
     int bond_group = 0;
+
+    // Scenario wall_press: the imported specimen and the moving top plane.
+    ImportSpec import;
+    WallPressSpec wall_press;
 };
 
 /// The drop weight test's settings taken from the case.

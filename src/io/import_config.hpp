@@ -1,0 +1,20 @@
+#pragma once
+// Config of an imported specimen ([import]: a sphere text file, an optional bond list, the bond
+// parameters) and of scenario wall_press ([wall_press]). See docs/case_file.md.
+#include "io/config_reader.hpp"
+#include "scenario/case_spec.hpp"
+
+#include <map>
+#include <string>
+
+namespace ob {
+
+/// Reads [import], [[particle_types]], [bonds] or [import.bond], and [wall_press] into `spec`, reading
+/// the text files (relative paths are relative to the case file).
+void read_wall_press(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
+                     const std::string& file, CaseSpec& spec);
+
+/// The [import] and [wall_press] tables of the resolved case (absolute paths).
+void insert_wall_press(toml::table& root, const CaseSpec& spec);
+
+}  // namespace ob
