@@ -29,7 +29,7 @@ endif()
 # Floating-point results must not depend on contraction choices the compiler makes differently per
 # loop: keep IEEE semantics (no -ffast-math) and forbid FMA contraction so 1- and 2-thread runs and
 # different optimisation levels agree bit for bit.
-add_compile_options(-ffp-contract=off)
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 
 add_subdirectory(src)
 add_subdirectory(examples)

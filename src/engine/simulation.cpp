@@ -48,11 +48,7 @@ void Simulation::initialise() {
     m_boundary_touching.assign(n, 0);
     m_velocity_end = m_particles.velocity;
     m_angular_velocity_end = m_particles.angular_velocity;
-    m_boundary_force.assign(n, Vec3::Zero());
-    m_boundary_torque.assign(n, Vec3::Zero());
     m_boundary_energy.assign(n, 0.0);
-    m_boundary_dissipation.assign(n, 0.0);
-    m_boundary_power.assign(n, 0.0);
     m_hammer_axial.assign(n, 0.0);
     m_flags.assign(n, 0);
     m_local_power.assign(n, 0.0);
@@ -61,16 +57,17 @@ void Simulation::initialise() {
     m_bond_force.assign(nb, Vec3::Zero());
     m_bond_torque_i.assign(nb, Vec3::Zero());
     m_bond_torque_j.assign(nb, Vec3::Zero());
-    m_bond_energy.assign(nb, 0.0);
-    m_bond_dissipation.assign(nb, 0.0);
     m_bond_sigma.assign(nb, 0.0);
     m_bond_tau.assign(nb, 0.0);
     m_bond_failed.assign(nb, BondFailure::none);
+    m_bond_failures = 0;
+    m_bond_damped = false;
+    for (const BondParameters& q : m_bonds.params) m_bond_damped = m_bond_damped || q.damping_ratio > 0.0;
     for (const ExternalLoad& l : m_loads)
         if (l.particle >= n) throw std::invalid_argument("Simulation: external load on a missing particle");
     m_neighbors.build(m_particles);
     m_initialised = true;
-    compute_forces(0.0);  // evaluate at t = 0 without advancing any contact history
+    compute_forces(0.0, false);  // evaluate at t = 0 without advancing any contact history
     check_state();
 }
 
@@ -82,50 +79,93 @@ void Simulation::refresh_forces() {
     if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
     m_velocity_end = m_particles.velocity;
     m_angular_velocity_end = m_particles.angular_velocity;
-    compute_forces(0.0);
+    compute_forces(0.0, false);
 }
 
 void Simulation::run_steps(std::uint64_t n) {
     for (std::uint64_t k = 0; k < n; ++k) step();
 }
 
+namespace {
+
+// The force pass works in fixed blocks of this many items (pairs, bonds, particles). Each block's share of
+// a ledger sum is formed in index order by the thread that owns the block, and the blocks are then added
+// in block order, so the sums do not depend on the thread count.
+constexpr std::size_t step_block = 256;
+
+std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
+
+double sum_in_order(const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return s;
+}
+
+}  // namespace
+
 void Simulation::step() {
     if (!m_initialised) initialise();
     const double dt = m_settings.dt;
-    half_kick();
-    drift();
-    if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
-    predict_end_velocities(dt);
-    compute_forces(dt);
-    half_kick();
+    const double h = 0.5 * dt;
+    ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+    VerletList& nl = m_neighbors;
+
+    // 1-3. Half kick, drift, the end-of-step velocity estimate v + F_old/m dt/2 for the viscous terms, and
+    // the neighbour list's displacement test, in one pass over the particles.
+    if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
+    const bool built = nl.built_for(n);
+    const Vec3* x_build = built ? nl.position_at_build().data() : nullptr;
+    const double limit2 = nl.rebuild_limit2();
+    int moved = 0;
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : moved)
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::uint8_t lock = p.dof_lock[k];
+        const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
+        const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
+        Vec3 v = p.velocity[k];
+        Vec3 w = p.angular_velocity[k];
+        if (!(lock & dof_lock_translation)) v += dv;
+        if (!(lock & dof_lock_rotation)) w += dw;
+        p.velocity[k] = v;
+        p.angular_velocity[k] = w;
+        p.position[k] += dt * v;  // locked particles move at their prescribed velocity
+        p.orientation[k] = rotate_orientation(p.orientation[k], w, dt);
+        m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
+        m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
+        if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved |= 1;
+    }
+    for (auto& w : m_walls) w.point += dt * w.velocity;
+    if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
+    if (!built || moved) nl.build(p);
+
+    // 4-6. Forces, and in the same pass (when no external load or local damping edits the forces
+    // afterwards) the second half kick and the per-particle checks.
+    const bool fused = m_loads.empty() && !(m_settings.local_damping > 0.0);
+    compute_forces(dt, fused);
+    if (!fused) kick_particles();
+    if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
     m_time += dt;
     ++m_steps;
 
-    // Accumulate dissipation and boundary work over the step (fixed-order sums).
-    const int threads = m_settings.threads;
-    const double pair_diss = deterministic_sum(m_pair_dissipation.size(), threads, 0.0,
-                                               [&](std::size_t k) { return m_pair_dissipation[k]; }, m_reduce_scratch);
-    const double wall_diss = deterministic_sum(m_boundary_dissipation.size(), threads, 0.0,
-                                               [&](std::size_t k) { return m_boundary_dissipation[k]; }, m_reduce_scratch);
-    const double power = deterministic_sum(m_boundary_power.size(), threads, 0.0,
-                                           [&](std::size_t k) { return m_boundary_power[k]; }, m_reduce_scratch);
-    m_dissipated += (pair_diss + wall_diss) * dt;
-    m_boundary_work += power * dt;
-    if (!m_bonds.id_a.empty())
-        m_dissipated_bond += dt * deterministic_sum(m_bond_dissipation.size(), threads, 0.0,
-                                                    [&](std::size_t k) { return m_bond_dissipation[k]; }, m_reduce_scratch);
+    // 7. Dissipation and boundary work over the step (fixed-order sums of the pass's block sums).
+    m_dissipated += (sum_in_order(m_pair_dissipation_blocks) + sum_in_order(m_boundary_dissipation_blocks)) * dt;
+    m_boundary_work += sum_in_order(m_boundary_power_blocks) * dt;
+    if (m_bond_damped) m_dissipated_bond += dt * sum_in_order(m_bond_dissipation_blocks);
     if (m_settings.local_damping > 0.0)
         m_dissipated_local +=
-            dt * deterministic_sum(m_local_power.size(), threads, 0.0, [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
+            dt * deterministic_sum(m_local_power.size(), m_settings.threads, 0.0, [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
     // Work of the external loads over the step (force times the step's mean velocity).
     for (const ExternalLoad& l : m_loads) {
         const std::size_t k = m_particles.index_of(l.particle);
         m_boundary_work += dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
     }
-    check_state();
+    // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.
+    if (!fused || m_pass_flags != 0 || m_pass_worst_pair < nl.size() || (m_hammer && !std::isfinite(m_hammer->velocity)))
+        check_state();
 }
 
-void Simulation::half_kick() {
+void Simulation::kick_particles() {
     const double h = 0.5 * m_settings.dt;
     ParticleStore& p = m_particles;
     const std::size_t n = p.size();
@@ -134,84 +174,13 @@ void Simulation::half_kick() {
         if (!(p.dof_lock[k] & dof_lock_translation)) p.velocity[k] += (h * p.inv_mass[k]) * p.force[k];
         if (!(p.dof_lock[k] & dof_lock_rotation)) p.angular_velocity[k] += (h * p.inv_inertia[k]) * p.torque[k];
     }
-    if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
 }
 
-void Simulation::predict_end_velocities(double dt) {
-    // Forces still hold the previous step's values here: v(t+dt) ~ v(t+dt/2) + F(t)/m dt/2.
-    const double h = 0.5 * dt;
-    const ParticleStore& p = m_particles;
-    const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
-    for (std::size_t k = 0; k < n; ++k) {
-        m_velocity_end[k] = p.velocity[k];
-        m_angular_velocity_end[k] = p.angular_velocity[k];
-        if (!(p.dof_lock[k] & dof_lock_translation)) m_velocity_end[k] += (h * p.inv_mass[k]) * p.force[k];
-        if (!(p.dof_lock[k] & dof_lock_rotation)) m_angular_velocity_end[k] += (h * p.inv_inertia[k]) * p.torque[k];
-    }
-}
+void Simulation::compute_forces(double history_dt, bool kick) {
+    std::visit([&](const auto& law) { force_pass(law, history_dt, kick); }, m_settings.contact);
+    if (m_bond_failures > 0) process_bond_breaks(history_dt);
 
-void Simulation::drift() {
-    const double dt = m_settings.dt;
     ParticleStore& p = m_particles;
-    const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
-    for (std::size_t k = 0; k < n; ++k) {
-        p.position[k] += dt * p.velocity[k];  // locked particles move at their prescribed velocity
-        p.orientation[k] = rotate_orientation(p.orientation[k], p.angular_velocity[k], dt);
-    }
-    for (auto& w : m_walls) w.point += dt * w.velocity;
-    if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
-}
-
-void Simulation::compute_forces(double history_dt) {
-    std::visit(
-        [&](const auto& law) {
-            compute_pair_forces(law, history_dt);
-            compute_boundary_forces(law, history_dt);
-        },
-        m_settings.contact);
-    compute_bond_forces(history_dt);
-
-    // Reduce onto particles in a fixed order: j-side pairs (ascending), i-side pairs, boundaries,
-    // gravity. Each particle is written by one thread only.
-    ParticleStore& p = m_particles;
-    const VerletList& nl = m_neighbors;
-    const BondStore& bs = m_bonds;
-    const std::size_t n = p.size();
-    const Vec3 g = m_settings.gravity;
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
-    for (std::size_t a = 0; a < n; ++a) {
-        Vec3 f = Vec3::Zero();
-        Vec3 t = Vec3::Zero();
-        for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
-            const std::uint32_t k = nl.j_pairs[s];
-            f -= m_pair_force[k];
-            t += m_pair_torque_j[k];
-        }
-        for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
-            f += m_pair_force[k];
-            t += m_pair_torque_i[k];
-        }
-        if (!bs.id_a.empty()) {
-            for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
-                const std::uint32_t k = bs.a_bonds[s];
-                f += m_bond_force[k];
-                t += m_bond_torque_i[k];
-            }
-            for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
-                const std::uint32_t k = bs.b_bonds[s];
-                f -= m_bond_force[k];
-                t += m_bond_torque_j[k];
-            }
-        }
-        f += m_boundary_force[a];
-        t += m_boundary_torque[a];
-        f += p.mass[a] * g;
-        p.force[a] = f;
-        p.torque[a] = t;
-    }
-
     for (const ExternalLoad& l : m_loads) {
         const std::size_t k = p.index_of(l.particle);
         p.force[k] += l.force;
@@ -220,211 +189,293 @@ void Simulation::compute_forces(double history_dt) {
     if (m_settings.local_damping > 0.0) apply_local_damping();
 
     if (m_hammer) {
-        m_hammer_axial_force =
-            deterministic_sum(n, m_settings.threads, 0.0, [&](std::size_t k) { return m_hammer_axial[k]; }, m_reduce_scratch);
+        const Vec3 g = m_settings.gravity;
+        m_hammer_axial_force = deterministic_sum(p.size(), m_settings.threads, 0.0,
+                                                 [&](std::size_t k) { return m_hammer_axial[k]; }, m_reduce_scratch);
         m_hammer_acceleration = m_hammer_axial_force / m_hammer->mass + g.dot(m_hammer->axis);
     }
 }
 
 template <class Law>
-void Simulation::compute_pair_forces(const Law& law, double dt) {
-    const ParticleStore& p = m_particles;
-    VerletList& nl = m_neighbors;
+void Simulation::force_pass(const Law& law, double dt, bool kick) {
+    ParticleStore& p = m_particles;
+    const VerletList& nl = m_neighbors;
+    const BondStore& bs = m_bonds;
+    const std::size_t n = p.size();
     const std::size_t np = nl.size();
+    const std::size_t nb = bs.size();
     m_pair_force.resize(np);
     m_pair_torque_i.resize(np);
     m_pair_torque_j.resize(np);
     m_pair_overlap.resize(np);
     m_pair_normal_force.resize(np);
     m_pair_energy.resize(np);
-    m_pair_dissipation.resize(np);
-    const MaterialTable& mt = m_materials;
-    const bool bond_only = m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0;
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
-    for (std::size_t k = 0; k < np; ++k) {
-        const std::uint32_t i = nl.pair_i[k];
-        const std::uint32_t j = nl.pair_j[k];
-        const Vec3 d = p.position[i] - p.position[j];
-        const double ri = p.radius[i];
-        const double rj = p.radius[j];
-        const double rsum = ri + rj;
-        const double dist2 = d.squaredNorm();
-        // Apart, or suppressed by an intact bond (bond_only policy): no contact, history cleared.
-        if (dist2 >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
-            nl.history[k] = ContactHistory{};
-            m_pair_force[k].setZero();
-            m_pair_torque_i[k].setZero();
-            m_pair_torque_j[k].setZero();
-            m_pair_overlap[k] = 0.0;
-            m_pair_normal_force[k] = 0.0;
-            m_pair_energy[k] = 0.0;
-            m_pair_dissipation[k] = 0.0;
-            continue;
+    m_pair_dissipation_blocks.resize(blocks_of(np));
+    m_bond_dissipation_blocks.resize(blocks_of(nb));
+    m_boundary_dissipation_blocks.resize(blocks_of(n));
+    m_boundary_power_blocks.resize(blocks_of(n));
+    const std::size_t pair_blocks = blocks_of(np);
+    const std::size_t bond_blocks = blocks_of(nb);
+    const std::size_t particle_blocks = blocks_of(n);
+    const double h = 0.5 * m_settings.dt;
+    const Vec3 g = m_settings.gravity;
+    const Vec3 lo = m_settings.domain_lo;
+    const Vec3 hi = m_settings.domain_hi;
+
+    std::size_t worst_pair = np;  // the first pair over the overlap limit, as a serial scan would find
+    int failures = 0;
+    int flags = 0;
+#pragma omp parallel num_threads(m_settings.threads)
+    {
+        // Pairs and bonds write disjoint results: no barrier between the two loops.
+#pragma omp for schedule(static) nowait reduction(min : worst_pair)
+        for (std::size_t b = 0; b < pair_blocks; ++b) {
+            double diss = 0.0;
+            const std::size_t end = std::min(np, (b + 1) * step_block);
+            for (std::size_t k = b * step_block; k < end; ++k) pair_kernel(law, k, dt, diss, worst_pair);
+            m_pair_dissipation_blocks[b] = diss;
         }
-        const double dist = std::sqrt(dist2);
-        ContactKinematics kin;
-        kin.overlap = rsum - dist;
-        kin.normal = d / dist;
-        kin.lever_i = -(ri - 0.5 * kin.overlap) * kin.normal;
-        kin.lever_j = (rj - 0.5 * kin.overlap) * kin.normal;
-        kin.angular_velocity_i = p.angular_velocity[i];
-        kin.angular_velocity_j = p.angular_velocity[j];
-        kin.relative_velocity = (p.velocity[i] + kin.angular_velocity_i.cross(kin.lever_i)) -
-                                (p.velocity[j] + kin.angular_velocity_j.cross(kin.lever_j));
-        kin.damping_angular_velocity_i = m_angular_velocity_end[i];
-        kin.damping_angular_velocity_j = m_angular_velocity_end[j];
-        kin.damping_velocity = (m_velocity_end[i] + kin.damping_angular_velocity_i.cross(kin.lever_i)) -
-                               (m_velocity_end[j] + kin.damping_angular_velocity_j.cross(kin.lever_j));
-        kin.effective_radius = ri * rj / rsum;
-        kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-        const double ii = p.inertia[i] + p.mass[i] * ri * ri;
-        const double ij = p.inertia[j] + p.mass[j] * rj * rj;
-        kin.rolling_inertia = ii * ij / (ii + ij);
-        const ContactResponse r = law.respond(kin, mt.pair(p.material[i], p.material[j]), nl.history[k], dt);
-        m_pair_force[k] = r.force;
-        m_pair_torque_i[k] = r.torque_i;
-        m_pair_torque_j[k] = r.torque_j;
-        m_pair_overlap[k] = kin.overlap;
-        m_pair_normal_force[k] = r.normal_force;
-        m_pair_energy[k] = r.elastic_energy;
-        m_pair_dissipation[k] = r.dissipation_power;
+#pragma omp for schedule(static) reduction(+ : failures)
+        for (std::size_t b = 0; b < bond_blocks; ++b) {
+            double diss = 0.0;
+            const std::size_t end = std::min(nb, (b + 1) * step_block);
+            for (std::size_t k = b * step_block; k < end; ++k) failures += bond_kernel(k, dt, diss) ? 1 : 0;
+            m_bond_dissipation_blocks[b] = diss;
+        }
+        // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
+        // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
+#pragma omp for schedule(static) reduction(| : flags)
+        for (std::size_t b = 0; b < particle_blocks; ++b) {
+            double diss = 0.0;
+            double power = 0.0;
+            const std::size_t end = std::min(n, (b + 1) * step_block);
+            for (std::size_t a = b * step_block; a < end; ++a) {
+                Vec3 fb = Vec3::Zero();
+                Vec3 tb = Vec3::Zero();
+                boundary_kernel(law, a, dt, fb, tb, diss, power);
+                Vec3 f = Vec3::Zero();
+                Vec3 t = Vec3::Zero();
+                for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
+                    const std::uint32_t k = nl.j_pairs[s];
+                    f -= m_pair_force[k];
+                    t += m_pair_torque_j[k];
+                }
+                for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
+                    f += m_pair_force[k];
+                    t += m_pair_torque_i[k];
+                }
+                if (nb > 0) {
+                    for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
+                        const std::uint32_t k = bs.a_bonds[s];
+                        f += m_bond_force[k];
+                        t += m_bond_torque_i[k];
+                    }
+                    for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
+                        const std::uint32_t k = bs.b_bonds[s];
+                        f -= m_bond_force[k];
+                        t += m_bond_torque_j[k];
+                    }
+                }
+                f += fb;
+                t += tb;
+                f += p.mass[a] * g;
+                p.force[a] = f;
+                p.torque[a] = t;
+                if (!kick) continue;
+                const std::uint8_t lock = p.dof_lock[a];
+                if (!(lock & dof_lock_translation)) p.velocity[a] += (h * p.inv_mass[a]) * f;
+                if (!(lock & dof_lock_rotation)) p.angular_velocity[a] += (h * p.inv_inertia[a]) * t;
+                std::uint8_t fl = m_flags[a] & 8;
+                if (!p.position[a].allFinite() || !p.velocity[a].allFinite() || !p.angular_velocity[a].allFinite()) fl |= 1;
+                else if ((p.position[a].array() < lo.array()).any() || (p.position[a].array() > hi.array()).any()) fl |= 2;
+                m_flags[a] = fl;
+                flags |= fl;
+            }
+            m_boundary_dissipation_blocks[b] = diss;
+            m_boundary_power_blocks[b] = power;
+        }
     }
+    m_pass_worst_pair = worst_pair;
+    m_bond_failures = static_cast<std::size_t>(failures);
+    m_pass_flags = flags;
 }
 
 template <class Law>
-void Simulation::compute_boundary_forces(const Law& law, double dt) {
+inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation,
+                                    std::size_t& worst_pair) {
     const ParticleStore& p = m_particles;
-    const std::size_t n = p.size();
-    const MaterialTable& mt = m_materials;
-    const std::size_t nw = m_walls.size();
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
-    for (std::size_t a = 0; a < n; ++a) {
-        Vec3 f = Vec3::Zero();
-        Vec3 t = Vec3::Zero();
-        double energy = 0.0;
-        double diss = 0.0;
-        double power = 0.0;
-        const double r = p.radius[a];
-        // A particle that touched no boundary at the last evaluation has all-zero entries already;
-        // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
-        const bool touched_before = m_boundary_touching[a] != 0;
-        bool touching_now = false;
-        for (std::size_t w = 0; w < nw; ++w) {
-            const PlaneWall& wall = m_walls[w];
-            const double gap = (p.position[a] - wall.point).dot(wall.normal) - r;
-            BoundaryContactState& st = m_wall_state[w][a];
-            if (gap >= 0.0) {
-                if (touched_before) {
-                    m_wall_history[w][a] = ContactHistory{};
-                    st = BoundaryContactState{};
-                }
-                continue;
-            }
-            touching_now = true;
-            ContactKinematics kin;
-            kin.overlap = -gap;
-            kin.normal = wall.normal;
-            kin.lever_i = -(r - kin.overlap) * wall.normal;
-            kin.angular_velocity_i = p.angular_velocity[a];
-            kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - wall.velocity;
-            kin.damping_angular_velocity_i = m_angular_velocity_end[a];
-            kin.damping_velocity =
-                m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
-            kin.effective_radius = r;
-            kin.effective_mass = p.mass[a];
-            kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
-            const ContactResponse res =
-                law.respond(kin, mt.pair(p.material[a], wall.material), m_wall_history[w][a], dt);
-            f += res.force;
-            t += res.torque_i;
-            energy += res.elastic_energy;
-            diss += res.dissipation_power;
-            power += res.force.dot(wall.velocity);
-            st.overlap = kin.overlap;
-            st.normal_force = res.normal_force;
-            st.force = res.force;
-        }
-        m_hammer_axial[a] = 0.0;
-        if (m_hammer) {
-            const GuidedCylinder& hm = *m_hammer;
-            BoundaryContactState& st = m_hammer_state[a];
-            const auto cp = closest_point_on_cylinder(hm, p.position[a]);
-            bool touching = false;
-            if (!cp) {
-                // Centre inside the hammer: flagged by check_state() as a blow-up.
-                m_flags[a] |= 8;
-            } else {
-                const Vec3 d = p.position[a] - *cp;
-                const double dist2 = d.squaredNorm();
-                if (dist2 < r * r && dist2 > 0.0) {
-                    touching = true;
-                    const double dist = std::sqrt(dist2);
-                    ContactKinematics kin;
-                    kin.overlap = r - dist;
-                    kin.normal = d / dist;
-                    kin.lever_i = -dist * kin.normal;
-                    kin.angular_velocity_i = p.angular_velocity[a];
-                    const Vec3 v_hammer = hm.velocity * hm.axis;
-                    kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
-                    kin.damping_angular_velocity_i = m_angular_velocity_end[a];
-                    const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
-                    kin.damping_velocity =
-                        m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
-                    kin.effective_radius = r;
-                    kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
-                    kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
-                    const ContactResponse res =
-                        law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
-                    f += res.force;
-                    t += res.torque_i;
-                    energy += res.elastic_energy;
-                    diss += res.dissipation_power;
-                    m_hammer_axial[a] = -res.force.dot(hm.axis);
-                    st.overlap = kin.overlap;
-                    st.normal_force = res.normal_force;
-                    st.force = res.force;
-                }
-            }
-            if (!touching && touched_before) {
-                m_hammer_history[a] = ContactHistory{};
-                st = BoundaryContactState{};
-            }
-            touching_now = touching_now || touching;
-        }
-        m_boundary_touching[a] = touching_now ? 1 : 0;
-        m_boundary_force[a] = f;
-        m_boundary_torque[a] = t;
-        m_boundary_energy[a] = energy;
-        m_boundary_dissipation[a] = diss;
-        m_boundary_power[a] = power;
+    VerletList& nl = m_neighbors;
+    const std::uint32_t i = nl.pair_i[k];
+    const std::uint32_t j = nl.pair_j[k];
+    const Vec3 d = p.position[i] - p.position[j];
+    const double ri = p.radius[i];
+    const double rj = p.radius[j];
+    const double rsum = ri + rj;
+    const double dist2 = d.squaredNorm();
+    // Apart, or suppressed by an intact bond (bond_only policy): no contact, history cleared.
+    const bool bond_only = m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0;
+    if (dist2 >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
+        nl.history[k] = ContactHistory{};
+        m_pair_force[k].setZero();
+        m_pair_torque_i[k].setZero();
+        m_pair_torque_j[k].setZero();
+        m_pair_overlap[k] = 0.0;
+        m_pair_normal_force[k] = 0.0;
+        m_pair_energy[k] = 0.0;
+        return;
     }
+    const double dist = std::sqrt(dist2);
+    ContactKinematics kin;
+    kin.overlap = rsum - dist;
+    kin.normal = d / dist;
+    kin.lever_i = -(ri - 0.5 * kin.overlap) * kin.normal;
+    kin.lever_j = (rj - 0.5 * kin.overlap) * kin.normal;
+    kin.angular_velocity_i = p.angular_velocity[i];
+    kin.angular_velocity_j = p.angular_velocity[j];
+    kin.relative_velocity = (p.velocity[i] + kin.angular_velocity_i.cross(kin.lever_i)) -
+                            (p.velocity[j] + kin.angular_velocity_j.cross(kin.lever_j));
+    kin.damping_angular_velocity_i = m_angular_velocity_end[i];
+    kin.damping_angular_velocity_j = m_angular_velocity_end[j];
+    kin.damping_velocity = (m_velocity_end[i] + kin.damping_angular_velocity_i.cross(kin.lever_i)) -
+                           (m_velocity_end[j] + kin.damping_angular_velocity_j.cross(kin.lever_j));
+    kin.effective_radius = ri * rj / rsum;
+    kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    if (law.uses_rolling_inertia()) {
+        const double ii = p.inertia[i] + p.mass[i] * ri * ri;
+        const double ij = p.inertia[j] + p.mass[j] * rj * rj;
+        kin.rolling_inertia = ii * ij / (ii + ij);
+    }
+    const ContactResponse r = law.respond(kin, m_materials.pair(p.material[i], p.material[j]), nl.history[k], dt);
+    m_pair_force[k] = r.force;
+    m_pair_torque_i[k] = r.torque_i;
+    m_pair_torque_j[k] = r.torque_j;
+    m_pair_overlap[k] = kin.overlap;
+    m_pair_normal_force[k] = r.normal_force;
+    m_pair_energy[k] = r.elastic_energy;
+    dissipation += r.dissipation_power;
+    if (kin.overlap > m_settings.max_overlap_ratio * std::min(ri, rj)) worst_pair = std::min(worst_pair, k);
 }
 
-void Simulation::compute_bond_forces(double dt) {
-    BondStore& bs = m_bonds;
-    const std::size_t nb = bs.size();
-    if (nb == 0) return;
+template <class Law>
+inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& f, Vec3& t,
+                                        double& dissipation, double& power_sum) {
     const ParticleStore& p = m_particles;
-    const ParallelBond law;
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
-    for (std::size_t k = 0; k < nb; ++k) {
-        m_bond_failed[k] = BondFailure::none;
-        if (!bs.intact[k]) continue;  // results were zeroed when it broke
-        const std::uint32_t i = bs.index_a[k];
-        const std::uint32_t j = bs.index_b[k];
-        const Vec3 d = p.position[i] - p.position[j];
-        const double dist = d.norm();
-        BondKinematics kin;
-        kin.normal = d / dist;
-        // Contact point: the middle of the gap (or of the overlap) on the line of centres.
-        const double gap = dist - p.radius[i] - p.radius[j];
-        kin.lever_i = -(p.radius[i] + 0.5 * gap) * kin.normal;
-        kin.lever_j = (p.radius[j] + 0.5 * gap) * kin.normal;
-        const Vec3& wi = p.angular_velocity[i];
-        const Vec3& wj = p.angular_velocity[j];
-        kin.relative_velocity = (p.velocity[i] + wi.cross(kin.lever_i)) - (p.velocity[j] + wj.cross(kin.lever_j));
-        kin.relative_angular_velocity = wi - wj;
-        kin.mean_angular_velocity = 0.5 * (wi + wj);
+    const MaterialTable& mt = m_materials;
+    const std::size_t nw = m_walls.size();
+    double energy = 0.0;
+    double diss = 0.0;
+    double power = 0.0;
+    const double r = p.radius[a];
+    // A particle that touched no boundary at the last evaluation has all-zero entries already;
+    // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
+    const bool touched_before = m_boundary_touching[a] != 0;
+    bool touching_now = false;
+    for (std::size_t w = 0; w < nw; ++w) {
+        const PlaneWall& wall = m_walls[w];
+        const double gap = (p.position[a] - wall.point).dot(wall.normal) - r;
+        BoundaryContactState& st = m_wall_state[w][a];
+        if (gap >= 0.0) {
+            if (touched_before) {
+                m_wall_history[w][a] = ContactHistory{};
+                st = BoundaryContactState{};
+            }
+            continue;
+        }
+        touching_now = true;
+        ContactKinematics kin;
+        kin.overlap = -gap;
+        kin.normal = wall.normal;
+        kin.lever_i = -(r - kin.overlap) * wall.normal;
+        kin.angular_velocity_i = p.angular_velocity[a];
+        kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - wall.velocity;
+        kin.damping_angular_velocity_i = m_angular_velocity_end[a];
+        kin.damping_velocity = m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
+        kin.effective_radius = r;
+        kin.effective_mass = p.mass[a];
+        kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
+        const ContactResponse res = law.respond(kin, mt.pair(p.material[a], wall.material), m_wall_history[w][a], dt);
+        f += res.force;
+        t += res.torque_i;
+        energy += res.elastic_energy;
+        diss += res.dissipation_power;
+        power += res.force.dot(wall.velocity);
+        st.overlap = kin.overlap;
+        st.normal_force = res.normal_force;
+        st.force = res.force;
+    }
+    m_hammer_axial[a] = 0.0;
+    if (m_hammer) {
+        const GuidedCylinder& hm = *m_hammer;
+        BoundaryContactState& st = m_hammer_state[a];
+        const auto cp = closest_point_on_cylinder(hm, p.position[a]);
+        bool touching = false;
+        if (!cp) {
+            // Centre inside the hammer: flagged by check_state() as a blow-up.
+            m_flags[a] |= 8;
+        } else {
+            const Vec3 d = p.position[a] - *cp;
+            const double dist2 = d.squaredNorm();
+            if (dist2 < r * r && dist2 > 0.0) {
+                touching = true;
+                const double dist = std::sqrt(dist2);
+                ContactKinematics kin;
+                kin.overlap = r - dist;
+                kin.normal = d / dist;
+                kin.lever_i = -dist * kin.normal;
+                kin.angular_velocity_i = p.angular_velocity[a];
+                const Vec3 v_hammer = hm.velocity * hm.axis;
+                kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
+                kin.damping_angular_velocity_i = m_angular_velocity_end[a];
+                const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
+                kin.damping_velocity = m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
+                kin.effective_radius = r;
+                kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
+                kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
+                const ContactResponse res = law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
+                f += res.force;
+                t += res.torque_i;
+                energy += res.elastic_energy;
+                diss += res.dissipation_power;
+                m_hammer_axial[a] = -res.force.dot(hm.axis);
+                st.overlap = kin.overlap;
+                st.normal_force = res.normal_force;
+                st.force = res.force;
+            }
+        }
+        if (!touching && touched_before) {
+            m_hammer_history[a] = ContactHistory{};
+            st = BoundaryContactState{};
+        }
+        touching_now = touching_now || touching;
+    }
+    m_boundary_touching[a] = touching_now ? 1 : 0;
+    m_boundary_energy[a] = energy;
+    dissipation += diss;
+    power_sum += power;
+}
+
+inline bool Simulation::bond_kernel(std::size_t k, double dt, double& dissipation) {
+    BondStore& bs = m_bonds;
+    const ParticleStore& p = m_particles;
+    m_bond_failed[k] = BondFailure::none;
+    if (!bs.intact[k]) return false;  // results were zeroed when it broke
+    const std::uint32_t i = bs.index_a[k];
+    const std::uint32_t j = bs.index_b[k];
+    const BondParameters& params = bs.params[k];
+    const Vec3 d = p.position[i] - p.position[j];
+    const double dist = d.norm();
+    BondKinematics kin;
+    kin.normal = d / dist;
+    // Contact point: the middle of the gap (or of the overlap) on the line of centres.
+    const double gap = dist - p.radius[i] - p.radius[j];
+    kin.lever_i = -(p.radius[i] + 0.5 * gap) * kin.normal;
+    kin.lever_j = (p.radius[j] + 0.5 * gap) * kin.normal;
+    const Vec3& wi = p.angular_velocity[i];
+    const Vec3& wj = p.angular_velocity[j];
+    kin.relative_velocity = (p.velocity[i] + wi.cross(kin.lever_i)) - (p.velocity[j] + wj.cross(kin.lever_j));
+    kin.relative_angular_velocity = wi - wj;
+    kin.mean_angular_velocity = 0.5 * (wi + wj);
+    if (params.damping_ratio > 0.0) {  // the damping inputs are read only by damped bonds
         const Vec3& wie = m_angular_velocity_end[i];
         const Vec3& wje = m_angular_velocity_end[j];
         kin.damping_velocity =
@@ -432,17 +483,23 @@ void Simulation::compute_bond_forces(double dt) {
         kin.damping_angular_velocity = wie - wje;
         kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         kin.effective_inertia = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
-        const BondResponse r = law.respond(kin, bs.params[k], bs.state[k], dt);
-        m_bond_sigma[k] = r.tensile_stress;
-        m_bond_tau[k] = r.shear_stress;
-        m_bond_failed[k] = r.failure;
-        m_bond_force[k] = r.force;
-        m_bond_torque_i[k] = r.torque_i;
-        m_bond_torque_j[k] = r.torque_j;
-        m_bond_energy[k] = r.failure == BondFailure::none ? r.elastic_energy : 0.0;
-        m_bond_dissipation[k] = r.dissipation_power;
     }
+    const BondResponse r = ParallelBond{}.respond(kin, params, bs.state[k], dt);
+    m_bond_sigma[k] = r.tensile_stress;
+    m_bond_tau[k] = r.shear_stress;
+    m_bond_failed[k] = r.failure;
+    m_bond_force[k] = r.force;
+    m_bond_torque_i[k] = r.torque_i;
+    m_bond_torque_j[k] = r.torque_j;
+    dissipation += r.dissipation_power;
+    return r.failure != BondFailure::none;
+}
+
+void Simulation::process_bond_breaks(double dt) {
     // Breaks, in bond order (deterministic): mark, log, and book the released strain energy.
+    BondStore& bs = m_bonds;
+    const ParticleStore& p = m_particles;
+    const std::size_t nb = bs.size();
     for (std::size_t k = 0; k < nb; ++k) {
         if (m_bond_failed[k] == BondFailure::none) continue;
         // The state still holds the forces at the break: that strain energy leaves with the bond.
@@ -453,7 +510,7 @@ void Simulation::compute_bond_forces(double dt) {
         m_bond_released += released;
         const std::uint32_t i = bs.index_a[k];
         const std::uint32_t j = bs.index_b[k];
-        const Vec3 n = (p.position[i] - p.position[j]).normalized();
+        const Vec3 nrm = (p.position[i] - p.position[j]).normalized();
         const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
         BondBreakEvent e;
         e.time = m_time + dt;
@@ -465,9 +522,10 @@ void Simulation::compute_bond_forces(double dt) {
         e.tensile_stress = m_bond_sigma[k];
         e.shear_stress = m_bond_tau[k];
         e.energy_released = released;
-        e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * n;
+        e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * nrm;
         bs.breaks.push_back(e);
     }
+    m_bond_failures = 0;
 }
 
 void Simulation::apply_local_damping() {
@@ -582,8 +640,12 @@ EnergyLedger Simulation::energy() const {
         e.hammer_kinetic = 0.5 * m_hammer->mass * m_hammer->velocity * m_hammer->velocity;
         e.gravitational += -m_hammer->mass * g.dot(m_hammer->base_centre);
     }
-    e.bond_elastic =
-        deterministic_sum(m_bond_energy.size(), th, 0.0, [&](std::size_t k) { return m_bond_energy[k]; });
+    // Strain energy of the intact bonds, from their state (the same value respond() reports).
+    const BondStore& bs = m_bonds;
+    if (m_initialised)
+        e.bond_elastic = deterministic_sum(bs.size(), th, 0.0, [&](std::size_t k) {
+            return bs.intact[k] ? ParallelBond::strain_energy(bs.params[k], bs.state[k]) : 0.0;
+        });
     e.dissipated_contact = m_dissipated;
     e.dissipated_bond = m_dissipated_bond;
     e.dissipated_local = m_dissipated_local;

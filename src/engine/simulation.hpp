@@ -138,16 +138,20 @@ public:
 private:
     void initialise();
     /// Evaluates all forces; contact histories advance by history_dt (0 when re-evaluating in place).
-    void compute_forces(double history_dt);
+    /// With `kick`, the same pass applies the second half kick and flags the per-particle checks.
+    void compute_forces(double history_dt, bool kick);
     template <class Law>
-    void compute_pair_forces(const Law& law, double dt);
+    void force_pass(const Law& law, double dt, bool kick);
     template <class Law>
-    void compute_boundary_forces(const Law& law, double dt);
-    void compute_bond_forces(double dt);
+    void pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation, std::size_t& worst_pair);
+    template <class Law>
+    void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque, double& dissipation,
+                         double& power);
+    /// Evaluates bond k; true if it fails in this step.
+    bool bond_kernel(std::size_t k, double dt, double& dissipation);
+    void process_bond_breaks(double dt);
     void apply_local_damping();
-    void half_kick();
-    void predict_end_velocities(double dt);
-    void drift();
+    void kick_particles();
     void check_state() const;
 
     ParticleStore m_particles;
@@ -168,7 +172,7 @@ private:
     std::vector<double> m_pair_overlap;
     std::vector<double> m_pair_normal_force;
     std::vector<double> m_pair_energy;
-    std::vector<double> m_pair_dissipation;
+    std::vector<double> m_pair_dissipation_blocks;  // per block of the force pass (fixed-order ledger sums)
     // Per-particle results of boundary contacts.
     std::vector<std::vector<ContactHistory>> m_wall_history;  // [wall][particle]
     std::vector<std::vector<BoundaryContactState>> m_wall_state;
@@ -180,11 +184,9 @@ private:
     // End-of-step velocity estimates v + F/m dt/2 for the viscous terms (see ContactKinematics).
     std::vector<Vec3> m_velocity_end;
     std::vector<Vec3> m_angular_velocity_end;
-    std::vector<Vec3> m_boundary_force;
-    std::vector<Vec3> m_boundary_torque;
     std::vector<double> m_boundary_energy;
-    std::vector<double> m_boundary_dissipation;
-    std::vector<double> m_boundary_power;  // power delivered by moving walls to each particle
+    std::vector<double> m_boundary_dissipation_blocks;
+    std::vector<double> m_boundary_power_blocks;  // power delivered by moving walls, per block of particles
     std::vector<double> m_hammer_axial;    // per-particle axial force on the hammer
     double m_hammer_axial_force = 0.0;
     double m_hammer_acceleration = 0.0;
@@ -194,11 +196,12 @@ private:
     std::vector<Vec3> m_bond_force;
     std::vector<Vec3> m_bond_torque_i;
     std::vector<Vec3> m_bond_torque_j;
-    std::vector<double> m_bond_energy;
-    std::vector<double> m_bond_dissipation;
+    std::vector<double> m_bond_dissipation_blocks;
     std::vector<double> m_bond_sigma;
     std::vector<double> m_bond_tau;
     std::vector<BondFailure> m_bond_failed;  // this step's failures, processed in bond order
+    std::size_t m_bond_failures = 0;         // how many, in the last force pass
+    bool m_bond_damped = false;              // some bond has viscous damping
     std::vector<double> m_local_power;       // per particle, local damping
     double m_dissipated_bond = 0.0;
     double m_dissipated_local = 0.0;
@@ -208,7 +211,9 @@ private:
     std::vector<double> m_reduce_scratch;  // block sums of the fixed-order reductions (no allocation per step)
     double m_boundary_work = 0.0;
     mutable std::vector<std::uint8_t> m_flags;  // per-particle check results
-    std::vector<double> m_overlap_excess;         // per-pair: overlap ratio when above the limit
+    // Checks flagged by the last force pass (OR of the per-particle flags, first pair over the overlap limit).
+    int m_pass_flags = 0;
+    std::size_t m_pass_worst_pair = 0;
 };
 
 }  // namespace ob

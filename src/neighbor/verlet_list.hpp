@@ -32,6 +32,13 @@ public:
     /// True when some particle has moved more than skin/2 since the last build (or never built).
     bool needs_rebuild(const ParticleStore& p) const;
 
+    /// True when the list was built for a store of n particles (whether it is still valid is then the
+    /// displacement test: no particle farther than sqrt(rebuild_limit2()) from position_at_build()).
+    bool built_for(std::size_t n) const { return m_built && m_position_at_build.size() == n; }
+    const std::vector<Vec3>& position_at_build() const { return m_position_at_build; }
+    /// (skin/2)^2 (m^2).
+    double rebuild_limit2() const { return 0.25 * m_skin * m_skin; }
+
     std::size_t size() const { return pair_i.size(); }
     double skin() const { return m_skin; }
     std::size_t builds() const { return m_builds; }

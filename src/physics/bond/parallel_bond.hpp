@@ -89,6 +89,32 @@ inline Vec3 rotate_between(const Vec3& v, const Vec3& a, const Vec3& b) {
     return v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
 }
 
+/// Rotates u and v in place by the minimal rotation taking unit vector a to unit vector b (as
+/// rotate_between(u, a, b) and rotate_between(v, a, b), sharing the rotation: the same bits, half the work).
+inline void rotate_between(Vec3& u, Vec3& v, const Vec3& a, const Vec3& b) {
+    const Vec3 axis = a.cross(b);
+    const double s = axis.norm();
+    const double c = a.dot(b);
+    if (s < 1e-300) {
+        if (!(c > 0.0)) {
+            u = -u;
+            v = -v;
+        }
+        return;
+    }
+    const Vec3 k = axis / s;
+    u = u * c + k.cross(u) * s + k * (k.dot(u) * (1.0 - c));
+    v = v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
+}
+
+/// Rotates u and v in place about unit axis k by angle phi (as rotate_about for each, one sine and cosine).
+inline void rotate_about(Vec3& u, Vec3& v, const Vec3& k, double phi) {
+    const double c = std::cos(phi);
+    const double s = std::sin(phi);
+    u = u * c + k.cross(u) * s + k * (k.dot(u) * (1.0 - c));
+    v = v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
+}
+
 /// Rotates v about unit axis k by angle phi.
 inline Vec3 rotate_about(const Vec3& v, const Vec3& k, double phi) {
     const double c = std::cos(phi);
@@ -119,13 +145,9 @@ struct ParallelBond {
         const Vec3& n = k.normal;
         // Carry the in-plane history into the current frame.
         if (s.normal.squaredNorm() > 0.0) {
-            s.shear_force = rotate_between(s.shear_force, s.normal, n);
-            s.bending_moment = rotate_between(s.bending_moment, s.normal, n);
+            rotate_between(s.shear_force, s.bending_moment, s.normal, n);
             const double spin = k.mean_angular_velocity.dot(n) * dt;
-            if (spin != 0.0) {
-                s.shear_force = rotate_about(s.shear_force, n, spin);
-                s.bending_moment = rotate_about(s.bending_moment, n, spin);
-            }
+            if (spin != 0.0) rotate_about(s.shear_force, s.bending_moment, n, spin);
             s.shear_force -= s.shear_force.dot(n) * n;
             s.bending_moment -= s.bending_moment.dot(n) * n;
         }

@@ -80,6 +80,9 @@ struct HertzMindlin {
     double rolling_viscous_ratio = 0.0;  ///< eta_r of the EPSD model (dimensionless)
     bool clip_attractive = true;
 
+    /// Whether respond() reads ContactKinematics::rolling_inertia (the engine skips it otherwise).
+    bool uses_rolling_inertia() const { return rolling == RollingModel::epsd; }
+
     /// Elastic normal force 4/3 E* sqrt(R*) d^{3/2} (N).
     static double normal_elastic_force(double e_star, double r_star, double overlap) {
         return 4.0 / 3.0 * e_star * std::sqrt(r_star) * overlap * std::sqrt(overlap);
