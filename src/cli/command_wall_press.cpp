@@ -104,6 +104,7 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     j["bonds_broken_tension"] = s.bonds_broken_tension;
     j["bonds_broken_shear"] = s.bonds_broken_shear;
     j["contacts_end"] = s.contacts;
+    j["state_hash"] = fmt::format("{:016x}", s.state_hash);
     j["neighbor_list_builds"] = sim->neighbors().builds();
     j["top_travel_m"] = s.top_travel;
     j["top_wall_force_n"] = s.top_force;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -182,6 +183,24 @@ WallPressSummary summarise_wall_press(const Simulation& sim, double top_start) {
         s.top_force -= sim.wall_contact(1, k).force.z();
     }
     s.energy = sim.energy();
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&](const Vec3& v) {
+        for (int c = 0; c < 3; ++c) {
+            std::uint64_t bits;
+            std::memcpy(&bits, &v[c], sizeof bits);
+            for (int byte = 0; byte < 8; ++byte) {
+                h ^= (bits >> (8 * byte)) & 0xff;
+                h *= 1099511628211ULL;
+            }
+        }
+    };
+    for (std::size_t id = 0; id < p.size(); ++id) {
+        const std::size_t k = p.index_of(static_cast<ParticleId>(id));
+        mix(p.position[k]);
+        mix(p.velocity[k]);
+        mix(p.angular_velocity[k]);
+    }
+    s.state_hash = h;
     s.kinetic_energy = s.energy.kinetic_translational;
     return s;
 }

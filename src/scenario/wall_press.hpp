@@ -89,6 +89,9 @@ struct WallPressSummary {
     double bottom_force = 0.0;       ///< N, on the bottom plane along -z (> 0 pressing down)
     double kinetic_energy = 0.0;     ///< J, translational
     EnergyLedger energy;
+    /// FNV-1a hash of the bits of every position, velocity and angular velocity in id order: equal hashes
+    /// mean bit-identical states (compare thread counts or builds).
+    std::uint64_t state_hash = 0;
 };
 
 WallPressSummary summarise_wall_press(const Simulation& sim, double top_start);
