@@ -8,7 +8,11 @@ target_link_libraries(bench_bonds PRIVATE orebreak_lib benchmark::benchmark)
 add_executable(bench_specimen bench_specimen.cpp)
 target_link_libraries(bench_specimen PRIVATE orebreak_lib benchmark::benchmark)
 
+add_executable(bench_peer bench_peer.cpp)
+target_link_libraries(bench_peer PRIVATE orebreak_lib benchmark::benchmark)
+target_compile_definitions(bench_peer PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Benchmarks build values with designated initialisers and rely on the defaults.
-foreach(b bench_settling bench_bonds bench_specimen)
+foreach(b bench_settling bench_bonds bench_specimen bench_peer)
   target_compile_options(${b} PRIVATE -Wno-missing-field-initializers)
 endforeach()

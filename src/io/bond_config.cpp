@@ -128,9 +128,11 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
     for (ConfigReader pr : b.tables("pairs")) {
         const std::vector<std::string> names = pr.strings("types");
         if (names.size() != 2) pr.fail("types", "expected two particle type names");
+        const std::uint16_t type_a = type_index(pr, "types", names[0], types);
+        const std::uint16_t type_b = type_index(pr, "types", names[1], types);
         BondPairRule r = read_bond_rule_values(pr, default_damping, radius_factor);
-        r.type_a = type_index(pr, "types", names[0], types);
-        r.type_b = type_index(pr, "types", names[1], types);
+        r.type_a = type_a;
+        r.type_b = type_b;
         if (auto g = pr.optional_number("max_gap_mm", Range::non_negative())) r.max_gap = *g * 1e-3;
         pr.finish();
         put_rule(rules.pairs, r);
