@@ -301,7 +301,7 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
 }
 
 template <class Law>
-inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation,
+[[gnu::flatten]] inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation,
                                     std::size_t& worst_pair) {
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
@@ -454,7 +454,7 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     power_sum += power;
 }
 
-inline bool Simulation::bond_kernel(std::size_t k, double dt, double& dissipation) {
+[[gnu::flatten]] inline bool Simulation::bond_kernel(std::size_t k, double dt, double& dissipation) {
     BondStore& bs = m_bonds;
     const ParticleStore& p = m_particles;
     m_bond_failed[k] = BondFailure::none;

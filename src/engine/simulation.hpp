@@ -2,13 +2,13 @@
 // Simulation: owns the particle store, the boundaries and the neighbour list, and advances them with
 // velocity Verlet. The whole step order lives in step() (see ARCHITECTURE.md):
 //
-//   1. half kick      v += F/m dt/2,  w += T/I dt/2,  hammer V += A dt/2
-//   2. drift          x += v dt,  q <- exp(w dt) q,  hammer moves along its axis
-//   3. neighbours     rebuild the Verlet list if some particle moved more than skin/2
-//   4. forces         gravity; particle pairs (parallel, one result per pair); walls and hammer
-//                     (parallel per particle); fixed-order reduction onto particles
-//   5. half kick      with the new forces
-//   6. checks         NaN/Inf, particles outside the domain, runaway overlap -> NumericalError
+//   1. one pass per particle: half kick, drift, end-of-step velocity estimate, neighbour displacement test;
+//      walls and hammer move
+//   2. neighbours     rebuild the Verlet list if some particle moved more than skin/2
+//   3. forces         one parallel region: particle pairs and bonds (one result slot each), then per
+//                     particle walls and hammer, the fixed-order sum onto the particle, gravity, and the
+//                     second half kick with the NaN/Inf and domain checks; bond breaks in bond order
+//   4. ledger         dissipation and boundary work from fixed-block sums; flagged checks -> NumericalError
 //
 // No global state: thread count, laws and tolerances are settings of this object.
 #include "core/types.hpp"
