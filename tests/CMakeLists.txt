@@ -40,6 +40,7 @@ orebreak_test(test_parallel_bond   physics physics/test_parallel_bond.cpp)
 orebreak_test(test_specimen        physics physics/test_specimen.cpp)
 orebreak_test(test_drop_weight_small regression regression/test_drop_weight_small.cpp)
 orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_reference.cpp)
+orebreak_test(test_wall_press      regression regression/test_wall_press.cpp)
 
 # Opt-in validation (several minutes): ctest --preset release -L validation
 orebreak_test(test_paper_dwt validation validation/test_paper_dwt.cpp)
