@@ -237,15 +237,34 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     // Scores against the measured test, and the Table 6 style table.
     out << fmt::format("drop weight test {}: {} test(s), {} replicate(s) each\n", case_file, results.size(),
                        spec.drop_weight.replicates);
+    // Only the energies the measured table has are scored; the others are reported without a score.
+    std::vector<std::size_t> idx;  // scored test -> test index
     if (measured) {
+        PsdTable scored = simulated;
+        scored.series.clear();
+        for (std::size_t k = 0; k < simulated.series.size(); ++k) {
+            bool found = false;
+            for (const PsdSeries& m : measured->series)
+                found = found || std::abs(m.energy - simulated.series[k].energy) <= 1e-6 * m.energy;
+            if (found) {
+                idx.push_back(k);
+                scored.series.push_back(simulated.series[k]);
+            } else {
+                err << fmt::format("note: {} has no measured series at {} kWh/t; that test is not scored\n",
+                                   measured->source, simulated.series[k].label);
+            }
+        }
+        simulated = scored;
+    }
+    if (measured && !idx.empty()) {
         const std::vector<EnergyScore> scores = score_psd(*measured, simulated);
         // The same 8 classes per replicate, for the spread (sample standard deviation) across replicates.
         const bool spread = spec.drop_weight.replicates > 1;
         std::vector<std::vector<std::vector<double>>> rep_classes(scores.size());  // [test][replicate][class]
         std::vector<std::vector<double>> rep_scores(scores.size());
         if (spread)
-            for (std::size_t k = 0; k < results.size(); ++k)
-                for (const Psd& p : results[k].per_replicate) {
+            for (std::size_t k = 0; k < idx.size(); ++k)
+                for (const Psd& p : results[idx[k]].per_replicate) {
                     PsdTable one = simulated;
                     one.series = {simulated.series[k]};
                     one.series[0].retained_pct = p.retained_pct;
@@ -273,18 +292,22 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             std::vector<std::vector<double>> sc;
             for (double v : rep_scores[k]) sc.push_back({v});
             const ClassSpread ss = class_spread(sc);
-            summary["tests"][k]["replicate_spread"]["paper_classes_sd_pct"] = class_spread(rep_classes[k]).sd;
-            summary["tests"][k]["replicate_spread"]["score_paper_classes_mean"] = ss.mean[0];
-            summary["tests"][k]["replicate_spread"]["score_paper_classes_sd"] = ss.sd[0];
+            nlohmann::json& rs = summary["tests"][idx[k]]["replicate_spread"];
+            rs["paper_classes_sd_pct"] = class_spread(rep_classes[k]).sd;
+            rs["score_paper_classes_mean"] = ss.mean[0];
+            rs["score_paper_classes_sd"] = ss.sd[0];
         }
-        const double paper[3] = {1.96, 3.31, 1.66};
+        // The seed paper's own scores (its Table 6 against Table 2), shown beside ours at its three energies.
+        const std::map<std::string, double> paper = {{"0.10", 1.96}, {"0.25", 3.31}, {"1.00", 1.66}};
         for (std::size_t k = 0; k < scores.size(); ++k) {
             out << fmt::format("  score E = {} kWh/t: {:.2f} percentage points (8 classes)", scores[k].label, scores[k].paper_score);
             if (scores[k].all_classes_score) out << fmt::format(", {:.2f} over all {} classes", *scores[k].all_classes_score, scores[k].measured_classes);
-            if (k < 3 && results.size() == 3) out << fmt::format("   [paper: {:.2f}]", paper[k]);
+            if (spread) out << fmt::format(", replicates {:.2f} +- {:.2f}", summary["tests"][idx[k]]["replicate_spread"]["score_paper_classes_mean"].get<double>(),
+                                           summary["tests"][idx[k]]["replicate_spread"]["score_paper_classes_sd"].get<double>());
+            if (auto it = paper.find(scores[k].label); it != paper.end()) out << fmt::format("   [paper: {:.2f}]", it->second);
             out << "\n";
-            summary["tests"][k]["score_paper_classes"] = scores[k].paper_score;
-            summary["tests"][k]["score_all_classes"] = opt(scores[k].all_classes_score);
+            summary["tests"][idx[k]]["score_paper_classes"] = scores[k].paper_score;
+            summary["tests"][idx[k]]["score_all_classes"] = opt(scores[k].all_classes_score);
         }
     }
     for (std::size_t k = 0; k < results.size(); ++k) {
