@@ -21,6 +21,14 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(NLopt REQUIRED)
+# MPI for distributed calibration runs: on by default when an MPI is installed; a build without it runs
+# `orebreak calibrate` serially.
+find_package(MPI COMPONENTS CXX QUIET)
+option(OREBREAK_MPI "Build the MPI executor of orebreak calibrate" ${MPI_CXX_FOUND})
+if(OREBREAK_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(OREBREAK_NATIVE)

@@ -36,15 +36,28 @@ add_library(orebreak_lib
   io/atomic_file.cpp
   io/impact_output.cpp
   engine/simulation.cpp
+  calibration/executor.cpp
+  calibration/evaluation.cpp
+  calibration/optimiser.cpp
+  calibration/calibrate.cpp
+  io/calibration_config.cpp
+  io/calibration_output.cpp
 )
 target_include_directories(orebreak_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(orebreak_lib PRIVATE NLopt::nlopt)
+# MPI is optional: without it `calibrate` runs serially (calibration/executor.hpp).
+if(OREBREAK_MPI)
+  target_sources(orebreak_lib PRIVATE calibration/executor_mpi.cpp)
+  target_link_libraries(orebreak_lib PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(orebreak_lib PRIVATE OREBREAK_HAVE_MPI)
+endif()
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
 
 # The command-line front end as a library, so tests can run subcommands in-process.
 add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp
-  cli/command_select_sizes.cpp cli/command_fit_ab.cpp cli/option_parsing.cpp)
+  cli/command_select_sizes.cpp cli/command_fit_ab.cpp cli/command_calibrate.cpp cli/option_parsing.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)

@@ -1,5 +1,6 @@
 #include "cli/cli.hpp"
 
+#include "cli/command_calibrate.hpp"
 #include "cli/command_drop_weight.hpp"
 #include "cli/command_fit_ab.hpp"
 #include "cli/command_score.hpp"
@@ -161,6 +162,9 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     FitAbOptions fit_ab_opts;
     CLI::App* fit_ab = add_fit_ab_command(app, fit_ab_opts);
 
+    CalibrateOptions calibrate_opts;
+    CLI::App* calibrate = add_calibrate_command(app, calibrate_opts);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -178,6 +182,7 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         if (*score) return run_score_command(score_opts, out);
         if (*select_sizes) return run_select_sizes_command(select_sizes_opts, out, err);
         if (*fit_ab) return run_fit_ab_command(fit_ab_opts, out);
+        if (*calibrate) return run_calibrate_command(calibrate_opts, out, err);
     } catch (const InputError& e) {
         err << "error: " << e.what() << "\n";
         return static_cast<int>(ExitCode::bad_input);

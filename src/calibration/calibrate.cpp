@@ -1,0 +1,287 @@
+#include "calibration/calibrate.hpp"
+
+#include "calibration/optimiser.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace ob {
+
+const EvaluationRecord* History::find(const std::string& stage, const std::string& key) const {
+    const auto it = m_index.find(stage + "|" + key);
+    return it == m_index.end() ? nullptr : &m_records[it->second];
+}
+
+void History::add(EvaluationRecord r) {
+    m_index[r.stage + "|" + r.key] = m_records.size();
+    m_records.push_back(std::move(r));
+}
+
+int History::next_evaluation() const {
+    int n = 0;
+    for (const auto& r : m_records) n = std::max(n, r.evaluation);
+    return n + 1;
+}
+
+CalibrationPlan plan_calibration(const CalibrationSpec& spec) {
+    CalibrationPlan plan;
+    auto index_of = [&](double e) -> std::size_t {
+        for (std::size_t k = 0; k < plan.energies.size(); ++k)
+            if (std::abs(plan.energies[k] - e) <= 1e-9 * e) return k;
+        plan.energies.push_back(e);
+        return plan.energies.size() - 1;
+    };
+    for (double e : spec.fit_energies) plan.fit.push_back(index_of(e));
+    for (double e : spec.holdout_energies) plan.holdout.push_back(index_of(e));
+    if (!spec.screening.candidates.empty()) plan.screening = index_of(spec.screening.energy);
+    return plan;
+}
+
+std::string parameter_override(const CalibrationParameter& p, double value) {
+    return fmt::format("{}={:.17g}", p.key, value);
+}
+
+std::string join_overrides(const std::vector<std::string>& overrides) {
+    std::string s;
+    for (const auto& o : overrides) s += (s.empty() ? "" : ";") + o;
+    return s;
+}
+
+namespace {
+
+struct Driver {
+    const CalibrationSpec& spec;
+    const CaseSource& source;
+    const PsdTable& measured;
+    Executor& exec;
+    History& history;
+    const CalibrationHooks& hooks;
+    CalibrationPlan plan;
+    EvaluationSettings settings;
+
+    void log(const std::string& s) const {
+        if (hooks.log && exec.is_root()) hooks.log(s);
+    }
+
+    double weight_sum() const {
+        double w = 0.0;
+        for (double v : spec.weights) w += v;
+        return w;
+    }
+
+    /// The record of a computed point; `energies` are indices into plan.energies.
+    EvaluationRecord record(const PointOutcome& po, const std::vector<std::size_t>& energies, std::string stage,
+                            std::string candidate, std::vector<double> params, const std::string& key) const {
+        EvaluationRecord r;
+        r.stage = std::move(stage);
+        r.candidate = std::move(candidate);
+        r.parameters = std::move(params);
+        r.key = key;
+        r.wall_seconds = po.wall_seconds;
+        const std::size_t n = plan.energies.size();
+        r.score.assign(n, std::nullopt);
+        r.largest.assign(n, std::nullopt);
+        r.t10.assign(n, std::nullopt);
+        if (!po.ok) {
+            r.status = "failed: " + po.message;
+            r.objective = spec.failure_penalty * weight_sum();
+            return r;
+        }
+        for (std::size_t k = 0; k < energies.size(); ++k) {
+            const EnergyOutcome& eo = po.energies[k];
+            r.score[energies[k]] = eo.score;
+            r.largest[energies[k]] = eo.pooled.largest_size;
+            r.t10[energies[k]] = eo.t10;
+        }
+        r.objective = 0.0;
+        for (std::size_t k = 0; k < plan.fit.size(); ++k) r.objective += spec.weights[k] * r.score[plan.fit[k]].value_or(0.0);
+        return r;
+    }
+
+    /// Evaluates points (each: overrides, stage, candidate, parameters) at `energies`, replaying those the
+    /// history has. Returns their records in order.
+    struct Request {
+        std::vector<std::string> overrides;
+        std::string candidate;
+        std::vector<double> parameters;
+    };
+    std::vector<EvaluationRecord> evaluate(const std::vector<Request>& reqs, const std::string& stage,
+                                           const std::vector<std::size_t>& energies,
+                                           std::vector<PointOutcome>* outcomes = nullptr) {
+        std::vector<EvaluationRecord> out(reqs.size());
+        std::vector<std::vector<std::string>> todo;
+        std::vector<std::size_t> todo_index;
+        for (std::size_t i = 0; i < reqs.size(); ++i) {
+            const std::string key = join_overrides(reqs[i].overrides);
+            if (const EvaluationRecord* r = history.find(stage, key)) {
+                out[i] = *r;
+                log(fmt::format("  [{}] evaluation {} replayed from history.csv: objective {:.4f}", stage, r->evaluation,
+                                r->objective));
+            } else {
+                todo.push_back(reqs[i].overrides);
+                todo_index.push_back(i);
+            }
+        }
+        if (todo.empty()) return out;
+        std::vector<double> es;
+        for (std::size_t k : energies) es.push_back(plan.energies[k]);
+        const std::vector<PointOutcome> pos = evaluate_points(todo, es, settings, source, measured, exec);
+        for (std::size_t t = 0; t < todo.size(); ++t) {
+            const Request& rq = reqs[todo_index[t]];
+            EvaluationRecord r = record(pos[t], energies, stage, rq.candidate, rq.parameters, join_overrides(rq.overrides));
+            r.evaluation = history.next_evaluation();
+            history.add(r);
+            if (hooks.recorded) hooks.recorded(history);
+            std::string params;
+            for (std::size_t k = 0; k < r.parameters.size(); ++k)
+                params += fmt::format(" {}={:.5g}", spec.parameters[k].key, r.parameters[k]);
+            log(fmt::format("  [{}] evaluation {}{}{}: objective {:.4f} ({}, {:.1f} s)", stage, r.evaluation,
+                            r.candidate.empty() ? "" : " " + r.candidate, params, r.objective, r.status, r.wall_seconds));
+            out[todo_index[t]] = std::move(r);
+        }
+        if (outcomes) {
+            outcomes->assign(reqs.size(), PointOutcome{});
+            for (std::size_t t = 0; t < todo.size(); ++t) (*outcomes)[todo_index[t]] = pos[t];
+        }
+        return out;
+    }
+};
+
+std::vector<std::size_t> with(std::vector<std::size_t> v, std::optional<std::size_t> extra) {
+    if (extra && std::find(v.begin(), v.end(), *extra) == v.end()) v.push_back(*extra);
+    return v;
+}
+
+}  // namespace
+
+CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source, const PsdTable& measured,
+                                   int threads, Executor& exec, History& history, const CalibrationHooks& hooks) {
+    Driver d{spec, source, measured, exec, history, hooks, plan_calibration(spec), {}};
+    d.settings.replicates = spec.replicates;
+    d.settings.seed = spec.seed;
+    d.settings.threads = threads;
+    CalibrationOutcome out;
+    out.plan = d.plan;
+
+    std::vector<std::string> base = spec.base_overrides;
+    std::string base_candidate;
+
+    // Stage 1: screening, all candidates in one batch (parallel across ranks).
+    if (!spec.screening.candidates.empty()) {
+        d.log(fmt::format("stage 1: screening {} candidate(s), keep a largest fragment in [{:.2f}, {}) mm at {:.2f} kWh/t",
+                          spec.screening.candidates.size(), spec.screening.class_lo * 1e3,
+                          std::isinf(spec.screening.class_hi) ? std::string("inf")
+                                                              : fmt::format("{:.2f}", spec.screening.class_hi * 1e3),
+                          spec.screening.energy / 3600.0));
+        std::vector<Driver::Request> reqs;
+        for (const ScreeningCandidate& c : spec.screening.candidates) {
+            std::vector<std::string> ov = base;
+            ov.insert(ov.end(), c.overrides.begin(), c.overrides.end());
+            reqs.push_back({ov, c.name, {}});
+        }
+        out.screening = d.evaluate(reqs, "screening", with(d.plan.fit, d.plan.screening));
+        const std::size_t se = *d.plan.screening;
+        double best = std::numeric_limits<double>::infinity();
+        double nearest = std::numeric_limits<double>::infinity();
+        std::optional<std::size_t> nearest_index;
+        for (std::size_t i = 0; i < out.screening.size(); ++i) {
+            const EvaluationRecord& r = out.screening[i];
+            const std::optional<double> L = r.largest[se];
+            const bool keep = r.status == "ok" && L && *L >= spec.screening.class_lo && *L < spec.screening.class_hi;
+            out.kept.push_back(keep);
+            if (keep && r.objective < best) {
+                best = r.objective;
+                out.chosen = i;
+            }
+            if (r.status == "ok" && L) {
+                const double dist = *L < spec.screening.class_lo ? std::log(spec.screening.class_lo / *L)
+                                                                  : std::log(*L / std::min(*L, spec.screening.class_hi));
+                if (dist < nearest) {
+                    nearest = dist;
+                    nearest_index = i;
+                }
+            }
+            d.log(fmt::format("  candidate {}: largest fragment {} mm -> {}", r.candidate,
+                              L ? fmt::format("{:.2f}", *L * 1e3) : std::string("n/a"), keep ? "kept" : "dropped"));
+        }
+        if (!out.chosen) {
+            out.none_kept = true;
+            out.chosen = nearest_index;
+            if (out.chosen)
+                d.log("  no candidate in the class: stage 2 builds on the nearest, " +
+                      spec.screening.candidates[*out.chosen].name);
+        }
+        if (out.chosen) {
+            const auto& c = spec.screening.candidates[*out.chosen];
+            base.insert(base.end(), c.overrides.begin(), c.overrides.end());
+            base_candidate = c.name;
+        }
+    }
+
+    // Stage 2: the optimiser (one evaluation at a time; its jobs in parallel) or a sweep (all in one batch).
+    std::vector<EvaluationRecord> stage2;
+    auto request = [&](const std::vector<double>& values) {
+        std::vector<std::string> ov = base;
+        for (std::size_t k = 0; k < values.size(); ++k) ov.push_back(parameter_override(spec.parameters[k], values[k]));
+        return Driver::Request{ov, base_candidate, values};
+    };
+    if (!spec.parameters.empty() && spec.mode == CalibrationMode::sweep) {
+        d.log(fmt::format("stage 2: sweep of {} point(s)", spec.sweep_points.size()));
+        std::vector<Driver::Request> reqs;
+        for (const auto& p : spec.sweep_points) reqs.push_back(request(p));
+        stage2 = d.evaluate(reqs, "sweep", d.plan.fit);
+        out.stop_reason = "sweep done";
+    } else if (!spec.parameters.empty()) {
+        d.log(fmt::format("stage 2: {} on {} parameter(s), at most {} evaluations", optimiser_name(spec.optimise.algorithm),
+                          spec.parameters.size(), spec.optimise.max_evaluations));
+        std::vector<double> u0;
+        for (const CalibrationParameter& p : spec.parameters) u0.push_back(to_unit(p, p.start));
+        double computing = 0.0;  // wall seconds spent computing (not replaying) in this session
+        const auto objective = [&](const std::vector<double>& u) -> std::optional<double> {
+            std::vector<double> values;
+            for (std::size_t k = 0; k < u.size(); ++k) values.push_back(from_unit(spec.parameters[k], u[k]));
+            const Driver::Request rq = request(values);
+            if (!history.find("optimise", join_overrides(rq.overrides))) {
+                // Rank 0's clock decides, so every rank stops at the same evaluation.
+                const bool over = spec.optimise.max_wall_time > 0.0 && computing >= spec.optimise.max_wall_time;
+                if (exec.broadcast(over ? "1" : "0") == "1") return std::nullopt;
+            }
+            const auto t0 = std::chrono::steady_clock::now();
+            EvaluationRecord r = d.evaluate({rq}, "optimise", d.plan.fit).front();
+            computing += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            stage2.push_back(r);
+            return r.objective;
+        };
+        const OptimiserOutcome oo = minimise(spec.optimise, u0, objective);
+        out.stop_reason = oo.stop_reason;
+        out.optimiser_calls = oo.calls;
+    }
+
+    // The best point: lowest objective of stage 2 (first one on ties), else stage 1's chosen candidate.
+    if (!stage2.empty()) {
+        out.best = stage2.front();
+        for (const auto& r : stage2)
+            if (r.objective < out.best.objective) out.best = r;
+    } else if (out.chosen) {
+        out.best = out.screening[*out.chosen];
+    } else {
+        out.best.key = join_overrides(base);
+    }
+    out.best_overrides = base;
+    for (std::size_t k = 0; k < out.best.parameters.size(); ++k)
+        out.best_overrides.push_back(parameter_override(spec.parameters[k], out.best.parameters[k]));
+
+    // The best point at every energy: the hold-out score and the t10 values for A, b.
+    std::vector<std::size_t> all;
+    for (std::size_t k = 0; k < d.plan.energies.size(); ++k) all.push_back(k);
+    d.log("final: the best point at every energy");
+    out.final_record = d.evaluate({{out.best_overrides, out.best.candidate, out.best.parameters}}, "final", all,
+                                  &out.final_outcome)
+                           .front();
+    return out;
+}
+
+}  // namespace ob

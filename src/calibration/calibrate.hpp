@@ -1,0 +1,91 @@
+#pragma once
+// The calibration driver: stage 1 (screening of candidate parameter groups by the largest fragment, the
+// seed paper's §4.2.2 / Table 4), stage 2 (NLopt on a declared parameter space, or a sweep over listed or
+// gridded points), then the best point at every energy (fit and hold-out). docs/calibration.md.
+//
+// Objective of a point: J = sum_e w_e S_e over the fit energies, S_e the paper score (mean |sim % - meas %|
+// over the 8 classes, analysis/score.hpp) of the pooled replicates at energy e. A point that fails
+// numerically gets J = failure_penalty * sum_e w_e (the optimiser then steers away from it).
+//
+// Every evaluation is recorded in a History. A History read back from an earlier run is a cache keyed by
+// (stage, the point's overrides): evaluations found there are replayed without recomputing, and since
+// NLopt is deterministic (its seed is fixed) the rerun asks for the same points in the same order, so an
+// interrupted calibration resumes where it stopped.
+#include "calibration/calibration_spec.hpp"
+#include "calibration/evaluation.hpp"
+#include "calibration/executor.hpp"
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+struct EvaluationRecord {
+    int evaluation = 0;     ///< 1-based, in the order evaluations were first computed
+    std::string stage;      ///< "screening", "optimise", "sweep" or "final"
+    std::string candidate;  ///< the screening candidate (stage 1's name, or the one stage 2 builds on)
+    std::vector<double> parameters;  ///< values of CalibrationSpec::parameters (empty in screening)
+    /// Per energy of `CalibrationPlan::energies`: paper score (pp), largest fragment (m), t10 (%).
+    std::vector<std::optional<double>> score, largest, t10;
+    double objective = 0.0;
+    double wall_seconds = 0.0;  ///< summed over the evaluation's jobs
+    std::string status = "ok";  ///< "ok" or "failed: <why>"
+    std::string key;            ///< the point's overrides joined by ';'
+};
+
+class History {
+public:
+    const std::vector<EvaluationRecord>& records() const { return m_records; }
+    const EvaluationRecord* find(const std::string& stage, const std::string& key) const;
+    void add(EvaluationRecord r);
+    int next_evaluation() const;
+
+private:
+    std::vector<EvaluationRecord> m_records;
+    std::map<std::string, std::size_t> m_index;
+};
+
+/// The energies a calibration reports (fit, then hold-out, then the screening energy if it is neither), and
+/// the index of each group in that list.
+struct CalibrationPlan {
+    std::vector<double> energies;  ///< J/kg
+    std::vector<std::size_t> fit, holdout;
+    std::optional<std::size_t> screening;
+};
+CalibrationPlan plan_calibration(const CalibrationSpec& spec);
+
+/// The override that sets parameter p to `value` ("key=value", 17 significant digits: exact round trip).
+std::string parameter_override(const CalibrationParameter& p, double value);
+std::string join_overrides(const std::vector<std::string>& overrides);
+
+struct CalibrationOutcome {
+    CalibrationPlan plan;
+    std::vector<EvaluationRecord> screening;  ///< one per candidate
+    std::vector<bool> kept;
+    std::optional<std::size_t> chosen;  ///< the candidate stage 2 builds on
+    bool none_kept = false;             ///< no candidate passed; `chosen` is the nearest to the class
+    std::string stop_reason;            ///< of stage 2
+    int optimiser_calls = 0;
+    EvaluationRecord best;                    ///< the best point of stage 2 (or of stage 1 alone)
+    EvaluationRecord final_record;            ///< the best point at every energy
+    std::vector<std::string> best_overrides;  ///< base + candidate + parameters
+    std::vector<PointOutcome> final_outcome;  ///< the final point's PSDs (empty when replayed)
+};
+
+struct CalibrationHooks {
+    /// Called (on every rank) after each new record; rank 0 writes history.csv from it.
+    std::function<void(const History&)> recorded;
+    /// Progress lines (rank 0 only prints).
+    std::function<void(const std::string&)> log;
+};
+
+/// Runs the calibration. `history` holds the records of an earlier run to replay (empty for a fresh run)
+/// and receives the new ones.
+CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source, const PsdTable& measured,
+                                   int threads, Executor& exec, History& history, const CalibrationHooks& hooks);
+
+}  // namespace ob

@@ -1,0 +1,77 @@
+#pragma once
+// Typed description of a calibration file (docs/calibration.md), produced once by the config layer
+// (io/calibration_config) and consumed by the calibration driver. Energies are SI (J/kg), sizes m.
+//
+// A "point" of the calibration is a list of case-file overrides ("key.path=value", the `--set` syntax of
+// `orebreak run`): the base case plus the file's fixed overrides, a screening candidate's overrides and the
+// optimised parameters' values. Override strings are the interface to the case layer (it turns them into a
+// CaseSpec); the calibration code never interprets them.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+/// One optimised parameter: a case-file key path with its bounds. With `log`, the optimiser works on
+/// ln(value) (bounds then must be > 0), so a factor of 2 is the same step anywhere in the range.
+struct CalibrationParameter {
+    std::string key;    ///< case key path, e.g. "bonds.strength_scale" or "materials.gold_ore.friction"
+    double lo = 0.0;    ///< lower bound (the key's own unit)
+    double hi = 0.0;    ///< upper bound
+    bool log = false;
+    double start = 0.0; ///< starting value (default: the geometric or arithmetic middle of the bounds)
+};
+
+/// A candidate of the stage-1 screening (e.g. one bond group of Table 3).
+struct ScreeningCandidate {
+    std::string name;
+    std::vector<std::string> overrides;
+};
+
+/// Stage 1, the seed paper's screening (§4.2.2, Table 4): the largest fragment of each candidate against the
+/// test's top size class. A candidate is kept when its largest fragment at `energy` lies in
+/// [class_lo, class_hi).
+struct ScreeningSpec {
+    std::vector<ScreeningCandidate> candidates;  ///< empty: no screening
+    double energy = 0.0;                         ///< J/kg, the energy the criterion is checked at
+    double class_lo = 0.0;                       ///< m
+    double class_hi = 0.0;                       ///< m (infinity: "retained on the top sieve")
+    bool class_from_measured = true;             ///< the class was derived from the measured PSD
+};
+
+/// Derivative-free optimisers of NLopt offered by the calibration (names as NLopt spells them).
+enum class Optimiser { ln_bobyqa, ln_neldermead, ln_sbplx, ln_cobyla, gn_direct_l, gn_crs2_lm };
+
+struct OptimiseSpec {
+    Optimiser algorithm = Optimiser::ln_bobyqa;
+    int max_evaluations = 30;    ///< NLopt's maxeval (replayed evaluations count: the sequence is the same)
+    double max_wall_time = 0.0;  ///< s of computing in this session (0: no limit)
+    double initial_step = 0.25;  ///< first step, as a fraction of each parameter's (log-)range
+    double xtol_rel = 1e-3;      ///< relative tolerance on the scaled parameters
+    double ftol_abs = 1e-3;      ///< absolute tolerance on the objective (percentage points)
+    std::uint64_t seed = 1;      ///< NLopt's random seed (used by the GN_* algorithms)
+};
+
+enum class CalibrationMode { optimise, sweep };
+
+struct CalibrationSpec {
+    std::string file;                         ///< the calibration file, for messages
+    std::string base_case;                    ///< resolved path of the drop_weight case
+    std::string measured_psd_csv;             ///< resolved path (Table 2 layout)
+    std::vector<std::string> base_overrides;  ///< applied to the base case in every evaluation
+    std::vector<double> fit_energies;         ///< J/kg, the energies the objective sums over
+    std::vector<double> weights;              ///< one per fit energy
+    std::vector<double> holdout_energies;     ///< J/kg, scored once at the best point
+    int replicates = 1;                       ///< per evaluation; replicate r uses specimen seed + r
+    std::optional<std::uint64_t> seed;        ///< specimen seed of replicate 0 (default: the case's)
+    std::optional<double> original_size;      ///< m, for the measured t10 (default: the case's)
+    ScreeningSpec screening;
+    CalibrationMode mode = CalibrationMode::optimise;
+    std::vector<CalibrationParameter> parameters;
+    OptimiseSpec optimise;
+    std::vector<std::vector<double>> sweep_points;  ///< mode sweep: parameter values per point
+    double failure_penalty = 100.0;  ///< objective (per unit weight) of an evaluation that failed numerically
+};
+
+}  // namespace ob

@@ -1,0 +1,241 @@
+#include "calibration/evaluation.hpp"
+
+#include "core/error.hpp"
+#include "scenario/drop_weight.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace ob {
+
+namespace {
+
+// A job's result as bytes (the executor moves bytes between ranks): status, message, then per replicate
+// the specific energy and the (size, mass) of every fragment.
+struct JobResult {
+    enum Status : int { ok = 0, numerical = 1, fatal = 2 };
+    int status = ok;
+    std::string message;
+    double wall_seconds = 0.0;
+    std::vector<std::vector<SizedMass>> replicates;
+};
+
+class Bytes {
+public:
+    void put(double v) { m_s.append(reinterpret_cast<const char*>(&v), sizeof v); }
+    void put(std::uint64_t v) { m_s.append(reinterpret_cast<const char*>(&v), sizeof v); }
+    void put(const std::string& v) {
+        put(static_cast<std::uint64_t>(v.size()));
+        m_s.append(v);
+    }
+    std::string take() { return std::move(m_s); }
+
+private:
+    std::string m_s;
+};
+
+class Reader {
+public:
+    explicit Reader(const std::string& s) : m_s(s) {}
+    template <class T> T get() {
+        if (m_pos + sizeof(T) > m_s.size()) throw std::runtime_error("calibration: truncated job result");
+        T v;
+        std::memcpy(&v, m_s.data() + m_pos, sizeof v);
+        m_pos += sizeof v;
+        return v;
+    }
+    std::string text() {
+        const auto n = get<std::uint64_t>();
+        if (m_pos + n > m_s.size()) throw std::runtime_error("calibration: truncated job result");
+        std::string v = m_s.substr(m_pos, n);
+        m_pos += n;
+        return v;
+    }
+
+private:
+    const std::string& m_s;
+    std::size_t m_pos = 0;
+};
+
+std::string encode(const JobResult& r) {
+    Bytes b;
+    b.put(static_cast<std::uint64_t>(r.status));
+    b.put(r.message);
+    b.put(r.wall_seconds);
+    b.put(static_cast<std::uint64_t>(r.replicates.size()));
+    for (const auto& rep : r.replicates) {
+        b.put(static_cast<std::uint64_t>(rep.size()));
+        for (const SizedMass& f : rep) {
+            b.put(f.size);
+            b.put(f.mass);
+        }
+    }
+    return b.take();
+}
+
+JobResult decode(const std::string& s) {
+    Reader in(s);
+    JobResult r;
+    r.status = static_cast<int>(in.get<std::uint64_t>());
+    r.message = in.text();
+    r.wall_seconds = in.get<double>();
+    r.replicates.resize(in.get<std::uint64_t>());
+    for (auto& rep : r.replicates) {
+        rep.resize(in.get<std::uint64_t>());
+        for (SizedMass& f : rep) {
+            f.size = in.get<double>();
+            f.mass = in.get<double>();
+        }
+    }
+    return r;
+}
+
+struct Job {
+    std::size_t point = 0;
+    std::size_t energy = 0;  ///< index into the energies asked
+    std::size_t test = 0;    ///< the case's test index
+    int replicate = -1;      ///< -1: all replicates (prebuilt specimen)
+};
+
+struct PlannedPoint {
+    CaseSpec spec;
+    std::vector<std::size_t> tests;  ///< per energy
+};
+
+JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSettings& settings, const CaseSource& source) {
+    JobResult r;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        const CaseSpec& spec = p.spec;
+        const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+        DropWeightSetup setup = drop_weight_setup(spec, settings.threads);
+        DropWeightSpec dw = spec.drop_weight;
+        if (job.replicate < 0) {
+            setup.prebuilt = source.prebuilt(spec, mt);
+            dw.replicates = settings.replicates;
+        } else {
+            // Replicate r alone: run_drop_weight's replicate r is built with seed s0 + r.
+            setup.specimen.seed = settings.seed.value_or(spec.specimen.seed) + static_cast<std::uint64_t>(job.replicate);
+            dw.replicates = 1;
+        }
+        const DropWeightResult res = run_drop_weight(setup, dw, job.test, mt);
+        for (const DropWeightRun& run : res.runs) {
+            std::vector<SizedMass> frs;
+            for (std::size_t f = 0; f < run.fragments.fragments.size(); ++f)
+                frs.push_back({run.fragment_sizes[f], run.fragments.fragments[f].mass});
+            r.replicates.push_back(std::move(frs));
+        }
+    } catch (const NumericalError& e) {
+        r.status = JobResult::numerical;
+        r.message = e.what();
+    } catch (const std::domain_error& e) {  // a requested step above the stable one
+        r.status = JobResult::numerical;
+        r.message = e.what();
+    } catch (const std::exception& e) {
+        r.status = JobResult::fatal;
+        r.message = e.what();
+    }
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+}  // namespace
+
+std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec, const std::vector<double>& energies) {
+    std::vector<std::optional<std::size_t>> out;
+    for (double e : energies) {
+        std::optional<std::size_t> found;
+        for (std::size_t t = 0; t < spec.drop_weight.tests.size() && !found; ++t) {
+            const auto& se = spec.drop_weight.tests[t].specific_energy;
+            if (se && std::abs(*se - e) <= 1e-6 * e) found = t;
+        }
+        out.push_back(found);
+    }
+    return out;
+}
+
+std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::string>>& points,
+                                          const std::vector<double>& energies, const EvaluationSettings& settings,
+                                          const CaseSource& source, const PsdTable& measured, Executor& exec) {
+    // Plan on every rank (loading a case is cheap and deterministic): the same job list everywhere.
+    std::vector<PlannedPoint> planned;
+    std::vector<Job> jobs;
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        PlannedPoint pp{source.load(points[p]), {}};
+        const auto tests = match_tests(pp.spec, energies);
+        for (std::size_t e = 0; e < energies.size(); ++e) {
+            if (!tests[e])
+                throw InputError(pp.spec.file, 0, "drop_weight.tests",
+                                 "the case has no test at " + std::to_string(energies[e] / 3600.0) +
+                                     " kWh/t (ecs_kwh_t), which the calibration asks for");
+            pp.tests.push_back(*tests[e]);
+            if (pp.spec.specimen_dir.empty())
+                for (int r = 0; r < settings.replicates; ++r) jobs.push_back({p, e, *tests[e], r});
+            else
+                jobs.push_back({p, e, *tests[e], -1});
+        }
+        planned.push_back(std::move(pp));
+    }
+
+    const std::vector<std::string> raw = exec.run(jobs.size(), [&](std::size_t j) {
+        return encode(run_job(planned[jobs[j].point], jobs[j], settings, source));
+    });
+
+    std::vector<PointOutcome> out(points.size());
+    std::vector<std::vector<std::vector<std::vector<SizedMass>>>> reps(points.size());  // [point][energy][rep]
+    for (std::size_t p = 0; p < points.size(); ++p) reps[p].resize(energies.size());
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+        JobResult r = decode(raw[j]);
+        PointOutcome& po = out[jobs[j].point];
+        po.wall_seconds += r.wall_seconds;
+        if (r.status == JobResult::fatal) throw std::runtime_error(r.message);
+        if (r.status == JobResult::numerical) {
+            if (po.ok) po.message = r.message;
+            po.ok = false;
+            continue;
+        }
+        for (auto& rep : r.replicates) reps[jobs[j].point][jobs[j].energy].push_back(std::move(rep));
+    }
+
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        PointOutcome& po = out[p];
+        if (!po.ok) continue;
+        const CaseSpec& spec = planned[p].spec;
+        PsdTable simulated;
+        simulated.source = "calibration point";
+        simulated.aperture = spec.drop_weight.sieves;
+        for (std::size_t e = 0; e < energies.size(); ++e) {
+            EnergyOutcome eo;
+            const DropWeightTest& test = spec.drop_weight.tests[planned[p].tests[e]];
+            eo.energy = *test.specific_energy;
+            eo.label = test.label;
+            std::vector<SizedMass> pooled;
+            for (const auto& rep : reps[p][e]) {
+                eo.per_replicate.push_back(sieve_fragments(rep, spec.drop_weight.sieves));
+                pooled.insert(pooled.end(), rep.begin(), rep.end());
+            }
+            eo.pooled = sieve_fragments(pooled, spec.drop_weight.sieves);
+            eo.t10 = t_n(eo.pooled, spec.drop_weight.original_size, 10.0);
+            bool in_measured = false;
+            for (const PsdSeries& m : measured.series)
+                if (std::abs(m.energy - eo.energy) <= 1e-6 * eo.energy) in_measured = true;
+            if (in_measured) {
+                PsdSeries s;
+                s.energy = eo.energy;
+                s.label = eo.label;
+                s.retained_pct = eo.pooled.retained_pct;
+                simulated.series.push_back(s);
+            }
+            po.energies.push_back(std::move(eo));
+        }
+        const std::vector<EnergyScore> scores = score_psd(measured, simulated);
+        for (const EnergyScore& sc : scores)
+            for (EnergyOutcome& eo : po.energies)
+                if (std::abs(sc.energy - eo.energy) <= 1e-6 * eo.energy) eo.score = sc.paper_score;
+    }
+    return out;
+}
+
+}  // namespace ob

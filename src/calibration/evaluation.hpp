@@ -1,0 +1,63 @@
+#pragma once
+// One calibration evaluation: a point (a list of case overrides) run at some energies with N replicates,
+// its fragments pooled per energy and sieved, and the paper score against the measured PSD.
+//
+// Jobs: with a specimen built from the case's recipe, one job per (point, energy, replicate); replicate r
+// is built with specimen seed s0 + r (s0 the case's seed or the calibration's `seed`), exactly as
+// run_drop_weight builds its r-th replicate, so the same seeds are used at every point (common random
+// numbers: differences between points are the parameters', not the seeds'). With a prebuilt specimen
+// (drop_weight.specimen_dir) replicate r > 0 is a rotation seeded by r inside run_drop_weight, so the job
+// is (point, energy) with all replicates. Pooling concatenates the replicates' fragments in replicate
+// order and sieves them once, as run_drop_weight does: the pooled PSD is the same as `orebreak run`'s.
+#include "analysis/psd.hpp"
+#include "analysis/score.hpp"
+#include "calibration/executor.hpp"
+#include "scenario/case_spec.hpp"
+#include "scenario/specimen.hpp"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+/// How the calibration gets its cases: the config layer's load_case (overrides applied) and its specimen
+/// reader, injected so the calibration does not depend on io.
+struct CaseSource {
+    std::function<CaseSpec(const std::vector<std::string>& overrides)> load;
+    std::function<Specimen(const CaseSpec& spec, const MaterialTable& mt)> prebuilt;  ///< reads specimen_dir
+};
+
+struct EnergyOutcome {
+    double energy = 0.0;  ///< J/kg, the case test's nominal specific energy
+    std::string label;    ///< the case test's label, e.g. "0.10"
+    Psd pooled;
+    std::vector<Psd> per_replicate;
+    std::optional<double> t10;  ///< %, of the pooled PSD relative to the case's original size
+    std::optional<double> score;  ///< paper score (percentage points) when the measured table has the energy
+};
+
+struct PointOutcome {
+    bool ok = true;
+    std::string message;  ///< why it failed (numerical failure or unstable step)
+    std::vector<EnergyOutcome> energies;  ///< in the order asked
+    double wall_seconds = 0.0;            ///< sum over its jobs (CPU-side cost of the point)
+};
+
+struct EvaluationSettings {
+    int replicates = 1;
+    std::optional<std::uint64_t> seed;
+    int threads = 1;  ///< OpenMP threads per job (per rank)
+};
+
+/// Indices of the case's tests whose nominal energy is `energies` (relative 1e-6); nullopt for a missing one.
+std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec, const std::vector<double>& energies);
+
+/// Runs every point at every energy (all their jobs in one batch on `exec`) and scores them against
+/// `measured`. Numerical failures make that point !ok; other errors propagate (on every rank).
+std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::string>>& points,
+                                          const std::vector<double>& energies, const EvaluationSettings& settings,
+                                          const CaseSource& source, const PsdTable& measured, Executor& exec);
+
+}  // namespace ob

@@ -1,0 +1,48 @@
+#pragma once
+// Where the jobs of a calibration run: one process (SerialExecutor) or the ranks of an MPI job
+// (make_mpi_executor, built with OREBREAK_MPI). Every rank runs the same driver code (SPMD): the list of
+// jobs is the same on every rank, job j runs on rank j mod size with that rank's OpenMP threads, and every
+// rank then holds every job's result, so the driver (and NLopt, which is deterministic) takes the same path
+// on every rank and only rank 0 writes files. A job's result depends only on its inputs (the engine is
+// bit-identical for any thread count), so a run on N ranks gives the serial run's results exactly.
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace ob {
+
+class Executor {
+public:
+    virtual ~Executor() = default;
+    virtual int rank() const = 0;
+    virtual int size() const = 0;
+    bool is_root() const { return rank() == 0; }
+    /// Runs jobs 0 .. n-1 (job j on rank j mod size); returns every job's result (bytes), on every rank.
+    virtual std::vector<std::string> run(std::size_t n, const std::function<std::string(std::size_t)>& job) = 0;
+    /// Rank 0's `value` on every rank.
+    virtual std::string broadcast(const std::string& value) = 0;
+};
+
+class SerialExecutor final : public Executor {
+public:
+    int rank() const override { return 0; }
+    int size() const override { return 1; }
+    std::vector<std::string> run(std::size_t n, const std::function<std::string(std::size_t)>& job) override {
+        std::vector<std::string> out;
+        out.reserve(n);
+        for (std::size_t j = 0; j < n; ++j) out.push_back(job(j));
+        return out;
+    }
+    std::string broadcast(const std::string& value) override { return value; }
+};
+
+/// Whether this build has MPI support (CMake option OREBREAK_MPI).
+bool mpi_built();
+/// Whether the process was started by an MPI launcher (mpirun / mpiexec / srun set their variables).
+bool launched_by_mpi();
+/// An executor over MPI_COMM_WORLD; initialises MPI (and finalises it when destroyed, if it initialised
+/// it). Throws std::runtime_error in a build without MPI.
+std::unique_ptr<Executor> make_mpi_executor();
+
+}  // namespace ob

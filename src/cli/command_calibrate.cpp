@@ -1,0 +1,115 @@
+#include "cli/command_calibrate.hpp"
+
+#include "calibration/calibrate.hpp"
+#include "calibration/executor.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/calibration_config.hpp"
+#include "io/calibration_output.hpp"
+#include "io/case_config.hpp"
+#include "io/specimen_io.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+namespace ob {
+
+CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
+    CLI::App* c = app.add_subcommand(
+        "calibrate",
+        "Calibrate a drop weight case against a measured PSD: screening of parameter groups, then NLopt or a "
+        "sweep; resumable (rerun with the same --out); runs over MPI ranks under mpirun");
+    c->add_option("calibration", o.file, "Calibration file (TOML, docs/calibration.md)")->required();
+    c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")->required();
+    c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")->check(CLI::Range(1, 1024));
+    c->add_option("--max-evaluations", o.max_evaluations, "Override optimise.max_evaluations")
+        ->check(CLI::Range(1, 100000));
+    return c;
+}
+
+int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ostream& err) {
+    CalibrationInput in = load_calibration(o.file);
+    if (o.max_evaluations) in.spec.optimise.max_evaluations = *o.max_evaluations;
+
+    std::unique_ptr<Executor> exec;
+    if (launched_by_mpi()) {
+        if (!mpi_built())
+            throw InputError("", 0, "mpirun",
+                             "this orebreak was built without MPI (CMake option OREBREAK_MPI); run it without mpirun");
+        exec = make_mpi_executor();
+    } else {
+        exec = std::make_unique<SerialExecutor>();
+    }
+    const int threads = o.threads.value_or(std::max(1, omp_get_num_procs() / exec->size()));
+    const std::filesystem::path dir = o.out_dir;
+    const CalibrationPlan plan = plan_calibration(in.spec);
+
+    // Resume: rank 0 reads the history; every rank parses the same text.
+    std::string text;
+    if (exec->is_root()) {
+        ensure_directory(dir);
+        if (std::ifstream f(dir / "history.csv"); f) {
+            std::ostringstream s;
+            s << f.rdbuf();
+            text = s.str();
+        }
+    }
+    text = exec->broadcast(text);
+    History history;
+    if (!text.empty()) history = parse_history_csv(text, (dir / "history.csv").string(), in.spec, plan);
+
+    if (exec->is_root()) {
+        out << fmt::format("calibrate {}: base case {}, {} rank(s) x {} thread(s), {} replicate(s) per evaluation\n",
+                           o.file, in.spec.base_case, exec->size(), threads, in.spec.replicates);
+        if (!history.records().empty())
+            out << fmt::format("  resuming: {} evaluation(s) in {}\n", history.records().size(), (dir / "history.csv").string());
+    }
+
+    CaseSource source;
+    source.load = [&](const std::vector<std::string>& overrides) { return load_case(in.spec.base_case, overrides); };
+    source.prebuilt = [](const CaseSpec& spec, const MaterialTable& mt) {
+        LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
+        Specimen s;
+        s.particles = std::move(loaded.particles);
+        s.bonds = std::move(loaded.bonds);
+        return s;
+    };
+    CalibrationHooks hooks;
+    hooks.recorded = [&](const History& h) {
+        if (exec->is_root()) write_file_atomic(dir / "history.csv", history_csv(in.spec, plan, h));
+    };
+    hooks.log = [&](const std::string& line) { out << line << "\n" << std::flush; };
+
+    const CalibrationOutcome res = run_calibration(in.spec, source, in.measured, threads, *exec, history, hooks);
+
+    if (exec->is_root()) {
+        write_file_atomic(dir / "history.csv", history_csv(in.spec, plan, history));
+        write_file_atomic(dir / "best_case.toml", best_case_toml(in, res.best_overrides));
+        const nlohmann::json summary = calibration_summary(in, res, history);
+        write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+        const EvaluationRecord& f = res.final_record;
+        out << fmt::format("best (evaluation {}{}): objective {:.4f}", res.best.evaluation,
+                           res.best.candidate.empty() ? "" : ", " + res.best.candidate, res.best.objective);
+        for (std::size_t k = 0; k < res.best.parameters.size(); ++k)
+            out << fmt::format(", {} = {:.6g}", in.spec.parameters[k].key, res.best.parameters[k]);
+        out << "\n";
+        auto line = [&](const char* what, const std::vector<std::size_t>& idx) {
+            for (std::size_t k : idx)
+                out << fmt::format("  {} score at {:.2f} kWh/t: {}\n", what, plan.energies[k] / 3600.0,
+                                   f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k]) : std::string("n/a"));
+        };
+        line("fit", plan.fit);
+        line("hold-out", plan.holdout);
+        if (!res.stop_reason.empty()) out << "  stage 2 stopped: " << res.stop_reason << "\n";
+        out << "  outputs: " << dir.string() << "/{history.csv,summary.json,best_case.toml}\n";
+    }
+    (void)err;
+    return 0;
+}
+
+}  // namespace ob

@@ -1,0 +1,287 @@
+#include "io/calibration_config.hpp"
+
+#include "calibration/evaluation.hpp"
+#include "calibration/optimiser.hpp"
+#include "io/case_config.hpp"
+#include "io/config_reader.hpp"
+#include "io/psd_csv.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+namespace ob {
+
+namespace {
+
+std::string resolve(const std::string& file, const std::string& path) {
+    const std::filesystem::path p = path;
+    if (p.is_absolute()) return p.string();
+    const std::filesystem::path base = std::filesystem::path(file).parent_path();
+    return ((base.empty() ? std::filesystem::path(".") : base) / p).lexically_normal().string();
+}
+
+std::vector<double> energies(ConfigReader& r, std::string_view key, bool required) {
+    if (!required && !r.has(key)) {
+        r.accept(key);
+        return {};
+    }
+    std::vector<double> out;
+    for (double e : r.numbers(key, Range::positive())) out.push_back(e * joule_per_kg_per_kwh_per_t);
+    return out;
+}
+
+bool has_energy(const PsdTable& t, double e) {
+    for (const PsdSeries& s : t.series)
+        if (std::abs(s.energy - e) <= 1e-6 * e) return true;
+    return false;
+}
+
+/// Loads the base case with `overrides`, turning a case error into one at the calibration key.
+CaseSpec try_case(const CalibrationSpec& spec, const std::vector<std::string>& overrides, ConfigReader& r,
+                  std::string_view key, const std::string& what) {
+    try {
+        return load_case(spec.base_case, overrides);
+    } catch (const InputError& e) {
+        r.fail(key, what + ": " + e.what());
+    }
+}
+
+Optimiser optimiser(const std::string& s) {
+    for (Optimiser a : {Optimiser::ln_bobyqa, Optimiser::ln_neldermead, Optimiser::ln_sbplx, Optimiser::ln_cobyla,
+                        Optimiser::gn_direct_l, Optimiser::gn_crs2_lm})
+        if (optimiser_name(a) == s) return a;
+    return Optimiser::ln_bobyqa;
+}
+
+void check_override(ConfigReader& r, std::string_view key, const std::string& o) {
+    if (o.find('=') == std::string::npos || o.front() == '=')
+        r.fail(key, "\"" + o + "\": expected key.path=value");
+    if (o.find('\n') != std::string::npos) r.fail(key, "an override must be one line");
+}
+
+}  // namespace
+
+CalibrationInput load_calibration(const std::string& file) {
+    const toml::table root = parse_toml_file(file);
+    ConfigReader r(root, "", file);
+    CalibrationInput in;
+    CalibrationSpec& s = in.spec;
+    s.file = file;
+    s.base_case = resolve(file, r.string("base_case"));
+    if (r.has("set"))
+        for (const std::string& o : r.strings("set")) {
+            check_override(r, "set", o);
+            s.base_overrides.push_back(o);
+        }
+    else
+        r.accept("set");
+    in.base = try_case(s, s.base_overrides, r, r.has("set") ? "set" : "base_case", "the base case does not load");
+    if (in.base.scenario != "drop_weight") r.fail("base_case", "must be a drop_weight case, not " + in.base.scenario);
+
+    if (r.has("measured_psd_csv")) {
+        s.measured_psd_csv = resolve(file, r.string("measured_psd_csv"));
+    } else {
+        r.accept("measured_psd_csv");
+        if (in.base.measured_psd_csv.empty())
+            r.fail("measured_psd_csv", "required: the base case names no drop_weight.measured_psd_csv");
+        s.measured_psd_csv = in.base.measured_psd_csv;
+    }
+    in.measured = read_psd_csv(s.measured_psd_csv);
+
+    s.mode = r.choice_or("mode", {"optimise", "sweep"}, "optimise") == "sweep" ? CalibrationMode::sweep
+                                                                                : CalibrationMode::optimise;
+    s.replicates = static_cast<int>(r.integer_or("replicates", 1, 1, 1000));
+    if (r.has("seed")) s.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
+    else r.accept("seed");
+    s.failure_penalty = r.number_or("failure_penalty", 100.0, Range::positive());
+    if (r.has("original_size_mm")) s.original_size = r.number("original_size_mm", Range::positive()) * 1e-3;
+    else r.accept("original_size_mm");
+
+    // Energies: each must be a test of the case (ecs_kwh_t) and a series of the measured table.
+    s.fit_energies = energies(r, "fit_energies_kwh_t", true);
+    if (s.fit_energies.empty()) r.fail("fit_energies_kwh_t", "at least one energy is needed");
+    s.holdout_energies = energies(r, "holdout_energies_kwh_t", false);
+    auto check_energies = [&](std::string_view key, const std::vector<double>& es) {
+        const auto tests = match_tests(in.base, es);
+        for (std::size_t k = 0; k < es.size(); ++k) {
+            if (!tests[k])
+                r.fail(key, fmt::format("{:.2f} kWh/t is not a test of the base case ({}: [[drop_weight.tests]] "
+                                        "ecs_kwh_t)", es[k] / 3600.0, s.base_case));
+            if (!has_energy(in.measured, es[k]))
+                r.fail(key, fmt::format("{:.2f} kWh/t has no series in the measured table {}", es[k] / 3600.0,
+                                        s.measured_psd_csv));
+            for (std::size_t j = 0; j < k; ++j)
+                if (std::abs(es[j] - es[k]) <= 1e-9 * es[k]) r.fail(key, fmt::format("{:.2f} kWh/t is listed twice", es[k] / 3600.0));
+        }
+    };
+    check_energies("fit_energies_kwh_t", s.fit_energies);
+    check_energies("holdout_energies_kwh_t", s.holdout_energies);
+    for (double h : s.holdout_energies)
+        for (double f : s.fit_energies)
+            if (std::abs(h - f) <= 1e-9 * f)
+                r.fail("holdout_energies_kwh_t", fmt::format("{:.2f} kWh/t is also a fit energy", f / 3600.0));
+    if (r.has("weights")) {
+        s.weights = r.numbers("weights", Range::non_negative());
+        if (s.weights.size() != s.fit_energies.size())
+            r.fail("weights", fmt::format("expected one weight per fit energy ({}), got {}", s.fit_energies.size(),
+                                          s.weights.size()));
+        double w = 0.0;
+        for (double v : s.weights) w += v;
+        if (!(w > 0.0)) r.fail("weights", "at least one weight must be > 0");
+    } else {
+        r.accept("weights");
+        s.weights.assign(s.fit_energies.size(), 1.0);
+    }
+
+    // Stage 1.
+    if (r.has("screening")) {
+        ConfigReader sc = r.table("screening");
+        if (sc.has("groups")) {
+            for (double g : sc.numbers("groups", Range::closed(1, 99))) {
+                if (g != std::floor(g)) sc.fail("groups", "bond groups are integers");
+                const int gi = static_cast<int>(g);
+                s.screening.candidates.push_back({fmt::format("group{}", gi), {fmt::format("bonds.group={}", gi)}});
+            }
+        } else {
+            sc.accept("groups");
+        }
+        for (ConfigReader c : sc.tables("candidates")) {
+            ScreeningCandidate cand;
+            cand.name = c.string("name");
+            for (const std::string& o : c.strings("set")) {
+                check_override(c, "set", o);
+                cand.overrides.push_back(o);
+            }
+            c.finish();
+            s.screening.candidates.push_back(cand);
+        }
+        if (s.screening.candidates.empty()) sc.fail("candidates", "give groups = [...] or [[screening.candidates]]");
+        for (const ScreeningCandidate& c : s.screening.candidates) {
+            std::vector<std::string> ov = s.base_overrides;
+            ov.insert(ov.end(), c.overrides.begin(), c.overrides.end());
+            try_case(s, ov, sc, sc.has("groups") ? "groups" : "candidates", "candidate " + c.name + " does not load");
+        }
+        const double e = sc.number_or("energy_kwh_t", s.fit_energies.front() / 3600.0, Range::positive()) * 3600.0;
+        s.screening.energy = e;
+        if (!match_tests(in.base, {e}).front())
+            sc.fail("energy_kwh_t", fmt::format("{:.2f} kWh/t is not a test of the base case", e / 3600.0));
+        if (sc.has("top_class_mm")) {
+            const std::vector<double> c = sc.numbers("top_class_mm", Range::non_negative());
+            if (c.size() != 2 || !(c[1] > c[0]))
+                sc.fail("top_class_mm", "expected [lower, upper] with upper > lower (mm)");
+            s.screening.class_lo = c[0] * 1e-3;
+            s.screening.class_hi = c[1] * 1e-3;
+            s.screening.class_from_measured = false;
+        } else {
+            sc.accept("top_class_mm");
+            // The coarsest class of the measured series that holds mass.
+            std::optional<std::size_t> series;
+            for (std::size_t k = 0; k < in.measured.series.size(); ++k)
+                if (std::abs(in.measured.series[k].energy - e) <= 1e-6 * e) series = k;
+            if (!series)
+                sc.fail("energy_kwh_t", fmt::format("the measured table has no {:.2f} kWh/t series to take the top "
+                                                    "class from; give top_class_mm", e / 3600.0));
+            const auto& pct = in.measured.series[*series].retained_pct;
+            const auto& ap = in.measured.aperture;
+            std::size_t c = 0;
+            while (c < pct.size() && !(pct[c] > 0.0)) ++c;
+            s.screening.class_lo = c < ap.size() ? ap[c] : 0.0;
+            s.screening.class_hi = c == 0 ? std::numeric_limits<double>::infinity() : ap[std::min(c, ap.size()) - 1];
+        }
+        sc.finish();
+    } else {
+        r.accept("screening");
+    }
+
+    // Stage 2: the parameter space.
+    for (ConfigReader p : r.tables("parameters")) {
+        CalibrationParameter cp;
+        cp.key = p.string("key");
+        cp.lo = p.number("min");
+        cp.hi = p.number("max");
+        if (!(cp.hi > cp.lo)) p.fail("max", "must be > min");
+        cp.log = p.boolean_or("log", false);
+        if (cp.log && !(cp.lo > 0.0)) p.fail("min", "must be > 0 with log = true");
+        cp.start = p.number_or("start", cp.log ? std::sqrt(cp.lo * cp.hi) : 0.5 * (cp.lo + cp.hi),
+                               Range::closed(cp.lo, cp.hi));
+        for (const CalibrationParameter& q : s.parameters)
+            if (q.key == cp.key) p.fail("key", "\"" + cp.key + "\" is listed twice");
+        std::vector<std::string> ov = s.base_overrides;
+        ov.push_back(fmt::format("{}={:.17g}", cp.key, cp.start));
+        try_case(s, ov, p, "key", "\"" + cp.key + "\" is not a number the base case accepts");
+        p.finish();
+        s.parameters.push_back(cp);
+    }
+
+    if (r.has("optimise")) {
+        ConfigReader o = r.table("optimise");
+        if (s.mode == CalibrationMode::sweep) o.fail("algorithm", "[optimise] is not used with mode = \"sweep\"");
+        OptimiseSpec& os = s.optimise;
+        os.algorithm = optimiser(o.choice_or(
+            "algorithm", {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA", "GN_DIRECT_L", "GN_CRS2_LM"},
+            s.parameters.size() >= 2 ? "LN_BOBYQA" : "LN_SBPLX"));
+        os.max_evaluations = static_cast<int>(o.integer_or("max_evaluations", 30, 1, 100000));
+        os.max_wall_time = o.number_or("max_wall_time_s", 0.0, Range::non_negative());
+        os.initial_step = o.number_or("initial_step", 0.25, Range::open_closed(0.0, 1.0));
+        os.xtol_rel = o.number_or("xtol_rel", 1e-3, Range::non_negative());
+        os.ftol_abs = o.number_or("ftol_abs", 1e-3, Range::non_negative());
+        os.seed = static_cast<std::uint64_t>(o.integer_or("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+        if (os.algorithm == Optimiser::ln_bobyqa && s.parameters.size() < 2)
+            o.fail("algorithm", "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
+        o.finish();
+    } else {
+        r.accept("optimise");
+        if (s.mode == CalibrationMode::optimise && s.parameters.size() == 1) s.optimise.algorithm = Optimiser::ln_sbplx;
+    }
+
+    if (r.has("sweep")) {
+        ConfigReader w = r.table("sweep");
+        if (s.mode != CalibrationMode::sweep) w.fail("points", "[sweep] needs mode = \"sweep\"");
+        const std::size_t n = s.parameters.size();
+        if (w.has("steps")) {
+            // A full grid, bounds included, evenly spaced (in ln for log parameters), first parameter slowest.
+            const std::vector<double> steps = w.numbers("steps", Range::closed(1, 1000));
+            if (steps.size() != n) w.fail("steps", fmt::format("expected one count per parameter ({})", n));
+            std::vector<std::vector<double>> pts{{}};
+            for (std::size_t k = 0; k < n; ++k) {
+                const int m = static_cast<int>(steps[k]);
+                if (m != steps[k]) w.fail("steps", "counts are integers");
+                std::vector<std::vector<double>> next;
+                for (const auto& p : pts)
+                    for (int i = 0; i < m; ++i) {
+                        auto q = p;
+                        q.push_back(from_unit(s.parameters[k], m == 1 ? 0.5 : static_cast<double>(i) / (m - 1)));
+                        next.push_back(q);
+                    }
+                pts = next;
+            }
+            s.sweep_points = pts;
+        } else {
+            w.accept("steps");
+        }
+        for (ConfigReader pt : w.tables("points")) {
+            const std::vector<double> v = pt.numbers("values");
+            if (v.size() != n) pt.fail("values", fmt::format("expected one value per parameter ({})", n));
+            for (std::size_t k = 0; k < n; ++k)
+                if (s.parameters[k].log && !(v[k] > 0.0)) pt.fail("values", "log-scale parameters must be > 0");
+            pt.finish();
+            s.sweep_points.push_back(v);
+        }
+        if (s.sweep_points.empty()) w.fail("points", "give steps = [...] or [[sweep.points]] values = [...]");
+        w.finish();
+    } else {
+        r.accept("sweep");
+    }
+    if (s.mode == CalibrationMode::sweep && s.sweep_points.empty())
+        r.fail("mode", "mode = \"sweep\" needs a [sweep] table");
+    if (s.parameters.empty() && s.screening.candidates.empty())
+        r.fail("parameters", "nothing to calibrate: give [[parameters]] and/or [screening]");
+    if (s.parameters.empty()) r.accept("parameters");
+    r.finish();
+    return in;
+}
+
+}  // namespace ob

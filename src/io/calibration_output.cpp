@@ -1,0 +1,270 @@
+#include "io/calibration_output.hpp"
+
+#include "analysis/breakage_fit.hpp"
+#include "calibration/optimiser.hpp"
+#include "io/config_reader.hpp"
+#include "io/csv.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace ob {
+
+namespace {
+
+std::string label(double e) { return fmt::format("{:.2f}", e / joule_per_kg_per_kwh_per_t); }
+
+std::string escape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        if (c == '%') o += "%25";
+        else if (c == ',') o += "%2C";
+        else if (c == '\n') o += "%0A";
+        else o += c;
+    }
+    return o;
+}
+
+std::string unescape(const std::string& s) {
+    std::string o;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '%' && i + 2 < s.size()) {
+            const std::string h = s.substr(i + 1, 2);
+            if (h == "25") { o += '%'; i += 2; continue; }
+            if (h == "2C") { o += ','; i += 2; continue; }
+            if (h == "0A") { o += '\n'; i += 2; continue; }
+        }
+        o += s[i];
+    }
+    return o;
+}
+
+std::string num(double v) { return fmt::format("{:.17g}", v); }
+std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string(); }
+
+std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationPlan& plan) {
+    std::vector<std::string> c{"evaluation", "stage", "candidate"};
+    for (const auto& p : spec.parameters) c.push_back(p.key);
+    for (double e : plan.energies) c.push_back("score_E" + label(e));
+    c.push_back("objective");
+    for (double e : plan.energies) c.push_back("largest_mm_E" + label(e));
+    for (double e : plan.energies) c.push_back("t10_E" + label(e));
+    for (const char* s : {"wall_time_s", "status", "overrides"}) c.push_back(s);
+    return c;
+}
+
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json ab_json(const std::vector<T10Point>& pts) {
+    if (pts.size() < 3) return {{"note", fmt::format("needs t10 at >= 3 energies, has {}", pts.size())}};
+    try {
+        const AbFit f = fit_ab(pts);
+        nlohmann::json j{{"A", f.A}, {"b", f.b}, {"Ab", f.Ab}, {"A_at_bound", f.A_at_bound}, {"se_A", opt(f.se_A)},
+                         {"se_b", f.se_b}, {"se_Ab", f.se_Ab}};
+        nlohmann::json p = nlohmann::json::array();
+        for (const T10Point& t : pts) p.push_back({{"ecs_kwh_t", t.ecs}, {"t10_pct", t.t10}});
+        j["points"] = p;
+        return j;
+    } catch (const std::exception& e) {
+        return {{"note", std::string("no fit: ") + e.what()}};
+    }
+}
+
+nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& plan, const EvaluationRecord& r) {
+    nlohmann::json j;
+    j["evaluation"] = r.evaluation;
+    j["stage"] = r.stage;
+    if (!r.candidate.empty()) j["candidate"] = r.candidate;
+    nlohmann::json p = nlohmann::json::object();
+    for (std::size_t k = 0; k < r.parameters.size(); ++k) p[spec.parameters[k].key] = r.parameters[k];
+    j["parameters"] = p;
+    nlohmann::json s = nlohmann::json::object(), l = nlohmann::json::object(), t = nlohmann::json::object();
+    for (std::size_t e = 0; e < plan.energies.size(); ++e) {
+        if (r.score[e]) s[label(plan.energies[e])] = *r.score[e];
+        if (r.largest[e]) l[label(plan.energies[e])] = *r.largest[e] * 1e3;
+        if (r.t10[e]) t[label(plan.energies[e])] = *r.t10[e];
+    }
+    j["score_by_energy_kwh_t"] = s;
+    j["largest_fragment_mm_by_energy_kwh_t"] = l;
+    j["t10_pct_by_energy_kwh_t"] = t;
+    j["objective"] = r.objective;
+    j["status"] = r.status;
+    return j;
+}
+
+}  // namespace
+
+std::string history_csv(const CalibrationSpec& spec, const CalibrationPlan& plan, const History& history) {
+    std::string out = "# orebreak calibrate: every evaluation of " + escape(spec.file) +
+                      " (rerunning with the same --out replays these rows instead of recomputing them)\n";
+    const auto cols = columns(spec, plan);
+    for (std::size_t k = 0; k < cols.size(); ++k) out += (k ? "," : "") + escape(cols[k]);
+    out += "\n";
+    for (const EvaluationRecord& r : history.records()) {
+        std::vector<std::string> f{std::to_string(r.evaluation), r.stage, escape(r.candidate)};
+        for (std::size_t k = 0; k < spec.parameters.size(); ++k)
+            f.push_back(k < r.parameters.size() ? num(r.parameters[k]) : std::string());
+        for (const auto& v : r.score) f.push_back(num(v));
+        f.push_back(num(r.objective));
+        for (const auto& v : r.largest) f.push_back(v ? num(*v * 1e3) : std::string());
+        for (const auto& v : r.t10) f.push_back(num(v));
+        f.push_back(fmt::format("{:.3f}", r.wall_seconds));
+        f.push_back(escape(r.status));
+        f.push_back(escape(r.key));
+        for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + f[k];
+        out += "\n";
+    }
+    return out;
+}
+
+History parse_history_csv(const std::string& text, const std::string& file, const CalibrationSpec& spec,
+                          const CalibrationPlan& plan) {
+    const CsvTable t = CsvTable::parse(text, file);
+    const auto cols = columns(spec, plan);
+    std::vector<std::string> expected;
+    for (const auto& c : cols) expected.push_back(escape(c));
+    if (t.header() != expected)
+        throw InputError(file, t.header_line(), "",
+                         "written by a different calibration (its columns differ from this file's parameters and "
+                         "energies); use another --out directory or remove it");
+    const std::size_t n = plan.energies.size();
+    History h;
+    for (std::size_t row = 0; row < t.rows(); ++row) {
+        auto opt_num = [&](const std::string& col) -> std::optional<double> {
+            if (t.text(row, col).empty()) return std::nullopt;
+            return t.number(row, col);
+        };
+        EvaluationRecord r;
+        r.evaluation = static_cast<int>(t.number(row, "evaluation"));
+        r.stage = t.text(row, "stage");
+        r.candidate = unescape(t.text(row, "candidate"));
+        if (r.stage != "screening")
+            for (const auto& p : spec.parameters) r.parameters.push_back(t.number(row, escape(p.key)));
+        for (std::size_t e = 0; e < n; ++e) {
+            const std::string l = label(plan.energies[e]);
+            r.score.push_back(opt_num("score_E" + l));
+            const auto L = opt_num("largest_mm_E" + l);
+            r.largest.push_back(L ? std::optional<double>(*L * 1e-3) : std::nullopt);
+            r.t10.push_back(opt_num("t10_E" + l));
+        }
+        r.objective = t.number(row, "objective");
+        r.wall_seconds = t.number(row, "wall_time_s");
+        r.status = unescape(t.text(row, "status"));
+        r.key = unescape(t.text(row, "overrides"));
+        h.add(std::move(r));
+    }
+    return h;
+}
+
+std::string best_case_toml(const CalibrationInput& in, const std::vector<std::string>& overrides) {
+    toml::table root = parse_toml_file(in.spec.base_case);
+    for (const std::string& o : overrides) apply_override(root, o);
+    if (in.spec.replicates > 1 || in.spec.seed) {
+        apply_override(root, fmt::format("drop_weight.replicates={}", in.spec.replicates));
+        if (in.spec.seed && root.contains("specimen")) apply_override(root, fmt::format("specimen.seed={}", *in.spec.seed));
+    }
+    // File paths in a case are relative to the case file: make them absolute, so the file runs from anywhere.
+    const std::filesystem::path dir = std::filesystem::absolute(in.spec.base_case).parent_path();
+    auto absolute = [&](const char* table, const char* key) {
+        if (auto t = root[table].as_table())
+            if (auto v = t->get_as<std::string>(key)) {
+                const std::filesystem::path p = v->get();
+                if (!p.is_absolute()) t->insert_or_assign(key, (dir / p).lexically_normal().string());
+            }
+    };
+    absolute("bonds", "table_csv");
+    absolute("drop_weight", "measured_psd_csv");
+    absolute("drop_weight", "specimen_dir");
+    std::ostringstream s;
+    s << "# orebreak calibrate: the best point of " << in.spec.file << "\n# base case " << in.spec.base_case
+      << " with\n";
+    for (const std::string& o : overrides) s << "#   " << o << "\n";
+    s << "\n" << root << "\n";
+    return s.str();
+}
+
+nlohmann::json calibration_summary(const CalibrationInput& in, const CalibrationOutcome& out, const History& history) {
+    const CalibrationSpec& spec = in.spec;
+    const CalibrationPlan& plan = out.plan;
+    nlohmann::json j;
+    j["calibration_file"] = spec.file;
+    j["base_case"] = spec.base_case;
+    j["measured_psd_csv"] = spec.measured_psd_csv;
+    j["replicates_per_evaluation"] = spec.replicates;
+    j["evaluations"] = history.records().size();
+    auto energies = [&](const std::vector<std::size_t>& idx) {
+        nlohmann::json a = nlohmann::json::array();
+        for (std::size_t k : idx) a.push_back(plan.energies[k] / joule_per_kg_per_kwh_per_t);
+        return a;
+    };
+    j["fit_energies_kwh_t"] = energies(plan.fit);
+    j["holdout_energies_kwh_t"] = energies(plan.holdout);
+    j["weights"] = spec.weights;
+
+    if (!out.screening.empty()) {
+        nlohmann::json s;
+        s["energy_kwh_t"] = spec.screening.energy / joule_per_kg_per_kwh_per_t;
+        s["top_class_mm"] = {spec.screening.class_lo * 1e3,
+                             std::isinf(spec.screening.class_hi) ? nlohmann::json(nullptr)
+                                                                 : nlohmann::json(spec.screening.class_hi * 1e3)};
+        s["top_class_from_measured"] = spec.screening.class_from_measured;
+        nlohmann::json c = nlohmann::json::array();
+        for (std::size_t i = 0; i < out.screening.size(); ++i) {
+            nlohmann::json r = record_json(spec, plan, out.screening[i]);
+            r["kept"] = static_cast<bool>(out.kept[i]);
+            c.push_back(r);
+        }
+        s["candidates"] = c;
+        s["chosen"] = out.chosen ? nlohmann::json(spec.screening.candidates[*out.chosen].name) : nlohmann::json(nullptr);
+        s["none_kept"] = out.none_kept;
+        j["screening"] = s;
+    }
+    if (!spec.parameters.empty()) {
+        nlohmann::json p = nlohmann::json::array();
+        for (const auto& q : spec.parameters)
+            p.push_back({{"key", q.key}, {"min", q.lo}, {"max", q.hi}, {"log", q.log}, {"start", q.start}});
+        j["parameter_space"] = p;
+        j["stage2"] = {{"mode", spec.mode == CalibrationMode::sweep ? "sweep" : "optimise"},
+                       {"algorithm", spec.mode == CalibrationMode::sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
+                       {"stop_reason", out.stop_reason},
+                       {"optimiser_calls", out.optimiser_calls}};
+    }
+    j["best"] = record_json(spec, plan, out.best);
+    j["best_overrides"] = out.best_overrides;
+    const EvaluationRecord& f = out.final_record;
+    j["final"] = record_json(spec, plan, f);
+    nlohmann::json best_scores = nlohmann::json::object(), holdout = nlohmann::json::object();
+    for (std::size_t k : plan.fit)
+        best_scores[label(plan.energies[k])] = opt(f.score[k]);
+    double hsum = 0.0;
+    bool hall = !plan.holdout.empty();
+    for (std::size_t k : plan.holdout) {
+        holdout[label(plan.energies[k])] = opt(f.score[k]);
+        if (f.score[k]) hsum += *f.score[k];
+        else hall = false;
+    }
+    j["best_score_by_fit_energy_kwh_t"] = best_scores;
+    j["best_objective"] = f.objective;
+    j["holdout_score_by_energy_kwh_t"] = holdout;
+    j["holdout_score_mean"] = hall ? nlohmann::json(hsum / static_cast<double>(plan.holdout.size())) : nlohmann::json(nullptr);
+
+    // A, b, A·b: simulated (the best point's t10 at every energy it was run at) next to the measured.
+    std::vector<T10Point> sim;
+    for (std::size_t k = 0; k < plan.energies.size(); ++k)
+        if (f.t10[k]) sim.push_back({plan.energies[k] / joule_per_kg_per_kwh_per_t, *f.t10[k]});
+    const double orig = spec.original_size.value_or(in.base.drop_weight.original_size);
+    std::vector<T10Point> meas;
+    for (std::size_t s = 0; s < in.measured.series.size(); ++s) {
+        const std::optional<double> t10 = t_n(psd_from_table(in.measured, s), orig, 10.0);
+        if (t10) meas.push_back({in.measured.series[s].energy / joule_per_kg_per_kwh_per_t, *t10});
+    }
+    j["breakage_parameters"] = {{"original_size_mm", orig * 1e3},
+                                {"simulated", ab_json(sim)},
+                                {"measured", ab_json(meas)}};
+    return j;
+}
+
+}  // namespace ob
