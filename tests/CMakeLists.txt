@@ -36,3 +36,15 @@ orebreak_test(test_parallel_bond   physics physics/test_parallel_bond.cpp)
 orebreak_test(test_specimen        physics physics/test_specimen.cpp)
 orebreak_test(test_drop_weight_small regression regression/test_drop_weight_small.cpp)
 orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_reference.cpp)
+orebreak_test(test_calibration_config unit    calibration/test_calibration_config.cpp)
+orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp)
+# Serial and 2-rank MPI calibration sweeps give the same history (needs the MPI build and mpirun).
+if(OREBREAK_MPI)
+  find_program(OREBREAK_MPIRUN NAMES mpirun mpiexec)
+  if(OREBREAK_MPIRUN)
+    add_test(NAME calibrate_mpi_sweep
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/mpi_sweep.sh $<TARGET_FILE:orebreak>
+                     ${OREBREAK_MPIRUN} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(calibrate_mpi_sweep PROPERTIES LABELS calibration TIMEOUT 300)
+  endif()
+endif()

@@ -118,7 +118,7 @@ struct Driver {
             const std::string key = join_overrides(reqs[i].overrides);
             if (const EvaluationRecord* r = history.find(stage, key)) {
                 out[i] = *r;
-                log(fmt::format("  [{}] evaluation {} replayed from history.csv: objective {:.4f}", stage, r->evaluation,
+                log(fmt::format("  [{}] evaluation {} replayed (in the history): objective {:.4f}", stage, r->evaluation,
                                 r->objective));
             } else {
                 todo.push_back(reqs[i].overrides);

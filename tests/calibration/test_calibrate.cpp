@@ -1,0 +1,129 @@
+// `orebreak calibrate` end to end on the small example (360 bonded spheres, short impacts at 1.00 kWh/t).
+#include "calibration/evaluation.hpp"
+#include "io/case_config.hpp"
+#include "io/psd_csv.hpp"
+#include "scenario/drop_weight.hpp"
+#include "support/cli_runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+using namespace ob;
+
+namespace {
+
+const std::string small_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+
+std::vector<std::string> lines(const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+}
+
+// An evaluation splits a point into one job per replicate (seed s0 + r) and pools them; the pooled PSD must
+// be exactly the one run_drop_weight gives with the same replicates in one call (what `orebreak run`
+// reports). Reference: run_drop_weight itself; tolerance: none (same arithmetic in the same order).
+TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
+    const std::vector<std::string> ov{"drop_weight.max_time_s=0.001"};
+    const CaseSpec spec = load_case(small_case, ov);
+    CaseSpec two = spec;
+    two.drop_weight.replicates = 2;
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    const DropWeightResult ref = run_drop_weight(drop_weight_setup(two, 1), two.drop_weight, 2, mt);
+
+    CaseSource source;
+    source.load = [](const std::vector<std::string>& o) { return load_case(small_case, o); };
+    const PsdTable measured = read_psd_csv(spec.measured_psd_csv);
+    SerialExecutor exec;
+    EvaluationSettings settings;
+    settings.replicates = 2;
+    const auto po = evaluate_points({ov}, {3600.0}, settings, source, measured, exec);
+    ASSERT_EQ(po.size(), 1u);
+    ASSERT_TRUE(po[0].ok) << po[0].message;
+    const EnergyOutcome& e = po[0].energies.front();
+    EXPECT_EQ(e.pooled.retained_mass, ref.pooled.retained_mass);
+    EXPECT_EQ(e.pooled.retained_pct, ref.pooled.retained_pct);
+    EXPECT_EQ(e.pooled.largest_size, ref.pooled.largest_size);
+    ASSERT_EQ(e.per_replicate.size(), 2u);
+    EXPECT_EQ(e.per_replicate[1].retained_pct, ref.per_replicate[1].retained_pct);
+    ASSERT_TRUE(e.score.has_value());
+}
+
+}  // namespace
+
+namespace {
+
+// Synthetic calibration: the "measured" PSD is orebreak's own pooled PSD at 1.00 kWh/t (3 ms, one replicate,
+// seed 1) with bonds.strength_scale = 0.7; `calibrate` searches strength_scale in [0.3, 3.0] (log scale, so
+// the box's centre, 0.95, is not the answer) with GN_DIRECT_L, 5 evaluations. Reference: the known 0.7.
+// Tolerance: a factor 1.6 (|ln(recovered / 0.7)| <= ln 1.6) and a best objective below 17 percentage points.
+// Why: with one 360-sphere specimen the score is a noisy function of the strength (chaotic fragmentation):
+// against this very target it is 0 at 0.7 but 12-16 pp anywhere in 0.5-0.8 and 23-24.5 pp at 1.0-1.4
+// (docs/calibration.md, "Noise"), so the objective resolves the parameter only to that basin; DIRECT's
+// trisection of ln-space with 5 evaluations samples it no finer than a factor 10^(1/9) = 1.29 either.
+// (A local search from 1.3 stalls on the 23-24.5 pp plateau: LN_NELDERMEAD did, which is why DIRECT.)
+// Resume: the first call stops after 2 evaluations; the second (budget 5) must replay those rows unchanged
+// (their wall times too: they were not recomputed) and continue.
+TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
+    const auto dir = test::temp_dir("orebreak_calibrate_synthetic");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    {
+        const CaseSpec truth = load_case(small_case, {"drop_weight.max_time_s=0.003", "bonds.strength_scale=0.7"});
+        const MaterialTable mt(truth.materials, truth.material_pairs, truth.normal_damping);
+        const DropWeightResult r = run_drop_weight(drop_weight_setup(truth, 1), truth.drop_weight, 2, mt);
+        const std::vector<PsdAtEnergy> psd{{3600.0, r.pooled}};
+        std::ofstream(dir / "measured.csv") << psd_csv(psd, {"synthetic: small_dwt, strength_scale 0.7"});
+    }
+    std::ofstream(dir / "calib.toml") << "base_case = \"" << small_case << "\"\n"
+                                      << "measured_psd_csv = \"measured.csv\"\n"
+                                      << R"(set = ["drop_weight.max_time_s=0.003"]
+fit_energies_kwh_t = [1.00]
+[[parameters]]
+key = "bonds.strength_scale"
+min = 0.3
+max = 3.0
+log = true
+[optimise]
+algorithm = "GN_DIRECT_L"
+max_evaluations = 5
+)";
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "1", "--max-evaluations", "2"});
+    ASSERT_EQ(first.code, 0) << first.err;
+    const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
+    ASSERT_EQ(h1.size(), 2u + 3u);  // comment, header, 2 optimiser evaluations, final
+
+    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    ASSERT_EQ(second.code, 0) << second.err;
+    EXPECT_NE(second.out.find("resuming: 3 evaluation(s)"), std::string::npos) << second.out;
+    const std::vector<std::string> h2 = lines(test::read_text(out + "/history.csv"));
+    ASSERT_GT(h2.size(), h1.size());
+    for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
+    for (int e = 1; e <= 2; ++e)
+        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos) << second.out;
+
+    std::ifstream js(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(js);
+    const double recovered = s["best"]["parameters"]["bonds.strength_scale"].get<double>();
+    std::cout << "synthetic calibration: true 0.7, recovered " << recovered << " after "
+              << s["evaluations"] << " evaluations, objective " << s["best_objective"] << "\n";
+    EXPECT_LE(std::abs(std::log(recovered / 0.7)), std::log(1.6)) << "recovered " << recovered;
+    EXPECT_LT(s["best_objective"].get<double>(), 17.0);
+    // The final record is the best point rerun with the same seeds: the same objective, exactly.
+    EXPECT_EQ(s["final"]["objective"], s["best"]["objective"]);
+    // best_case.toml loads as a case and carries the recovered value.
+    const CaseSpec best = load_case(out + "/best_case.toml", {});
+    EXPECT_EQ(best.drop_weight.tests.size(), 3u);
+    EXPECT_NE(test::read_text(out + "/best_case.toml").find("strength_scale = "), std::string::npos);
+    std::filesystem::remove_all(dir);
+}
+
+}  // namespace

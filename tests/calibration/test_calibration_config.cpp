@@ -1,0 +1,147 @@
+// The calibration file reader and the history file, without running any simulation.
+// Reference: docs/calibration.md (the file format); the exit-code contract of core/error.hpp (bad input
+// exits 2 with file, line and key). Exact checks: these are string and integer results.
+#include "calibration/calibrate.hpp"
+#include "core/error.hpp"
+#include "io/calibration_config.hpp"
+#include "io/calibration_output.hpp"
+#include "support/cli_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace ob;
+
+namespace {
+
+const std::string small_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+
+std::string write_calibration(const std::string& name, const std::string& body) {
+    const auto dir = test::temp_dir("orebreak_calib_config");
+    std::filesystem::create_directories(dir);
+    const auto file = (dir / name).string();
+    std::ofstream(file) << "base_case = \"" << small_case << "\"\n" << body;
+    return file;
+}
+
+const char* valid_body = R"(fit_energies_kwh_t = [0.10, 1.00]
+holdout_energies_kwh_t = [0.25]
+[screening]
+groups = [1, 2, 3]
+energy_kwh_t = 1.00
+[[parameters]]
+key = "bonds.strength_scale"
+min = 0.5
+max = 4.0
+log = true
+[[parameters]]
+key = "materials.gold_ore.friction"
+min = 0.2
+max = 0.8
+[optimise]
+algorithm = "LN_BOBYQA"
+max_evaluations = 5
+)";
+
+// A valid file gives the typed spec: energies in J/kg, the screening class from the measured table (the
+// coarsest class holding mass at 1.00 kWh/t is "retained on 19.0 mm": [19.0, 26.5) mm), default start values
+// (geometric middle for log parameters).
+TEST(CalibrationConfig, ReadsAValidFile) {
+    const CalibrationInput in = load_calibration(write_calibration("valid.toml", valid_body));
+    const CalibrationSpec& s = in.spec;
+    ASSERT_EQ(s.fit_energies.size(), 2u);
+    EXPECT_DOUBLE_EQ(s.fit_energies[1], 3600.0);
+    ASSERT_EQ(s.screening.candidates.size(), 3u);
+    EXPECT_EQ(s.screening.candidates[1].overrides.front(), "bonds.group=2");
+    EXPECT_NEAR(s.screening.class_lo, 0.019, 1e-12);
+    EXPECT_NEAR(s.screening.class_hi, 0.0265, 1e-12);
+    ASSERT_EQ(s.parameters.size(), 2u);
+    EXPECT_NEAR(s.parameters[0].start, std::sqrt(2.0), 1e-12);
+    EXPECT_NEAR(s.parameters[1].start, 0.5, 1e-12);
+    EXPECT_EQ(s.optimise.max_evaluations, 5);
+    const CalibrationPlan plan = plan_calibration(s);
+    EXPECT_EQ(plan.energies.size(), 3u);  // 0.10, 1.00 (fit), 0.25 (hold-out); screening at 1.00 is a fit energy
+}
+
+// Malformed files exit 2 and the message names the file, the line and the key.
+TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
+    {
+        // An unknown key lists the valid ones.
+        const std::string f = write_calibration("unknown.toml", std::string(valid_body) + "max_evals = 3\n");
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":19: optimise.max_evals: unknown key"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("max_evaluations"), std::string::npos) << r.err;
+    }
+    {
+        // A parameter key the base case does not know.
+        std::string body = valid_body;
+        body.replace(body.find("bonds.strength_scale"), 20, "bonds.strenght_scale");
+        const std::string f = write_calibration("badkey.toml", body);
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":8: parameters[0].key"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("strenght_scale"), std::string::npos) << r.err;
+    }
+    {
+        // An energy the base case has no test for.
+        std::string body = valid_body;
+        body.replace(body.find("[0.10, 1.00]"), 12, "[0.10, 0.50]");
+        const std::string f = write_calibration("energy.toml", body);
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":2: fit_energies_kwh_t: 0.50 kWh/t is not a test"), std::string::npos) << r.err;
+    }
+    {
+        // Bounds the wrong way round.
+        std::string body = valid_body;
+        body.replace(body.find("max = 0.8"), 9, "max = 0.1");
+        const std::string f = write_calibration("bounds.toml", body);
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":15: parameters[1].max: must be > min"), std::string::npos) << r.err;
+    }
+}
+
+// history.csv round trip: every number comes back bit for bit (17 significant digits) and text with commas
+// and percent signs survives (percent-encoding), so replayed evaluations reproduce a fresh run's summary.
+TEST(CalibrationHistory, RoundTripsExactly) {
+    const CalibrationInput in = load_calibration(write_calibration("valid2.toml", valid_body));
+    const CalibrationPlan plan = plan_calibration(in.spec);
+    History h;
+    EvaluationRecord r;
+    r.evaluation = 1;
+    r.stage = "optimise";
+    r.candidate = "group2";
+    r.parameters = {1.0 / 3.0, 0.1 + 0.2};
+    r.score = {2.0 / 7.0, std::nullopt, 1e-300};
+    r.largest = {0.0123456789012345678, std::nullopt, 0.02};
+    r.t10 = {std::nullopt, 12.5, 3.0};
+    r.objective = 3.0 / 11.0;
+    r.wall_seconds = 1.5;
+    r.status = "failed: 100% blown up, badly";
+    r.key = "bonds.group=2;bonds.strength_scale=0.33333333333333331;x=\"a,b\"";
+    h.add(r);
+    const History back = parse_history_csv(history_csv(in.spec, plan, h), "history.csv", in.spec, plan);
+    ASSERT_EQ(back.records().size(), 1u);
+    const EvaluationRecord& b = back.records().front();
+    EXPECT_EQ(b.parameters, r.parameters);
+    EXPECT_EQ(b.score, r.score);
+    EXPECT_EQ(b.t10, r.t10);
+    ASSERT_TRUE(b.largest[0]);
+    EXPECT_NEAR(*b.largest[0], *r.largest[0], 4e-18);  // stored in mm: x 1e3 then x 1e-3, two roundings (1 ulp)
+    EXPECT_EQ(b.objective, r.objective);
+    EXPECT_EQ(b.status, r.status);
+    EXPECT_EQ(b.key, r.key);
+    EXPECT_EQ(b.candidate, r.candidate);
+    ASSERT_NE(back.find("optimise", r.key), nullptr);
+
+    // A history of another calibration (other columns) is refused.
+    CalibrationSpec other = in.spec;
+    other.parameters.pop_back();
+    EXPECT_THROW(parse_history_csv(history_csv(in.spec, plan, h), "history.csv", other, plan), InputError);
+}
+
+}  // namespace
