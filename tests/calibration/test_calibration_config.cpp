@@ -145,3 +145,18 @@ TEST(CalibrationHistory, RoundTripsExactly) {
 }
 
 }  // namespace
+
+namespace {
+
+// The shipped examples are valid calibration files (they are documentation: they must not rot).
+TEST(CalibrationConfig, ExamplesAreValid) {
+    for (const char* name : {"small_calibration.toml", "paper_calibration.toml"}) {
+        const CalibrationInput in =
+            load_calibration(std::string(OREBREAK_SOURCE_DIR) + "/examples/calibration/" + name);
+        EXPECT_EQ(in.spec.screening.candidates.size(), 3u) << name;
+        EXPECT_EQ(in.spec.parameters.size(), 2u) << name;
+        EXPECT_EQ(in.spec.holdout_energies.size(), 1u) << name;
+    }
+}
+
+}  // namespace
