@@ -30,6 +30,7 @@ add_library(orebreak_lib
   io/specimen_config.cpp
   io/case_config.cpp
   io/atomic_file.cpp
+  io/run_directory.cpp
   io/impact_output.cpp
   engine/simulation.cpp
 )

@@ -3,6 +3,9 @@ include(GoogleTest)
 # The read-only shared data (seed paper tables) sits beside the repository.
 set(OREBREAK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Directory of the shared reference data")
 
+set(OREBREAK_TEST_TMPDIR "${CMAKE_CURRENT_BINARY_DIR}/tmp")
+file(MAKE_DIRECTORY "${OREBREAK_TEST_TMPDIR}")
+
 # One executable per test file; every test is registered explicitly with its label.
 # OREBREAK_SOURCE_DIR lets tests find examples/ and the shared data in place.
 function(orebreak_test name label source)
@@ -15,11 +18,18 @@ function(orebreak_test name label source)
   target_compile_options(${name} PRIVATE -Wno-missing-field-initializers)
   # Tests run two at a time on two cores: OpenMP threads must sleep, not spin, while they wait, or
   # oversubscribed runs crawl (timing is not what tests measure; benchmarks keep the default policy).
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
+  # TMPDIR inside the build tree: tests write fixed-name scratch directories under the temporary
+  # directory, and two build trees (release and asan, or two checkouts) testing at once must not share them.
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+                       ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;TMPDIR=${OREBREAK_TEST_TMPDIR}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
 orebreak_test(test_config          unit    unit/test_config.cpp)
+orebreak_test(test_malformed_inputs unit  unit/test_malformed_inputs.cpp)
+# It runs the real executable (crashes, hangs and exit codes as a user sees them).
+target_compile_definitions(test_malformed_inputs PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
+add_dependencies(test_malformed_inputs orebreak)
 orebreak_test(test_neighbor        unit    unit/test_neighbor.cpp)
 orebreak_test(test_hertz_mindlin   unit    unit/test_hertz_mindlin.cpp)
 orebreak_test(test_time_step       unit    unit/test_time_step.cpp)

@@ -8,6 +8,6 @@ bash tools/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" --target orebreak
 for case in examples/chung_ooi/*.toml; do
-  ./build/release/src/orebreak run "$case" --out "out/chung_ooi/$(basename "$case" .toml)"
+  ./build/release/src/orebreak run "$case" --out "out/chung_ooi/$(basename "$case" .toml)" --overwrite
   echo
 done

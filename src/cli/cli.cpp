@@ -7,6 +7,8 @@
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
 #include "io/impact_output.hpp"
+#include "io/psd_csv.hpp"
+#include "io/run_directory.hpp"
 #include "scenario/impact.hpp"
 
 #include <CLI/CLI.hpp>
@@ -27,6 +29,9 @@ struct CaseOptions {
     std::string case_file;
     std::vector<std::string> overrides;
 };
+
+/// Files whose presence shows that a directory holds a previous `run`'s results.
+const std::vector<std::string> run_result_files{"summary.json"};
 
 /// Chooses the step: the requested one if it is stable (or forced), else refuses; the stable one if
 /// none was requested.
@@ -56,8 +61,15 @@ std::string rel_diff(double sim, double theory) {
     return fmt::format("{:+.3f}%", 100.0 * (sim - theory) / theory);
 }
 
+/// Reads the files a case refers to that are cheap to read, so that `check` finds their errors and `run`
+/// finds them before it claims an output directory.
+void check_referenced_files(const CaseSpec& spec) {
+    if (!spec.measured_psd_csv.empty()) read_psd_csv(spec.measured_psd_csv);
+}
+
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
+    check_referenced_files(spec);
     if (spec.scenario == "drop_weight") {
         out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()
             << " tests; the time step is chosen per test once the specimen is built)\n";
@@ -72,39 +84,9 @@ int command_check(const CaseOptions& o, std::ostream& out) {
     return 0;
 }
 
-int command_run(const CaseOptions& o, const std::string& out_dir, int threads, std::ostream& out, std::ostream& err) {
-    const CaseSpec spec = load_case(o.case_file, o.overrides);
-    if (spec.scenario == "drop_weight") {
-        try {
-            return run_drop_weight_case(spec, o.case_file, out_dir, threads, out, err);
-        } catch (const std::domain_error& e) {  // a requested step above the stable one
-            const SourceRef& s = spec.time.dt_source;
-            throw InputError(s.file, s.line, s.key, e.what());
-        }
-    }
-    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    const TimeStepReport report = time_step_report(spec, mt);
-    const double dt = choose_time_step(spec, report);
-    const std::filesystem::path dir = out_dir.empty()
-                                          ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
-                                          : std::filesystem::path(out_dir);
-    ensure_directory(dir);
-    std::ostringstream resolved;
-    resolved << resolved_case_table(spec, report, dt) << "\n";
-    write_file_atomic(dir / "config.resolved.toml", resolved.str());
-
-    const auto t0 = std::chrono::steady_clock::now();
-    const ImpactResult r = run_impact(spec, mt, dt, threads);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-    nlohmann::json j = impact_summary_json(r);
-    j["case_file"] = o.case_file;
-    j["threads"] = threads;
-    j["wall_time_s"] = wall;
-    write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
-    if (spec.impact.time_series) write_file_atomic(dir / "impact_series.csv", impact_series_csv(r));
-
-    out << fmt::format("impact {}: dt = {:.4g} s ({}), {} steps, {:.3f} s wall\n", o.case_file, dt, report.governing,
+void print_impact(std::ostream& out, const std::string& case_file, double dt, const TimeStepReport& report,
+                  const ImpactResult& r, double wall, const std::filesystem::path& dir, bool time_series) {
+    out << fmt::format("impact {}: dt = {:.4g} s ({}), {} steps, {:.3f} s wall\n", case_file, dt, report.governing,
                        r.steps, wall);
     if (!r.elastic) out << "  (the Hertz columns are the elastic e = 1 reference; this impact is damped)\n";
     out << fmt::format("  {:<22} {:>14} {:>14} {:>10}\n", "", "simulated", "Hertz elastic", "diff");
@@ -121,8 +103,50 @@ int command_run(const CaseOptions& o, const std::string& out_dir, int threads, s
                        r.rebound_angular_velocity.y(), r.rebound_angular_velocity.z());
     if (!r.separated) out << "  warning: the bodies had not separated by time.max_time_s\n";
     out << "  outputs: " << dir.string() << "/{summary.json,config.resolved.toml"
-        << (spec.impact.time_series ? ",impact_series.csv" : "") << "}\n";
-    return 0;
+        << (time_series ? ",impact_series.csv" : "") << "}\n";
+}
+
+int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite, int threads, std::ostream& out,
+                std::ostream& err) {
+    const CaseSpec spec = load_case(o.case_file, o.overrides);
+    check_referenced_files(spec);
+    const std::filesystem::path dir = out_dir.empty()
+                                          ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
+                                          : std::filesystem::path(out_dir);
+    if (spec.scenario == "drop_weight") {
+        RunDirectory run_dir(dir, "run", o.case_file, overwrite, run_result_files);
+        return run_dir.run([&] {
+            try {
+                return run_drop_weight_case(spec, o.case_file, dir.string(), threads, out, err);
+            } catch (const std::domain_error& e) {  // a requested step above the stable one
+                const SourceRef& s = spec.time.dt_source;
+                throw InputError(s.file, s.line, s.key, e.what());
+            }
+        });
+    }
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    const TimeStepReport report = time_step_report(spec, mt);
+    const double dt = choose_time_step(spec, report);
+    RunDirectory run_dir(dir, "run", o.case_file, overwrite, run_result_files);
+    return run_dir.run([&] {
+        std::ostringstream resolved;
+        resolved << resolved_case_table(spec, report, dt) << "\n";
+        write_file_atomic(dir / "config.resolved.toml", resolved.str());
+
+        const auto t0 = std::chrono::steady_clock::now();
+        const ImpactResult r = run_impact(spec, mt, dt, threads);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+        // summary.json last: it is the run's result, written only once everything else is.
+        if (spec.impact.time_series) write_file_atomic(dir / "impact_series.csv", impact_series_csv(r));
+        nlohmann::json j = impact_summary_json(r);
+        j["case_file"] = o.case_file;
+        j["threads"] = threads;
+        j["wall_time_s"] = wall;
+        write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
+        print_impact(out, o.case_file, dt, report, r, wall, dir, spec.impact.time_series);
+        return 0;
+    });
 }
 
 }  // namespace
@@ -134,11 +158,14 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
 
     CaseOptions opts;
     std::string out_dir;
+    bool overwrite = false;
     int threads = omp_get_num_procs();
 
     CLI::App* run = app.add_subcommand("run", "Run the scenario a case file describes and write its outputs");
     run->add_option("case", opts.case_file, "Case file (TOML)")->required();
-    run->add_option("--out", out_dir, "Output directory (default: out/<case name>)");
+    run->add_option("--out", out_dir,
+                    "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
+    run->add_flag("--overwrite", overwrite, "Replace a previous run's outputs in the output directory");
     run->add_option("--threads", threads, "OpenMP threads (results are identical for any count)")
         ->check(CLI::Range(1, 1024));
     run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
@@ -164,22 +191,14 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     }
 
     try {
-        if (*run) return command_run(opts, out_dir, threads, out, err);
+        if (*run) return command_run(opts, out_dir, overwrite, threads, out, err);
         if (*check) return command_check(opts, out);
         if (*specimen) return run_specimen_command(specimen_opts, out);
         if (*score) return run_score_command(score_opts, out);
-    } catch (const InputError& e) {
-        err << "error: " << e.what() << "\n";
-        return static_cast<int>(ExitCode::bad_input);
-    } catch (const NumericalError& e) {
-        err << "error: " << e.what() << "\n";
-        return static_cast<int>(ExitCode::numerical_failure);
-    } catch (const IoError& e) {
-        err << "error: " << e.what() << "\n";
-        return static_cast<int>(ExitCode::io_error);
-    } catch (const std::exception& e) {
-        err << "internal error: " << e.what() << "\n";
-        return 1;
+    } catch (...) {
+        const Failure f = current_failure();
+        err << (f.internal ? "internal error: " : "error: ") << f.reason << "\n";
+        return f.exit_code;
     }
     return 0;
 }

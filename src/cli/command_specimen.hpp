@@ -13,6 +13,7 @@ struct SpecimenOptions {
     std::string out_dir;
     std::vector<std::string> overrides;
     int threads = 1;
+    bool overwrite = false;  ///< replace a previous build's files in out_dir
 };
 
 CLI::App* add_specimen_command(CLI::App& app, SpecimenOptions& options);

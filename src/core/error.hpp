@@ -46,4 +46,29 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// What the exception being handled means for the process: its exit code (1 for anything that is not one
+/// of the errors above: an internal error) and its message.
+struct Failure {
+    int exit_code;
+    bool internal;
+    std::string reason;
+};
+
+/// Call only inside a catch block.
+inline Failure current_failure() {
+    try {
+        throw;
+    } catch (const InputError& e) {
+        return {static_cast<int>(ExitCode::bad_input), false, e.what()};
+    } catch (const NumericalError& e) {
+        return {static_cast<int>(ExitCode::numerical_failure), false, e.what()};
+    } catch (const IoError& e) {
+        return {static_cast<int>(ExitCode::io_error), false, e.what()};
+    } catch (const std::exception& e) {
+        return {1, true, e.what()};
+    } catch (...) {
+        return {1, true, "unknown exception"};
+    }
+}
+
 }  // namespace ob

@@ -1,6 +1,7 @@
 #include "io/case_config.hpp"
 
 #include "io/config_reader.hpp"
+#include "io/run_directory.hpp"
 #include "physics/material.hpp"
 #include "io/specimen_config.hpp"
 
@@ -128,6 +129,19 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     if (d.has("specimen_dir")) {
         // A prebuilt specimen: its particles and bonds come from the directory; the types name the pairs.
         spec.specimen_dir = resolve(d.string("specimen_dir"));
+        for (const char* f : {"particles.csv", "bonds.csv"})
+            if (!std::filesystem::is_regular_file(std::filesystem::path(spec.specimen_dir) / f))
+                d.fail("specimen_dir", "no " + std::string(f) + " in " + spec.specimen_dir +
+                                           " (write one with orebreak specimen)");
+        std::optional<std::string> status;
+        try {
+            status = read_run_status(spec.specimen_dir);
+        } catch (const InputError& e) {
+            d.fail("specimen_dir", e.what());
+        }
+        if (status && *status != "complete")
+            d.fail("specimen_dir", spec.specimen_dir + " holds an unfinished specimen build (status \"" + *status +
+                                       "\"); rebuild it with orebreak specimen");
         if (r.has("specimen")) r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
         spec.types = read_particle_types(r, names);
         ConfigReader b = r.table_or_empty("bonds");
@@ -173,7 +187,11 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     const Vec3& e = spec.specimen.envelope.size;
     w.original_size = d.number_or("original_size_mm", std::cbrt(e.x() * e.y() * e.z()) * 1e3, Range::positive()) * 1e-3;
     w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
-    if (d.has("measured_psd_csv")) spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
+    if (d.has("measured_psd_csv")) {
+        spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
+        if (!std::filesystem::is_regular_file(spec.measured_psd_csv))
+            d.fail("measured_psd_csv", "no such file: " + spec.measured_psd_csv);
+    }
     for (ConfigReader t : d.tables("tests")) {
         DropWeightTest test;
         test.hammer_mass = t.number("hammer_mass_kg", Range::positive());

@@ -1,5 +1,6 @@
 #include "io/config_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -249,12 +250,19 @@ toml::table parse_toml_file(const std::string& file) {
     if (!in) throw InputError(file, 0, "", "cannot open the file");
     std::ostringstream ss;
     ss << in.rdbuf();
-    const std::string text = ss.str();
-    if (text.find('\0') != std::string::npos) throw InputError(file, 0, "", "not a text file (contains NUL bytes)");
+    if (in.bad()) throw InputError(file, 0, "", "cannot read the file");
+    return parse_toml_text(ss.str(), file);
+}
+
+toml::table parse_toml_text(const std::string& text, const std::string& file) {
+    if (const auto nul = text.find('\0'); nul != std::string::npos) {
+        const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
+        throw InputError(file, line, "", "not a text file (contains NUL bytes)");
+    }
     try {
         return toml::parse(text, file);
     } catch (const toml::parse_error& e) {
-        throw InputError(file, static_cast<int>(e.source().begin.line), "",
+        throw InputError(file, std::max(1, static_cast<int>(e.source().begin.line)), "",
                          "TOML syntax error at column " + std::to_string(e.source().begin.column) + ": " +
                              std::string(e.description()));
     }
@@ -268,14 +276,23 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
     const std::string value = assignment.substr(eq + 1);
 
     // The value as TOML, else as a plain string.
+    // One value only: "1\nx = 2" parses as TOML but would silently drop the rest, so it is refused.
+    if (value.find_first_of("\r\n") != std::string::npos)
+        throw InputError("--set", 0, path, "the value must be on one line");
+    if (value.find('\0') != std::string::npos) throw InputError("--set", 0, path, "the value contains a NUL byte");
     toml::table holder;
     try {
         holder = toml::parse("v = " + value, std::string_view("--set"));
     } catch (const toml::parse_error&) {
         std::ostringstream quoted;
         quoted << toml::value<std::string>(value);
-        holder = toml::parse("v = " + quoted.str(), std::string_view("--set"));
+        try {
+            holder = toml::parse("v = " + quoted.str(), std::string_view("--set"));
+        } catch (const toml::parse_error& e) {
+            throw InputError("--set", 0, path, "cannot read the value: " + std::string(e.description()));
+        }
     }
+    if (holder.size() != 1 || !holder.contains("v")) throw InputError("--set", 0, path, "expected one value after '='");
 
     std::vector<std::string> parts;
     std::string part;

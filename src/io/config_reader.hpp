@@ -94,6 +94,8 @@ private:
 /// Parses a TOML file into a table. Syntax errors become InputError with line and column; a missing
 /// or unreadable file is InputError too (it is the user's input).
 toml::table parse_toml_file(const std::string& file);
+/// The same for text already in memory; `file` names it in messages.
+toml::table parse_toml_text(const std::string& text, const std::string& file);
 
 /// Applies one "--set dotted.key=value" override. The value is read as a TOML value; if it is not
 /// valid TOML it is taken as a string. Numeric path parts index arrays of tables.

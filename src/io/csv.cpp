@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -37,7 +38,10 @@ CsvTable CsvTable::read(const std::string& file) {
 CsvTable CsvTable::parse(const std::string& text, const std::string& file) {
     CsvTable t;
     t.m_file = file;
-    if (text.find('\0') != std::string::npos) throw InputError(file, 0, "", "not a text file (contains NUL bytes)");
+    if (const auto nul = text.find('\0'); nul != std::string::npos) {
+        const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
+        throw InputError(file, line, "", "not a text file (contains NUL bytes)");
+    }
     std::istringstream in(text);
     std::string raw;
     int line_no = 0;
@@ -47,6 +51,12 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& file) {
         if (line.empty() || line[0] == '#') continue;
         std::vector<std::string> fields = split(line);
         if (t.m_header.empty()) {
+            for (std::size_t k = 0; k < fields.size(); ++k) {
+                if (fields[k].empty())
+                    throw InputError(file, line_no, "", "column " + std::to_string(k + 1) + " of the header has no name");
+                for (std::size_t j = 0; j < k; ++j)
+                    if (fields[j] == fields[k]) throw InputError(file, line_no, fields[k], "duplicate column");
+            }
             t.m_header = fields;
             t.m_header_line = line_no;
             continue;
@@ -73,7 +83,7 @@ std::size_t CsvTable::column(const std::string& name) const {
         if (m_header[k] == name) return k;
     std::string cols;
     for (const auto& h : m_header) cols += (cols.empty() ? "" : ", ") + h;
-    throw InputError(m_file, 0, name, "no such column; columns are: " + cols);
+    throw InputError(m_file, m_header_line, name, "no such column; columns are: " + cols);
 }
 
 void CsvTable::require(const std::vector<std::string>& columns) const {

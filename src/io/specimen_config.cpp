@@ -34,7 +34,12 @@ SpecimenCase load_specimen_case(const std::string& file, const std::vector<std::
     toml::table root = parse_toml_file(file);
     auto keys = std::make_shared<std::set<std::string>>();
     for (const auto& o : overrides) keys->insert(apply_override(root, o));
-    ConfigReader r(root, "", file, keys);
+    return read_specimen_case(root, file, keys);
+}
+
+SpecimenCase read_specimen_case(const toml::table& root, const std::string& file,
+                                std::shared_ptr<const std::set<std::string>> overridden) {
+    ConfigReader r(root, "", file, std::move(overridden));
     SpecimenCase c;
     c.file = file;
     std::map<std::string, MaterialIndex> names;
@@ -85,6 +90,14 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
         c.target_fill_fraction = s.number("fill_fraction", Range::open_closed(0.0, 1.0));
         if (*c.target_fill_fraction > 0.64)
             s.fail("fill_fraction", "a random packing of spheres cannot exceed about 0.64; the method reaches 0.62 reliably");
+        // The same cap as for counts: a huge envelope must be refused here, not exhaust memory later.
+        for (std::size_t k = 0; k < c.types.size(); ++k) {
+            const double n = c.volume_fractions[k] * *c.target_fill_fraction * sp.envelope.volume() /
+                             (pi / 6.0 * std::pow(c.types[k].diameter, 3));
+            if (!(n <= 1e8))
+                s.fail("volume_fractions", "type \"" + c.types[k].name + "\" would need " + std::to_string(n) +
+                                               " particles; at most 100000000 per type");
+        }
         sp.counts = counts_from_fractions(sp.envelope, c.types, c.volume_fractions, *c.target_fill_fraction);
         std::size_t total = 0;
         for (auto n : sp.counts) total += n;

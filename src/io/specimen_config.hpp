@@ -23,6 +23,9 @@ struct SpecimenCase {
 };
 
 SpecimenCase load_specimen_case(const std::string& file, const std::vector<std::string>& overrides);
+/// Validates an already parsed table (overrides applied); `overridden` names the keys given with --set.
+SpecimenCase read_specimen_case(const toml::table& root, const std::string& file,
+                                std::shared_ptr<const std::set<std::string>> overridden = nullptr);
 
 /// Reads [[particle_types]], [bonds] and [specimen] of `root` into `c` (materials already read).
 void read_specimen_parts(ConfigReader& root, const std::map<std::string, MaterialIndex>& names,

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
+#include "io/run_directory.hpp"
 #include "io/vtk.hpp"
 
 #include <fmt/format.h>
@@ -74,6 +75,12 @@ void write_specimen(const std::filesystem::path& dir, const Specimen& s, const S
 
 LoadedSpecimen read_specimen(const std::filesystem::path& dir,
                              const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index) {
+    // A directory whose build failed (or is still running) holds partial files: refuse it. Directories
+    // written before status files existed have none and are read as they are.
+    if (const auto status = read_run_status(dir); status && *status != "complete")
+        throw InputError((dir / "status.json").string(), 0, "status",
+                         "the specimen directory holds an unfinished build (status \"" + *status +
+                             "\"); rebuild it with orebreak specimen");
     LoadedSpecimen out;
     const CsvTable pc = CsvTable::read((dir / "particles.csv").string());
     pc.require({"id", "type", "material", "x_m", "y_m", "z_m", "radius_m", "mass_kg"});

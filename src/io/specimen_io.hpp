@@ -35,7 +35,7 @@ struct LoadedSpecimen {
     BondStore bonds;
 };
 
-/// Reads particles.csv and bonds.csv from dir; material names are resolved with `material_index`
+/// Reads particles.csv and bonds.csv from dir (InputError if its status.json says the build is not complete); material names are resolved with `material_index`
 /// (InputError naming the file and line for unknown names or malformed rows).
 LoadedSpecimen read_specimen(const std::filesystem::path& dir,
                              const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index);

@@ -168,6 +168,7 @@ const std::string paper = std::string(OREBREAK_SOURCE_DIR) + "/examples/specimen
 // fraction >= 0.574, through the command line, with specimen.json carrying every reported field.
 TEST(Specimen, PaperPrismThroughTheCommandLine) {
     const auto dir = std::filesystem::temp_directory_path() / "orebreak_paper_prism";
+    std::filesystem::remove_all(dir);
     const CliResult r = cli({"specimen", paper, "--out", dir.string(), "--threads", "2"});
     ASSERT_EQ(r.code, 0) << r.err;
     std::ifstream in(dir / "specimen.json");
@@ -211,6 +212,38 @@ TEST(Specimen, BadSpecsAreInputErrors) {
         EXPECT_EQ(r.code, 2) << b.to << "\n" << r.err;
         EXPECT_NE(r.err.find(b.key), std::string::npos) << r.err;
     }
+}
+
+}  // namespace
+
+namespace {
+
+// `specimen --out` never replaces a previous build unless asked (exit 2 naming --overwrite), and a build
+// that fails (here the packing cannot relax in one sweep: exit 3) leaves status.json "failed" and no
+// specimen.json. A small 16 mm cube keeps it fast. Exact contracts, no tolerance.
+TEST(Specimen, OutputDirectoryIsClaimedAndFailuresAreMarked) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_specimen_twice";
+    std::filesystem::remove_all(dir);
+    const std::vector<std::string> small{"--set", "specimen.size_mm=[16,16,16]", "--set",
+                                         "specimen.counts={d1=150,d2=90,d3=120}", "--threads", "1"};
+    auto run = [&](std::vector<std::string> args) {
+        args.insert(args.begin(), {"specimen", paper, "--out", dir.string()});
+        args.insert(args.end(), small.begin(), small.end());
+        return cli(args);
+    };
+    ASSERT_EQ(run({}).code, 0);
+    EXPECT_EQ(nlohmann::json::parse(read_text((dir / "status.json").string()))["status"], "complete");
+    const CliResult again = run({});
+    EXPECT_EQ(again.code, 2) << again.err;
+    EXPECT_NE(again.err.find("--overwrite"), std::string::npos) << again.err;
+    EXPECT_EQ(run({"--overwrite"}).code, 0);
+
+    const CliResult failed = run({"--overwrite", "--set", "specimen.packing.max_sweeps=1"});
+    EXPECT_EQ(failed.code, 3) << failed.err;
+    const nlohmann::json status = nlohmann::json::parse(read_text((dir / "status.json").string()));
+    EXPECT_EQ(status["status"], "failed");
+    EXPECT_EQ(status["exit_code"], 3);
+    EXPECT_FALSE(std::filesystem::exists(dir / "specimen.json"));
 }
 
 }  // namespace

@@ -106,7 +106,7 @@ TEST(BondConfig, BadInputIsNamed) {
         }
     };
     fails_with("[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 4\n", "kn_g4");
-    fails_with("[bonds]\ntable_csv = \"missing.csv\"\ngroup = 1\n", "cannot open");
+    fails_with("[bonds]\ntable_csv = \"missing.csv\"\ngroup = 1\n", "no such file");
     fails_with("[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 1\nbogus = 1\n", "bonds.bogus");
     fails_with("[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\n", "bonds.group");
     fails_with("[bonds]\n[[bonds.pairs]]\ntypes = [\"d1\", \"d9\"]\n", "unknown particle type \"d9\"");

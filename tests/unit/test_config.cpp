@@ -6,6 +6,7 @@
 #include "io/config_reader.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "support/cli_runner.hpp"
 
@@ -167,12 +168,63 @@ TEST(Config, RunWritesOutputsAndResolvedConfigRunsAgain) {
 }
 
 // Blow-up when a step far above the stable one is forced: exit code 3 and a message naming the cause.
+// The partial outputs are marked: status.json says "failed" with the exit code and the reason, and no
+// summary.json is written.
 TEST(Config, ForcedUnstableStepIsANumericalFailure) {
-    const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out",
-                             (std::filesystem::temp_directory_path() / "orebreak_blowup").string(), "--set",
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_blowup";
+    std::filesystem::remove_all(dir);
+    const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out", dir.string(), "--set",
                              "time.dt_s=2e-4", "--set", "time.force_dt=true"});
     EXPECT_EQ(r.code, 3) << r.err;
     EXPECT_NE(r.err.find("time step"), std::string::npos) << r.err;
+    const nlohmann::json status = nlohmann::json::parse(read_text((dir / "status.json").string()));
+    EXPECT_EQ(status["status"], "failed");
+    EXPECT_EQ(status["exit_code"], 3);
+    EXPECT_NE(status["reason"].get<std::string>().find("time step"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
+}
+
+// A run never replaces another run's results unless asked: a second run into the same directory is bad
+// input (exit 2, naming the directory and --overwrite) and leaves the first run's files as they were;
+// with --overwrite it runs. status.json records "complete" after the last output.
+TEST(Config, OutputDirectoryOfAPreviousRunIsRefusedWithoutOverwrite) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_twice";
+    std::filesystem::remove_all(dir);
+    const std::string f = example("chung_ooi/test1_glass.toml");
+    ASSERT_EQ(cli({"run", f, "--out", dir.string(), "--set", "impact.time_series=false"}).code, 0);
+    const nlohmann::json status = nlohmann::json::parse(read_text((dir / "status.json").string()));
+    EXPECT_EQ(status["status"], "complete");
+    EXPECT_EQ(status["command"], "run");
+    const std::string summary = read_text((dir / "summary.json").string());
+
+    const CliResult again = cli({"run", f, "--out", dir.string(), "--set", "impact.time_series=false"});
+    EXPECT_EQ(again.code, 2) << again.err;
+    EXPECT_NE(again.err.find(dir.string()), std::string::npos) << again.err;
+    EXPECT_NE(again.err.find("--overwrite"), std::string::npos) << again.err;
+    EXPECT_NE(again.err.find("complete"), std::string::npos) << again.err;
+    EXPECT_EQ(read_text((dir / "summary.json").string()), summary);
+
+    // A directory with only a summary.json (a run from before status files) is a previous run too.
+    std::filesystem::remove(dir / "status.json");
+    EXPECT_EQ(cli({"run", f, "--out", dir.string()}).code, 2);
+
+    const CliResult forced = cli({"run", f, "--out", dir.string(), "--overwrite", "--set", "impact.time_series=false"});
+    EXPECT_EQ(forced.code, 0) << forced.err;
+    EXPECT_EQ(nlohmann::json::parse(read_text((dir / "status.json").string()))["status"], "complete");
+}
+
+// An I/O error part way through a run (here: impact_series.csv cannot replace a directory of that name)
+// is exit code 4, and the directory is marked failed without a summary.json.
+TEST(Config, IoErrorDuringARunIsMarkedFailed) {
+    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_io_failure";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir / "impact_series.csv" / "blocker");
+    const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out", dir.string()});
+    EXPECT_EQ(r.code, 4) << r.err;
+    const nlohmann::json status = nlohmann::json::parse(read_text((dir / "status.json").string()));
+    EXPECT_EQ(status["status"], "failed");
+    EXPECT_EQ(status["exit_code"], 4);
+    EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
 }
 
 }  // namespace

@@ -148,7 +148,8 @@ TEST(Score, MalformedCsvNamesFileLineAndColumn) {
     const BadCsv cases[] = {
         {"no sieve column", "sieve_mm,mass", "size_mm,mass", 4, "sieve_mm", "missing column"},
         {"energy not a number", "pct_E0.10", "pct_Ex", 4, "pct_Ex", "positive number"},
-        {"duplicate energy", "pct_E0.25", "pct_E0.10", 4, "pct_E0.10", "duplicate energy"},
+        {"duplicate energy", "pct_E0.25", "pct_E0.100", 4, "pct_E0.100", "duplicate energy"},
+        {"duplicate column", "pct_E0.25", "pct_E0.10", 4, "pct_E0.10", "duplicate column"},
         {"unknown column", "mass_g_E0.10", "weight_E0.10", 4, "weight_E0.10", "unknown column"},
         {"mass without percentages", "pct_E1.00", "pct_E2.00", 4, "mass_g_E1.00", "without its pct_E"},
         {"mass not a number", "742.20", "74x2.20", 6, "mass_g_E0.10", "finite number"},
