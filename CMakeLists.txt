@@ -9,6 +9,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(OREBREAK_BUILD_TESTS "Build the test suite" ON)
 option(OREBREAK_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
 option(OREBREAK_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(OREBREAK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any finding aborts)" OFF)
+option(OREBREAK_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; coverage-instruments the readers)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
@@ -31,8 +33,25 @@ endif()
 # different optimisation levels agree bit for bit.
 add_compile_options(-ffp-contract=off)
 
+# The `asan` preset: every finding is fatal (-fno-sanitize-recover), so a test that trips one fails.
+if(OREBREAK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+if(OREBREAK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OREBREAK_FUZZ needs clang (libFuzzer): configure with the asan preset")
+  endif()
+  # Coverage instrumentation only where the fuzzers look (src/CMakeLists.txt): the readers and the
+  # analysis they feed; the engine stays uninstrumented so the asan tests run at sanitizer speed only.
+  set(OREBREAK_FUZZ_FLAGS -fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(src)
 add_subdirectory(examples)
+if(OREBREAK_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(OREBREAK_BUILD_TESTS)
   enable_testing()

@@ -38,6 +38,11 @@ target_include_directories(orebreak_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt)
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
+if(OREBREAK_FUZZ)
+  set_source_files_properties(io/config_reader.cpp io/csv.cpp io/psd_csv.cpp io/bond_config.cpp
+    io/specimen_config.cpp io/case_config.cpp io/run_directory.cpp analysis/psd.cpp analysis/score.cpp
+    PROPERTIES COMPILE_OPTIONS "${OREBREAK_FUZZ_FLAGS}")
+endif()
 
 # The command-line front end as a library, so tests can run subcommands in-process.
 add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp)

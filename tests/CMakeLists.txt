@@ -3,8 +3,9 @@ include(GoogleTest)
 # The read-only shared data (seed paper tables) sits beside the repository.
 set(OREBREAK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Directory of the shared reference data")
 
-set(OREBREAK_TEST_TMPDIR "${CMAKE_CURRENT_BINARY_DIR}/tmp")
-file(MAKE_DIRECTORY "${OREBREAK_TEST_TMPDIR}")
+# The test presets point TMPDIR here: tests write fixed-name scratch directories under the temporary
+# directory, and two build trees (release and asan, or two checkouts) testing at once must not share them.
+file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
 
 # One executable per test file; every test is registered explicitly with its label.
 # OREBREAK_SOURCE_DIR lets tests find examples/ and the shared data in place.
@@ -18,10 +19,7 @@ function(orebreak_test name label source)
   target_compile_options(${name} PRIVATE -Wno-missing-field-initializers)
   # Tests run two at a time on two cores: OpenMP threads must sleep, not spin, while they wait, or
   # oversubscribed runs crawl (timing is not what tests measure; benchmarks keep the default policy).
-  # TMPDIR inside the build tree: tests write fixed-name scratch directories under the temporary
-  # directory, and two build trees (release and asan, or two checkouts) testing at once must not share them.
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
-                       ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE;TMPDIR=${OREBREAK_TEST_TMPDIR}"
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -34,7 +34,11 @@ std::vector<Vec3> insert(const Envelope& env, const std::vector<double>& r, Rng&
         Vec3 best = Vec3::Zero();
         double best_overlap = std::numeric_limits<double>::infinity();
         for (int attempt = 0; attempt < 400 && best_overlap > 0.0; ++attempt) {
-            const Vec3 u(rng.uniform(), rng.uniform(), rng.uniform());
+            // One draw per declarator: the evaluation order of constructor arguments is unspecified
+            // (GCC goes right to left, clang left to right) and the packing must not depend on the
+            // compiler. z, y, x is the order GCC used, so specimens built before are unchanged.
+            const double uz = rng.uniform(), uy = rng.uniform(), ux = rng.uniform();
+            const Vec3 u(ux, uy, uz);
             const Vec3 c = env.sample(u, r[k]);
             double worst = 0.0;
             const std::int64_t base = key(c);

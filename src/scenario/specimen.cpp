@@ -63,7 +63,9 @@ Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& 
     // Optional random rotation about the centre (a uniformly random rotation from the seed's stream).
     if (spec.random_rotation) {
         Rng rng(spec.seed ^ 0x5DEECE66Dull);
-        Quat q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+        // One draw per declarator (argument evaluation order is unspecified); z, y, x, w is GCC's order.
+        const double qz = rng.normal(), qy = rng.normal(), qx = rng.normal(), qw = rng.normal();
+        Quat q(qw, qx, qy, qz);
         q.normalize();
         out.rotation = q;
     }

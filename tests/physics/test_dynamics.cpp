@@ -158,9 +158,13 @@ Simulation make_pile(int threads, RollingModel rolling, int n = 3000) {
     for (int k = 0; k < n; ++k) {
         const int ix = k % side, iy = (k / side) % side, iz = k / (side * side);
         const double rad = 0.0005 + 0.001 * u(rng);
-        const Vec3 jitter(0.0002 * u(rng), 0.0002 * u(rng), 0.0002 * u(rng));
+        // One draw per declarator, in the order GCC evaluated the former Vec3(u(rng), ...) arguments
+        // (right to left): argument order is unspecified and clang's differs, which changed the pile.
+        const double jz = u(rng), jy = u(rng), jx = u(rng);
+        const Vec3 jitter(0.0002 * jx, 0.0002 * jy, 0.0002 * jz);
+        const double vy = u(rng), vx = u(rng);
         p.add({.position = Vec3(0.0016 + 0.0032 * ix, 0.0016 + 0.0032 * iy, 0.0016 + 0.0032 * iz) + jitter,
-               .velocity = Vec3(0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5), -0.2),
+               .velocity = Vec3(0.1 * (vx - 0.5), 0.1 * (vy - 0.5), -0.2),
                .radius = rad,
                .density = 2700,
                .material = 0});
