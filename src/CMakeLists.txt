@@ -35,6 +35,7 @@ add_library(orebreak_lib
   io/specimen_config.cpp
   io/case_config.cpp
   io/atomic_file.cpp
+  io/run_directory.cpp
   io/impact_output.cpp
   io/sphere_text.cpp
   io/import_config.cpp
@@ -57,6 +58,11 @@ if(OREBREAK_MPI)
   target_compile_definitions(orebreak_lib PRIVATE OREBREAK_HAVE_MPI)
 endif()
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
+if(OREBREAK_FUZZ)
+  set_source_files_properties(io/config_reader.cpp io/csv.cpp io/psd_csv.cpp io/bond_config.cpp
+    io/specimen_config.cpp io/case_config.cpp io/run_directory.cpp analysis/psd.cpp analysis/score.cpp
+    PROPERTIES COMPILE_OPTIONS "${OREBREAK_FUZZ_FLAGS}")
+endif()
 
 # The command-line front end as a library, so tests can run subcommands in-process.
 add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp

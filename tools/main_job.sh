@@ -8,4 +8,4 @@ cd "$(dirname "$0")/.."
 bash tools/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" --target orebreak
-./build/release/src/orebreak run examples/drop_weight/paper_dwt.toml --out out/paper_dwt "$@"
+./build/release/src/orebreak run examples/drop_weight/paper_dwt.toml --out out/paper_dwt --overwrite "$@"

@@ -77,7 +77,9 @@ DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightS
             sp = *setup.prebuilt;
             if (rep > 0) {
                 Rng rng(static_cast<std::uint64_t>(rep) ^ 0x5DEECE66Dull);
-                Quat q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+                // One draw per statement: the order of arguments' evaluation differs between compilers.
+                const double qz = rng.normal(), qy = rng.normal(), qx = rng.normal(), qw = rng.normal();
+                Quat q(qw, qx, qy, qz);
                 q.normalize();
                 sp.rotation = q;
                 for (auto& x : sp.particles.position) x = q * x;
