@@ -16,13 +16,6 @@ namespace ob {
 
 namespace {
 
-std::string resolve(const std::string& file, const std::string& path) {
-    const std::filesystem::path p = path;
-    if (p.is_absolute()) return p.string();
-    const std::filesystem::path base = std::filesystem::path(file).parent_path();
-    return ((base.empty() ? std::filesystem::path(".") : base) / p).lexically_normal().string();
-}
-
 std::vector<double> energies(ConfigReader& r, std::string_view key, bool required) {
     if (!required && !r.has(key)) {
         r.accept(key);
@@ -70,7 +63,7 @@ CalibrationInput load_calibration(const std::string& file) {
     CalibrationInput in;
     CalibrationSpec& s = in.spec;
     s.file = file;
-    s.base_case = resolve(file, r.string("base_case"));
+    s.base_case = resolve_relative_to(file, r.string("base_case"));
     if (r.has("set"))
         for (const std::string& o : r.strings("set")) {
             check_override(r, "set", o);
@@ -82,7 +75,7 @@ CalibrationInput load_calibration(const std::string& file) {
     if (in.base.scenario != "drop_weight") r.fail("base_case", "must be a drop_weight case, not " + in.base.scenario);
 
     if (r.has("measured_psd_csv")) {
-        s.measured_psd_csv = resolve(file, r.string("measured_psd_csv"));
+        s.measured_psd_csv = resolve_relative_to(file, r.string("measured_psd_csv"));
     } else {
         r.accept("measured_psd_csv");
         if (in.base.measured_psd_csv.empty())

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <filesystem>
 #include <sstream>
 
 namespace ob {
@@ -337,6 +338,13 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
         key += index ? "[" + p + "]" : (key.empty() ? p : "." + p);
     }
     return key;
+}
+
+std::string resolve_relative_to(const std::string& file, const std::string& path) {
+    const std::filesystem::path p = path;
+    if (p.is_absolute()) return p.string();
+    const std::filesystem::path base = std::filesystem::path(file).parent_path();
+    return ((base.empty() ? std::filesystem::path(".") : base) / p).lexically_normal().string();
 }
 
 }  // namespace ob

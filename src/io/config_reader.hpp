@@ -102,4 +102,7 @@ toml::table parse_toml_text(const std::string& text, const std::string& file);
 /// Returns the key in the form messages use ("materials[0].restitution").
 std::string apply_override(toml::table& root, const std::string& assignment);
 
+/// `path` as given in `file`: absolute paths stay, relative ones are taken from the file's directory.
+std::string resolve_relative_to(const std::string& file, const std::string& path);
+
 }  // namespace ob

@@ -10,13 +10,6 @@ namespace ob {
 
 namespace {
 
-std::string resolve(const std::string& file, const std::string& path) {
-    const std::filesystem::path p = path;
-    if (p.is_absolute()) return p.string();
-    const std::filesystem::path base = std::filesystem::path(file).parent_path();
-    return ((base.empty() ? std::filesystem::path(".") : base) / p).lexically_normal().string();
-}
-
 std::string mm(double metres) {
     char b[32];
     std::snprintf(b, sizeof b, "%.6g", metres * 1e3);
@@ -41,8 +34,8 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
     ImportSpec& im = spec.import;
     ImportedSpecimen& sp = im.specimen;
     ConfigReader in = r.table("import");
-    im.spheres_txt = resolve(file, in.string("spheres_txt"));
-    if (in.has("bonds_txt")) im.bonds_txt = resolve(file, in.string("bonds_txt"));
+    im.spheres_txt = resolve_relative_to(file, in.string("spheres_txt"));
+    if (in.has("bonds_txt")) im.bonds_txt = resolve_relative_to(file, in.string("bonds_txt"));
 
     // Types: the case's [[particle_types]] (spheres matched by diameter), or one type of `material`.
     sp.types = read_particle_types(r, names);

@@ -88,6 +88,20 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     EXPECT_NEAR(reps[0]["specimen_mass_kg"].get<double>(), sp["mass_kg"].get<double>(), 1e-12);
     EXPECT_EQ(reps[0]["bonds_formed"], sp["bonds_total"]);
     EXPECT_EQ(reps[1]["bonds_formed"], sp["bonds_total"]);
+    // Two replicates: the per-class spread is reported (mean of the replicates' retained %, sample sd),
+    // the printed table has its +-sd columns, and the plot script is written.
+    const auto& spread = j["tests"][0]["replicate_spread"];
+    EXPECT_EQ(spread["replicates"], 2);
+    ASSERT_EQ(spread["mean_retained_pct"].size(), j["tests"][0]["psd"]["retained_pct"].size());
+    double mean_total = 0.0;
+    for (std::size_t c = 0; c < spread["mean_retained_pct"].size(); ++c) {
+        mean_total += spread["mean_retained_pct"][c].get<double>();
+        EXPECT_GE(spread["sd_retained_pct"][c].get<double>(), 0.0);
+    }
+    EXPECT_NEAR(mean_total, 100.0, 1e-9);
+    EXPECT_EQ(spread["paper_classes_sd_pct"].size(), 8u);
+    EXPECT_NE(out2.str().find("+-sd"), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir / "run" / "psd_plot.gp"));
 }
 
 }  // namespace

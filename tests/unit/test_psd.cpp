@@ -161,3 +161,20 @@ TEST(Psd, FragmentsToPsdConservesSpecimenMass) {
     EXPECT_EQ(psd.fragment_count, frags.fragments.size());
     EXPECT_GT(frags.fragments.size(), 4u);
 }
+
+// Replicate spread: mean and sample standard deviation (n - 1) per class, by hand:
+// rows (10, 90), (20, 80), (30, 70): means 20 and 80, sd = sqrt(((-10)^2 + 0 + 10^2) / 2) = 10 for both.
+TEST(ClassSpread, MeanAndSampleStandardDeviationPerClass) {
+    const std::vector<std::vector<double>> rows = {{10.0, 90.0}, {20.0, 80.0}, {30.0, 70.0}};
+    const ClassSpread s = class_spread(rows);
+    ASSERT_EQ(s.mean.size(), 2u);
+    EXPECT_DOUBLE_EQ(s.mean[0], 20.0);
+    EXPECT_DOUBLE_EQ(s.mean[1], 80.0);
+    EXPECT_NEAR(s.sd[0], 10.0, 1e-12);
+    EXPECT_NEAR(s.sd[1], 10.0, 1e-12);
+    // One replicate: no spread.
+    const ClassSpread one = class_spread(std::vector<std::vector<double>>{{5.0, 95.0}});
+    EXPECT_EQ(one.sd[0], 0.0);
+    EXPECT_THROW(class_spread(std::vector<std::vector<double>>{}), std::invalid_argument);
+    EXPECT_THROW(class_spread(std::vector<std::vector<double>>{{1.0}, {1.0, 2.0}}), std::invalid_argument);
+}
