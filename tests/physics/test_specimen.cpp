@@ -222,7 +222,7 @@ namespace {
 // that fails (here the packing cannot relax in one sweep: exit 3) leaves status.json "failed" and no
 // specimen.json. A small 16 mm cube keeps it fast. Exact contracts, no tolerance.
 TEST(Specimen, OutputDirectoryIsClaimedAndFailuresAreMarked) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_specimen_twice";
+    const auto dir = ob::test::temp_dir("orebreak_specimen_twice");
     std::filesystem::remove_all(dir);
     const std::vector<std::string> small{"--set", "specimen.size_mm=[16,16,16]", "--set",
                                          "specimen.counts={d1=150,d2=90,d3=120}", "--threads", "1"};

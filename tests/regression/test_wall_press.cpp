@@ -78,7 +78,7 @@ TEST(WallPress, PeerCaseShortRunBreaksBondsClosesTheLedgerAndIsThreadIndependent
 }
 
 TEST(WallPress, RunPrintsOneResultLine) {
-    const std::string out = (std::filesystem::temp_directory_path() / "ob_wall_press_result").string();
+    const std::string out = (ob::test::temp_dir("ob_wall_press_result")).string();
     const auto r = test::cli({"run", std::string(OREBREAK_SOURCE_DIR) + "/bench/peer_case/hertz.toml", "--threads",
                               "1", "--out", out, "--set", "wall_press.steps=20"});
     ASSERT_EQ(r.code, 0) << r.err;
@@ -115,7 +115,7 @@ TEST(WallPress, RunPrintsOneResultLine) {
 
 class ImportFiles : public ::testing::Test {
 protected:
-    std::filesystem::path dir = std::filesystem::temp_directory_path() / "ob_import_test";
+    std::filesystem::path dir = ob::test::temp_dir("ob_import_test");
     void SetUp() override { std::filesystem::create_directories(dir); }
     void TearDown() override { std::filesystem::remove_all(dir); }
     void write(const std::string& name, const std::string& text) { std::ofstream(dir / name) << text; }

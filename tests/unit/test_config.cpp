@@ -188,7 +188,7 @@ TEST(Config, ForcedUnstableStepIsANumericalFailure) {
 // input (exit 2, naming the directory and --overwrite) and leaves the first run's files as they were;
 // with --overwrite it runs. status.json records "complete" after the last output.
 TEST(Config, OutputDirectoryOfAPreviousRunIsRefusedWithoutOverwrite) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_twice";
+    const auto dir = ob::test::temp_dir("orebreak_test_twice");
     std::filesystem::remove_all(dir);
     const std::string f = example("chung_ooi/test1_glass.toml");
     ASSERT_EQ(cli({"run", f, "--out", dir.string(), "--set", "impact.time_series=false"}).code, 0);
@@ -216,7 +216,7 @@ TEST(Config, OutputDirectoryOfAPreviousRunIsRefusedWithoutOverwrite) {
 // An I/O error part way through a run (here: impact_series.csv cannot replace a directory of that name)
 // is exit code 4, and the directory is marked failed without a summary.json.
 TEST(Config, IoErrorDuringARunIsMarkedFailed) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_io_failure";
+    const auto dir = ob::test::temp_dir("orebreak_test_io_failure");
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir / "impact_series.csv" / "blocker");
     const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out", dir.string()});

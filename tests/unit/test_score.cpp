@@ -30,7 +30,7 @@ PsdTable parse(const std::string& text, const std::string& name) { return parse_
 
 
 std::string temp_file(const std::string& name, const std::string& text) {
-    const auto dir = std::filesystem::temp_directory_path() / "orebreak_test_score";
+    const auto dir = ob::test::temp_dir("orebreak_test_score");
     std::filesystem::create_directories(dir);
     const auto path = dir / name;
     std::ofstream(path) << text;
