@@ -274,6 +274,8 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                     rep_classes[k].push_back(cls);
                     rep_scores[k].push_back(sc.paper_score);
                 }
+        std::vector<ClassSpread> class_sd;  // per scored test
+        for (std::size_t k = 0; spread && k < scores.size(); ++k) class_sd.push_back(class_spread(rep_classes[k]));
         out << fmt::format("  {:<10}", "sieve mm");
         for (const auto& s : scores)
             out << fmt::format(" {:>10} {:>10}{}", "meas E" + s.label, "sim", spread ? fmt::format(" {:>6}", "+-sd") : "");
@@ -284,7 +286,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             for (std::size_t k = 0; k < scores.size(); ++k) {
                 out << fmt::format(" {:>10.2f} {:>10.2f}", scores[k].paper_classes[c].measured,
                                    scores[k].paper_classes[c].simulated);
-                if (spread) out << fmt::format(" {:>6.2f}", class_spread(rep_classes[k]).sd[c]);
+                if (spread) out << fmt::format(" {:>6.2f}", class_sd[k].sd[c]);
             }
             out << "\n";
         }
@@ -293,7 +295,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             for (double v : rep_scores[k]) sc.push_back({v});
             const ClassSpread ss = class_spread(sc);
             nlohmann::json& rs = summary["tests"][idx[k]]["replicate_spread"];
-            rs["paper_classes_sd_pct"] = class_spread(rep_classes[k]).sd;
+            rs["paper_classes_sd_pct"] = class_sd[k].sd;
             rs["score_paper_classes_mean"] = ss.mean[0];
             rs["score_paper_classes_sd"] = ss.sd[0];
         }
