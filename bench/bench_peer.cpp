@@ -55,14 +55,7 @@ void BM_PeerBlock(benchmark::State& state, const std::string& physics) {
     std::unique_ptr<Simulation> sim;
     {
         BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
-        WallPressSetup setup;
-        setup.press = spec.wall_press;
-        setup.contact = spec.contact;
-        setup.bonded_contact = spec.bonded_contact;
-        setup.dt = *spec.time.dt;
-        setup.gravity = spec.gravity;
-        setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
-        setup.threads = threads;
+        const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
         sim = make_wall_press(std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping),
                               setup);
     }

@@ -66,14 +66,7 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     resolved << resolved_case_table(spec, p.report, p.dt) << "\n";
     write_file_atomic(dir / "config.resolved.toml", resolved.str());
 
-    WallPressSetup setup;
-    setup.press = spec.wall_press;
-    setup.contact = spec.contact;
-    setup.bonded_contact = spec.bonded_contact;
-    setup.dt = p.dt;
-    setup.gravity = spec.gravity;
-    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
-    setup.threads = threads;
+    const WallPressSetup setup = wall_press_setup(spec, p.dt, threads);
     const double top_start = wall_press_top(spec.wall_press, p.specimen.particles);
     const std::size_t bonds = p.specimen.bonds.size();
     std::unique_ptr<Simulation> sim = make_wall_press(std::move(p.specimen), std::move(p.materials), setup);

@@ -107,4 +107,17 @@ inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
     return setup;
 }
 
+/// The wall-press settings taken from the case, with the step `dt` chosen for it.
+inline WallPressSetup wall_press_setup(const CaseSpec& spec, double dt, int threads) {
+    WallPressSetup setup;
+    setup.press = spec.wall_press;
+    setup.contact = spec.contact;
+    setup.bonded_contact = spec.bonded_contact;
+    setup.dt = dt;
+    setup.gravity = spec.gravity;
+    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    setup.threads = threads;
+    return setup;
+}
+
 }  // namespace ob

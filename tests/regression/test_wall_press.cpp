@@ -39,14 +39,7 @@ ShortRun run_peer_case(int threads, std::uint64_t steps) {
                                                 "import.bond.shear_strength_pa=3e4"});
     BuiltSpecimen sp = build_imported_specimen(spec.import.specimen, spec.materials);
     MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    WallPressSetup setup;
-    setup.press = spec.wall_press;
-    setup.contact = spec.contact;
-    setup.bonded_contact = spec.bonded_contact;
-    setup.dt = *spec.time.dt;
-    setup.gravity = spec.gravity;
-    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
-    setup.threads = threads;
+    const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
     const double top = wall_press_top(spec.wall_press, sp.particles);
     auto sim = make_wall_press(std::move(sp), std::move(mt), setup);
     ShortRun r;
