@@ -8,7 +8,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(OREBREAK_BUILD_TESTS "Build the test suite" ON)
 option(OREBREAK_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
-option(OREBREAK_NATIVE "Tune for the build machine (-march=native)" OFF)
+# -march=native lets the four-lane bond batches (core/lanes.hpp) use AVX: ~1.4x on bonded specimens. The
+# numbers do not change (no FMA contraction, see below; a test compares). OFF builds a portable binary.
+option(OREBREAK_NATIVE "Tune for the build machine (-march=native)" ON)
 option(OREBREAK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any finding aborts)" OFF)
 option(OREBREAK_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; coverage-instruments the readers)" OFF)
 
@@ -33,6 +35,9 @@ if(OREBREAK_MPI)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# core/lanes.hpp passes 32-byte vectors between inline functions: the note that their ABI differs without
+# AVX concerns calls across translation units built with different flags, which orebreak never makes.
+add_compile_options(-Wno-psabi)
 if(OREBREAK_NATIVE)
   add_compile_options(-march=native)
 endif()

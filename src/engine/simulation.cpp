@@ -1,6 +1,7 @@
 #include "engine/simulation.hpp"
 
 #include "core/error.hpp"
+#include "core/lanes.hpp"
 #include "core/reduce.hpp"
 #include "integrate/rotation.hpp"
 
@@ -204,12 +205,15 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     const std::size_t n = p.size();
     const std::size_t np = nl.size();
     const std::size_t nb = bs.size();
-    m_pair_force.resize(np);
-    m_pair_torque_i.resize(np);
-    m_pair_torque_j.resize(np);
-    m_pair_overlap.resize(np);
-    m_pair_normal_force.resize(np);
-    m_pair_energy.resize(np);
+    if (m_pair_list_build != nl.builds() || m_pair.size() != np) {
+        // A new list: entries belong to other pairs now. Zero them and evaluate every pair once.
+        m_pair.assign(np, PairResult{});
+        m_pair_overlap.assign(np, 0.0);
+        m_pair_normal_force.assign(np, 0.0);
+        m_pair_energy.assign(np, 0.0);
+        m_pair_active.assign(np, 1);
+        m_pair_list_build = nl.builds();
+    }
     m_pair_dissipation_blocks.resize(blocks_of(np));
     m_bond_dissipation_blocks.resize(blocks_of(nb));
     m_boundary_dissipation_blocks.resize(blocks_of(n));
@@ -222,29 +226,40 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     const Vec3 lo = m_settings.domain_lo;
     const Vec3 hi = m_settings.domain_hi;
 
+    const bool batch_bonds = m_settings.batch_bonds;
     std::size_t worst_pair = np;  // the first pair over the overlap limit, as a serial scan would find
     int failures = 0;
     int flags = 0;
 #pragma omp parallel num_threads(m_settings.threads)
     {
         // Pairs and bonds write disjoint results: no barrier between the two loops.
-#pragma omp for schedule(static) nowait reduction(min : worst_pair)
+        // Dynamic schedules balance the threads (contacts cluster in space); every result goes to the
+        // slot of its pair, bond or block, so which thread computes it does not change any bit.
+#pragma omp for schedule(dynamic) nowait reduction(min : worst_pair)
         for (std::size_t b = 0; b < pair_blocks; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(np, (b + 1) * step_block);
             for (std::size_t k = b * step_block; k < end; ++k) pair_kernel(law, k, dt, diss, worst_pair);
             m_pair_dissipation_blocks[b] = diss;
         }
-#pragma omp for schedule(static) reduction(+ : failures)
+#pragma omp for schedule(dynamic) reduction(+ : failures)
         for (std::size_t b = 0; b < bond_blocks; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(nb, (b + 1) * step_block);
-            for (std::size_t k = b * step_block; k < end; ++k) failures += bond_kernel(k, dt, diss) ? 1 : 0;
+            for (std::size_t k = b * step_block; k < end;) {
+                if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
+                    failures += bond_batch(k, dt);
+                    k += lane_count;
+                } else {
+                    failures += bond_kernel(k, dt, diss) ? 1 : 0;
+                    ++k;
+                }
+            }
             m_bond_dissipation_blocks[b] = diss;
         }
         // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
         // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
-#pragma omp for schedule(static) reduction(| : flags)
+#pragma omp for schedule(dynamic) reduction(| : flags)
         for (std::size_t b = 0; b < particle_blocks; ++b) {
             double diss = 0.0;
             double power = 0.0;
@@ -256,13 +271,14 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
                 Vec3 f = Vec3::Zero();
                 Vec3 t = Vec3::Zero();
                 for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
-                    const std::uint32_t k = nl.j_pairs[s];
-                    f -= m_pair_force[k];
-                    t += m_pair_torque_j[k];
+                    const PairResult& r = m_pair[nl.j_pairs[s]];
+                    f -= r.force;
+                    t += r.torque_j;
                 }
                 for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
-                    f += m_pair_force[k];
-                    t += m_pair_torque_i[k];
+                    const PairResult& r = m_pair[k];
+                    f += r.force;
+                    t += r.torque_i;
                 }
                 if (nb > 0) {
                     for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
@@ -315,19 +331,21 @@ template <class Law>
     // Apart, or suppressed by an intact bond (bond_only policy): no contact, history cleared.
     const bool bond_only = m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0;
     if (dist2 >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
-        nl.history[k] = ContactHistory{};
-        m_pair_force[k].setZero();
-        m_pair_torque_i[k].setZero();
-        m_pair_torque_j[k].setZero();
-        m_pair_overlap[k] = 0.0;
-        m_pair_normal_force[k] = 0.0;
-        m_pair_energy[k] = 0.0;
+        if (m_pair_active[k]) {  // zero once; a pair that stays apart then costs no stores
+            nl.history[k] = ContactHistory{};
+            m_pair[k] = PairResult{};
+            m_pair_overlap[k] = 0.0;
+            m_pair_normal_force[k] = 0.0;
+            m_pair_energy[k] = 0.0;
+            m_pair_active[k] = 0;
+        }
         return;
     }
+    m_pair_active[k] = 1;
     const double dist = std::sqrt(dist2);
     ContactKinematics kin;
     kin.overlap = rsum - dist;
-    kin.normal = d / dist;
+    kin.normal = d * (1.0 / dist);
     kin.lever_i = -(ri - 0.5 * kin.overlap) * kin.normal;
     kin.lever_j = (rj - 0.5 * kin.overlap) * kin.normal;
     kin.angular_velocity_i = p.angular_velocity[i];
@@ -346,9 +364,10 @@ template <class Law>
         kin.rolling_inertia = ii * ij / (ii + ij);
     }
     const ContactResponse r = law.respond(kin, m_materials.pair(p.material[i], p.material[j]), nl.history[k], dt);
-    m_pair_force[k] = r.force;
-    m_pair_torque_i[k] = r.torque_i;
-    m_pair_torque_j[k] = r.torque_j;
+    PairResult& out = m_pair[k];
+    out.force = r.force;
+    out.torque_i = r.torque_i;
+    out.torque_j = r.torque_j;
     m_pair_overlap[k] = kin.overlap;
     m_pair_normal_force[k] = r.normal_force;
     m_pair_energy[k] = r.elastic_energy;
@@ -462,19 +481,17 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     const std::uint32_t i = bs.index_a[k];
     const std::uint32_t j = bs.index_b[k];
     const BondParameters& params = bs.params[k];
-    const Vec3 d = p.position[i] - p.position[j];
-    const double dist = d.norm();
+    const BondMotion<double> m =
+        bond_motion(lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), p.radius[i], p.radius[j],
+                    lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
+                    lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]));
     BondKinematics kin;
-    kin.normal = d / dist;
-    // Contact point: the middle of the gap (or of the overlap) on the line of centres.
-    const double gap = dist - p.radius[i] - p.radius[j];
-    kin.lever_i = -(p.radius[i] + 0.5 * gap) * kin.normal;
-    kin.lever_j = (p.radius[j] + 0.5 * gap) * kin.normal;
-    const Vec3& wi = p.angular_velocity[i];
-    const Vec3& wj = p.angular_velocity[j];
-    kin.relative_velocity = (p.velocity[i] + wi.cross(kin.lever_i)) - (p.velocity[j] + wj.cross(kin.lever_j));
-    kin.relative_angular_velocity = wi - wj;
-    kin.mean_angular_velocity = 0.5 * (wi + wj);
+    kin.normal = vec3_of(m.normal);
+    kin.lever_i = vec3_of(m.lever_i);
+    kin.lever_j = vec3_of(m.lever_j);
+    kin.relative_velocity = vec3_of(m.relative_velocity);
+    kin.relative_angular_velocity = vec3_of(m.relative_angular_velocity);
+    kin.mean_angular_velocity = vec3_of(m.mean_angular_velocity);
     if (params.damping_ratio > 0.0) {  // the damping inputs are read only by damped bonds
         const Vec3& wie = m_angular_velocity_end[i];
         const Vec3& wje = m_angular_velocity_end[j];
@@ -493,6 +510,87 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     m_bond_torque_j[k] = r.torque_j;
     dissipation += r.dissipation_power;
     return r.failure != BondFailure::none;
+}
+
+bool Simulation::bond_batch_applies(std::size_t k) const {
+    const BondStore& bs = m_bonds;
+    bool some_intact = false;
+    for (int l = 0; l < lane_count; ++l) {
+        if (bs.params[k + l].damping_ratio > 0.0) return false;  // damped bonds take the scalar path
+        some_intact = some_intact || bs.intact[k + l];
+    }
+    return some_intact;
+}
+
+// Bonds k .. k+3 at once: the same generic update as bond_kernel (physics/bond/parallel_bond.hpp), one bond
+// per lane, so every result has the bits the scalar kernel gives it. Lanes of broken bonds are computed
+// and discarded.
+[[gnu::flatten]] int Simulation::bond_batch(std::size_t k, double dt) {
+    using T = F64x4;
+    BondStore& bs = m_bonds;
+    const ParticleStore& p = m_particles;
+    std::uint32_t ia[lane_count], ib[lane_count];
+    for (int l = 0; l < lane_count; ++l) {
+        ia[l] = bs.index_a[k + l];
+        ib[l] = bs.index_b[k + l];
+    }
+    auto v3 = [](const std::vector<Vec3>& a, const std::uint32_t* idx) {
+        const Vec3 &a0 = a[idx[0]], &a1 = a[idx[1]], &a2 = a[idx[2]], &a3 = a[idx[3]];
+        return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
+                     T{a0.z(), a1.z(), a2.z(), a3.z()}};
+    };
+    auto v3k = [&](auto get) {
+        const Vec3 &a0 = get(k), &a1 = get(k + 1), &a2 = get(k + 2), &a3 = get(k + 3);
+        return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
+                     T{a0.z(), a1.z(), a2.z(), a3.z()}};
+    };
+    auto sk = [&](auto get) { return T{get(k), get(k + 1), get(k + 2), get(k + 3)}; };
+    const T ri{p.radius[ia[0]], p.radius[ia[1]], p.radius[ia[2]], p.radius[ia[3]]};
+    const T rj{p.radius[ib[0]], p.radius[ib[1]], p.radius[ib[2]], p.radius[ib[3]]};
+    const BondMotion<T> m = bond_motion(v3(p.position, ia), v3(p.position, ib), ri, rj, v3(p.velocity, ia),
+                                        v3(p.velocity, ib), v3(p.angular_velocity, ia), v3(p.angular_velocity, ib));
+    const auto& prm = bs.params;
+    const auto& st = bs.state;
+    BondLanes<T> s{sk([&](std::size_t q) { return st[q].normal_force; }),
+                   v3k([&](std::size_t q) -> const Vec3& { return st[q].shear_force; }),
+                   sk([&](std::size_t q) { return st[q].twisting_moment; }),
+                   v3k([&](std::size_t q) -> const Vec3& { return st[q].bending_moment; }),
+                   v3k([&](std::size_t q) -> const Vec3& { return st[q].normal; })};
+    T sigma, tau;
+    advance_bond(m, sk([&](std::size_t q) { return prm[q].radius; }),
+                 sk([&](std::size_t q) { return prm[q].normal_stiffness; }),
+                 sk([&](std::size_t q) { return prm[q].shear_stiffness; }), dt, s, sigma, tau);
+    const V3<T> f = s.normal_force * m.normal + s.shear_force;
+    const V3<T> mt = s.twisting_moment * m.normal + s.bending_moment;
+    V3<T> ti, tj;
+    bond_torques(m, f, mt, ti, tj);
+    int failures = 0;
+    for (int l = 0; l < lane_count; ++l) {
+        const std::size_t q = k + l;
+        m_bond_failed[q] = BondFailure::none;
+        if (!bs.intact[q]) continue;  // results were zeroed when it broke
+        BondState& out = bs.state[q];
+        out.normal_force = s.normal_force[l];
+        out.shear_force = Vec3(s.shear_force.x[l], s.shear_force.y[l], s.shear_force.z[l]);
+        out.twisting_moment = s.twisting_moment[l];
+        out.bending_moment = Vec3(s.bending_moment.x[l], s.bending_moment.y[l], s.bending_moment.z[l]);
+        out.normal = Vec3(s.normal.x[l], s.normal.y[l], s.normal.z[l]);
+        m_bond_sigma[q] = sigma[l];
+        m_bond_tau[q] = tau[l];
+        const BondFailure mode = ParallelBond::failure_mode(prm[q], sigma[l], tau[l]);
+        m_bond_failed[q] = mode;
+        if (mode != BondFailure::none) {
+            ++failures;
+            m_bond_force[q].setZero();
+            m_bond_torque_i[q].setZero();
+            m_bond_torque_j[q].setZero();
+            continue;
+        }
+        m_bond_force[q] = Vec3(f.x[l], f.y[l], f.z[l]);
+        m_bond_torque_i[q] = Vec3(ti.x[l], ti.y[l], ti.z[l]);
+        m_bond_torque_j[q] = Vec3(tj.x[l], tj.y[l], tj.z[l]);
+    }
+    return failures;
 }
 
 void Simulation::process_bond_breaks(double dt) {

@@ -49,6 +49,9 @@ struct SimulationSettings {
     /// Cundall's non-viscous local damping alpha in [0, 1): F_i -= alpha |F_i| sign(v_i) per component
     /// (quasi-static relaxation only; 0 for dynamics).
     double local_damping = 0.0;
+    /// Evaluate undamped bonds four at a time (SIMD lanes). The results are bit for bit those of the
+    /// one-at-a-time kernel (a test compares the two); off only for that test.
+    bool batch_bonds = true;
 };
 
 /// A constant external force and torque on one particle (N, N m).
@@ -124,7 +127,8 @@ public:
     /// Per-pair results of the last force evaluation, indexed like neighbors().
     const std::vector<double>& pair_overlap() const { return m_pair_overlap; }
     const std::vector<double>& pair_normal_force() const { return m_pair_normal_force; }
-    const std::vector<Vec3>& pair_force() const { return m_pair_force; }
+    /// Force on particle pair_i[k] from pair k (N).
+    const Vec3& pair_force(std::size_t k) const { return m_pair[k].force; }
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
     const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
     const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
@@ -149,6 +153,10 @@ private:
                          double& power);
     /// Evaluates bond k; true if it fails in this step.
     bool bond_kernel(std::size_t k, double dt, double& dissipation);
+    /// Whether bonds k .. k+lane_count-1 can be evaluated as one batch (undamped, some intact).
+    bool bond_batch_applies(std::size_t k) const;
+    /// Evaluates bonds k .. k+lane_count-1 at once (the same bits as bond_kernel); returns the failures.
+    int bond_batch(std::size_t k, double dt);
     void process_bond_breaks(double dt);
     void apply_local_damping();
     void kick_particles();
@@ -165,10 +173,18 @@ private:
     double m_time = 0.0;
     std::uint64_t m_steps = 0;
 
-    // Per-pair results (same indexing as the neighbour list).
-    std::vector<Vec3> m_pair_force;
-    std::vector<Vec3> m_pair_torque_i;
-    std::vector<Vec3> m_pair_torque_j;
+    // Per-pair results (same indexing as the neighbour list). Force and torques sit together because the
+    // per-particle sum reads them together.
+    struct PairResult {
+        Vec3 force = Vec3::Zero();     ///< on i (N)
+        Vec3 torque_i = Vec3::Zero();  ///< N m
+        Vec3 torque_j = Vec3::Zero();
+    };
+    std::vector<PairResult> m_pair;
+    // 1 while pair k's results or history may be non-zero; a separated pair whose entry is 0 is skipped
+    // (its zeros are already stored). Set for every pair after a neighbour-list build.
+    std::vector<std::uint8_t> m_pair_active;
+    std::size_t m_pair_list_build = 0;  // VerletList::builds() the pair arrays were sized for
     std::vector<double> m_pair_overlap;
     std::vector<double> m_pair_normal_force;
     std::vector<double> m_pair_energy;

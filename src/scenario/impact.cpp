@@ -149,7 +149,7 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
             const auto& nl = sim.neighbors();
             for (std::size_t k = 0; k < nl.size(); ++k) {
                 out.normal_force = sim.pair_normal_force()[k];
-                f = sim.pair_force()[k];
+                f = sim.pair_force(k);
                 if (nl.pair_i[k] != p.index_of(0)) f = -f;
             }
         }

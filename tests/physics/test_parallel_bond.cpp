@@ -494,7 +494,7 @@ namespace {
 
 // Determinism with bonds and breaks: a random bonded block (a few thousand bonds) crushed by a moving
 // wall gives bit-identical trajectories and the same break log on 1 and 2 threads.
-Simulation crushed_block(int threads) {
+Simulation crushed_block(int threads, bool batch_bonds = true) {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
     ParticleStore p;
@@ -514,6 +514,7 @@ Simulation crushed_block(int threads) {
     const BondStore b = form_bonds(p, rules, threads);
     SimulationSettings s;
     s.threads = threads;
+    s.batch_bonds = batch_bonds;
     s.gravity = Vec3(0, 0, -9.81);
     const BondStepLimits lim = bond_time_step_limits(p, b);
     s.dt = 0.3 * std::min(lim.translational, lim.rotational);
@@ -535,6 +536,40 @@ TEST(ParallelBond, OneAndTwoThreadsAreBitIdenticalWithBreaks) {
     for (std::size_t k = 0; k < a.bonds().breaks.size(); ++k) {
         EXPECT_EQ(a.bonds().breaks[k].bond, b.bonds().breaks[k].bond);
         EXPECT_EQ(a.bonds().breaks[k].step, b.bonds().breaks[k].step);
+    }
+    const auto& pa = a.particles().position;
+    const auto& pb = b.particles().position;
+    EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3)), 0);
+    const auto& wa = a.particles().angular_velocity;
+    const auto& wb = b.particles().angular_velocity;
+    EXPECT_EQ(std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(Vec3)), 0);
+}
+
+// The engine evaluates undamped bonds four at a time (SIMD lanes, core/lanes.hpp) with the same generic
+// update as the one-bond law. Reference: the one-at-a-time kernel. Tolerance: none, every bit of every
+// bond state, stress, break and particle state must agree (the lanes run the same IEEE operations).
+TEST(ParallelBond, FourBondBatchesAreBitIdenticalToOneAtATime) {
+    Simulation a = crushed_block(1, true);
+    Simulation b = crushed_block(1, false);
+    a.run_steps(1500);
+    b.run_steps(1500);
+    ASSERT_GT(a.bonds().breaks.size(), 20u);  // broken lanes inside batches are exercised too
+    ASSERT_EQ(a.bonds().breaks.size(), b.bonds().breaks.size());
+    for (std::size_t k = 0; k < a.bonds().breaks.size(); ++k) {
+        EXPECT_EQ(a.bonds().breaks[k].bond, b.bonds().breaks[k].bond);
+        EXPECT_EQ(a.bonds().breaks[k].step, b.bonds().breaks[k].step);
+        EXPECT_EQ(a.bonds().breaks[k].mode, b.bonds().breaks[k].mode);
+        EXPECT_EQ(a.bonds().breaks[k].tensile_stress, b.bonds().breaks[k].tensile_stress);
+    }
+    const auto& sa = a.bonds().state;
+    const auto& sb = b.bonds().state;
+    for (std::size_t k = 0; k < sa.size(); ++k) {
+        ASSERT_EQ(sa[k].normal_force, sb[k].normal_force) << "bond " << k;
+        ASSERT_EQ(sa[k].twisting_moment, sb[k].twisting_moment) << "bond " << k;
+        ASSERT_EQ(sa[k].shear_force, sb[k].shear_force) << "bond " << k;
+        ASSERT_EQ(sa[k].bending_moment, sb[k].bending_moment) << "bond " << k;
+        ASSERT_EQ(a.bond_tensile_stress()[k], b.bond_tensile_stress()[k]) << "bond " << k;
+        ASSERT_EQ(a.bond_force()[k], b.bond_force()[k]) << "bond " << k;
     }
     const auto& pa = a.particles().position;
     const auto& pb = b.particles().position;

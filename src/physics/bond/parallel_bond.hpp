@@ -24,6 +24,8 @@
 // Optional viscous bond damping (off by default, ratio beta_b of critical per degree of freedom):
 //   F_d = -2 beta_b sqrt(m* k) v   with k = S_n A, S_t A, and for the moments I* with S_t J, S_n I.
 // History owned per bond: F_n, F_t, M_n, M_t and the previous normal.
+#include "core/lanes.hpp"
+#include "core/trig.hpp"
 #include "core/types.hpp"
 
 #include <cmath>
@@ -84,7 +86,7 @@ inline Vec3 rotate_between(const Vec3& v, const Vec3& a, const Vec3& b) {
     const double s = axis.norm();
     const double c = a.dot(b);
     if (s < 1e-300) return c > 0.0 ? v : Vec3(-v);  // parallel: nothing to do; antiparallel cannot happen per step
-    const Vec3 k = axis / s;
+    const Vec3 k = axis * (1.0 / s);
     // Rodrigues: v cos + (k x v) sin + k (k.v)(1 - cos)
     return v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
 }
@@ -102,31 +104,149 @@ inline void rotate_between(Vec3& u, Vec3& v, const Vec3& a, const Vec3& b) {
         }
         return;
     }
-    const Vec3 k = axis / s;
+    const Vec3 k = axis * (1.0 / s);
     u = u * c + k.cross(u) * s + k * (k.dot(u) * (1.0 - c));
     v = v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
 }
 
 /// Rotates u and v in place about unit axis k by angle phi (as rotate_about for each, one sine and cosine).
 inline void rotate_about(Vec3& u, Vec3& v, const Vec3& k, double phi) {
-    const double c = std::cos(phi);
-    const double s = std::sin(phi);
+    double s = 0.0, c = 1.0;
+    sin_cos(phi, s, c);
     u = u * c + k.cross(u) * s + k * (k.dot(u) * (1.0 - c));
     v = v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
 }
 
 /// Rotates v about unit axis k by angle phi.
 inline Vec3 rotate_about(const Vec3& v, const Vec3& k, double phi) {
-    const double c = std::cos(phi);
-    const double s = std::sin(phi);
+    double s = 0.0, c = 1.0;
+    sin_cos(phi, s, c);
     return v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
+}
+
+// --- The bond update written once for any lane type T (double, or F64x4 for four bonds at a time) --------
+// Branches are selects (core/lanes.hpp), so a bond gives the same bits alone or in a batch of four.
+
+template <class T>
+inline V3<T> lanes_of(const Vec3& v) {
+    return {v.x(), v.y(), v.z()};
+}
+inline Vec3 vec3_of(const V3<double>& v) { return {v.x, v.y, v.z}; }
+
+/// A bond's history in lanes (BondState's fields).
+template <class T>
+struct BondLanes {
+    T normal_force;
+    V3<T> shear_force;
+    T twisting_moment;
+    V3<T> bending_moment;
+    V3<T> normal;
+};
+
+/// Relative motion at the bond from the two spheres' states (the kinematics of BondKinematics).
+template <class T>
+struct BondMotion {
+    V3<T> normal, lever_i, lever_j, relative_velocity, relative_angular_velocity, mean_angular_velocity;
+};
+
+/// Kinematics of a bond between spheres i and j: n from j to i, contact point in the middle of the gap (or
+/// of the overlap) on the line of centres, contact-point relative velocity of i minus j.
+template <class T>
+inline BondMotion<T> bond_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, const V3<T>& vi, const V3<T>& vj,
+                                 const V3<T>& wi, const V3<T>& wj) {
+    BondMotion<T> m;
+    const V3<T> d = xi - xj;
+    const T dist = lane_sqrt(dot(d, d));
+    m.normal = d * (1.0 / dist);
+    const T gap = dist - ri - rj;
+    m.lever_i = -(ri + 0.5 * gap) * m.normal;
+    m.lever_j = (rj + 0.5 * gap) * m.normal;
+    m.relative_velocity = (vi + cross(wi, m.lever_i)) - (vj + cross(wj, m.lever_j));
+    m.relative_angular_velocity = wi - wj;
+    m.mean_angular_velocity = 0.5 * (wi + wj);
+    return m;
+}
+
+/// Stresses (Eqs. 3-4 with the corrected bending term). With q = 1 / (A R_B): 1/A = q R_B, R_B/I = 4 q,
+/// R_B/J = 2 q (one division instead of four).
+template <class T>
+inline void bond_stresses(T radius, const BondLanes<T>& s, T& sigma, T& tau) {
+    const T area = pi * radius * radius;
+    const T q = 1.0 / (area * radius);
+    const T inv_area = q * radius;
+    sigma = -s.normal_force * inv_area + lane_sqrt(dot(s.bending_moment, s.bending_moment)) * (4.0 * q);
+    tau = lane_sqrt(dot(s.shear_force, s.shear_force)) * inv_area + lane_abs(s.twisting_moment) * (2.0 * q);
+}
+
+/// Carries the in-plane history into the current frame (the minimal rotation from last step's normal to
+/// this one, then the pair's mean spin about n), adds this step's increments, and evaluates the stresses.
+template <class T>
+inline void advance_bond(const BondMotion<T>& k, T radius, T normal_stiffness, T shear_stiffness, double dt,
+                         BondLanes<T>& s, T& sigma, T& tau) {
+    const V3<T>& n = k.normal;
+    const auto has_previous = dot(s.normal, s.normal) > 0.0;  // no rotation at the first update
+    {
+        V3<T> u = s.shear_force, v = s.bending_moment;
+        // Minimal rotation taking the previous normal a to n (Rodrigues about a x n); parallel: none.
+        const V3<T>& a = s.normal;
+        const V3<T> axis = cross(a, n);
+        const T sn = lane_sqrt(dot(axis, axis));
+        const T cs = dot(a, n);
+        const V3<T> ax = axis * (1.0 / sn);  // not finite where sn = 0: that side is discarded below
+        const V3<T> u_rot = u * cs + cross(ax, u) * sn + ax * (dot(ax, u) * (1.0 - cs));
+        const V3<T> v_rot = v * cs + cross(ax, v) * sn + ax * (dot(ax, v) * (1.0 - cs));
+        const auto parallel = sn < 1e-300;
+        const auto same_sense = cs > 0.0;
+        u = sel(parallel, sel(same_sense, u, -u), u_rot);
+        v = sel(parallel, sel(same_sense, v, -v), v_rot);
+        // Spin about n by the pair's mean angular velocity.
+        const T spin = dot(k.mean_angular_velocity, n) * dt;
+        T ss, cc;
+        sin_cos(spin, ss, cc);
+        const V3<T> u_spun = u * cc + cross(n, u) * ss + n * (dot(n, u) * (1.0 - cc));
+        const V3<T> v_spun = v * cc + cross(n, v) * ss + n * (dot(n, v) * (1.0 - cc));
+        const auto spinning = spin != 0.0;
+        u = sel(spinning, u_spun, u);
+        v = sel(spinning, v_spun, v);
+        u = u - dot(u, n) * n;
+        v = v - dot(v, n) * n;
+        s.shear_force = sel(has_previous, u, s.shear_force);
+        s.bending_moment = sel(has_previous, v, s.bending_moment);
+    }
+    s.normal = n;
+
+    const T area = pi * radius * radius;
+    const T inertia = 0.25 * pi * radius * radius * radius * radius;
+    const T polar = 0.5 * pi * radius * radius * radius * radius;
+    const T v_n = dot(k.relative_velocity, n);
+    const V3<T> v_t = k.relative_velocity - v_n * n;
+    const T w_n = dot(k.relative_angular_velocity, n);
+    const V3<T> w_t = k.relative_angular_velocity - w_n * n;
+    s.normal_force = s.normal_force - v_n * normal_stiffness * area * dt;
+    s.shear_force = s.shear_force - v_t * (shear_stiffness * area * dt);
+    s.twisting_moment = s.twisting_moment - w_n * shear_stiffness * polar * dt;
+    s.bending_moment = s.bending_moment - w_t * (normal_stiffness * inertia * dt);
+    bond_stresses(radius, s, sigma, tau);
+}
+
+/// Torques on i and j about their centres from the bond's total force f and moment m on i.
+template <class T>
+inline void bond_torques(const BondMotion<T>& k, const V3<T>& f, const V3<T>& m, V3<T>& torque_i, V3<T>& torque_j) {
+    const V3<T> f_t = f - dot(f, k.normal) * k.normal;
+    torque_i = m + cross(k.lever_i, f_t);
+    torque_j = -m + cross(k.lever_j, -f_t);
+}
+
+template <class T>
+inline BondLanes<T> bond_lanes(const BondState& s) {
+    return {s.normal_force, lanes_of<T>(s.shear_force), s.twisting_moment, lanes_of<T>(s.bending_moment),
+            lanes_of<T>(s.normal)};
 }
 
 struct ParallelBond {
     /// Stresses of a bond state (Eqs. 3-4 with the corrected bending term).
     static void stresses(const BondParameters& p, const BondState& s, double& sigma, double& tau) {
-        sigma = -s.normal_force / p.area() + s.bending_moment.norm() * p.radius / p.bending_inertia();
-        tau = s.shear_force.norm() / p.area() + std::abs(s.twisting_moment) * p.radius / p.polar_inertia();
+        bond_stresses(p.radius, bond_lanes<double>(s), sigma, tau);
     }
 
     static double strain_energy(const BondParameters& p, const BondState& s) {
@@ -138,45 +258,43 @@ struct ParallelBond {
                       s.twisting_moment * s.twisting_moment / ktw + s.bending_moment.squaredNorm() / kb);
     }
 
+    /// Failure mode of a bond at stresses (sigma, tau): the criterion exceeded by the larger ratio
+    /// (tension on a tie), none if neither is reached.
+    static BondFailure failure_mode(const BondParameters& p, double sigma, double tau) {
+        if (!(sigma >= p.tensile_strength || tau >= p.shear_strength)) return BondFailure::none;
+        return sigma / p.tensile_strength >= tau / p.shear_strength ? BondFailure::tension : BondFailure::shear;
+    }
+
     /// Advances the bond by dt and evaluates it. If it fails the response carries the failure and zero
     /// force: a bond that breaks in this step transmits nothing from this step on.
     BondResponse respond(const BondKinematics& k, const BondParameters& p, BondState& s, double dt) const {
         BondResponse out;
-        const Vec3& n = k.normal;
-        // Carry the in-plane history into the current frame.
-        if (s.normal.squaredNorm() > 0.0) {
-            rotate_between(s.shear_force, s.bending_moment, s.normal, n);
-            const double spin = k.mean_angular_velocity.dot(n) * dt;
-            if (spin != 0.0) rotate_about(s.shear_force, s.bending_moment, n, spin);
-            s.shear_force -= s.shear_force.dot(n) * n;
-            s.bending_moment -= s.bending_moment.dot(n) * n;
-        }
-        s.normal = n;
-
-        const double area = p.area();
-        const double inertia = p.bending_inertia();
-        const double polar = p.polar_inertia();
-        const double v_n = k.relative_velocity.dot(n);
-        const Vec3 v_t = k.relative_velocity - v_n * n;
-        const double w_n = k.relative_angular_velocity.dot(n);
-        const Vec3 w_t = k.relative_angular_velocity - w_n * n;
-        s.normal_force -= v_n * p.normal_stiffness * area * dt;
-        s.shear_force -= v_t * (p.shear_stiffness * area * dt);
-        s.twisting_moment -= w_n * p.shear_stiffness * polar * dt;
-        s.bending_moment -= w_t * (p.normal_stiffness * inertia * dt);
-
-        stresses(p, s, out.tensile_stress, out.shear_stress);
-        const double r_sigma = out.tensile_stress / p.tensile_strength;
-        const double r_tau = out.shear_stress / p.shear_strength;
-        if (r_sigma >= 1.0 || r_tau >= 1.0) {
-            out.failure = r_sigma >= r_tau ? BondFailure::tension : BondFailure::shear;
+        BondMotion<double> m{lanes_of<double>(k.normal),
+                             lanes_of<double>(k.lever_i),
+                             lanes_of<double>(k.lever_j),
+                             lanes_of<double>(k.relative_velocity),
+                             lanes_of<double>(k.relative_angular_velocity),
+                             lanes_of<double>(k.mean_angular_velocity)};
+        BondLanes<double> st = bond_lanes<double>(s);
+        advance_bond(m, p.radius, p.normal_stiffness, p.shear_stiffness, dt, st, out.tensile_stress,
+                     out.shear_stress);
+        s = {st.normal_force, vec3_of(st.shear_force), st.twisting_moment, vec3_of(st.bending_moment),
+             vec3_of(st.normal)};
+        out.failure = failure_mode(p, out.tensile_stress, out.shear_stress);
+        if (out.failure != BondFailure::none) {
             out.elastic_energy = strain_energy(p, s);  // released by the break
             return out;
         }
 
-        Vec3 f = s.normal_force * n + s.shear_force;
-        Vec3 m = s.twisting_moment * n + s.bending_moment;
+        V3<double> fl = st.normal_force * m.normal + st.shear_force;
+        V3<double> ml = st.twisting_moment * m.normal + st.bending_moment;
         if (p.damping_ratio > 0.0) {
+            const Vec3& n = k.normal;
+            Vec3 f = vec3_of(fl);
+            Vec3 mt = vec3_of(ml);
+            const double area = p.area();
+            const double inertia = p.bending_inertia();
+            const double polar = p.polar_inertia();
             const double b = 2.0 * p.damping_ratio;
             const double vd_n = k.damping_velocity.dot(n);
             const Vec3 vd_t = k.damping_velocity - vd_n * n;
@@ -189,13 +307,16 @@ struct ParallelBond {
             const Vec3 fd = -cn * vd_n * n - ct * vd_t;
             const Vec3 md = -ctw * wd_n * n - cb * wd_t;
             f += fd;
-            m += md;
+            mt += md;
             out.dissipation_power = -fd.dot(k.damping_velocity) - md.dot(k.damping_angular_velocity);
+            fl = lanes_of<double>(f);
+            ml = lanes_of<double>(mt);
         }
-        const Vec3 f_t = f - f.dot(n) * n;
-        out.force = f;
-        out.torque_i = m + k.lever_i.cross(f_t);
-        out.torque_j = -m + k.lever_j.cross(-f_t);
+        V3<double> ti, tj;
+        bond_torques(m, fl, ml, ti, tj);
+        out.force = vec3_of(fl);
+        out.torque_i = vec3_of(ti);
+        out.torque_j = vec3_of(tj);
         out.elastic_energy = strain_energy(p, s);
         return out;
     }
