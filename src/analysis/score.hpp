@@ -8,6 +8,13 @@
 // this is 1.96, 3.31 and 1.66 at 0.10, 0.25 and 1.00 kWh/t.
 // All-classes score: the same mean over every class of the measured table (its sieves and its pan),
 // available only when the simulated table has every measured sieve.
+// Passing score: the mean over the measured table's sieves D_m of |simulated P(D_m) - measured P(D_m)|,
+// P(D_m) the cumulative % passing D_m = the sum of the retained % of every finer class and the pan
+// (percentage points; also only with every measured sieve). It is the L1 distance of the two cumulative
+// curves on the sieve series (a discrete Wasserstein distance in sieve steps): mass moved between two
+// adjacent classes counts once, not twice, and a fine sieve sums the many small fragments, so for a
+// chaotic breakage it varies more smoothly with the parameters than the class differences
+// (docs/calibration.md, "Noise"). Not the paper's measure: an option of `orebreak calibrate`.
 //
 // Lumping a table onto a coarser series S_0 > ... > S_{K-1} (each S_k one of the table's sieves): class k
 // holds the table's classes with aperture a, S_k <= a < S_{k-1} (k = 0: a >= S_0), the last class holds
@@ -66,6 +73,7 @@ struct EnergyScore {
     std::vector<ClassComparison> paper_classes;  ///< the 8 classes, coarse to fine
     double paper_score = 0.0;                    ///< percentage points
     std::optional<double> all_classes_score;     ///< percentage points; nullopt when not available
+    std::optional<double> passing_score;         ///< percentage points; nullopt when not available
     std::size_t measured_classes = 0;            ///< classes of the measured table (sieves + pan)
     std::vector<double> simulated_lacks;         ///< measured sieves (m) the simulated table lacks
 };

@@ -61,6 +61,7 @@ TEST(Score, PaperTable6AgainstTable2) {
         EXPECT_NEAR(s[k].paper_classes[7].measured, finer[k], 1e-12);
         EXPECT_EQ(s[k].paper_classes[7].aperture, 0.0);
         EXPECT_FALSE(s[k].all_classes_score);  // Table 6 has only the 8 classes
+        EXPECT_FALSE(s[k].passing_score);
         EXPECT_EQ(s[k].measured_classes, 16u);
         EXPECT_EQ(s[k].simulated_lacks.size(), 8u);
     }
@@ -74,6 +75,8 @@ TEST(Score, AgainstItself) {
         EXPECT_EQ(e.paper_score, 0.0);
         ASSERT_TRUE(e.all_classes_score);
         EXPECT_EQ(*e.all_classes_score, 0.0);
+        ASSERT_TRUE(e.passing_score);
+        EXPECT_EQ(*e.passing_score, 0.0);
     }
 }
 
@@ -90,6 +93,34 @@ TEST(Score, AllClassesWhenAvailable) {
     }
     for (const EnergyScore& e : score_psd(measured, sim)) {
         EXPECT_NEAR(e.paper_score, 0.0, 1e-12);
+        ASSERT_TRUE(e.all_classes_score);
+        EXPECT_NEAR(*e.all_classes_score, 1.0 / 16, 1e-12);
+    }
+}
+
+// Passing score by hand: moving 0.5 percentage points from the pan to the 3.35 mm class (retained on 3.35,
+// i.e. 3.35-4.75 mm) lowers the % passing 3.35, 2.36, ..., 0.30 mm (8 sieves) by 0.5 and leaves the 7
+// coarser ones: 8 * 0.5 / 15. Moving them to the 37.5 mm class lowers the % passing every sieve: 15 * 0.5 / 15,
+// while the class differences are the same 1/16 both times. Reference: the definition (score.hpp); exact up
+// to rounding.
+TEST(Score, PassingScoreByHand) {
+    const PsdTable measured = read_psd_csv(measured_csv);
+    PsdTable near = measured, far = measured;
+    for (PsdSeries& s : near.series) {
+        s.retained_pct[7] += 0.5;   // 3.35 mm
+        s.retained_pct[15] -= 0.5;  // pan
+    }
+    for (PsdSeries& s : far.series) {
+        s.retained_pct[0] += 0.5;   // 37.5 mm
+        s.retained_pct[15] -= 0.5;  // pan
+    }
+    for (const EnergyScore& e : score_psd(measured, near)) {
+        ASSERT_TRUE(e.passing_score);
+        EXPECT_NEAR(*e.passing_score, 8 * 0.5 / 15, 1e-12);
+    }
+    for (const EnergyScore& e : score_psd(measured, far)) {
+        ASSERT_TRUE(e.passing_score);
+        EXPECT_NEAR(*e.passing_score, 15 * 0.5 / 15, 1e-12);
         ASSERT_TRUE(e.all_classes_score);
         EXPECT_NEAR(*e.all_classes_score, 1.0 / 16, 1e-12);
     }
