@@ -85,6 +85,8 @@ struct Driver {
         r.score.assign(n, std::nullopt);
         r.largest.assign(n, std::nullopt);
         r.t10.assign(n, std::nullopt);
+        const bool passing = spec.objective == ObjectiveScore::passing_score;
+        if (passing) r.passing.assign(n, std::nullopt);
         if (!po.ok) {
             r.status = "failed: " + po.message;
             r.objective = spec.failure_penalty * weight_sum();
@@ -95,9 +97,12 @@ struct Driver {
             r.score[energies[k]] = eo.score;
             r.largest[energies[k]] = eo.pooled.largest_size;
             r.t10[energies[k]] = eo.t10;
+            if (passing) r.passing[energies[k]] = eo.passing_score;
         }
+        // Both scores exist at every fit energy: the config layer checked the energies and the sieves.
+        const auto& terms = passing ? r.passing : r.score;
         r.objective = 0.0;
-        for (std::size_t k = 0; k < plan.fit.size(); ++k) r.objective += spec.weights[k] * r.score[plan.fit[k]].value_or(0.0);
+        for (std::size_t k = 0; k < plan.fit.size(); ++k) r.objective += spec.weights[k] * terms[plan.fit[k]].value_or(0.0);
         return r;
     }
 
@@ -240,17 +245,25 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
         std::vector<double> u0;
         for (const CalibrationParameter& p : spec.parameters) u0.push_back(to_unit(p, p.start));
         double computing = 0.0;  // wall seconds spent computing (not replaying) in this session
+        std::string stage = "optimise";
         const auto objective = [&](const std::vector<double>& u) -> std::optional<double> {
             std::vector<double> values;
             for (std::size_t k = 0; k < u.size(); ++k) values.push_back(from_unit(spec.parameters[k], u[k]));
             const Driver::Request rq = request(values);
-            if (!history.find("optimise", join_overrides(rq.overrides))) {
+            const std::string key = join_overrides(rq.overrides);
+            if (stage == "polish")
+                if (const EvaluationRecord* r = history.find("optimise", key)) {
+                    d.log(fmt::format("  [polish] the point of evaluation {} (first optimiser): objective {:.4f}",
+                                      r->evaluation, r->objective));
+                    return r->objective;
+                }
+            if (!history.find(stage, key)) {
                 // Rank 0's clock decides, so every rank stops at the same evaluation.
                 const bool over = spec.optimise.max_wall_time > 0.0 && computing >= spec.optimise.max_wall_time;
                 if (exec.broadcast(over ? "1" : "0") == "1") return std::nullopt;
             }
             const auto t0 = std::chrono::steady_clock::now();
-            EvaluationRecord r = d.evaluate({rq}, "optimise", d.plan.fit).front();
+            EvaluationRecord r = d.evaluate({rq}, stage, d.plan.fit).front();
             computing += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             stage2.push_back(r);
             return r.objective;
@@ -258,6 +271,18 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
         const OptimiserOutcome oo = minimise(spec.optimise, u0, objective);
         out.stop_reason = oo.stop_reason;
         out.optimiser_calls = oo.calls;
+        if (spec.optimise.polish && oo.stop_reason != "wall-time budget reached" && !oo.u.empty()) {
+            OptimiseSpec local = spec.optimise;
+            local.algorithm = *spec.optimise.polish;
+            local.max_evaluations = spec.optimise.polish_max_evaluations;
+            local.initial_step = spec.optimise.polish_initial_step;
+            d.log(fmt::format("stage 2, polish: {} from the best point, at most {} evaluations",
+                              optimiser_name(local.algorithm), local.max_evaluations));
+            stage = "polish";
+            const OptimiserOutcome po = minimise(local, oo.u, objective);
+            out.polish_stop_reason = po.stop_reason;
+            out.polish_calls = po.calls;
+        }
     }
 
     // The best point: lowest objective of stage 2 (first one on ties), else stage 1's chosen candidate.

@@ -4,8 +4,13 @@
 // gridded points), then the best point at every energy (fit and hold-out). docs/calibration.md.
 //
 // Objective of a point: J = sum_e w_e S_e over the fit energies, S_e the paper score (mean |sim % - meas %|
-// over the 8 classes, analysis/score.hpp) of the pooled replicates at energy e. A point that fails
-// numerically gets J = failure_penalty * sum_e w_e (the optimiser then steers away from it).
+// over the 8 classes, analysis/score.hpp) of the pooled replicates at energy e, or with objective =
+// "passing_score" the passing score (mean |sim - meas| of the % passing each measured sieve). A point that
+// fails numerically gets J = failure_penalty * sum_e w_e (the optimiser then steers away from it).
+//
+// With optimise.polish, a second (local) NLopt run starts from the first one's best point: global, then
+// local. Its evaluations are recorded as stage "polish"; a point the first run already evaluated is taken
+// from the history, not recomputed.
 //
 // Every evaluation is recorded in a History. A History read back from an earlier run is a cache keyed by
 // (stage, the point's overrides): evaluations found there are replayed without recomputing, and since
@@ -26,11 +31,13 @@ namespace ob {
 
 struct EvaluationRecord {
     int evaluation = 0;     ///< 1-based, in the order evaluations were first computed
-    std::string stage;      ///< "screening", "optimise", "sweep" or "final"
+    std::string stage;      ///< "screening", "optimise", "polish", "sweep" or "final"
     std::string candidate;  ///< the screening candidate (stage 1's name, or the one stage 2 builds on)
     std::vector<double> parameters;  ///< values of CalibrationSpec::parameters (empty in screening)
     /// Per energy of `CalibrationPlan::energies`: paper score (pp), largest fragment (m), t10 (%).
     std::vector<std::optional<double>> score, largest, t10;
+    /// Per energy: the passing score (pp); recorded (and in history.csv) only with objective = passing_score.
+    std::vector<std::optional<double>> passing;
     double objective = 0.0;
     double wall_seconds = 0.0;  ///< summed over the evaluation's jobs
     std::string status = "ok";  ///< "ok" or "failed: <why>"
@@ -68,8 +75,10 @@ struct CalibrationOutcome {
     std::vector<bool> kept;
     std::optional<std::size_t> chosen;  ///< the candidate stage 2 builds on
     bool none_kept = false;             ///< no candidate passed; `chosen` is the nearest to the class
-    std::string stop_reason;            ///< of stage 2
+    std::string stop_reason;            ///< of stage 2 (its first optimiser)
     int optimiser_calls = 0;
+    std::string polish_stop_reason;     ///< of the polish (empty: none ran)
+    int polish_calls = 0;
     EvaluationRecord best;                    ///< the best point of stage 2 (or of stage 1 alone)
     EvaluationRecord final_record;            ///< the best point at every energy
     std::vector<std::string> best_overrides;  ///< base + candidate + parameters

@@ -45,6 +45,10 @@ enum class Optimiser { ln_bobyqa, ln_neldermead, ln_sbplx, ln_cobyla, gn_direct_
 
 struct OptimiseSpec {
     Optimiser algorithm = Optimiser::ln_bobyqa;
+    /// A local optimiser run after `algorithm` from its best point (global, then local); nullopt: none.
+    std::optional<Optimiser> polish;
+    int polish_max_evaluations = 10;  ///< maxeval of the polish
+    double polish_initial_step = 0.05;  ///< its first step, a fraction of each parameter's (log-)range
     int max_evaluations = 30;    ///< NLopt's maxeval (replayed evaluations count: the sequence is the same)
     double max_wall_time = 0.0;  ///< s of computing in this session (0: no limit)
     double initial_step = 0.25;  ///< first step, as a fraction of each parameter's (log-)range
@@ -55,6 +59,10 @@ struct OptimiseSpec {
 
 enum class CalibrationMode { optimise, sweep };
 
+/// The per-energy score the objective sums (analysis/score.hpp): the seed paper's 8-class score (default)
+/// or the passing score (L1 distance of the cumulative curves over the measured sieves).
+enum class ObjectiveScore { paper_score, passing_score };
+
 struct CalibrationSpec {
     std::string file;                         ///< the calibration file, for messages
     std::string base_case;                    ///< resolved path of the drop_weight case
@@ -62,6 +70,7 @@ struct CalibrationSpec {
     std::vector<std::string> base_overrides;  ///< applied to the base case in every evaluation
     std::vector<double> fit_energies;         ///< J/kg, the energies the objective sums over
     std::vector<double> weights;              ///< one per fit energy
+    ObjectiveScore objective = ObjectiveScore::paper_score;
     std::vector<double> holdout_energies;     ///< J/kg, scored once at the best point
     int replicates = 1;                       ///< per evaluation; replicate r uses specimen seed + r
     std::optional<std::uint64_t> seed;        ///< specimen seed of replicate 0 (default: the case's)

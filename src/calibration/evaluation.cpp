@@ -233,7 +233,10 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
         const std::vector<EnergyScore> scores = score_psd(measured, simulated);
         for (const EnergyScore& sc : scores)
             for (EnergyOutcome& eo : po.energies)
-                if (std::abs(sc.energy - eo.energy) <= 1e-6 * eo.energy) eo.score = sc.paper_score;
+                if (std::abs(sc.energy - eo.energy) <= 1e-6 * eo.energy) {
+                    eo.score = sc.paper_score;
+                    eo.passing_score = sc.passing_score;
+                }
     }
     return out;
 }

@@ -36,6 +36,7 @@ struct EnergyOutcome {
     std::vector<Psd> per_replicate;
     std::optional<double> t10;  ///< %, of the pooled PSD relative to the case's original size
     std::optional<double> score;  ///< paper score (percentage points) when the measured table has the energy
+    std::optional<double> passing_score;  ///< passing score (pp), also needs every measured sieve simulated
 };
 
 struct PointOutcome {

@@ -29,12 +29,20 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")->check(CLI::Range(1, 1024));
     c->add_option("--max-evaluations", o.max_evaluations, "Override optimise.max_evaluations")
         ->check(CLI::Range(1, 100000));
+    c->add_option("--polish-max-evaluations", o.polish_max_evaluations,
+                  "Override optimise.polish_max_evaluations (the local optimiser after the first one)")
+        ->check(CLI::Range(1, 100000));
     return c;
 }
 
 int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ostream& err) {
     CalibrationInput in = load_calibration(o.file);
     if (o.max_evaluations) in.spec.optimise.max_evaluations = *o.max_evaluations;
+    if (o.polish_max_evaluations) {
+        if (!in.spec.optimise.polish)
+            throw InputError(o.file, 0, "optimise.polish", "--polish-max-evaluations needs [optimise] polish = \"LN_...\"");
+        in.spec.optimise.polish_max_evaluations = *o.polish_max_evaluations;
+    }
 
     std::unique_ptr<Executor> exec;
     if (launched_by_mpi()) {
@@ -100,12 +108,16 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
         out << "\n";
         auto line = [&](const char* what, const std::vector<std::size_t>& idx) {
             for (std::size_t k : idx)
-                out << fmt::format("  {} score at {:.2f} kWh/t: {}\n", what, plan.energies[k] / 3600.0,
-                                   f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k]) : std::string("n/a"));
+                out << fmt::format("  {} score at {:.2f} kWh/t: {}{}\n", what, plan.energies[k] / 3600.0,
+                                   f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k]) : std::string("n/a"),
+                                   k < f.passing.size() && f.passing[k]
+                                       ? fmt::format(" (passing score {:.3f})", *f.passing[k])
+                                       : std::string());
         };
         line("fit", plan.fit);
         line("hold-out", plan.holdout);
         if (!res.stop_reason.empty()) out << "  stage 2 stopped: " << res.stop_reason << "\n";
+        if (!res.polish_stop_reason.empty()) out << "  polish stopped: " << res.polish_stop_reason << "\n";
         out << "  outputs: " << dir.string() << "/{history.csv,summary.json,best_case.toml}\n";
     }
     (void)err;

@@ -15,6 +15,7 @@ struct CalibrateOptions {
     std::string out_dir;
     std::optional<int> threads;           ///< per rank; default: the cores / ranks
     std::optional<int> max_evaluations;   ///< overrides optimise.max_evaluations
+    std::optional<int> polish_max_evaluations;  ///< overrides optimise.polish_max_evaluations
 };
 
 CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& options);

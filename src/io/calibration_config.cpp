@@ -128,6 +128,20 @@ CalibrationInput load_calibration(const std::string& file) {
         r.accept("weights");
         s.weights.assign(s.fit_energies.size(), 1.0);
     }
+    if (r.choice_or("objective", {"paper_score", "passing_score"}, "paper_score") == "passing_score") {
+        s.objective = ObjectiveScore::passing_score;
+        // The passing score compares the % passing every measured sieve: the case must sieve on all of them.
+        PsdTable simulated;
+        simulated.aperture = in.base.drop_weight.sieves;
+        const std::vector<double> lacks = missing_sieves(simulated, in.measured.aperture);
+        if (!lacks.empty()) {
+            std::string mm;
+            for (double a : lacks) mm += fmt::format("{}{:g}", mm.empty() ? "" : ", ", a * 1e3);
+            r.fail("objective", fmt::format("\"passing_score\" needs every sieve of the measured table {} in the "
+                                            "base case's drop_weight.sieves_mm; missing {} mm",
+                                            s.measured_psd_csv, mm));
+        }
+    }
 
     // Stage 1.
     if (r.has("screening")) {
@@ -224,6 +238,19 @@ CalibrationInput load_calibration(const std::string& file) {
         os.seed = static_cast<std::uint64_t>(o.integer_or("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
         if (os.algorithm == Optimiser::ln_bobyqa && s.parameters.size() < 2)
             o.fail("algorithm", "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
+        // Global, then local: the polish starts from the first optimiser's best point.
+        if (o.has("polish")) {
+            os.polish = optimiser(o.choice("polish", {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"}));
+            if (*os.polish == Optimiser::ln_bobyqa && s.parameters.size() < 2)
+                o.fail("polish", "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
+        } else {
+            o.accept("polish");
+        }
+        os.polish_max_evaluations = static_cast<int>(o.integer_or("polish_max_evaluations", 10, 1, 100000));
+        os.polish_initial_step = o.number_or("polish_initial_step", 0.05, Range::open_closed(0.0, 1.0));
+        if (!os.polish && (o.has("polish_max_evaluations") || o.has("polish_initial_step")))
+            o.fail(o.has("polish_max_evaluations") ? "polish_max_evaluations" : "polish_initial_step",
+                   "only used with polish = \"LN_...\"");
         o.finish();
     } else {
         r.accept("optimise");

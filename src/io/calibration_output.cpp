@@ -49,6 +49,8 @@ std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationP
     std::vector<std::string> c{"evaluation", "stage", "candidate"};
     for (const auto& p : spec.parameters) c.push_back(p.key);
     for (double e : plan.energies) c.push_back("score_E" + label(e));
+    if (spec.objective == ObjectiveScore::passing_score)
+        for (double e : plan.energies) c.push_back("passing_E" + label(e));
     c.push_back("objective");
     for (double e : plan.energies) c.push_back("largest_mm_E" + label(e));
     for (double e : plan.energies) c.push_back("t10_E" + label(e));
@@ -88,6 +90,12 @@ nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& p
         if (r.t10[e]) t[label(plan.energies[e])] = *r.t10[e];
     }
     j["score_by_energy_kwh_t"] = s;
+    if (!r.passing.empty()) {
+        nlohmann::json ps = nlohmann::json::object();
+        for (std::size_t e = 0; e < plan.energies.size(); ++e)
+            if (r.passing[e]) ps[label(plan.energies[e])] = *r.passing[e];
+        j["passing_score_by_energy_kwh_t"] = ps;
+    }
     j["largest_fragment_mm_by_energy_kwh_t"] = l;
     j["t10_pct_by_energy_kwh_t"] = t;
     j["objective"] = r.objective;
@@ -108,6 +116,9 @@ std::string history_csv(const CalibrationSpec& spec, const CalibrationPlan& plan
         for (std::size_t k = 0; k < spec.parameters.size(); ++k)
             f.push_back(k < r.parameters.size() ? num(r.parameters[k]) : std::string());
         for (const auto& v : r.score) f.push_back(num(v));
+        if (spec.objective == ObjectiveScore::passing_score)
+            for (std::size_t e = 0; e < plan.energies.size(); ++e)
+                f.push_back(e < r.passing.size() ? num(r.passing[e]) : std::string());
         f.push_back(num(r.objective));
         for (const auto& v : r.largest) f.push_back(v ? num(*v * 1e3) : std::string());
         for (const auto& v : r.t10) f.push_back(num(v));
@@ -149,6 +160,7 @@ History parse_history_csv(const std::string& text, const std::string& file, cons
             const auto L = opt_num("largest_mm_E" + l);
             r.largest.push_back(L ? std::optional<double>(*L * 1e-3) : std::nullopt);
             r.t10.push_back(opt_num("t10_E" + l));
+            if (spec.objective == ObjectiveScore::passing_score) r.passing.push_back(opt_num("passing_E" + l));
         }
         r.objective = t.number(row, "objective");
         r.wall_seconds = t.number(row, "wall_time_s");
@@ -194,6 +206,7 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     j["base_case"] = spec.base_case;
     j["measured_psd_csv"] = spec.measured_psd_csv;
     j["replicates_per_evaluation"] = spec.replicates;
+    j["objective"] = spec.objective == ObjectiveScore::passing_score ? "passing_score" : "paper_score";
     j["evaluations"] = history.records().size();
     auto energies = [&](const std::vector<std::size_t>& idx) {
         nlohmann::json a = nlohmann::json::array();
@@ -231,6 +244,11 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
                        {"algorithm", spec.mode == CalibrationMode::sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
                        {"stop_reason", out.stop_reason},
                        {"optimiser_calls", out.optimiser_calls}};
+        if (spec.mode == CalibrationMode::optimise && spec.optimise.polish)
+            j["stage2"]["polish"] = {{"algorithm", optimiser_name(*spec.optimise.polish)},
+                                     {"stop_reason", out.polish_stop_reason.empty() ? std::string("not run (budget)")
+                                                                                    : out.polish_stop_reason},
+                                     {"optimiser_calls", out.polish_calls}};
     }
     j["best"] = record_json(spec, plan, out.best);
     j["best_overrides"] = out.best_overrides;

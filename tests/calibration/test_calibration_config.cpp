@@ -61,6 +61,8 @@ TEST(CalibrationConfig, ReadsAValidFile) {
     EXPECT_NEAR(s.parameters[0].start, std::sqrt(2.0), 1e-12);
     EXPECT_NEAR(s.parameters[1].start, 0.5, 1e-12);
     EXPECT_EQ(s.optimise.max_evaluations, 5);
+    EXPECT_EQ(s.objective, ObjectiveScore::paper_score);  // the default is the paper's score
+    EXPECT_FALSE(s.optimise.polish);
     const CalibrationPlan plan = plan_calibration(s);
     EXPECT_EQ(plan.energies.size(), 3u);  // 0.10, 1.00 (fit), 0.25 (hold-out); screening at 1.00 is a fit energy
 }
@@ -103,6 +105,40 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
         EXPECT_EQ(r.code, 2);
         EXPECT_NE(r.err.find(f + ":15: parameters[1].max: must be > min"), std::string::npos) << r.err;
     }
+    {
+        // An objective that is not one of the two lists the valid ones.
+        const std::string f = write_calibration("objective.toml", "objective = \"t10\"\n" + std::string(valid_body));
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":2: objective"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("passing_score"), std::string::npos) << r.err;
+    }
+    {
+        // The passing score needs every measured sieve in the case's sieve series.
+        const std::string f = write_calibration(
+            "sieves.toml", "set = [\"drop_weight.sieves_mm=[37.5, 26.5, 19.0, 13.2, 9.5, 6.7, 4.75]\"]\n"
+                           "objective = \"passing_score\"\n" + std::string(valid_body));
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":3: objective: \"passing_score\" needs every sieve"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("missing 3.35, 2.36"), std::string::npos) << r.err;
+    }
+    {
+        // A polish with LN_BOBYQA on one parameter, and polish settings without a polish.
+        std::string body = valid_body;
+        body.replace(body.find("[[parameters]]\nkey = \"materials"), std::string::npos,
+                     "[optimise]\nalgorithm = \"GN_DIRECT_L\"\npolish = \"LN_BOBYQA\"\n");
+        const std::string f = write_calibration("polish.toml", body);
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(f + ":14: optimise.polish: LN_BOBYQA needs at least 2 parameters"), std::string::npos)
+            << r.err;
+        const std::string g = write_calibration("polish_steps.toml", std::string(valid_body) + "polish_max_evaluations = 3\n");
+        const auto q = test::cli({"calibrate", g, "--out", "/tmp/unused"});
+        EXPECT_EQ(q.code, 2);
+        EXPECT_NE(q.err.find(g + ":19: optimise.polish_max_evaluations: only used with polish"), std::string::npos)
+            << q.err;
+    }
 }
 
 // history.csv round trip: every number comes back bit for bit (17 significant digits) and text with commas
@@ -138,10 +174,22 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     EXPECT_EQ(b.candidate, r.candidate);
     ASSERT_NE(back.find("optimise", r.key), nullptr);
 
-    // A history of another calibration (other columns) is refused.
+    // A history of another calibration (other columns) is refused; so is one of another objective.
     CalibrationSpec other = in.spec;
     other.parameters.pop_back();
     EXPECT_THROW(parse_history_csv(history_csv(in.spec, plan, h), "history.csv", other, plan), InputError);
+    CalibrationSpec passing = in.spec;
+    passing.objective = ObjectiveScore::passing_score;
+    EXPECT_THROW(parse_history_csv(history_csv(in.spec, plan, h), "history.csv", passing, plan), InputError);
+
+    // With objective = passing_score the per-energy passing scores round trip too.
+    History hp;
+    r.passing = {0.1 / 3.0, std::nullopt, 7.25};
+    hp.add(r);
+    const History backp = parse_history_csv(history_csv(passing, plan, hp), "history.csv", passing, plan);
+    ASSERT_EQ(backp.records().size(), 1u);
+    EXPECT_EQ(backp.records().front().passing, r.passing);
+    EXPECT_EQ(backp.records().front().objective, r.objective);
 }
 
 }  // namespace
