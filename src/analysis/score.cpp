@@ -35,7 +35,8 @@ double mean_abs_diff(const std::vector<double>& a, const std::vector<double>& b)
 
 /// Mean over the sieves of |P_b - P_a|, P the cumulative % passing each sieve of `aperture_count` sieves
 /// (classes 0 .. aperture_count - 1, then the pan): P(D_m) = sum of the classes m + 1 .. aperture_count.
-double mean_abs_passing_diff(const std::vector<double>& a, const std::vector<double>& b, std::size_t aperture_count) {
+double mean_abs_passing_diff(const std::vector<double>& a, const std::vector<double>& b,
+                              std::size_t aperture_count) {
     double pa = 0.0, pb = 0.0, sum = 0.0;
     for (std::size_t m = aperture_count; m-- > 0;) {
         pa += a[m + 1];
@@ -124,7 +125,8 @@ std::vector<EnergyScore> score_psd(const PsdTable& measured, const PsdTable& sim
         if (lacks.empty()) {
             const std::vector<double> sim_all = lump_classes(simulated, s, measured.aperture);
             e.all_classes_score = mean_abs_diff(measured.series[m].retained_pct, sim_all);
-            e.passing_score = mean_abs_passing_diff(measured.series[m].retained_pct, sim_all, measured.aperture.size());
+            e.passing_score =
+                mean_abs_passing_diff(measured.series[m].retained_pct, sim_all, measured.aperture.size());
         }
         out.push_back(std::move(e));
     }

@@ -102,7 +102,8 @@ struct Driver {
         // Both scores exist at every fit energy: the config layer checked the energies and the sieves.
         const auto& terms = passing ? r.passing : r.score;
         r.objective = 0.0;
-        for (std::size_t k = 0; k < plan.fit.size(); ++k) r.objective += spec.weights[k] * terms[plan.fit[k]].value_or(0.0);
+        for (std::size_t k = 0; k < plan.fit.size(); ++k)
+            r.objective += spec.weights[k] * terms[plan.fit[k]].value_or(0.0);
         return r;
     }
 
@@ -253,8 +254,8 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
             const std::string key = join_overrides(rq.overrides);
             if (stage == "polish")
                 if (const EvaluationRecord* r = history.find("optimise", key)) {
-                    d.log(fmt::format("  [polish] the point of evaluation {} (first optimiser): objective {:.4f}",
-                                      r->evaluation, r->objective));
+                    d.log(fmt::format("  [polish] the point of evaluation {} (first optimiser): "
+                                      "objective {:.4f}", r->evaluation, r->objective));
                     return r->objective;
                 }
             if (!history.find(stage, key)) {

@@ -40,7 +40,8 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     if (o.max_evaluations) in.spec.optimise.max_evaluations = *o.max_evaluations;
     if (o.polish_max_evaluations) {
         if (!in.spec.optimise.polish)
-            throw InputError(o.file, 0, "optimise.polish", "--polish-max-evaluations needs [optimise] polish = \"LN_...\"");
+            throw InputError(o.file, 0, "optimise.polish",
+                             "--polish-max-evaluations needs [optimise] polish = \"LN_...\"");
         in.spec.optimise.polish_max_evaluations = *o.polish_max_evaluations;
     }
 
@@ -109,7 +110,8 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
         auto line = [&](const char* what, const std::vector<std::size_t>& idx) {
             for (std::size_t k : idx)
                 out << fmt::format("  {} score at {:.2f} kWh/t: {}{}\n", what, plan.energies[k] / 3600.0,
-                                   f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k]) : std::string("n/a"),
+                                   f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k])
+                                              : std::string("n/a"),
                                    k < f.passing.size() && f.passing[k]
                                        ? fmt::format(" (passing score {:.3f})", *f.passing[k])
                                        : std::string());

@@ -137,8 +137,8 @@ CalibrationInput load_calibration(const std::string& file) {
         if (!lacks.empty()) {
             std::string mm;
             for (double a : lacks) mm += fmt::format("{}{:g}", mm.empty() ? "" : ", ", a * 1e3);
-            r.fail("objective", fmt::format("\"passing_score\" needs every sieve of the measured table {} in the "
-                                            "base case's drop_weight.sieves_mm; missing {} mm",
+            r.fail("objective", fmt::format("\"passing_score\" needs every sieve of the measured table {} in "
+                                            "the base case's drop_weight.sieves_mm; missing {} mm",
                                             s.measured_psd_csv, mm));
         }
     }
@@ -240,9 +240,11 @@ CalibrationInput load_calibration(const std::string& file) {
             o.fail("algorithm", "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
         // Global, then local: the polish starts from the first optimiser's best point.
         if (o.has("polish")) {
-            os.polish = optimiser(o.choice("polish", {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"}));
+            const std::vector<std::string> local{"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"};
+            os.polish = optimiser(o.choice("polish", local));
             if (*os.polish == Optimiser::ln_bobyqa && s.parameters.size() < 2)
-                o.fail("polish", "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
+                o.fail("polish", "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or "
+                                 "LN_COBYLA for one");
         } else {
             o.accept("polish");
         }

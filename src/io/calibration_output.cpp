@@ -160,7 +160,8 @@ History parse_history_csv(const std::string& text, const std::string& file, cons
             const auto L = opt_num("largest_mm_E" + l);
             r.largest.push_back(L ? std::optional<double>(*L * 1e-3) : std::nullopt);
             r.t10.push_back(opt_num("t10_E" + l));
-            if (spec.objective == ObjectiveScore::passing_score) r.passing.push_back(opt_num("passing_E" + l));
+            if (spec.objective == ObjectiveScore::passing_score)
+                r.passing.push_back(opt_num("passing_E" + l));
         }
         r.objective = t.number(row, "objective");
         r.wall_seconds = t.number(row, "wall_time_s");
@@ -244,11 +245,12 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
                        {"algorithm", spec.mode == CalibrationMode::sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
                        {"stop_reason", out.stop_reason},
                        {"optimiser_calls", out.optimiser_calls}};
-        if (spec.mode == CalibrationMode::optimise && spec.optimise.polish)
+        if (spec.mode == CalibrationMode::optimise && spec.optimise.polish) {
+            const std::string why = out.polish_stop_reason.empty() ? "not run (budget)" : out.polish_stop_reason;
             j["stage2"]["polish"] = {{"algorithm", optimiser_name(*spec.optimise.polish)},
-                                     {"stop_reason", out.polish_stop_reason.empty() ? std::string("not run (budget)")
-                                                                                    : out.polish_stop_reason},
+                                     {"stop_reason", why},
                                      {"optimiser_calls", out.polish_calls}};
+        }
     }
     j["best"] = record_json(spec, plan, out.best);
     j["best_overrides"] = out.best_overrides;

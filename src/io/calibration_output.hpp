@@ -12,8 +12,8 @@
 namespace ob {
 
 /// history.csv: evaluation, stage, candidate, one column per parameter (its key), score_E<label> per
-/// energy, (with objective = passing_score) passing_E<label> per energy, objective, largest_mm_E<label>, t10_E<label>, wall_time_s, status, overrides. Numbers are
-/// written with 17 significant digits, so a replay reproduces them exactly; text fields have ',' and '%'
+/// energy, (with objective = passing_score) passing_E<label> per energy, objective, largest_mm_E<label>,
+/// t10_E<label>, wall_time_s, status, overrides. Numbers are written with 17 significant digits, so a replay reproduces them exactly; text fields have ',' and '%'
 /// percent-encoded.
 std::string history_csv(const CalibrationSpec& spec, const CalibrationPlan& plan, const History& history);
 /// Reads a history.csv written for the same calibration (same columns: InputError naming the file otherwise).

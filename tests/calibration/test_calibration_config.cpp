@@ -133,7 +133,8 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
         EXPECT_EQ(r.code, 2);
         EXPECT_NE(r.err.find(f + ":14: optimise.polish: LN_BOBYQA needs at least 2 parameters"), std::string::npos)
             << r.err;
-        const std::string g = write_calibration("polish_steps.toml", std::string(valid_body) + "polish_max_evaluations = 3\n");
+        const std::string g =
+            write_calibration("polish_steps.toml", std::string(valid_body) + "polish_max_evaluations = 3\n");
         const auto q = test::cli({"calibrate", g, "--out", "/tmp/unused"});
         EXPECT_EQ(q.code, 2);
         EXPECT_NE(q.err.find(g + ":19: optimise.polish_max_evaluations: only used with polish"), std::string::npos)

@@ -100,8 +100,8 @@ TEST(Score, AllClassesWhenAvailable) {
 
 // Passing score by hand: moving 0.5 percentage points from the pan to the 3.35 mm class (retained on 3.35,
 // i.e. 3.35-4.75 mm) lowers the % passing 3.35, 2.36, ..., 0.30 mm (8 sieves) by 0.5 and leaves the 7
-// coarser ones: 8 * 0.5 / 15. Moving them to the 37.5 mm class lowers the % passing every sieve: 15 * 0.5 / 15,
-// while the class differences are the same 1/16 both times. Reference: the definition (score.hpp); exact up
+// coarser ones: 8 * 0.5 / 15. Moving them to the 37.5 mm class lowers the % passing every sieve:
+// 15 * 0.5 / 15, while the class differences are the same 1/16 both times. Reference: the definition (score.hpp); exact up
 // to rounding.
 TEST(Score, PassingScoreByHand) {
     const PsdTable measured = read_psd_csv(measured_csv);
