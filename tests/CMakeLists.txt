@@ -64,3 +64,4 @@ endif()
 
 # Opt-in validation (several minutes): ctest --preset release -L validation
 orebreak_test(test_paper_dwt validation validation/test_paper_dwt.cpp)
+orebreak_test(test_calibrate_independent validation validation/test_calibrate_independent.cpp)

@@ -1,5 +1,6 @@
 // `orebreak calibrate` end to end on the small example (360 bonded spheres, short impacts at 1.00 kWh/t).
 #include "calibration/evaluation.hpp"
+#include "calibration/synthetic_calibration.hpp"
 #include "io/case_config.hpp"
 #include "io/psd_csv.hpp"
 #include "scenario/drop_weight.hpp"
@@ -60,48 +61,37 @@ TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
 
 namespace {
 
-// Synthetic calibration: the "measured" PSD is orebreak's own pooled PSD at 1.00 kWh/t (3 ms, one replicate,
-// seed 1) with bonds.strength_scale = 0.7; `calibrate` searches strength_scale in [0.3, 3.0] (log scale, so
-// the box's centre, 0.95, is not the answer) with GN_DIRECT_L, 5 evaluations. Reference: the known 0.7.
-// Tolerance: a factor 1.6 (|ln(recovered / 0.7)| <= ln 1.6) and a best objective below 17 percentage points.
-// Why: with one 360-sphere specimen the score is a noisy function of the strength (chaotic fragmentation):
-// against this very target it is 0 at 0.7 but 12-16 pp anywhere in 0.5-0.8 and 23-24.5 pp at 1.0-1.4
-// (docs/calibration.md, "Noise"), so the objective resolves the parameter only to that basin; DIRECT's
-// trisection of ln-space with 5 evaluations samples it no finer than a factor 10^(1/9) = 1.29 either.
-// (A local search from 1.3 stalls on the 23-24.5 pp plateau: LN_NELDERMEAD did, which is why DIRECT.)
-// Resume: the first call stops after 2 evaluations; the second (budget 5) must replay those rows unchanged
-// (their wall times too: they were not recomputed) and continue.
+// Synthetic calibration (the "identity calibration" of STYLE.md; synthetic_calibration.hpp): the truth is
+// strength_scale = 0.7 with the calibration's own specimen seeds 1 and 2 (common random numbers), searched
+// in [0.3, 3.0] by GN_DIRECT_L (5 evaluations) and an LN_NELDERMEAD polish (5) on the passing score.
+// Reference: the known 0.7. Tolerance: +-15 % (|recovered / 0.7 - 1| <= 0.15), best objective below 5
+// percentage points.
+// Why: the common random numbers make the objective a deterministic function of the parameter with its
+// exact zero at 0.7; what is left is the roughness of chaotic fragmentation. A scan of this very objective
+// (docs/calibration.md, "Noise") gives 0 at 0.70, 1.9-5.3 pp at 0.65-0.78 (-7 % to +11 %), 6.9-7.3 at
+// 0.60-0.62, 12.6 at 0.80 and rises monotonically outside (14.6 at 0.5, 18.5 at 1.0, 20.9 at 1.4): every
+// scanned point below 5 pp lies within -7 %/+11 %, so an objective below 5 pp means a recovery within
+// +-15 %, and the roughness inside the basin (1.9 at 0.68 next to 4.1 at 0.66) is why not tighter. (This
+// run: DIRECT's best of 5 is 0.57 at 10.4 pp, the polish reaches 0.676 at 2.1 pp.) The paper score is no
+// good here: it is 4-16 pp everywhere in 0.5-0.78 except at 0.7 itself. The same recovery from independent
+// specimens is the opt-in validation test CalibrateIndependent.
+// Resume: the first call stops after 2 evaluations (and a polish of 1, its start); the second must replay
+// those rows unchanged (their wall times too: they were not recomputed) and continue.
 TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     const auto dir = test::temp_dir("orebreak_calibrate_synthetic");
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
-    {
-        const CaseSpec truth = load_case(small_case, {"drop_weight.max_time_s=0.003", "bonds.strength_scale=0.7"});
-        const MaterialTable mt(truth.materials, truth.material_pairs, truth.normal_damping);
-        const DropWeightResult r = run_drop_weight(drop_weight_setup(truth, 1), truth.drop_weight, 2, mt);
-        const std::vector<PsdAtEnergy> psd{{3600.0, r.pooled}};
-        std::ofstream(dir / "measured.csv") << psd_csv(psd, {"synthetic: small_dwt, strength_scale 0.7"});
-    }
-    std::ofstream(dir / "calib.toml") << "base_case = \"" << small_case << "\"\n"
-                                      << "measured_psd_csv = \"measured.csv\"\n"
-                                      << R"(set = ["drop_weight.max_time_s=0.003"]
-fit_energies_kwh_t = [1.00]
-[[parameters]]
-key = "bonds.strength_scale"
-min = 0.3
-max = 3.0
-log = true
-[optimise]
-algorithm = "GN_DIRECT_L"
-max_evaluations = 5
-)";
+    test::write_synthetic_calibration(dir, 1);
     const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
-    const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "1", "--max-evaluations", "2"});
+    const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations", "2",
+                                   "--polish-max-evaluations", "1"});
     ASSERT_EQ(first.code, 0) << first.err;
     const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
-    ASSERT_EQ(h1.size(), 2u + 3u);  // comment, header, 2 optimiser evaluations, final
+    // comment, header, 2 optimiser evaluations, final (the polish's one evaluation is the best point: taken
+    // from the history, not recomputed)
+    ASSERT_EQ(h1.size(), 2u + 3u);
 
-    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "2"});
     ASSERT_EQ(second.code, 0) << second.err;
     EXPECT_NE(second.out.find("resuming: 3 evaluation(s)"), std::string::npos) << second.out;
     const std::vector<std::string> h2 = lines(test::read_text(out + "/history.csv"));
@@ -115,8 +105,10 @@ max_evaluations = 5
     const double recovered = s["best"]["parameters"]["bonds.strength_scale"].get<double>();
     std::cout << "synthetic calibration: true 0.7, recovered " << recovered << " after "
               << s["evaluations"] << " evaluations, objective " << s["best_objective"] << "\n";
-    EXPECT_LE(std::abs(std::log(recovered / 0.7)), std::log(1.6)) << "recovered " << recovered;
-    EXPECT_LT(s["best_objective"].get<double>(), 17.0);
+    EXPECT_LE(std::abs(recovered / 0.7 - 1.0), 0.15) << "recovered " << recovered;
+    EXPECT_LT(s["best_objective"].get<double>(), 5.0);
+    EXPECT_EQ(s["objective"], "passing_score");
+    EXPECT_EQ(s["stage2"]["polish"]["algorithm"], "LN_NELDERMEAD");
     // The final record is the best point rerun with the same seeds: the same objective, exactly.
     EXPECT_EQ(s["final"]["objective"], s["best"]["objective"]);
     // best_case.toml loads as a case and carries the recovered value.
