@@ -4,9 +4,10 @@
 // Tolerance: +-15 % (|recovered / 0.7 - 1| <= 0.15) and a best objective below 6 percentage points.
 // Why: without common random numbers the objective has no exact zero; its scan (docs/calibration.md,
 // "Noise", column "independent 2: passing") has its minimum 1.7 pp at 0.72, 3.1-4.9 pp over 0.65-0.78 and
-// 8.4 or more outside 0.62-0.80, and for other seed pairs the minimum moves to 0.66 or 0.72 with a bottom
-// flat to about 2 pp over 0.60-0.80: two 360-sphere specimens determine the strength to about +-15 %, so
-// that is the tolerance; below 6 pp the scanned points all lie in 0.65-0.78. (This run: 0.655 at 4.97 pp.)
+// 8.4 or more outside 0.65-0.78; for other seed pairs the minimum moves to 0.66 or 0.72 and the rough bottom
+// of the V (within 3-4 pp of the minimum) spans 0.55-0.74 or 0.65-0.85: two 360-sphere specimens determine
+// the strength to about +-15 %, so that is the tolerance; below 6 pp the scanned points of this pair all
+// lie in 0.65-0.78. (This run: 0.655 at 4.97 pp.)
 #include "calibration/synthetic_calibration.hpp"
 #include "support/cli_runner.hpp"
 
