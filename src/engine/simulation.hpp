@@ -87,6 +87,42 @@ struct BoundaryContactState {
     Vec3 force = Vec3::Zero();  ///< on the particle (N)
 };
 
+/// Everything of a Simulation that a later step reads: with the same settings, materials and external
+/// loads (the case's), import_state() of an export_state() continues the run bit for bit (checkpoints,
+/// docs/checkpoints.md). The per-pair and per-bond results of the last evaluation are included because
+/// output and energy() read them between steps; scratch that every step rewrites before reading is not.
+struct SimulationState {
+    ParticleStore particles;  ///< storage order as it was (the neighbour list's indices refer to it)
+    std::vector<PlaneWall> walls;
+    std::optional<GuidedCylinder> hammer;
+    BondStore bonds;  ///< with states, intact flags, failures and the break log
+    VerletListState neighbors;
+    double time = 0.0;
+    std::uint64_t steps = 0;
+    // Boundary contacts: history and last state per wall and particle, and per particle with the hammer.
+    std::vector<std::vector<ContactHistory>> wall_history;
+    std::vector<std::vector<BoundaryContactState>> wall_state;
+    std::vector<ContactHistory> hammer_history;
+    std::vector<BoundaryContactState> hammer_state;
+    std::vector<std::uint8_t> boundary_touching;
+    std::vector<double> boundary_energy;
+    std::vector<double> hammer_axial;
+    double hammer_axial_force = 0.0;
+    double hammer_acceleration = 0.0;  ///< the hammer's half kick at the next step uses it
+    std::vector<Vec3> velocity_end, angular_velocity_end;
+    // The last evaluation's per-pair (neighbour-list order) and per-bond results.
+    std::vector<Vec3> pair_force, pair_torque_i, pair_torque_j;
+    std::vector<double> pair_overlap, pair_normal_force, pair_energy;
+    std::vector<Vec3> bond_force, bond_torque_i, bond_torque_j;
+    std::vector<double> bond_sigma, bond_tau;
+    // The energy ledger's accumulators (J).
+    double dissipated_contact = 0.0;
+    double dissipated_bond = 0.0;
+    double dissipated_local = 0.0;
+    double bond_released = 0.0;
+    double boundary_work = 0.0;
+};
+
 class Simulation {
 public:
     Simulation(ParticleStore particles, MaterialTable materials, SimulationSettings settings);
@@ -134,6 +170,12 @@ public:
 
     /// Recomputes forces at the current state without advancing (e.g. after editing particles).
     void refresh_forces();
+
+    /// The dynamic state (see SimulationState), and its restoration into a Simulation made with the same
+    /// settings, materials and external loads. import_state throws std::invalid_argument if the state does
+    /// not fit this simulation (another particle count, walls, hammer or an inconsistent array).
+    SimulationState export_state() const;
+    void import_state(SimulationState state);
 
 private:
     void initialise();

@@ -23,6 +23,19 @@ struct NeighborSettings {
     int threads = 1;
 };
 
+/// Everything of a VerletList that a later step reads (checkpoints): the pairs, their history and the
+/// build it was made at. The cell grid and build scratch are rebuilt from it as needed.
+struct VerletListState {
+    std::vector<std::uint32_t> pair_i, pair_j;
+    std::vector<ContactHistory> history;
+    std::vector<std::uint32_t> i_begin, j_begin, j_pairs;
+    std::vector<Vec3> position_at_build;
+    std::vector<ParticleId> id_i_at_build, id_j_at_build;
+    double skin = 0.0;
+    bool built = false;
+    std::size_t builds = 0;
+};
+
 class VerletList {
 public:
     explicit VerletList(NeighborSettings settings = {}) : m_settings(settings) {}
@@ -56,6 +69,11 @@ public:
 
     /// Called when the particle store has been permuted: forces a rebuild and keeps history by id.
     void invalidate() { m_built = false; }
+
+    /// The list as a later step needs it, and its restoration (the settings are this object's own).
+    /// import_state throws std::invalid_argument if the arrays are inconsistent.
+    VerletListState export_state() const;
+    void import_state(VerletListState state);
 
 private:
     NeighborSettings m_settings;

@@ -45,6 +45,11 @@ public:
     /// Permutes storage so that new index k holds the particle previously at order[k].
     void reorder(std::span<const std::size_t> order);
 
+    /// Rebuilds the id -> index map after the arrays were filled directly (a checkpoint read back).
+    /// Throws std::invalid_argument unless every array has size() entries and the ids are a permutation
+    /// of 0 .. size-1.
+    void reindex();
+
     // Fields, one array each. Public vectors keep the hot loops simple and contiguous.
     std::vector<ParticleId> id;
     std::vector<Vec3> position;

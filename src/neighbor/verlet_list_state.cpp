@@ -1,0 +1,53 @@
+// VerletList's checkpoint API (kept apart from the build so that the hot code stays in verlet_list.cpp).
+#include "neighbor/verlet_list.hpp"
+
+#include <stdexcept>
+
+namespace ob {
+
+VerletListState VerletList::export_state() const {
+    VerletListState s;
+    s.pair_i = pair_i;
+    s.pair_j = pair_j;
+    s.history = history;
+    s.i_begin = i_begin;
+    s.j_begin = j_begin;
+    s.j_pairs = j_pairs;
+    s.position_at_build = m_position_at_build;
+    s.id_i_at_build = m_id_i_at_build;
+    s.id_j_at_build = m_id_j_at_build;
+    s.skin = m_skin;
+    s.built = m_built;
+    s.builds = m_builds;
+    return s;
+}
+
+void VerletList::import_state(VerletListState s) {
+    const std::size_t np = s.pair_i.size();
+    const std::size_t n = s.position_at_build.size();
+    const bool sizes = s.pair_j.size() == np && s.history.size() == np && s.j_pairs.size() == np &&
+                       s.id_i_at_build.size() == np && s.id_j_at_build.size() == np &&
+                       (s.i_begin.empty() ? n == 0 : s.i_begin.size() == n + 1) && s.j_begin.size() == s.i_begin.size();
+    if (!sizes) throw std::invalid_argument("neighbour list: inconsistent array sizes");
+    for (std::size_t k = 0; k < np; ++k)
+        if (s.pair_i[k] >= n || s.pair_j[k] >= n || s.j_pairs[k] >= np)
+            throw std::invalid_argument("neighbour list: a pair index is out of range");
+    for (std::size_t a = 0; a + 1 < s.i_begin.size(); ++a)
+        if (s.i_begin[a] > s.i_begin[a + 1] || s.j_begin[a] > s.j_begin[a + 1] || s.i_begin[a + 1] > np ||
+            s.j_begin[a + 1] > np)
+            throw std::invalid_argument("neighbour list: a pair range is out of order");
+    pair_i = std::move(s.pair_i);
+    pair_j = std::move(s.pair_j);
+    history = std::move(s.history);
+    i_begin = std::move(s.i_begin);
+    j_begin = std::move(s.j_begin);
+    j_pairs = std::move(s.j_pairs);
+    m_position_at_build = std::move(s.position_at_build);
+    m_id_i_at_build = std::move(s.id_i_at_build);
+    m_id_j_at_build = std::move(s.id_j_at_build);
+    m_skin = s.skin;
+    m_built = s.built;
+    m_builds = s.builds;
+}
+
+}  // namespace ob
