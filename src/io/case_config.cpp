@@ -294,12 +294,29 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     }
     if (spec.scenario == "drop_weight") read_drop_weight(r, names, file, spec);
     if (spec.scenario == "wall_press") read_wall_press(r, names, file, spec);
+    if (r.has("checkpoint") && spec.scenario != "drop_weight")
+        r.fail("checkpoint", "checkpoints are supported by scenario \"drop_weight\" only (an impact runs for seconds; "
+                             "wall_press is a timed benchmark); remove the [checkpoint] table");
+    if (spec.scenario == "drop_weight") {
+        ConfigReader c = r.table_or_empty("checkpoint");
+        spec.checkpoint.every_steps = static_cast<std::uint64_t>(
+            c.integer_or("every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps), 0, 1000000000000));
+        spec.checkpoint.every_wall_s = c.number_or("every_wall_s", spec.checkpoint.every_wall_s, Range::non_negative());
+        c.finish();
+    }
     r.finish();
     return spec;
 }
 
 CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides) {
     toml::table root = parse_toml_file(file);
+    auto keys = std::make_shared<std::set<std::string>>();
+    for (const auto& o : overrides) keys->insert(apply_override(root, o));
+    return read_case(root, file, keys);
+}
+
+CaseSpec load_case_text(const std::string& file, const std::string& text, const std::vector<std::string>& overrides) {
+    toml::table root = parse_toml_text(text, file);
     auto keys = std::make_shared<std::set<std::string>>();
     for (const auto& o : overrides) keys->insert(apply_override(root, o));
     return read_case(root, file, keys);
@@ -479,7 +496,11 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
         else im.insert("target_sphere", body_table(s.target, spec));
         root.insert("impact", std::move(im));
     }
-    if (spec.scenario == "drop_weight") insert_drop_weight(root, spec);
+    if (spec.scenario == "drop_weight") {
+        insert_drop_weight(root, spec);
+        root.insert("checkpoint", toml::table{{"every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps)},
+                                              {"every_wall_s", spec.checkpoint.every_wall_s}});
+    }
     if (spec.scenario == "wall_press") insert_wall_press(root, spec);
     // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
     // file can be run again as it is.

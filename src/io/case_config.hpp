@@ -17,6 +17,9 @@ namespace ob {
 
 /// Reads a case file, applies "--set key=value" overrides, validates everything.
 CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides);
+/// The same for a case file's text held in memory (`file` names it and anchors its relative paths): a
+/// resumed run rebuilds its case from the text its checkpoint holds.
+CaseSpec load_case_text(const std::string& file, const std::string& text, const std::vector<std::string>& overrides);
 /// Validates an already parsed table (overrides applied) into a CaseSpec.
 /// `overridden`: keys given with --set, so messages name them as such.
 CaseSpec read_case(const toml::table& root, const std::string& file,

@@ -5,6 +5,7 @@
 #include <fmt/chrono.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <csignal>
 #include <unistd.h>
 
 #include <chrono>
@@ -24,7 +25,10 @@ std::string now_utc() {
 
 }  // namespace
 
-std::optional<std::string> read_run_status(const std::filesystem::path& dir) {
+namespace {
+
+/// DIR/status.json as JSON (nullopt if absent); InputError if it is not a status file.
+std::optional<nlohmann::json> read_status_json(const std::filesystem::path& dir) {
     const std::filesystem::path p = dir / status_file;
     std::error_code ec;
     if (!std::filesystem::exists(p, ec)) return std::nullopt;
@@ -35,7 +39,42 @@ std::optional<std::string> read_run_status(const std::filesystem::path& dir) {
     const nlohmann::json j = nlohmann::json::parse(s.str(), nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("status") || !j["status"].is_string())
         throw InputError(p.string(), 0, "status", "not an orebreak status file (expected a JSON object with \"status\")");
-    return j["status"].get<std::string>();
+    return j;
+}
+
+}  // namespace
+
+std::optional<std::string> read_run_status(const std::filesystem::path& dir) {
+    const std::optional<nlohmann::json> j = read_status_json(dir);
+    if (!j) return std::nullopt;
+    return (*j)["status"].get<std::string>();
+}
+
+RunDirectory RunDirectory::resume(std::filesystem::path dir, std::string command, std::string input) {
+    const std::string where = dir.string();
+    const std::optional<nlohmann::json> j = read_status_json(dir);
+    if (!j)
+        throw InputError(where, 0, "", "no status.json: not the output directory of an orebreak run to resume");
+    const std::string status = (*j)["status"].get<std::string>();
+    if (status == "complete")
+        throw InputError(where, 0, "", "the run in this directory is complete; there is nothing to resume");
+    if (status == "running" && j->contains("pid") && (*j)["pid"].is_number_integer()) {
+        const long pid = (*j)["pid"].get<long>();
+        if (pid > 0 && pid != static_cast<long>(::getpid()) && ::kill(static_cast<pid_t>(pid), 0) == 0)
+            throw InputError(where, 0, "",
+                             "process " + std::to_string(pid) + " is still running in this directory; stop it first");
+    }
+    RunDirectory r;
+    r.m_dir = std::move(dir);
+    r.m_command = std::move(command);
+    r.m_input = !input.empty() ? std::move(input)
+                : j->contains("input") && (*j)["input"].is_string() ? (*j)["input"].get<std::string>()
+                                                                    : std::string();
+    r.m_started = j->contains("started_utc") && (*j)["started_utc"].is_string() ? (*j)["started_utc"].get<std::string>()
+                                                                               : now_utc();
+    r.m_resumed = (j->contains("resumed") && (*j)["resumed"].is_number_integer() ? (*j)["resumed"].get<int>() : 0) + 1;
+    r.write_status("running", std::nullopt, "");
+    return r;
 }
 
 RunDirectory::RunDirectory(std::filesystem::path dir, std::string command, std::string input, bool overwrite,
@@ -84,11 +123,19 @@ void RunDirectory::write_status(const std::string& status, const std::optional<i
     if (status != "running") j["finished_utc"] = now_utc();
     if (exit_code) j["exit_code"] = *exit_code;
     if (!reason.empty()) j["reason"] = reason;
+    if (m_resumed > 0) j["resumed"] = m_resumed;
     // Reasons carry user text (file names, values): replace invalid UTF-8 rather than throw.
     write_file_atomic(m_dir / status_file, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 void RunDirectory::complete() { write_status("complete", std::nullopt, ""); }
+
+void RunDirectory::interrupted(int exit_code, const std::string& reason) noexcept {
+    try {
+        write_status("interrupted", exit_code, reason);
+    } catch (...) {  // the checkpoint is written; the status is a courtesy
+    }
+}
 
 void RunDirectory::fail(int exit_code, const std::string& reason) noexcept {
     try {

@@ -63,6 +63,12 @@ struct ImportSpec {
     ImportedSpecimen specimen;
 };
 
+/// When `run` writes checkpoints (docs/checkpoints.md); a signal always writes one. 0 turns a trigger off.
+struct CheckpointSpec {
+    std::uint64_t every_steps = 0;  ///< steps (over all impacts) between checkpoints
+    double every_wall_s = 600.0;    ///< s of wall-clock time between checkpoints
+};
+
 struct CaseSpec {
     std::string file;
     std::string scenario;  ///< "impact"
@@ -85,6 +91,8 @@ struct CaseSpec {
     std::string specimen_dir;      ///< resolved path of a prebuilt specimen; empty: build from [specimen]
     std::string bond_table_csv;    ///< resolved path of the bond table, for the record
     int bond_group = 0;
+
+    CheckpointSpec checkpoint;  ///< scenario drop_weight only
 
     // Scenario wall_press: the imported specimen and the moving top plane.
     ImportSpec import;
