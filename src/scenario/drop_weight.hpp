@@ -105,12 +105,63 @@ using FrameWriter = std::function<std::string(std::size_t, int, double, const Si
 /// Called now and then with (simulated time, steps, bonds broken) for a progress display.
 using Progress = std::function<void(double, std::uint64_t, std::size_t)>;
 
+/// The step loop's own variables within one impact: with the Simulation's state, all that is needed to
+/// continue the impact bit for bit (checkpoints).
+struct DropWeightLoopState {
+    double last_break = 0.0;  ///< s, time of the last bond break (0 before any)
+    std::size_t breaks = 0;   ///< breaks seen so far
+    bool touched = false;     ///< the particles have pushed on the hammer
+    double next_frame = 0.0;  ///< s, when the next ParaView frame is due
+    EnergyLedger e0;          ///< at t = 0, for the ledger's closure
+    double hammer_e0 = 0.0;   ///< J, hammer kinetic + potential energy at t = 0
+};
+
+/// An impact in progress, as a checkpoint holds it.
+struct DropWeightImpactState {
+    /// The set-up values (specimen mass, drop height, speed, energy input, dt, bonds formed), the frames
+    /// written so far and wall_seconds spent so far; no final state or analysis yet.
+    DropWeightRun run;
+    GuidedCylinder hammer_start;  ///< the hammer at t = 0 (the domain follows from it)
+    DropWeightLoopState loop;
+    SimulationState simulation;
+};
+
+/// Where a test stands when it is resumed: its finished replicates (in order; their final state, energy
+/// account and frames, analysed again by analyse_drop_weight_run) and the impact in progress, if any.
+struct DropWeightResume {
+    std::vector<DropWeightRun> finished;
+    std::optional<DropWeightImpactState> current;
+};
+
+/// What the step hook sees: after every step of an impact (simulation, run, loop set) and once before
+/// each replicate is set up (they are null). The hook may write a checkpoint from it and may stop the
+/// test by throwing (Interrupted): nothing in run_drop_weight needs more than unwinding.
+struct DropWeightPoint {
+    std::size_t test = 0;
+    int replicate = 0;
+    const std::vector<DropWeightRun>* finished = nullptr;  ///< this test's finished replicates
+    const Simulation* simulation = nullptr;
+    const DropWeightRun* run = nullptr;  ///< as in DropWeightImpactState::run (wall_seconds: before this session)
+    const GuidedCylinder* hammer_start = nullptr;
+    const DropWeightLoopState* loop = nullptr;
+    double wall_seconds = 0.0;  ///< the impact's wall time so far, this session included
+};
+using StepHook = std::function<void(const DropWeightPoint&)>;
+
 /// The stable step of one test (criteria incl. the impact speed and the bonds).
 TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& specimen, const MaterialTable& mt,
                                      const GuidedCylinder& hammer, double impact_speed);
 
+/// Runs test `test_index`: every replicate, or from `resume` on (its finished replicates are taken as
+/// they are, its current impact continues from its state). `hook` is called after every step (see
+/// DropWeightPoint).
 DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightSpec& spec, std::size_t test_index,
                                  const MaterialTable& materials, const FrameWriter& frame = {},
-                                 const Progress& progress = {});
+                                 const Progress& progress = {}, const StepHook& hook = {},
+                                 DropWeightResume resume = {});
+
+/// The analysis of a finished run from its final particles and bonds: break counts, fragments and their
+/// sizes (pure functions of the state: a run read back from a checkpoint gets the same values).
+void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec);
 
 }  // namespace ob
