@@ -2,10 +2,12 @@
 # explicitly, grouped by module in dependency order (core <- state <- neighbor <- physics <-
 # integrate <- engine <- scenario/analysis <- io).
 add_library(orebreak_lib
+  core/interrupt.cpp
   state/particle_store.cpp
   state/rigid_bodies.cpp
   state/bond_store.cpp
   neighbor/verlet_list.cpp
+  neighbor/verlet_list_state.cpp
   physics/material.cpp
   physics/contact/normal_damping.cpp
   integrate/time_step.cpp
@@ -36,10 +38,12 @@ add_library(orebreak_lib
   io/case_config.cpp
   io/atomic_file.cpp
   io/run_directory.cpp
+  io/checkpoint.cpp
   io/impact_output.cpp
   io/sphere_text.cpp
   io/import_config.cpp
   engine/simulation.cpp
+  engine/simulation_state.cpp
   calibration/executor.cpp
   calibration/evaluation.cpp
   calibration/optimiser.cpp

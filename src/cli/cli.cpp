@@ -8,7 +8,9 @@
 #include "cli/command_specimen.hpp"
 #include "cli/command_wall_press.hpp"
 #include "core/error.hpp"
+#include "core/interrupt.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/case_config.hpp"
 #include "io/impact_output.hpp"
 #include "io/psd_csv.hpp"
@@ -22,6 +24,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -32,6 +37,12 @@ namespace {
 struct CaseOptions {
     std::string case_file;
     std::vector<std::string> overrides;
+};
+
+/// `run`'s checkpoint options.
+struct ResumeOptions {
+    std::string dir;                                ///< --resume DIR
+    std::optional<std::uint64_t> stop_after_steps;  ///< --stop-after-steps N
 };
 
 /// Files whose presence shows that a directory holds a previous `run`'s results.
@@ -111,10 +122,63 @@ void print_impact(std::ostream& out, const std::string& case_file, double dt, co
         << (time_series ? ",impact_series.csv" : "") << "}\n";
 }
 
-int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite, int threads, std::ostream& out,
-                std::ostream& err) {
+std::string read_case_text(const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+/// `run --resume DIR`: the case, its overrides and where the run stands all come from DIR's checkpoint.
+int command_resume(const ResumeOptions& r, int threads, std::ostream& out, std::ostream& err) {
+    const std::filesystem::path dir = r.dir;
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) throw InputError(r.dir, 0, "--resume", "no such directory");
+    const InterruptGuard guard;
+    RunDirectory run_dir = RunDirectory::resume(dir, "run", "");
+    return run_dir.run([&] {
+        std::string note;
+        DropWeightRunControl control;
+        control.resume = read_checkpoint(dir, note);
+        if (!note.empty()) err << "note: " << note << "\n";
+        const DropWeightCheckpoint& c = *control.resume;
+        const CaseSpec spec = load_case_text(c.source.case_path, c.source.case_text, c.source.overrides);
+        check_referenced_files(spec);
+        if (spec.scenario != "drop_weight")
+            throw InputError(r.dir, 0, "--resume", "the checkpoint's case is not a drop_weight case");
+        if (case_fingerprint(spec, resolved_drop_weight_case(spec)) != c.source.fingerprint)
+            throw InputError(c.source.case_path, 0, "",
+                             "the case no longer resolves as it did when the checkpoint was written (a file it reads "
+                             "changed: bond table, measured PSD or specimen directory), so the run cannot continue bit "
+                             "for bit; restore the file or rerun with --overwrite");
+        control.source = c.source;
+        control.stop_after_steps = r.stop_after_steps;
+        control.handle_signals = true;
+        out << fmt::format("resuming {} at step {} (test E{}, replicate {}{})\n", dir.string(), c.total_steps,
+                           spec.drop_weight.tests.at(c.test).label, c.replicate, c.current ? "" : ", not started");
+        try {
+            return run_drop_weight_case(spec, c.source.case_file, dir.string(), threads, out, err, control);
+        } catch (const std::domain_error& e) {  // a requested step above the stable one
+            const SourceRef& s = spec.time.dt_source;
+            throw InputError(s.file, s.line, s.key, e.what());
+        }
+    });
+}
+
+int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite, int threads,
+                const ResumeOptions& resume, std::ostream& out, std::ostream& err) {
+    if (!resume.dir.empty()) {
+        if (!o.case_file.empty() || !o.overrides.empty() || !out_dir.empty() || overwrite)
+            throw InputError("", 0, "--resume",
+                             "takes the case, its --set overrides and the output directory from the checkpoint; "
+                             "give only --resume DIR (and --threads, --stop-after-steps)");
+        return command_resume(resume, threads, out, err);
+    }
+    if (o.case_file.empty()) throw InputError("", 0, "case", "a case file (or --resume DIR) is required");
     const CaseSpec spec = load_case(o.case_file, o.overrides);
     check_referenced_files(spec);
+    if (resume.stop_after_steps && spec.scenario != "drop_weight")
+        throw InputError(o.case_file, 0, "--stop-after-steps", "checkpoints are supported by scenario drop_weight only");
     const std::filesystem::path dir = out_dir.empty()
                                           ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
                                           : std::filesystem::path(out_dir);
@@ -123,10 +187,15 @@ int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite
         return run_dir.run([&] { return run_wall_press_case(spec, o.case_file, dir.string(), threads, out); });
     }
     if (spec.scenario == "drop_weight") {
+        DropWeightRunControl control;
+        control.source = checkpoint_case(spec, o.case_file, read_case_text(o.case_file), o.overrides);
+        control.stop_after_steps = resume.stop_after_steps;
+        control.handle_signals = true;
+        const InterruptGuard guard;
         RunDirectory run_dir(dir, "run", o.case_file, overwrite, run_result_files);
         return run_dir.run([&] {
             try {
-                return run_drop_weight_case(spec, o.case_file, dir.string(), threads, out, err);
+                return run_drop_weight_case(spec, o.case_file, dir.string(), threads, out, err, control);
             } catch (const std::domain_error& e) {  // a requested step above the stable one
                 const SourceRef& s = spec.time.dt_source;
                 throw InputError(s.file, s.line, s.key, e.what());
@@ -166,18 +235,29 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     app.set_version_flag("--version", "orebreak 0.1.0");
 
     CaseOptions opts;
+    ResumeOptions resume;
     std::string out_dir;
     bool overwrite = false;
     int threads = omp_get_max_threads();  // OMP_NUM_THREADS if set, else the number of processors
 
-    CLI::App* run = app.add_subcommand("run", "Run the scenario a case file describes and write its outputs");
-    run->add_option("case", opts.case_file, "Case file (TOML)")->required();
+    CLI::App* run = app.add_subcommand(
+        "run", "Run the scenario a case file describes and write its outputs. A drop_weight run writes checkpoints "
+               "([checkpoint] every_steps / every_wall_s) and, on Ctrl-C or SIGTERM, stops at the end of the step with a "
+               "checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
+    run->add_option("case", opts.case_file, "Case file (TOML); not with --resume");
     run->add_option("--out", out_dir,
                     "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
     run->add_flag("--overwrite", overwrite, "Replace a previous run's outputs in the output directory");
     run->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical for any count)")
         ->check(CLI::Range(1, 1024));
     run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
+    run->add_option("--resume", resume.dir,
+                    "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set values "
+                    "come from the checkpoint; the result equals an uninterrupted run's)");
+    run->add_option("--stop-after-steps", resume.stop_after_steps,
+                    "Stop as on Ctrl-C once N steps are taken over all impacts (checkpoint, status \"interrupted\", exit "
+                    "code 75): for testing resume")
+        ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
 
     CLI::App* check = app.add_subcommand("check", "Validate a case file; print the resolved values and time step");
     check->add_option("case", opts.case_file, "Case file (TOML)")->required();
@@ -209,7 +289,7 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     }
 
     try {
-        if (*run) return command_run(opts, out_dir, overwrite, threads, out, err);
+        if (*run) return command_run(opts, out_dir, overwrite, threads, resume, out, err);
         if (*check) return command_check(opts, out);
         if (*specimen) return run_specimen_command(specimen_opts, out);
         if (*score) return run_score_command(score_opts, out);
@@ -218,7 +298,7 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         if (*calibrate) return run_calibrate_command(calibrate_opts, out, err);
     } catch (...) {
         const Failure f = current_failure();
-        err << (f.internal ? "internal error: " : "error: ") << f.reason << "\n";
+        err << (f.internal ? "internal error: " : f.interrupted ? "" : "error: ") << f.reason << "\n";
         return f.exit_code;
     }
     return 0;

@@ -2,6 +2,8 @@
 
 #include "analysis/fragments.hpp"
 #include "analysis/score.hpp"
+#include "core/error.hpp"
+#include "core/interrupt.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
 #include "io/psd_csv.hpp"
@@ -15,6 +17,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <ostream>
@@ -52,10 +55,70 @@ nlohmann::json psd_json(const Psd& p) {
 
 nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
+/// The ParaView file of the hammer beside a frame's particle file ("frames/r0_00003.vtu" ->
+/// "frames/r0_00003_hammer.vtu").
+std::string hammer_frame_name(const std::string& particles) {
+    return particles.substr(0, particles.size() - 4) + "_hammer.vtu";
+}
+
+/// FNV-1a 64 of the bits of every final position, velocity and angular velocity in id order (equal
+/// hashes: bit-identical final states).
+std::string state_hash(const ParticleStore& p) {
+    std::string bits;
+    bits.reserve(p.size() * 72);
+    auto put = [&](const Vec3& v) { bits.append(reinterpret_cast<const char*>(v.data()), 3 * sizeof(double)); };
+    for (std::size_t id = 0; id < p.size(); ++id) {
+        const std::size_t k = p.index_of(static_cast<ParticleId>(id));
+        put(p.position[k]);
+        put(p.velocity[k]);
+        put(p.angular_velocity[k]);
+    }
+    return fmt::format("{:016x}", fnv1a64(bits));
+}
+
+std::string read_text_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
 }  // namespace
 
+std::string resolved_drop_weight_case(const CaseSpec& spec) {
+    std::ostringstream resolved;
+    resolved << resolved_case_table(spec, TimeStepReport{}, spec.time.dt.value_or(0.0)) << "\n";
+    return resolved.str();
+}
+
+std::uint64_t case_fingerprint(const CaseSpec& spec, const std::string& resolved) {
+    std::string all = resolved;
+    auto add = [&](const std::string& path) {
+        if (path.empty()) return;
+        all += "\n--- " + std::filesystem::path(path).filename().string() + "\n" + read_text_file(path);
+    };
+    add(spec.measured_psd_csv);
+    if (!spec.specimen_dir.empty()) {
+        add((std::filesystem::path(spec.specimen_dir) / "particles.csv").string());
+        add((std::filesystem::path(spec.specimen_dir) / "bonds.csv").string());
+    }
+    return fnv1a64(all);
+}
+
+CheckpointCase checkpoint_case(const CaseSpec& spec, const std::string& case_file, const std::string& case_text,
+                               const std::vector<std::string>& overrides) {
+    CheckpointCase c;
+    c.case_file = case_file;
+    c.case_path = std::filesystem::absolute(case_file).lexically_normal().string();
+    c.case_text = case_text;
+    c.overrides = overrides;
+    c.resolved = resolved_drop_weight_case(spec);
+    c.fingerprint = case_fingerprint(spec, c.resolved);
+    return c;
+}
+
 int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
-                         std::ostream& out, std::ostream& err) {
+                         std::ostream& out, std::ostream& err, const DropWeightRunControl& control) {
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     DropWeightSetup setup = drop_weight_setup(spec, threads);
     if (!spec.specimen_dir.empty()) {
@@ -69,11 +132,104 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem() : std::filesystem::path(out_dir);
     ensure_directory(dir);
     const bool tty = ::isatty(STDERR_FILENO) != 0;
-    {
-        std::ostringstream resolved;
-        resolved << resolved_case_table(spec, TimeStepReport{}, spec.time.dt.value_or(0.0)) << "\n";
-        write_file_atomic(dir / "config.resolved.toml", resolved.str());
+    write_file_atomic(dir / "config.resolved.toml", resolved_drop_weight_case(spec));
+
+    // Checkpoints: the finished impacts of every test (read back on a resume, their record files written
+    // once), the step count over all impacts, and the triggers.
+    const std::size_t n_tests = spec.drop_weight.tests.size();
+    const auto n_reps = static_cast<std::size_t>(spec.drop_weight.replicates);
+    std::vector<DropWeightResume> resumes(n_tests);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, FinishedImpactRef> persisted;
+    std::uint64_t total_steps = 0;
+    if (control.resume) {
+        const DropWeightCheckpoint& c = *control.resume;
+        if (c.test >= n_tests || c.replicate >= n_reps)
+            throw InputError(dir.string(), 0, "", "the checkpoint is at a test or replicate the case does not have");
+        std::size_t expect_t = 0, expect_r = 0;  // finished impacts come in run order, up to (test, replicate)
+        for (const FinishedImpactRef& f : c.finished) {
+            if (f.test != expect_t || f.replicate != expect_r)
+                throw InputError(dir.string(), 0, "", "corrupt checkpoint: its finished impacts are out of order");
+            const std::filesystem::path p = dir / f.file;
+            const std::string bytes = read_binary_file(p);
+            if (fnv1a64(bytes) != f.checksum)
+                throw InputError(p.string(), 0, "",
+                                 "this finished impact's record is not the one the checkpoint was written with "
+                                 "(its checksum differs); the run cannot be resumed, rerun it with --overwrite");
+            DropWeightRun run = decode_finished_impact(bytes, p.string());
+            analyse_drop_weight_run(run, spec.drop_weight);
+            resumes[f.test].finished.push_back(std::move(run));
+            persisted[{f.test, f.replicate}] = f;
+            if (++expect_r == n_reps) expect_r = 0, ++expect_t;
+        }
+        if (expect_t != c.test || expect_r != c.replicate)
+            throw InputError(dir.string(), 0, "", "corrupt checkpoint: its finished impacts do not reach its position");
+        if (c.current) resumes[c.test].current = c.current;
+        total_steps = c.total_steps;
     }
+    std::uint64_t checkpoint_steps = total_steps;
+    auto checkpoint_clock = std::chrono::steady_clock::now();
+    std::vector<DropWeightResult> results;
+    auto write_checkpoint = [&](const DropWeightPoint& pt) {
+        DropWeightCheckpoint c;
+        c.source = control.source;
+        c.total_steps = total_steps;
+        c.test = static_cast<std::uint32_t>(pt.test);
+        c.replicate = static_cast<std::uint32_t>(pt.replicate);
+        auto add = [&](std::size_t ti, std::size_t r, const DropWeightRun& run) {
+            const std::pair<std::uint32_t, std::uint32_t> key{static_cast<std::uint32_t>(ti), static_cast<std::uint32_t>(r)};
+            auto it = persisted.find(key);
+            if (it == persisted.end()) {
+                FinishedImpactRef f{key.first, key.second, fmt::format("{}/t{}_r{}.bin", checkpoint_runs_dir, ti, r), 0};
+                const std::string bytes = encode_finished_impact(run);
+                ensure_directory(dir / checkpoint_runs_dir);
+                write_file_atomic(dir / f.file, bytes);
+                f.checksum = fnv1a64(bytes);
+                it = persisted.emplace(key, f).first;
+            }
+            c.finished.push_back(it->second);
+        };
+        for (std::size_t ti = 0; ti < results.size(); ++ti)
+            for (std::size_t r = 0; r < results[ti].runs.size(); ++r) add(ti, r, results[ti].runs[r]);
+        for (std::size_t r = 0; r < pt.finished->size(); ++r) add(pt.test, r, (*pt.finished)[r]);
+        if (pt.simulation) {
+            DropWeightImpactState cur;
+            cur.run = *pt.run;
+            cur.run.wall_seconds = pt.wall_seconds;
+            cur.hammer_start = *pt.hammer_start;
+            cur.loop = *pt.loop;
+            cur.simulation = pt.simulation->export_state();
+            c.current = std::move(cur);
+        }
+        write_checkpoint_file(dir, encode_checkpoint(c));
+        checkpoint_steps = total_steps;
+        checkpoint_clock = std::chrono::steady_clock::now();
+    };
+    const CheckpointSpec& every = spec.checkpoint;
+    StepHook hook = [&](const DropWeightPoint& pt) {
+        if (pt.simulation) ++total_steps;
+        const int sig = control.handle_signals ? interrupt_requested() : 0;
+        const bool stop = control.stop_after_steps && total_steps >= *control.stop_after_steps;
+        bool due = false;
+        if (pt.simulation && !sig && !stop) {
+            due = every.every_steps > 0 && total_steps - checkpoint_steps >= every.every_steps;
+            if (!due && every.every_wall_s > 0.0)
+                due = std::chrono::duration<double>(std::chrono::steady_clock::now() - checkpoint_clock).count() >=
+                      every.every_wall_s;
+        }
+        if (!sig && !stop && !due) return;
+        write_checkpoint(pt);
+        if (!sig && !stop) return;
+        const std::string where =
+            pt.simulation ? fmt::format("test E{}, replicate {}, t = {:.6g} s", spec.drop_weight.tests[pt.test].label,
+                                        pt.replicate, pt.simulation->time())
+                          : fmt::format("before test E{}, replicate {}", spec.drop_weight.tests[pt.test].label, pt.replicate);
+        const std::string why = sig ? fmt::format("interrupted by {}", signal_name(sig))
+                                    : fmt::format("stopped after {} steps (--stop-after-steps)", total_steps);
+        throw Interrupted(sig ? interrupt_exit_code(sig) : static_cast<int>(ExitCode::stopped),
+                          fmt::format("{} at step {} ({}); checkpoint written to {}; the outputs written so far "
+                                      "stay in place. Resume with: orebreak run --resume {}",
+                                      why, total_steps, where, (dir / checkpoint_file).string(), dir.string()));
+    };
 
     std::optional<PsdTable> measured;
     if (!spec.measured_psd_csv.empty()) measured = read_psd_csv(spec.measured_psd_csv);
@@ -86,16 +242,18 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     simulated.source = (dir / "psd.csv").string();
     simulated.aperture = spec.drop_weight.sieves;
     std::vector<PsdAtEnergy> psds;
-    std::vector<DropWeightResult> results;
     for (std::size_t ti = 0; ti < spec.drop_weight.tests.size(); ++ti) {
         const DropWeightTest& test = spec.drop_weight.tests[ti];
         const std::filesystem::path tdir = dir / ("E" + test.label);
         ensure_directory(tdir / "frames");
+        // Frames are numbered through the test's replicates; a resumed test goes on from the frames it has.
         int frame_counter = 0;
-        std::map<int, std::vector<PvdEntry>> pvd;  // per replicate
-        FrameWriter frame = [&](std::size_t, int rep, double t, const Simulation& sim) {
+        for (const DropWeightRun& run : resumes[ti].finished) frame_counter += static_cast<int>(run.frames.size());
+        if (resumes[ti].current) frame_counter += static_cast<int>(resumes[ti].current->run.frames.size());
+        FrameWriter frame = [&](std::size_t, int rep, double, const Simulation& sim) {
             const std::string name = fmt::format("frames/r{}_{:05d}.vtu", rep, frame_counter);
-            const std::string hammer_name = fmt::format("frames/r{}_{:05d}_hammer.vtu", rep, frame_counter++);
+            ++frame_counter;
+            const std::string hammer_name = hammer_frame_name(name);
             // Fragment id per particle (the fragment's smallest particle id), as of this frame.
             const ParticleStore& p = sim.particles();
             const FragmentSet fs = find_fragments(p, sim.bonds());
@@ -108,11 +266,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             }
             write_file_atomic(tdir / name, particles_vtu(p, &sim.bonds(), {frag, frag_size}, &sim.bond_tensile_stress(),
                                                          &sim.bond_shear_stress()));
-            pvd[rep].push_back({t, 0, name});
-            if (sim.hammer()) {
-                write_file_atomic(tdir / hammer_name, cylinder_vtu(*sim.hammer()));
-                pvd[rep].push_back({t, 1, hammer_name});
-            }
+            if (sim.hammer()) write_file_atomic(tdir / hammer_name, cylinder_vtu(*sim.hammer()));
             return name;
         };
         // Progress on a terminal: simulated time, speed, breaks, and the time left at most (to max_time; the
@@ -130,7 +284,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                                t * 1e3, rate, broken, eta)
                 << std::flush;
         };
-        DropWeightResult res = run_drop_weight(setup, spec.drop_weight, ti, mt, frame, progress);
+        DropWeightResult res = run_drop_weight(setup, spec.drop_weight, ti, mt, frame, progress, hook, std::move(resumes[ti]));
         if (tty) err << "\r" << std::string(70, ' ') << "\r";
 
         nlohmann::json tj;
@@ -172,6 +326,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                             {"steps", run.steps},
                             {"simulated_time_s", run.simulated_time},
                             {"end_reason", run.end_reason},
+                            {"final_state_hash", state_hash(run.particles)},
                             {"wall_time_s", run.wall_seconds}});
             write_file_atomic(tdir / fmt::format("fragments_r{}.csv", r), fragments_csv(run));
         }
@@ -196,6 +351,12 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                                       {"t10_per_replicate", t10s}};
         }
         // One collection per replicate (their clocks all start at 0); drop_weight.pvd is the first one.
+        std::map<int, std::vector<PvdEntry>> pvd;  // per replicate
+        for (std::size_t r = 0; r < res.runs.size(); ++r)
+            for (const auto& [t, name] : res.runs[r].frames) {
+                pvd[static_cast<int>(r)].push_back({t, 0, name});
+                pvd[static_cast<int>(r)].push_back({t, 1, hammer_frame_name(name)});
+            }
         for (const auto& [rep, entries] : pvd) {
             write_file_atomic(tdir / fmt::format("drop_weight_r{}.pvd", rep), pvd_collection(entries));
             if (rep == 0) write_file_atomic(tdir / "drop_weight.pvd", pvd_collection(entries));
@@ -322,6 +483,11 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                            100 * r0.energy.closure, r0.steps, r0.wall_seconds, r0.end_reason);
     }
     write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+    // Complete: the checkpoints have served (the run directory's status says complete next).
+    std::error_code ec;
+    std::filesystem::remove(dir / checkpoint_file, ec);
+    std::filesystem::remove(dir / checkpoint_prev_file, ec);
+    std::filesystem::remove_all(dir / checkpoint_runs_dir, ec);
     out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/drop_weight.pvd}\n";
     return 0;
 }
