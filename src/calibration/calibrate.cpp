@@ -128,8 +128,8 @@ struct Driver {
         if (todo.empty()) return out;
         std::vector<double> es;
         for (std::size_t k : energies) es.push_back(plan.energies[k]);
-        const std::vector<PointOutcome> pos = evaluate_points(todo, es, settings, source, measured, exec);
-        for (std::size_t t = 0; t < todo.size(); ++t) {
+        std::vector<PointOutcome> pos;
+        auto add_record = [&](std::size_t t) {
             const Request& rq = reqs[todo_index[t]];
             EvaluationRecord r = record(pos[t], energies, stage, rq.candidate, rq.parameters, join_overrides(rq.overrides));
             r.evaluation = history.next_evaluation();
@@ -141,6 +141,17 @@ struct Driver {
             log(fmt::format("  [{}] evaluation {}{}{}: objective {:.4f} ({}, {:.1f} s)", stage, r.evaluation,
                             r.candidate.empty() ? "" : " " + r.candidate, params, r.objective, r.status, r.wall_seconds));
             out[todo_index[t]] = std::move(r);
+        };
+        if (exec.size() == 1) {
+            // One process: point by point, each recorded as soon as it is done (an interruption loses only
+            // the point in progress). The jobs and their results are those of the batch.
+            for (std::size_t t = 0; t < todo.size(); ++t) {
+                pos.push_back(evaluate_points({todo[t]}, es, settings, source, measured, exec).front());
+                add_record(t);
+            }
+        } else {
+            pos = evaluate_points(todo, es, settings, source, measured, exec);
+            for (std::size_t t = 0; t < todo.size(); ++t) add_record(t);
         }
         if (outcomes) {
             outcomes->assign(reqs.size(), PointOutcome{});
@@ -163,6 +174,7 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
     d.settings.replicates = spec.replicates;
     d.settings.seed = spec.seed;
     d.settings.threads = threads;
+    d.settings.poll = hooks.poll;
     CalibrationOutcome out;
     out.plan = d.plan;
 

@@ -10,7 +10,8 @@
 // Every evaluation is recorded in a History. A History read back from an earlier run is a cache keyed by
 // (stage, the point's overrides): evaluations found there are replayed without recomputing, and since
 // NLopt is deterministic (its seed is fixed) the rerun asks for the same points in the same order, so an
-// interrupted calibration resumes where it stopped.
+// interrupted calibration resumes where it stopped. On one process the points of a batch (screening,
+// sweep) are evaluated and recorded one by one, so an interruption loses at most the point in progress.
 #include "calibration/calibration_spec.hpp"
 #include "calibration/evaluation.hpp"
 #include "calibration/executor.hpp"
@@ -81,6 +82,9 @@ struct CalibrationHooks {
     std::function<void(const History&)> recorded;
     /// Progress lines (rank 0 only prints).
     std::function<void(const std::string&)> log;
+    /// Called after every simulated step; may throw Interrupted to abandon the evaluation in progress
+    /// (EvaluationSettings::poll). The history then holds every evaluation finished before it.
+    std::function<void()> poll;
 };
 
 /// Runs the calibration. `history` holds the records of an earlier run to replay (empty for a fresh run)

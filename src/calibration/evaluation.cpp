@@ -120,13 +120,17 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
             setup.specimen.seed = settings.seed.value_or(spec.specimen.seed) + static_cast<std::uint64_t>(job.replicate);
             dw.replicates = 1;
         }
-        const DropWeightResult res = run_drop_weight(setup, dw, job.test, mt);
+        StepHook hook;
+        if (settings.poll) hook = [&](const DropWeightPoint&) { settings.poll(); };
+        const DropWeightResult res = run_drop_weight(setup, dw, job.test, mt, {}, {}, hook);
         for (const DropWeightRun& run : res.runs) {
             std::vector<SizedMass> frs;
             for (std::size_t f = 0; f < run.fragments.fragments.size(); ++f)
                 frs.push_back({run.fragment_sizes[f], run.fragments.fragments[f].mass});
             r.replicates.push_back(std::move(frs));
         }
+    } catch (const Interrupted&) {
+        throw;  // abandoned: not a result of the point
     } catch (const NumericalError& e) {
         r.status = JobResult::numerical;
         r.message = e.what();

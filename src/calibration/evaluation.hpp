@@ -49,6 +49,9 @@ struct EvaluationSettings {
     int replicates = 1;
     std::optional<std::uint64_t> seed;
     int threads = 1;  ///< OpenMP threads per job (per rank)
+    /// Called after every simulated step; it may throw Interrupted to abandon the evaluation (a signal):
+    /// the exception passes through evaluate_points untouched.
+    std::function<void()> poll;
 };
 
 /// Indices of the case's tests whose nominal energy is `energies` (relative 1e-6); nullopt for a missing one.

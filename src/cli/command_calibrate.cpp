@@ -3,6 +3,7 @@
 #include "calibration/calibrate.hpp"
 #include "calibration/executor.hpp"
 #include "core/error.hpp"
+#include "core/interrupt.hpp"
 #include "io/atomic_file.hpp"
 #include "io/calibration_config.hpp"
 #include "io/calibration_output.hpp"
@@ -23,7 +24,8 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     CLI::App* c = app.add_subcommand(
         "calibrate",
         "Calibrate a drop weight case against a measured PSD: screening of parameter groups, then NLopt or a "
-        "sweep; resumable (rerun with the same --out); runs over MPI ranks under mpirun");
+        "sweep; resumable (rerun with the same --out; Ctrl-C / SIGTERM abandons the evaluation in progress and "
+        "exits with 130 / 143, history.csv keeping every finished one); runs over MPI ranks under mpirun");
     c->add_option("calibration", o.file, "Calibration file (TOML, docs/calibration.md)")->required();
     c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")->required();
     c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")->check(CLI::Range(1, 1024));
@@ -84,8 +86,24 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
         if (exec->is_root()) write_file_atomic(dir / "history.csv", history_csv(in.spec, plan, h));
     };
     hooks.log = [&](const std::string& line) { out << line << "\n" << std::flush; };
+    // Ctrl-C / SIGTERM: the evaluation in progress is abandoned at the end of its current step; history.csv
+    // (rewritten atomically after every finished evaluation) stays valid and a rerun replays it.
+    const InterruptGuard guard;
+    hooks.poll = [] {
+        if (const int sig = interrupt_requested()) throw Interrupted(interrupt_exit_code(sig), signal_name(sig));
+    };
 
-    const CalibrationOutcome res = run_calibration(in.spec, source, in.measured, threads, *exec, history, hooks);
+    CalibrationOutcome res;
+    try {
+        res = run_calibration(in.spec, source, in.measured, threads, *exec, history, hooks);
+    } catch (const Interrupted& e) {
+        throw Interrupted(e.exit_code(),
+                          fmt::format("calibration interrupted by {}: the evaluation in progress was abandoned; {} "
+                                      "finished evaluation(s) are in {}. Resume with the same command (orebreak "
+                                      "calibrate {} --out {}): they are replayed, not recomputed",
+                                      e.what(), history.records().size(), (dir / "history.csv").string(), o.file,
+                                      o.out_dir));
+    }
 
     if (exec->is_root()) {
         write_file_atomic(dir / "history.csv", history_csv(in.spec, plan, history));
