@@ -49,8 +49,15 @@ orebreak_test(test_specimen        physics physics/test_specimen.cpp)
 orebreak_test(test_drop_weight_small regression regression/test_drop_weight_small.cpp)
 orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_reference.cpp)
 orebreak_test(test_wall_press      regression regression/test_wall_press.cpp)
+orebreak_test(test_checkpoint      regression regression/test_checkpoint.cpp)
+# The SIGTERM test runs the real executable.
+target_compile_definitions(test_checkpoint PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
+add_dependencies(test_checkpoint orebreak)
 orebreak_test(test_calibration_config unit    calibration/test_calibration_config.cpp)
 orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp)
+# Its interruption test signals the real executable.
+target_compile_definitions(test_calibrate PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
+add_dependencies(test_calibrate orebreak)
 # Serial and 2-rank MPI calibration sweeps give the same history (needs the MPI build and mpirun).
 if(OREBREAK_MPI)
   find_program(OREBREAK_MPIRUN NAMES mpirun mpiexec)

@@ -4,6 +4,7 @@
 #include "io/psd_csv.hpp"
 #include "scenario/drop_weight.hpp"
 #include "support/cli_runner.hpp"
+#include "support/process_runner.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -11,8 +12,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <csignal>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 using namespace ob;
 
@@ -124,6 +127,59 @@ max_evaluations = 5
     EXPECT_EQ(best.drop_weight.tests.size(), 3u);
     EXPECT_NE(test::read_text(out + "/best_case.toml").find("strength_scale = "), std::string::npos);
     std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// SIGINT during `orebreak calibrate` (the real executable): the evaluation in progress is abandoned,
+// history.csv keeps the finished ones as a valid file, the exit code is 130 and the message says how to
+// resume; the rerun replays them (their rows, wall times included, unchanged: not recomputed) and
+// finishes the sweep with no evaluation done twice. Reference: the history resume (regression only).
+TEST(Calibrate, InterruptedBySigintKeepsTheHistoryAndTheRerunReplays) {
+    const auto dir = test::temp_dir("orebreak_calibrate_sigint");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "calib.toml") << "base_case = \"" << small_case << "\"\n"
+                                      << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
+mode = "sweep"
+fit_energies_kwh_t = [1.00]
+[[parameters]]
+key = "bonds.strength_scale"
+min = 0.5
+max = 2.0
+log = true
+[sweep]
+steps = [5]
+)";
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    const std::string history = out + "/history.csv";
+    test::ChildProcess child = test::start_process(OREBREAK_BINARY, {"calibrate", calib, "--out", out, "--threads", "1"});
+    // Signal once the first evaluation is recorded (comment, header and one row).
+    for (int i = 0; i < 24000 && lines(test::read_text(history)).size() < 3; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the next evaluation
+    ::kill(child.pid, SIGINT);
+    const test::ProcessResult first = test::wait_process(child, 300.0);
+    if (first.code == 0) GTEST_SKIP() << "the calibration finished before the signal arrived";
+    ASSERT_EQ(first.code, 130) << first.err;
+    EXPECT_NE(first.err.find("calibration interrupted by SIGINT"), std::string::npos) << first.err;
+    EXPECT_NE(first.err.find("Resume with the same command"), std::string::npos) << first.err;
+    const std::vector<std::string> h1 = lines(test::read_text(history));
+    ASSERT_GE(h1.size(), 3u);
+    const std::size_t done = h1.size() - 2;
+    ASSERT_LT(done, 6u);
+    EXPECT_NE(first.err.find(std::to_string(done) + " finished evaluation(s)"), std::string::npos) << first.err;
+
+    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    ASSERT_EQ(second.code, 0) << second.err;
+    EXPECT_NE(second.out.find("resuming: " + std::to_string(done) + " evaluation(s)"), std::string::npos) << second.out;
+    for (std::size_t e = 1; e <= done; ++e)
+        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos) << second.out;
+    const std::vector<std::string> h2 = lines(test::read_text(history));
+    ASSERT_EQ(h2.size(), 2u + 5u + 1u);  // comment, header, 5 sweep points, final
+    for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
 }
 
 }  // namespace
