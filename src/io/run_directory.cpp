@@ -93,14 +93,18 @@ RunDirectory::RunDirectory(std::filesystem::path dir, std::string command, std::
             std::string what;
             for (const auto& f : found) what += (what.empty() ? "" : ", ") + f;
             std::string status;
+            std::string resume;
             try {
-                if (auto st = read_run_status(m_dir)) status = " (status: " + *st + ")";
+                if (auto st = read_run_status(m_dir)) {
+                    status = " (status: " + *st + ")";
+                    if (*st == "interrupted") resume = ", or continue it with orebreak run --resume " + m_dir.string();
+                }
             } catch (const InputError&) {
                 status = " (unreadable status.json)";
             }
             throw InputError(m_dir.string(), 0, "",
                              "the output directory holds a previous run's outputs" + status + ": " + what +
-                                 "; choose another --out directory or pass --overwrite to replace them");
+                                 "; choose another --out directory or pass --overwrite to replace them" + resume);
         }
         for (const auto& f : found) {
             std::filesystem::remove(m_dir / f, ec);

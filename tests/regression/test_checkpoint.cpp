@@ -144,6 +144,9 @@ TEST_P(CheckpointResume, StoppedAtRandomStepsAndResumedIsBitIdentical) {
     EXPECT_EQ(status_of(b), "interrupted");
     EXPECT_TRUE(fs::exists(b / checkpoint_file));
     EXPECT_FALSE(fs::exists(b / "summary.json"));
+    const auto fresh_run = test::cli(concat({"run", small_case, "--out", b.string()}, short_case(threads)));
+    EXPECT_EQ(fresh_run.code, 2) << "an interrupted run's directory is not taken over by a new run";
+    EXPECT_NE(fresh_run.err.find("orebreak run --resume " + b.string()), std::string::npos) << fresh_run.err;
     const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", std::to_string(threads), "--stop-after-steps",
                                std::to_string(k2)});
     ASSERT_EQ(b2.code, 75) << b2.err;
