@@ -168,8 +168,12 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     }
     std::uint64_t checkpoint_steps = total_steps;
     auto checkpoint_clock = std::chrono::steady_clock::now();
+    std::size_t checkpoints_written = 0;  // this session, for the closing line: count, bytes, seconds
+    std::size_t checkpoint_bytes = 0;
+    double checkpoint_seconds = 0.0;
     std::vector<DropWeightResult> results;
     auto write_checkpoint = [&](const DropWeightPoint& pt) {
+        const auto t0 = std::chrono::steady_clock::now();
         DropWeightCheckpoint c;
         c.source = control.source;
         c.total_steps = total_steps;
@@ -200,9 +204,13 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             cur.simulation = pt.simulation->export_state();
             c.current = std::move(cur);
         }
-        write_checkpoint_file(dir, encode_checkpoint(c));
+        const std::string bytes = encode_checkpoint(c);
+        write_checkpoint_file(dir, bytes);
         checkpoint_steps = total_steps;
         checkpoint_clock = std::chrono::steady_clock::now();
+        ++checkpoints_written;
+        checkpoint_bytes = bytes.size();
+        checkpoint_seconds += std::chrono::duration<double>(checkpoint_clock - t0).count();
     };
     const CheckpointSpec& every = spec.checkpoint;
     StepHook hook = [&](const DropWeightPoint& pt) {
@@ -488,6 +496,9 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     std::filesystem::remove(dir / checkpoint_file, ec);
     std::filesystem::remove(dir / checkpoint_prev_file, ec);
     std::filesystem::remove_all(dir / checkpoint_runs_dir, ec);
+    if (checkpoints_written > 0)
+        out << fmt::format("  checkpoints: {} written ({:.2f} MB the last), {:.3f} s in all\n", checkpoints_written,
+                           checkpoint_bytes / 1e6, checkpoint_seconds);
     out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/drop_weight.pvd}\n";
     return 0;
 }
