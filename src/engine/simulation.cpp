@@ -233,16 +233,17 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
 #pragma omp parallel num_threads(m_settings.threads)
     {
         // Pairs and bonds write disjoint results: no barrier between the two loops.
-        // Dynamic schedules balance the threads (contacts cluster in space); every result goes to the
-        // slot of its pair, bond or block, so which thread computes it does not change any bit.
-#pragma omp for schedule(dynamic) nowait reduction(min : worst_pair)
+        // Static schedules: each thread gathers (below) mostly what it computed here, which measured faster
+        // than dynamic ones on 2 threads. Every result goes to the slot of its pair, bond or block, so the
+        // schedule never changes a bit.
+#pragma omp for schedule(static) nowait reduction(min : worst_pair)
         for (std::size_t b = 0; b < pair_blocks; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(np, (b + 1) * step_block);
             for (std::size_t k = b * step_block; k < end; ++k) pair_kernel(law, k, dt, diss, worst_pair);
             m_pair_dissipation_blocks[b] = diss;
         }
-#pragma omp for schedule(dynamic) reduction(+ : failures)
+#pragma omp for schedule(static) reduction(+ : failures)
         for (std::size_t b = 0; b < bond_blocks; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(nb, (b + 1) * step_block);
@@ -259,7 +260,7 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
         }
         // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
         // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
-#pragma omp for schedule(dynamic) reduction(| : flags)
+#pragma omp for schedule(static) reduction(| : flags)
         for (std::size_t b = 0; b < particle_blocks; ++b) {
             double diss = 0.0;
             double power = 0.0;

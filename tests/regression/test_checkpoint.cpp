@@ -318,21 +318,22 @@ TEST(Checkpoint, CheckpointTableIsValidated) {
 TEST(Checkpoint, SigtermStopsWithACheckpointAndTheResumeIsBitIdentical) {
     const fs::path root = fresh("orebreak_ckpt_sigterm");
     const fs::path a = root / "A", b = root / "B";
-    const std::vector<std::string> args = {"--threads", "1", "--set", "drop_weight.max_time_s=0.0015",
+    // A periodic checkpoint at step 1,000 of the impact's ~25,000 shows the run is under way; the signal
+    // goes right after it, so the run is always interrupted mid-impact, however fast the machine.
+    const std::vector<std::string> args = {"--threads", "1", "--set", "drop_weight.max_time_s=0.003",
                                            "--set", "drop_weight.start_gap_mm=0",
+                                           "--set", "checkpoint.every_steps=1000",
                                            "--set", "drop_weight.tests=[{ecs_kwh_t = 1.00, hammer_mass_kg = 49.91}]"};
     const auto ra = test::cli(concat({"run", small_case, "--out", a.string()}, args));
     ASSERT_EQ(ra.code, 0) << ra.err;
 
     test::ChildProcess child = test::start_process(OREBREAK_BINARY, concat({"run", small_case, "--out", b.string()}, args));
-    // Signal once the impact is under way: the first periodic frame of the run would be too late to wait
-    // for, so wait for the status file and then a little.
-    for (int i = 0; i < 2000 && !fs::exists(b / "status.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    for (int i = 0; i < 12000 && !fs::exists(b / checkpoint_file); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(fs::exists(b / checkpoint_file)) << "no periodic checkpoint within 60 s";
     ::kill(child.pid, SIGTERM);
     const test::ProcessResult rb = test::wait_process(child, 120.0);
-    if (rb.code == 0) GTEST_SKIP() << "the run finished before the signal arrived (machine too fast for this test)";
-    ASSERT_EQ(rb.code, 143) << rb.err;
+    ASSERT_EQ(rb.code, 143) << "the run was not interrupted: " << rb.err;
     EXPECT_NE(rb.err.find("interrupted by SIGTERM"), std::string::npos) << rb.err;
     EXPECT_NE(rb.err.find("orebreak run --resume " + b.string()), std::string::npos) << rb.err;
     EXPECT_EQ(status_of(b), "interrupted");
