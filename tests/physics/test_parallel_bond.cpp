@@ -526,6 +526,17 @@ Simulation crushed_block(int threads, bool batch_bonds = true) {
     return sim;
 }
 
+// Positions and angular velocities of two runs agree in every bit.
+void expect_same_particles(const Simulation& a, const Simulation& b) {
+    const auto& pa = a.particles().position;
+    const auto& pb = b.particles().position;
+    ASSERT_EQ(pa.size(), pb.size());
+    EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3)), 0);
+    const auto& wa = a.particles().angular_velocity;
+    const auto& wb = b.particles().angular_velocity;
+    EXPECT_EQ(std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(Vec3)), 0);
+}
+
 TEST(ParallelBond, OneAndTwoThreadsAreBitIdenticalWithBreaks) {
     Simulation a = crushed_block(1);
     Simulation b = crushed_block(2);
@@ -537,12 +548,7 @@ TEST(ParallelBond, OneAndTwoThreadsAreBitIdenticalWithBreaks) {
         EXPECT_EQ(a.bonds().breaks[k].bond, b.bonds().breaks[k].bond);
         EXPECT_EQ(a.bonds().breaks[k].step, b.bonds().breaks[k].step);
     }
-    const auto& pa = a.particles().position;
-    const auto& pb = b.particles().position;
-    EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3)), 0);
-    const auto& wa = a.particles().angular_velocity;
-    const auto& wb = b.particles().angular_velocity;
-    EXPECT_EQ(std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(Vec3)), 0);
+    expect_same_particles(a, b);
 }
 
 // The engine evaluates undamped bonds four at a time (SIMD lanes, core/lanes.hpp) with the same generic
@@ -571,12 +577,7 @@ TEST(ParallelBond, FourBondBatchesAreBitIdenticalToOneAtATime) {
         ASSERT_EQ(a.bond_tensile_stress()[k], b.bond_tensile_stress()[k]) << "bond " << k;
         ASSERT_EQ(a.bond_force()[k], b.bond_force()[k]) << "bond " << k;
     }
-    const auto& pa = a.particles().position;
-    const auto& pb = b.particles().position;
-    EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Vec3)), 0);
-    const auto& wa = a.particles().angular_velocity;
-    const auto& wb = b.particles().angular_velocity;
-    EXPECT_EQ(std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(Vec3)), 0);
+    expect_same_particles(a, b);
 }
 
 }  // namespace
