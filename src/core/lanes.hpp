@@ -26,12 +26,8 @@ inline constexpr int lane_count = 4;
 inline double lane_sqrt(double x) { return std::sqrt(x); }
 inline double lane_abs(double x) { return std::abs(x); }
 inline double sel(bool m, double a, double b) { return m ? a : b; }
-inline bool any_lane(bool m) { return m; }
-inline double lane_splat(double x, double) { return x; }
 
 // --- four items -----------------------------------------------------------------------------------------
-inline F64x4 splat4(double x) { return F64x4{x, x, x, x}; }
-inline F64x4 lane_splat(double x, F64x4) { return splat4(x); }
 inline F64x4 lane_sqrt(F64x4 x) {
 #if defined(__AVX__)
     return _mm256_sqrt_pd(x);
@@ -41,7 +37,6 @@ inline F64x4 lane_sqrt(F64x4 x) {
 }
 inline F64x4 lane_abs(F64x4 x) { return F64x4{std::abs(x[0]), std::abs(x[1]), std::abs(x[2]), std::abs(x[3])}; }
 inline F64x4 sel(Mask4 m, F64x4 a, F64x4 b) { return m ? a : b; }
-inline bool any_lane(Mask4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
 
 /// s = sin(phi), c = cos(phi) per lane, exactly as sin_cos(double) does it for each lane.
 inline void sin_cos(F64x4 phi, F64x4& s, F64x4& c) {

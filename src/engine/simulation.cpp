@@ -535,15 +535,14 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         ia[l] = bs.index_a[k + l];
         ib[l] = bs.index_b[k + l];
     }
-    auto v3 = [](const std::vector<Vec3>& a, const std::uint32_t* idx) {
-        const Vec3 &a0 = a[idx[0]], &a1 = a[idx[1]], &a2 = a[idx[2]], &a3 = a[idx[3]];
-        return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
-                     T{a0.z(), a1.z(), a2.z(), a3.z()}};
-    };
+    // Lane l of a 3-vector gather is get(k + l): a bond's own field, or a particle field through an index.
     auto v3k = [&](auto get) {
         const Vec3 &a0 = get(k), &a1 = get(k + 1), &a2 = get(k + 2), &a3 = get(k + 3);
         return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
                      T{a0.z(), a1.z(), a2.z(), a3.z()}};
+    };
+    auto v3 = [&](const std::vector<Vec3>& a, const std::uint32_t* idx) {
+        return v3k([&](std::size_t q) -> const Vec3& { return a[idx[q - k]]; });
     };
     auto sk = [&](auto get) { return T{get(k), get(k + 1), get(k + 2), get(k + 3)}; };
     const T ri{p.radius[ia[0]], p.radius[ia[1]], p.radius[ia[2]], p.radius[ia[3]]};

@@ -80,50 +80,6 @@ struct BondResponse {
     BondFailure failure = BondFailure::none;
 };
 
-/// Rotates v by the minimal rotation taking unit vector a to unit vector b.
-inline Vec3 rotate_between(const Vec3& v, const Vec3& a, const Vec3& b) {
-    const Vec3 axis = a.cross(b);
-    const double s = axis.norm();
-    const double c = a.dot(b);
-    if (s < 1e-300) return c > 0.0 ? v : Vec3(-v);  // parallel: nothing to do; antiparallel cannot happen per step
-    const Vec3 k = axis * (1.0 / s);
-    // Rodrigues: v cos + (k x v) sin + k (k.v)(1 - cos)
-    return v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
-}
-
-/// Rotates u and v in place by the minimal rotation taking unit vector a to unit vector b (as
-/// rotate_between(u, a, b) and rotate_between(v, a, b), sharing the rotation: the same bits, half the work).
-inline void rotate_between(Vec3& u, Vec3& v, const Vec3& a, const Vec3& b) {
-    const Vec3 axis = a.cross(b);
-    const double s = axis.norm();
-    const double c = a.dot(b);
-    if (s < 1e-300) {
-        if (!(c > 0.0)) {
-            u = -u;
-            v = -v;
-        }
-        return;
-    }
-    const Vec3 k = axis * (1.0 / s);
-    u = u * c + k.cross(u) * s + k * (k.dot(u) * (1.0 - c));
-    v = v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
-}
-
-/// Rotates u and v in place about unit axis k by angle phi (as rotate_about for each, one sine and cosine).
-inline void rotate_about(Vec3& u, Vec3& v, const Vec3& k, double phi) {
-    double s = 0.0, c = 1.0;
-    sin_cos(phi, s, c);
-    u = u * c + k.cross(u) * s + k * (k.dot(u) * (1.0 - c));
-    v = v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
-}
-
-/// Rotates v about unit axis k by angle phi.
-inline Vec3 rotate_about(const Vec3& v, const Vec3& k, double phi) {
-    double s = 0.0, c = 1.0;
-    sin_cos(phi, s, c);
-    return v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
-}
-
 // --- The bond update written once for any lane type T (double, or F64x4 for four bonds at a time) --------
 // Branches are selects (core/lanes.hpp), so a bond gives the same bits alone or in a batch of four.
 
