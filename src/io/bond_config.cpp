@@ -89,7 +89,7 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
     if (b.has("table_csv")) {
         const std::filesystem::path p = b.string("table_csv");
         spec.table_csv = p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).lexically_normal().string();
-        if (!std::filesystem::is_regular_file(spec.table_csv)) b.fail("table_csv", "no such file: " + spec.table_csv);
+        if (!is_existing_file(spec.table_csv)) b.fail("table_csv", "no such file: " + spec.table_csv);
         spec.group = static_cast<int>(b.integer("group", 1, 99));
         const std::string kn = "kn_g" + std::to_string(spec.group);
         const std::string kt = "kt_g" + std::to_string(spec.group);

@@ -131,7 +131,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
         // A prebuilt specimen: its particles and bonds come from the directory; the types name the pairs.
         spec.specimen_dir = resolve(d.string("specimen_dir"));
         for (const char* f : {"particles.csv", "bonds.csv"})
-            if (!std::filesystem::is_regular_file(std::filesystem::path(spec.specimen_dir) / f))
+            if (!is_existing_file(std::filesystem::path(spec.specimen_dir) / f))
                 d.fail("specimen_dir", "no " + std::string(f) + " in " + spec.specimen_dir +
                                            " (write one with orebreak specimen)");
         std::optional<std::string> status;
@@ -190,7 +190,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
     if (d.has("measured_psd_csv")) {
         spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
-        if (!std::filesystem::is_regular_file(spec.measured_psd_csv))
+        if (!is_existing_file(spec.measured_psd_csv))
             d.fail("measured_psd_csv", "no such file: " + spec.measured_psd_csv);
     }
     for (ConfigReader t : d.tables("tests")) {

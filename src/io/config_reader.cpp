@@ -347,4 +347,9 @@ std::string resolve_relative_to(const std::string& file, const std::string& path
     return ((base.empty() ? std::filesystem::path(".") : base) / p).lexically_normal().string();
 }
 
+bool is_existing_file(const std::filesystem::path& path) noexcept {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+}
+
 }  // namespace ob

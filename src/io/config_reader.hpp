@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <set>
@@ -104,5 +105,9 @@ std::string apply_override(toml::table& root, const std::string& assignment);
 
 /// `path` as given in `file`: absolute paths stay, relative ones are taken from the file's directory.
 std::string resolve_relative_to(const std::string& file, const std::string& path);
+
+/// True when `path` names a regular file. Never throws: a name the file system rejects (too long,
+/// invalid) is simply not a file, so the caller reports it as the user's input error.
+bool is_existing_file(const std::filesystem::path& path) noexcept;
 
 }  // namespace ob

@@ -189,6 +189,12 @@ std::vector<Malformed> cases() {
              {"{0}" + at(d, "measured_psd_csv"), "drop_weight.measured_psd_csv", "no such file"});
     dwt_case("dwt_missing_bond_table", replaced(d, "bond_parameters_table3.csv", "no_such_table.csv"),
              {"{0}" + at(d, "table_csv"), "bonds.table_csv", "no such file"});
+    // A name the file system rejects (longer than NAME_MAX and PATH_MAX): found by libFuzzer, it used to
+    // escape as std::filesystem_error and abort.
+    dwt_case("dwt_bond_table_name_too_long", replaced(d, "bond_parameters_table3.csv", std::string(5000, 'x') + ".csv"),
+             {"{0}" + at(d, "table_csv"), "bonds.table_csv", "no such file"});
+    dwt_case("dwt_measured_csv_name_too_long", replaced(d, "dwt_gold_ore_table2.csv", std::string(5000, 'y') + ".csv"),
+             {"{0}" + at(d, "measured_psd_csv"), "drop_weight.measured_psd_csv", "no such file"});
     {
         const std::string wrong = replaced(table2(), "\nsieve_mm,", "\nsieve,");
         dwt_case("dwt_measured_csv_wrong_columns",
