@@ -62,6 +62,7 @@ template <class T> inline V3<T> operator*(const V3<T>& a, T s) { return {a.x * s
 template <class T> inline V3<T> operator*(T s, const V3<T>& a) { return {s * a.x, s * a.y, s * a.z}; }
 inline V3<F64x4> operator*(const V3<F64x4>& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 inline V3<F64x4> operator*(double s, const V3<F64x4>& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <class T> inline V3<T> operator/(const V3<T>& a, T s) { return {a.x / s, a.y / s, a.z / s}; }
 template <class T> inline T dot(const V3<T>& a, const V3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 template <class T> inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 namespace ob {
 
@@ -240,7 +241,7 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
         for (std::size_t b = 0; b < pair_blocks; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(np, (b + 1) * step_block);
-            for (std::size_t k = b * step_block; k < end; ++k) pair_kernel(law, k, dt, diss, worst_pair);
+            pair_block(law, b * step_block, end, dt, diss, worst_pair);
             m_pair_dissipation_blocks[b] = diss;
         }
 #pragma omp for schedule(static) reduction(+ : failures)
@@ -317,21 +318,70 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     m_pass_flags = flags;
 }
 
+namespace {
+
+/// Kinematics of a contact between spheres i and j (any lane type): n from j to i, contact point in the
+/// middle of the overlap, contact-point velocities of i minus j at the step's half-kicked velocities and at
+/// its end (for the viscous terms).
+template <class T>
+HertzMotion<T> sphere_contact_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, T mi, T mj, const V3<T>& vi,
+                                     const V3<T>& vj, const V3<T>& wi, const V3<T>& wj, const V3<T>& vi_end,
+                                     const V3<T>& vj_end, const V3<T>& wi_end, const V3<T>& wj_end) {
+    HertzMotion<T> m;
+    const V3<T> d = xi - xj;
+    const T rsum = ri + rj;
+    const T dist = lane_sqrt(dot(d, d));
+    m.overlap = rsum - dist;
+    m.normal = d * (1.0 / dist);
+    m.lever_i = -(ri - 0.5 * m.overlap) * m.normal;
+    m.lever_j = (rj - 0.5 * m.overlap) * m.normal;
+    m.relative_velocity = (vi + cross(wi, m.lever_i)) - (vj + cross(wj, m.lever_j));
+    m.damping_velocity = (vi_end + cross(wi_end, m.lever_i)) - (vj_end + cross(wj_end, m.lever_j));
+    m.effective_radius = ri * rj / rsum;
+    m.effective_mass = mi * mj / (mi + mj);
+    return m;
+}
+
+V3<double> lanes1(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 vec3_of_lane(const V3<F64x4>& v, int l) { return {v.x[l], v.y[l], v.z[l]}; }
+
+}  // namespace
+
 template <class Law>
-[[gnu::flatten]] inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation,
-                                    std::size_t& worst_pair) {
+inline void Simulation::pair_block(const Law& law, std::size_t begin, std::size_t end, double dt,
+                                   double& dissipation, std::size_t& worst_pair) {
+    if constexpr (std::is_same_v<Law, HertzMindlin>) {
+        if (m_settings.batch_pairs && law.rolling == RollingModel::none) {
+            // Touching pairs queue in index order and go four at a time; the last few of the block one at a
+            // time. Dissipation is added lane by lane in index order, as the one-at-a-time loop adds it.
+            std::uint32_t queue[lane_count];
+            int queued = 0;
+            for (std::size_t k = begin; k < end; ++k) {
+                if (pair_separated(k)) continue;
+                queue[queued++] = static_cast<std::uint32_t>(k);
+                if (queued == lane_count) {
+                    pair_batch(law, queue, dt, dissipation, worst_pair);
+                    queued = 0;
+                }
+            }
+            for (int q = 0; q < queued; ++q) pair_kernel(law, queue[q], dt, dissipation, worst_pair);
+            return;
+        }
+    }
+    for (std::size_t k = begin; k < end; ++k)
+        if (!pair_separated(k)) pair_kernel(law, k, dt, dissipation, worst_pair);
+}
+
+inline bool Simulation::pair_separated(std::size_t k) {
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
     const std::uint32_t i = nl.pair_i[k];
     const std::uint32_t j = nl.pair_j[k];
     const Vec3 d = p.position[i] - p.position[j];
-    const double ri = p.radius[i];
-    const double rj = p.radius[j];
-    const double rsum = ri + rj;
-    const double dist2 = d.squaredNorm();
+    const double rsum = p.radius[i] + p.radius[j];
     // Apart, or suppressed by an intact bond (bond_only policy): no contact, history cleared.
     const bool bond_only = m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0;
-    if (dist2 >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
+    if (d.squaredNorm() >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
         if (m_pair_active[k]) {  // zero once; a pair that stays apart then costs no stores
             nl.history[k] = ContactHistory{};
             m_pair[k] = PairResult{};
@@ -340,25 +390,40 @@ template <class Law>
             m_pair_energy[k] = 0.0;
             m_pair_active[k] = 0;
         }
-        return;
+        return true;
     }
     m_pair_active[k] = 1;
-    const double dist = std::sqrt(dist2);
+    return false;
+}
+
+template <class Law>
+[[gnu::flatten]] inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation,
+                                                     std::size_t& worst_pair) {
+    const ParticleStore& p = m_particles;
+    VerletList& nl = m_neighbors;
+    const std::uint32_t i = nl.pair_i[k];
+    const std::uint32_t j = nl.pair_j[k];
+    const double ri = p.radius[i];
+    const double rj = p.radius[j];
+    const HertzMotion<double> m = sphere_contact_motion<double>(
+        lanes1(p.position[i]), lanes1(p.position[j]), ri, rj, p.mass[i], p.mass[j], lanes1(p.velocity[i]),
+        lanes1(p.velocity[j]), lanes1(p.angular_velocity[i]), lanes1(p.angular_velocity[j]),
+        lanes1(m_velocity_end[i]), lanes1(m_velocity_end[j]), lanes1(m_angular_velocity_end[i]),
+        lanes1(m_angular_velocity_end[j]));
+    auto vec = [](const V3<double>& v) { return Vec3(v.x, v.y, v.z); };
     ContactKinematics kin;
-    kin.overlap = rsum - dist;
-    kin.normal = d * (1.0 / dist);
-    kin.lever_i = -(ri - 0.5 * kin.overlap) * kin.normal;
-    kin.lever_j = (rj - 0.5 * kin.overlap) * kin.normal;
+    kin.overlap = m.overlap;
+    kin.normal = vec(m.normal);
+    kin.lever_i = vec(m.lever_i);
+    kin.lever_j = vec(m.lever_j);
+    kin.relative_velocity = vec(m.relative_velocity);
+    kin.damping_velocity = vec(m.damping_velocity);
     kin.angular_velocity_i = p.angular_velocity[i];
     kin.angular_velocity_j = p.angular_velocity[j];
-    kin.relative_velocity = (p.velocity[i] + kin.angular_velocity_i.cross(kin.lever_i)) -
-                            (p.velocity[j] + kin.angular_velocity_j.cross(kin.lever_j));
     kin.damping_angular_velocity_i = m_angular_velocity_end[i];
     kin.damping_angular_velocity_j = m_angular_velocity_end[j];
-    kin.damping_velocity = (m_velocity_end[i] + kin.damping_angular_velocity_i.cross(kin.lever_i)) -
-                           (m_velocity_end[j] + kin.damping_angular_velocity_j.cross(kin.lever_j));
-    kin.effective_radius = ri * rj / rsum;
-    kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    kin.effective_radius = m.effective_radius;
+    kin.effective_mass = m.effective_mass;
     if (law.uses_rolling_inertia()) {
         const double ii = p.inertia[i] + p.mass[i] * ri * ri;
         const double ij = p.inertia[j] + p.mass[j] * rj * rj;
@@ -374,6 +439,61 @@ template <class Law>
     m_pair_energy[k] = r.elastic_energy;
     dissipation += r.dissipation_power;
     if (kin.overlap > m_settings.max_overlap_ratio * std::min(ri, rj)) worst_pair = std::min(worst_pair, k);
+}
+
+// Touching pairs idx[0..3] at once: the same kinematics and law as pair_kernel (without rolling resistance),
+// one pair per lane, so every result has the bits the scalar kernel gives it.
+[[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* idx, double dt,
+                                             double& dissipation, std::size_t& worst_pair) {
+    using T = F64x4;
+    const ParticleStore& p = m_particles;
+    VerletList& nl = m_neighbors;
+    std::uint32_t ia[lane_count], ib[lane_count];
+    for (int l = 0; l < lane_count; ++l) {
+        ia[l] = nl.pair_i[idx[l]];
+        ib[l] = nl.pair_j[idx[l]];
+    }
+    auto v3 = [](const std::vector<Vec3>& a, const std::uint32_t* at) {
+        const Vec3 &a0 = a[at[0]], &a1 = a[at[1]], &a2 = a[at[2]], &a3 = a[at[3]];
+        return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
+                     T{a0.z(), a1.z(), a2.z(), a3.z()}};
+    };
+    auto sc = [](const std::vector<double>& a, const std::uint32_t* at) {
+        return T{a[at[0]], a[at[1]], a[at[2]], a[at[3]]};
+    };
+    const T ri = sc(p.radius, ia);
+    const T rj = sc(p.radius, ib);
+    const HertzMotion<T> m = sphere_contact_motion<T>(
+        v3(p.position, ia), v3(p.position, ib), ri, rj, sc(p.mass, ia), sc(p.mass, ib), v3(p.velocity, ia),
+        v3(p.velocity, ib), v3(p.angular_velocity, ia), v3(p.angular_velocity, ib), v3(m_velocity_end, ia),
+        v3(m_velocity_end, ib), v3(m_angular_velocity_end, ia), v3(m_angular_velocity_end, ib));
+    HertzCoefficients<T> c;
+    V3<T> tangential;
+    for (int l = 0; l < lane_count; ++l) {
+        const PairCoefficients& pc = m_materials.pair(p.material[ia[l]], p.material[ib[l]]);
+        c.effective_youngs[l] = pc.effective_youngs;
+        c.effective_shear[l] = pc.effective_shear;
+        c.damping_ratio[l] = pc.damping_ratio;
+        c.friction[l] = pc.friction;
+        const Vec3& h = nl.history[idx[l]].tangential;
+        tangential.x[l] = h.x();
+        tangential.y[l] = h.y();
+        tangential.z[l] = h.z();
+    }
+    const HertzResult<T> r = hertz_mindlin_sliding(m, c, tangential, dt, law.clip_attractive);
+    for (int l = 0; l < lane_count; ++l) {
+        const std::size_t k = idx[l];
+        nl.history[k].tangential = vec3_of_lane(tangential, l);
+        PairResult& out = m_pair[k];
+        out.force = vec3_of_lane(r.force, l);
+        out.torque_i = vec3_of_lane(r.torque_i, l);
+        out.torque_j = vec3_of_lane(r.torque_j, l);
+        m_pair_overlap[k] = m.overlap[l];
+        m_pair_normal_force[k] = r.normal_force[l];
+        m_pair_energy[k] = r.elastic_energy[l];
+        dissipation += r.dissipation_power[l];
+        if (m.overlap[l] > m_settings.max_overlap_ratio * std::min(ri[l], rj[l])) worst_pair = std::min(worst_pair, k);
+    }
 }
 
 template <class Law>

@@ -52,6 +52,8 @@ struct SimulationSettings {
     /// Evaluate undamped bonds four at a time (SIMD lanes). The results are bit for bit those of the
     /// one-at-a-time kernel (a test compares the two); off only for that test.
     bool batch_bonds = true;
+    /// The same for touching Hertz-Mindlin pairs without rolling resistance.
+    bool batch_pairs = true;
 };
 
 /// A constant external force and torque on one particle (N, N m).
@@ -188,8 +190,20 @@ private:
     void compute_forces(double history_dt, bool kick);
     template <class Law>
     void force_pass(const Law& law, double dt, bool kick);
+    /// Evaluates the pairs begin .. end-1 of one block of the force pass.
+    template <class Law>
+    void pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
+                    std::size_t& worst_pair);
+    /// True if pair k's spheres are apart (or their contact is suppressed by an intact bond); its results and
+    /// history are zeroed (once).
+    bool pair_separated(std::size_t k);
+    /// Evaluates touching pair k.
     template <class Law>
     void pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation, std::size_t& worst_pair);
+    /// Evaluates touching pairs idx[0 .. lane_count-1] at once (the same bits as pair_kernel; no rolling
+    /// resistance).
+    void pair_batch(const HertzMindlin& law, const std::uint32_t* idx, double dt, double& dissipation,
+                    std::size_t& worst_pair);
     template <class Law>
     void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque, double& dissipation,
                          double& power);

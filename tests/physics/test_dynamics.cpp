@@ -193,7 +193,7 @@ bool bitwise_equal(const std::vector<T>& a, const std::vector<T>& b) {
 // Determinism: forces are reduced per particle in a fixed order, so 1 and 2 threads give bit-identical
 // trajectories (exact comparison, no tolerance), for both rolling models.
 TEST(Dynamics, OneAndTwoThreadsAreBitIdentical) {
-    for (RollingModel rm : {RollingModel::constant_torque, RollingModel::epsd}) {
+    for (RollingModel rm : {RollingModel::none, RollingModel::constant_torque, RollingModel::epsd}) {
         Simulation a = make_pile(1, rm);
         Simulation b = make_pile(2, rm);
         a.run_steps(400);
@@ -205,6 +205,56 @@ TEST(Dynamics, OneAndTwoThreadsAreBitIdentical) {
         const double ea = a.energy().balance(), eb = b.energy().balance();
         EXPECT_EQ(std::memcmp(&ea, &eb, sizeof ea), 0);
     }
+}
+
+// A lattice of 14^3 spheres squeezed into a box: every neighbour pair starts overlapped (up to 10 % of a
+// radius) and the random velocities make contacts stick and slide as the lattice relaxes.
+Simulation squeezed_lattice(bool batch_pairs) {
+    constexpr int side = 14;
+    constexpr double r_max = 0.001, spacing = 1.9 * r_max;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    ParticleStore p;
+    for (int k = 0; k < side * side * side; ++k) {
+        const int ix = k % side, iy = (k / side) % side, iz = k / (side * side);
+        const double rad = r_max * (0.95 + 0.05 * u(rng));
+        const double vx = u(rng), vy = u(rng), vz = u(rng);
+        p.add({.position = Vec3(0.5 + ix, 0.5 + iy, 0.5 + iz) * spacing,
+               .velocity = Vec3(vx - 0.5, vy - 0.5, vz - 0.5),
+               .radius = rad,
+               .density = 2700,
+               .material = 0});
+    }
+    const Material m = ore(0.5, 0.5, 5e8);
+    SimulationSettings s;
+    s.gravity = Vec3(0, 0, -9.81);
+    s.batch_pairs = batch_pairs;
+    s.dt = stable_dt(0.95 * r_max, m, 2.0);
+    Simulation sim(p, table({m, rigid()}), s);
+    const double L = side * spacing;
+    for (const auto& w : box_walls("box", Vec3::Zero(), Vec3(L, L, L), 1)) sim.add_wall(w);
+    return sim;
+}
+
+// The engine evaluates touching Hertz-Mindlin pairs (no rolling resistance) four at a time with the same
+// generic law and kinematics as the one-pair kernel. Reference: the one-at-a-time kernel. Tolerance: none,
+// every bit of the particle states, the pair forces and the energy ledger must agree.
+TEST(Dynamics, FourPairBatchesAreBitIdenticalToOneAtATime) {
+    Simulation a = squeezed_lattice(true);
+    Simulation b = squeezed_lattice(false);
+    a.run_steps(1000);
+    b.run_steps(1000);
+    std::size_t touching = 0;
+    for (double d : a.pair_overlap()) touching += d > 0.0 ? 1 : 0;
+    EXPECT_GT(touching, 2000u);  // the batches are exercised
+    EXPECT_TRUE(bitwise_equal(a.particles().position, b.particles().position));
+    EXPECT_TRUE(bitwise_equal(a.particles().velocity, b.particles().velocity));
+    EXPECT_TRUE(bitwise_equal(a.particles().angular_velocity, b.particles().angular_velocity));
+    EXPECT_TRUE(bitwise_equal(a.pair_normal_force(), b.pair_normal_force()));
+    const EnergyLedger ea = a.energy(), eb = b.energy();
+    EXPECT_GT(ea.dissipated_contact, 0.0);
+    EXPECT_EQ(std::memcmp(&ea.dissipated_contact, &eb.dissipated_contact, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&ea.contact_elastic, &eb.contact_elastic, sizeof(double)), 0);
 }
 
 // Energy ledger with dissipation: kinetic + gravitational + elastic + dissipated (damping, friction,

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -616,6 +617,102 @@ TEST(HertzMindlin, EpsdRollingSpringAndLimit) {
         }
         EXPECT_NEAR(h.rolling.norm(), m_max, 1e-12 * m_max);
     }
+}
+
+}  // namespace
+
+namespace {
+
+// The normal and sliding parts are written once over a lane type; the engine runs them on four contacts
+// at a time (F64x4). Reference: the same function on one contact (double). Tolerance: none, every bit of
+// every output and of the updated history must agree, in all branches (stick, gross slip, tension clipped
+// and not, a zero history, a zero tangential force, no motion at all).
+TEST(HertzMindlin, FourContactLanesAreBitIdenticalToOne) {
+    using ob::F64x4;
+    using ob::HertzCoefficients;
+    using ob::HertzMotion;
+    using ob::HertzResult;
+    using ob::V3;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto rv = [&](double s) { return V3<double>{s * u(rng), s * u(rng), s * u(rng)}; };
+    int slipped = 0, stuck = 0, clipped = 0;
+    for (bool clip : {true, false}) {
+        for (int trial = 0; trial < 400; ++trial) {
+            HertzMotion<double> m[4];
+            HertzCoefficients<double> c[4];
+            V3<double> h[4];
+            for (int l = 0; l < 4; ++l) {
+                const int kind = (trial + l) % 8;
+                V3<double> n = rv(1.0);
+                const double len = std::sqrt(ob::dot(n, n));
+                n = n * (1.0 / len);
+                m[l].overlap = 1e-6 * (1.0 + std::abs(u(rng)));
+                m[l].normal = n;
+                m[l].lever_i = -(2 * r_star) * n;
+                m[l].lever_j = (2 * r_star) * n;
+                m[l].relative_velocity = kind == 6 ? V3<double>{0, 0, 0} : rv(kind < 3 ? 0.01 : 2.0);
+                m[l].damping_velocity = kind == 6 ? V3<double>{0, 0, 0} : rv(kind == 5 ? 20.0 : 1.0);
+                m[l].effective_radius = r_star;
+                m[l].effective_mass = m_star;
+                c[l] = {e_star, g_star, kind == 4 ? 0.0 : 0.3, kind == 7 ? 0.0 : 0.5};
+                h[l] = kind == 2 || kind == 6 ? V3<double>{0, 0, 0} : rv(kind == 3 ? 1e-5 : 1e-8);
+            }
+            auto lanes = [](auto get) { return F64x4{get(0), get(1), get(2), get(3)}; };
+            auto lanes3 = [&](auto get) {
+                return V3<F64x4>{lanes([&](int l) { return get(l).x; }), lanes([&](int l) { return get(l).y; }),
+                                 lanes([&](int l) { return get(l).z; })};
+            };
+            HertzMotion<F64x4> m4{lanes([&](int l) { return m[l].overlap; }),
+                                  lanes3([&](int l) { return m[l].normal; }),
+                                  lanes3([&](int l) { return m[l].relative_velocity; }),
+                                  lanes3([&](int l) { return m[l].damping_velocity; }),
+                                  lanes3([&](int l) { return m[l].lever_i; }),
+                                  lanes3([&](int l) { return m[l].lever_j; }),
+                                  lanes([&](int l) { return m[l].effective_radius; }),
+                                  lanes([&](int l) { return m[l].effective_mass; })};
+            HertzCoefficients<F64x4> c4{lanes([&](int l) { return c[l].effective_youngs; }),
+                                        lanes([&](int l) { return c[l].effective_shear; }),
+                                        lanes([&](int l) { return c[l].damping_ratio; }),
+                                        lanes([&](int l) { return c[l].friction; })};
+            V3<F64x4> h4 = lanes3([&](int l) { return h[l]; });
+            const HertzResult<F64x4> r4 = ob::hertz_mindlin_sliding(m4, c4, h4, 1e-7, clip);
+            for (int l = 0; l < 4; ++l) {
+                const V3<double> before = h[l];
+                const HertzResult<double> r = ob::hertz_mindlin_sliding(m[l], c[l], h[l], 1e-7, clip);
+                auto same = [&](double a, double b, const char* what) {
+                    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << what << " lane " << l << " trial " << trial << ": " << a
+                                                                << " vs " << b;
+                };
+                auto same3 = [&](const V3<double>& a, const V3<F64x4>& b, const char* what) {
+                    same(a.x, b.x[l], what);
+                    same(a.y, b.y[l], what);
+                    same(a.z, b.z[l], what);
+                };
+                same3(r.force, r4.force, "force");
+                same3(r.torque_i, r4.torque_i, "torque_i");
+                same3(r.torque_j, r4.torque_j, "torque_j");
+                same3(h[l], h4, "history");
+                same(r.normal_force, r4.normal_force[l], "normal force");
+                same(r.elastic_energy, r4.elastic_energy[l], "elastic energy");
+                same(r.dissipation_power, r4.dissipation_power[l], "dissipation");
+                const V3<double> moved = h[l] - before;
+                const double f_t2 = ob::dot(r.force, r.force) - r.normal_force * r.normal_force;
+                if (r.normal_force <= 0.0) {
+                    clipped += clip ? 1 : 0;
+                } else if (c[l].friction > 0.0 &&
+                           std::abs(std::sqrt(std::max(f_t2, 0.0)) - 0.5 * r.normal_force) < 1e-6 * r.normal_force) {
+                    ++slipped;  // at the Coulomb limit
+                } else if (ob::dot(moved, moved) > 0.0) {
+                    ++stuck;
+                }
+            }
+        }
+    }
+    // The branches are exercised.
+    EXPECT_GT(slipped, 50);
+    EXPECT_GT(stuck, 50);
+    EXPECT_GT(clipped, 10);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 //
 // Sign conventions: every vector result is the action on body i; body j receives -force.
 // History owned per contact: tangential spring displacement delta_t (m), rolling spring torque (N m).
+#include "core/lanes.hpp"
 #include "core/types.hpp"
 #include "physics/material.hpp"
 
@@ -67,12 +68,113 @@ struct ContactResponse {
 };
 
 /// Rotates a history vector into the plane normal to n, keeping its magnitude (MUSEN's projection).
+/// Any lane type (core/lanes.hpp); a zero vector stays zero.
+template <class T>
+inline V3<T> projected_into_plane(const V3<T>& v, const V3<T>& n) {
+    const T old_len2 = dot(v, v);
+    const V3<T> w = v - dot(v, n) * n;
+    const T new_len2 = dot(w, w);
+    const V3<T> scaled = w * lane_sqrt(old_len2 / new_len2);  // not finite where new_len2 = 0: discarded
+    return sel(old_len2 == 0.0, v, sel(new_len2 > 0.0, scaled, w));
+}
+
 inline void project_into_plane(Vec3& v, const Vec3& n) {
-    const double old_len2 = v.squaredNorm();
-    if (old_len2 == 0.0) return;
-    v -= v.dot(n) * n;
-    const double new_len2 = v.squaredNorm();
-    if (new_len2 > 0.0) v *= std::sqrt(old_len2 / new_len2);
+    const V3<double> r = projected_into_plane(V3<double>{v.x(), v.y(), v.z()}, V3<double>{n.x(), n.y(), n.z()});
+    v = Vec3(r.x, r.y, r.z);
+}
+
+// --- The normal and sliding parts written once for any lane type T (double, or F64x4 for four contacts at a
+// time). Branches are selects, so a contact gives the same bits alone or in a batch of four.
+
+/// The kinematics the normal and sliding parts read (ContactKinematics' fields of the same names).
+template <class T>
+struct HertzMotion {
+    T overlap;
+    V3<T> normal, relative_velocity, damping_velocity, lever_i, lever_j;
+    T effective_radius, effective_mass;
+};
+
+/// PairCoefficients' fields that the normal and sliding parts read.
+template <class T>
+struct HertzCoefficients {
+    T effective_youngs, effective_shear, damping_ratio, friction;
+};
+
+template <class T>
+struct HertzResult {
+    V3<T> force, torque_i, torque_j;
+    T normal_force, elastic_energy, dissipation_power;
+    T elastic_normal_force;  ///< F_n^el, for the rolling resistance
+    T normal_stiffness;      ///< S_n, for the EPSD rolling spring
+};
+
+/// Normal force with damping and the Mindlin no-slip tangential spring with Coulomb limit (see the header
+/// comment); advances the tangential history `tangential` by dt.
+template <class T>
+inline HertzResult<T> hertz_mindlin_sliding(const HertzMotion<T>& k, const HertzCoefficients<T>& c,
+                                            V3<T>& tangential, double dt, bool clip_attractive) {
+    constexpr double damping_factor = 1.8257418583505538;  // 2 sqrt(5/6)
+    HertzResult<T> out;
+    const V3<T>& n = k.normal;
+    const T d = k.overlap;
+    const T sqrt_rd = lane_sqrt(k.effective_radius * d);
+
+    // Normal.
+    const T f_el = 4.0 / 3.0 * c.effective_youngs * sqrt_rd * d;
+    const T s_n = 2.0 * c.effective_youngs * sqrt_rd;
+    const T v_n = dot(k.damping_velocity, n);
+    T f_damp = -damping_factor * c.damping_ratio * lane_sqrt(s_n * k.effective_mass) * v_n;
+    T f_n = f_el + f_damp;
+    if (clip_attractive) {
+        const auto tension = f_n < 0.0;
+        f_n = sel(tension, T{}, f_n);
+        f_damp = sel(tension, -f_el, f_damp);
+    }
+    out.normal_force = f_n;
+    out.elastic_normal_force = f_el;
+    out.normal_stiffness = s_n;
+    out.elastic_energy = 0.4 * f_el * d;  // 8/15 E* sqrt(R*) d^{5/2} = 2/5 F_el d
+    out.dissipation_power = -f_damp * v_n;
+
+    // Tangential: rotate the history into the current tangent plane, keeping its magnitude.
+    const V3<T> v_t = k.relative_velocity - dot(k.relative_velocity, n) * n;
+    const V3<T> v_t_end = k.damping_velocity - v_n * n;
+    const V3<T> rotated = projected_into_plane(tangential, n);
+    const V3<T> trial = rotated + v_t * dt;
+    const T s_t = 8.0 * c.effective_shear * sqrt_rd;
+    const V3<T> f_t_spring = -s_t * trial;
+    const V3<T> f_t_damp = -damping_factor * c.damping_ratio * lane_sqrt(s_t * k.effective_mass) * v_t_end;
+    const V3<T> f_t_trial = f_t_spring + f_t_damp;
+    const T f_t_max = c.friction * sel(f_n < 0.0, T{}, f_n);  // std::max(f_n, 0) lane by lane
+    const T f_t_len2 = dot(f_t_trial, f_t_trial);
+    const auto slip = f_t_len2 > f_t_max * f_t_max;
+    // Gross slip: force at the Coulomb limit along the trial direction, spring re-set to it. (Where the lane
+    // does not slip these are not finite when |F_t| = 0: discarded.)
+    const V3<T> f_t_slip = f_t_trial * (f_t_max / lane_sqrt(f_t_len2));
+    const V3<T> zero{T{}, T{}, T{}};
+    const V3<T> reset = sel(s_t > 0.0, (-f_t_slip) / s_t, zero);
+    // Dissipation over the step = work done on the contact minus the change of spring energy,
+    //   -F_t . v_t dt - S_t/2 (|d_new|^2 - |d_rot|^2)
+    //     = -F_t . (d_trial - d_new) + S_t/2 |d_new - d_rot|^2     (d_rot: history before v_t dt),
+    // written in the second form, which is >= 0 term by term when the trial force is the spring alone.
+    // (-F_t . v_t alone misses the energy the spring releases when the limit drops or the motion reverses,
+    // and turns negative even without damping.) With damping in the trial, the re-set can load the spring
+    // beyond the displacement (MUSEN's reset creates that energy), by at most |F_t| c_t |v_t| / S_t per step;
+    // the ledger then shows it as negative dissipation.
+    T slip_power{};
+    if (dt > 0.0) {
+        const V3<T> moved = reset - rotated;
+        slip_power = (-dot(f_t_slip, trial - reset) + 0.5 * s_t * dot(moved, moved)) / dt;
+    }
+    out.dissipation_power = out.dissipation_power + sel(slip, slip_power, -dot(f_t_damp, v_t_end));
+    const V3<T> f_t = sel(slip, f_t_slip, f_t_trial);
+    tangential = sel(slip, reset, trial);
+    out.elastic_energy = out.elastic_energy + 0.5 * s_t * dot(tangential, tangential);
+
+    out.force = f_n * n + f_t;
+    out.torque_i = cross(k.lever_i, f_t);
+    out.torque_j = cross(k.lever_j, -f_t);
+    return out;
 }
 
 struct HertzMindlin {
@@ -95,63 +197,27 @@ struct HertzMindlin {
     /// Evaluates the law for one step of length dt, updating the history.
     ContactResponse respond(const ContactKinematics& k, const PairCoefficients& c, ContactHistory& h,
                             double dt) const {
-        constexpr double damping_factor = 1.8257418583505538;  // 2 sqrt(5/6)
-        ContactResponse out;
+        auto v3 = [](const Vec3& v) { return V3<double>{v.x(), v.y(), v.z()}; };
+        auto vec = [](const V3<double>& v) { return Vec3(v.x, v.y, v.z); };
         const Vec3& n = k.normal;
-        const double d = k.overlap;
-        const double sqrt_rd = std::sqrt(k.effective_radius * d);
-
-        // Normal.
-        const double f_el = 4.0 / 3.0 * c.effective_youngs * sqrt_rd * d;
-        const double s_n = 2.0 * c.effective_youngs * sqrt_rd;
-        const double v_n = k.damping_velocity.dot(n);
-        double f_damp = -damping_factor * c.damping_ratio * std::sqrt(s_n * k.effective_mass) * v_n;
-        double f_n = f_el + f_damp;
-        if (clip_attractive && f_n < 0.0) {
-            f_n = 0.0;
-            f_damp = -f_el;
-        }
-        out.normal_force = f_n;
-        out.elastic_energy = 0.4 * f_el * d;  // 8/15 E* sqrt(R*) d^{5/2} = 2/5 F_el d
-        out.dissipation_power = -f_damp * v_n;
-
-        // Tangential: rotate the history into the current tangent plane, keeping its magnitude.
-        const Vec3 v_t = k.relative_velocity - k.relative_velocity.dot(n) * n;
-        const Vec3 v_t_end = k.damping_velocity - v_n * n;
-        Vec3& dt_hist = h.tangential;
-        project_into_plane(dt_hist, n);
-        const Vec3 rotated = dt_hist;
-        dt_hist += v_t * dt;
-        const double s_t = 8.0 * c.effective_shear * sqrt_rd;
-        const Vec3 f_t_spring = -s_t * dt_hist;
-        const Vec3 f_t_damp = -damping_factor * c.damping_ratio * std::sqrt(s_t * k.effective_mass) * v_t_end;
-        Vec3 f_t = f_t_spring + f_t_damp;
-        const double f_t_max = c.friction * std::max(f_n, 0.0);
-        const double f_t_len2 = f_t.squaredNorm();
-        if (f_t_len2 > f_t_max * f_t_max) {
-            // Gross slip: force at the Coulomb limit along the trial direction, spring re-set to it.
-            const Vec3 trial = dt_hist;
-            f_t *= f_t_max / std::sqrt(f_t_len2);
-            dt_hist = s_t > 0.0 ? Vec3(-f_t / s_t) : Vec3(Vec3::Zero());
-            // Dissipation over the step = work done on the contact minus the change of spring energy,
-            //   -F_t . v_t dt - S_t/2 (|d_new|^2 - |d_rot|^2)
-            //     = -F_t . (d_trial - d_new) + S_t/2 |d_new - d_rot|^2     (d_rot: history before v_t dt),
-            // written in the second form, which is >= 0 term by term when the trial force is the spring
-            // alone. (-F_t . v_t alone misses the energy the spring releases when the limit drops or the
-            // motion reverses, and turns negative even without damping.) With damping in the trial, the
-            // re-set can load the spring beyond the displacement (MUSEN's reset creates that energy), by
-            // at most |F_t| c_t |v_t| / S_t per step; the ledger then shows it as negative dissipation.
-            if (dt > 0.0)
-                out.dissipation_power +=
-                    (-f_t.dot(trial - dt_hist) + 0.5 * s_t * (dt_hist - rotated).squaredNorm()) / dt;
-        } else {
-            out.dissipation_power += -f_t_damp.dot(v_t_end);
-        }
-        out.elastic_energy += 0.5 * s_t * dt_hist.squaredNorm();
-
-        out.force = f_n * n + f_t;
-        out.torque_i = k.lever_i.cross(f_t);
-        out.torque_j = k.lever_j.cross(-f_t);
+        const HertzMotion<double> m{k.overlap,          v3(n),
+                                    v3(k.relative_velocity), v3(k.damping_velocity),
+                                    v3(k.lever_i),      v3(k.lever_j),
+                                    k.effective_radius, k.effective_mass};
+        V3<double> tangential = v3(h.tangential);
+        const HertzResult<double> r = hertz_mindlin_sliding(
+            m, HertzCoefficients<double>{c.effective_youngs, c.effective_shear, c.damping_ratio, c.friction},
+            tangential, dt, clip_attractive);
+        h.tangential = vec(tangential);
+        ContactResponse out;
+        out.force = vec(r.force);
+        out.torque_i = vec(r.torque_i);
+        out.torque_j = vec(r.torque_j);
+        out.normal_force = r.normal_force;
+        out.elastic_energy = r.elastic_energy;
+        out.dissipation_power = r.dissipation_power;
+        const double f_el = r.elastic_normal_force;
+        const double s_n = r.normal_stiffness;
 
         // Rolling resistance.
         if (rolling == RollingModel::constant_torque && c.rolling_friction > 0.0) {
