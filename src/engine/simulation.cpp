@@ -350,50 +350,60 @@ Vec3 vec3_of_lane(const V3<F64x4>& v, int l) { return {v.x[l], v.y[l], v.z[l]}; 
 template <class Law>
 inline void Simulation::pair_block(const Law& law, std::size_t begin, std::size_t end, double dt,
                                    double& dissipation, std::size_t& worst_pair) {
+    // First the touching pairs of the block, in index order, without a branch per pair (about half the
+    // listed pairs touch, in no predictable pattern); then their evaluation.
+    std::uint32_t touching[step_block];
+    const std::size_t n = touching_pairs(begin, end, touching);
+    std::size_t q = 0;
     if constexpr (std::is_same_v<Law, HertzMindlin>) {
-        if (m_settings.batch_pairs && law.rolling == RollingModel::none) {
-            // Touching pairs queue in index order and go four at a time; the last few of the block one at a
-            // time. Dissipation is added lane by lane in index order, as the one-at-a-time loop adds it.
-            std::uint32_t queue[lane_count];
-            int queued = 0;
-            for (std::size_t k = begin; k < end; ++k) {
-                if (pair_separated(k)) continue;
-                queue[queued++] = static_cast<std::uint32_t>(k);
-                if (queued == lane_count) {
-                    pair_batch(law, queue, dt, dissipation, worst_pair);
-                    queued = 0;
-                }
-            }
-            for (int q = 0; q < queued; ++q) pair_kernel(law, queue[q], dt, dissipation, worst_pair);
-            return;
-        }
+        // Four at a time; the last few one at a time. Dissipation is added lane by lane in index order, as
+        // the one-at-a-time loop adds it.
+        if (m_settings.batch_pairs && law.rolling == RollingModel::none)
+            for (; q + lane_count <= n; q += lane_count) pair_batch(law, touching + q, dt, dissipation, worst_pair);
     }
-    for (std::size_t k = begin; k < end; ++k)
-        if (!pair_separated(k)) pair_kernel(law, k, dt, dissipation, worst_pair);
+    for (; q < n; ++q) pair_kernel(law, touching[q], dt, dissipation, worst_pair);
 }
 
-inline bool Simulation::pair_separated(std::size_t k) {
+inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end, std::uint32_t* touching) {
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
-    const std::uint32_t i = nl.pair_i[k];
-    const std::uint32_t j = nl.pair_j[k];
-    const Vec3 d = p.position[i] - p.position[j];
-    const double rsum = p.radius[i] + p.radius[j];
-    // Apart, or suppressed by an intact bond (bond_only policy): no contact, history cleared.
-    const bool bond_only = m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0;
-    if (d.squaredNorm() >= rsum * rsum || (bond_only && m_bonds.find_intact(i, j) >= 0)) {
-        if (m_pair_active[k]) {  // zero once; a pair that stays apart then costs no stores
-            nl.history[k] = ContactHistory{};
-            m_pair[k] = PairResult{};
-            m_pair_overlap[k] = 0.0;
-            m_pair_normal_force[k] = 0.0;
-            m_pair_energy[k] = 0.0;
-            m_pair_active[k] = 0;
+    const std::uint32_t* pair_i = nl.pair_i.data();
+    const std::uint32_t* pair_j = nl.pair_j.data();
+    const Vec3* x = p.position.data();
+    const double* r = p.radius.data();
+    std::uint8_t* active = m_pair_active.data();
+    auto clear = [&](std::size_t k) {  // apart since its last evaluation: zero once, then it costs no stores
+        nl.history[k] = ContactHistory{};
+        m_pair[k] = PairResult{};
+        m_pair_overlap[k] = 0.0;
+        m_pair_normal_force[k] = 0.0;
+        m_pair_energy[k] = 0.0;
+    };
+    std::size_t n = 0;
+    if (m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0) {
+        // Suppressed by an intact bond (bond_only policy): no contact, history cleared.
+        for (std::size_t k = begin; k < end; ++k) {
+            const Vec3 d = x[pair_i[k]] - x[pair_j[k]];
+            const double rsum = r[pair_i[k]] + r[pair_j[k]];
+            const bool touch = d.squaredNorm() < rsum * rsum && m_bonds.find_intact(pair_i[k], pair_j[k]) < 0;
+            if (touch) touching[n++] = static_cast<std::uint32_t>(k);
+            else if (active[k]) clear(k);
+            active[k] = touch ? 1 : 0;
         }
-        return true;
+        return n;
     }
-    m_pair_active[k] = 1;
-    return false;
+    for (std::size_t k = begin; k < end; ++k) {
+        const std::uint32_t i = pair_i[k];
+        const std::uint32_t j = pair_j[k];
+        const Vec3 d = x[i] - x[j];
+        const double rsum = r[i] + r[j];
+        const std::uint8_t touch = d.squaredNorm() < rsum * rsum ? 1 : 0;
+        touching[n] = static_cast<std::uint32_t>(k);
+        n += touch;
+        if (__builtin_expect(active[k] > touch, 0)) clear(k);  // rare: most apart pairs were apart before
+        active[k] = touch;
+    }
+    return n;
 }
 
 template <class Law>

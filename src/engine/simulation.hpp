@@ -194,9 +194,10 @@ private:
     template <class Law>
     void pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
                     std::size_t& worst_pair);
-    /// True if pair k's spheres are apart (or their contact is suppressed by an intact bond); its results and
-    /// history are zeroed (once).
-    bool pair_separated(std::size_t k);
+    /// Writes the pairs of begin .. end-1 whose spheres touch (and whose contact no intact bond suppresses)
+    /// to `touching`, in index order, and returns their number; the others' results and history are zeroed
+    /// (once).
+    std::size_t touching_pairs(std::size_t begin, std::size_t end, std::uint32_t* touching);
     /// Evaluates touching pair k.
     template <class Law>
     void pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation, std::size_t& worst_pair);
