@@ -5,6 +5,8 @@
 #include "core/reduce.hpp"
 #include "integrate/rotation.hpp"
 
+#include <omp.h>
+
 #include <cmath>
 #include <sstream>
 #include <type_traits>
@@ -26,6 +28,7 @@ void Simulation::add_wall(const PlaneWall& wall) {
 
 void Simulation::set_bonds(BondStore bonds) {
     m_bonds = std::move(bonds);
+    m_bond_split_stale = true;
     m_initialised = false;
 }
 
@@ -96,6 +99,46 @@ namespace {
 constexpr std::size_t step_block = 256;
 
 std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
+
+/// Splits items 0 .. n-1 into contiguous ranges, part t taking about the fraction share[t] of the total cost:
+/// part t is bounds[t] .. bounds[t+1]-1. The split only decides which thread computes what; every result
+/// goes to its own slot, so it never changes a bit.
+template <class Cost>
+void balanced_split(std::size_t n, const std::vector<double>& share, Cost cost, std::vector<std::size_t>& bounds) {
+    const std::size_t parts = share.size();
+    bounds.assign(parts + 1, n);
+    bounds[0] = 0;
+    double total = 0.0;
+    for (std::size_t b = 0; b < n; ++b) total += cost(b);
+    double acc = 0.0;
+    double target = share[0] * total;
+    std::size_t t = 1;
+    for (std::size_t b = 0; b < n && t < parts; ++b) {
+        acc += cost(b);
+        while (t < parts && acc >= target) {
+            bounds[t] = b + 1;
+            target += share[t++] * total;
+        }
+    }
+}
+
+/// Moves the shares towards equal times: each part's rate (share / time) predicts its next time.
+void rebalance(std::vector<double>& share, const std::vector<double>& seconds) {
+    const std::size_t parts = share.size();
+    double rate_sum = 0.0;
+    for (std::size_t t = 0; t < parts; ++t) {
+        if (!(seconds[t] > 0.0)) return;
+        rate_sum += share[t] / seconds[t];
+    }
+    double sum = 0.0;
+    for (std::size_t t = 0; t < parts; ++t) {
+        const double ideal = share[t] / seconds[t] / rate_sum;
+        // Half way there (timings are noisy), and never below a fifth of an equal share.
+        share[t] = std::max(0.5 * (share[t] + ideal), 0.2 / static_cast<double>(parts));
+        sum += share[t];
+    }
+    for (double& x : share) x /= sum;
+}
 
 double sum_in_order(const std::vector<double>& v) {
     double s = 0.0;
@@ -231,38 +274,76 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     std::size_t worst_pair = np;  // the first pair over the overlap limit, as a serial scan would find
     int failures = 0;
     int flags = 0;
+    // Static schedules, each thread one contiguous range of blocks (each thread then gathers below mostly
+    // what it computed, which measured faster than dynamic schedules on 2 threads). The ranges split an
+    // estimate of the work (a touching pair costs about five listed ones, its touching count being the last
+    // pass's; an intact bond about five; a particle's gather about its pairs and bonds) by per-thread shares
+    // that follow the measured times: the cache (the first pass leaves each thread's particles in its core's
+    // cache) makes equal estimates take unequal times.
+    const std::size_t parts = static_cast<std::size_t>(std::max(1, m_settings.threads));
+    if (m_force_share.size() != parts) {
+        m_force_share.assign(parts, 1.0 / static_cast<double>(parts));
+        m_gather_share = m_force_share;
+    }
+    m_pair_block_touching.resize(pair_blocks, 0);
+    balanced_split(pair_blocks, m_force_share, [&](std::size_t b) {
+        return static_cast<double>(std::min(np, (b + 1) * step_block) - b * step_block) + 4.0 * m_pair_block_touching[b];
+    }, m_pair_split);
+    if (m_bond_split_stale || m_bond_block_intact.size() != bond_blocks) {
+        m_bond_block_intact.assign(bond_blocks, 0);
+        for (std::size_t k = 0; k < nb; ++k) m_bond_block_intact[k / step_block] += bs.intact[k] ? 1 : 0;
+        m_bond_split_stale = false;
+    }
+    balanced_split(bond_blocks, m_force_share, [&](std::size_t b) {
+        return static_cast<double>(std::min(nb, (b + 1) * step_block) - b * step_block) + 4.0 * m_bond_block_intact[b];
+    }, m_bond_split);
+    balanced_split(particle_blocks, m_gather_share, [&](std::size_t b) {
+        const std::size_t a0 = b * step_block, a1 = std::min(n, (b + 1) * step_block);
+        double c = 4.0 * static_cast<double>(a1 - a0) + (nl.i_begin[a1] - nl.i_begin[a0]) + (nl.j_begin[a1] - nl.j_begin[a0]);
+        if (nb > 0) c += (bs.a_begin[a1] - bs.a_begin[a0]) + (bs.b_begin[a1] - bs.b_begin[a0]);
+        return c;
+    }, m_particle_split);
+    m_force_seconds.assign(parts, 0.0);
+    m_gather_seconds.assign(parts, 0.0);
 #pragma omp parallel num_threads(m_settings.threads)
     {
+        // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
+        const int t0 = omp_get_thread_num();
+        const int nt = omp_get_num_threads();
+        const double start = parts > 1 ? omp_get_wtime() : 0.0;
+        std::size_t my_worst = np;
+        int my_failures = 0;
+        int my_flags = 0;
         // Pairs and bonds write disjoint results: no barrier between the two loops.
-        // Static schedules: each thread gathers (below) mostly what it computed here, which measured faster
-        // than dynamic ones on 2 threads. Every result goes to the slot of its pair, bond or block, so the
-        // schedule never changes a bit.
-#pragma omp for schedule(static) nowait reduction(min : worst_pair)
-        for (std::size_t b = 0; b < pair_blocks; ++b) {
-            double diss = 0.0;
-            const std::size_t end = std::min(np, (b + 1) * step_block);
-            pair_block(law, b * step_block, end, dt, diss, worst_pair);
-            m_pair_dissipation_blocks[b] = diss;
-        }
-#pragma omp for schedule(static) reduction(+ : failures)
-        for (std::size_t b = 0; b < bond_blocks; ++b) {
-            double diss = 0.0;
-            const std::size_t end = std::min(nb, (b + 1) * step_block);
-            for (std::size_t k = b * step_block; k < end;) {
-                if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
-                    failures += bond_batch(k, dt);
-                    k += lane_count;
-                } else {
-                    failures += bond_kernel(k, dt, diss) ? 1 : 0;
-                    ++k;
-                }
+        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt))
+            for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
+                double diss = 0.0;
+                const std::size_t end = std::min(np, (b + 1) * step_block);
+                m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
+                m_pair_dissipation_blocks[b] = diss;
             }
-            m_bond_dissipation_blocks[b] = diss;
-        }
+        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt))
+            for (std::size_t b = m_bond_split[part]; b < m_bond_split[part + 1]; ++b) {
+                double diss = 0.0;
+                const std::size_t end = std::min(nb, (b + 1) * step_block);
+                for (std::size_t k = b * step_block; k < end;) {
+                    if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
+                        my_failures += bond_batch(k, dt);
+                        k += lane_count;
+                    } else {
+                        my_failures += bond_kernel(k, dt, diss) ? 1 : 0;
+                        ++k;
+                    }
+                }
+                m_bond_dissipation_blocks[b] = diss;
+            }
+        const double forces_done = parts > 1 ? omp_get_wtime() : 0.0;
+#pragma omp barrier
+        const double gather_start = parts > 1 ? omp_get_wtime() : 0.0;
         // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
         // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
-#pragma omp for schedule(static) reduction(| : flags)
-        for (std::size_t b = 0; b < particle_blocks; ++b) {
+        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt))
+        for (std::size_t b = m_particle_split[part]; b < m_particle_split[part + 1]; ++b) {
             double diss = 0.0;
             double power = 0.0;
             const std::size_t end = std::min(n, (b + 1) * step_block);
@@ -307,11 +388,27 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
                 if (!p.position[a].allFinite() || !p.velocity[a].allFinite() || !p.angular_velocity[a].allFinite()) fl |= 1;
                 else if ((p.position[a].array() < lo.array()).any() || (p.position[a].array() > hi.array()).any()) fl |= 2;
                 m_flags[a] = fl;
-                flags |= fl;
+                my_flags |= fl;
             }
             m_boundary_dissipation_blocks[b] = diss;
             m_boundary_power_blocks[b] = power;
         }
+        const double gather_done = parts > 1 ? omp_get_wtime() : 0.0;
+#pragma omp critical(ob_force_pass_reduce)
+        {
+            if (nt == static_cast<int>(parts)) {
+                m_force_seconds[static_cast<std::size_t>(t0)] = forces_done - start;
+                m_gather_seconds[static_cast<std::size_t>(t0)] = gather_done - gather_start;
+            }
+            worst_pair = std::min(worst_pair, my_worst);
+            failures += my_failures;
+            flags |= my_flags;
+        }
+    }
+    if (failures > 0) m_bond_split_stale = true;
+    if (parts > 1) {
+        rebalance(m_force_share, m_force_seconds);
+        rebalance(m_gather_share, m_gather_seconds);
     }
     m_pass_worst_pair = worst_pair;
     m_bond_failures = static_cast<std::size_t>(failures);
@@ -348,8 +445,8 @@ Vec3 vec3_of_lane(const V3<F64x4>& v, int l) { return {v.x[l], v.y[l], v.z[l]}; 
 }  // namespace
 
 template <class Law>
-inline void Simulation::pair_block(const Law& law, std::size_t begin, std::size_t end, double dt,
-                                   double& dissipation, std::size_t& worst_pair) {
+inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std::size_t end, double dt,
+                                          double& dissipation, std::size_t& worst_pair) {
     // First the touching pairs of the block, in index order, without a branch per pair (about half the
     // listed pairs touch, in no predictable pattern); then their evaluation.
     std::uint32_t touching[step_block];
@@ -362,6 +459,7 @@ inline void Simulation::pair_block(const Law& law, std::size_t begin, std::size_
             for (; q + lane_count <= n; q += lane_count) pair_batch(law, touching + q, dt, dissipation, worst_pair);
     }
     for (; q < n; ++q) pair_kernel(law, touching[q], dt, dissipation, worst_pair);
+    return n;
 }
 
 inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end, std::uint32_t* touching) {

@@ -190,9 +190,9 @@ private:
     void compute_forces(double history_dt, bool kick);
     template <class Law>
     void force_pass(const Law& law, double dt, bool kick);
-    /// Evaluates the pairs begin .. end-1 of one block of the force pass.
+    /// Evaluates the pairs begin .. end-1 of one block of the force pass; returns how many touch.
     template <class Law>
-    void pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
+    std::size_t pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
                     std::size_t& worst_pair);
     /// Writes the pairs of begin .. end-1 whose spheres touch (and whose contact no intact bond suppresses)
     /// to `touching`, in index order, and returns their number; the others' results and history are zeroed
@@ -246,6 +246,13 @@ private:
     std::vector<double> m_pair_normal_force;
     std::vector<double> m_pair_energy;
     std::vector<double> m_pair_dissipation_blocks;  // per block of the force pass (fixed-order ledger sums)
+    // Load balance of the force pass (which thread computes which blocks; never changes a result).
+    std::vector<std::uint32_t> m_pair_block_touching;  // touching pairs per pair block at the last pass
+    std::vector<std::uint32_t> m_bond_block_intact;    // intact bonds per bond block
+    bool m_bond_split_stale = true;                    // bonds broke (or were set) since m_bond_split
+    std::vector<std::size_t> m_pair_split, m_bond_split, m_particle_split;  // per thread: first block
+    std::vector<double> m_force_share, m_gather_share;      // per thread: its fraction of the estimated work
+    std::vector<double> m_force_seconds, m_gather_seconds;  // per thread: its time in the last pass
     // Per-particle results of boundary contacts.
     std::vector<std::vector<ContactHistory>> m_wall_history;  // [wall][particle]
     std::vector<std::vector<BoundaryContactState>> m_wall_state;
