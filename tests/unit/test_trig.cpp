@@ -62,10 +62,12 @@ TEST(SinCos, FourLanesEqualOneAtATime) {
     }
 }
 
-// rotate_orientation against Eigen's angle-axis quaternion, for a DEM-sized and a large step.
+// rotate_orientation against Eigen's angle-axis quaternion, for a DEM-sized step, half angles just inside
+// and just outside the series' limit (2^-7), and a large step. Tolerance 1e-15 rad (a few ulp).
 TEST(SinCos, OrientationUpdateMatchesAngleAxis) {
     const Quat q0 = Quat(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
-    for (double dt : {1e-7, 0.3}) {
+    const double rate = Vec3(120.0, -40.0, 75.0).norm();
+    for (double dt : {1e-7, 2 * 0.99 * ob::small_angle_limit / rate, 2 * 1.01 * ob::small_angle_limit / rate, 0.3}) {
         const Vec3 w(120.0, -40.0, 75.0);
         const Quat got = rotate_orientation(q0, w, dt);
         Quat want = Quat(Eigen::AngleAxisd(w.norm() * dt, w.normalized())) * q0;
