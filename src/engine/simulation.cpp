@@ -483,7 +483,7 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
         for (std::size_t k = begin; k < end; ++k) {
             const Vec3 d = x[pair_i[k]] - x[pair_j[k]];
             const double rsum = r[pair_i[k]] + r[pair_j[k]];
-            const bool touch = d.squaredNorm() < rsum * rsum && m_bonds.find_intact(pair_i[k], pair_j[k]) < 0;
+            const bool touch = !(d.squaredNorm() >= rsum * rsum) && m_bonds.find_intact(pair_i[k], pair_j[k]) < 0;
             if (touch) touching[n++] = static_cast<std::uint32_t>(k);
             else if (active[k]) clear(k);
             active[k] = touch ? 1 : 0;
@@ -495,7 +495,7 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
         const std::uint32_t j = pair_j[k];
         const Vec3 d = x[i] - x[j];
         const double rsum = r[i] + r[j];
-        const std::uint8_t touch = d.squaredNorm() < rsum * rsum ? 1 : 0;
+        const std::uint8_t touch = d.squaredNorm() >= rsum * rsum ? 0 : 1;  // NaN touches: the law then flags it
         touching[n] = static_cast<std::uint32_t>(k);
         n += touch;
         if (__builtin_expect(active[k] > touch, 0)) clear(k);  // rare: most apart pairs were apart before
