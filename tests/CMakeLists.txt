@@ -7,9 +7,23 @@ set(OREBREAK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Directory 
 # directory, and two build trees (release and asan, or two checkouts) testing at once must not share them.
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
 
+# A build may compile only some labels (the asan preset: unit;physics, the ones it runs); empty: all.
+set(OREBREAK_TEST_LABELS "" CACHE STRING "Build only the tests with these labels (empty: all)")
+function(orebreak_label_wanted label out)
+  if(OREBREAK_TEST_LABELS STREQUAL "" OR label IN_LIST OREBREAK_TEST_LABELS)
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 # One executable per test file; every test is registered explicitly with its label.
 # OREBREAK_SOURCE_DIR lets tests find examples/ and the shared data in place.
 function(orebreak_test name label source)
+  orebreak_label_wanted(${label} wanted)
+  if(NOT wanted)
+    return()
+  endif()
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE orebreak_cli GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -52,15 +66,20 @@ orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_
 orebreak_test(test_wall_press      regression regression/test_wall_press.cpp)
 orebreak_test(test_checkpoint      regression regression/test_checkpoint.cpp)
 # The SIGTERM test runs the real executable.
-target_compile_definitions(test_checkpoint PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
-add_dependencies(test_checkpoint orebreak)
+if(TARGET test_checkpoint)
+  target_compile_definitions(test_checkpoint PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
+  add_dependencies(test_checkpoint orebreak)
+endif()
 orebreak_test(test_calibration_config unit    calibration/test_calibration_config.cpp)
 orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp)
 # Its interruption test signals the real executable.
-target_compile_definitions(test_calibrate PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
-add_dependencies(test_calibrate orebreak)
+if(TARGET test_calibrate)
+  target_compile_definitions(test_calibrate PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
+  add_dependencies(test_calibrate orebreak)
+endif()
 # Serial and 2-rank MPI calibration sweeps give the same history (needs the MPI build and mpirun).
-if(OREBREAK_MPI)
+orebreak_label_wanted(calibration mpi_sweep_wanted)
+if(OREBREAK_MPI AND mpi_sweep_wanted)
   find_program(OREBREAK_MPIRUN NAMES mpirun mpiexec)
   if(OREBREAK_MPIRUN)
     add_test(NAME calibrate_mpi_sweep
