@@ -19,7 +19,14 @@ endfunction()
 
 # One executable per test file; every test is registered explicitly with its label.
 # OREBREAK_SOURCE_DIR lets tests find examples/ and the shared data in place.
+# Optional: COST <seconds> for the long ones, so that a parallel ctest starts them first (a clean clone has
+# no timing history, and ctest otherwise starts them in declaration order, leaving a long tail on one core).
 function(orebreak_test name label source)
+  cmake_parse_arguments(arg "" "COST" "" ${ARGN})
+  set(cost 1)
+  if(arg_COST)
+    set(cost ${arg_COST})
+  endif()
   orebreak_label_wanted(${label} wanted)
   if(NOT wanted)
     return()
@@ -37,7 +44,7 @@ function(orebreak_test name label source)
   if(label STREQUAL "validation")
     set(timeout 3600)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT ${timeout}
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" TIMEOUT ${timeout} COST ${cost}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -60,18 +67,18 @@ orebreak_test(test_breakage_fit    unit    unit/test_breakage_fit.cpp)
 orebreak_test(test_chung_ooi       physics physics/test_chung_ooi.cpp)
 orebreak_test(test_dynamics        physics physics/test_dynamics.cpp)
 orebreak_test(test_parallel_bond   physics physics/test_parallel_bond.cpp)
-orebreak_test(test_specimen        physics physics/test_specimen.cpp)
+orebreak_test(test_specimen        physics physics/test_specimen.cpp COST 12)
 orebreak_test(test_drop_weight_small regression regression/test_drop_weight_small.cpp)
 orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_reference.cpp)
 orebreak_test(test_wall_press      regression regression/test_wall_press.cpp)
-orebreak_test(test_checkpoint      regression regression/test_checkpoint.cpp)
+orebreak_test(test_checkpoint      regression regression/test_checkpoint.cpp COST 10)
 # The SIGTERM test runs the real executable.
 if(TARGET test_checkpoint)
   target_compile_definitions(test_checkpoint PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
   add_dependencies(test_checkpoint orebreak)
 endif()
 orebreak_test(test_calibration_config unit    calibration/test_calibration_config.cpp)
-orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp)
+orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp COST 90)
 # Its interruption test signals the real executable.
 if(TARGET test_calibrate)
   target_compile_definitions(test_calibrate PRIVATE OREBREAK_BINARY="$<TARGET_FILE:orebreak>")
@@ -85,7 +92,7 @@ if(OREBREAK_MPI AND mpi_sweep_wanted)
     add_test(NAME calibrate_mpi_sweep
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/mpi_sweep.sh $<TARGET_FILE:orebreak>
                      ${OREBREAK_MPIRUN} ${PROJECT_SOURCE_DIR})
-    set_tests_properties(calibrate_mpi_sweep PROPERTIES LABELS calibration TIMEOUT 300)
+    set_tests_properties(calibrate_mpi_sweep PROPERTIES LABELS calibration TIMEOUT 300 COST 8)
   endif()
 endif()
 
