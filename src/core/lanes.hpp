@@ -7,6 +7,7 @@
 // inputs. Branches become selects: both sides are computed and sel(mask, a, b) keeps one per lane, so code
 // written with sel() must not depend on a discarded side being finite.
 #include "core/trig.hpp"
+#include "core/types.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -70,5 +71,14 @@ template <class T> inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
 template <class T, class M> inline V3<T> sel(M m, const V3<T>& a, const V3<T>& b) {
     return {sel(m, a.x, b.x), sel(m, a.y, b.y), sel(m, a.z, b.z)};
 }
+
+// --- to and from Eigen ----------------------------------------------------------------------------------
+template <class T>
+inline V3<T> lanes_of(const Vec3& v) {
+    return {v.x(), v.y(), v.z()};
+}
+inline Vec3 vec3_of(const V3<double>& v) { return {v.x, v.y, v.z}; }
+/// Lane l of a 3-vector of four lanes.
+inline Vec3 vec3_of(const V3<F64x4>& v, int l) { return {v.x[l], v.y[l], v.z[l]}; }
 
 }  // namespace ob

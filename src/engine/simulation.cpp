@@ -439,8 +439,15 @@ HertzMotion<T> sphere_contact_motion(const V3<T>& xi, const V3<T>& xj, T ri, T r
     return m;
 }
 
-V3<double> lanes1(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-Vec3 vec3_of_lane(const V3<F64x4>& v, int l) { return {v.x[l], v.y[l], v.z[l]}; }
+/// Lane l of the result is a[at[l]] (a particle field gathered through four indices).
+V3<F64x4> gather4(const std::vector<Vec3>& a, const std::uint32_t* at) {
+    const Vec3 &a0 = a[at[0]], &a1 = a[at[1]], &a2 = a[at[2]], &a3 = a[at[3]];
+    return {F64x4{a0.x(), a1.x(), a2.x(), a3.x()}, F64x4{a0.y(), a1.y(), a2.y(), a3.y()},
+            F64x4{a0.z(), a1.z(), a2.z(), a3.z()}};
+}
+F64x4 gather4(const std::vector<double>& a, const std::uint32_t* at) {
+    return F64x4{a[at[0]], a[at[1]], a[at[2]], a[at[3]]};
+}
 
 }  // namespace
 
@@ -514,18 +521,17 @@ template <class Law>
     const double ri = p.radius[i];
     const double rj = p.radius[j];
     const HertzMotion<double> m = sphere_contact_motion<double>(
-        lanes1(p.position[i]), lanes1(p.position[j]), ri, rj, p.mass[i], p.mass[j], lanes1(p.velocity[i]),
-        lanes1(p.velocity[j]), lanes1(p.angular_velocity[i]), lanes1(p.angular_velocity[j]),
-        lanes1(m_velocity_end[i]), lanes1(m_velocity_end[j]), lanes1(m_angular_velocity_end[i]),
-        lanes1(m_angular_velocity_end[j]));
-    auto vec = [](const V3<double>& v) { return Vec3(v.x, v.y, v.z); };
+        lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), ri, rj, p.mass[i], p.mass[j], lanes_of<double>(p.velocity[i]),
+        lanes_of<double>(p.velocity[j]), lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]),
+        lanes_of<double>(m_velocity_end[i]), lanes_of<double>(m_velocity_end[j]), lanes_of<double>(m_angular_velocity_end[i]),
+        lanes_of<double>(m_angular_velocity_end[j]));
     ContactKinematics kin;
     kin.overlap = m.overlap;
-    kin.normal = vec(m.normal);
-    kin.lever_i = vec(m.lever_i);
-    kin.lever_j = vec(m.lever_j);
-    kin.relative_velocity = vec(m.relative_velocity);
-    kin.damping_velocity = vec(m.damping_velocity);
+    kin.normal = vec3_of(m.normal);
+    kin.lever_i = vec3_of(m.lever_i);
+    kin.lever_j = vec3_of(m.lever_j);
+    kin.relative_velocity = vec3_of(m.relative_velocity);
+    kin.damping_velocity = vec3_of(m.damping_velocity);
     kin.angular_velocity_i = p.angular_velocity[i];
     kin.angular_velocity_j = p.angular_velocity[j];
     kin.damping_angular_velocity_i = m_angular_velocity_end[i];
@@ -561,20 +567,13 @@ template <class Law>
         ia[l] = nl.pair_i[idx[l]];
         ib[l] = nl.pair_j[idx[l]];
     }
-    auto v3 = [](const std::vector<Vec3>& a, const std::uint32_t* at) {
-        const Vec3 &a0 = a[at[0]], &a1 = a[at[1]], &a2 = a[at[2]], &a3 = a[at[3]];
-        return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
-                     T{a0.z(), a1.z(), a2.z(), a3.z()}};
-    };
-    auto sc = [](const std::vector<double>& a, const std::uint32_t* at) {
-        return T{a[at[0]], a[at[1]], a[at[2]], a[at[3]]};
-    };
-    const T ri = sc(p.radius, ia);
-    const T rj = sc(p.radius, ib);
+    const T ri = gather4(p.radius, ia);
+    const T rj = gather4(p.radius, ib);
     const HertzMotion<T> m = sphere_contact_motion<T>(
-        v3(p.position, ia), v3(p.position, ib), ri, rj, sc(p.mass, ia), sc(p.mass, ib), v3(p.velocity, ia),
-        v3(p.velocity, ib), v3(p.angular_velocity, ia), v3(p.angular_velocity, ib), v3(m_velocity_end, ia),
-        v3(m_velocity_end, ib), v3(m_angular_velocity_end, ia), v3(m_angular_velocity_end, ib));
+        gather4(p.position, ia), gather4(p.position, ib), ri, rj, gather4(p.mass, ia), gather4(p.mass, ib),
+        gather4(p.velocity, ia), gather4(p.velocity, ib), gather4(p.angular_velocity, ia),
+        gather4(p.angular_velocity, ib), gather4(m_velocity_end, ia), gather4(m_velocity_end, ib),
+        gather4(m_angular_velocity_end, ia), gather4(m_angular_velocity_end, ib));
     HertzCoefficients<T> c;
     V3<T> tangential;
     for (int l = 0; l < lane_count; ++l) {
@@ -591,11 +590,11 @@ template <class Law>
     const HertzResult<T> r = hertz_mindlin_sliding(m, c, tangential, dt, law.clip_attractive);
     for (int l = 0; l < lane_count; ++l) {
         const std::size_t k = idx[l];
-        nl.history[k].tangential = vec3_of_lane(tangential, l);
+        nl.history[k].tangential = vec3_of(tangential, l);
         PairResult& out = m_pair[k];
-        out.force = vec3_of_lane(r.force, l);
-        out.torque_i = vec3_of_lane(r.torque_i, l);
-        out.torque_j = vec3_of_lane(r.torque_j, l);
+        out.force = vec3_of(r.force, l);
+        out.torque_i = vec3_of(r.torque_i, l);
+        out.torque_j = vec3_of(r.torque_j, l);
         m_pair_overlap[k] = m.overlap[l];
         m_pair_normal_force[k] = r.normal_force[l];
         m_pair_energy[k] = r.elastic_energy[l];
@@ -763,20 +762,16 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         ia[l] = bs.index_a[k + l];
         ib[l] = bs.index_b[k + l];
     }
-    // Lane l of a 3-vector gather is get(k + l): a bond's own field, or a particle field through an index.
+    // Lane l of a bond field gather is get(k + l) (particle fields: gather4 through the end indices).
     auto v3k = [&](auto get) {
         const Vec3 &a0 = get(k), &a1 = get(k + 1), &a2 = get(k + 2), &a3 = get(k + 3);
         return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
                      T{a0.z(), a1.z(), a2.z(), a3.z()}};
     };
-    auto v3 = [&](const std::vector<Vec3>& a, const std::uint32_t* idx) {
-        return v3k([&](std::size_t q) -> const Vec3& { return a[idx[q - k]]; });
-    };
     auto sk = [&](auto get) { return T{get(k), get(k + 1), get(k + 2), get(k + 3)}; };
-    const T ri{p.radius[ia[0]], p.radius[ia[1]], p.radius[ia[2]], p.radius[ia[3]]};
-    const T rj{p.radius[ib[0]], p.radius[ib[1]], p.radius[ib[2]], p.radius[ib[3]]};
-    const BondMotion<T> m = bond_motion(v3(p.position, ia), v3(p.position, ib), ri, rj, v3(p.velocity, ia),
-                                        v3(p.velocity, ib), v3(p.angular_velocity, ia), v3(p.angular_velocity, ib));
+    const BondMotion<T> m = bond_motion(gather4(p.position, ia), gather4(p.position, ib), gather4(p.radius, ia),
+                                        gather4(p.radius, ib), gather4(p.velocity, ia), gather4(p.velocity, ib),
+                                        gather4(p.angular_velocity, ia), gather4(p.angular_velocity, ib));
     const auto& prm = bs.params;
     const auto& st = bs.state;
     BondLanes<T> s{sk([&](std::size_t q) { return st[q].normal_force; }),
@@ -799,10 +794,10 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         if (!bs.intact[q]) continue;  // results were zeroed when it broke
         BondState& out = bs.state[q];
         out.normal_force = s.normal_force[l];
-        out.shear_force = Vec3(s.shear_force.x[l], s.shear_force.y[l], s.shear_force.z[l]);
+        out.shear_force = vec3_of(s.shear_force, l);
         out.twisting_moment = s.twisting_moment[l];
-        out.bending_moment = Vec3(s.bending_moment.x[l], s.bending_moment.y[l], s.bending_moment.z[l]);
-        out.normal = Vec3(s.normal.x[l], s.normal.y[l], s.normal.z[l]);
+        out.bending_moment = vec3_of(s.bending_moment, l);
+        out.normal = vec3_of(s.normal, l);
         m_bond_sigma[q] = sigma[l];
         m_bond_tau[q] = tau[l];
         const BondFailure mode = ParallelBond::failure_mode(prm[q], sigma[l], tau[l]);
@@ -814,9 +809,9 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
             m_bond_torque_j[q].setZero();
             continue;
         }
-        m_bond_force[q] = Vec3(f.x[l], f.y[l], f.z[l]);
-        m_bond_torque_i[q] = Vec3(ti.x[l], ti.y[l], ti.z[l]);
-        m_bond_torque_j[q] = Vec3(tj.x[l], tj.y[l], tj.z[l]);
+        m_bond_force[q] = vec3_of(f, l);
+        m_bond_torque_i[q] = vec3_of(ti, l);
+        m_bond_torque_j[q] = vec3_of(tj, l);
     }
     return failures;
 }

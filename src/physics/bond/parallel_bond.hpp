@@ -83,12 +83,6 @@ struct BondResponse {
 // --- The bond update written once for any lane type T (double, or F64x4 for four bonds at a time) --------
 // Branches are selects (core/lanes.hpp), so a bond gives the same bits alone or in a batch of four.
 
-template <class T>
-inline V3<T> lanes_of(const Vec3& v) {
-    return {v.x(), v.y(), v.z()};
-}
-inline Vec3 vec3_of(const V3<double>& v) { return {v.x, v.y, v.z}; }
-
 /// A bond's history in lanes (BondState's fields).
 template <class T>
 struct BondLanes {

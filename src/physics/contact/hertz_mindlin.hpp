@@ -79,8 +79,7 @@ inline V3<T> projected_into_plane(const V3<T>& v, const V3<T>& n) {
 }
 
 inline void project_into_plane(Vec3& v, const Vec3& n) {
-    const V3<double> r = projected_into_plane(V3<double>{v.x(), v.y(), v.z()}, V3<double>{n.x(), n.y(), n.z()});
-    v = Vec3(r.x, r.y, r.z);
+    v = vec3_of(projected_into_plane(lanes_of<double>(v), lanes_of<double>(n)));
 }
 
 // --- The normal and sliding parts written once for any lane type T (double, or F64x4 for four contacts at a
@@ -197,8 +196,7 @@ struct HertzMindlin {
     /// Evaluates the law for one step of length dt, updating the history.
     ContactResponse respond(const ContactKinematics& k, const PairCoefficients& c, ContactHistory& h,
                             double dt) const {
-        auto v3 = [](const Vec3& v) { return V3<double>{v.x(), v.y(), v.z()}; };
-        auto vec = [](const V3<double>& v) { return Vec3(v.x, v.y, v.z); };
+        auto v3 = [](const Vec3& v) { return lanes_of<double>(v); };
         const Vec3& n = k.normal;
         const HertzMotion<double> m{k.overlap,          v3(n),
                                     v3(k.relative_velocity), v3(k.damping_velocity),
@@ -208,11 +206,11 @@ struct HertzMindlin {
         const HertzResult<double> r = hertz_mindlin_sliding(
             m, HertzCoefficients<double>{c.effective_youngs, c.effective_shear, c.damping_ratio, c.friction},
             tangential, dt, clip_attractive);
-        h.tangential = vec(tangential);
+        h.tangential = vec3_of(tangential);
         ContactResponse out;
-        out.force = vec(r.force);
-        out.torque_i = vec(r.torque_i);
-        out.torque_j = vec(r.torque_j);
+        out.force = vec3_of(r.force);
+        out.torque_i = vec3_of(r.torque_i);
+        out.torque_j = vec3_of(r.torque_j);
         out.normal_force = r.normal_force;
         out.elastic_energy = r.elastic_energy;
         out.dissipation_power = r.dissipation_power;
