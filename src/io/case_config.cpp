@@ -266,6 +266,17 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
         spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open(0.0, 2.0));
         l.finish();
     }
+    {
+        ConfigReader nb = r.table_or_empty("neighbor");
+        // "auto" or absent: the engine's choice; a number: metres, up to 10 cm (a larger skin lists
+        // every pair of a specimen and only costs memory and time).
+        if (nb.is_string("skin_m")) {
+            if (nb.string("skin_m") != "auto") nb.fail("skin_m", "expected a skin in metres or \"auto\"");
+        } else if (nb.has("skin_m")) {
+            spec.neighbor.skin = nb.number("skin_m", Range::open_closed(0.0, 0.1));
+        }
+        nb.finish();
+    }
     spec.gravity = r.vec3_or("gravity_m_s2", Vec3::Zero());
     r.accept("derived");  // written into config.resolved.toml for the record; ignored on input
 
@@ -485,6 +496,8 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
                                        {"rolling", rolling},
                                        {"rolling_viscous_ratio", spec.contact.rolling_viscous_ratio}});
     root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
+    if (spec.neighbor.skin > 0.0) root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});
+    else root.insert("neighbor", toml::table{{"skin_m", "auto"}});
     if (spec.scenario == "impact") {
         const ImpactSpec& s = spec.impact;
         toml::table im{{"target", s.wall_target ? "wall" : "sphere"},

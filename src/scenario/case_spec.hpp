@@ -33,6 +33,12 @@ struct LimitsSpec {
     double max_overlap_ratio = 0.25;  ///< overlap / smaller radius that counts as a blow-up
 };
 
+/// The neighbour list's search distance beyond touching (m); 0 = the engine's choice (0.4 x the smallest
+/// radius). Results do not depend on it (a pair that stops touching drops its history anyway); speed does.
+struct NeighborSpec {
+    double skin = 0.0;
+};
+
 /// One sphere of the impact scenario.
 struct ImpactBody {
     MaterialIndex material = 0;
@@ -78,6 +84,7 @@ struct CaseSpec {
     HertzMindlin contact;
     NormalDamping normal_damping = NormalDamping::no_tension;
     LimitsSpec limits;
+    NeighborSpec neighbor;
     Vec3 gravity = Vec3::Zero();
     ImpactSpec impact;
 
@@ -111,6 +118,7 @@ inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
     setup.requested_dt = spec.time.dt;
     setup.force_dt = spec.time.force_dt;
     setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    setup.neighbor_skin = spec.neighbor.skin;
     setup.threads = threads;
     return setup;
 }
@@ -124,6 +132,7 @@ inline WallPressSetup wall_press_setup(const CaseSpec& spec, double dt, int thre
     setup.dt = dt;
     setup.gravity = spec.gravity;
     setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    setup.neighbor_skin = spec.neighbor.skin;
     setup.threads = threads;
     return setup;
 }

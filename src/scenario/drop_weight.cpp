@@ -134,6 +134,7 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     s.threads = setup.threads;
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;
+    s.neighbor.skin = setup.neighbor_skin;
     s.domain_lo = Vec3(-1.0, -1.0, -0.01);
     s.domain_hi = Vec3(1.0, 1.0, hammer.base_centre.z() + hammer.height + 1.0);
     Simulation sim(std::move(particles), mt, s);

@@ -58,6 +58,7 @@ struct DropWeightSetup {
     std::optional<double> requested_dt;
     bool force_dt = false;
     double max_overlap_ratio = 0.25;
+    double neighbor_skin = 0.0;  ///< m; 0 = the engine's choice
     int threads = 1;
 };
 

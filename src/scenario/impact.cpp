@@ -120,6 +120,7 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
     ss.contact = spec.contact;
     ss.threads = threads;
     ss.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    ss.neighbor.skin = spec.neighbor.skin;
     const double reach = 10.0 * (s.projectile.radius + s.target.radius) +
                          2.0 * max_time * (max_contact_speed(s) + spec.gravity.norm() * max_time);
     ss.domain_lo = Vec3::Constant(-reach);

@@ -122,6 +122,7 @@ std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTabl
     s.domain_lo = lo - extent;
     s.domain_hi = hi + extent;
     s.max_overlap_ratio = setup.max_overlap_ratio;
+    s.neighbor.skin = setup.neighbor_skin;
     s.bonded_contact = setup.bonded_contact;
     auto sim = std::make_unique<Simulation>(std::move(specimen.particles), std::move(materials), s);
     sim->set_bonds(std::move(specimen.bonds));

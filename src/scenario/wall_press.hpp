@@ -63,6 +63,7 @@ struct WallPressSetup {
     double dt = 0.0;
     Vec3 gravity = Vec3::Zero();
     double max_overlap_ratio = 0.25;
+    double neighbor_skin = 0.0;  ///< m; 0 = the engine's choice
     int threads = 1;
 };
 

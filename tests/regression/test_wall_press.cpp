@@ -32,11 +32,12 @@ struct ShortRun {
     WallPressSummary summary;
     double balance_start = 0.0;
     double travel_expected = 0.0;
+    std::size_t list_builds = 0;
 };
 
-ShortRun run_peer_case(int threads, std::uint64_t steps) {
+ShortRun run_peer_case(int threads, std::uint64_t steps, const std::string& skin = "3e-4") {
     const CaseSpec spec = load_case(peer_case, {"import.bond.tensile_strength_pa=3e4",
-                                                "import.bond.shear_strength_pa=3e4"});
+                                                "import.bond.shear_strength_pa=3e4", "neighbor.skin_m=" + skin});
     BuiltSpecimen sp = build_imported_specimen(spec.import.specimen, spec.materials);
     MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
@@ -47,6 +48,7 @@ ShortRun run_peer_case(int threads, std::uint64_t steps) {
     r.balance_start = sim->energy().balance();
     sim->run_steps(steps);
     r.summary = summarise_wall_press(*sim, top);
+    r.list_builds = sim->neighbors().builds();
     r.travel_expected = spec.wall_press.top_speed * setup.dt * static_cast<double>(steps);
     return r;
 }
@@ -68,6 +70,22 @@ TEST(WallPress, PeerCaseShortRunBreaksBondsClosesTheLedgerAndIsThreadIndependent
     EXPECT_EQ(two.summary.state_hash, s.state_hash);
     EXPECT_EQ(two.summary.bonds_intact, s.bonds_intact);
     EXPECT_EQ(two.summary.energy.dissipated_contact, s.energy.dissipated_contact);
+}
+
+// The neighbour skin changes what is listed and how often the list is rebuilt, not the result: a pair
+// that stops touching loses its history whether or not it stays listed, and touching pairs are evaluated
+// and summed in index order either way. Reference: the run with the peers' 0.3 mm skin; exact (state
+// hash), for the automatic skin (0.2 mm here), 0.05 mm (rebuilt several times more often) and 1 mm.
+TEST(WallPress, ResultDoesNotDependOnTheNeighbourSkin) {
+    const ShortRun base = run_peer_case(1, 300);
+    for (const std::string skin : {"\"auto\"", "5e-5", "1e-3"}) {
+        const ShortRun other = run_peer_case(2, 300, skin);
+        EXPECT_EQ(other.summary.state_hash, base.summary.state_hash) << "skin " << skin;
+        EXPECT_EQ(other.summary.bonds_intact, base.summary.bonds_intact) << "skin " << skin;
+        if (skin == "5e-5") {
+            EXPECT_GT(other.list_builds, base.list_builds + 3);
+        }
+    }
 }
 
 TEST(WallPress, RunPrintsOneResultLine) {

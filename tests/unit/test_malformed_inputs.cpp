@@ -156,6 +156,10 @@ std::vector<Malformed> cases() {
                {"{0}" + std::string(":") + std::to_string(std::stoi(at(g, "target = ").substr(1)) + 1) + ":", "impact.series_every", "[1,"});
     glass_case("safety_factor_zero", replaced(g, "[time]", "[time]\nsafety_factor = 0"),
                {"{0}" + std::string(":") + std::to_string(std::stoi(at(g, "[time]").substr(1)) + 1) + ":", "time.safety_factor", "(0, 1]"});
+    glass_case("negative_skin", g + "\n[neighbor]\nskin_m = -1e-4\n", {"{0}:", "neighbor.skin_m", "(0, 0.1]"});
+    glass_case("huge_skin", g + "\n[neighbor]\nskin_m = 5.0\n", {"{0}:", "neighbor.skin_m", "(0, 0.1]"});
+    glass_case("skin_word", g + "\n[neighbor]\nskin_m = \"large\"\n", {"{0}:", "neighbor.skin_m", "\"auto\""});
+    glass_case("unknown_neighbor_key", g + "\n[neighbor]\nevery = 10\n", {"{0}:", "neighbor.every", "unknown key"});
     // --- wrong names and inconsistent values ---
     glass_case("unknown_choice", replaced(g, "target = \"sphere\"", "target = \"ball\""), {"{0}" + at(g, "target ="), "impact.target", "\"wall\""});
     glass_case("unknown_material", replaced(g, "material = \"glass\"", "material = \"glas\""),
