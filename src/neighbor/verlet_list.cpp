@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <omp.h>
+
 namespace ob {
 
 namespace {
@@ -38,22 +40,13 @@ void VerletList::build(const ParticleStore& p) {
     if (n > std::numeric_limits<std::uint32_t>::max() / 2)
         throw std::length_error("VerletList: too many particles");
 
-    // Save the non-zero histories keyed by id pair before the list is rewritten.
-    std::vector<SavedHistory>& saved = m_saved;
-    saved.clear();
-    for (std::size_t k = 0; k < history.size(); ++k) {
-        if (!is_nonzero(history[k])) continue;
-        const ParticleId a = m_id_i_at_build[k];
-        const ParticleId b = m_id_j_at_build[k];
-        ContactHistory h = history[k];
-        if (a > b) {
-            h.tangential = -h.tangential;
-            h.rolling = -h.rolling;
-        }
-        saved.push_back({pair_key(a, b), h});
-    }
-    std::sort(saved.begin(), saved.end(),
-              [](const SavedHistory& x, const SavedHistory& y) { return x.key < y.key; });
+    // The list being replaced becomes the "old" one; its histories are carried over below.
+    pair_i.swap(m_old_pair_i);
+    pair_j.swap(m_old_pair_j);
+    i_begin.swap(m_old_i_begin);
+    history.swap(m_old_history);
+    m_id_i_at_build.swap(m_old_id_i);
+    m_id_j_at_build.swap(m_old_id_j);
 
     double r_max = 0.0;
     double r_min = std::numeric_limits<double>::infinity();
@@ -67,16 +60,20 @@ void VerletList::build(const ParticleStore& p) {
     }
     m_skin = m_settings.skin > 0.0 ? m_settings.skin : (n > 0 ? 0.4 * r_min : 0.0);
 
-    pair_i.clear();
-    pair_j.clear();
-    history.clear();
     i_begin.assign(n + 1, 0);
     j_begin.assign(n + 1, 0);
-    j_pairs.clear();
     m_position_at_build = p.position;
     m_built = true;
     ++m_builds;
-    if (n == 0) return;
+    if (n == 0) {
+        pair_i.clear();
+        pair_j.clear();
+        history.clear();
+        j_pairs.clear();
+        m_id_i_at_build.clear();
+        m_id_j_at_build.clear();
+        return;
+    }
 
     // Cell grid. The cell edge is at least the largest interaction distance, and the grid is capped
     // at about 2 cells per particle so that a far-flung particle cannot blow up memory.
@@ -112,50 +109,81 @@ void VerletList::build(const ParticleStore& p) {
     for (std::size_t k = 0; k < n; ++k)
         m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
 
-    // Two passes over the same deterministic search: count, then fill, each particle writing its own
-    // range. The result does not depend on the thread count.
-    m_count.assign(n, 0);
-    const double skin = m_skin;
-    auto visit = [&](std::size_t a, auto&& emit) {
-        const std::uint32_t c = m_cell_of[a];
-        const std::uint32_t cx = c % nx;
-        const std::uint32_t cy = (c / nx) % ny;
-        const std::uint32_t cz = c / (nx * ny);
-        const Vec3& xa = p.position[a];
-        const double ra = p.radius[a];
-        for (std::uint32_t z = cz == 0 ? 0 : cz - 1; z <= std::min(cz + 1, nz - 1); ++z)
-            for (std::uint32_t y = cy == 0 ? 0 : cy - 1; y <= std::min(cy + 1, ny - 1); ++y)
-                for (std::uint32_t x = cx == 0 ? 0 : cx - 1; x <= std::min(cx + 1, nx - 1); ++x) {
-                    const std::size_t cc = (static_cast<std::size_t>(z) * ny + y) * nx + x;
-                    for (std::uint32_t s = m_cell_start[cc]; s < m_cell_start[cc + 1]; ++s) {
-                        const std::uint32_t b = m_cell_particles[s];
-                        if (b <= a) continue;
-                        const double reach = ra + p.radius[b] + skin;
-                        if ((p.position[b] - xa).squaredNorm() < reach * reach) emit(b);
-                    }
-                }
-    };
+    // One pass of the search: the particles are split into contiguous parts, each part writes the j's of
+    // its particles, in particle order, to its own buffer (every candidate is written and the write
+    // position advances only for a neighbour: no branch on the outcome). Then the parts are concatenated
+    // in order. Neither the pairs nor their order depend on the thread count.
     const int threads = m_settings.threads;
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
-    for (std::size_t a = 0; a < n; ++a) {
-        std::uint32_t cnt = 0;
-        visit(a, [&](std::uint32_t) { ++cnt; });
-        m_count[a] = cnt;
+    const std::size_t parts = static_cast<std::size_t>(std::max(1, threads));
+    m_part_pairs.resize(parts);
+    m_part_begin.resize(parts + 1);
+    for (std::size_t t = 0; t <= parts; ++t) m_part_begin[t] = n * t / parts;
+    m_count.resize(n);
+    const double skin = m_skin;
+    const Vec3* x = p.position.data();
+    const double* r = p.radius.data();
+    const std::uint32_t* cell_start = m_cell_start.data();
+    const std::uint32_t* cell_particles = m_cell_particles.data();
+#pragma omp parallel num_threads(threads)
+    {
+        const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
+        const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+        for (std::size_t part = t0; part < parts; part += nt) {
+            std::vector<std::uint32_t>& buf = m_part_pairs[part];
+            std::size_t w = 0;
+            for (std::size_t a = m_part_begin[part]; a < m_part_begin[part + 1]; ++a) {
+                const std::size_t first = w;
+                const std::uint32_t c = m_cell_of[a];
+                const std::uint32_t cx = c % nx;
+                const std::uint32_t cy = (c / nx) % ny;
+                const std::uint32_t cz = c / (nx * ny);
+                const Vec3 xa = x[a];
+                const double ra = r[a];
+                const auto self = static_cast<std::uint32_t>(a);
+                for (std::uint32_t z = cz == 0 ? 0 : cz - 1; z <= std::min(cz + 1, nz - 1); ++z)
+                    for (std::uint32_t y = cy == 0 ? 0 : cy - 1; y <= std::min(cy + 1, ny - 1); ++y) {
+                        // The cells x-1 .. x+1 of a row are consecutive: one range of cell_particles.
+                        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+                        const std::uint32_t s0 = cell_start[row + (cx == 0 ? 0 : cx - 1)];
+                        const std::uint32_t s1 = cell_start[row + std::min(cx + 1, nx - 1) + 1];
+                        if (buf.size() < w + (s1 - s0)) buf.resize(2 * (w + (s1 - s0)));
+                        std::uint32_t* out = buf.data();
+                        for (std::uint32_t s = s0; s < s1; ++s) {
+                            const std::uint32_t b = cell_particles[s];
+                            const double reach = ra + r[b] + skin;
+                            const Vec3 d = x[b] - xa;
+                            out[w] = b;
+                            w += (b > self) & (d.squaredNorm() < reach * reach);
+                        }
+                    }
+                // Ascending j (rows come in z, y order and cells hold particles in index order).
+                std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.begin() + static_cast<std::ptrdiff_t>(w));
+                m_count[a] = static_cast<std::uint32_t>(w - first);
+            }
+        }
     }
     for (std::size_t a = 0; a < n; ++a) i_begin[a + 1] = i_begin[a] + m_count[a];
     const std::size_t npairs = i_begin[n];
     pair_i.resize(npairs);
     pair_j.resize(npairs);
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
-    for (std::size_t a = 0; a < n; ++a) {
-        std::uint32_t w = i_begin[a];
-        const std::uint32_t first = w;
-        visit(a, [&](std::uint32_t b) {
-            pair_i[w] = static_cast<std::uint32_t>(a);
-            pair_j[w] = b;
-            ++w;
-        });
-        std::sort(pair_j.begin() + first, pair_j.begin() + w);
+    history.resize(npairs);
+    m_id_i_at_build.resize(npairs);
+    m_id_j_at_build.resize(npairs);
+#pragma omp parallel num_threads(threads)
+    {
+        const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
+        const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+        for (std::size_t part = t0; part < parts; part += nt) {
+            const std::uint32_t* from = m_part_pairs[part].data();
+            for (std::size_t a = m_part_begin[part]; a < m_part_begin[part + 1]; ++a)
+                for (std::uint32_t k = i_begin[a]; k < i_begin[a + 1]; ++k) {
+                    const std::uint32_t b = *from++;
+                    pair_i[k] = static_cast<std::uint32_t>(a);
+                    pair_j[k] = b;
+                    m_id_i_at_build[k] = p.id[a];
+                    m_id_j_at_build[k] = p.id[b];
+                }
+        }
     }
 
     // j-side CSR, ascending pair index within each particle.
@@ -165,28 +193,77 @@ void VerletList::build(const ParticleStore& p) {
     m_fill.assign(j_begin.begin(), j_begin.end() - 1);
     for (std::size_t k = 0; k < npairs; ++k) j_pairs[m_fill[pair_j[k]]++] = static_cast<std::uint32_t>(k);
 
-    // Restore history by id pair.
-    history.assign(npairs, ContactHistory{});
-    m_id_i_at_build.resize(npairs);
-    m_id_j_at_build.resize(npairs);
-    for (std::size_t k = 0; k < npairs; ++k) {
-        m_id_i_at_build[k] = p.id[pair_i[k]];
-        m_id_j_at_build[k] = p.id[pair_j[k]];
+    // Histories: by storage index when the particles are where they were at the last build (the usual
+    // case: a merge of each particle's old and new i-side ranges), else by id pair.
+    if (same_storage_order(p)) carry_history_by_index();
+    else carry_history_by_id();
+}
+
+bool VerletList::same_storage_order(const ParticleStore& p) const {
+    const std::size_t n = p.size();
+    const std::size_t old = m_old_pair_i.size();
+    if (m_old_i_begin.size() != n + 1 || m_old_pair_j.size() != old || m_old_history.size() != old ||
+        m_old_id_i.size() != old || m_old_id_j.size() != old || m_old_i_begin[n] != old)
+        return false;
+    int differs = 0;
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : differs)
+    for (std::size_t k = 0; k < old; ++k) {
+        const std::uint32_t i = m_old_pair_i[k];
+        const std::uint32_t j = m_old_pair_j[k];
+        if (i >= n || j >= n || p.id[i] != m_old_id_i[k] || p.id[j] != m_old_id_j[k]) differs |= 1;
     }
-    if (!saved.empty()) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-        for (std::size_t k = 0; k < npairs; ++k) {
-            const ParticleId a = m_id_i_at_build[k];
-            const ParticleId b = m_id_j_at_build[k];
-            const std::uint64_t key = pair_key(a, b);
-            auto it = std::lower_bound(saved.begin(), saved.end(), key,
-                                       [](const SavedHistory& e, std::uint64_t v) { return e.key < v; });
-            if (it == saved.end() || it->key != key) continue;
-            history[k] = it->history;
-            if (a > b) {
-                history[k].tangential = -history[k].tangential;
-                history[k].rolling = -history[k].rolling;
-            }
+    return differs == 0;
+}
+
+void VerletList::carry_history_by_index() {
+    const std::size_t n = i_begin.size() - 1;
+    // A history is carried when it is non-zero (as the id path carries only those), else zeroed.
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t a = 0; a < n; ++a) {
+        std::uint32_t o = m_old_i_begin[a];
+        const std::uint32_t o_end = m_old_i_begin[a + 1];
+        for (std::uint32_t k = i_begin[a]; k < i_begin[a + 1]; ++k) {
+            const std::uint32_t j = pair_j[k];
+            while (o < o_end && m_old_pair_j[o] < j) ++o;
+            if (o < o_end && m_old_pair_j[o] == j && is_nonzero(m_old_history[o])) history[k] = m_old_history[o];
+            else history[k] = ContactHistory{};
+        }
+    }
+}
+
+void VerletList::carry_history_by_id() {
+    // The non-zero histories of the old list keyed by id pair, oriented from the smaller id to the larger.
+    std::vector<SavedHistory>& saved = m_saved;
+    saved.clear();
+    const std::size_t old = std::min({m_old_history.size(), m_old_id_i.size(), m_old_id_j.size()});
+    for (std::size_t k = 0; k < old; ++k) {
+        if (!is_nonzero(m_old_history[k])) continue;
+        const ParticleId a = m_old_id_i[k];
+        const ParticleId b = m_old_id_j[k];
+        ContactHistory h = m_old_history[k];
+        if (a > b) {
+            h.tangential = -h.tangential;
+            h.rolling = -h.rolling;
+        }
+        saved.push_back({pair_key(a, b), h});
+    }
+    std::sort(saved.begin(), saved.end(),
+              [](const SavedHistory& x, const SavedHistory& y) { return x.key < y.key; });
+    const std::size_t npairs = pair_i.size();
+#pragma omp parallel for schedule(static) num_threads(m_settings.threads)
+    for (std::size_t k = 0; k < npairs; ++k) {
+        history[k] = ContactHistory{};
+        if (saved.empty()) continue;
+        const ParticleId a = m_id_i_at_build[k];
+        const ParticleId b = m_id_j_at_build[k];
+        const std::uint64_t key = pair_key(a, b);
+        auto it = std::lower_bound(saved.begin(), saved.end(), key,
+                                   [](const SavedHistory& e, std::uint64_t v) { return e.key < v; });
+        if (it == saved.end() || it->key != key) continue;
+        history[k] = it->history;
+        if (a > b) {
+            history[k].tangential = -history[k].tangential;
+            history[k].rolling = -history[k].rolling;
         }
     }
 }

@@ -94,6 +94,17 @@ private:
     };
     std::vector<SavedHistory> m_saved;
     std::vector<std::uint32_t> m_fill;
+    // The previous list during a build (swapped in, so that neither list allocates once both are grown).
+    std::vector<std::uint32_t> m_old_pair_i, m_old_pair_j, m_old_i_begin;
+    std::vector<ContactHistory> m_old_history;
+    std::vector<ParticleId> m_old_id_i, m_old_id_j;
+    // Per part of the one-pass search: the j's found for its particles, in particle order.
+    std::vector<std::vector<std::uint32_t>> m_part_pairs;
+    std::vector<std::size_t> m_part_begin;
+
+    bool same_storage_order(const ParticleStore& p) const;
+    void carry_history_by_index();
+    void carry_history_by_id();
 };
 
 /// All pairs i < j whose surface gap is below `skin`, by brute force (test oracle), sorted.
