@@ -163,22 +163,29 @@ void Simulation::step() {
     const Vec3* x_build = built ? nl.position_at_build().data() : nullptr;
     const double limit2 = nl.rebuild_limit2();
     int moved = 0;
+    const std::size_t particle_blocks = blocks_of(n);
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : moved)
-    for (std::size_t k = 0; k < n; ++k) {
-        const std::uint8_t lock = p.dof_lock[k];
-        const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
-        const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
-        Vec3 v = p.velocity[k];
-        Vec3 w = p.angular_velocity[k];
-        if (!(lock & dof_lock_translation)) v += dv;
-        if (!(lock & dof_lock_rotation)) w += dw;
-        p.velocity[k] = v;
-        p.angular_velocity[k] = w;
-        p.position[k] += dt * v;  // locked particles move at their prescribed velocity
-        p.orientation[k] = rotate_orientation(p.orientation[k], w, dt);
-        m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
-        m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
-        if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved |= 1;
+    for (std::size_t b = 0; b < particle_blocks; ++b) {
+        const std::size_t k0 = b * step_block;
+        const std::size_t k1 = std::min(n, k0 + step_block);
+        for (std::size_t k = k0; k < k1; ++k) {
+            const std::uint8_t lock = p.dof_lock[k];
+            const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
+            const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
+            Vec3 v = p.velocity[k];
+            Vec3 w = p.angular_velocity[k];
+            if (!(lock & dof_lock_translation)) v += dv;
+            if (!(lock & dof_lock_rotation)) w += dw;
+            p.velocity[k] = v;
+            p.angular_velocity[k] = w;
+            p.position[k] += dt * v;  // locked particles move at their prescribed velocity
+            m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
+            m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
+            if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved |= 1;
+        }
+        // The orientations by the new spin, four at a time (its series is one long dependency chain per
+        // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
+        for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
     }
     for (auto& w : m_walls) w.point += dt * w.velocity;
     if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
@@ -208,6 +215,24 @@ void Simulation::step() {
     // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.
     if (!fused || m_pass_flags != 0 || m_pass_worst_pair < nl.size() || (m_hammer && !std::isfinite(m_hammer->velocity)))
         check_state();
+}
+
+void Simulation::rotate_four(std::size_t k, std::size_t count, double dt) {
+    ParticleStore& p = m_particles;
+    // Lanes past `count` repeat the last particle and are not stored.
+    std::size_t at[lane_count];
+    for (std::size_t l = 0; l < lane_count; ++l) at[l] = k + std::min(l, count - 1);
+    const Quat* q = p.orientation.data();
+    const Vec3* w = p.angular_velocity.data();
+    const QuatLanes<F64x4> q4{F64x4{q[at[0]].w(), q[at[1]].w(), q[at[2]].w(), q[at[3]].w()},
+                              F64x4{q[at[0]].x(), q[at[1]].x(), q[at[2]].x(), q[at[3]].x()},
+                              F64x4{q[at[0]].y(), q[at[1]].y(), q[at[2]].y(), q[at[3]].y()},
+                              F64x4{q[at[0]].z(), q[at[1]].z(), q[at[2]].z(), q[at[3]].z()}};
+    const V3<F64x4> w4{F64x4{w[at[0]].x(), w[at[1]].x(), w[at[2]].x(), w[at[3]].x()},
+                       F64x4{w[at[0]].y(), w[at[1]].y(), w[at[2]].y(), w[at[3]].y()},
+                       F64x4{w[at[0]].z(), w[at[1]].z(), w[at[2]].z(), w[at[3]].z()}};
+    const QuatLanes<F64x4> r = rotate_orientation(q4, w4, dt);
+    for (std::size_t l = 0; l < count; ++l) p.orientation[k + l] = Quat(r.w[l], r.x[l], r.y[l], r.z[l]);
 }
 
 void Simulation::kick_particles() {

@@ -216,6 +216,8 @@ private:
     int bond_batch(std::size_t k, double dt);
     void process_bond_breaks(double dt);
     void apply_local_damping();
+    /// Orientations of particles k .. k+count-1 (count <= 4) by their angular velocity over dt, in lanes.
+    void rotate_four(std::size_t k, std::size_t count, double dt);
     void kick_particles();
     void check_state() const;
 

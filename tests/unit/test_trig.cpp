@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -75,6 +76,73 @@ TEST(SinCos, OrientationUpdateMatchesAngleAxis) {
         EXPECT_NEAR(got.angularDistance(want), 0.0, 1e-15) << "dt = " << dt;
         EXPECT_NEAR(got.norm(), 1.0, 1e-15);
     }
+}
+
+// Four orientations at a time (the engine's first pass): a particle's bits do not depend on the other
+// lanes of its batch nor on its lane. Each input is computed in a batch of random others, at every lane
+// position, and compared with the one-orientation call (lane 0 of a batch of copies): random unit
+// quaternions, spins from rest to large angles (the series, the libm fallback, w = 0) and a few inputs
+// off unit norm (the exact renormalisation). Reference: the one-orientation call; exact.
+TEST(SinCos, OrientationLanesAreIndependent) {
+    Rng rng(11);
+    auto random_input = [&](int kind, Quat& q, Vec3& w) {
+        q = Quat(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+        if (kind % 17 != 0) q.normalize();
+        w = kind % 7 == 0 ? Vec3(Vec3::Zero())
+                          : Vec3(std::pow(10.0, 4.0 * rng.uniform()) *
+                                 Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5));
+    };
+    int large = 0, still = 0, off_unit = 0;
+    for (int item = 0; item < 2000; ++item) {
+        const double dt = item % 3 == 0 ? 1e-3 : 2e-7;
+        Quat q0;
+        Vec3 w0;
+        random_input(item, q0, w0);
+        still += w0 == Vec3::Zero();
+        off_unit += std::abs(q0.norm() - 1.0) > 1e-12;
+        large += 0.5 * w0.norm() * dt > small_angle_limit;
+        const Quat one = rotate_orientation(q0, w0, dt);
+        for (int at = 0; at < lane_count; ++at) {
+            QuatLanes<F64x4> q4{};
+            V3<F64x4> w4{};
+            for (int l = 0; l < lane_count; ++l) {
+                Quat q = q0;
+                Vec3 w = w0;
+                if (l != at) random_input(item + l + 1, q, w);
+                q4.w[l] = q.w(), q4.x[l] = q.x(), q4.y[l] = q.y(), q4.z[l] = q.z();
+                w4.x[l] = w.x(), w4.y[l] = w.y(), w4.z[l] = w.z();
+            }
+            const QuatLanes<F64x4> r = rotate_orientation(q4, w4, dt);
+            ASSERT_EQ(r.w[at], one.w()) << "item " << item << " lane " << at;
+            ASSERT_EQ(r.x[at], one.x()) << "item " << item << " lane " << at;
+            ASSERT_EQ(r.y[at], one.y()) << "item " << item << " lane " << at;
+            ASSERT_EQ(r.z[at], one.z()) << "item " << item << " lane " << at;
+        }
+    }
+    EXPECT_GT(large, 100);
+    EXPECT_GT(still, 100);
+    EXPECT_GT(off_unit, 50);
+}
+
+// A million steps of a tumbling sphere (the spin changes every step): the orientation stays a unit
+// quaternion (the renormalisation is first order, so the error must not accumulate) and equals the
+// product of the exact step rotations. Tolerances: |q| within 1e-14 of 1; 1e-9 rad from the reference
+// composed with exact normalisation every step (a million steps of ulp-sized differences).
+TEST(SinCos, OrientationStaysUnitOverAMillionSteps) {
+    Quat q = Quat::Identity();
+    Quat ref = Quat::Identity();
+    double worst = 0.0;
+    const double dt = 2e-7;
+    for (int k = 0; k < 1000000; ++k) {
+        const double t = k * dt;
+        const Vec3 w(300.0 * std::sin(7.0 * t + 1.0), 200.0 * std::cos(11.0 * t), 150.0 + 50.0 * std::sin(3.0 * t));
+        q = rotate_orientation(q, w, dt);
+        ref = Quat(Eigen::AngleAxisd(w.norm() * dt, w.normalized())) * ref;
+        ref.normalize();
+        worst = std::max(worst, std::abs(q.norm() - 1.0));
+    }
+    EXPECT_LT(worst, 1e-14);
+    EXPECT_NEAR(q.angularDistance(ref), 0.0, 1e-9);
 }
 
 }  // namespace
