@@ -59,9 +59,7 @@ void Simulation::initialise() {
     m_local_power.assign(n, 0.0);
     m_bonds.index(m_particles);
     const std::size_t nb = m_bonds.size();
-    m_bond_force.assign(nb, Vec3::Zero());
-    m_bond_torque_i.assign(nb, Vec3::Zero());
-    m_bond_torque_j.assign(nb, Vec3::Zero());
+    m_bond.assign(nb, PairResult{});
     m_bond_sigma.assign(nb, 0.0);
     m_bond_tau.assign(nb, 0.0);
     m_bond_failed.assign(nb, BondFailure::none);
@@ -391,13 +389,15 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
                 if (nb > 0) {
                     for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
                         const std::uint32_t k = bs.a_bonds[s];
-                        f += m_bond_force[k];
-                        t += m_bond_torque_i[k];
+                        const PairResult& r = m_bond[k];
+                        f += r.force;
+                        t += r.torque_i;
                     }
                     for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
                         const std::uint32_t k = bs.b_bonds[s];
-                        f -= m_bond_force[k];
-                        t += m_bond_torque_j[k];
+                        const PairResult& r = m_bond[k];
+                        f -= r.force;
+                        t += r.torque_j;
                     }
                 }
                 f += fb;
@@ -758,9 +758,7 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     m_bond_sigma[k] = r.tensile_stress;
     m_bond_tau[k] = r.shear_stress;
     m_bond_failed[k] = r.failure;
-    m_bond_force[k] = r.force;
-    m_bond_torque_i[k] = r.torque_i;
-    m_bond_torque_j[k] = r.torque_j;
+    m_bond[k] = {r.force, r.torque_i, r.torque_j};
     dissipation += r.dissipation_power;
     return r.failure != BondFailure::none;
 }
@@ -829,14 +827,10 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         m_bond_failed[q] = mode;
         if (mode != BondFailure::none) {
             ++failures;
-            m_bond_force[q].setZero();
-            m_bond_torque_i[q].setZero();
-            m_bond_torque_j[q].setZero();
+            m_bond[q] = PairResult{};
             continue;
         }
-        m_bond_force[q] = vec3_of(f, l);
-        m_bond_torque_i[q] = vec3_of(ti, l);
-        m_bond_torque_j[q] = vec3_of(tj, l);
+        m_bond[q] = {vec3_of(f, l), vec3_of(ti, l), vec3_of(tj, l)};
     }
     return failures;
 }

@@ -153,7 +153,7 @@ public:
     const VerletList& neighbors() const { return m_neighbors; }
     const BondStore& bonds() const { return m_bonds; }
     /// Per-bond results of the last evaluation (zero for broken bonds).
-    const std::vector<Vec3>& bond_force() const { return m_bond_force; }
+    const Vec3& bond_force(std::size_t k) const { return m_bond[k].force; }
     const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
     const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
     /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
@@ -275,9 +275,7 @@ private:
 
     BondStore m_bonds;
     std::vector<ExternalLoad> m_loads;
-    std::vector<Vec3> m_bond_force;
-    std::vector<Vec3> m_bond_torque_i;
-    std::vector<Vec3> m_bond_torque_j;
+    std::vector<PairResult> m_bond;  // per bond: force on a, torques on a and b (one cache line and a half)
     std::vector<double> m_bond_dissipation_blocks;
     std::vector<double> m_bond_sigma;
     std::vector<double> m_bond_tau;

@@ -44,9 +44,14 @@ SimulationState Simulation::export_state() const {
     s.pair_overlap = m_pair_overlap;
     s.pair_normal_force = m_pair_normal_force;
     s.pair_energy = m_pair_energy;
-    s.bond_force = m_bond_force;
-    s.bond_torque_i = m_bond_torque_i;
-    s.bond_torque_j = m_bond_torque_j;
+    s.bond_force.resize(m_bond.size());
+    s.bond_torque_i.resize(m_bond.size());
+    s.bond_torque_j.resize(m_bond.size());
+    for (std::size_t k = 0; k < m_bond.size(); ++k) {
+        s.bond_force[k] = m_bond[k].force;
+        s.bond_torque_i[k] = m_bond[k].torque_i;
+        s.bond_torque_j[k] = m_bond[k].torque_j;
+    }
     s.bond_sigma = m_bond_sigma;
     s.bond_tau = m_bond_tau;
     s.dissipated_contact = m_dissipated;
@@ -117,9 +122,8 @@ void Simulation::import_state(SimulationState s) {
     m_pair_overlap = std::move(s.pair_overlap);
     m_pair_normal_force = std::move(s.pair_normal_force);
     m_pair_energy = std::move(s.pair_energy);
-    m_bond_force = std::move(s.bond_force);
-    m_bond_torque_i = std::move(s.bond_torque_i);
-    m_bond_torque_j = std::move(s.bond_torque_j);
+    m_bond.resize(nb);
+    for (std::size_t k = 0; k < nb; ++k) m_bond[k] = {s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]};
     m_bond_sigma = std::move(s.bond_sigma);
     m_bond_tau = std::move(s.bond_tau);
     m_bond_failed.assign(nb, BondFailure::none);

@@ -7,8 +7,9 @@
 // atomics (bit-identical results for any thread count).
 //
 // The list stays valid while no particle has moved more than skin/2 since the build (then no pair can
-// have closed a gap of `skin`). Contact history lives next to each pair and is carried across rebuilds
-// by the particle-id pair (histories are stored oriented from the smaller id to the larger).
+// have closed a gap of `skin`). Contact history lives next to each pair, oriented from pair_i to pair_j,
+// and is carried across rebuilds: by storage index while the store's order is unchanged since the last
+// build (a merge of each particle's old and new i-side ranges), else by the particle-id pair.
 #include "core/types.hpp"
 #include "physics/contact/hertz_mindlin.hpp"
 #include "state/particle_store.hpp"
@@ -40,7 +41,8 @@ class VerletList {
 public:
     explicit VerletList(NeighborSettings settings = {}) : m_settings(settings) {}
 
-    /// Rebuilds from scratch, carrying the contact history of pairs present before.
+    /// Rebuilds from scratch, carrying the contact history of pairs present before. Keeps the previous
+    /// list's arrays as scratch (no allocation once both are grown).
     void build(const ParticleStore& p);
     /// True when some particle has moved more than skin/2 since the last build (or never built).
     bool needs_rebuild(const ParticleStore& p) const;

@@ -36,6 +36,11 @@ void VerletList::import_state(VerletListState s) {
         if (s.i_begin[a] > s.i_begin[a + 1] || s.j_begin[a] > s.j_begin[a + 1] || s.i_begin[a + 1] > np ||
             s.j_begin[a + 1] > np)
             throw std::invalid_argument("neighbour list: a pair range is out of order");
+    // Each i-side range holds that particle's pairs with ascending j > i (the next build merges by it).
+    for (std::size_t a = 0; a + 1 < s.i_begin.size(); ++a)
+        for (std::uint32_t k = s.i_begin[a]; k < s.i_begin[a + 1]; ++k)
+            if (s.pair_i[k] != a || s.pair_j[k] <= a || (k > s.i_begin[a] && s.pair_j[k - 1] >= s.pair_j[k]))
+                throw std::invalid_argument("neighbour list: pairs are not sorted by particle");
     pair_i = std::move(s.pair_i);
     pair_j = std::move(s.pair_j);
     history = std::move(s.history);

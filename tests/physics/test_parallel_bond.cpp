@@ -74,7 +74,7 @@ TEST(ParallelBond, SmallStrainStiffnessIsExact) {
         s.run_steps(steps);
         const double u = v * steps * dt;
         EXPECT_NEAR(-s.bonds().state[0].normal_force / u, SN * A, 1e-9 * SN * A);
-        EXPECT_NEAR(s.bond_force()[0].x(), SN * A * u, 1e-9 * SN * A * u);  // pulls particle 0 towards +x
+        EXPECT_NEAR(s.bond_force(0).x(), SN * A * u, 1e-9 * SN * A * u);  // pulls particle 0 towards +x
     }
     {  // shear, rotations held: |F_t| = S_t A u
         Simulation s = prescribed_pair(Vec3(0, v, 0), Vec3::Zero(), Vec3::Zero());
@@ -133,9 +133,9 @@ TEST_P(Failure, BreaksWithinOneStepOfTheStrength) {
     const double rate = (s.bonds().breaks[0].tensile_stress + s.bonds().breaks[0].shear_stress) - (sigma_prev + tau_prev);
     EXPECT_LT(strength - prev, std::abs(rate) + 1e-9 * strength);
     // Broken: nothing transmitted, before or after more steps.
-    EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
+    EXPECT_EQ(s.bond_force(0).norm(), 0.0);
     s.run_steps(10);
-    EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
+    EXPECT_EQ(s.bond_force(0).norm(), 0.0);
     EXPECT_EQ(s.particles().force[0].norm(), 0.0);
     // The load at the break: the reference values of §2.2.
     if (std::string(c.name) == "tension") {
@@ -185,7 +185,7 @@ TEST(ParallelBond, RigidMotionGivesNoBondForce) {
     for (int k = 0; k < 3; ++k) s.particles_for_setup().velocity[k % 2] = Vec3(1, 2, 3);
     s.refresh_forces();
     s.run_steps(5000);
-    EXPECT_EQ(s.bond_force()[0].norm(), 0.0);
+    EXPECT_EQ(s.bond_force(0).norm(), 0.0);
     EXPECT_EQ(s.bonds().state[0].normal_force, 0.0);
 
     const ParallelBond law;
@@ -575,7 +575,7 @@ TEST(ParallelBond, FourBondBatchesAreBitIdenticalToOneAtATime) {
         ASSERT_EQ(sa[k].shear_force, sb[k].shear_force) << "bond " << k;
         ASSERT_EQ(sa[k].bending_moment, sb[k].bending_moment) << "bond " << k;
         ASSERT_EQ(a.bond_tensile_stress()[k], b.bond_tensile_stress()[k]) << "bond " << k;
-        ASSERT_EQ(a.bond_force()[k], b.bond_force()[k]) << "bond " << k;
+        ASSERT_EQ(a.bond_force(k), b.bond_force(k)) << "bond " << k;
     }
     expect_same_particles(a, b);
 }
