@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Set-up + build + the whole default test suite (everything except the opt-in `validation` label), then
 # the robustness stage: the `unit` and `physics` labels again under AddressSanitizer + UndefinedBehavior-
-# Sanitizer (clang, preset `asan`, every finding fatal) and each libFuzzer target for 30 s
-# (tools/fuzz.sh). OREBREAK_SANITIZERS=0 skips the robustness stage (quick local runs).
+# Sanitizer (clang, preset `asan`, every finding fatal) and each libFuzzer target for 60 s, the two
+# at once (tools/fuzz.sh). OREBREAK_SANITIZERS=0 skips the robustness stage (quick local runs).
 # Usage: bash tools/test.sh [extra ctest arguments, for the release tests]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +16,7 @@ if [ "${OREBREAK_SANITIZERS:-1}" = "0" ]; then exit 0; fi
 cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$(nproc)"
 ctest --preset asan -j "$(nproc)" | tee build/test_asan.log
-bash tools/fuzz.sh 30 | tee build/test_fuzz.log
+bash tools/fuzz.sh 60 | tee build/test_fuzz.log
 
 echo
 echo "== summary =="

@@ -240,6 +240,9 @@ private:
         Vec3 torque_j = Vec3::Zero();
     };
     std::vector<PairResult> m_pair;
+    /// The state's layout of results (three arrays) from the engine's (one record per pair or bond).
+    static void split_results(const std::vector<PairResult>& r, std::vector<Vec3>& force, std::vector<Vec3>& torque_i,
+                              std::vector<Vec3>& torque_j);
     // 1 while pair k's results or history may be non-zero; a separated pair whose entry is 0 is skipped
     // (its zeros are already stored). Set for every pair after a neighbour-list build.
     std::vector<std::uint8_t> m_pair_active;

@@ -12,6 +12,18 @@
 
 namespace ob {
 
+void Simulation::split_results(const std::vector<PairResult>& r, std::vector<Vec3>& force,
+                               std::vector<Vec3>& torque_i, std::vector<Vec3>& torque_j) {
+    force.resize(r.size());
+    torque_i.resize(r.size());
+    torque_j.resize(r.size());
+    for (std::size_t k = 0; k < r.size(); ++k) {
+        force[k] = r[k].force;
+        torque_i[k] = r[k].torque_i;
+        torque_j[k] = r[k].torque_j;
+    }
+}
+
 SimulationState Simulation::export_state() const {
     SimulationState s;
     s.particles = m_particles;
@@ -32,26 +44,11 @@ SimulationState Simulation::export_state() const {
     s.hammer_acceleration = m_hammer_acceleration;
     s.velocity_end = m_velocity_end;
     s.angular_velocity_end = m_angular_velocity_end;
-    const std::size_t np = m_pair.size();
-    s.pair_force.resize(np);
-    s.pair_torque_i.resize(np);
-    s.pair_torque_j.resize(np);
-    for (std::size_t k = 0; k < np; ++k) {
-        s.pair_force[k] = m_pair[k].force;
-        s.pair_torque_i[k] = m_pair[k].torque_i;
-        s.pair_torque_j[k] = m_pair[k].torque_j;
-    }
+    split_results(m_pair, s.pair_force, s.pair_torque_i, s.pair_torque_j);
     s.pair_overlap = m_pair_overlap;
     s.pair_normal_force = m_pair_normal_force;
     s.pair_energy = m_pair_energy;
-    s.bond_force.resize(m_bond.size());
-    s.bond_torque_i.resize(m_bond.size());
-    s.bond_torque_j.resize(m_bond.size());
-    for (std::size_t k = 0; k < m_bond.size(); ++k) {
-        s.bond_force[k] = m_bond[k].force;
-        s.bond_torque_i[k] = m_bond[k].torque_i;
-        s.bond_torque_j[k] = m_bond[k].torque_j;
-    }
+    split_results(m_bond, s.bond_force, s.bond_torque_i, s.bond_torque_j);
     s.bond_sigma = m_bond_sigma;
     s.bond_tau = m_bond_tau;
     s.dissipated_contact = m_dissipated;

@@ -156,7 +156,7 @@ void VerletList::build(const ParticleStore& p) {
                             w += (b > self) & (d.squaredNorm() < reach * reach);
                         }
                     }
-                // Ascending j (rows come in z, y order and cells hold particles in index order).
+                // Ascending j: a row's particles come cell by cell, so the j's need sorting.
                 std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.begin() + static_cast<std::ptrdiff_t>(w));
                 m_count[a] = static_cast<std::uint32_t>(w - first);
             }
