@@ -28,7 +28,6 @@ void Simulation::add_wall(const PlaneWall& wall) {
 
 void Simulation::set_bonds(BondStore bonds) {
     m_bonds = std::move(bonds);
-    m_bond_split_stale = true;
     m_initialised = false;
 }
 
@@ -98,46 +97,6 @@ constexpr std::size_t step_block = 256;
 
 std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
 
-/// Splits items 0 .. n-1 into contiguous ranges, part t taking about the fraction share[t] of the total cost:
-/// part t is bounds[t] .. bounds[t+1]-1. The split only decides which thread computes what; every result
-/// goes to its own slot, so it never changes a bit.
-template <class Cost>
-void balanced_split(std::size_t n, const std::vector<double>& share, Cost cost, std::vector<std::size_t>& bounds) {
-    const std::size_t parts = share.size();
-    bounds.assign(parts + 1, n);
-    bounds[0] = 0;
-    double total = 0.0;
-    for (std::size_t b = 0; b < n; ++b) total += cost(b);
-    double acc = 0.0;
-    double target = share[0] * total;
-    std::size_t t = 1;
-    for (std::size_t b = 0; b < n && t < parts; ++b) {
-        acc += cost(b);
-        while (t < parts && acc >= target) {
-            bounds[t] = b + 1;
-            target += share[t++] * total;
-        }
-    }
-}
-
-/// Moves the shares towards equal times: each part's rate (share / time) predicts its next time.
-void rebalance(std::vector<double>& share, const std::vector<double>& seconds) {
-    const std::size_t parts = share.size();
-    double rate_sum = 0.0;
-    for (std::size_t t = 0; t < parts; ++t) {
-        if (!(seconds[t] > 0.0)) return;
-        rate_sum += share[t] / seconds[t];
-    }
-    double sum = 0.0;
-    for (std::size_t t = 0; t < parts; ++t) {
-        const double ideal = share[t] / seconds[t] / rate_sum;
-        // Half way there (timings are noisy), and never below a fifth of an equal share.
-        share[t] = std::max(0.5 * (share[t] + ideal), 0.2 / static_cast<double>(parts));
-        sum += share[t];
-    }
-    for (double& x : share) x /= sum;
-}
-
 double sum_in_order(const std::vector<double>& v) {
     double s = 0.0;
     for (double x : v) s += x;
@@ -145,6 +104,44 @@ double sum_in_order(const std::vector<double>& v) {
 }
 
 }  // namespace
+
+void Simulation::prepare_splits() {
+    const ParticleStore& p = m_particles;
+    const VerletList& nl = m_neighbors;
+    const BondStore& bs = m_bonds;
+    const std::size_t n = p.size();
+    const std::size_t np = nl.size();
+    const std::size_t nb = bs.size();
+    const std::size_t parts = static_cast<std::size_t>(std::max(1, m_settings.threads));
+    m_force_shares.ensure(parts);
+    m_particle_shares.ensure(parts);
+    m_part_busy.resize(parts);
+    SplitKey key{parts, n, np, nb, nl.builds(), m_force_shares.version(), m_particle_shares.version()};
+    if (key == m_split_key && m_particle_split.size() == parts + 1) return;
+    m_split_key = key;
+    // Cost estimates: a touching pair about five listed ones (its block's touching count at the last pass),
+    // an intact bond about five, a particle's passes about its pairs and bonds.
+    const std::size_t pair_blocks = blocks_of(np);
+    const std::size_t bond_blocks = blocks_of(nb);
+    m_pair_block_touching.resize(pair_blocks, 0);
+    balanced_split(pair_blocks, m_force_shares.shares(), [&](std::size_t b) {
+        return static_cast<double>(std::min(np, (b + 1) * step_block) - b * step_block) + 4.0 * m_pair_block_touching[b];
+    }, m_pair_split);
+    m_bond_block_intact.assign(bond_blocks, 0);
+    for (std::size_t k = 0; k < nb; ++k) m_bond_block_intact[k / step_block] += bs.intact[k] ? 1 : 0;
+    balanced_split(bond_blocks, m_force_shares.shares(), [&](std::size_t b) {
+        return static_cast<double>(std::min(nb, (b + 1) * step_block) - b * step_block) + 4.0 * m_bond_block_intact[b];
+    }, m_bond_split);
+    const bool listed = nl.i_begin.size() == n + 1 && nl.j_begin.size() == n + 1;
+    const bool bonded = nb > 0 && bs.a_begin.size() == n + 1 && bs.b_begin.size() == n + 1;
+    balanced_split(blocks_of(n), m_particle_shares.shares(), [&](std::size_t b) {
+        const std::size_t a0 = b * step_block, a1 = std::min(n, (b + 1) * step_block);
+        double c = 4.0 * static_cast<double>(a1 - a0);
+        if (listed) c += (nl.i_begin[a1] - nl.i_begin[a0]) + (nl.j_begin[a1] - nl.j_begin[a0]);
+        if (bonded) c += (bs.a_begin[a1] - bs.a_begin[a0]) + (bs.b_begin[a1] - bs.b_begin[a0]);
+        return c;
+    }, m_particle_split);
+}
 
 void Simulation::step() {
     if (!m_initialised) initialise();
@@ -161,29 +158,38 @@ void Simulation::step() {
     const Vec3* x_build = built ? nl.position_at_build().data() : nullptr;
     const double limit2 = nl.rebuild_limit2();
     int moved = 0;
-    const std::size_t particle_blocks = blocks_of(n);
-#pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : moved)
-    for (std::size_t b = 0; b < particle_blocks; ++b) {
-        const std::size_t k0 = b * step_block;
-        const std::size_t k1 = std::min(n, k0 + step_block);
-        for (std::size_t k = k0; k < k1; ++k) {
-            const std::uint8_t lock = p.dof_lock[k];
-            const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
-            const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
-            Vec3 v = p.velocity[k];
-            Vec3 w = p.angular_velocity[k];
-            if (!(lock & dof_lock_translation)) v += dv;
-            if (!(lock & dof_lock_rotation)) w += dw;
-            p.velocity[k] = v;
-            p.angular_velocity[k] = w;
-            p.position[k] += dt * v;  // locked particles move at their prescribed velocity
-            m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
-            m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
-            if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved |= 1;
+    // On the gather's split (WorkShares): each thread moves the particles it kicked, still in its cache.
+    prepare_splits();
+    const std::vector<std::size_t>& part_blocks = m_particle_split;
+    const std::size_t parts = m_particle_split.size() - 1;
+    const bool timed = parts > 1;
+#pragma omp parallel num_threads(m_settings.threads) reduction(| : moved)
+    for (std::size_t part = static_cast<std::size_t>(omp_get_thread_num()); part < parts;
+         part += static_cast<std::size_t>(omp_get_num_threads())) {
+        const double start = timed ? omp_get_wtime() : 0.0;
+        for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
+            const std::size_t k0 = b * step_block;
+            const std::size_t k1 = std::min(n, k0 + step_block);
+            for (std::size_t k = k0; k < k1; ++k) {
+                const std::uint8_t lock = p.dof_lock[k];
+                const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
+                const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
+                Vec3 v = p.velocity[k];
+                Vec3 w = p.angular_velocity[k];
+                if (!(lock & dof_lock_translation)) v += dv;
+                if (!(lock & dof_lock_rotation)) w += dw;
+                p.velocity[k] = v;
+                p.angular_velocity[k] = w;
+                p.position[k] += dt * v;  // locked particles move at their prescribed velocity
+                m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
+                m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
+                if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved |= 1;
+            }
+            // The orientations by the new spin, four at a time (its series is one long dependency chain per
+            // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
+            for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
         }
-        // The orientations by the new spin, four at a time (its series is one long dependency chain per
-        // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
-        for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
+        if (timed) m_part_busy[part].particles = omp_get_wtime() - start;
     }
     for (auto& w : m_walls) w.point += dt * w.velocity;
     if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
@@ -209,6 +215,13 @@ void Simulation::step() {
     for (const ExternalLoad& l : m_loads) {
         const std::size_t k = m_particles.index_of(l.particle);
         m_boundary_work += dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
+    }
+    if (timed) {
+        m_part_seconds.resize(parts);
+        for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].force;
+        m_force_shares.record(m_part_seconds);
+        for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].particles;
+        m_particle_shares.record(m_part_seconds);
     }
     // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.
     if (!fused || m_pass_flags != 0 || m_pass_worst_pair < nl.size() || (m_hammer && !std::isfinite(m_hammer->velocity)))
@@ -273,21 +286,20 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     const std::size_t np = nl.size();
     const std::size_t nb = bs.size();
     if (m_pair_list_build != nl.builds() || m_pair.size() != np) {
-        // A new list: entries belong to other pairs now. Zero them and evaluate every pair once.
-        m_pair.assign(np, PairResult{});
-        m_pair_overlap.assign(np, 0.0);
-        m_pair_normal_force.assign(np, 0.0);
-        m_pair_energy.assign(np, 0.0);
+        // A new list: entries belong to other pairs now. Every pair is evaluated once (active), and that
+        // writes all its results (a pair apart is zeroed), so the arrays need no zeroing here.
+        m_pair.resize(np);
+        m_pair_overlap.resize(np);
+        m_pair_normal_force.resize(np);
+        m_pair_energy.resize(np);
         m_pair_active.assign(np, 1);
         m_pair_list_build = nl.builds();
     }
     m_pair_dissipation_blocks.resize(blocks_of(np));
     m_bond_dissipation_blocks.resize(blocks_of(nb));
+    m_bond_block_failures.resize(blocks_of(nb));
     m_boundary_dissipation_blocks.resize(blocks_of(n));
     m_boundary_power_blocks.resize(blocks_of(n));
-    const std::size_t pair_blocks = blocks_of(np);
-    const std::size_t bond_blocks = blocks_of(nb);
-    const std::size_t particle_blocks = blocks_of(n);
     const double h = 0.5 * m_settings.dt;
     const Vec3 g = m_settings.gravity;
     const Vec3 lo = m_settings.domain_lo;
@@ -297,58 +309,33 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     std::size_t worst_pair = np;  // the first pair over the overlap limit, as a serial scan would find
     int failures = 0;
     int flags = 0;
-    // Static schedules, each thread one contiguous range of blocks (each thread then gathers below mostly
-    // what it computed, which measured faster than dynamic schedules on 2 threads). The ranges split an
-    // estimate of the work (a touching pair costs about five listed ones, its touching count being the last
-    // pass's; an intact bond about five; a particle's gather about its pairs and bonds) by per-thread shares
-    // that follow the measured times: the cache (the first pass leaves each thread's particles in its core's
-    // cache) makes equal estimates take unequal times.
-    const std::size_t parts = static_cast<std::size_t>(std::max(1, m_settings.threads));
-    if (m_force_share.size() != parts) {
-        m_force_share.assign(parts, 1.0 / static_cast<double>(parts));
-        m_gather_share = m_force_share;
-    }
-    m_pair_block_touching.resize(pair_blocks, 0);
-    balanced_split(pair_blocks, m_force_share, [&](std::size_t b) {
-        return static_cast<double>(std::min(np, (b + 1) * step_block) - b * step_block) + 4.0 * m_pair_block_touching[b];
-    }, m_pair_split);
-    if (m_bond_split_stale || m_bond_block_intact.size() != bond_blocks) {
-        m_bond_block_intact.assign(bond_blocks, 0);
-        for (std::size_t k = 0; k < nb; ++k) m_bond_block_intact[k / step_block] += bs.intact[k] ? 1 : 0;
-        m_bond_split_stale = false;
-    }
-    balanced_split(bond_blocks, m_force_share, [&](std::size_t b) {
-        return static_cast<double>(std::min(nb, (b + 1) * step_block) - b * step_block) + 4.0 * m_bond_block_intact[b];
-    }, m_bond_split);
-    balanced_split(particle_blocks, m_gather_share, [&](std::size_t b) {
-        const std::size_t a0 = b * step_block, a1 = std::min(n, (b + 1) * step_block);
-        double c = 4.0 * static_cast<double>(a1 - a0) + (nl.i_begin[a1] - nl.i_begin[a0]) + (nl.j_begin[a1] - nl.j_begin[a0]);
-        if (nb > 0) c += (bs.a_begin[a1] - bs.a_begin[a0]) + (bs.b_begin[a1] - bs.b_begin[a0]);
-        return c;
-    }, m_particle_split);
-    m_force_seconds.assign(parts, 0.0);
-    m_gather_seconds.assign(parts, 0.0);
+    // Each thread takes one contiguous range of pair, bond and particle blocks (see WorkShares); the ranges
+    // are refreshed when the list was rebuilt since the step's first pass.
+    prepare_splits();
+    const std::size_t parts = m_particle_split.size() - 1;
+    const std::vector<std::size_t>& part_blocks = m_particle_split;
+    const bool timed = parts > 1;
 #pragma omp parallel num_threads(m_settings.threads)
     {
         // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
         const int t0 = omp_get_thread_num();
         const int nt = omp_get_num_threads();
-        const double start = parts > 1 ? omp_get_wtime() : 0.0;
         std::size_t my_worst = np;
         int my_failures = 0;
         int my_flags = 0;
         // Pairs and bonds write disjoint results: no barrier between the two loops.
-        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt))
+        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
+            const double start = timed ? omp_get_wtime() : 0.0;
             for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
                 double diss = 0.0;
                 const std::size_t end = std::min(np, (b + 1) * step_block);
                 m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
                 m_pair_dissipation_blocks[b] = diss;
             }
-        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt))
             for (std::size_t b = m_bond_split[part]; b < m_bond_split[part + 1]; ++b) {
                 double diss = 0.0;
                 const std::size_t end = std::min(nb, (b + 1) * step_block);
+                const int failures_before = my_failures;
                 for (std::size_t k = b * step_block; k < end;) {
                     if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
                         my_failures += bond_batch(k, dt);
@@ -359,81 +346,75 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
                     }
                 }
                 m_bond_dissipation_blocks[b] = diss;
+                m_bond_block_failures[b] = static_cast<std::uint32_t>(my_failures - failures_before);
             }
-        const double forces_done = parts > 1 ? omp_get_wtime() : 0.0;
+            if (timed) m_part_busy[part].force = omp_get_wtime() - start;
+        }
 #pragma omp barrier
-        const double gather_start = parts > 1 ? omp_get_wtime() : 0.0;
         // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
         // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
-        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt))
-        for (std::size_t b = m_particle_split[part]; b < m_particle_split[part + 1]; ++b) {
-            double diss = 0.0;
-            double power = 0.0;
-            const std::size_t end = std::min(n, (b + 1) * step_block);
-            for (std::size_t a = b * step_block; a < end; ++a) {
-                Vec3 fb = Vec3::Zero();
-                Vec3 tb = Vec3::Zero();
-                boundary_kernel(law, a, dt, fb, tb, diss, power);
-                Vec3 f = Vec3::Zero();
-                Vec3 t = Vec3::Zero();
-                for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
-                    const PairResult& r = m_pair[nl.j_pairs[s]];
-                    f -= r.force;
-                    t += r.torque_j;
-                }
-                for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
-                    const PairResult& r = m_pair[k];
-                    f += r.force;
-                    t += r.torque_i;
-                }
-                if (nb > 0) {
-                    for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
-                        const std::uint32_t k = bs.a_bonds[s];
-                        const PairResult& r = m_bond[k];
-                        f += r.force;
-                        t += r.torque_i;
-                    }
-                    for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
-                        const std::uint32_t k = bs.b_bonds[s];
-                        const PairResult& r = m_bond[k];
+        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
+            const double start = timed ? omp_get_wtime() : 0.0;
+            for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
+                double diss = 0.0;
+                double power = 0.0;
+                const std::size_t end = std::min(n, (b + 1) * step_block);
+                for (std::size_t a = b * step_block; a < end; ++a) {
+                    Vec3 fb = Vec3::Zero();
+                    Vec3 tb = Vec3::Zero();
+                    boundary_kernel(law, a, dt, fb, tb, diss, power);
+                    Vec3 f = Vec3::Zero();
+                    Vec3 t = Vec3::Zero();
+                    for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
+                        const PairResult& r = m_pair[nl.j_pairs[s]];
                         f -= r.force;
                         t += r.torque_j;
                     }
+                    for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
+                        const PairResult& r = m_pair[k];
+                        f += r.force;
+                        t += r.torque_i;
+                    }
+                    if (nb > 0) {
+                        for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
+                            const std::uint32_t k = bs.a_bonds[s];
+                            const PairResult& r = m_bond[k];
+                            f += r.force;
+                            t += r.torque_i;
+                        }
+                        for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
+                            const std::uint32_t k = bs.b_bonds[s];
+                            const PairResult& r = m_bond[k];
+                            f -= r.force;
+                            t += r.torque_j;
+                        }
+                    }
+                    f += fb;
+                    t += tb;
+                    f += p.mass[a] * g;
+                    p.force[a] = f;
+                    p.torque[a] = t;
+                    if (!kick) continue;
+                    const std::uint8_t lock = p.dof_lock[a];
+                    if (!(lock & dof_lock_translation)) p.velocity[a] += (h * p.inv_mass[a]) * f;
+                    if (!(lock & dof_lock_rotation)) p.angular_velocity[a] += (h * p.inv_inertia[a]) * t;
+                    std::uint8_t fl = m_flags[a] & 8;
+                    if (!p.position[a].allFinite() || !p.velocity[a].allFinite() || !p.angular_velocity[a].allFinite()) fl |= 1;
+                    else if ((p.position[a].array() < lo.array()).any() || (p.position[a].array() > hi.array()).any()) fl |= 2;
+                    m_flags[a] = fl;
+                    my_flags |= fl;
                 }
-                f += fb;
-                t += tb;
-                f += p.mass[a] * g;
-                p.force[a] = f;
-                p.torque[a] = t;
-                if (!kick) continue;
-                const std::uint8_t lock = p.dof_lock[a];
-                if (!(lock & dof_lock_translation)) p.velocity[a] += (h * p.inv_mass[a]) * f;
-                if (!(lock & dof_lock_rotation)) p.angular_velocity[a] += (h * p.inv_inertia[a]) * t;
-                std::uint8_t fl = m_flags[a] & 8;
-                if (!p.position[a].allFinite() || !p.velocity[a].allFinite() || !p.angular_velocity[a].allFinite()) fl |= 1;
-                else if ((p.position[a].array() < lo.array()).any() || (p.position[a].array() > hi.array()).any()) fl |= 2;
-                m_flags[a] = fl;
-                my_flags |= fl;
+                m_boundary_dissipation_blocks[b] = diss;
+                m_boundary_power_blocks[b] = power;
             }
-            m_boundary_dissipation_blocks[b] = diss;
-            m_boundary_power_blocks[b] = power;
+            if (timed) m_part_busy[part].particles += omp_get_wtime() - start;
         }
-        const double gather_done = parts > 1 ? omp_get_wtime() : 0.0;
 #pragma omp critical(ob_force_pass_reduce)
         {
-            if (nt == static_cast<int>(parts)) {
-                m_force_seconds[static_cast<std::size_t>(t0)] = forces_done - start;
-                m_gather_seconds[static_cast<std::size_t>(t0)] = gather_done - gather_start;
-            }
             worst_pair = std::min(worst_pair, my_worst);
             failures += my_failures;
             flags |= my_flags;
         }
-    }
-    if (failures > 0) m_bond_split_stale = true;
-    if (parts > 1) {
-        rebalance(m_force_share, m_force_seconds);
-        rebalance(m_gather_share, m_gather_seconds);
     }
     m_pass_worst_pair = worst_pair;
     m_bond_failures = static_cast<std::size_t>(failures);
@@ -841,6 +822,10 @@ void Simulation::process_bond_breaks(double dt) {
     const ParticleStore& p = m_particles;
     const std::size_t nb = bs.size();
     for (std::size_t k = 0; k < nb; ++k) {
+        if (k % step_block == 0 && m_bond_block_failures[k / step_block] == 0) {  // none in this block
+            k += step_block - 1;
+            continue;
+        }
         if (m_bond_failed[k] == BondFailure::none) continue;
         // The state still holds the forces at the break: that strain energy leaves with the bond.
         const double released = ParallelBond::strain_energy(bs.params[k], bs.state[k]);

@@ -12,6 +12,7 @@
 //
 // No global state: thread count, laws and tolerances are settings of this object.
 #include "core/types.hpp"
+#include "engine/work_partition.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "physics/contact/hertz_mindlin.hpp"
 #include "physics/bond/parallel_bond.hpp"
@@ -220,6 +221,9 @@ private:
     void rotate_four(std::size_t k, std::size_t count, double dt);
     void kick_particles();
     void check_state() const;
+    /// The per-thread ranges of pair, bond and particle blocks, recomputed when the shares or the block
+    /// counts changed (see WorkShares).
+    void prepare_splits();
 
     ParticleStore m_particles;
     MaterialTable m_materials;
@@ -251,13 +255,23 @@ private:
     std::vector<double> m_pair_normal_force;
     std::vector<double> m_pair_energy;
     std::vector<double> m_pair_dissipation_blocks;  // per block of the force pass (fixed-order ledger sums)
-    // Load balance of the force pass (which thread computes which blocks; never changes a result).
-    std::vector<std::uint32_t> m_pair_block_touching;  // touching pairs per pair block at the last pass
-    std::vector<std::uint32_t> m_bond_block_intact;    // intact bonds per bond block
-    bool m_bond_split_stale = true;                    // bonds broke (or were set) since m_bond_split
+    // Load balance of the passes: which thread computes which blocks (never changes a result).
+    WorkShares m_force_shares, m_particle_shares;  // pairs and bonds; particles (first pass and gather)
     std::vector<std::size_t> m_pair_split, m_bond_split, m_particle_split;  // per thread: first block
-    std::vector<double> m_force_share, m_gather_share;      // per thread: its fraction of the estimated work
-    std::vector<double> m_force_seconds, m_gather_seconds;  // per thread: its time in the last pass
+    std::vector<std::uint32_t> m_pair_block_touching;  // touching pairs per pair block at the last pass
+    std::vector<std::uint32_t> m_bond_block_intact;    // intact bonds per bond block when split
+    struct SplitKey {  // what the splits were computed for
+        std::size_t parts = 0, particles = 0, pairs = 0, bonds = 0, list_builds = 0;
+        std::uint64_t force_version = 0, particle_version = 0;
+        bool operator==(const SplitKey&) const = default;
+    };
+    SplitKey m_split_key;
+    struct alignas(64) PartClock {  // one cache line per thread: each writes only its own
+        double force = 0.0;         // busy seconds in this step's pair and bond pass
+        double particles = 0.0;     // and in its first pass and gather
+    };
+    std::vector<PartClock> m_part_busy;
+    std::vector<double> m_part_seconds;
     // Per-particle results of boundary contacts.
     std::vector<std::vector<ContactHistory>> m_wall_history;  // [wall][particle]
     std::vector<std::vector<BoundaryContactState>> m_wall_state;
@@ -283,6 +297,7 @@ private:
     std::vector<double> m_bond_sigma;
     std::vector<double> m_bond_tau;
     std::vector<BondFailure> m_bond_failed;  // this step's failures, processed in bond order
+    std::vector<std::uint32_t> m_bond_block_failures;  // how many per bond block, in the last force pass
     std::size_t m_bond_failures = 0;         // how many, in the last force pass
     bool m_bond_damped = false;              // some bond has viscous damping
     std::vector<double> m_local_power;       // per particle, local damping

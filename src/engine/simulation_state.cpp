@@ -95,7 +95,7 @@ void Simulation::import_state(SimulationState s) {
     m_particles = std::move(s.particles);
     m_bonds = std::move(s.bonds);
     m_bonds.index(m_particles);
-    m_bond_split_stale = true;
+    m_split_key = {};  // new bonds: recompute the splits
     m_neighbors.import_state(std::move(s.neighbors));
     m_time = s.time;
     m_steps = s.steps;

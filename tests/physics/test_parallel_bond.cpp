@@ -537,18 +537,22 @@ void expect_same_particles(const Simulation& a, const Simulation& b) {
     EXPECT_EQ(std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(Vec3)), 0);
 }
 
-TEST(ParallelBond, OneAndTwoThreadsAreBitIdenticalWithBreaks) {
+// Also on 3 threads (more threads than this machine's cores): the load balance moves the blocks between
+// threads as it measures them (engine/work_partition.hpp), which must never change a bit.
+TEST(ParallelBond, OneTwoAndThreeThreadsAreBitIdenticalWithBreaks) {
     Simulation a = crushed_block(1);
-    Simulation b = crushed_block(2);
     a.run_steps(1500);
-    b.run_steps(1500);
     ASSERT_GT(a.bonds().breaks.size(), 20u);  // the test exercises breakage
-    ASSERT_EQ(a.bonds().breaks.size(), b.bonds().breaks.size());
-    for (std::size_t k = 0; k < a.bonds().breaks.size(); ++k) {
-        EXPECT_EQ(a.bonds().breaks[k].bond, b.bonds().breaks[k].bond);
-        EXPECT_EQ(a.bonds().breaks[k].step, b.bonds().breaks[k].step);
+    for (int threads : {2, 3}) {
+        Simulation b = crushed_block(threads);
+        b.run_steps(1500);
+        ASSERT_EQ(a.bonds().breaks.size(), b.bonds().breaks.size()) << threads << " threads";
+        for (std::size_t k = 0; k < a.bonds().breaks.size(); ++k) {
+            EXPECT_EQ(a.bonds().breaks[k].bond, b.bonds().breaks[k].bond);
+            EXPECT_EQ(a.bonds().breaks[k].step, b.bonds().breaks[k].step);
+        }
+        expect_same_particles(a, b);
     }
-    expect_same_particles(a, b);
 }
 
 // The engine evaluates undamped bonds four at a time (SIMD lanes, core/lanes.hpp) with the same generic
