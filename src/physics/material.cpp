@@ -17,7 +17,8 @@ namespace {
 std::optional<double> mix(const Material& a, const Material& b, std::optional<double> Material::*field) {
     const auto& va = a.*field;
     const auto& vb = b.*field;
-    if (va && vb) return 0.5 * (*va + *vb);
+    // Halves first: the mean of two finite values stays finite (the same bits as (a + b) / 2 otherwise).
+    if (va && vb) return 0.5 * *va + 0.5 * *vb;
     if (va && b.rigid) return va;
     if (vb && a.rigid) return vb;
     return std::nullopt;

@@ -4,6 +4,9 @@
 #include "cli/cli.hpp"
 #include "io/case_config.hpp"
 #include "io/config_reader.hpp"
+#include "integrate/time_step.hpp"
+#include "physics/material.hpp"
+#include "scenario/impact.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -116,6 +119,22 @@ TEST(Config, SetOverridesAreValidatedLikeTheFile) {
     const CliResult str = cli({"check", f, "--set", "scenario=impakt"});  // unquoted string value
     EXPECT_EQ(str.code, 2);
     EXPECT_NE(str.err.find("impakt"), std::string::npos) << str.err;
+}
+
+// A pair property is the mean of the two materials' values; for the largest finite values the sum
+// overflows, so the mean must not be formed as (a + b) / 2 (a libFuzzer finding: friction = 1e308 read,
+// but the resolved case then said friction = inf and did not read again). Reference: the input value
+// itself (the mean of two equal values). Tolerance: exact.
+TEST(Config, PairMeanOfHugeValuesStaysFiniteAndTheResolvedCaseReadsAgain) {
+    const CaseSpec s = load_case(example("chung_ooi/test1_glass.toml"), {"materials.0.friction=1e308"});
+    const MaterialTable mt(s.materials, s.material_pairs, s.normal_damping);
+    EXPECT_EQ(mt.pair(0, 0).friction, 1e308);
+    const TimeStepReport report = impact_time_step(s, mt);
+    const double dt = choose_time_step(s.time.dt, s.time.force_dt, report);
+    std::ostringstream text;
+    text << resolved_case_table(s, report, dt) << "\n";
+    const CaseSpec again = read_case(parse_toml_text(text.str(), "config.resolved.toml"), "config.resolved.toml");
+    EXPECT_EQ(*again.materials[0].friction, 1e308);
 }
 
 TEST(Config, ForcedTimeStepIsAccepted) {
