@@ -84,6 +84,29 @@ void sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK_CAPTURE(BM_PeerBlock, bonded, std::string("bonded"))->Apply(sizes);
 BENCHMARK_CAPTURE(BM_PeerBlock, hertz, std::string("hertz"))->Apply(sizes);
 
+/// One neighbour-list build (cell binning, search, CSR, history carry-over) over the block after 10 steps,
+/// with the case's skin: a list build's cost, which a step pays once per rebuild.
+void BM_PeerListBuild(benchmark::State& state) {
+    const int tiles = static_cast<int>(state.range(0));
+    const int threads = static_cast<int>(state.range(1));
+    const CaseSpec spec = peer_case("bonded");
+    BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
+    const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
+    std::unique_ptr<Simulation> sim =
+        make_wall_press(std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping), setup);
+    sim->run_steps(10);
+    VerletList list(NeighborSettings{setup.neighbor_skin, threads});
+    list.build(sim->particles());
+    for (auto _ : state) list.build(sim->particles());
+    const double n = static_cast<double>(sim->particles().size());
+    state.counters["particles"] = n;
+    state.counters["pairs_per_particle"] = static_cast<double>(list.size()) / n;
+    state.counters["ns_per_particle"] =
+        benchmark::Counter(n * static_cast<double>(state.iterations()) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+BENCHMARK(BM_PeerListBuild)->ArgsProduct({{1, 6}, {1, 2}})->Unit(benchmark::kMicrosecond)->MinTime(1.0)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
