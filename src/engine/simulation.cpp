@@ -7,6 +7,7 @@
 
 #include <omp.h>
 
+#include <atomic>
 #include <cmath>
 #include <sstream>
 #include <type_traits>
@@ -94,8 +95,12 @@ namespace {
 // a ledger sum is formed in index order by the thread that owns the block, and the blocks are then added
 // in block order, so the sums do not depend on the thread count.
 constexpr std::size_t step_block = 256;
+// Particle blocks are smaller: the first pass and the gather are split between threads at their boundaries,
+// and at a few thousand particles 256 would move a thread's share in steps of several per cent.
+constexpr std::size_t particle_block = 64;
 
 std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
+std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) / particle_block; }
 
 double sum_in_order(const std::vector<double>& v) {
     double s = 0.0;
@@ -134,8 +139,8 @@ void Simulation::prepare_splits() {
     }, m_bond_split);
     const bool listed = nl.i_begin.size() == n + 1 && nl.j_begin.size() == n + 1;
     const bool bonded = nb > 0 && bs.a_begin.size() == n + 1 && bs.b_begin.size() == n + 1;
-    balanced_split(blocks_of(n), m_particle_shares.shares(), [&](std::size_t b) {
-        const std::size_t a0 = b * step_block, a1 = std::min(n, (b + 1) * step_block);
+    balanced_split(particle_blocks_of(n), m_particle_shares.shares(), [&](std::size_t b) {
+        const std::size_t a0 = b * particle_block, a1 = std::min(n, (b + 1) * particle_block);
         double c = 4.0 * static_cast<double>(a1 - a0);
         if (listed) c += (nl.i_begin[a1] - nl.i_begin[a0]) + (nl.j_begin[a1] - nl.j_begin[a0]);
         if (bonded) c += (bs.a_begin[a1] - bs.a_begin[a0]) + (bs.b_begin[a1] - bs.b_begin[a0]);
@@ -152,53 +157,25 @@ void Simulation::step() {
     VerletList& nl = m_neighbors;
 
     // 1-3. Half kick, drift, the end-of-step velocity estimate v + F_old/m dt/2 for the viscous terms, and
-    // the neighbour list's displacement test, in one pass over the particles.
+    // the neighbour list's displacement test, in one pass over the particles; the walls and the hammer move
+    // first (nothing in that pass reads them).
     if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
-    const bool built = nl.built_for(n);
-    const Vec3* x_build = built ? nl.position_at_build().data() : nullptr;
-    const double limit2 = nl.rebuild_limit2();
-    int moved = 0;
-    // On the gather's split (WorkShares): each thread moves the particles it kicked, still in its cache.
-    prepare_splits();
-    const std::vector<std::size_t>& part_blocks = m_particle_split;
-    const std::size_t parts = m_particle_split.size() - 1;
-    const bool timed = parts > 1;
-#pragma omp parallel num_threads(m_settings.threads) reduction(| : moved)
-    for (std::size_t part = static_cast<std::size_t>(omp_get_thread_num()); part < parts;
-         part += static_cast<std::size_t>(omp_get_num_threads())) {
-        const double start = timed ? omp_get_wtime() : 0.0;
-        for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
-            const std::size_t k0 = b * step_block;
-            const std::size_t k1 = std::min(n, k0 + step_block);
-            for (std::size_t k = k0; k < k1; ++k) {
-                const std::uint8_t lock = p.dof_lock[k];
-                const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
-                const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
-                Vec3 v = p.velocity[k];
-                Vec3 w = p.angular_velocity[k];
-                if (!(lock & dof_lock_translation)) v += dv;
-                if (!(lock & dof_lock_rotation)) w += dw;
-                p.velocity[k] = v;
-                p.angular_velocity[k] = w;
-                p.position[k] += dt * v;  // locked particles move at their prescribed velocity
-                m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
-                m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
-                if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved |= 1;
-            }
-            // The orientations by the new spin, four at a time (its series is one long dependency chain per
-            // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
-            for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
-        }
-        if (timed) m_part_busy[part].particles = omp_get_wtime() - start;
-    }
     for (auto& w : m_walls) w.point += dt * w.velocity;
     if (m_hammer) m_hammer->base_centre += (dt * m_hammer->velocity) * m_hammer->axis;
-    if (!built || moved) nl.build(p);
 
     // 4-6. Forces, and in the same pass (when no external load or local damping edits the forces
-    // afterwards) the second half kick and the per-particle checks.
+    // afterwards) the second half kick and the per-particle checks. When the list needs no rebuild the
+    // force pass runs in the first pass's team.
     const bool fused = m_loads.empty() && !(m_settings.local_damping > 0.0);
-    compute_forces(dt, fused);
+    const bool listed = nl.built_for(n);
+    bool forces_done = false;
+    std::visit([&](const auto& law) { forces_done = drift_and_force_pass(law, dt, fused, listed); }, m_settings.contact);
+    if (forces_done) {
+        finish_forces(dt);
+    } else {
+        nl.build(p);
+        compute_forces(dt, fused);
+    }
     if (!fused) kick_particles();
     if (m_hammer) m_hammer->velocity += h * m_hammer_acceleration;
     m_time += dt;
@@ -216,7 +193,8 @@ void Simulation::step() {
         const std::size_t k = m_particles.index_of(l.particle);
         m_boundary_work += dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
     }
-    if (timed) {
+    const std::size_t parts = m_particle_split.size() - 1;
+    if (parts > 1) {
         m_part_seconds.resize(parts);
         for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].force;
         m_force_shares.record(m_part_seconds);
@@ -226,6 +204,72 @@ void Simulation::step() {
     // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.
     if (!fused || m_pass_flags != 0 || m_pass_worst_pair < nl.size() || (m_hammer && !std::isfinite(m_hammer->velocity)))
         check_state();
+}
+
+bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, double limit2) {
+    ParticleStore& p = m_particles;
+    const std::size_t n = p.size();
+    const double h = 0.5 * dt;
+    const std::vector<std::size_t>& part_blocks = m_particle_split;
+    const bool timed = part_blocks.size() > 2;
+    const double start = timed ? omp_get_wtime() : 0.0;
+    bool moved = false;
+    for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
+        const std::size_t k0 = b * particle_block;
+        const std::size_t k1 = std::min(n, k0 + particle_block);
+        for (std::size_t k = k0; k < k1; ++k) {
+            const std::uint8_t lock = p.dof_lock[k];
+            const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
+            const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
+            Vec3 v = p.velocity[k];
+            Vec3 w = p.angular_velocity[k];
+            if (!(lock & dof_lock_translation)) v += dv;
+            if (!(lock & dof_lock_rotation)) w += dw;
+            p.velocity[k] = v;
+            p.angular_velocity[k] = w;
+            p.position[k] += dt * v;  // locked particles move at their prescribed velocity
+            m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
+            m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
+            if (x_build && (p.position[k] - x_build[k]).squaredNorm() > limit2) moved = true;
+        }
+        // The orientations by the new spin, four at a time (its series is one long dependency chain per
+        // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
+        for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
+    }
+    if (timed) m_part_busy[part].particles = omp_get_wtime() - start;
+    return moved;
+}
+
+template <class Law>
+bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool listed) {
+    VerletList& nl = m_neighbors;
+    const Vec3* x_build = listed ? nl.position_at_build().data() : nullptr;
+    const double limit2 = nl.rebuild_limit2();
+    // The force pass's arrays and ranges for the current list: if the list is rebuilt below, the pass runs
+    // again on its own and prepares again. The first pass runs on the gather's split (WorkShares), so each
+    // thread moves the particles it kicked, still in its cache.
+    prepare_force_pass();
+    const std::size_t parts = m_particle_split.size() - 1;
+    std::atomic<int> moved{0};
+    PassTotals totals{m_neighbors.size(), 0, 0};
+#pragma omp parallel num_threads(m_settings.threads)
+    {
+        const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
+        const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+        bool my_moved = false;
+        for (std::size_t part = t0; part < parts; part += nt) my_moved = drift_part(part, dt, x_build, limit2) || my_moved;
+        if (my_moved) moved.fetch_or(1, std::memory_order_relaxed);
+        if (listed) {
+            // Every thread sees the same flag after the barrier, so the whole team takes the same branch.
+#pragma omp barrier
+            if (moved.load(std::memory_order_relaxed) == 0) force_pass_team(law, dt, kick, totals);
+        }
+    }
+    if (!listed || moved.load(std::memory_order_relaxed) != 0) return false;
+    m_pass_worst_pair = totals.worst_pair;
+    m_bond_failures = static_cast<std::size_t>(totals.failures);
+    m_pass_flags = totals.flags;
+    return true;
 }
 
 void Simulation::rotate_four(std::size_t k, std::size_t count, double dt) {
@@ -259,6 +303,10 @@ void Simulation::kick_particles() {
 
 void Simulation::compute_forces(double history_dt, bool kick) {
     std::visit([&](const auto& law) { force_pass(law, history_dt, kick); }, m_settings.contact);
+    finish_forces(history_dt);
+}
+
+void Simulation::finish_forces(double history_dt) {
     if (m_bond_failures > 0) process_bond_breaks(history_dt);
 
     ParticleStore& p = m_particles;
@@ -279,13 +327,20 @@ void Simulation::compute_forces(double history_dt, bool kick) {
 
 template <class Law>
 void Simulation::force_pass(const Law& law, double dt, bool kick) {
-    ParticleStore& p = m_particles;
-    const VerletList& nl = m_neighbors;
-    const BondStore& bs = m_bonds;
-    const std::size_t n = p.size();
-    const std::size_t np = nl.size();
-    const std::size_t nb = bs.size();
-    if (m_pair_list_build != nl.builds() || m_pair.size() != np) {
+    prepare_force_pass();
+    PassTotals totals{m_neighbors.size(), 0, 0};
+#pragma omp parallel num_threads(m_settings.threads)
+    force_pass_team(law, dt, kick, totals);
+    m_pass_worst_pair = totals.worst_pair;
+    m_bond_failures = static_cast<std::size_t>(totals.failures);
+    m_pass_flags = totals.flags;
+}
+
+void Simulation::prepare_force_pass() {
+    const std::size_t n = m_particles.size();
+    const std::size_t np = m_neighbors.size();
+    const std::size_t nb = m_bonds.size();
+    if (m_pair_list_build != m_neighbors.builds() || m_pair.size() != np) {
         // A new list: entries belong to other pairs now. Every pair is evaluated once (active), and that
         // writes all its results (a pair apart is zeroed), so the arrays need no zeroing here.
         m_pair.resize(np);
@@ -293,132 +348,132 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
         m_pair_normal_force.resize(np);
         m_pair_energy.resize(np);
         m_pair_active.assign(np, 1);
-        m_pair_list_build = nl.builds();
+        m_pair_list_build = m_neighbors.builds();
     }
     m_pair_dissipation_blocks.resize(blocks_of(np));
     m_bond_dissipation_blocks.resize(blocks_of(nb));
     m_bond_block_failures.resize(blocks_of(nb));
-    m_boundary_dissipation_blocks.resize(blocks_of(n));
-    m_boundary_power_blocks.resize(blocks_of(n));
+    m_boundary_dissipation_blocks.resize(particle_blocks_of(n));
+    m_boundary_power_blocks.resize(particle_blocks_of(n));
+    // Each thread takes one contiguous range of pair, bond and particle blocks (see WorkShares), refreshed
+    // when the list or the shares changed.
+    prepare_splits();
+}
+
+template <class Law>
+void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals) {
+    ParticleStore& p = m_particles;
+    const VerletList& nl = m_neighbors;
+    const BondStore& bs = m_bonds;
+    const std::size_t n = p.size();
+    const std::size_t np = nl.size();
+    const std::size_t nb = bs.size();
     const double h = 0.5 * m_settings.dt;
     const Vec3 g = m_settings.gravity;
     const Vec3 lo = m_settings.domain_lo;
     const Vec3 hi = m_settings.domain_hi;
-
     const bool batch_bonds = m_settings.batch_bonds;
-    std::size_t worst_pair = np;  // the first pair over the overlap limit, as a serial scan would find
-    int failures = 0;
-    int flags = 0;
-    // Each thread takes one contiguous range of pair, bond and particle blocks (see WorkShares); the ranges
-    // are refreshed when the list was rebuilt since the step's first pass.
-    prepare_splits();
     const std::size_t parts = m_particle_split.size() - 1;
     const std::vector<std::size_t>& part_blocks = m_particle_split;
     const bool timed = parts > 1;
-#pragma omp parallel num_threads(m_settings.threads)
-    {
-        // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
-        const int t0 = omp_get_thread_num();
-        const int nt = omp_get_num_threads();
-        std::size_t my_worst = np;
-        int my_failures = 0;
-        int my_flags = 0;
-        // Pairs and bonds write disjoint results: no barrier between the two loops.
-        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
-            const double start = timed ? omp_get_wtime() : 0.0;
-            for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
-                double diss = 0.0;
-                const std::size_t end = std::min(np, (b + 1) * step_block);
-                m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
-                m_pair_dissipation_blocks[b] = diss;
-            }
-            for (std::size_t b = m_bond_split[part]; b < m_bond_split[part + 1]; ++b) {
-                double diss = 0.0;
-                const std::size_t end = std::min(nb, (b + 1) * step_block);
-                const int failures_before = my_failures;
-                for (std::size_t k = b * step_block; k < end;) {
-                    if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
-                        my_failures += bond_batch(k, dt);
-                        k += lane_count;
-                    } else {
-                        my_failures += bond_kernel(k, dt, diss) ? 1 : 0;
-                        ++k;
-                    }
-                }
-                m_bond_dissipation_blocks[b] = diss;
-                m_bond_block_failures[b] = static_cast<std::uint32_t>(my_failures - failures_before);
-            }
-            if (timed) m_part_busy[part].force = omp_get_wtime() - start;
+    // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
+    const int t0 = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    std::size_t my_worst = np;  // the first pair over the overlap limit, as a serial scan would find
+    int my_failures = 0;
+    int my_flags = 0;
+    // Pairs and bonds write disjoint results: no barrier between the two loops.
+    for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
+        const double start = timed ? omp_get_wtime() : 0.0;
+        for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
+            double diss = 0.0;
+            const std::size_t end = std::min(np, (b + 1) * step_block);
+            m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
+            m_pair_dissipation_blocks[b] = diss;
         }
+        for (std::size_t b = m_bond_split[part]; b < m_bond_split[part + 1]; ++b) {
+            double diss = 0.0;
+            const std::size_t end = std::min(nb, (b + 1) * step_block);
+            const int failures_before = my_failures;
+            for (std::size_t k = b * step_block; k < end;) {
+                if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
+                    my_failures += bond_batch(k, dt);
+                    k += lane_count;
+                } else {
+                    my_failures += bond_kernel(k, dt, diss) ? 1 : 0;
+                    ++k;
+                }
+            }
+            m_bond_dissipation_blocks[b] = diss;
+            m_bond_block_failures[b] = static_cast<std::uint32_t>(my_failures - failures_before);
+        }
+        if (timed) m_part_busy[part].force = omp_get_wtime() - start;
+    }
 #pragma omp barrier
-        // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
-        // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
-        for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
-            const double start = timed ? omp_get_wtime() : 0.0;
-            for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
-                double diss = 0.0;
-                double power = 0.0;
-                const std::size_t end = std::min(n, (b + 1) * step_block);
-                for (std::size_t a = b * step_block; a < end; ++a) {
-                    Vec3 fb = Vec3::Zero();
-                    Vec3 tb = Vec3::Zero();
-                    boundary_kernel(law, a, dt, fb, tb, diss, power);
-                    Vec3 f = Vec3::Zero();
-                    Vec3 t = Vec3::Zero();
-                    for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
-                        const PairResult& r = m_pair[nl.j_pairs[s]];
-                        f -= r.force;
-                        t += r.torque_j;
-                    }
-                    for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
-                        const PairResult& r = m_pair[k];
+    // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
+    // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
+    for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
+        const double start = timed ? omp_get_wtime() : 0.0;
+        for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
+            double diss = 0.0;
+            double power = 0.0;
+            const std::size_t end = std::min(n, (b + 1) * particle_block);
+            for (std::size_t a = b * particle_block; a < end; ++a) {
+                Vec3 fb = Vec3::Zero();
+                Vec3 tb = Vec3::Zero();
+                boundary_kernel(law, a, dt, fb, tb, diss, power);
+                Vec3 f = Vec3::Zero();
+                Vec3 t = Vec3::Zero();
+                for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
+                    const PairResult& r = m_pair[nl.j_pairs[s]];
+                    f -= r.force;
+                    t += r.torque_j;
+                }
+                for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
+                    const PairResult& r = m_pair[k];
+                    f += r.force;
+                    t += r.torque_i;
+                }
+                if (nb > 0) {
+                    for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
+                        const std::uint32_t k = bs.a_bonds[s];
+                        const PairResult& r = m_bond[k];
                         f += r.force;
                         t += r.torque_i;
                     }
-                    if (nb > 0) {
-                        for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
-                            const std::uint32_t k = bs.a_bonds[s];
-                            const PairResult& r = m_bond[k];
-                            f += r.force;
-                            t += r.torque_i;
-                        }
-                        for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
-                            const std::uint32_t k = bs.b_bonds[s];
-                            const PairResult& r = m_bond[k];
-                            f -= r.force;
-                            t += r.torque_j;
-                        }
+                    for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
+                        const std::uint32_t k = bs.b_bonds[s];
+                        const PairResult& r = m_bond[k];
+                        f -= r.force;
+                        t += r.torque_j;
                     }
-                    f += fb;
-                    t += tb;
-                    f += p.mass[a] * g;
-                    p.force[a] = f;
-                    p.torque[a] = t;
-                    if (!kick) continue;
-                    const std::uint8_t lock = p.dof_lock[a];
-                    if (!(lock & dof_lock_translation)) p.velocity[a] += (h * p.inv_mass[a]) * f;
-                    if (!(lock & dof_lock_rotation)) p.angular_velocity[a] += (h * p.inv_inertia[a]) * t;
-                    std::uint8_t fl = m_flags[a] & 8;
-                    if (!p.position[a].allFinite() || !p.velocity[a].allFinite() || !p.angular_velocity[a].allFinite()) fl |= 1;
-                    else if ((p.position[a].array() < lo.array()).any() || (p.position[a].array() > hi.array()).any()) fl |= 2;
-                    m_flags[a] = fl;
-                    my_flags |= fl;
                 }
-                m_boundary_dissipation_blocks[b] = diss;
-                m_boundary_power_blocks[b] = power;
+                f += fb;
+                t += tb;
+                f += p.mass[a] * g;
+                p.force[a] = f;
+                p.torque[a] = t;
+                if (!kick) continue;
+                const std::uint8_t lock = p.dof_lock[a];
+                if (!(lock & dof_lock_translation)) p.velocity[a] += (h * p.inv_mass[a]) * f;
+                if (!(lock & dof_lock_rotation)) p.angular_velocity[a] += (h * p.inv_inertia[a]) * t;
+                std::uint8_t fl = m_flags[a] & 8;
+                if (!p.position[a].allFinite() || !p.velocity[a].allFinite() || !p.angular_velocity[a].allFinite()) fl |= 1;
+                else if ((p.position[a].array() < lo.array()).any() || (p.position[a].array() > hi.array()).any()) fl |= 2;
+                m_flags[a] = fl;
+                my_flags |= fl;
             }
-            if (timed) m_part_busy[part].particles += omp_get_wtime() - start;
+            m_boundary_dissipation_blocks[b] = diss;
+            m_boundary_power_blocks[b] = power;
         }
-#pragma omp critical(ob_force_pass_reduce)
-        {
-            worst_pair = std::min(worst_pair, my_worst);
-            failures += my_failures;
-            flags |= my_flags;
-        }
+        if (timed) m_part_busy[part].particles += omp_get_wtime() - start;
     }
-    m_pass_worst_pair = worst_pair;
-    m_bond_failures = static_cast<std::size_t>(failures);
-    m_pass_flags = flags;
+#pragma omp critical(ob_force_pass_reduce)
+    {
+        totals.worst_pair = std::min(totals.worst_pair, my_worst);
+        totals.failures += my_failures;
+        totals.flags |= my_flags;
+    }
 }
 
 namespace {

@@ -185,12 +185,36 @@ public:
     void import_state(SimulationState state);
 
 private:
+    /// A force pass's totals over its team: the first pair over the overlap limit (as a serial scan finds
+    /// it; the pair count when none), the bonds failing in it, the per-particle check flags.
+    struct PassTotals {
+        std::size_t worst_pair = 0;
+        int failures = 0;
+        int flags = 0;
+    };
     void initialise();
     /// Evaluates all forces; contact histories advance by history_dt (0 when re-evaluating in place).
     /// With `kick`, the same pass applies the second half kick and flags the per-particle checks.
     void compute_forces(double history_dt, bool kick);
+    /// What follows the force pass: bond breaks, external loads, local damping, the hammer's force.
+    void finish_forces(double history_dt);
     template <class Law>
     void force_pass(const Law& law, double dt, bool kick);
+    /// The force pass's array sizes and thread ranges, before its team starts.
+    void prepare_force_pass();
+    /// The force pass as run by each thread of a team (an OpenMP parallel region already started): pairs and
+    /// bonds, a barrier, then the per-particle sums; the team's totals are combined into `totals`.
+    template <class Law>
+    void force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals);
+    /// One thread's share of the step's first pass (half kick, drift, end-of-step velocity estimate,
+    /// orientation, displacement test) on the particle blocks of `part`; true if a particle moved past the
+    /// list's limit.
+    bool drift_part(std::size_t part, double dt, const Vec3* x_build, double limit2);
+    /// The step's first pass and, when the list needs no rebuild (`listed` and no particle moved past its
+    /// limit), the force pass in the same team: one fork and join per step instead of two. Returns true if
+    /// the force pass ran.
+    template <class Law>
+    bool drift_and_force_pass(const Law& law, double dt, bool kick, bool listed);
     /// Evaluates the pairs begin .. end-1 of one block of the force pass; returns how many touch.
     template <class Law>
     std::size_t pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
