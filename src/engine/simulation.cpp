@@ -101,6 +101,10 @@ constexpr std::size_t particle_block = 64;
 
 std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
 std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) / particle_block; }
+// The first pass and the gather request the lines they will write this many particles ahead, for writing:
+// at a thread's range boundary the other core has just read them (a line takes ~250 ns between this VM's
+// cores), and a plain store would wait for it. Measured +1-5 % on 2 threads, none on 1 (docs/performance.md).
+constexpr std::size_t prefetch_ahead = 8;
 
 double sum_in_order(const std::vector<double>& v) {
     double s = 0.0;
@@ -218,6 +222,15 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
         const std::size_t k0 = b * particle_block;
         const std::size_t k1 = std::min(n, k0 + particle_block);
         for (std::size_t k = k0; k < k1; ++k) {
+            if (k + prefetch_ahead < n) {
+                const std::size_t f = k + prefetch_ahead;
+                __builtin_prefetch(&p.position[f], 1);
+                __builtin_prefetch(&p.velocity[f], 1);
+                __builtin_prefetch(&p.angular_velocity[f], 1);
+                __builtin_prefetch(&m_velocity_end[f], 1);
+                __builtin_prefetch(&m_angular_velocity_end[f], 1);
+                __builtin_prefetch(&p.orientation[f], 1);
+            }
             const std::uint8_t lock = p.dof_lock[k];
             const Vec3 dv = (h * p.inv_mass[k]) * p.force[k];
             const Vec3 dw = (h * p.inv_inertia[k]) * p.torque[k];
@@ -419,6 +432,13 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             double power = 0.0;
             const std::size_t end = std::min(n, (b + 1) * particle_block);
             for (std::size_t a = b * particle_block; a < end; ++a) {
+                if (a + prefetch_ahead < n) {
+                    const std::size_t f = a + prefetch_ahead;
+                    __builtin_prefetch(&p.force[f], 1);
+                    __builtin_prefetch(&p.torque[f], 1);
+                    __builtin_prefetch(&p.velocity[f], 1);
+                    __builtin_prefetch(&p.angular_velocity[f], 1);
+                }
                 Vec3 fb = Vec3::Zero();
                 Vec3 tb = Vec3::Zero();
                 boundary_kernel(law, a, dt, fb, tb, diss, power);
