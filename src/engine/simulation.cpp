@@ -279,9 +279,7 @@ bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool
         }
     }
     if (!listed || moved.load(std::memory_order_relaxed) != 0) return false;
-    m_pass_worst_pair = totals.worst_pair;
-    m_bond_failures = static_cast<std::size_t>(totals.failures);
-    m_pass_flags = totals.flags;
+    store_pass_totals(totals);
     return true;
 }
 
@@ -344,6 +342,10 @@ void Simulation::force_pass(const Law& law, double dt, bool kick) {
     PassTotals totals{m_neighbors.size(), 0, 0};
 #pragma omp parallel num_threads(m_settings.threads)
     force_pass_team(law, dt, kick, totals);
+    store_pass_totals(totals);
+}
+
+void Simulation::store_pass_totals(const PassTotals& totals) {
     m_pass_worst_pair = totals.worst_pair;
     m_bond_failures = static_cast<std::size_t>(totals.failures);
     m_pass_flags = totals.flags;

@@ -202,6 +202,8 @@ private:
     void force_pass(const Law& law, double dt, bool kick);
     /// The force pass's array sizes and thread ranges, before its team starts.
     void prepare_force_pass();
+    /// Keeps a finished force pass's totals for finish_forces() and the step's checks.
+    void store_pass_totals(const PassTotals& totals);
     /// The force pass as run by each thread of a team (an OpenMP parallel region already started): pairs and
     /// bonds, a barrier, then the per-particle sums; the team's totals are combined into `totals`.
     template <class Law>
