@@ -47,19 +47,23 @@ ImportedSpecimen tiled(const ImportedSpecimen& one, int tiles) {
     return out;
 }
 
+/// The peer case's wall press on the tiled block, after 10 untimed steps; `skin` receives its neighbour skin.
+std::unique_ptr<Simulation> peer_block(const std::string& physics, int tiles, int threads, double* skin = nullptr) {
+    const CaseSpec spec = peer_case(physics);
+    BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
+    const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
+    if (skin) *skin = setup.neighbor_skin;
+    std::unique_ptr<Simulation> sim =
+        make_wall_press(std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping), setup);
+    sim->run_steps(10);
+    return sim;
+}
+
 void BM_PeerBlock(benchmark::State& state, const std::string& physics) {
     const int tiles = static_cast<int>(state.range(0));
     const int threads = static_cast<int>(state.range(1));
-    const CaseSpec spec = peer_case(physics);
     const double rss0 = bench::proc_status_bytes("VmRSS");
-    std::unique_ptr<Simulation> sim;
-    {
-        BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
-        const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
-        sim = make_wall_press(std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping),
-                              setup);
-    }
-    sim->run_steps(10);
+    std::unique_ptr<Simulation> sim = peer_block(physics, tiles, threads);
     const std::size_t builds0 = sim->neighbors().builds();
     for (auto _ : state) sim->step();
     const double n = static_cast<double>(sim->particles().size());
@@ -89,13 +93,9 @@ BENCHMARK_CAPTURE(BM_PeerBlock, hertz, std::string("hertz"))->Apply(sizes);
 void BM_PeerListBuild(benchmark::State& state) {
     const int tiles = static_cast<int>(state.range(0));
     const int threads = static_cast<int>(state.range(1));
-    const CaseSpec spec = peer_case("bonded");
-    BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
-    const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
-    std::unique_ptr<Simulation> sim =
-        make_wall_press(std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping), setup);
-    sim->run_steps(10);
-    VerletList list(NeighborSettings{setup.neighbor_skin, threads});
+    double skin = 0.0;
+    const std::unique_ptr<Simulation> sim = peer_block("bonded", tiles, threads, &skin);
+    VerletList list(NeighborSettings{skin, threads});
     list.build(sim->particles());
     for (auto _ : state) list.build(sim->particles());
     const double n = static_cast<double>(sim->particles().size());
