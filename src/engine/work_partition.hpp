@@ -40,8 +40,12 @@ void balanced_split(std::size_t n, const std::vector<double>& share, Cost cost, 
 /// Per-part shares of one kind of work, adapted to the measured times.
 class WorkShares {
 public:
-    /// Steps per window of measured times.
+    /// Steps per window of measured times, at most.
     static constexpr int window = 16;
+    /// A window also ends once its busiest part has spent this long (s): on a large block one step takes
+    /// tens of milliseconds, 16 of them are longer than many runs, and moving a split costs little against
+    /// such a step.
+    static constexpr double window_seconds = 0.1;
 
     /// Equal shares when the part count changed.
     void ensure(std::size_t parts) {
@@ -57,15 +61,19 @@ public:
     /// Changes whenever the shares do.
     std::uint64_t version() const { return m_version; }
 
-    /// Adds one step's busy seconds per part. At the end of a window, the shares that would equalise the
-    /// parts' measured rates (seconds per share) are approached half way when they predict the slowest part
-    /// at least 3 % faster. The window after a change is not measured: the blocks that changed threads are
+    /// Adds one step's busy seconds per part. At the end of a window (`window` steps, or fewer that took
+    /// `window_seconds`), the shares that would equalise the parts' measured rates (seconds per share) are
+    /// approached half way when they predict the slowest part at least 3 % faster. The window after a change is not measured: the blocks that changed threads are
     /// still moving between the caches. True when the shares changed.
     bool record(const std::vector<double>& seconds) {
         const std::size_t parts = m_share.size();
         if (parts < 2 || seconds.size() != parts) return false;
-        for (std::size_t t = 0; t < parts; ++t) m_seconds[t] += seconds[t];
-        if (++m_steps < window) return false;
+        double busiest = 0.0;
+        for (std::size_t t = 0; t < parts; ++t) {
+            m_seconds[t] += seconds[t];
+            busiest = std::max(busiest, m_seconds[t]);
+        }
+        if (++m_steps < window && busiest < window_seconds) return false;
         m_steps = 0;
         const bool settled = !m_changed;
         m_changed = false;

@@ -13,11 +13,14 @@ using namespace ob;
 
 namespace {
 
-// Feeds `windows` windows of steps in which part t takes rate[t] * share[t] seconds per step.
+// Seconds per step of a part with rate 1 and the whole work: short steps (a window is `window` of them).
+constexpr double step_seconds = 1e-4;
+
+// Feeds `windows` windows of steps in which part t takes rate[t] * share[t] * step_seconds per step.
 void run_windows(WorkShares& w, const std::vector<double>& rate, int windows) {
     for (int k = 0; k < windows * WorkShares::window; ++k) {
         std::vector<double> s(rate.size());
-        for (std::size_t t = 0; t < rate.size(); ++t) s[t] = rate[t] * w.shares()[t];
+        for (std::size_t t = 0; t < rate.size(); ++t) s[t] = rate[t] * w.shares()[t] * step_seconds;
         w.record(s);
     }
 }
@@ -77,11 +80,29 @@ TEST(WorkShares, IgnoresSmallGainsAndStalls) {
     run_windows(w, {1.0, 1.02}, 5);
     EXPECT_EQ(w.shares(), (std::vector<double>{0.5, 0.5}));
     // A thread that did no work in a window (seconds 0) gives no rate: nothing changes.
-    for (int k = 0; k < WorkShares::window; ++k) w.record({1.0, 0.0});
+    for (int k = 0; k < WorkShares::window; ++k) w.record({step_seconds, 0.0});
     EXPECT_EQ(w.shares(), (std::vector<double>{0.5, 0.5}));
     // A part stalled for a long time keeps at least about a fifth of an equal share.
     run_windows(w, {1.0, 1000.0}, 40);
     EXPECT_GE(w.shares()[1], 0.09);
+}
+
+TEST(WorkShares, LongStepsEndTheWindowEarly) {
+    WorkShares w;
+    w.ensure(2);
+    const auto v0 = w.version();
+    // Steps of a large block: part 1 busy 60 ms a step, part 0 30 ms. Two steps reach window_seconds
+    // (0.1 s): the shares move half way after the second, not after 16.
+    const std::vector<double> step{0.03, 0.06};
+    EXPECT_FALSE(w.record(step));
+    EXPECT_TRUE(w.record(step));
+    EXPECT_EQ(w.version(), v0 + 1);
+    EXPECT_NEAR(w.shares()[0], 0.5 * (0.5 + 2.0 / 3.0), 1e-12);
+    // The next window (two steps again) is skipped, the one after it counts.
+    EXPECT_FALSE(w.record(step));
+    EXPECT_FALSE(w.record(step));
+    EXPECT_FALSE(w.record(step));
+    EXPECT_TRUE(w.record(step));
 }
 
 TEST(WorkShares, NewPartCountStartsOver) {
