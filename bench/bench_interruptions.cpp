@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     std::vector<std::vector<Gap>> gaps(cores);
+    std::vector<int> pinned(cores, 0);
     const Clock::time_point t0 = Clock::now() + std::chrono::milliseconds(20);  // all threads started
     std::vector<std::thread> team;
     for (unsigned c = 0; c < cores; ++c)
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
             cpu_set_t set;
             CPU_ZERO(&set);
             CPU_SET(c, &set);
-            pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+            pinned[c] = pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0 ? 1 : 0;
             while (Clock::now() < t0) {
             }
             gaps[c] = spin(t0, seconds, threshold_us);
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
 
     const double total_us = seconds * 1e6;
     std::printf("%u cores, %.1f s, gaps over %.1f µs\n", cores, seconds, threshold_us);
+    for (unsigned c = 0; c < cores; ++c)
+        if (!pinned[c]) std::printf("(thread %u could not be pinned to CPU %u: the scheduler placed it)\n", c, c);
     std::printf("core  gaps/ms  time lost  <5 µs  5-10  10-20  20-50  50-200  >200 µs\n");
     for (unsigned c = 0; c < cores; ++c) {
         double lost = 0.0;
