@@ -38,7 +38,8 @@ std::vector<Gap> spin(Clock::time_point t0, double seconds, double threshold_us)
     for (;;) {
         const Clock::time_point now = Clock::now();
         const double g = std::chrono::duration<double, std::micro>(now - last).count();
-        if (g > threshold_us) gaps.push_back({std::chrono::duration<double, std::micro>(last - t0).count(), g});
+        if (g > threshold_us)
+            gaps.push_back({std::chrono::duration<double, std::micro>(last - t0).count(), g});
         last = now;
         if (std::chrono::duration<double>(now - t0).count() > seconds) return gaps;
     }
@@ -51,7 +52,8 @@ int main(int argc, char** argv) {
     const double threshold_us = argc > 2 ? std::atof(argv[2]) : 2.0;
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     if (!(seconds > 0.0) || !(threshold_us > 0.0)) {
-        std::fprintf(stderr, "bench_interruptions: usage: bench_interruptions [seconds > 0] [threshold_us > 0]\n");
+        std::fprintf(stderr, "bench_interruptions: usage: bench_interruptions [seconds > 0] "
+                             "[threshold_us > 0]\n");
         return 2;
     }
     std::vector<std::vector<Gap>> gaps(cores);
@@ -73,7 +75,8 @@ int main(int argc, char** argv) {
     const double total_us = seconds * 1e6;
     std::printf("%u cores, %.1f s, gaps over %.1f µs\n", cores, seconds, threshold_us);
     for (unsigned c = 0; c < cores; ++c)
-        if (!pinned[c]) std::printf("(thread %u could not be pinned to CPU %u: the scheduler placed it)\n", c, c);
+        if (!pinned[c])
+            std::printf("(thread %u could not be pinned to CPU %u: the scheduler placed it)\n", c, c);
     std::printf("core  gaps/ms  time lost  <5 µs  5-10  10-20  20-50  50-200  >200 µs\n");
     for (unsigned c = 0; c < cores; ++c) {
         double lost = 0.0;
@@ -83,9 +86,9 @@ int main(int argc, char** argv) {
             const double l = g.length_us;
             ++hist[l < 5 ? 0 : l < 10 ? 1 : l < 20 ? 2 : l < 50 ? 3 : l < 200 ? 4 : 5];
         }
-        std::printf("%4u  %7.2f  %8.2f %%  %5d  %4d  %5d  %5d  %6d  %7d\n", c,
-                    static_cast<double>(gaps[c].size()) / (total_us / 1000.0), 100.0 * lost / total_us, hist[0],
-                    hist[1], hist[2], hist[3], hist[4], hist[5]);
+        const double per_ms = static_cast<double>(gaps[c].size()) / (total_us / 1000.0);
+        std::printf("%4u  %7.2f  %8.2f %%  %5d  %4d  %5d  %5d  %6d  %7d\n", c, per_ms,
+                    100.0 * lost / total_us, hist[0], hist[1], hist[2], hist[3], hist[4], hist[5]);
     }
     std::printf("\nstep τ     loss, one thread   loss, team (worst core per step)   speed-up bound\n");
     for (const double tau : {100.0, 360.0, 1000.0, 3600.0, 20000.0}) {

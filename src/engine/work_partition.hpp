@@ -63,8 +63,9 @@ public:
 
     /// Adds one step's busy seconds per part. At the end of a window (`window` steps, or fewer that took
     /// `window_seconds`), the shares that would equalise the parts' measured rates (seconds per share) are
-    /// approached half way when they predict the slowest part at least 3 % faster. The window after a change is not measured: the blocks that changed threads are
-    /// still moving between the caches. True when the shares changed.
+    /// approached half way when they predict the slowest part at least 3 % faster. The window after a
+    /// change is not measured: the blocks that changed threads are still moving between the caches. True
+    /// when the shares changed.
     bool record(const std::vector<double>& seconds) {
         const std::size_t parts = m_share.size();
         if (parts < 2 || seconds.size() != parts) return false;
