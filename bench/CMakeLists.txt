@@ -10,11 +10,11 @@ add_executable(bench_specimen bench_specimen.cpp)
 target_link_libraries(bench_specimen PRIVATE orebreak_lib benchmark::benchmark)
 
 add_executable(bench_peer bench_peer.cpp)
-target_link_libraries(bench_peer PRIVATE orebreak_lib benchmark::benchmark)
+find_package(Threads REQUIRED)
+target_link_libraries(bench_peer PRIVATE orebreak_lib benchmark::benchmark Threads::Threads)
 target_compile_definitions(bench_peer PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # What the machine's interruptions cost a team that meets once per step (docs/performance.md).
-find_package(Threads REQUIRED)
 add_executable(bench_interruptions bench_interruptions.cpp)
 target_link_libraries(bench_interruptions PRIVATE Threads::Threads)
 

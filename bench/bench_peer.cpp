@@ -12,8 +12,12 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 using namespace ob;
 
@@ -87,6 +91,85 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK_CAPTURE(BM_PeerBlock, bonded, std::string("bonded"))->Apply(sizes);
 BENCHMARK_CAPTURE(BM_PeerBlock, hertz, std::string("hertz"))->Apply(sizes);
+
+/// The 2-thread speed-up measured so that the machine's phases cancel, next to what the machine's two cores
+/// can do at that moment. The same block in four simulations: one on 1 thread, one on 2, and two more on 1
+/// thread each that run at the same time on two std::threads (two independent jobs: the machine's capacity).
+/// Each round advances the 1-thread, the 2-thread and the concurrent pair by one chunk of about 0.2 s each,
+/// in a rotating order; per round
+///   speedup    = 1-thread chunk time / 2-thread chunk time
+///   capacity   = the two concurrent runs' summed rate / the 1-thread rate
+///   efficiency = speedup / capacity
+/// and the counters are the medians over rounds. On the 2-core VM this was built on, both cores' speed moves by
+/// 15-30 % within minutes, and at times the second core runs two independent jobs at well under 2 x one:
+/// runs minutes apart (as BM_PeerBlock's) compare different machines. All four simulations advance the same
+/// steps, so they end bit-identical (counter `identical`). One iteration is one round.
+void BM_PeerSpeedup(benchmark::State& state, const std::string& physics) {
+    const int tiles = static_cast<int>(state.range(0));
+    std::unique_ptr<Simulation> one = peer_block(physics, tiles, 1);
+    std::unique_ptr<Simulation> two = peer_block(physics, tiles, 2);
+    std::unique_ptr<Simulation> pair_a = peer_block(physics, tiles, 1);
+    std::unique_ptr<Simulation> pair_b = peer_block(physics, tiles, 1);
+    const double n = static_cast<double>(one->particles().size());
+    auto timed = [](Simulation& sim, std::size_t steps) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.run_steps(steps);
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    // Chunk length from one warm step on 1 thread, at least one step; every simulation takes that step.
+    const double t_step = std::max(timed(*one, 1), 1e-9);
+    timed(*two, 1);
+    timed(*pair_a, 1);
+    timed(*pair_b, 1);
+    const std::size_t chunk = std::max<std::size_t>(1, static_cast<std::size_t>(0.2 / t_step));
+    auto concurrent = [&](double& ta, double& tb) {
+        std::thread other([&] { tb = timed(*pair_b, chunk); });
+        ta = timed(*pair_a, chunk);
+        other.join();
+    };
+    std::vector<double> speedup, capacity, efficiency;
+    double sum_one = 0.0, sum_two = 0.0;
+    for (auto _ : state) {
+        double t1 = 0.0, t2 = 0.0, ta = 0.0, tb = 0.0;
+        switch (speedup.size() % 3) {
+            case 0: t1 = timed(*one, chunk); t2 = timed(*two, chunk); concurrent(ta, tb); break;
+            case 1: t2 = timed(*two, chunk); concurrent(ta, tb); t1 = timed(*one, chunk); break;
+            default: concurrent(ta, tb); t1 = timed(*one, chunk); t2 = timed(*two, chunk); break;
+        }
+        state.SetIterationTime(t1 + t2 + std::max(ta, tb));
+        speedup.push_back(t1 / t2);
+        capacity.push_back(t1 / ta + t1 / tb);
+        efficiency.push_back(speedup.back() / capacity.back());
+        sum_one += t1;
+        sum_two += t2;
+    }
+    auto median = [](std::vector<double> v) {
+        if (v.empty()) return 0.0;
+        std::sort(v.begin(), v.end());
+        const std::size_t m = v.size();
+        return m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+    };
+    const double steps = static_cast<double>(speedup.size() * chunk);
+    state.counters["particles"] = n;
+    state.counters["steps_per_chunk"] = static_cast<double>(chunk);
+    state.counters["speedup"] = median(speedup);
+    state.counters["speedup_min"] = speedup.empty() ? 0.0 : *std::min_element(speedup.begin(), speedup.end());
+    state.counters["speedup_max"] = speedup.empty() ? 0.0 : *std::max_element(speedup.begin(), speedup.end());
+    state.counters["capacity"] = median(capacity);
+    state.counters["efficiency"] = median(efficiency);
+    state.counters["ns_1thread"] = sum_one / (n * steps) * 1e9;
+    state.counters["ns_2threads"] = sum_two / (n * steps) * 1e9;
+    const std::uint64_t h = summarise_wall_press(*one, 0.0).state_hash;
+    state.counters["identical"] = summarise_wall_press(*two, 0.0).state_hash == h &&
+                                  summarise_wall_press(*pair_a, 0.0).state_hash == h &&
+                                  summarise_wall_press(*pair_b, 0.0).state_hash == h ? 1.0 : 0.0;
+}
+void rounds(benchmark::internal::Benchmark* b) {
+    for (int tiles : {1, 3, 6, 13}) b->Args({tiles});
+    b->Unit(benchmark::kMillisecond)->Iterations(12)->UseManualTime();
+}
+BENCHMARK_CAPTURE(BM_PeerSpeedup, bonded, std::string("bonded"))->Apply(rounds);
+BENCHMARK_CAPTURE(BM_PeerSpeedup, hertz, std::string("hertz"))->Apply(rounds);
 
 /// One neighbour-list build (cell binning, search, CSR, history carry-over) over the block after 10 steps,
 /// with the case's skin: a list build's cost, which a step pays once per rebuild.
