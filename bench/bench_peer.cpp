@@ -5,6 +5,8 @@
 // Timing only; correctness lives in tests/. One size per process gives a clean peak RSS:
 //   bench_peer --benchmark_filter='PeerBlock/bonded/6/'
 // Arguments: tiles per side, threads. Each run: set-up, 10 untimed steps, then the timed steps.
+// PeerSpeedup (tiles per side) measures the 2-thread speed-up beside the machine's capacity, in one process:
+//   bench_peer --benchmark_filter='PeerSpeedup/hertz/1/'
 #include "io/case_config.hpp"
 #include "scenario/wall_press.hpp"
 
@@ -100,8 +102,8 @@ BENCHMARK_CAPTURE(BM_PeerBlock, hertz, std::string("hertz"))->Apply(sizes);
 ///   speedup    = 1-thread chunk time / 2-thread chunk time
 ///   capacity   = the two concurrent runs' summed rate / the 1-thread rate
 ///   efficiency = speedup / capacity
-/// and the counters are the medians over rounds. On the 2-core VM this was built on, both cores' speed moves by
-/// 15-30 % within minutes, and at times the second core runs two independent jobs at well under 2 x one:
+/// and the counters are the medians over rounds. On the 2-core VM this was built on, both cores' speed moves
+/// by 15-30 % within minutes, and at times the second core runs two independent jobs at well under 2 x one:
 /// runs minutes apart (as BM_PeerBlock's) compare different machines. All four simulations advance the same
 /// steps, so they end bit-identical (counter `identical`). One iteration is one round.
 void BM_PeerSpeedup(benchmark::State& state, const std::string& physics) {
