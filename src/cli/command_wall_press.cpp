@@ -1,5 +1,6 @@
 #include "cli/command_wall_press.hpp"
 
+#include "cli/timing_report.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
@@ -73,6 +74,7 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
 
     // As the peers time it: set-up and a first step untimed, then the step loop alone.
     sim->step();
+    sim->reset_timing();
     const auto t0 = std::chrono::steady_clock::now();
     sim->run_steps(spec.wall_press.steps);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -113,10 +115,12 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
                      {"bond_energy_released", e.bond_energy_released},
                      {"boundary_work", e.boundary_work},
                      {"balance", e.balance()}};
+    j["timing"] = timing_json(sim->timing());
     write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
 
     out << fmt::format("RESULT orebreak {} {} {} {} {:.3f} {:.4g}\n", physics, threads, s.particles,
                        spec.wall_press.steps, seconds, rate);
+    out << timing_table(sim->timing());
     return 0;
 }
 

@@ -154,6 +154,8 @@ void Simulation::prepare_splits() {
 
 void Simulation::step() {
     if (!m_initialised) initialise();
+    const double step_start = omp_get_wtime();
+    m_step_team_seconds = 0.0;
     const double dt = m_settings.dt;
     const double h = 0.5 * dt;
     ParticleStore& p = m_particles;
@@ -177,7 +179,10 @@ void Simulation::step() {
     if (forces_done) {
         finish_forces(dt);
     } else {
+        const double build_start = omp_get_wtime();
         nl.build(p);
+        m_timing.neighbor_build += omp_get_wtime() - build_start;
+        ++m_timing.neighbor_builds;
         compute_forces(dt, fused);
     }
     if (!fused) kick_particles();
@@ -202,9 +207,21 @@ void Simulation::step() {
         m_part_seconds.resize(parts);
         for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].force;
         m_force_shares.record(m_part_seconds);
-        for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].particles;
+        for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].first_pass + m_part_busy[t].gather;
         m_particle_shares.record(m_part_seconds);
     }
+    // The step's time: per part its passes, and the rest of its teams' time as waiting.
+    m_timing.parts.resize(parts);
+    for (std::size_t t = 0; t < parts; ++t) {
+        StepTiming::Part& tp = m_timing.parts[t];
+        const PartClock& c = m_part_busy[t];
+        tp.first_pass += c.first_pass;
+        tp.pairs_bonds += c.force;
+        tp.gather += c.gather;
+        tp.waiting += m_step_team_seconds - c.first_pass - c.force - c.gather;
+    }
+    ++m_timing.steps;
+    m_timing.wall += omp_get_wtime() - step_start;
     // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.
     if (!fused || m_pass_flags != 0 || m_pass_worst_pair < nl.size() || (m_hammer && !std::isfinite(m_hammer->velocity)))
         check_state();
@@ -215,8 +232,7 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
     const std::size_t n = p.size();
     const double h = 0.5 * dt;
     const std::vector<std::size_t>& part_blocks = m_particle_split;
-    const bool timed = part_blocks.size() > 2;
-    const double start = timed ? omp_get_wtime() : 0.0;
+    const double start = omp_get_wtime();
     bool moved = false;
     for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
         const std::size_t k0 = b * particle_block;
@@ -249,7 +265,7 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
         // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
         for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
     }
-    if (timed) m_part_busy[part].particles = omp_get_wtime() - start;
+    m_part_busy[part].first_pass = omp_get_wtime() - start;
     return moved;
 }
 
@@ -265,6 +281,7 @@ bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool
     const std::size_t parts = m_particle_split.size() - 1;
     std::atomic<int> moved{0};
     PassTotals totals{m_neighbors.size(), 0, 0};
+    const double team_start = omp_get_wtime();
 #pragma omp parallel num_threads(m_settings.threads)
     {
         const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
@@ -278,6 +295,7 @@ bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool
             if (moved.load(std::memory_order_relaxed) == 0) force_pass_team(law, dt, kick, totals);
         }
     }
+    m_step_team_seconds += omp_get_wtime() - team_start;
     if (!listed || moved.load(std::memory_order_relaxed) != 0) return false;
     store_pass_totals(totals);
     return true;
@@ -340,8 +358,10 @@ template <class Law>
 void Simulation::force_pass(const Law& law, double dt, bool kick) {
     prepare_force_pass();
     PassTotals totals{m_neighbors.size(), 0, 0};
+    const double team_start = omp_get_wtime();
 #pragma omp parallel num_threads(m_settings.threads)
     force_pass_team(law, dt, kick, totals);
+    m_step_team_seconds += omp_get_wtime() - team_start;
     store_pass_totals(totals);
 }
 
@@ -390,7 +410,6 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     const bool batch_bonds = m_settings.batch_bonds;
     const std::size_t parts = m_particle_split.size() - 1;
     const std::vector<std::size_t>& part_blocks = m_particle_split;
-    const bool timed = parts > 1;
     // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
     const int t0 = omp_get_thread_num();
     const int nt = omp_get_num_threads();
@@ -399,7 +418,7 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     int my_flags = 0;
     // Pairs and bonds write disjoint results: no barrier between the two loops.
     for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
-        const double start = timed ? omp_get_wtime() : 0.0;
+        const double start = omp_get_wtime();
         for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(np, (b + 1) * step_block);
@@ -422,13 +441,13 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             m_bond_dissipation_blocks[b] = diss;
             m_bond_block_failures[b] = static_cast<std::uint32_t>(my_failures - failures_before);
         }
-        if (timed) m_part_busy[part].force = omp_get_wtime() - start;
+        m_part_busy[part].force = omp_get_wtime() - start;
     }
 #pragma omp barrier
     // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
     // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
     for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
-        const double start = timed ? omp_get_wtime() : 0.0;
+        const double start = omp_get_wtime();
         for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {
             double diss = 0.0;
             double power = 0.0;
@@ -488,7 +507,7 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             m_boundary_dissipation_blocks[b] = diss;
             m_boundary_power_blocks[b] = power;
         }
-        if (timed) m_part_busy[part].particles += omp_get_wtime() - start;
+        m_part_busy[part].gather = omp_get_wtime() - start;
     }
 #pragma omp critical(ob_force_pass_reduce)
     {

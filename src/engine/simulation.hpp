@@ -86,6 +86,29 @@ struct EnergyLedger {
     }
 };
 
+/// Where the time of the steps went (s, accumulated over step() calls since the start or reset_timing()).
+/// Part t of each pass runs on thread t when the runtime gives the team all the threads asked for.
+struct StepTiming {
+    struct Part {
+        double first_pass = 0.0;   ///< half kick, drift, orientation, list displacement test
+        double pairs_bonds = 0.0;  ///< the pair and bond blocks
+        double gather = 0.0;       ///< boundary contacts, the per-particle sums and the second half kick
+        double waiting = 0.0;      ///< the step's teams' time less the three: barriers, start and end
+    };
+    std::uint64_t steps = 0;
+    double wall = 0.0;            ///< inside step()
+    double neighbor_build = 0.0;  ///< list rebuilds
+    std::uint64_t neighbor_builds = 0;
+    std::vector<Part> parts;
+    /// The steps' time outside the passes' teams and the rebuilds: serial step code, and the extra passes
+    /// of external loads and local damping.
+    double other() const {
+        const double team = parts.empty() ? 0.0
+                                          : parts[0].first_pass + parts[0].pairs_bonds + parts[0].gather + parts[0].waiting;
+        return wall - team - neighbor_build;
+    }
+};
+
 /// Last evaluated state of one contact with a boundary body (for output and tests).
 struct BoundaryContactState {
     double overlap = 0.0;       ///< m, > 0 when in contact
@@ -171,6 +194,10 @@ public:
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
     const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
     const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
+
+    /// Where the steps' time went since the start or the last reset_timing().
+    const StepTiming& timing() const { return m_timing; }
+    void reset_timing() { m_timing = StepTiming{}; }
 
     /// Energies now; the dissipation terms are accumulated over all steps taken.
     EnergyLedger energy() const;
@@ -294,8 +321,11 @@ private:
     SplitKey m_split_key;
     struct alignas(64) PartClock {  // one cache line per thread: each writes only its own
         double force = 0.0;         // busy seconds in this step's pair and bond pass
-        double particles = 0.0;     // and in its first pass and gather
+        double first_pass = 0.0;    // in its first pass
+        double gather = 0.0;        // and in its gather
     };
+    StepTiming m_timing;
+    double m_step_team_seconds = 0.0;  // this step's parallel regions of the passes, wall time
     std::vector<PartClock> m_part_busy;
     std::vector<double> m_part_seconds;
     // Per-particle results of boundary contacts.

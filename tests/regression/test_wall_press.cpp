@@ -33,6 +33,8 @@ struct ShortRun {
     double balance_start = 0.0;
     double travel_expected = 0.0;
     std::size_t list_builds = 0;
+    std::size_t list_builds_in_run = 0;
+    StepTiming timing;
 };
 
 ShortRun run_peer_case(int threads, std::uint64_t steps, const std::string& skin = "3e-4") {
@@ -46,7 +48,10 @@ ShortRun run_peer_case(int threads, std::uint64_t steps, const std::string& skin
     ShortRun r;
     sim->refresh_forces();
     r.balance_start = sim->energy().balance();
+    const std::size_t builds_before = sim->neighbors().builds();
     sim->run_steps(steps);
+    r.list_builds_in_run = sim->neighbors().builds() - builds_before;
+    r.timing = sim->timing();
     r.summary = summarise_wall_press(*sim, top);
     r.list_builds = sim->neighbors().builds();
     r.travel_expected = spec.wall_press.top_speed * setup.dt * static_cast<double>(steps);
@@ -88,6 +93,33 @@ TEST(WallPress, ResultDoesNotDependOnTheNeighbourSkin) {
     }
 }
 
+// The step-time breakdown accounts for every step and every second of step() once: per thread its three
+// passes and its waiting make up the teams' time, and with the rebuilds and the rest the steps' wall time.
+TEST(WallPress, TimingAccountsForEveryStepAndThread) {
+    const std::uint64_t steps = 300;
+    const ShortRun r = run_peer_case(2, steps, "5e-5");  // a thin skin: the list is rebuilt in the run
+    const StepTiming& t = r.timing;
+    EXPECT_EQ(t.steps, steps);
+    ASSERT_EQ(t.parts.size(), 2u);
+    EXPECT_EQ(t.neighbor_builds, r.list_builds_in_run);
+    EXPECT_GT(t.neighbor_builds, 0u);
+    EXPECT_GT(t.neighbor_build, 0.0);
+    EXPECT_GT(t.wall, 0.0);
+    double team = -1.0;
+    for (const StepTiming::Part& p : t.parts) {
+        EXPECT_GT(p.first_pass, 0.0);
+        EXPECT_GT(p.pairs_bonds, 0.0);
+        EXPECT_GT(p.gather, 0.0);
+        const double sum = p.first_pass + p.pairs_bonds + p.gather + p.waiting;
+        if (team < 0.0) team = sum;
+        EXPECT_NEAR(sum, team, 1e-9 * (1.0 + team));  // the teams' time, up to rounding
+        // A thread's passes lie inside its teams' time; only the clocks of two cores may differ a little.
+        EXPECT_GE(p.waiting, -1e-6 * team);
+    }
+    EXPECT_GE(t.other(), -1e-9);
+    EXPECT_LE(team + t.neighbor_build, t.wall * (1.0 + 1e-9));
+}
+
 TEST(WallPress, RunPrintsOneResultLine) {
     const std::string out = (ob::test::temp_dir("ob_wall_press_result")).string();
     const auto r = test::cli({"run", std::string(OREBREAK_SOURCE_DIR) + "/bench/peer_case/hertz.toml", "--threads",
@@ -121,6 +153,11 @@ TEST(WallPress, RunPrintsOneResultLine) {
     EXPECT_NEAR(rate, 6000.0 * 20 / loop, 1e-3 * rate);
     EXPECT_EQ(j["timed_steps"], 20);
     EXPECT_EQ(j["steps_total"], 21);  // one untimed first step, as the peers time it
+    // The breakdown covers the timed steps only, one thread, and is printed after the RESULT line.
+    EXPECT_EQ(j["timing"]["steps"], 20);
+    EXPECT_EQ(j["timing"]["threads"].size(), 1u);
+    EXPECT_LE(j["timing"]["wall_s"].get<double>(), loop + 1e-6);
+    EXPECT_NE(r.out.find("timing: 20 steps"), std::string::npos) << r.out;
     std::filesystem::remove_all(out);
 }
 
