@@ -6,13 +6,14 @@ namespace ob {
 
 nlohmann::json timing_json(const StepTiming& t) {
     nlohmann::json threads = nlohmann::json::array();
-    for (const StepTiming::Part& p : t.parts)
-        threads.push_back({{"first_pass_s", p.first_pass},
-                           {"pairs_bonds_s", p.pairs_bonds},
-                           {"gather_s", p.gather},
-                           {"waiting_s", p.waiting}});
+    for (std::size_t k = 0; k < t.parts.size(); ++k)
+        threads.push_back({{"first_pass_s", t.parts[k].first_pass},
+                           {"pairs_bonds_s", t.parts[k].pairs_bonds},
+                           {"gather_s", t.parts[k].gather},
+                           {"waiting_s", t.waiting(k)}});
     return {{"steps", t.steps},
             {"wall_s", t.wall},
+            {"teams_s", t.teams},
             {"neighbor_builds", t.neighbor_builds},
             {"neighbor_build_s", t.neighbor_build},
             {"other_s", t.other()},
@@ -29,7 +30,7 @@ std::string timing_table(const StepTiming& t) {
     for (std::size_t k = 0; k < t.parts.size(); ++k) {
         const StepTiming::Part& p = t.parts[k];
         s += fmt::format("  {:<8} {} {} {} {}\n", k, cell(p.first_pass), cell(p.pairs_bonds), cell(p.gather),
-                         cell(p.waiting));
+                         cell(t.waiting(k)));
     }
     s += fmt::format("  neighbour list: {} builds, {}\n", t.neighbor_builds, cell(t.neighbor_build));
     s += fmt::format("  other (serial step code, loads, damping): {}\n", cell(t.other()));

@@ -9,7 +9,7 @@
 
 namespace ob {
 
-/// {"steps", "wall_s", "neighbor_builds", "neighbor_build_s", "other_s", "threads": [{"first_pass_s",
+/// {"steps", "wall_s", "teams_s", "neighbor_builds", "neighbor_build_s", "other_s", "threads": [{"first_pass_s",
 /// "pairs_bonds_s", "gather_s", "waiting_s"}, ...]}.
 nlohmann::json timing_json(const StepTiming& t);
 

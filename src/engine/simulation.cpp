@@ -210,16 +210,15 @@ void Simulation::step() {
         for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].first_pass + m_part_busy[t].gather;
         m_particle_shares.record(m_part_seconds);
     }
-    // The step's time: per part its passes, and the rest of its teams' time as waiting.
+    // The step's time: per part its passes, and the teams' time.
     m_timing.parts.resize(parts);
     for (std::size_t t = 0; t < parts; ++t) {
         StepTiming::Part& tp = m_timing.parts[t];
-        const PartClock& c = m_part_busy[t];
-        tp.first_pass += c.first_pass;
-        tp.pairs_bonds += c.force;
-        tp.gather += c.gather;
-        tp.waiting += m_step_team_seconds - c.first_pass - c.force - c.gather;
+        tp.first_pass += m_part_busy[t].first_pass;
+        tp.pairs_bonds += m_part_busy[t].force;
+        tp.gather += m_part_busy[t].gather;
     }
+    m_timing.teams += m_step_team_seconds;
     ++m_timing.steps;
     m_timing.wall += omp_get_wtime() - step_start;
     // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.

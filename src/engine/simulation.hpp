@@ -93,20 +93,21 @@ struct StepTiming {
         double first_pass = 0.0;   ///< half kick, drift, orientation, list displacement test
         double pairs_bonds = 0.0;  ///< the pair and bond blocks
         double gather = 0.0;       ///< boundary contacts, the per-particle sums and the second half kick
-        double waiting = 0.0;      ///< the step's teams' time less the three: barriers, start and end
     };
     std::uint64_t steps = 0;
     double wall = 0.0;            ///< inside step()
+    double teams = 0.0;           ///< inside the passes' OpenMP teams (wall time)
     double neighbor_build = 0.0;  ///< list rebuilds
     std::uint64_t neighbor_builds = 0;
     std::vector<Part> parts;
-    /// The steps' time outside the passes' teams and the rebuilds: serial step code, and the extra passes
-    /// of external loads and local damping.
-    double other() const {
-        const double team = parts.empty() ? 0.0
-                                          : parts[0].first_pass + parts[0].pairs_bonds + parts[0].gather + parts[0].waiting;
-        return wall - team - neighbor_build;
+    /// A part's time in the teams outside its passes: barriers, the teams' start and end.
+    double waiting(std::size_t part) const {
+        const Part& p = parts[part];
+        return teams - p.first_pass - p.pairs_bonds - p.gather;
     }
+    /// The steps' time outside the teams and the rebuilds: serial step code, and the extra passes of
+    /// external loads and local damping.
+    double other() const { return wall - teams - neighbor_build; }
 };
 
 /// Last evaluated state of one contact with a boundary body (for output and tests).

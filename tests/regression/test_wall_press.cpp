@@ -105,19 +105,17 @@ TEST(WallPress, TimingAccountsForEveryStepAndThread) {
     EXPECT_GT(t.neighbor_builds, 0u);
     EXPECT_GT(t.neighbor_build, 0.0);
     EXPECT_GT(t.wall, 0.0);
-    double team = -1.0;
-    for (const StepTiming::Part& p : t.parts) {
+    for (std::size_t k = 0; k < t.parts.size(); ++k) {
+        const StepTiming::Part& p = t.parts[k];
         EXPECT_GT(p.first_pass, 0.0);
         EXPECT_GT(p.pairs_bonds, 0.0);
         EXPECT_GT(p.gather, 0.0);
-        const double sum = p.first_pass + p.pairs_bonds + p.gather + p.waiting;
-        if (team < 0.0) team = sum;
-        EXPECT_NEAR(sum, team, 1e-9 * (1.0 + team));  // the teams' time, up to rounding
-        // A thread's passes lie inside its teams' time; only the clocks of two cores may differ a little.
-        EXPECT_GE(p.waiting, -1e-6 * team);
+        // A thread's passes lie inside the teams' time; only two cores' clocks may differ a little:
+        EXPECT_GE(t.waiting(k), -1e-6 * static_cast<double>(steps)) << "part " << k;  // 1 us a step
     }
+    // The teams and the rebuilds lie inside step(), timed on the same thread.
     EXPECT_GE(t.other(), -1e-9);
-    EXPECT_LE(team + t.neighbor_build, t.wall * (1.0 + 1e-9));
+    EXPECT_LE(t.teams + t.neighbor_build, t.wall * (1.0 + 1e-9));
 }
 
 TEST(WallPress, RunPrintsOneResultLine) {
