@@ -9,8 +9,8 @@
 
 namespace ob {
 
-/// {"steps", "wall_s", "teams_s", "neighbor_builds", "neighbor_build_s", "other_s", "threads": [{"first_pass_s",
-/// "pairs_bonds_s", "gather_s", "waiting_s"}, ...]}.
+/// {"steps", "wall_s", "teams_s", "neighbor_builds", "neighbor_build_s", "other_s",
+///  "threads": [{"first_pass_s", "pairs_bonds_s", "gather_s", "waiting_s"}, ...]}.
 nlohmann::json timing_json(const StepTiming& t);
 
 /// One line per thread with its seconds and share of the step time in each pass, then the list rebuilds

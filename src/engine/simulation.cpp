@@ -207,7 +207,8 @@ void Simulation::step() {
         m_part_seconds.resize(parts);
         for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].force;
         m_force_shares.record(m_part_seconds);
-        for (std::size_t t = 0; t < parts; ++t) m_part_seconds[t] = m_part_busy[t].first_pass + m_part_busy[t].gather;
+        for (std::size_t t = 0; t < parts; ++t)
+            m_part_seconds[t] = m_part_busy[t].first_pass + m_part_busy[t].gather;
         m_particle_shares.record(m_part_seconds);
     }
     // The step's time: per part its passes, and the teams' time.
