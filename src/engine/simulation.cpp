@@ -59,7 +59,7 @@ void Simulation::initialise() {
     m_local_power.assign(n, 0.0);
     m_bonds.index(m_particles);
     const std::size_t nb = m_bonds.size();
-    m_bond.assign(nb, PairResult{});
+    layout_bond_slots();
     m_bond_sigma.assign(nb, 0.0);
     m_bond_tau.assign(nb, 0.0);
     m_bond_failed.assign(nb, BondFailure::none);
@@ -95,6 +95,10 @@ namespace {
 // a ledger sum is formed in index order by the thread that owns the block, and the blocks are then added
 // in block order, so the sums do not depend on the thread count.
 constexpr std::size_t step_block = 256;
+// The pair and bond batches evaluate this many items at once, one per lane (core/lanes.hpp). Eight lanes
+// of AVX-512 were measured 13 % slower than four on the Intel Xeon VM of session 12 (docs/performance.md).
+using Lanes = F64x4;
+constexpr int batch_lanes = lane_count;
 // Particle blocks are smaller: the first pass and the gather are split between threads at their boundaries,
 // and at a few thousand particles 256 would move a thread's share in steps of several per cent.
 constexpr std::size_t particle_block = 64;
@@ -375,10 +379,10 @@ void Simulation::prepare_force_pass() {
     const std::size_t n = m_particles.size();
     const std::size_t np = m_neighbors.size();
     const std::size_t nb = m_bonds.size();
-    if (m_pair_list_build != m_neighbors.builds() || m_pair.size() != np) {
+    if (m_pair_list_build != m_neighbors.builds() || m_pair_j_slot.size() != np) {
         // A new list: entries belong to other pairs now. Every pair is evaluated once (active), and that
         // writes all its results (a pair apart is zeroed), so the arrays need no zeroing here.
-        m_pair.resize(np);
+        layout_pair_slots();
         m_pair_overlap.resize(np);
         m_pair_normal_force.resize(np);
         m_pair_energy.resize(np);
@@ -393,6 +397,31 @@ void Simulation::prepare_force_pass() {
     // Each thread takes one contiguous range of pair, bond and particle blocks (see WorkShares), refreshed
     // when the list or the shares changed.
     prepare_splits();
+}
+
+void Simulation::layout_pair_slots() {
+    const VerletList& nl = m_neighbors;
+    const std::size_t np = nl.size();
+    m_pair_slot.resize(2 * np);
+    m_pair_j_slot.resize(np);
+    for (std::size_t a = 0; a + 1 < nl.j_begin.size(); ++a)
+        for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s)
+            m_pair_j_slot[nl.j_pairs[s]] = nl.i_begin[a] + s;
+}
+
+void Simulation::layout_bond_slots() {
+    const BondStore& bs = m_bonds;
+    const std::size_t nb = bs.size();
+    m_bond_slot.assign(2 * nb, Contribution{});  // a broken bond's records stay zero
+    m_bond_a_slot.resize(nb);
+    m_bond_b_slot.resize(nb);
+    if (nb == 0) return;
+    for (std::size_t a = 0; a + 1 < bs.a_begin.size(); ++a) {
+        for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s)
+            m_bond_a_slot[bs.a_bonds[s]] = bs.b_begin[a] + s;
+        for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s)
+            m_bond_b_slot[bs.b_bonds[s]] = bs.a_begin[a + 1] + s;
+    }
 }
 
 template <class Law>
@@ -430,9 +459,9 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             const std::size_t end = std::min(nb, (b + 1) * step_block);
             const int failures_before = my_failures;
             for (std::size_t k = b * step_block; k < end;) {
-                if (batch_bonds && k + lane_count <= end && bond_batch_applies(k)) {
+                if (batch_bonds && k + batch_lanes <= end && bond_batch_applies(k)) {
                     my_failures += bond_batch(k, dt);
-                    k += lane_count;
+                    k += batch_lanes;
                 } else {
                     my_failures += bond_kernel(k, dt, diss) ? 1 : 0;
                     ++k;
@@ -465,28 +494,17 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
                 boundary_kernel(law, a, dt, fb, tb, diss, power);
                 Vec3 f = Vec3::Zero();
                 Vec3 t = Vec3::Zero();
-                for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) {
-                    const PairResult& r = m_pair[nl.j_pairs[s]];
-                    f -= r.force;
-                    t += r.torque_j;
-                }
-                for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) {
-                    const PairResult& r = m_pair[k];
-                    f += r.force;
-                    t += r.torque_i;
+                // The particle's records, in the order of the sum (see m_pair_slot).
+                const std::size_t pair_end = std::size_t{nl.j_begin[a + 1]} + nl.i_begin[a + 1];
+                for (std::size_t s = std::size_t{nl.j_begin[a]} + nl.i_begin[a]; s < pair_end; ++s) {
+                    f += m_pair_slot[s].force;
+                    t += m_pair_slot[s].torque;
                 }
                 if (nb > 0) {
-                    for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) {
-                        const std::uint32_t k = bs.a_bonds[s];
-                        const PairResult& r = m_bond[k];
-                        f += r.force;
-                        t += r.torque_i;
-                    }
-                    for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) {
-                        const std::uint32_t k = bs.b_bonds[s];
-                        const PairResult& r = m_bond[k];
-                        f -= r.force;
-                        t += r.torque_j;
+                    const std::size_t bond_end = std::size_t{bs.a_begin[a + 1]} + bs.b_begin[a + 1];
+                    for (std::size_t s = std::size_t{bs.a_begin[a]} + bs.b_begin[a]; s < bond_end; ++s) {
+                        f += m_bond_slot[s].force;
+                        t += m_bond_slot[s].torque;
                     }
                 }
                 f += fb;
@@ -541,14 +559,30 @@ HertzMotion<T> sphere_contact_motion(const V3<T>& xi, const V3<T>& xj, T ri, T r
     return m;
 }
 
-/// Lane l of the result is a[at[l]] (a particle field gathered through four indices).
-V3<F64x4> gather4(const std::vector<Vec3>& a, const std::uint32_t* at) {
-    const Vec3 &a0 = a[at[0]], &a1 = a[at[1]], &a2 = a[at[2]], &a3 = a[at[3]];
-    return {F64x4{a0.x(), a1.x(), a2.x(), a3.x()}, F64x4{a0.y(), a1.y(), a2.y(), a3.y()},
-            F64x4{a0.z(), a1.z(), a2.z(), a3.z()}};
+/// Lane l of the result is get(l): a field of the batch's items, gathered lane by lane.
+template <class Get>
+Lanes lanes_from(Get get) {
+    Lanes r;
+    for (int l = 0; l < batch_lanes; ++l) r[l] = get(l);
+    return r;
 }
-F64x4 gather4(const std::vector<double>& a, const std::uint32_t* at) {
-    return F64x4{a[at[0]], a[at[1]], a[at[2]], a[at[3]]};
+template <class Get>
+V3<Lanes> lanes3_from(Get get) {
+    V3<Lanes> r;
+    for (int l = 0; l < batch_lanes; ++l) {
+        const Vec3& v = get(l);
+        r.x[l] = v.x();
+        r.y[l] = v.y();
+        r.z[l] = v.z();
+    }
+    return r;
+}
+/// Lane l of the result is a[at[l]] (a particle field gathered through the batch's indices).
+V3<Lanes> gather_lanes(const std::vector<Vec3>& a, const std::uint32_t* at) {
+    return lanes3_from([&](int l) -> const Vec3& { return a[at[l]]; });
+}
+Lanes gather_lanes(const std::vector<double>& a, const std::uint32_t* at) {
+    return lanes_from([&](int l) { return a[at[l]]; });
 }
 
 }  // namespace
@@ -565,7 +599,7 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
         // Four at a time; the last few one at a time. Dissipation is added lane by lane in index order, as
         // the one-at-a-time loop adds it.
         if (m_settings.batch_pairs && law.rolling == RollingModel::none)
-            for (; q + lane_count <= n; q += lane_count) pair_batch(law, touching + q, dt, dissipation, worst_pair);
+            for (; q + batch_lanes <= n; q += batch_lanes) pair_batch(law, touching + q, dt, dissipation, worst_pair);
     }
     for (; q < n; ++q) pair_kernel(law, touching[q], dt, dissipation, worst_pair);
     return n;
@@ -581,7 +615,8 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
     std::uint8_t* active = m_pair_active.data();
     auto clear = [&](std::size_t k) {  // apart since its last evaluation: zero once, then it costs no stores
         nl.history[k] = ContactHistory{};
-        m_pair[k] = PairResult{};
+        m_pair_slot[pair_i_slot(k, pair_i[k])] = Contribution{};
+        m_pair_slot[m_pair_j_slot[k]] = Contribution{};
         m_pair_overlap[k] = 0.0;
         m_pair_normal_force[k] = 0.0;
         m_pair_energy[k] = 0.0;
@@ -646,10 +681,7 @@ template <class Law>
         kin.rolling_inertia = ii * ij / (ii + ij);
     }
     const ContactResponse r = law.respond(kin, m_materials.pair(p.material[i], p.material[j]), nl.history[k], dt);
-    PairResult& out = m_pair[k];
-    out.force = r.force;
-    out.torque_i = r.torque_i;
-    out.torque_j = r.torque_j;
+    store_pair(k, i, r.force, r.torque_i, r.torque_j);
     m_pair_overlap[k] = kin.overlap;
     m_pair_normal_force[k] = r.normal_force;
     m_pair_energy[k] = r.elastic_energy;
@@ -657,28 +689,28 @@ template <class Law>
     if (kin.overlap > m_settings.max_overlap_ratio * std::min(ri, rj)) worst_pair = std::min(worst_pair, k);
 }
 
-// Touching pairs idx[0..3] at once: the same kinematics and law as pair_kernel (without rolling resistance),
+// Touching pairs idx[0 .. batch_lanes-1] at once: the same kinematics and law as pair_kernel (without rolling resistance),
 // one pair per lane, so every result has the bits the scalar kernel gives it.
 [[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* idx, double dt,
                                              double& dissipation, std::size_t& worst_pair) {
-    using T = F64x4;
+    using T = Lanes;
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
-    std::uint32_t ia[lane_count], ib[lane_count];
-    for (int l = 0; l < lane_count; ++l) {
+    std::uint32_t ia[batch_lanes], ib[batch_lanes];
+    for (int l = 0; l < batch_lanes; ++l) {
         ia[l] = nl.pair_i[idx[l]];
         ib[l] = nl.pair_j[idx[l]];
     }
-    const T ri = gather4(p.radius, ia);
-    const T rj = gather4(p.radius, ib);
+    const T ri = gather_lanes(p.radius, ia);
+    const T rj = gather_lanes(p.radius, ib);
     const HertzMotion<T> m = sphere_contact_motion<T>(
-        gather4(p.position, ia), gather4(p.position, ib), ri, rj, gather4(p.mass, ia), gather4(p.mass, ib),
-        gather4(p.velocity, ia), gather4(p.velocity, ib), gather4(p.angular_velocity, ia),
-        gather4(p.angular_velocity, ib), gather4(m_velocity_end, ia), gather4(m_velocity_end, ib),
-        gather4(m_angular_velocity_end, ia), gather4(m_angular_velocity_end, ib));
+        gather_lanes(p.position, ia), gather_lanes(p.position, ib), ri, rj, gather_lanes(p.mass, ia), gather_lanes(p.mass, ib),
+        gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib), gather_lanes(p.angular_velocity, ia),
+        gather_lanes(p.angular_velocity, ib), gather_lanes(m_velocity_end, ia), gather_lanes(m_velocity_end, ib),
+        gather_lanes(m_angular_velocity_end, ia), gather_lanes(m_angular_velocity_end, ib));
     HertzCoefficients<T> c;
     V3<T> tangential;
-    for (int l = 0; l < lane_count; ++l) {
+    for (int l = 0; l < batch_lanes; ++l) {
         const PairCoefficients& pc = m_materials.pair(p.material[ia[l]], p.material[ib[l]]);
         c.effective_youngs[l] = pc.effective_youngs;
         c.effective_shear[l] = pc.effective_shear;
@@ -690,13 +722,10 @@ template <class Law>
         tangential.z[l] = h.z();
     }
     const HertzResult<T> r = hertz_mindlin_sliding(m, c, tangential, dt, law.clip_attractive);
-    for (int l = 0; l < lane_count; ++l) {
+    for (int l = 0; l < batch_lanes; ++l) {
         const std::size_t k = idx[l];
         nl.history[k].tangential = vec3_of(tangential, l);
-        PairResult& out = m_pair[k];
-        out.force = vec3_of(r.force, l);
-        out.torque_i = vec3_of(r.torque_i, l);
-        out.torque_j = vec3_of(r.torque_j, l);
+        store_pair(k, ia[l], vec3_of(r.force, l), vec3_of(r.torque_i, l), vec3_of(r.torque_j, l));
         m_pair_overlap[k] = m.overlap[l];
         m_pair_normal_force[k] = r.normal_force[l];
         m_pair_energy[k] = r.elastic_energy[l];
@@ -835,7 +864,7 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     m_bond_sigma[k] = r.tensile_stress;
     m_bond_tau[k] = r.shear_stress;
     m_bond_failed[k] = r.failure;
-    m_bond[k] = {r.force, r.torque_i, r.torque_j};
+    store_bond(k, r.force, r.torque_i, r.torque_j);
     dissipation += r.dissipation_power;
     return r.failure != BondFailure::none;
 }
@@ -843,35 +872,31 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
 bool Simulation::bond_batch_applies(std::size_t k) const {
     const BondStore& bs = m_bonds;
     bool some_intact = false;
-    for (int l = 0; l < lane_count; ++l) {
+    for (int l = 0; l < batch_lanes; ++l) {
         if (bs.params[k + l].damping_ratio > 0.0) return false;  // damped bonds take the scalar path
         some_intact = some_intact || bs.intact[k + l];
     }
     return some_intact;
 }
 
-// Bonds k .. k+3 at once: the same generic update as bond_kernel (physics/bond/parallel_bond.hpp), one bond
+// Bonds k .. k+batch_lanes-1 at once: the same generic update as bond_kernel (physics/bond/parallel_bond.hpp), one bond
 // per lane, so every result has the bits the scalar kernel gives it. Lanes of broken bonds are computed
 // and discarded.
 [[gnu::flatten]] int Simulation::bond_batch(std::size_t k, double dt) {
-    using T = F64x4;
+    using T = Lanes;
     BondStore& bs = m_bonds;
     const ParticleStore& p = m_particles;
-    std::uint32_t ia[lane_count], ib[lane_count];
-    for (int l = 0; l < lane_count; ++l) {
+    std::uint32_t ia[batch_lanes], ib[batch_lanes];
+    for (int l = 0; l < batch_lanes; ++l) {
         ia[l] = bs.index_a[k + l];
         ib[l] = bs.index_b[k + l];
     }
     // Lane l of a bond field gather is get(k + l) (particle fields: gather4 through the end indices).
-    auto v3k = [&](auto get) {
-        const Vec3 &a0 = get(k), &a1 = get(k + 1), &a2 = get(k + 2), &a3 = get(k + 3);
-        return V3<T>{T{a0.x(), a1.x(), a2.x(), a3.x()}, T{a0.y(), a1.y(), a2.y(), a3.y()},
-                     T{a0.z(), a1.z(), a2.z(), a3.z()}};
-    };
-    auto sk = [&](auto get) { return T{get(k), get(k + 1), get(k + 2), get(k + 3)}; };
-    const BondMotion<T> m = bond_motion(gather4(p.position, ia), gather4(p.position, ib), gather4(p.radius, ia),
-                                        gather4(p.radius, ib), gather4(p.velocity, ia), gather4(p.velocity, ib),
-                                        gather4(p.angular_velocity, ia), gather4(p.angular_velocity, ib));
+    auto v3k = [&](auto get) { return lanes3_from([&](int l) -> const Vec3& { return get(k + l); }); };
+    auto sk = [&](auto get) { return lanes_from([&](int l) { return get(k + l); }); };
+    const BondMotion<T> m = bond_motion(gather_lanes(p.position, ia), gather_lanes(p.position, ib), gather_lanes(p.radius, ia),
+                                        gather_lanes(p.radius, ib), gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib),
+                                        gather_lanes(p.angular_velocity, ia), gather_lanes(p.angular_velocity, ib));
     const auto& prm = bs.params;
     const auto& st = bs.state;
     BondLanes<T> s{sk([&](std::size_t q) { return st[q].normal_force; }),
@@ -888,7 +913,7 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     V3<T> ti, tj;
     bond_torques(m, f, mt, ti, tj);
     int failures = 0;
-    for (int l = 0; l < lane_count; ++l) {
+    for (int l = 0; l < batch_lanes; ++l) {
         const std::size_t q = k + l;
         m_bond_failed[q] = BondFailure::none;
         if (!bs.intact[q]) continue;  // results were zeroed when it broke
@@ -904,10 +929,11 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         m_bond_failed[q] = mode;
         if (mode != BondFailure::none) {
             ++failures;
-            m_bond[q] = PairResult{};
+            m_bond_slot[m_bond_a_slot[q]] = Contribution{};
+            m_bond_slot[m_bond_b_slot[q]] = Contribution{};
             continue;
         }
-        m_bond[q] = {vec3_of(f, l), vec3_of(ti, l), vec3_of(tj, l)};
+        store_bond(q, vec3_of(f, l), vec3_of(ti, l), vec3_of(tj, l));
     }
     return failures;
 }

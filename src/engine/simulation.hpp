@@ -178,7 +178,7 @@ public:
     const VerletList& neighbors() const { return m_neighbors; }
     const BondStore& bonds() const { return m_bonds; }
     /// Per-bond results of the last evaluation (zero for broken bonds).
-    const Vec3& bond_force(std::size_t k) const { return m_bond[k].force; }
+    Vec3 bond_force(std::size_t k) const { return m_bond_slot[m_bond_a_slot[k]].force; }
     const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
     const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
     /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
@@ -191,7 +191,7 @@ public:
     const std::vector<double>& pair_overlap() const { return m_pair_overlap; }
     const std::vector<double>& pair_normal_force() const { return m_pair_normal_force; }
     /// Force on particle pair_i[k] from pair k (N).
-    const Vec3& pair_force(std::size_t k) const { return m_pair[k].force; }
+    Vec3 pair_force(std::size_t k) const { return m_pair_slot[pair_i_slot(k, m_neighbors.pair_i[k])].force; }
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
     const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
     const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
@@ -290,17 +290,36 @@ private:
     double m_time = 0.0;
     std::uint64_t m_steps = 0;
 
-    // Per-pair results (same indexing as the neighbour list). Force and torques sit together because the
-    // per-particle sum reads them together.
-    struct PairResult {
-        Vec3 force = Vec3::Zero();     ///< on i (N)
-        Vec3 torque_i = Vec3::Zero();  ///< N m
-        Vec3 torque_j = Vec3::Zero();
+    // Results of pairs and bonds, kept where the per-particle sum reads them. A pair or bond writes one
+    // record for each of its two particles: the force on that particle (the j- and b-ends' negated) and the
+    // torque on it. A particle's records lie together, in the order its sum adds them: pair records
+    // [i_begin[a] + j_begin[a], i_begin[a+1] + j_begin[a+1]) hold its j-side pairs ascending, then its i-side
+    // pairs (pair k's i-side record is j_begin[pair_i[k] + 1] + k); bond records
+    // [a_begin[a] + b_begin[a], a_begin[a+1] + b_begin[a+1]) its a-side bonds, then its b-side bonds. So the
+    // sum streams through memory instead of following indices, and adds the same values in the same order.
+    struct Contribution {
+        Vec3 force = Vec3::Zero();   ///< on the particle (N)
+        Vec3 torque = Vec3::Zero();  ///< on the particle (N m)
     };
-    std::vector<PairResult> m_pair;
-    /// The state's layout of results (three arrays) from the engine's (one record per pair or bond).
-    static void split_results(const std::vector<PairResult>& r, std::vector<Vec3>& force, std::vector<Vec3>& torque_i,
-                              std::vector<Vec3>& torque_j);
+    std::vector<Contribution> m_pair_slot;     // two per pair, laid out for the neighbour list m_pair_list_build
+    std::vector<std::uint32_t> m_pair_j_slot;  // per pair: where its j-side record is
+    std::vector<Contribution> m_bond_slot;     // two per bond
+    std::vector<std::uint32_t> m_bond_a_slot, m_bond_b_slot;  // per bond: where its two records are
+    /// Sizes the pair records for the current neighbour list and finds each pair's j-side record (the
+    /// records themselves are all written by the next force pass, every pair being active after a build).
+    void layout_pair_slots();
+    /// Zeroes the bond records and finds each bond's two (after BondStore::index()).
+    void layout_bond_slots();
+    std::size_t pair_i_slot(std::size_t k, std::uint32_t i) const { return m_neighbors.j_begin[i + 1] + k; }
+    /// Pair k (i its i-end) or bond k acts with force f on its first particle, -f on its second.
+    void store_pair(std::size_t k, std::uint32_t i, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
+        m_pair_slot[pair_i_slot(k, i)] = {f, torque_i};
+        m_pair_slot[m_pair_j_slot[k]] = {-f, torque_j};
+    }
+    void store_bond(std::size_t k, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
+        m_bond_slot[m_bond_a_slot[k]] = {f, torque_i};
+        m_bond_slot[m_bond_b_slot[k]] = {-f, torque_j};
+    }
     // 1 while pair k's results or history may be non-zero; a separated pair whose entry is 0 is skipped
     // (its zeros are already stored). Set for every pair after a neighbour-list build.
     std::vector<std::uint8_t> m_pair_active;
@@ -349,7 +368,6 @@ private:
 
     BondStore m_bonds;
     std::vector<ExternalLoad> m_loads;
-    std::vector<PairResult> m_bond;  // per bond: force on a, torques on a and b (one cache line and a half)
     std::vector<double> m_bond_dissipation_blocks;
     std::vector<double> m_bond_sigma;
     std::vector<double> m_bond_tau;

@@ -12,18 +12,6 @@
 
 namespace ob {
 
-void Simulation::split_results(const std::vector<PairResult>& r, std::vector<Vec3>& force,
-                               std::vector<Vec3>& torque_i, std::vector<Vec3>& torque_j) {
-    force.resize(r.size());
-    torque_i.resize(r.size());
-    torque_j.resize(r.size());
-    for (std::size_t k = 0; k < r.size(); ++k) {
-        force[k] = r[k].force;
-        torque_i[k] = r[k].torque_i;
-        torque_j[k] = r[k].torque_j;
-    }
-}
-
 SimulationState Simulation::export_state() const {
     SimulationState s;
     s.particles = m_particles;
@@ -44,11 +32,29 @@ SimulationState Simulation::export_state() const {
     s.hammer_acceleration = m_hammer_acceleration;
     s.velocity_end = m_velocity_end;
     s.angular_velocity_end = m_angular_velocity_end;
-    split_results(m_pair, s.pair_force, s.pair_torque_i, s.pair_torque_j);
+    // The state keeps one force (on i) and two torques per pair and per bond.
+    const std::size_t np = m_pair_j_slot.size();
+    s.pair_force.resize(np);
+    s.pair_torque_i.resize(np);
+    s.pair_torque_j.resize(np);
+    for (std::size_t k = 0; k < np; ++k) {
+        const Contribution& ci = m_pair_slot[pair_i_slot(k, m_neighbors.pair_i[k])];
+        s.pair_force[k] = ci.force;
+        s.pair_torque_i[k] = ci.torque;
+        s.pair_torque_j[k] = m_pair_slot[m_pair_j_slot[k]].torque;
+    }
     s.pair_overlap = m_pair_overlap;
     s.pair_normal_force = m_pair_normal_force;
     s.pair_energy = m_pair_energy;
-    split_results(m_bond, s.bond_force, s.bond_torque_i, s.bond_torque_j);
+    const std::size_t nb = m_bond_a_slot.size();
+    s.bond_force.resize(nb);
+    s.bond_torque_i.resize(nb);
+    s.bond_torque_j.resize(nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+        s.bond_force[k] = m_bond_slot[m_bond_a_slot[k]].force;
+        s.bond_torque_i[k] = m_bond_slot[m_bond_a_slot[k]].torque;
+        s.bond_torque_j[k] = m_bond_slot[m_bond_b_slot[k]].torque;
+    }
     s.bond_sigma = m_bond_sigma;
     s.bond_tau = m_bond_tau;
     s.dissipated_contact = m_dissipated;
@@ -110,8 +116,9 @@ void Simulation::import_state(SimulationState s) {
     m_hammer_acceleration = s.hammer_acceleration;
     m_velocity_end = std::move(s.velocity_end);
     m_angular_velocity_end = std::move(s.angular_velocity_end);
-    m_pair.resize(np);
-    for (std::size_t k = 0; k < np; ++k) m_pair[k] = {s.pair_force[k], s.pair_torque_i[k], s.pair_torque_j[k]};
+    layout_pair_slots();
+    for (std::size_t k = 0; k < np; ++k)
+        store_pair(k, m_neighbors.pair_i[k], s.pair_force[k], s.pair_torque_i[k], s.pair_torque_j[k]);
     // Every pair is evaluated (and a separated one re-zeroed) at the next step, as after a list build: the
     // same bits as the uninterrupted run, whose inactive pairs hold zeros and zero histories.
     m_pair_active.assign(np, 1);
@@ -119,8 +126,8 @@ void Simulation::import_state(SimulationState s) {
     m_pair_overlap = std::move(s.pair_overlap);
     m_pair_normal_force = std::move(s.pair_normal_force);
     m_pair_energy = std::move(s.pair_energy);
-    m_bond.resize(nb);
-    for (std::size_t k = 0; k < nb; ++k) m_bond[k] = {s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]};
+    layout_bond_slots();
+    for (std::size_t k = 0; k < nb; ++k) store_bond(k, s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]);
     m_bond_sigma = std::move(s.bond_sigma);
     m_bond_tau = std::move(s.bond_tau);
     m_bond_failed.assign(nb, BondFailure::none);

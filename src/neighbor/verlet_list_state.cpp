@@ -1,6 +1,7 @@
 // VerletList's checkpoint API (kept apart from the build so that the hot code stays in verlet_list.cpp).
 #include "neighbor/verlet_list.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace ob {
@@ -41,6 +42,18 @@ void VerletList::import_state(VerletListState s) {
         for (std::uint32_t k = s.i_begin[a]; k < s.i_begin[a + 1]; ++k)
             if (s.pair_i[k] != a || s.pair_j[k] <= a || (k > s.i_begin[a] && s.pair_j[k - 1] >= s.pair_j[k]))
                 throw std::invalid_argument("neighbour list: pairs are not sorted by particle");
+    // Each j-side range holds, ascending, exactly the pairs whose j-end is that particle (the force pass
+    // stores each pair's result for its j-end where that range says).
+    std::vector<std::uint8_t> seen(np, 0);
+    for (std::size_t a = 0; a + 1 < s.j_begin.size(); ++a)
+        for (std::uint32_t q = s.j_begin[a]; q < s.j_begin[a + 1]; ++q) {
+            const std::uint32_t k = s.j_pairs[q];
+            if (s.pair_j[k] != a || seen[k] || (q > s.j_begin[a] && s.j_pairs[q - 1] >= k))
+                throw std::invalid_argument("neighbour list: the j-side lists do not match the pairs");
+            seen[k] = 1;
+        }
+    if (std::find(seen.begin(), seen.end(), 0) != seen.end())
+        throw std::invalid_argument("neighbour list: the j-side lists do not match the pairs");
     pair_i = std::move(s.pair_i);
     pair_j = std::move(s.pair_j);
     history = std::move(s.history);

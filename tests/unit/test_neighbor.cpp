@@ -13,6 +13,8 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -363,3 +365,42 @@ TEST(VerletList, FarFlungParticleDoesNotBlowUpTheGrid) {
 }
 
 }  // namespace
+
+// import_state accepts an exported list as it is and refuses j-side lists that do not match the pairs
+// (a pair listed under another particle, twice, out of order, or missing): the force pass stores each
+// pair's result for its j-end where those lists say. Reference: the exported list of a real build.
+TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
+    const ParticleStore p = random_cloud(n_cloud, box, 777);
+    VerletList nl(ob::NeighborSettings{0.1 * mm, 1});
+    nl.build(p);
+    const ob::VerletListState good = nl.export_state();
+    ASSERT_GT(good.j_pairs.size(), 10u);
+    VerletList copy(ob::NeighborSettings{0.1 * mm, 1});
+    EXPECT_NO_THROW(copy.import_state(good));
+    EXPECT_EQ(copy.j_pairs, nl.j_pairs);
+
+    // The first particle with at least two j-side pairs.
+    std::size_t a = 0;
+    while (good.j_begin[a + 1] - good.j_begin[a] < 2) ++a;
+    const std::uint32_t s = good.j_begin[a];
+    auto refused = [&](ob::VerletListState bad, const char* what) {
+        VerletList target(ob::NeighborSettings{0.1 * mm, 1});
+        try {
+            target.import_state(std::move(bad));
+            ADD_FAILURE() << what << ": accepted";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("j-side lists do not match"), std::string::npos) << e.what();
+        }
+    };
+    ob::VerletListState swapped = good;
+    std::swap(swapped.j_pairs[s], swapped.j_pairs[s + 1]);
+    refused(swapped, "out of order");
+    ob::VerletListState twice = good;
+    twice.j_pairs[s + 1] = twice.j_pairs[s];
+    refused(twice, "a pair twice");
+    ob::VerletListState other = good;
+    const std::size_t elsewhere = std::find_if(good.pair_j.begin(), good.pair_j.end(),
+                                               [&](std::uint32_t j) { return j != a; }) - good.pair_j.begin();
+    other.j_pairs[s] = static_cast<std::uint32_t>(elsewhere);
+    refused(other, "a pair of another particle");
+}
