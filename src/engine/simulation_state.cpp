@@ -32,29 +32,27 @@ SimulationState Simulation::export_state() const {
     s.hammer_acceleration = m_hammer_acceleration;
     s.velocity_end = m_velocity_end;
     s.angular_velocity_end = m_angular_velocity_end;
-    // The state keeps one force (on i) and two torques per pair and per bond.
-    const std::size_t np = m_pair_j_slot.size();
-    s.pair_force.resize(np);
-    s.pair_torque_i.resize(np);
-    s.pair_torque_j.resize(np);
-    for (std::size_t k = 0; k < np; ++k) {
-        const Contribution& ci = m_pair_slot[pair_i_slot(k, m_neighbors.pair_i[k])];
-        s.pair_force[k] = ci.force;
-        s.pair_torque_i[k] = ci.torque;
-        s.pair_torque_j[k] = m_pair_slot[m_pair_j_slot[k]].torque;
-    }
+    // The state keeps one force (on the first particle) and two torques per pair and per bond.
+    auto split = [](const std::vector<Contribution>& records, std::size_t count, auto first, auto second,
+                    std::vector<Vec3>& force, std::vector<Vec3>& torque_i, std::vector<Vec3>& torque_j) {
+        force.resize(count);
+        torque_i.resize(count);
+        torque_j.resize(count);
+        for (std::size_t k = 0; k < count; ++k) {
+            force[k] = records[first(k)].force;
+            torque_i[k] = records[first(k)].torque;
+            torque_j[k] = records[second(k)].torque;
+        }
+    };
+    split(
+        m_pair_slot, m_pair_j_slot.size(), [&](std::size_t k) { return pair_i_slot(k, m_neighbors.pair_i[k]); },
+        [&](std::size_t k) { return m_pair_j_slot[k]; }, s.pair_force, s.pair_torque_i, s.pair_torque_j);
+    split(
+        m_bond_slot, m_bond_a_slot.size(), [&](std::size_t k) { return m_bond_a_slot[k]; },
+        [&](std::size_t k) { return m_bond_b_slot[k]; }, s.bond_force, s.bond_torque_i, s.bond_torque_j);
     s.pair_overlap = m_pair_overlap;
     s.pair_normal_force = m_pair_normal_force;
     s.pair_energy = m_pair_energy;
-    const std::size_t nb = m_bond_a_slot.size();
-    s.bond_force.resize(nb);
-    s.bond_torque_i.resize(nb);
-    s.bond_torque_j.resize(nb);
-    for (std::size_t k = 0; k < nb; ++k) {
-        s.bond_force[k] = m_bond_slot[m_bond_a_slot[k]].force;
-        s.bond_torque_i[k] = m_bond_slot[m_bond_a_slot[k]].torque;
-        s.bond_torque_j[k] = m_bond_slot[m_bond_b_slot[k]].torque;
-    }
     s.bond_sigma = m_bond_sigma;
     s.bond_tau = m_bond_tau;
     s.dissipated_contact = m_dissipated;
