@@ -599,7 +599,8 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
         // Four at a time; the last few one at a time. Dissipation is added lane by lane in index order, as
         // the one-at-a-time loop adds it.
         if (m_settings.batch_pairs && law.rolling == RollingModel::none)
-            for (; q + batch_lanes <= n; q += batch_lanes) pair_batch(law, touching + q, dt, dissipation, worst_pair);
+            for (; q + batch_lanes <= n; q += batch_lanes)
+                pair_batch(law, touching + q, dt, dissipation, worst_pair);
     }
     for (; q < n; ++q) pair_kernel(law, touching[q], dt, dissipation, worst_pair);
     return n;
@@ -689,8 +690,8 @@ template <class Law>
     if (kin.overlap > m_settings.max_overlap_ratio * std::min(ri, rj)) worst_pair = std::min(worst_pair, k);
 }
 
-// Touching pairs idx[0 .. batch_lanes-1] at once: the same kinematics and law as pair_kernel (without rolling resistance),
-// one pair per lane, so every result has the bits the scalar kernel gives it.
+// Touching pairs idx[0 .. batch_lanes-1] at once: the same kinematics and law as pair_kernel (without
+// rolling resistance), one pair per lane, so every result has the bits the scalar kernel gives it.
 [[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* idx, double dt,
                                              double& dissipation, std::size_t& worst_pair) {
     using T = Lanes;
@@ -704,9 +705,10 @@ template <class Law>
     const T ri = gather_lanes(p.radius, ia);
     const T rj = gather_lanes(p.radius, ib);
     const HertzMotion<T> m = sphere_contact_motion<T>(
-        gather_lanes(p.position, ia), gather_lanes(p.position, ib), ri, rj, gather_lanes(p.mass, ia), gather_lanes(p.mass, ib),
-        gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib), gather_lanes(p.angular_velocity, ia),
-        gather_lanes(p.angular_velocity, ib), gather_lanes(m_velocity_end, ia), gather_lanes(m_velocity_end, ib),
+        gather_lanes(p.position, ia), gather_lanes(p.position, ib), ri, rj, gather_lanes(p.mass, ia),
+        gather_lanes(p.mass, ib), gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib),
+        gather_lanes(p.angular_velocity, ia), gather_lanes(p.angular_velocity, ib),
+        gather_lanes(m_velocity_end, ia), gather_lanes(m_velocity_end, ib),
         gather_lanes(m_angular_velocity_end, ia), gather_lanes(m_angular_velocity_end, ib));
     HertzCoefficients<T> c;
     V3<T> tangential;
@@ -879,9 +881,9 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     return some_intact;
 }
 
-// Bonds k .. k+batch_lanes-1 at once: the same generic update as bond_kernel (physics/bond/parallel_bond.hpp), one bond
-// per lane, so every result has the bits the scalar kernel gives it. Lanes of broken bonds are computed
-// and discarded.
+// Bonds k .. k+batch_lanes-1 at once: the same generic update as bond_kernel
+// (physics/bond/parallel_bond.hpp), one bond per lane, so every result has the bits the scalar kernel gives
+// it. Lanes of broken bonds are computed and discarded.
 [[gnu::flatten]] int Simulation::bond_batch(std::size_t k, double dt) {
     using T = Lanes;
     BondStore& bs = m_bonds;
@@ -894,9 +896,10 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     // Lane l of a bond field gather is get(k + l) (particle fields: gather4 through the end indices).
     auto v3k = [&](auto get) { return lanes3_from([&](int l) -> const Vec3& { return get(k + l); }); };
     auto sk = [&](auto get) { return lanes_from([&](int l) { return get(k + l); }); };
-    const BondMotion<T> m = bond_motion(gather_lanes(p.position, ia), gather_lanes(p.position, ib), gather_lanes(p.radius, ia),
-                                        gather_lanes(p.radius, ib), gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib),
-                                        gather_lanes(p.angular_velocity, ia), gather_lanes(p.angular_velocity, ib));
+    const BondMotion<T> m =
+        bond_motion(gather_lanes(p.position, ia), gather_lanes(p.position, ib), gather_lanes(p.radius, ia),
+                    gather_lanes(p.radius, ib), gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib),
+                    gather_lanes(p.angular_velocity, ia), gather_lanes(p.angular_velocity, ib));
     const auto& prm = bs.params;
     const auto& st = bs.state;
     BondLanes<T> s{sk([&](std::size_t q) { return st[q].normal_force; }),

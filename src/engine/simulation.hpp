@@ -301,7 +301,7 @@ private:
         Vec3 force = Vec3::Zero();   ///< on the particle (N)
         Vec3 torque = Vec3::Zero();  ///< on the particle (N m)
     };
-    std::vector<Contribution> m_pair_slot;     // two per pair, laid out for the neighbour list m_pair_list_build
+    std::vector<Contribution> m_pair_slot;     // two per pair, laid out for the list of m_pair_list_build
     std::vector<std::uint32_t> m_pair_j_slot;  // per pair: where its j-side record is
     std::vector<Contribution> m_bond_slot;     // two per bond
     std::vector<std::uint32_t> m_bond_a_slot, m_bond_b_slot;  // per bond: where its two records are
@@ -312,7 +312,8 @@ private:
     void layout_bond_slots();
     std::size_t pair_i_slot(std::size_t k, std::uint32_t i) const { return m_neighbors.j_begin[i + 1] + k; }
     /// Pair k (i its i-end) or bond k acts with force f on its first particle, -f on its second.
-    void store_pair(std::size_t k, std::uint32_t i, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
+    void store_pair(std::size_t k, std::uint32_t i, const Vec3& f, const Vec3& torque_i,
+                    const Vec3& torque_j) {
         m_pair_slot[pair_i_slot(k, i)] = {f, torque_i};
         m_pair_slot[m_pair_j_slot[k]] = {-f, torque_j};
     }

@@ -44,12 +44,12 @@ SimulationState Simulation::export_state() const {
             torque_j[k] = records[second(k)].torque;
         }
     };
-    split(
-        m_pair_slot, m_pair_j_slot.size(), [&](std::size_t k) { return pair_i_slot(k, m_neighbors.pair_i[k]); },
-        [&](std::size_t k) { return m_pair_j_slot[k]; }, s.pair_force, s.pair_torque_i, s.pair_torque_j);
-    split(
-        m_bond_slot, m_bond_a_slot.size(), [&](std::size_t k) { return m_bond_a_slot[k]; },
-        [&](std::size_t k) { return m_bond_b_slot[k]; }, s.bond_force, s.bond_torque_i, s.bond_torque_j);
+    const auto pair_i = [&](std::size_t k) { return pair_i_slot(k, m_neighbors.pair_i[k]); };
+    const auto pair_j = [&](std::size_t k) { return m_pair_j_slot[k]; };
+    const auto bond_a = [&](std::size_t k) { return m_bond_a_slot[k]; };
+    const auto bond_b = [&](std::size_t k) { return m_bond_b_slot[k]; };
+    split(m_pair_slot, m_pair_j_slot.size(), pair_i, pair_j, s.pair_force, s.pair_torque_i, s.pair_torque_j);
+    split(m_bond_slot, m_bond_a_slot.size(), bond_a, bond_b, s.bond_force, s.bond_torque_i, s.bond_torque_j);
     s.pair_overlap = m_pair_overlap;
     s.pair_normal_force = m_pair_normal_force;
     s.pair_energy = m_pair_energy;
@@ -125,7 +125,8 @@ void Simulation::import_state(SimulationState s) {
     m_pair_normal_force = std::move(s.pair_normal_force);
     m_pair_energy = std::move(s.pair_energy);
     layout_bond_slots();
-    for (std::size_t k = 0; k < nb; ++k) store_bond(k, s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]);
+    for (std::size_t k = 0; k < nb; ++k)
+        store_bond(k, s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]);
     m_bond_sigma = std::move(s.bond_sigma);
     m_bond_tau = std::move(s.bond_tau);
     m_bond_failed.assign(nb, BondFailure::none);
