@@ -42,6 +42,9 @@ void VerletList::import_state(VerletListState s) {
         for (std::uint32_t k = s.i_begin[a]; k < s.i_begin[a + 1]; ++k)
             if (s.pair_i[k] != a || s.pair_j[k] <= a || (k > s.i_begin[a] && s.pair_j[k - 1] >= s.pair_j[k]))
                 throw std::invalid_argument("neighbour list: pairs are not sorted by particle");
+    // ... and the i-side ranges hold every pair (the force pass finds a pair's i-end record from them).
+    if (!s.i_begin.empty() && (s.i_begin.front() != 0 || s.i_begin.back() != np))
+        throw std::invalid_argument("neighbour list: the i-side ranges do not hold every pair");
     // Each j-side range holds, ascending, exactly the pairs whose j-end is that particle (the force pass
     // stores each pair's result for its j-end where that range says).
     std::vector<std::uint8_t> seen(np, 0);

@@ -367,8 +367,8 @@ TEST(VerletList, FarFlungParticleDoesNotBlowUpTheGrid) {
 }  // namespace
 
 // import_state accepts an exported list as it is and refuses j-side lists that do not match the pairs
-// (a pair listed under another particle, twice, out of order, or missing): the force pass stores each
-// pair's result for its j-end where those lists say. Reference: the exported list of a real build.
+// (a pair listed under another particle, twice, out of order, or missing) and i-side ranges that leave a
+// pair out: the force pass stores each pair's results for its two ends where those lists say. Reference: the exported list of a real build.
 TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
     const ParticleStore p = random_cloud(n_cloud, box, 777);
     VerletList nl(ob::NeighborSettings{0.1 * mm, 1});
@@ -403,4 +403,17 @@ TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
                                                [&](std::uint32_t j) { return j != a; }) - good.pair_j.begin();
     other.j_pairs[s] = static_cast<std::uint32_t>(elsewhere);
     refused(other, "a pair of another particle");
+
+    // i-side ranges that leave the last pair out (still in order: every bound at the end is lowered).
+    ob::VerletListState short_i = good;
+    const auto np = static_cast<std::uint32_t>(good.pair_i.size());
+    for (std::uint32_t& b : short_i.i_begin)
+        if (b == np) b = np - 1;
+    VerletList target(ob::NeighborSettings{0.1 * mm, 1});
+    try {
+        target.import_state(std::move(short_i));
+        ADD_FAILURE() << "i-side ranges without the last pair: accepted";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("i-side ranges do not hold every pair"), std::string::npos) << e.what();
+    }
 }
