@@ -19,6 +19,7 @@
 namespace ob {
 
 using F64x4 = double __attribute__((vector_size(32)));
+using F64x2 = double __attribute__((vector_size(16)));
 using Mask4 = std::int64_t __attribute__((vector_size(32)));
 
 inline constexpr int lane_count = 4;

@@ -415,6 +415,21 @@ void Simulation::layout_bond_slots() {
     m_bond_slot.assign(2 * nb, Contribution{});  // a broken bond's records stay zero
     m_bond_a_slot.resize(nb);
     m_bond_b_slot.resize(nb);
+    // The batches' parameters, four bonds to a group like BondStore::state_groups.
+    const std::size_t groups = (nb + batch_lanes - 1) / batch_lanes;
+    m_bond_parameter_groups.assign(groups, BondParameterLanes{});
+    m_bond_group_damped.assign(groups, 0);
+    for (std::size_t k = 0; k < nb; ++k) {
+        const BondParameters& q = bs.params[k];
+        BondParameterLanes& g = m_bond_parameter_groups[k / batch_lanes];
+        const int l = static_cast<int>(k % batch_lanes);
+        g.radius[l] = q.radius;
+        g.normal_stiffness[l] = q.normal_stiffness;
+        g.shear_stiffness[l] = q.shear_stiffness;
+        g.tensile_strength[l] = q.tensile_strength;
+        g.shear_strength[l] = q.shear_strength;
+        if (q.damping_ratio > 0.0) m_bond_group_damped[k / batch_lanes] = 1;
+    }
     if (nb == 0) return;
     for (std::size_t a = 0; a + 1 < bs.a_begin.size(); ++a) {
         for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s)
@@ -459,7 +474,7 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             const std::size_t end = std::min(nb, (b + 1) * step_block);
             const int failures_before = my_failures;
             for (std::size_t k = b * step_block; k < end;) {
-                if (batch_bonds && k + batch_lanes <= end && bond_batch_applies(k)) {
+                if (batch_bonds && k % batch_lanes == 0 && k + batch_lanes <= end && bond_batch_applies(k)) {
                     my_failures += bond_batch(k, dt);
                     k += batch_lanes;
                 } else {
@@ -577,15 +592,54 @@ V3<Lanes> lanes3_from(Get get) {
     }
     return r;
 }
-/// Lane l of the result is a[at[l]] (a particle field gathered through the batch's indices).
+/// Lane l of the result is a[at[l]] (a particle field gathered through the batch's indices; AVX2 gathers
+/// where the build has them, 4 loads per field instead of 4 loads and 3 lane inserts).
 V3<Lanes> gather_lanes(const std::vector<Vec3>& a, const std::uint32_t* at) {
+#if defined(__AVX2__)
+    static_assert(sizeof(Vec3) == 3 * sizeof(double) && batch_lanes == 4);
+    const __m128i i = _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
+    const __m128i i3 = _mm_add_epi32(_mm_add_epi32(i, i), i);  // index of x in the doubles
+    const double* x = a.data()->data();
+    return {_mm256_i32gather_pd(x, i3, 8), _mm256_i32gather_pd(x + 1, i3, 8),
+            _mm256_i32gather_pd(x + 2, i3, 8)};
+#else
     return lanes3_from([&](int l) -> const Vec3& { return a[at[l]]; });
+#endif
 }
 Lanes gather_lanes(const std::vector<double>& a, const std::uint32_t* at) {
+#if defined(__AVX2__)
+    return _mm256_i32gather_pd(a.data(), _mm_loadu_si128(reinterpret_cast<const __m128i*>(at)), 8);
+#else
     return lanes_from([&](int l) { return a[at[l]]; });
+#endif
 }
 
 }  // namespace
+
+// Lane l's force and torque as one Contribution each, written to recs[slot[l]]: a 4 x 4 transpose of
+// (f_x, f_y, f_z, t_x) and a 2 x 4 one of (t_y, t_z), then whole-record stores (the values are only moved).
+void Simulation::store_records(Contribution* recs, const std::uint32_t* slot, const V3<Lanes>& f,
+                               const V3<Lanes>& t) {
+    static_assert(sizeof(Contribution) == 6 * sizeof(double) && batch_lanes == 4);
+    const Lanes a0 = __builtin_shufflevector(f.x, f.y, 0, 4, 2, 6);  // fx0 fy0 fx2 fy2
+    const Lanes a1 = __builtin_shufflevector(f.x, f.y, 1, 5, 3, 7);
+    const Lanes a2 = __builtin_shufflevector(f.z, t.x, 0, 4, 2, 6);  // fz0 tx0 fz2 tx2
+    const Lanes a3 = __builtin_shufflevector(f.z, t.x, 1, 5, 3, 7);
+    const Lanes head[batch_lanes] = {__builtin_shufflevector(a0, a2, 0, 1, 4, 5),
+                                     __builtin_shufflevector(a1, a3, 0, 1, 4, 5),
+                                     __builtin_shufflevector(a0, a2, 2, 3, 6, 7),
+                                     __builtin_shufflevector(a1, a3, 2, 3, 6, 7)};
+    const Lanes b0 = __builtin_shufflevector(t.y, t.z, 0, 4, 2, 6);  // ty0 tz0 ty2 tz2
+    const Lanes b1 = __builtin_shufflevector(t.y, t.z, 1, 5, 3, 7);
+    const F64x2 tail[batch_lanes] = {
+        __builtin_shufflevector(b0, b0, 0, 1), __builtin_shufflevector(b1, b1, 0, 1),
+        __builtin_shufflevector(b0, b0, 2, 3), __builtin_shufflevector(b1, b1, 2, 3)};
+    for (int l = 0; l < batch_lanes; ++l) {
+        char* r = reinterpret_cast<char*>(recs + slot[l]);
+        std::memcpy(r, &head[l], sizeof(Lanes));
+        std::memcpy(r + sizeof(Lanes), &tail[l], sizeof(F64x2));
+    }
+}
 
 template <class Law>
 inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std::size_t end, double dt,
@@ -599,8 +653,9 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
         // Four at a time; the last few one at a time. Dissipation is added lane by lane in index order, as
         // the one-at-a-time loop adds it.
         if (m_settings.batch_pairs && law.rolling == RollingModel::none)
-            for (; q + batch_lanes <= n; q += batch_lanes)
-                pair_batch(law, touching + q, dt, dissipation, worst_pair);
+            for (; q < n; q += batch_lanes)
+                pair_batch(law, touching + q, std::min<std::size_t>(batch_lanes, n - q), dt, dissipation,
+                           worst_pair);
     }
     for (; q < n; ++q) pair_kernel(law, touching[q], dt, dissipation, worst_pair);
     return n;
@@ -692,12 +747,16 @@ template <class Law>
 
 // Touching pairs idx[0 .. batch_lanes-1] at once: the same kinematics and law as pair_kernel (without
 // rolling resistance), one pair per lane, so every result has the bits the scalar kernel gives it.
-[[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* idx, double dt,
-                                             double& dissipation, std::size_t& worst_pair) {
+[[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* pairs,
+                                             std::size_t count, double dt, double& dissipation,
+                                             std::size_t& worst_pair) {
     using T = Lanes;
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
-    std::uint32_t ia[batch_lanes], ib[batch_lanes];
+    // A short batch repeats its last pair in the spare lanes: they compute and store the same bits as that
+    // lane, and only the first `count` lanes are booked.
+    std::uint32_t idx[batch_lanes], ia[batch_lanes], ib[batch_lanes];
+    for (int l = 0; l < batch_lanes; ++l) idx[l] = pairs[std::min<std::size_t>(l, count - 1)];
     for (int l = 0; l < batch_lanes; ++l) {
         ia[l] = nl.pair_i[idx[l]];
         ib[l] = nl.pair_j[idx[l]];
@@ -724,10 +783,16 @@ template <class Law>
         tangential.z[l] = h.z();
     }
     const HertzResult<T> r = hertz_mindlin_sliding(m, c, tangential, dt, law.clip_attractive);
+    std::uint32_t i_slot[batch_lanes], j_slot[batch_lanes];
     for (int l = 0; l < batch_lanes; ++l) {
+        i_slot[l] = static_cast<std::uint32_t>(pair_i_slot(idx[l], ia[l]));
+        j_slot[l] = m_pair_j_slot[idx[l]];
+    }
+    store_records(m_pair_slot.data(), i_slot, r.force, r.torque_i);
+    store_records(m_pair_slot.data(), j_slot, -r.force, r.torque_j);
+    for (int l = 0; l < static_cast<int>(count); ++l) {
         const std::size_t k = idx[l];
         nl.history[k].tangential = vec3_of(tangential, l);
-        store_pair(k, ia[l], vec3_of(r.force, l), vec3_of(r.torque_i, l), vec3_of(r.torque_j, l));
         m_pair_overlap[k] = m.overlap[l];
         m_pair_normal_force[k] = r.normal_force[l];
         m_pair_energy[k] = r.elastic_energy[l];
@@ -862,7 +927,9 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
         kin.effective_mass = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         kin.effective_inertia = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
     }
-    const BondResponse r = ParallelBond{}.respond(kin, params, bs.state[k], dt);
+    BondState state = bs.state(k);
+    const BondResponse r = ParallelBond{}.respond(kin, params, state, dt);
+    bs.set_state(k, state);
     m_bond_sigma[k] = r.tensile_stress;
     m_bond_tau[k] = r.shear_stress;
     m_bond_failed[k] = r.failure;
@@ -872,18 +939,17 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
 }
 
 bool Simulation::bond_batch_applies(std::size_t k) const {
-    const BondStore& bs = m_bonds;
-    bool some_intact = false;
-    for (int l = 0; l < batch_lanes; ++l) {
-        if (bs.params[k + l].damping_ratio > 0.0) return false;  // damped bonds take the scalar path
-        some_intact = some_intact || bs.intact[k + l];
-    }
-    return some_intact;
+    // Damped bonds take the scalar path.
+    if (m_bond_group_damped[k / batch_lanes]) return false;
+    std::uint32_t intact;
+    static_assert(sizeof intact == batch_lanes * sizeof m_bonds.intact[0]);
+    std::memcpy(&intact, &m_bonds.intact[k], sizeof intact);
+    return intact != 0;
 }
 
-// Bonds k .. k+batch_lanes-1 at once: the same generic update as bond_kernel
-// (physics/bond/parallel_bond.hpp), one bond per lane, so every result has the bits the scalar kernel gives
-// it. Lanes of broken bonds are computed and discarded.
+// Bonds k .. k+batch_lanes-1 at once (k a multiple of batch_lanes: one group of BondStore::state_groups): the
+// same generic update as bond_kernel (physics/bond/parallel_bond.hpp), one bond per lane, so every result has
+// the bits the scalar kernel gives it. Lanes of broken bonds are computed and discarded.
 [[gnu::flatten]] int Simulation::bond_batch(std::size_t k, double dt) {
     using T = Lanes;
     BondStore& bs = m_bonds;
@@ -893,51 +959,45 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         ia[l] = bs.index_a[k + l];
         ib[l] = bs.index_b[k + l];
     }
-    // Lane l of a bond field gather is get(k + l) (particle fields: gather4 through the end indices).
-    auto v3k = [&](auto get) { return lanes3_from([&](int l) -> const Vec3& { return get(k + l); }); };
-    auto sk = [&](auto get) { return lanes_from([&](int l) { return get(k + l); }); };
     const BondMotion<T> m =
         bond_motion(gather_lanes(p.position, ia), gather_lanes(p.position, ib), gather_lanes(p.radius, ia),
                     gather_lanes(p.radius, ib), gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib),
                     gather_lanes(p.angular_velocity, ia), gather_lanes(p.angular_velocity, ib));
-    const auto& prm = bs.params;
-    const auto& st = bs.state;
-    BondLanes<T> s{sk([&](std::size_t q) { return st[q].normal_force; }),
-                   v3k([&](std::size_t q) -> const Vec3& { return st[q].shear_force; }),
-                   sk([&](std::size_t q) { return st[q].twisting_moment; }),
-                   v3k([&](std::size_t q) -> const Vec3& { return st[q].bending_moment; }),
-                   v3k([&](std::size_t q) -> const Vec3& { return st[q].normal; })};
+    BondLanes<T>& group = bs.state_groups[k / batch_lanes];
+    const BondParameterLanes& prm = m_bond_parameter_groups[k / batch_lanes];
+    BondLanes<T> s = group;
     T sigma, tau;
-    advance_bond(m, sk([&](std::size_t q) { return prm[q].radius; }),
-                 sk([&](std::size_t q) { return prm[q].normal_stiffness; }),
-                 sk([&](std::size_t q) { return prm[q].shear_stiffness; }), dt, s, sigma, tau);
+    advance_bond(m, prm.radius, prm.normal_stiffness, prm.shear_stiffness, dt, s, sigma, tau);
     const V3<T> f = s.normal_force * m.normal + s.shear_force;
     const V3<T> mt = s.twisting_moment * m.normal + s.bending_moment;
     V3<T> ti, tj;
     bond_torques(m, f, mt, ti, tj);
+    // A broken bond's lane keeps its history; its results were zeroed when it broke.
+    Mask4 intact;
+    for (int l = 0; l < batch_lanes; ++l) intact[l] = bs.intact[k + l] ? -1 : 0;
+    group = {sel(intact, s.normal_force, group.normal_force),
+             sel(intact, s.shear_force, group.shear_force),
+             sel(intact, s.twisting_moment, group.twisting_moment),
+             sel(intact, s.bending_moment, group.bending_moment),
+             sel(intact, s.normal, group.normal)};
+    // Failure (ParallelBond::failure_mode's test, lane by lane).
+    const Mask4 fails = intact & ((sigma >= prm.tensile_strength) | (tau >= prm.shear_strength));
+    const Mask4 transmits = intact & ~fails;  // its records get the results, the others zeros
     int failures = 0;
     for (int l = 0; l < batch_lanes; ++l) {
         const std::size_t q = k + l;
         m_bond_failed[q] = BondFailure::none;
-        if (!bs.intact[q]) continue;  // results were zeroed when it broke
-        BondState& out = bs.state[q];
-        out.normal_force = s.normal_force[l];
-        out.shear_force = vec3_of(s.shear_force, l);
-        out.twisting_moment = s.twisting_moment[l];
-        out.bending_moment = vec3_of(s.bending_moment, l);
-        out.normal = vec3_of(s.normal, l);
+        if (!intact[l]) continue;
         m_bond_sigma[q] = sigma[l];
         m_bond_tau[q] = tau[l];
-        const BondFailure mode = ParallelBond::failure_mode(prm[q], sigma[l], tau[l]);
-        m_bond_failed[q] = mode;
-        if (mode != BondFailure::none) {
-            ++failures;
-            m_bond_slot[m_bond_a_slot[q]] = Contribution{};
-            m_bond_slot[m_bond_b_slot[q]] = Contribution{};
-            continue;
-        }
-        store_bond(q, vec3_of(f, l), vec3_of(ti, l), vec3_of(tj, l));
+        if (!fails[l]) continue;
+        m_bond_failed[q] = ParallelBond::failure_mode(bs.params[q], sigma[l], tau[l]);
+        ++failures;
     }
+    const V3<T> zero{T{}, T{}, T{}};  // +0, as Contribution{}
+    store_records(m_bond_slot.data(), m_bond_a_slot.data() + k, sel(transmits, f, zero), sel(transmits, ti, zero));
+    store_records(m_bond_slot.data(), m_bond_b_slot.data() + k, sel(transmits, -f, zero),
+                  sel(transmits, tj, zero));
     return failures;
 }
 
@@ -953,7 +1013,7 @@ void Simulation::process_bond_breaks(double dt) {
         }
         if (m_bond_failed[k] == BondFailure::none) continue;
         // The state still holds the forces at the break: that strain energy leaves with the bond.
-        const double released = ParallelBond::strain_energy(bs.params[k], bs.state[k]);
+        const double released = ParallelBond::strain_energy(bs.params[k], bs.state(k));
         bs.intact[k] = 0;
         bs.failure[k] = m_bond_failed[k];
         bs.broken_time[k] = m_time + dt;
@@ -1094,7 +1154,7 @@ EnergyLedger Simulation::energy() const {
     const BondStore& bs = m_bonds;
     if (m_initialised)
         e.bond_elastic = deterministic_sum(bs.size(), th, 0.0, [&](std::size_t k) {
-            return bs.intact[k] ? ParallelBond::strain_energy(bs.params[k], bs.state[k]) : 0.0;
+            return bs.intact[k] ? ParallelBond::strain_energy(bs.params[k], bs.state(k)) : 0.0;
         });
     e.dissipated_contact = m_dissipated;
     e.dissipated_bond = m_dissipated_bond;

@@ -11,6 +11,7 @@
 //   4. ledger         dissipation and boundary work from fixed-block sums; flagged checks -> NumericalError
 //
 // No global state: thread count, laws and tolerances are settings of this object.
+#include "core/lanes.hpp"
 #include "core/types.hpp"
 #include "engine/work_partition.hpp"
 #include "neighbor/verlet_list.hpp"
@@ -256,10 +257,10 @@ private:
     /// Evaluates touching pair k.
     template <class Law>
     void pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation, std::size_t& worst_pair);
-    /// Evaluates touching pairs idx[0 .. lane_count-1] at once (the same bits as pair_kernel; no rolling
-    /// resistance).
-    void pair_batch(const HertzMindlin& law, const std::uint32_t* idx, double dt, double& dissipation,
-                    std::size_t& worst_pair);
+    /// Evaluates touching pairs pairs[0 .. count-1] (count <= lane_count) at once (the same bits as
+    /// pair_kernel; no rolling resistance).
+    void pair_batch(const HertzMindlin& law, const std::uint32_t* pairs, std::size_t count, double dt,
+                    double& dissipation, std::size_t& worst_pair);
     template <class Law>
     void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque, double& dissipation,
                          double& power);
@@ -305,10 +306,16 @@ private:
     std::vector<std::uint32_t> m_pair_j_slot;  // per pair: where its j-side record is
     std::vector<Contribution> m_bond_slot;     // two per bond
     std::vector<std::uint32_t> m_bond_a_slot, m_bond_b_slot;  // per bond: where its two records are
+    struct BondParameterLanes {  // what a batch reads of bonds 4g .. 4g+3's parameters, one lane per bond
+        F64x4 radius, normal_stiffness, shear_stiffness, tensile_strength, shear_strength;
+    };
+    std::vector<BondParameterLanes> m_bond_parameter_groups;  // group g: bonds 4g .. 4g+3 (layout_bond_slots)
+    std::vector<std::uint8_t> m_bond_group_damped;            // 1 if a bond of group g is damped
     /// Sizes the pair records for the current neighbour list and finds each pair's j-side record (the
     /// records themselves are all written by the next force pass, every pair being active after a build).
     void layout_pair_slots();
-    /// Zeroes the bond records and finds each bond's two (after BondStore::index()).
+    /// Zeroes the bond records, finds each bond's two (after BondStore::index()) and fills the batches'
+    /// parameter groups.
     void layout_bond_slots();
     std::size_t pair_i_slot(std::size_t k, std::uint32_t i) const { return m_neighbors.j_begin[i + 1] + k; }
     /// Pair k (i its i-end) or bond k acts with force f on its first particle, -f on its second.
@@ -317,6 +324,9 @@ private:
         m_pair_slot[pair_i_slot(k, i)] = {f, torque_i};
         m_pair_slot[m_pair_j_slot[k]] = {-f, torque_j};
     }
+    /// Lane l of (f, t) to recs[slot[l]], for the four lanes of a batch.
+    static void store_records(Contribution* recs, const std::uint32_t* slot, const V3<F64x4>& f,
+                              const V3<F64x4>& t);
     void store_bond(std::size_t k, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
         m_bond_slot[m_bond_a_slot[k]] = {f, torque_i};
         m_bond_slot[m_bond_b_slot[k]] = {-f, torque_j};

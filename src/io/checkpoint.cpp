@@ -230,12 +230,20 @@ void particles(Ar& ar, ParticleStore& p) {
 /// The bonds' own fields; the derived index is rebuilt by whoever installs them (BondStore::index).
 template <class Ar>
 void bonds(Ar& ar, BondStore& b) {
-    ar(b.id_a), ar(b.id_b), ar(b.params), ar(b.state), ar(b.intact), ar(b.failure), ar(b.broken_time), ar(b.breaks);
+    // The histories are written one bond after another (the layout of the file does not follow the store's
+    // groups of four).
+    std::vector<BondState> state;
+    if constexpr (!Ar::reading)
+        for (std::size_t k = 0; k < b.size(); ++k) state.push_back(b.state(k));
+    ar(b.id_a), ar(b.id_b), ar(b.params), ar(state), ar(b.intact), ar(b.failure), ar(b.broken_time),
+        ar(b.breaks);
     if constexpr (Ar::reading) {
         const std::size_t n = b.id_a.size();
-        if (b.id_b.size() != n || b.params.size() != n || b.state.size() != n || b.intact.size() != n ||
+        if (b.id_b.size() != n || b.params.size() != n || state.size() != n || b.intact.size() != n ||
             b.failure.size() != n || b.broken_time.size() != n)
             ar.fail("bond arrays of different lengths");
+        b.state_groups.assign((n + lane_count - 1) / lane_count, BondLanes<F64x4>{});
+        for (std::size_t k = 0; k < n; ++k) b.set_state(k, state[k]);
     }
 }
 

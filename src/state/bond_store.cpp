@@ -10,11 +10,33 @@ std::uint32_t BondStore::add(ParticleId a, ParticleId b, const BondParameters& p
     id_a.push_back(std::min(a, b));
     id_b.push_back(std::max(a, b));
     params.push_back(p);
-    state.push_back(BondState{});
+    if (id_a.size() > lane_count * state_groups.size()) state_groups.push_back(BondLanes<F64x4>{});
     intact.push_back(1);
     failure.push_back(BondFailure::none);
     broken_time.push_back(0.0);
     return static_cast<std::uint32_t>(id_a.size() - 1);
+}
+
+BondState BondStore::state(std::size_t k) const {
+    const BondLanes<F64x4>& g = state_groups[k / lane_count];
+    const int l = static_cast<int>(k % lane_count);
+    return {g.normal_force[l], vec3_of(g.shear_force, l), g.twisting_moment[l], vec3_of(g.bending_moment, l),
+            vec3_of(g.normal, l)};
+}
+
+void BondStore::set_state(std::size_t k, const BondState& s) {
+    BondLanes<F64x4>& g = state_groups[k / lane_count];
+    const int l = static_cast<int>(k % lane_count);
+    auto put = [l](V3<F64x4>& to, const Vec3& v) {
+        to.x[l] = v.x();
+        to.y[l] = v.y();
+        to.z[l] = v.z();
+    };
+    g.normal_force[l] = s.normal_force;
+    put(g.shear_force, s.shear_force);
+    g.twisting_moment[l] = s.twisting_moment;
+    put(g.bending_moment, s.bending_moment);
+    put(g.normal, s.normal);
 }
 
 std::size_t BondStore::intact_count() const {

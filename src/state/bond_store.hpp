@@ -1,6 +1,6 @@
 #pragma once
-// BondStore: the parallel bonds of a specimen, one array per field, plus the per-particle index used to
-// reduce bond forces in a fixed order, and the log of every break.
+// BondStore: the parallel bonds of a specimen, one array per field (the histories in groups of four), plus
+// the per-particle index used to reduce bond forces in a fixed order, and the log of every break.
 #include "core/types.hpp"
 #include "physics/bond/parallel_bond.hpp"
 #include "state/particle_store.hpp"
@@ -36,7 +36,12 @@ public:
     std::vector<ParticleId> id_a;
     std::vector<ParticleId> id_b;
     std::vector<BondParameters> params;
-    std::vector<BondState> state;
+    /// History of bond k (F_n, F_t, M_n, M_t, last normal).
+    BondState state(std::size_t k) const;
+    void set_state(std::size_t k, const BondState& s);
+    /// The histories four bonds to a group, one lane per bond: group g holds bonds 4g .. 4g+3 (lanes past the
+    /// last bond stay zero), so the force pass loads and stores a batch's fields whole.
+    std::vector<BondLanes<F64x4>> state_groups;
     std::vector<std::uint8_t> intact;
     std::vector<BondFailure> failure;  ///< how it broke (none while intact)
     std::vector<double> broken_time;   ///< s, when it broke

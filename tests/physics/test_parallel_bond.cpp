@@ -73,27 +73,27 @@ TEST(ParallelBond, SmallStrainStiffnessIsExact) {
         Simulation s = prescribed_pair(Vec3(v, 0, 0), Vec3::Zero(), Vec3::Zero());
         s.run_steps(steps);
         const double u = v * steps * dt;
-        EXPECT_NEAR(-s.bonds().state[0].normal_force / u, SN * A, 1e-9 * SN * A);
+        EXPECT_NEAR(-s.bonds().state(0).normal_force / u, SN * A, 1e-9 * SN * A);
         EXPECT_NEAR(s.bond_force(0).x(), SN * A * u, 1e-9 * SN * A * u);  // pulls particle 0 towards +x
     }
     {  // shear, rotations held: |F_t| = S_t A u
         Simulation s = prescribed_pair(Vec3(0, v, 0), Vec3::Zero(), Vec3::Zero());
         s.run_steps(steps);
         const double u = v * steps * dt;
-        EXPECT_NEAR(s.bonds().state[0].shear_force.norm() / u, ST * A, 1e-6 * ST * A);  // n turns by u/L
+        EXPECT_NEAR(s.bonds().state(0).shear_force.norm() / u, ST * A, 1e-6 * ST * A);  // n turns by u/L
     }
     {  // bending, equal and opposite rotations about y: M = S_n I theta
         Simulation s = prescribed_pair(Vec3::Zero(), Vec3(0, -w, 0), Vec3(0, w, 0));
         s.run_steps(steps);
         const double theta = 2 * w * steps * dt;
-        EXPECT_NEAR(s.bonds().state[0].bending_moment.norm() / theta, SN * I, 1e-9 * SN * I);
-        EXPECT_EQ(s.bonds().state[0].shear_force.norm(), 0.0);  // contact points move together
+        EXPECT_NEAR(s.bonds().state(0).bending_moment.norm() / theta, SN * I, 1e-9 * SN * I);
+        EXPECT_EQ(s.bonds().state(0).shear_force.norm(), 0.0);  // contact points move together
     }
     {  // twist about the bond axis: M = S_t J theta
         Simulation s = prescribed_pair(Vec3::Zero(), Vec3(-w, 0, 0), Vec3(w, 0, 0));
         s.run_steps(steps);
         const double theta = 2 * w * steps * dt;
-        EXPECT_NEAR(std::abs(s.bonds().state[0].twisting_moment) / theta, ST * J, 1e-9 * ST * J);
+        EXPECT_NEAR(std::abs(s.bonds().state(0).twisting_moment) / theta, ST * J, 1e-9 * ST * J);
     }
 }
 
@@ -116,7 +116,7 @@ TEST_P(Failure, BreaksWithinOneStepOfTheStrength) {
     while (s.bonds().intact[0] && s.step_count() < 2000000) {
         sigma_prev = s.bond_tensile_stress()[0];
         tau_prev = s.bond_shear_stress()[0];
-        before = s.bonds().state[0];
+        before = s.bonds().state(0);
         s.step();
     }
     ASSERT_FALSE(s.bonds().intact[0]) << c.name;
@@ -169,7 +169,7 @@ TEST(ParallelBond, BreakStepMatchesSuperposition) {
 TEST(ParallelBond, CompressionNeverBreaks) {
     const double dt = 1e-8, v = 0.05;
     Simulation s = prescribed_pair(Vec3(-v, 0, 0), Vec3::Zero(), Vec3::Zero(), dt);
-    while (s.bonds().state[0].normal_force < 10 * SIGMA_C * A) {
+    while (s.bonds().state(0).normal_force < 10 * SIGMA_C * A) {
         s.step();
         ASSERT_TRUE(s.bonds().intact[0]);
     }
@@ -186,7 +186,7 @@ TEST(ParallelBond, RigidMotionGivesNoBondForce) {
     s.refresh_forces();
     s.run_steps(5000);
     EXPECT_EQ(s.bond_force(0).norm(), 0.0);
-    EXPECT_EQ(s.bonds().state[0].normal_force, 0.0);
+    EXPECT_EQ(s.bonds().state(0).normal_force, 0.0);
 
     const ParallelBond law;
     const BondParameters bp = reference_bond();
@@ -336,7 +336,7 @@ TEST(ParallelBond, TwoBodyFrequencies) {
         std::vector<double> t, y;
         while (s.time() < 25 * period) {
             s.step();
-            const BondState& st = s.bonds().state[0];
+            const BondState st = s.bonds().state(0);
             t.push_back(s.time());
             y.push_back(std::string(m.name) == "axial"   ? st.normal_force
                         : std::string(m.name) == "shear" ? st.shear_force.y()
@@ -571,13 +571,14 @@ TEST(ParallelBond, FourBondBatchesAreBitIdenticalToOneAtATime) {
         EXPECT_EQ(a.bonds().breaks[k].mode, b.bonds().breaks[k].mode);
         EXPECT_EQ(a.bonds().breaks[k].tensile_stress, b.bonds().breaks[k].tensile_stress);
     }
-    const auto& sa = a.bonds().state;
-    const auto& sb = b.bonds().state;
-    for (std::size_t k = 0; k < sa.size(); ++k) {
-        ASSERT_EQ(sa[k].normal_force, sb[k].normal_force) << "bond " << k;
-        ASSERT_EQ(sa[k].twisting_moment, sb[k].twisting_moment) << "bond " << k;
-        ASSERT_EQ(sa[k].shear_force, sb[k].shear_force) << "bond " << k;
-        ASSERT_EQ(sa[k].bending_moment, sb[k].bending_moment) << "bond " << k;
+    for (std::size_t k = 0; k < a.bonds().size(); ++k) {
+        const BondState sa = a.bonds().state(k);
+        const BondState sb = b.bonds().state(k);
+        ASSERT_EQ(sa.normal_force, sb.normal_force) << "bond " << k;
+        ASSERT_EQ(sa.twisting_moment, sb.twisting_moment) << "bond " << k;
+        ASSERT_EQ(sa.shear_force, sb.shear_force) << "bond " << k;
+        ASSERT_EQ(sa.bending_moment, sb.bending_moment) << "bond " << k;
+        ASSERT_EQ(sa.normal, sb.normal) << "bond " << k;
         ASSERT_EQ(a.bond_tensile_stress()[k], b.bond_tensile_stress()[k]) << "bond " << k;
         ASSERT_EQ(a.bond_force(k), b.bond_force(k)) << "bond " << k;
     }
@@ -605,7 +606,7 @@ TEST(ParallelBond, BondDampingDecaysAtTheRequestedRatio) {
         double a = 0;
         while (s.time() < to) {
             s.step();
-            if (s.time() >= from) a = std::max(a, std::abs(s.bonds().state[0].normal_force));
+            if (s.time() >= from) a = std::max(a, std::abs(s.bonds().state(0).normal_force));
         }
         return a;
     };
