@@ -43,6 +43,16 @@ std::string unescape(const std::string& s) {
 }
 
 std::string num(double v) { return fmt::format("{:.17g}", v); }
+
+/// The metres whose value in mm is exactly `mm` (m * 1e3 == mm), so that a replayed row is written back
+/// unchanged: mm * 1e-3 alone can miss by an ulp. The largest such m is kept; none exists only for
+/// values the history cannot have written (non-finite), which are converted as they are.
+double metres_of_mm(double mm) {
+    double m = mm * 1e-3;
+    for (int step = 0; step < 8 && std::isfinite(m) && m * 1e3 != mm; ++step)
+        m = std::nextafter(m, m * 1e3 < mm ? INFINITY : -INFINITY);
+    return m * 1e3 == mm ? m : mm * 1e-3;
+}
 std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string(); }
 
 std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationPlan& plan) {
@@ -158,7 +168,7 @@ History parse_history_csv(const std::string& text, const std::string& file, cons
             const std::string l = label(plan.energies[e]);
             r.score.push_back(opt_num("score_E" + l));
             const auto L = opt_num("largest_mm_E" + l);
-            r.largest.push_back(L ? std::optional<double>(*L * 1e-3) : std::nullopt);
+            r.largest.push_back(L ? std::optional<double>(metres_of_mm(*L)) : std::nullopt);
             r.t10.push_back(opt_num("t10_E" + l));
             if (spec.objective == ObjectiveScore::passing_score)
                 r.passing.push_back(opt_num("passing_E" + l));

@@ -175,6 +175,23 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     EXPECT_EQ(b.candidate, r.candidate);
     ASSERT_NE(back.find("optimise", r.key), nullptr);
 
+    // Written again, a parsed history gives the same text (a replayed row goes back unchanged), also for the
+    // sizes whose mm value does not give the same metres back by x 1e-3 alone.
+    History many;
+    int naive_misses = 0;
+    for (int k = 1; k <= 300; ++k) {
+        EvaluationRecord q = r;
+        q.evaluation = k;
+        q.key = "x=" + std::to_string(k);
+        const double m = 0.0195 + 1e-5 * k / 7.0;
+        q.largest = {m, std::nullopt, 3.0 * m};
+        naive_misses += (m * 1e3) * 1e-3 != m ? 1 : 0;
+        many.add(q);
+    }
+    EXPECT_GT(naive_misses, 0);  // the case that needs care is among them
+    const std::string text = history_csv(in.spec, plan, many);
+    EXPECT_EQ(history_csv(in.spec, plan, parse_history_csv(text, "history.csv", in.spec, plan)), text);
+
     // A history of another calibration (other columns) is refused; so is one of another objective.
     CalibrationSpec other = in.spec;
     other.parameters.pop_back();
