@@ -137,24 +137,26 @@ inline void advance_bond(const BondMotion<T>& k, T radius, T normal_stiffness, T
     const auto has_previous = dot(s.normal, s.normal) > 0.0;  // no rotation at the first update
     {
         V3<T> u = s.shear_force, v = s.bending_moment;
-        // Minimal rotation taking the previous normal a to n (Rodrigues about a x n); parallel: none.
+        // Minimal rotation taking the previous normal a to n (Rodrigues about a x n, written without its axis
+        // and angle): R x = x + 2 (a.x) n - ((a+n).x / (1 + a.n)) (a + n). The history is projected onto the
+        // plane normal to n below, and the spin about n keeps that plane, so R's terms along n are left
+        // out: x -> x - ((a+n).x / (1 + a.n)) a. A normal reversed in one step: x -> -x.
         const V3<T>& a = s.normal;
-        const V3<T> axis = cross(a, n);
-        const T sn = lane_sqrt(dot(axis, axis));
         const T cs = dot(a, n);
-        const V3<T> ax = axis * (1.0 / sn);  // not finite where sn = 0: that side is discarded below
-        const V3<T> u_rot = u * cs + cross(ax, u) * sn + ax * (dot(ax, u) * (1.0 - cs));
-        const V3<T> v_rot = v * cs + cross(ax, v) * sn + ax * (dot(ax, v) * (1.0 - cs));
-        const auto parallel = sn < 1e-300;
-        const auto same_sense = cs > 0.0;
-        u = sel(parallel, sel(same_sense, u, -u), u_rot);
-        v = sel(parallel, sel(same_sense, v, -v), v_rot);
-        // Spin about n by the pair's mean angular velocity.
+        const V3<T> an = a + n;
+        const T inv = 1.0 / (1.0 + cs);  // not finite where cs = -1: that side is discarded below
+        const V3<T> u_rot = u - (dot(an, u) * inv) * a;
+        const V3<T> v_rot = v - (dot(an, v) * inv) * a;
+        const auto reversed = cs < -1.0 + 1e-12;
+        u = sel(reversed, -u, u_rot);
+        v = sel(reversed, -v, v_rot);
+        // Spin about n by the pair's mean angular velocity (Rodrigues' n (n.x)(1 - cos) term, along n, is
+        // projected out below too).
         const T spin = dot(k.mean_angular_velocity, n) * dt;
         T ss, cc;
         sin_cos(spin, ss, cc);
-        const V3<T> u_spun = u * cc + cross(n, u) * ss + n * (dot(n, u) * (1.0 - cc));
-        const V3<T> v_spun = v * cc + cross(n, v) * ss + n * (dot(n, v) * (1.0 - cc));
+        const V3<T> u_spun = u * cc + cross(n, u) * ss;
+        const V3<T> v_spun = v * cc + cross(n, v) * ss;
         const auto spinning = spin != 0.0;
         u = sel(spinning, u_spun, u);
         v = sel(spinning, v_spun, v);
