@@ -62,6 +62,13 @@ if(OREBREAK_MPI)
   target_compile_definitions(orebreak_lib PRIVATE OREBREAK_HAVE_MPI)
 endif()
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
+# The engine's batch kernels (bond_batch, pair_batch) keep more vectors live than the registers hold. GCC's
+# scheduling before register allocation, pressure-aware, spills less there: bonded peer case +7-9 % on one
+# thread, Hertz unchanged (docs/performance.md, session 13). Scheduling reorders no arithmetic: the results
+# are the same bits.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE engine/simulation.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
+endif()
 if(OREBREAK_FUZZ)
   set_source_files_properties(io/config_reader.cpp io/csv.cpp io/psd_csv.cpp io/bond_config.cpp
     io/specimen_config.cpp io/case_config.cpp io/run_directory.cpp analysis/psd.cpp analysis/score.cpp
