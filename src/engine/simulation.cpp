@@ -46,6 +46,9 @@ void Simulation::set_hammer(const GuidedCylinder& hammer) {
 
 void Simulation::initialise() {
     const std::size_t n = m_particles.size();
+    // The lanes gather particle fields with signed 32-bit indices (3 per Vec3: gather_lanes).
+    if (n > std::size_t{INT32_MAX} / 3)
+        throw std::invalid_argument("Simulation: more than 715 million particles (the engine's index limit)");
     m_wall_history.assign(m_walls.size(), std::vector<ContactHistory>(n));
     m_wall_state.assign(m_walls.size(), std::vector<BoundaryContactState>(n));
     m_hammer_history.assign(m_hammer ? n : 0, ContactHistory{});
@@ -593,22 +596,29 @@ V3<Lanes> lanes3_from(Get get) {
     return r;
 }
 /// Lane l of the result is a[at[l]] (a particle field gathered through the batch's indices; AVX2 gathers
-/// where the build has them, 4 loads per field instead of 4 loads and 3 lane inserts).
+/// where the build has them, 4 loads per field instead of 4 loads and 3 lane inserts; their indices are
+/// signed 32-bit, 3 x the particle index for a Vec3 field: fine below 715 million particles).
+#if defined(__AVX2__)
+// The masked form with every lane on: GCC 12's plain _mm256_i32gather_pd warns of its own undefined source.
+inline Lanes gather4(const double* base, __m128i index) {
+    const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, all, 8);
+}
+#endif
 V3<Lanes> gather_lanes(const std::vector<Vec3>& a, const std::uint32_t* at) {
 #if defined(__AVX2__)
     static_assert(sizeof(Vec3) == 3 * sizeof(double) && batch_lanes == 4);
     const __m128i i = _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
     const __m128i i3 = _mm_add_epi32(_mm_add_epi32(i, i), i);  // index of x in the doubles
     const double* x = a.data()->data();
-    return {_mm256_i32gather_pd(x, i3, 8), _mm256_i32gather_pd(x + 1, i3, 8),
-            _mm256_i32gather_pd(x + 2, i3, 8)};
+    return {gather4(x, i3), gather4(x + 1, i3), gather4(x + 2, i3)};
 #else
     return lanes3_from([&](int l) -> const Vec3& { return a[at[l]]; });
 #endif
 }
 Lanes gather_lanes(const std::vector<double>& a, const std::uint32_t* at) {
 #if defined(__AVX2__)
-    return _mm256_i32gather_pd(a.data(), _mm_loadu_si128(reinterpret_cast<const __m128i*>(at)), 8);
+    return gather4(a.data(), _mm_loadu_si128(reinterpret_cast<const __m128i*>(at)));
 #else
     return lanes_from([&](int l) { return a[at[l]]; });
 #endif
@@ -650,8 +660,8 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
     const std::size_t n = touching_pairs(begin, end, touching);
     std::size_t q = 0;
     if constexpr (std::is_same_v<Law, HertzMindlin>) {
-        // Four at a time; the last few one at a time. Dissipation is added lane by lane in index order, as
-        // the one-at-a-time loop adds it.
+        // Four at a time, a short last batch padded (pair_batch). Dissipation is added lane by lane in index
+        // order, as the one-at-a-time loop (rolling resistance, or batches turned off) adds it.
         if (m_settings.batch_pairs && law.rolling == RollingModel::none)
             for (; q < n; q += batch_lanes)
                 pair_batch(law, touching + q, std::min<std::size_t>(batch_lanes, n - q), dt, dissipation,
@@ -745,8 +755,9 @@ template <class Law>
     if (kin.overlap > m_settings.max_overlap_ratio * std::min(ri, rj)) worst_pair = std::min(worst_pair, k);
 }
 
-// Touching pairs idx[0 .. batch_lanes-1] at once: the same kinematics and law as pair_kernel (without
-// rolling resistance), one pair per lane, so every result has the bits the scalar kernel gives it.
+// Touching pairs pairs[0 .. count-1] (count <= batch_lanes) at once: the same kinematics and law as
+// pair_kernel (without rolling resistance), one pair per lane, so every result has the bits the scalar
+// kernel gives it.
 [[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* pairs,
                                              std::size_t count, double dt, double& dissipation,
                                              std::size_t& worst_pair) {
@@ -995,7 +1006,8 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         ++failures;
     }
     const V3<T> zero{T{}, T{}, T{}};  // +0, as Contribution{}
-    store_records(m_bond_slot.data(), m_bond_a_slot.data() + k, sel(transmits, f, zero), sel(transmits, ti, zero));
+    store_records(m_bond_slot.data(), m_bond_a_slot.data() + k, sel(transmits, f, zero),
+                  sel(transmits, ti, zero));
     store_records(m_bond_slot.data(), m_bond_b_slot.data() + k, sel(transmits, -f, zero),
                   sel(transmits, tj, zero));
     return failures;
