@@ -220,6 +220,38 @@ TEST(ParallelBond, RigidMotionGivesNoBondForce) {
     EXPECT_NEAR(coarse.first / fine.first, 4.0, 0.3);
 }
 
+// One update in which the normal turns by a large angle (no spin, no relative motion): the in-plane history
+// must come out as the exact rotation R (Eigen's angle-axis about a x n) of the history, whatever the angle,
+// and reversed where the normal reverses. Reference: the minimal rotation taking a to n (models.md §1);
+// 1e-14 relative (a few roundings of unit-size terms).
+TEST(ParallelBond, HistoryFollowsALargeTurnOfTheNormalExactly) {
+    const ParallelBond law;
+    const BondParameters bp = reference_bond();
+    const Vec3 a = Vec3(1.0, 2.0, -0.5).normalized();
+    const Vec3 u = a.unitOrthogonal() * 2.5 + a.cross(a.unitOrthogonal()) * 0.7;  // in the plane normal to a
+    const Vec3 w = a.cross(u).normalized() * 0.003 - a.unitOrthogonal() * 0.001;
+    for (const double angle : {1e-6, 0.3, 1.0, 2.0, 3.0}) {
+        const Vec3 axis = a.cross(Vec3(0.3, -1.0, 0.2)).normalized();
+        const Eigen::Matrix3d rot = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+        BondState st;
+        st.normal = a;
+        st.shear_force = u;
+        st.bending_moment = w;
+        BondKinematics k;
+        k.normal = rot * a;
+        law.respond(k, bp, st, 1e-9);
+        EXPECT_LT((st.shear_force - rot * u).norm(), 1e-14 * u.norm()) << "angle " << angle;
+        EXPECT_LT((st.bending_moment - rot * w).norm(), 1e-14 * w.norm()) << "angle " << angle;
+    }
+    BondState st;
+    st.normal = a;
+    st.shear_force = u;
+    BondKinematics k;
+    k.normal = -a;
+    law.respond(k, bp, st, 1e-9);
+    EXPECT_LT((st.shear_force + u).norm(), 1e-14 * u.norm());
+}
+
 /// Relaxes `sim` with local damping until the tip displacement settles.
 void relax(Simulation& sim, std::size_t tip) {
     Vec3 last = sim.particles().position[sim.particles().index_of(tip)];
