@@ -509,7 +509,10 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
                 }
                 Vec3 fb = Vec3::Zero();
                 Vec3 tb = Vec3::Zero();
-                boundary_kernel(law, a, dt, fb, tb, diss, power);
+                // Most particles touch no wall now and touched none before: the kernel would add nothing and
+                // store the zeros already there (without a hammer: its test is not this cheap).
+                if (m_boundary_touching[a] || m_hammer || !clear_of_walls(a))
+                    boundary_kernel(law, a, dt, fb, tb, diss, power);
                 Vec3 f = Vec3::Zero();
                 Vec3 t = Vec3::Zero();
                 // The particle's records, in the order of the sum (see m_pair_slot).
@@ -810,6 +813,14 @@ template <class Law>
         dissipation += r.dissipation_power[l];
         if (m.overlap[l] > m_settings.max_overlap_ratio * std::min(ri[l], rj[l])) worst_pair = std::min(worst_pair, k);
     }
+}
+
+inline bool Simulation::clear_of_walls(std::size_t a) const {
+    const Vec3& x = m_particles.position[a];
+    const double r = m_particles.radius[a];
+    bool clear = true;
+    for (const PlaneWall& wall : m_walls) clear = clear && (x - wall.point).dot(wall.normal) - r >= 0.0;
+    return clear;
 }
 
 template <class Law>

@@ -261,6 +261,8 @@ private:
     /// pair_kernel; no rolling resistance).
     void pair_batch(const HertzMindlin& law, const std::uint32_t* pairs, std::size_t count, double dt,
                     double& dissipation, std::size_t& worst_pair);
+    /// True if particle a is clear of every wall: each gap, computed as boundary_kernel does, is >= 0.
+    bool clear_of_walls(std::size_t a) const;
     template <class Law>
     void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque, double& dissipation,
                          double& power);
