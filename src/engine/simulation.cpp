@@ -382,10 +382,10 @@ void Simulation::prepare_force_pass() {
     const std::size_t n = m_particles.size();
     const std::size_t np = m_neighbors.size();
     const std::size_t nb = m_bonds.size();
-    if (m_pair_list_build != m_neighbors.builds() || m_pair_j_slot.size() != np) {
+    if (m_pair_list_build != m_neighbors.builds() || m_pair_j_slot.size() != np || m_records_stale) {
         // A new list: entries belong to other pairs now. Every pair is evaluated once (active), and that
         // writes all its results (a pair apart is zeroed), so the arrays need no zeroing here.
-        layout_pair_slots();
+        layout_records();
         m_pair_overlap.resize(np);
         m_pair_normal_force.resize(np);
         m_pair_energy.resize(np);
@@ -402,22 +402,44 @@ void Simulation::prepare_force_pass() {
     prepare_splits();
 }
 
-void Simulation::layout_pair_slots() {
+void Simulation::layout_records() {
     const VerletList& nl = m_neighbors;
+    const BondStore& bs = m_bonds;
+    const std::size_t n = m_particles.size();
     const std::size_t np = nl.size();
-    m_pair_slot.resize(2 * np);
+    const std::size_t nb = bs.size();
+    const bool listed = nl.i_begin.size() == n + 1 && nl.j_begin.size() == n + 1;
+    const bool bonded = nb > 0 && bs.a_begin.size() == n + 1 && bs.b_begin.size() == n + 1;
+    // The slots are 32-bit (as the pairs' and bonds' indices are).
+    if (2 * (np + nb) > std::size_t{UINT32_MAX})
+        throw std::runtime_error("Simulation: more than 4.29e9 force records (two per listed pair and per bond)");
+    m_record_begin.resize(n + 1);
+    m_pair_i_base.resize(n);
     m_pair_j_slot.resize(np);
-    for (std::size_t a = 0; a + 1 < nl.j_begin.size(); ++a)
-        for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s)
-            m_pair_j_slot[nl.j_pairs[s]] = nl.i_begin[a] + s;
+    m_bond_a_slot.resize(nb);
+    m_bond_b_slot.resize(nb);
+    std::uint32_t at = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+        m_record_begin[a] = at;
+        if (listed) {
+            for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) m_pair_j_slot[nl.j_pairs[s]] = at++;
+            m_pair_i_base[a] = at - nl.i_begin[a];  // >= 0: every pair before i_begin[a] has a record before
+            at += nl.i_begin[a + 1] - nl.i_begin[a];
+        }
+        if (bonded) {
+            for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) m_bond_a_slot[bs.a_bonds[s]] = at++;
+            for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) m_bond_b_slot[bs.b_bonds[s]] = at++;
+        }
+    }
+    m_record_begin[n] = at;
+    m_records.assign(at, Contribution{});  // a broken bond's records stay zero
+    m_records_stale = false;
 }
 
 void Simulation::layout_bond_slots() {
     const BondStore& bs = m_bonds;
     const std::size_t nb = bs.size();
-    m_bond_slot.assign(2 * nb, Contribution{});  // a broken bond's records stay zero
-    m_bond_a_slot.resize(nb);
-    m_bond_b_slot.resize(nb);
+    m_records_stale = true;
     // The batches' parameters, four bonds to a group like BondStore::state_groups.
     const std::size_t groups = (nb + batch_lanes - 1) / batch_lanes;
     m_bond_parameter_groups.assign(groups, BondParameterLanes{});
@@ -432,13 +454,6 @@ void Simulation::layout_bond_slots() {
         g.tensile_strength[l] = q.tensile_strength;
         g.shear_strength[l] = q.shear_strength;
         if (q.damping_ratio > 0.0) m_bond_group_damped[k / batch_lanes] = 1;
-    }
-    if (nb == 0) return;
-    for (std::size_t a = 0; a + 1 < bs.a_begin.size(); ++a) {
-        for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s)
-            m_bond_a_slot[bs.a_bonds[s]] = bs.b_begin[a] + s;
-        for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s)
-            m_bond_b_slot[bs.b_bonds[s]] = bs.a_begin[a + 1] + s;
     }
 }
 
@@ -491,6 +506,7 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
         m_part_busy[part].force = omp_get_wtime() - start;
     }
 #pragma omp barrier
+    const Contribution* records = m_records.data();
     // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
     // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
     for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
@@ -515,18 +531,11 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
                     boundary_kernel(law, a, dt, fb, tb, diss, power);
                 Vec3 f = Vec3::Zero();
                 Vec3 t = Vec3::Zero();
-                // The particle's records, in the order of the sum (see m_pair_slot).
-                const std::size_t pair_end = std::size_t{nl.j_begin[a + 1]} + nl.i_begin[a + 1];
-                for (std::size_t s = std::size_t{nl.j_begin[a]} + nl.i_begin[a]; s < pair_end; ++s) {
-                    f += m_pair_slot[s].force;
-                    t += m_pair_slot[s].torque;
-                }
-                if (nb > 0) {
-                    const std::size_t bond_end = std::size_t{bs.a_begin[a + 1]} + bs.b_begin[a + 1];
-                    for (std::size_t s = std::size_t{bs.a_begin[a]} + bs.b_begin[a]; s < bond_end; ++s) {
-                        f += m_bond_slot[s].force;
-                        t += m_bond_slot[s].torque;
-                    }
+                // The particle's records, in the order of the sum (see m_records).
+                const Contribution* rec_end = records + m_record_begin[a + 1];
+                for (const Contribution* rec = records + m_record_begin[a]; rec < rec_end; ++rec) {
+                    f += rec->force;
+                    t += rec->torque;
                 }
                 f += fb;
                 t += tb;
@@ -684,8 +693,8 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
     std::uint8_t* active = m_pair_active.data();
     auto clear = [&](std::size_t k) {  // apart since its last evaluation: zero once, then it costs no stores
         nl.history[k] = ContactHistory{};
-        m_pair_slot[pair_i_slot(k, pair_i[k])] = Contribution{};
-        m_pair_slot[m_pair_j_slot[k]] = Contribution{};
+        m_records[pair_i_slot(k, pair_i[k])] = Contribution{};
+        m_records[m_pair_j_slot[k]] = Contribution{};
         m_pair_overlap[k] = 0.0;
         m_pair_normal_force[k] = 0.0;
         m_pair_energy[k] = 0.0;
@@ -802,8 +811,8 @@ template <class Law>
         i_slot[l] = static_cast<std::uint32_t>(pair_i_slot(idx[l], ia[l]));
         j_slot[l] = m_pair_j_slot[idx[l]];
     }
-    store_records(m_pair_slot.data(), i_slot, r.force, r.torque_i);
-    store_records(m_pair_slot.data(), j_slot, -r.force, r.torque_j);
+    store_records(m_records.data(), i_slot, r.force, r.torque_i);
+    store_records(m_records.data(), j_slot, -r.force, r.torque_j);
     for (int l = 0; l < static_cast<int>(count); ++l) {
         const std::size_t k = idx[l];
         nl.history[k].tangential = vec3_of(tangential, l);
@@ -1017,9 +1026,9 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         ++failures;
     }
     const V3<T> zero{T{}, T{}, T{}};  // +0, as Contribution{}
-    store_records(m_bond_slot.data(), m_bond_a_slot.data() + k, sel(transmits, f, zero),
+    store_records(m_records.data(), m_bond_a_slot.data() + k, sel(transmits, f, zero),
                   sel(transmits, ti, zero));
-    store_records(m_bond_slot.data(), m_bond_b_slot.data() + k, sel(transmits, -f, zero),
+    store_records(m_records.data(), m_bond_b_slot.data() + k, sel(transmits, -f, zero),
                   sel(transmits, tj, zero));
     return failures;
 }

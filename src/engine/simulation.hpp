@@ -179,7 +179,7 @@ public:
     const VerletList& neighbors() const { return m_neighbors; }
     const BondStore& bonds() const { return m_bonds; }
     /// Per-bond results of the last evaluation (zero for broken bonds).
-    Vec3 bond_force(std::size_t k) const { return m_bond_slot[m_bond_a_slot[k]].force; }
+    Vec3 bond_force(std::size_t k) const { return m_records[m_bond_a_slot[k]].force; }
     const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
     const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
     /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
@@ -192,7 +192,7 @@ public:
     const std::vector<double>& pair_overlap() const { return m_pair_overlap; }
     const std::vector<double>& pair_normal_force() const { return m_pair_normal_force; }
     /// Force on particle pair_i[k] from pair k (N).
-    Vec3 pair_force(std::size_t k) const { return m_pair_slot[pair_i_slot(k, m_neighbors.pair_i[k])].force; }
+    Vec3 pair_force(std::size_t k) const { return m_records[pair_i_slot(k, m_neighbors.pair_i[k])].force; }
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
     const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
     const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
@@ -295,43 +295,43 @@ private:
 
     // Results of pairs and bonds, kept where the per-particle sum reads them. A pair or bond writes one
     // record for each of its two particles: the force on that particle (the j- and b-ends' negated) and the
-    // torque on it. A particle's records lie together, in the order its sum adds them: pair records
-    // [i_begin[a] + j_begin[a], i_begin[a+1] + j_begin[a+1]) hold its j-side pairs ascending, then its i-side
-    // pairs (pair k's i-side record is j_begin[pair_i[k] + 1] + k); bond records
-    // [a_begin[a] + b_begin[a], a_begin[a+1] + b_begin[a+1]) its a-side bonds, then its b-side bonds. So the
-    // sum streams through memory instead of following indices, and adds the same values in the same order.
+    // torque on it. A particle's records lie together, [m_record_begin[a], m_record_begin[a+1]), in the
+    // order its sum adds them: its j-side pairs ascending, its i-side pairs, its a-side bonds, its b-side
+    // bonds. So the sum streams through one range of memory instead of following indices, and adds the
+    // same values in the same order.
     struct Contribution {
         Vec3 force = Vec3::Zero();   ///< on the particle (N)
         Vec3 torque = Vec3::Zero();  ///< on the particle (N m)
     };
-    std::vector<Contribution> m_pair_slot;     // two per pair, laid out for the list of m_pair_list_build
-    std::vector<std::uint32_t> m_pair_j_slot;  // per pair: where its j-side record is
-    std::vector<Contribution> m_bond_slot;     // two per bond
+    std::vector<Contribution> m_records;           // two per pair and two per bond (layout_records)
+    std::vector<std::uint32_t> m_record_begin;     // per particle, and the total at the end
+    std::vector<std::uint32_t> m_pair_i_base;      // per particle i: its i-side pair k's record is base + k
+    std::vector<std::uint32_t> m_pair_j_slot;      // per pair: where its j-side record is
     std::vector<std::uint32_t> m_bond_a_slot, m_bond_b_slot;  // per bond: where its two records are
+    bool m_records_stale = true;                   // the bonds changed since layout_records()
     struct BondParameterLanes {  // what a batch reads of bonds 4g .. 4g+3's parameters, one lane per bond
         F64x4 radius, normal_stiffness, shear_stiffness, tensile_strength, shear_strength;
     };
-    std::vector<BondParameterLanes> m_bond_parameter_groups;  // group g: bonds 4g .. 4g+3 (layout_bond_slots)
+    std::vector<BondParameterLanes> m_bond_parameter_groups;  // bonds 4g .. 4g+3 (layout_bond_slots)
     std::vector<std::uint8_t> m_bond_group_damped;            // 1 if a bond of group g is damped
-    /// Sizes the pair records for the current neighbour list and finds each pair's j-side record (the
-    /// records themselves are all written by the next force pass, every pair being active after a build).
-    void layout_pair_slots();
-    /// Zeroes the bond records, finds each bond's two (after BondStore::index()) and fills the batches'
-    /// parameter groups.
+    /// Lays out the records for the current neighbour list and bonds (after BondStore::index()), all zero:
+    /// the next force pass writes every pair's (each is active after a build) and every intact bond's.
+    void layout_records();
+    /// Fills the batches' parameter groups (after BondStore::index()); the records follow at the next pass.
     void layout_bond_slots();
-    std::size_t pair_i_slot(std::size_t k, std::uint32_t i) const { return m_neighbors.j_begin[i + 1] + k; }
+    std::size_t pair_i_slot(std::size_t k, std::uint32_t i) const { return m_pair_i_base[i] + k; }
     /// Pair k (i its i-end) or bond k acts with force f on its first particle, -f on its second.
     void store_pair(std::size_t k, std::uint32_t i, const Vec3& f, const Vec3& torque_i,
                     const Vec3& torque_j) {
-        m_pair_slot[pair_i_slot(k, i)] = {f, torque_i};
-        m_pair_slot[m_pair_j_slot[k]] = {-f, torque_j};
+        m_records[pair_i_slot(k, i)] = {f, torque_i};
+        m_records[m_pair_j_slot[k]] = {-f, torque_j};
     }
     /// Lane l of (f, t) to recs[slot[l]], for the four lanes of a batch.
     static void store_records(Contribution* recs, const std::uint32_t* slot, const V3<F64x4>& f,
                               const V3<F64x4>& t);
     void store_bond(std::size_t k, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
-        m_bond_slot[m_bond_a_slot[k]] = {f, torque_i};
-        m_bond_slot[m_bond_b_slot[k]] = {-f, torque_j};
+        m_records[m_bond_a_slot[k]] = {f, torque_i};
+        m_records[m_bond_b_slot[k]] = {-f, torque_j};
     }
     // 1 while pair k's results or history may be non-zero; a separated pair whose entry is 0 is skipped
     // (its zeros are already stored). Set for every pair after a neighbour-list build.

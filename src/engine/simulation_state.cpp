@@ -48,8 +48,8 @@ SimulationState Simulation::export_state() const {
     const auto pair_j = [&](std::size_t k) { return m_pair_j_slot[k]; };
     const auto bond_a = [&](std::size_t k) { return m_bond_a_slot[k]; };
     const auto bond_b = [&](std::size_t k) { return m_bond_b_slot[k]; };
-    split(m_pair_slot, m_pair_j_slot.size(), pair_i, pair_j, s.pair_force, s.pair_torque_i, s.pair_torque_j);
-    split(m_bond_slot, m_bond_a_slot.size(), bond_a, bond_b, s.bond_force, s.bond_torque_i, s.bond_torque_j);
+    split(m_records, m_pair_j_slot.size(), pair_i, pair_j, s.pair_force, s.pair_torque_i, s.pair_torque_j);
+    split(m_records, m_bond_a_slot.size(), bond_a, bond_b, s.bond_force, s.bond_torque_i, s.bond_torque_j);
     s.pair_overlap = m_pair_overlap;
     s.pair_normal_force = m_pair_normal_force;
     s.pair_energy = m_pair_energy;
@@ -114,7 +114,8 @@ void Simulation::import_state(SimulationState s) {
     m_hammer_acceleration = s.hammer_acceleration;
     m_velocity_end = std::move(s.velocity_end);
     m_angular_velocity_end = std::move(s.angular_velocity_end);
-    layout_pair_slots();
+    layout_bond_slots();
+    layout_records();
     for (std::size_t k = 0; k < np; ++k)
         store_pair(k, m_neighbors.pair_i[k], s.pair_force[k], s.pair_torque_i[k], s.pair_torque_j[k]);
     // Every pair is evaluated (and a separated one re-zeroed) at the next step, as after a list build: the
@@ -124,7 +125,6 @@ void Simulation::import_state(SimulationState s) {
     m_pair_overlap = std::move(s.pair_overlap);
     m_pair_normal_force = std::move(s.pair_normal_force);
     m_pair_energy = std::move(s.pair_energy);
-    layout_bond_slots();
     for (std::size_t k = 0; k < nb; ++k)
         store_bond(k, s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]);
     m_bond_sigma = std::move(s.bond_sigma);
