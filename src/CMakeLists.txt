@@ -78,7 +78,7 @@ endif()
 # The command-line front end as a library, so tests can run subcommands in-process.
 add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp
   cli/command_select_sizes.cpp cli/command_fit_ab.cpp cli/command_calibrate.cpp cli/option_parsing.cpp
-  cli/command_wall_press.cpp cli/timing_report.cpp)
+  cli/command_wall_press.cpp cli/timing_report.cpp cli/huge_pages.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)
