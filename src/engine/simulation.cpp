@@ -113,6 +113,11 @@ std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) 
 // cores), and a plain store would wait for it. Measured +1-5 % on 2 threads, none on 1 (docs/performance.md).
 constexpr std::size_t prefetch_ahead = 8;
 
+// The sum requests the records this far ahead of the one it adds: the hardware prefetchers stop at every
+// 4 KiB page of the stream. Measured +3.7 % bonded on 1 thread, +4.6 % on 2 (1.9 KiB ahead: +3 %; 4.7 KiB:
+// no better than 3; docs/performance.md).
+constexpr std::uintptr_t record_prefetch_bytes = 3072;
+
 double sum_in_order(const std::vector<double>& v) {
     double s = 0.0;
     for (double x : v) s += x;
@@ -534,6 +539,9 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
                 // The particle's records, in the order of the sum (see m_records).
                 const Contribution* rec_end = records + m_record_begin[a + 1];
                 for (const Contribution* rec = records + m_record_begin[a]; rec < rec_end; ++rec) {
+                    // An integer address: it may lie past the end (a prefetch never faults).
+                    __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(rec) +
+                                                                     record_prefetch_bytes));
                     f += rec->force;
                     t += rec->torque;
                 }
