@@ -388,8 +388,9 @@ void Simulation::prepare_force_pass() {
     const std::size_t np = m_neighbors.size();
     const std::size_t nb = m_bonds.size();
     if (m_pair_list_build != m_neighbors.builds() || m_pair_j_slot.size() != np || m_records_stale) {
-        // A new list: entries belong to other pairs now. Every pair is evaluated once (active), and that
-        // writes all its results (a pair apart is zeroed), so the arrays need no zeroing here.
+        // A new list (or new bonds): entries belong to other pairs now. The records are laid out again, all
+        // zero; every pair is evaluated once (active), which writes all its results (a pair apart is zeroed),
+        // so the other per-pair arrays need no zeroing here.
         layout_records();
         m_pair_overlap.resize(np);
         m_pair_normal_force.resize(np);
@@ -417,7 +418,8 @@ void Simulation::layout_records() {
     const bool bonded = nb > 0 && bs.a_begin.size() == n + 1 && bs.b_begin.size() == n + 1;
     // The slots are 32-bit (as the pairs' and bonds' indices are).
     if (2 * (np + nb) > std::size_t{UINT32_MAX})
-        throw std::runtime_error("Simulation: more than 4.29e9 force records (two per listed pair and per bond)");
+        throw std::runtime_error(
+            "Simulation: more than 4.29e9 force records (two per listed pair and per bond)");
     m_record_begin.resize(n + 1);
     m_pair_i_base.resize(n);
     m_pair_j_slot.resize(np);
@@ -427,13 +429,16 @@ void Simulation::layout_records() {
     for (std::size_t a = 0; a < n; ++a) {
         m_record_begin[a] = at;
         if (listed) {
-            for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s) m_pair_j_slot[nl.j_pairs[s]] = at++;
+            for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s)
+                m_pair_j_slot[nl.j_pairs[s]] = at++;
             m_pair_i_base[a] = at - nl.i_begin[a];  // >= 0: every pair before i_begin[a] has a record before
             at += nl.i_begin[a + 1] - nl.i_begin[a];
         }
         if (bonded) {
-            for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) m_bond_a_slot[bs.a_bonds[s]] = at++;
-            for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) m_bond_b_slot[bs.b_bonds[s]] = at++;
+            for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s)
+                m_bond_a_slot[bs.a_bonds[s]] = at++;
+            for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s)
+                m_bond_b_slot[bs.b_bonds[s]] = at++;
         }
     }
     m_record_begin[n] = at;
