@@ -113,6 +113,9 @@ std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) 
 // cores), and a plain store would wait for it. Measured +1-5 % on 2 threads, none on 1 (docs/performance.md).
 constexpr std::size_t prefetch_ahead = 8;
 
+// The bond loop requests the particle lines of the bonds this many ahead (two groups of four). Measured +0.7-1.4 %
+// bonded on 1 thread (16 ahead: no better; docs/performance.md).
+constexpr std::size_t bond_prefetch_ahead = 8;
 // The sum requests the records this far ahead of the one it adds: the hardware prefetchers stop at every
 // 4 KiB page of the stream. Measured +3.7 % bonded on 1 thread, +4.6 % on 2 (1.9 KiB ahead: +3 %; 4.7 KiB:
 // no better than 3; docs/performance.md).
@@ -502,6 +505,16 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             const std::size_t end = std::min(nb, (b + 1) * step_block);
             const int failures_before = my_failures;
             for (std::size_t k = b * step_block; k < end;) {
+                if (k % batch_lanes == 0 && k + bond_prefetch_ahead + batch_lanes <= nb) {
+                    // The b-ends' lines of a group ahead: the b-end of a bond stored by its lower end lies
+                    // anywhere near in space, not next in memory as the a-ends do.
+                    for (std::size_t l = 0; l < batch_lanes; ++l) {
+                        const std::uint32_t j = bs.index_b[k + bond_prefetch_ahead + l];
+                        __builtin_prefetch(&p.position[j]);
+                        __builtin_prefetch(&p.velocity[j]);
+                        __builtin_prefetch(&p.angular_velocity[j]);
+                    }
+                }
                 if (batch_bonds && k % batch_lanes == 0 && k + batch_lanes <= end && bond_batch_applies(k)) {
                     my_failures += bond_batch(k, dt);
                     k += batch_lanes;
