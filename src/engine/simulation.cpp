@@ -113,8 +113,8 @@ std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) 
 // cores), and a plain store would wait for it. Measured +1-5 % on 2 threads, none on 1 (docs/performance.md).
 constexpr std::size_t prefetch_ahead = 8;
 
-// The bond loop requests the particle lines of the bonds this many ahead (two groups of four). Measured +0.7-1.4 %
-// bonded on 1 thread (16 ahead: no better; docs/performance.md).
+// The bond loop requests the particle lines of the bonds this many ahead (two groups of four). Measured
+// +0.7-1.4 % bonded on 1 thread (16 ahead: no better; docs/performance.md).
 constexpr std::size_t bond_prefetch_ahead = 8;
 // The sum requests the records this far ahead of the one it adds: the hardware prefetchers stop at every
 // 4 KiB page of the stream. Measured +3.7 % bonded on 1 thread, +4.6 % on 2 (1.9 KiB ahead: +3 %; 4.7 KiB:
