@@ -423,8 +423,24 @@ void Simulation::layout_records() {
     if (2 * (np + nb) > std::size_t{UINT32_MAX})
         throw std::runtime_error(
             "Simulation: more than 4.29e9 force records (two per listed pair and per bond)");
+    constexpr std::uint32_t none = no_bond;
+    // The bond of each listed pair: the pairs of particle i are i_begin[i] .. i_begin[i+1]-1. A second bond
+    // between the same two particles has records of its own.
+    m_pair_bond.assign(np, none);
+    if (listed && bonded) {
+        auto find = [&](std::uint32_t i, std::uint32_t j) {
+            for (std::uint32_t q = nl.i_begin[i]; q < nl.i_begin[i + 1]; ++q)
+                if (nl.pair_j[q] == j) return q;
+            return none;
+        };
+        for (std::size_t k = 0; k < nb; ++k) {
+            std::uint32_t q = find(bs.index_a[k], bs.index_b[k]);
+            if (q == none) q = find(bs.index_b[k], bs.index_a[k]);
+            if (q != none && m_pair_bond[q] == none) m_pair_bond[q] = static_cast<std::uint32_t>(k);
+        }
+    }
     m_record_begin.resize(n + 1);
-    m_pair_i_base.resize(n);
+    m_pair_i_slot.resize(np);
     m_pair_j_slot.resize(np);
     m_bond_a_slot.resize(nb);
     m_bond_b_slot.resize(nb);
@@ -433,9 +449,9 @@ void Simulation::layout_records() {
         m_record_begin[a] = at;
         if (listed) {
             for (std::uint32_t s = nl.j_begin[a]; s < nl.j_begin[a + 1]; ++s)
-                m_pair_j_slot[nl.j_pairs[s]] = at++;
-            m_pair_i_base[a] = at - nl.i_begin[a];  // >= 0: every pair before i_begin[a] has a record before
-            at += nl.i_begin[a + 1] - nl.i_begin[a];
+                if (m_pair_bond[nl.j_pairs[s]] == none) m_pair_j_slot[nl.j_pairs[s]] = at++;
+            for (std::uint32_t q = nl.i_begin[a]; q < nl.i_begin[a + 1]; ++q)
+                if (m_pair_bond[q] == none) m_pair_i_slot[q] = at++;
         }
         if (bonded) {
             for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s)
@@ -445,6 +461,14 @@ void Simulation::layout_records() {
         }
     }
     m_record_begin[n] = at;
+    // A bonded pair's contact goes to its bond's records, end to end.
+    for (std::size_t q = 0; q < np; ++q) {
+        const std::uint32_t k = m_pair_bond[q];
+        if (k == none) continue;
+        const bool same = nl.pair_i[q] == bs.index_a[k];
+        m_pair_i_slot[q] = same ? m_bond_a_slot[k] : m_bond_b_slot[k];
+        m_pair_j_slot[q] = same ? m_bond_b_slot[k] : m_bond_a_slot[k];
+    }
     m_records.assign(at, Contribution{});  // a broken bond's records stay zero
     m_records_stale = false;
 }
@@ -491,15 +515,8 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     std::size_t my_worst = np;  // the first pair over the overlap limit, as a serial scan would find
     int my_failures = 0;
     int my_flags = 0;
-    // Pairs and bonds write disjoint results: no barrier between the two loops.
     for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
         const double start = omp_get_wtime();
-        for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
-            double diss = 0.0;
-            const std::size_t end = std::min(np, (b + 1) * step_block);
-            m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
-            m_pair_dissipation_blocks[b] = diss;
-        }
         for (std::size_t b = m_bond_split[part]; b < m_bond_split[part + 1]; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(nb, (b + 1) * step_block);
@@ -527,6 +544,18 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
             m_bond_block_failures[b] = static_cast<std::uint32_t>(my_failures - failures_before);
         }
         m_part_busy[part].force = omp_get_wtime() - start;
+    }
+    // A bonded pair adds its contact to the force its bond wrote (see m_records): all bonds first.
+#pragma omp barrier
+    for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
+        const double start = omp_get_wtime();
+        for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
+            double diss = 0.0;
+            const std::size_t end = std::min(np, (b + 1) * step_block);
+            m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
+            m_pair_dissipation_blocks[b] = diss;
+        }
+        m_part_busy[part].force += omp_get_wtime() - start;
     }
 #pragma omp barrier
     const Contribution* records = m_records.data();
@@ -689,6 +718,39 @@ void Simulation::store_records(Contribution* recs, const std::uint32_t* slot, co
     }
 }
 
+// add_pair_record for the four lanes of a batch: the same transpose as store_records, then per lane the
+// old record, the sum and the choice between them as whole-record selects (no branch per lane).
+void Simulation::add_pair_records(Contribution* recs, const std::uint32_t* slot, const Mask4& bonded,
+                                  std::size_t count, const V3<Lanes>& f, const V3<Lanes>& t) {
+    using Mask2 = std::int64_t __attribute__((vector_size(16)));
+    const Lanes a0 = __builtin_shufflevector(f.x, f.y, 0, 4, 2, 6);
+    const Lanes a1 = __builtin_shufflevector(f.x, f.y, 1, 5, 3, 7);
+    const Lanes a2 = __builtin_shufflevector(f.z, t.x, 0, 4, 2, 6);
+    const Lanes a3 = __builtin_shufflevector(f.z, t.x, 1, 5, 3, 7);
+    const Lanes head[batch_lanes] = {__builtin_shufflevector(a0, a2, 0, 1, 4, 5),
+                                     __builtin_shufflevector(a1, a3, 0, 1, 4, 5),
+                                     __builtin_shufflevector(a0, a2, 2, 3, 6, 7),
+                                     __builtin_shufflevector(a1, a3, 2, 3, 6, 7)};
+    const Lanes b0 = __builtin_shufflevector(t.y, t.z, 0, 4, 2, 6);
+    const Lanes b1 = __builtin_shufflevector(t.y, t.z, 1, 5, 3, 7);
+    const F64x2 tail[batch_lanes] = {
+        __builtin_shufflevector(b0, b0, 0, 1), __builtin_shufflevector(b1, b1, 0, 1),
+        __builtin_shufflevector(b0, b0, 2, 3), __builtin_shufflevector(b1, b1, 2, 3)};
+    for (std::size_t l = 0; l < count; ++l) {
+        char* r = reinterpret_cast<char*>(recs + slot[l]);
+        Lanes old_head;
+        F64x2 old_tail;
+        std::memcpy(&old_head, r, sizeof(Lanes));
+        std::memcpy(&old_tail, r + sizeof(Lanes), sizeof(F64x2));
+        const Mask4 b4 = Mask4{} + bonded[l];
+        const Mask2 b2 = Mask2{} + bonded[l];
+        const Lanes new_head = b4 ? old_head + head[l] : head[l];
+        const F64x2 new_tail = b2 ? old_tail + tail[l] : tail[l];
+        std::memcpy(r, &new_head, sizeof(Lanes));
+        std::memcpy(r + sizeof(Lanes), &new_tail, sizeof(F64x2));
+    }
+}
+
 template <class Law>
 inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std::size_t end, double dt,
                                           double& dissipation, std::size_t& worst_pair) {
@@ -719,8 +781,10 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
     std::uint8_t* active = m_pair_active.data();
     auto clear = [&](std::size_t k) {  // apart since its last evaluation: zero once, then it costs no stores
         nl.history[k] = ContactHistory{};
-        m_records[pair_i_slot(k, pair_i[k])] = Contribution{};
-        m_records[m_pair_j_slot[k]] = Contribution{};
+        if (m_pair_bond[k] == no_bond) {  // a bonded pair's records hold its bond's force
+            m_records[m_pair_i_slot[k]] = Contribution{};
+            m_records[m_pair_j_slot[k]] = Contribution{};
+        }
         m_pair_overlap[k] = 0.0;
         m_pair_normal_force[k] = 0.0;
         m_pair_energy[k] = 0.0;
@@ -785,7 +849,8 @@ template <class Law>
         kin.rolling_inertia = ii * ij / (ii + ij);
     }
     const ContactResponse r = law.respond(kin, m_materials.pair(p.material[i], p.material[j]), nl.history[k], dt);
-    store_pair(k, i, r.force, r.torque_i, r.torque_j);
+    if (m_pair_bond[k] == no_bond) store_pair(k, r.force, r.torque_i, r.torque_j);
+    else add_pair(k, r.force, r.torque_i, r.torque_j);
     m_pair_overlap[k] = kin.overlap;
     m_pair_normal_force[k] = r.normal_force;
     m_pair_energy[k] = r.elastic_energy;
@@ -833,12 +898,20 @@ template <class Law>
     }
     const HertzResult<T> r = hertz_mindlin_sliding(m, c, tangential, dt, law.clip_attractive);
     std::uint32_t i_slot[batch_lanes], j_slot[batch_lanes];
+    Mask4 bonded;
     for (int l = 0; l < batch_lanes; ++l) {
-        i_slot[l] = static_cast<std::uint32_t>(pair_i_slot(idx[l], ia[l]));
+        i_slot[l] = m_pair_i_slot[idx[l]];
         j_slot[l] = m_pair_j_slot[idx[l]];
+        bonded[l] = m_pair_bond[idx[l]] != no_bond ? -1 : 0;
     }
-    store_records(m_records.data(), i_slot, r.force, r.torque_i);
-    store_records(m_records.data(), j_slot, -r.force, r.torque_j);
+    if (!(bonded[0] | bonded[1] | bonded[2] | bonded[3])) {  // always so without bonds
+        store_records(m_records.data(), i_slot, r.force, r.torque_i);
+        store_records(m_records.data(), j_slot, -r.force, r.torque_j);
+    } else {
+        // Only the first `count` lanes: a spare lane repeats the last pair and would add its contact twice.
+        add_pair_records(m_records.data(), i_slot, bonded, count, r.force, r.torque_i);
+        add_pair_records(m_records.data(), j_slot, bonded, count, -r.force, r.torque_j);
+    }
     for (int l = 0; l < static_cast<int>(count); ++l) {
         const std::size_t k = idx[l];
         nl.history[k].tangential = vec3_of(tangential, l);
@@ -960,7 +1033,11 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     BondStore& bs = m_bonds;
     const ParticleStore& p = m_particles;
     m_bond_failed[k] = BondFailure::none;
-    if (!bs.intact[k]) return false;  // results were zeroed when it broke
+    if (!bs.intact[k]) {
+        // Zero again, as a batch stores its broken lanes: the bond's pair may have added a contact.
+        store_bond(k, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
+        return false;
+    }
     const std::uint32_t i = bs.index_a[k];
     const std::uint32_t j = bs.index_b[k];
     const BondParameters& params = bs.params[k];
@@ -990,9 +1067,16 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     m_bond_sigma[k] = r.tensile_stress;
     m_bond_tau[k] = r.shear_stress;
     m_bond_failed[k] = r.failure;
-    store_bond(k, r.force, r.torque_i, r.torque_j);
+    store_bond(k, r.force, r.torque_i, r.torque_j);  // zero if it fails now
     dissipation += r.dissipation_power;
     return r.failure != BondFailure::none;
+}
+
+Vec3 Simulation::bond_force(std::size_t k) const {
+    // The kernels' F_n n + F_t (the state's normal is the one they used).
+    if (!m_bonds.intact[k]) return Vec3::Zero();
+    const BondState s = m_bonds.state(k);
+    return s.normal_force * s.normal + s.shear_force;
 }
 
 bool Simulation::bond_batch_applies(std::size_t k) const {

@@ -178,8 +178,9 @@ public:
     const std::optional<GuidedCylinder>& hammer() const { return m_hammer; }
     const VerletList& neighbors() const { return m_neighbors; }
     const BondStore& bonds() const { return m_bonds; }
-    /// Per-bond results of the last evaluation (zero for broken bonds).
-    Vec3 bond_force(std::size_t k) const { return m_records[m_bond_a_slot[k]].force; }
+    /// Elastic force of bond k on its first particle at the last evaluation, F_n n + F_t from its state
+    /// (zero for a broken bond; a damped bond's viscous term is not included).
+    Vec3 bond_force(std::size_t k) const;
     const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
     const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
     /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
@@ -191,8 +192,9 @@ public:
     /// Per-pair results of the last force evaluation, indexed like neighbors().
     const std::vector<double>& pair_overlap() const { return m_pair_overlap; }
     const std::vector<double>& pair_normal_force() const { return m_pair_normal_force; }
-    /// Force on particle pair_i[k] from pair k (N).
-    Vec3 pair_force(std::size_t k) const { return m_records[pair_i_slot(k, m_neighbors.pair_i[k])].force; }
+    /// Force on particle pair_i[k] from pair k (N); for a pair joined by a bond, the bond's force is included
+    /// (its contact and bond share one record, see m_records).
+    Vec3 pair_force(std::size_t k) const { return m_records[m_pair_i_slot[k]].force; }
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
     const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
     const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
@@ -295,19 +297,23 @@ private:
 
     // Results of pairs and bonds, kept where the per-particle sum reads them. A pair or bond writes one
     // record for each of its two particles: the force on that particle (the j- and b-ends' negated) and the
-    // torque on it. A particle's records lie together, [m_record_begin[a], m_record_begin[a+1]), in the
-    // order its sum adds them: its j-side pairs ascending, its i-side pairs, its a-side bonds, its b-side
-    // bonds. So the sum streams through one range of memory instead of following indices, and adds the
-    // same values in the same order.
+    // torque on it. A pair joined by a bond has no records of its own: the bonds are evaluated first, and
+    // such a pair, while its spheres touch, adds its contact to its bond's records (bond + contact, in that
+    // order). Whether a bonded pair is in the neighbour list does not change a sum: apart, it adds nothing,
+    // whatever the skin. A particle's records lie together, [m_record_begin[a], m_record_begin[a+1]), in
+    // the order its sum adds them: its unbonded j-side pairs ascending, its unbonded i-side pairs, its
+    // a-side bonds, its b-side bonds. So the sum streams through one range of memory instead of following
+    // indices.
     struct Contribution {
         Vec3 force = Vec3::Zero();   ///< on the particle (N)
         Vec3 torque = Vec3::Zero();  ///< on the particle (N m)
     };
-    std::vector<Contribution> m_records;           // two per pair and two per bond (layout_records)
+    std::vector<Contribution> m_records;           // two per unbonded pair and two per bond (layout_records)
     std::vector<std::uint32_t> m_record_begin;     // per particle, and the total at the end
-    std::vector<std::uint32_t> m_pair_i_base;      // per particle i: its i-side pair k's record is base + k
-    std::vector<std::uint32_t> m_pair_j_slot;      // per pair: where its j-side record is
+    std::vector<std::uint32_t> m_pair_i_slot, m_pair_j_slot;  // per pair: where its two records are
     std::vector<std::uint32_t> m_bond_a_slot, m_bond_b_slot;  // per bond: where its two records are
+    static constexpr std::uint32_t no_bond = UINT32_MAX;
+    std::vector<std::uint32_t> m_pair_bond;        // per pair: the bond whose records it shares, or no_bond
     bool m_records_stale = true;                   // the bonds changed since layout_records()
     struct BondParameterLanes {  // what a batch reads of bonds 4g .. 4g+3's parameters, one lane per bond
         F64x4 radius, normal_stiffness, shear_stiffness, tensile_strength, shear_strength;
@@ -319,20 +325,29 @@ private:
     void layout_records();
     /// Fills the batches' parameter groups (after BondStore::index()); the records follow at the next pass.
     void layout_bond_slots();
-    std::size_t pair_i_slot(std::size_t k, std::uint32_t i) const { return m_pair_i_base[i] + k; }
-    /// Pair k (i its i-end) or bond k acts with force f on its first particle, -f on its second.
-    void store_pair(std::size_t k, std::uint32_t i, const Vec3& f, const Vec3& torque_i,
-                    const Vec3& torque_j) {
-        m_records[pair_i_slot(k, i)] = {f, torque_i};
+    /// Pair k or bond k acts with force f on its first particle, -f on its second.
+    void store_pair(std::size_t k, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
+        m_records[m_pair_i_slot[k]] = {f, torque_i};
         m_records[m_pair_j_slot[k]] = {-f, torque_j};
     }
-    /// Lane l of (f, t) to recs[slot[l]], for the four lanes of a batch.
-    static void store_records(Contribution* recs, const std::uint32_t* slot, const V3<F64x4>& f,
-                              const V3<F64x4>& t);
     void store_bond(std::size_t k, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
         m_records[m_bond_a_slot[k]] = {f, torque_i};
         m_records[m_bond_b_slot[k]] = {-f, torque_j};
     }
+    /// Lane l of (f, t) to recs[slot[l]], for the four lanes of a batch.
+    static void store_records(Contribution* recs, const std::uint32_t* slot, const V3<F64x4>& f,
+                              const V3<F64x4>& t);
+    /// Bonded pair k adds its contact to its bond's records (which the bond pass wrote in this pass).
+    void add_pair(std::size_t k, const Vec3& f, const Vec3& torque_i, const Vec3& torque_j) {
+        Contribution& ri = m_records[m_pair_i_slot[k]];
+        Contribution& rj = m_records[m_pair_j_slot[k]];
+        ri = {ri.force + f, ri.torque + torque_i};
+        rj = {rj.force + (-f), rj.torque + torque_j};
+    }
+    /// Lanes 0 .. count-1 of a pair batch to recs[slot[l]]: stored (store_records' bits), or added to the
+    /// record (add_pair's bits) where `bonded`.
+    static void add_pair_records(Contribution* recs, const std::uint32_t* slot, const Mask4& bonded,
+                                 std::size_t count, const V3<F64x4>& f, const V3<F64x4>& t);
     // 1 while pair k's results or history may be non-zero; a separated pair whose entry is 0 is skipped
     // (its zeros are already stored). Set for every pair after a neighbour-list build.
     std::vector<std::uint8_t> m_pair_active;

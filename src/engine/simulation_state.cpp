@@ -44,7 +44,8 @@ SimulationState Simulation::export_state() const {
             torque_j[k] = records[second(k)].torque;
         }
     };
-    const auto pair_i = [&](std::size_t k) { return pair_i_slot(k, m_neighbors.pair_i[k]); };
+    // A pair joined by a bond shares the bond's records (contact + bond): both read the same.
+    const auto pair_i = [&](std::size_t k) { return m_pair_i_slot[k]; };
     const auto pair_j = [&](std::size_t k) { return m_pair_j_slot[k]; };
     const auto bond_a = [&](std::size_t k) { return m_bond_a_slot[k]; };
     const auto bond_b = [&](std::size_t k) { return m_bond_b_slot[k]; };
@@ -117,7 +118,7 @@ void Simulation::import_state(SimulationState s) {
     layout_bond_slots();
     layout_records();
     for (std::size_t k = 0; k < np; ++k)
-        store_pair(k, m_neighbors.pair_i[k], s.pair_force[k], s.pair_torque_i[k], s.pair_torque_j[k]);
+        store_pair(k, s.pair_force[k], s.pair_torque_i[k], s.pair_torque_j[k]);
     // Every pair is evaluated (and a separated one re-zeroed) at the next step, as after a list build: the
     // same bits as the uninterrupted run, whose inactive pairs hold zeros and zero histories.
     m_pair_active.assign(np, 1);

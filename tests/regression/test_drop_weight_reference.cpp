@@ -10,6 +10,10 @@
 //   retained % per sieve class:  3 percentage points
 //   delivered and dissipated energy, bond energy released: 5 % of the input energy
 //
+// A change of the arithmetic itself (the order of a sum) sends the breakage down another path that these
+// tolerances do not cover: summing a bonded pair's bond and contact as one record moved the 1.00 kWh/t
+// test's largest fragment from 20.1 to 16.5 mm (one fragment split in two) and regenerated the reference.
+//
 // Regenerate (after an intended change, say why in the commit):
 //   OREBREAK_REGENERATE=1 build/release/tests/test_drop_weight_reference
 // or tools/regenerate_references.sh.
