@@ -121,6 +121,10 @@ constexpr std::size_t bond_prefetch_ahead = 8;
 // no better than 3; docs/performance.md).
 constexpr std::uintptr_t record_prefetch_bytes = 3072;
 
+// The pair batches request the records of the next batch's pairs (this many ahead): +1.5 % bonded on 1
+// thread; two batches ahead, none (docs/performance.md).
+constexpr std::size_t record_ahead_pairs = 4;
+
 double sum_in_order(const std::vector<double>& v) {
     double s = 0.0;
     for (double x : v) s += x;
@@ -763,9 +767,21 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
         // Four at a time, a short last batch padded (pair_batch). Dissipation is added lane by lane in index
         // order, as the one-at-a-time loop (rolling resistance, or batches turned off) adds it.
         if (m_settings.batch_pairs && law.rolling == RollingModel::none)
-            for (; q < n; q += batch_lanes)
+            for (; q < n; q += batch_lanes) {
+                // The records the next batch adds to: a bonded pair's were written by the bond pass, long
+                // enough ago to have left the near caches.
+                const std::size_t ahead_end = std::min(n, q + record_ahead_pairs + batch_lanes);
+                for (std::size_t l = q + record_ahead_pairs; l < ahead_end; ++l) {
+                    const char* ri = reinterpret_cast<const char*>(m_records.data() + m_pair_i_slot[touching[l]]);
+                    const char* rj = reinterpret_cast<const char*>(m_records.data() + m_pair_j_slot[touching[l]]);
+                    __builtin_prefetch(ri, 1);
+                    __builtin_prefetch(ri + sizeof(Contribution) - 1, 1);
+                    __builtin_prefetch(rj, 1);
+                    __builtin_prefetch(rj + sizeof(Contribution) - 1, 1);
+                }
                 pair_batch(law, touching + q, std::min<std::size_t>(batch_lanes, n - q), dt, dissipation,
                            worst_pair);
+            }
     }
     for (; q < n; ++q) pair_kernel(law, touching[q], dt, dissipation, worst_pair);
     return n;
