@@ -47,6 +47,30 @@ endif()
 # different optimisation levels agree bit for bit.
 add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 
+# Profile-guided optimisation, GCC only (tools/build_release.sh does both stages): OREBREAK_PGO_GENERATE=<dir>
+# builds an instrumented orebreak that writes its profile to <dir> when it runs; OREBREAK_PGO_USE=<dir>
+# optimises with that profile (code never run in the training is optimised as without one). The profile
+# moves and specialises code, never a floating-point operation: the results keep every bit. The profile's
+# file names are kept relative to the build directory, so another build directory can use it.
+set(OREBREAK_PGO_GENERATE "" CACHE PATH "Build instrumented for profile-guided optimisation, profile to this directory")
+set(OREBREAK_PGO_USE "" CACHE PATH "Optimise with the profile in this directory (profile-guided optimisation)")
+if(OREBREAK_PGO_GENERATE OR OREBREAK_PGO_USE)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    message(FATAL_ERROR "OREBREAK_PGO_GENERATE / OREBREAK_PGO_USE need GCC (its profile format)")
+  endif()
+  if(OREBREAK_PGO_GENERATE AND OREBREAK_PGO_USE)
+    message(FATAL_ERROR "set one of OREBREAK_PGO_GENERATE and OREBREAK_PGO_USE, not both")
+  endif()
+endif()
+if(OREBREAK_PGO_GENERATE)
+  add_compile_options(-fprofile-generate=${OREBREAK_PGO_GENERATE} -fprofile-update=prefer-atomic
+                      -fprofile-prefix-path=${CMAKE_BINARY_DIR})
+  add_link_options(-fprofile-generate=${OREBREAK_PGO_GENERATE})
+elseif(OREBREAK_PGO_USE)
+  add_compile_options(-fprofile-use=${OREBREAK_PGO_USE} -fprofile-partial-training -Wno-missing-profile
+                      -fprofile-prefix-path=${CMAKE_BINARY_DIR})
+endif()
+
 # The `asan` preset: every finding is fatal (-fno-sanitize-recover), so a test that trips one fails.
 if(OREBREAK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

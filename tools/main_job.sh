@@ -6,6 +6,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
-cmake --preset release >/dev/null
-cmake --build --preset release -j "$(nproc)" --target orebreak
+bash tools/build_release.sh --target orebreak  # the release preset with profile-guided optimisation
 ./build/release/src/orebreak run examples/drop_weight/paper_dwt.toml --out out/paper_dwt --overwrite "$@"

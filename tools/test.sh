@@ -7,8 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
-cmake --preset release >/dev/null
-cmake --build --preset release -j "$(nproc)"
+bash tools/build_release.sh  # the release preset with profile-guided optimisation
 mkdir -p build
 ctest --preset release -j "$(nproc)" --label-exclude validation "$@" | tee build/test_release.log
 if [ "${OREBREAK_SANITIZERS:-1}" = "0" ]; then exit 0; fi
