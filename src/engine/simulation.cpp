@@ -563,8 +563,9 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     }
 #pragma omp barrier
     const Contribution* records = m_records.data();
-    // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side pairs
-    // ascending, i-side pairs, a-side bonds, b-side bonds, boundaries, gravity), then the half kick.
+    // Per particle: boundary contacts, then the fixed-order sum of everything acting on it (j-side unbonded
+    // pairs ascending, i-side unbonded pairs, a-side bonds, b-side bonds (each with its pair's contact),
+    // boundaries, gravity), then the half kick.
     for (std::size_t part = static_cast<std::size_t>(t0); part < parts; part += static_cast<std::size_t>(nt)) {
         const double start = omp_get_wtime();
         for (std::size_t b = part_blocks[part]; b < part_blocks[part + 1]; ++b) {

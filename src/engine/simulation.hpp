@@ -5,9 +5,10 @@
 //   1. one pass per particle: half kick, drift, end-of-step velocity estimate, neighbour displacement test;
 //      walls and hammer move
 //   2. neighbours     rebuild the Verlet list if some particle moved more than skin/2
-//   3. forces         one parallel region: particle pairs and bonds (one result slot each), then per
-//                     particle walls and hammer, the fixed-order sum onto the particle, gravity, and the
-//                     second half kick with the NaN/Inf and domain checks; bond breaks in bond order
+//   3. forces         one parallel region: bonds, then particle pairs (a bonded pair adds its contact to
+//                     its bond's result slots, see m_records), then per particle walls and hammer, the
+//                     fixed-order sum onto the particle, gravity, and the second half kick with the
+//                     NaN/Inf and domain checks; bond breaks in bond order
 //   4. ledger         dissipation and boundary work from fixed-block sums; flagged checks -> NumericalError
 //
 // No global state: thread count, laws and tolerances are settings of this object.
@@ -141,7 +142,8 @@ struct SimulationState {
     double hammer_axial_force = 0.0;
     double hammer_acceleration = 0.0;  ///< the hammer's half kick at the next step uses it
     std::vector<Vec3> velocity_end, angular_velocity_end;
-    // The last evaluation's per-pair (neighbour-list order) and per-bond results.
+    // The last evaluation's per-pair (neighbour-list order) and per-bond results. A bonded pair and its bond
+    // share one result (bond + contact, see Simulation::m_records): both entries hold it.
     std::vector<Vec3> pair_force, pair_torque_i, pair_torque_j;
     std::vector<double> pair_overlap, pair_normal_force, pair_energy;
     std::vector<Vec3> bond_force, bond_torque_i, bond_torque_j;
@@ -235,8 +237,8 @@ private:
     void prepare_force_pass();
     /// Keeps a finished force pass's totals for finish_forces() and the step's checks.
     void store_pass_totals(const PassTotals& totals);
-    /// The force pass as run by each thread of a team (an OpenMP parallel region already started): pairs and
-    /// bonds, a barrier, then the per-particle sums; the team's totals are combined into `totals`.
+    /// The force pass as run by each thread of a team (an OpenMP parallel region already started): bonds, a
+    /// barrier, pairs, a barrier, then the per-particle sums; the team's totals are combined into `totals`.
     template <class Law>
     void force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals);
     /// One thread's share of the step's first pass (half kick, drift, end-of-step velocity estimate,
