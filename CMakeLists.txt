@@ -67,8 +67,10 @@ if(OREBREAK_PGO_GENERATE)
                       -fprofile-prefix-path=${CMAKE_BINARY_DIR})
   add_link_options(-fprofile-generate=${OREBREAK_PGO_GENERATE})
 elseif(OREBREAK_PGO_USE)
+  # A source edited since the training keeps building (GCC would stop at the mismatch): its changed
+  # functions are optimised without the profile until tools/build_release.sh trains again.
   add_compile_options(-fprofile-use=${OREBREAK_PGO_USE} -fprofile-partial-training -Wno-missing-profile
-                      -fprofile-prefix-path=${CMAKE_BINARY_DIR})
+                      -Wno-coverage-mismatch -fprofile-prefix-path=${CMAKE_BINARY_DIR})
 endif()
 
 # The `asan` preset: every finding is fatal (-fno-sanitize-recover), so a test that trips one fails.

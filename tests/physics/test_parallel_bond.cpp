@@ -446,6 +446,50 @@ TEST(ParallelBond, UndampedEnergyHasNoDrift) {
     EXPECT_LT(late - early, 1e-6 + 0.1 * early);
 }
 
+// A bonded pair whose spheres also touch (the additive policy) feels the bond and the Hertz contact, which
+// share one record (engine/simulation.hpp, m_records). Two spheres 0.2 R apart, bonded, the second driven
+// at 1 m/s into the first until they overlap by 0.1 R. Reference: the bond's force from its state
+// (bond_force) plus the contact's normal force (pair_normal_force; head-on, no damping, no friction),
+// to 1e-12 of the force. And the same bits with a skin smaller than the gap (the pair unlisted at first,
+// its bond then with records of its own) as with a skin that lists it from the start.
+TEST(ParallelBond, BondedPairInContactFeelsBondPlusContactWhateverTheSkin) {
+    auto pressed_pair = [](double skin) {
+        constexpr std::uint8_t held = dof_lock_translation | dof_lock_rotation;
+        ParticleStore p;
+        p.add({.position = Vec3(0, 0, 0), .radius = R, .density = RHO, .dof_lock = held});
+        p.add({.position = Vec3(L + 0.2 * R, 0, 0), .velocity = Vec3(-1.0, 0, 0), .radius = R, .density = RHO,
+               .dof_lock = held});
+        BondStore b;
+        b.add(0, 1, reference_bond());
+        SimulationSettings s;
+        s.dt = 1e-8;
+        s.neighbor.skin = skin;
+        s.bonded_contact = BondedContact::additive;
+        Simulation sim(p, materials(), s);
+        sim.set_bonds(b);
+        sim.refresh_forces();
+        return sim;
+    };
+    Simulation narrow = pressed_pair(0.05 * R);
+    Simulation wide = pressed_pair(1.0 * R);
+    EXPECT_EQ(narrow.neighbors().size(), 0u);  // the bonded pair is not listed at first
+    EXPECT_EQ(wide.neighbors().size(), 1u);
+    auto force_on_first = [](const Simulation& sim) { return sim.particles().force[sim.particles().index_of(0)]; };
+    for (int k = 0; k < 30; ++k) {  // 0.3 R of travel: the last 0.1 R in contact
+        narrow.run_steps(1000);
+        wide.run_steps(1000);
+        ASSERT_EQ(force_on_first(narrow), force_on_first(wide)) << "after " << (k + 1) * 1000 << " steps";
+    }
+    ASSERT_EQ(wide.neighbors().size(), 1u);
+    const double contact = wide.pair_normal_force()[0];
+    const Vec3 bond = wide.bond_force(0);
+    const Vec3 f = force_on_first(wide);
+    EXPECT_GT(contact, 0.01 * bond.norm());  // both matter
+    EXPECT_LT(bond.x(), 0.0);                 // compressed: pushes the first sphere away (-x)
+    EXPECT_LT((f - (bond + Vec3(-contact, 0, 0))).norm(), 1e-12 * f.norm()) << f.transpose();
+    EXPECT_EQ(wide.pair_force(0).norm(), f.norm());  // the pair's entry is the shared record
+}
+
 // Time-step guard (§2.5, DT-1): the two-body axial mode is unstable for w dt > 2. The stable step is
 // below 2/w; a requested step above it is refused; forced at w dt = 2.1 the run blows up and stops.
 TEST(ParallelBond, StepAboveStableIsRefusedAndBlowUpDetected) {
