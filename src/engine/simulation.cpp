@@ -698,61 +698,59 @@ Lanes gather_lanes(const std::vector<double>& a, const std::uint32_t* at) {
 
 }  // namespace
 
-// Lane l's force and torque as one Contribution each, written to recs[slot[l]]: a 4 x 4 transpose of
-// (f_x, f_y, f_z, t_x) and a 2 x 4 one of (t_y, t_z), then whole-record stores (the values are only moved).
-void Simulation::store_records(Contribution* recs, const std::uint32_t* slot, const V3<Lanes>& f,
-                               const V3<Lanes>& t) {
-    static_assert(sizeof(Contribution) == 6 * sizeof(double) && batch_lanes == 4);
+namespace {
+
+// Lane l's force and torque as one Contribution: a 4 x 4 transpose of (f_x, f_y, f_z, t_x) to head[l] and
+// a 2 x 4 one of (t_y, t_z) to tail[l] (the values are only moved).
+struct RecordLanes {
+    Lanes head[batch_lanes];
+    F64x2 tail[batch_lanes];
+};
+inline RecordLanes record_lanes(const V3<Lanes>& f, const V3<Lanes>& t) {
     const Lanes a0 = __builtin_shufflevector(f.x, f.y, 0, 4, 2, 6);  // fx0 fy0 fx2 fy2
     const Lanes a1 = __builtin_shufflevector(f.x, f.y, 1, 5, 3, 7);
     const Lanes a2 = __builtin_shufflevector(f.z, t.x, 0, 4, 2, 6);  // fz0 tx0 fz2 tx2
     const Lanes a3 = __builtin_shufflevector(f.z, t.x, 1, 5, 3, 7);
-    const Lanes head[batch_lanes] = {__builtin_shufflevector(a0, a2, 0, 1, 4, 5),
-                                     __builtin_shufflevector(a1, a3, 0, 1, 4, 5),
-                                     __builtin_shufflevector(a0, a2, 2, 3, 6, 7),
-                                     __builtin_shufflevector(a1, a3, 2, 3, 6, 7)};
     const Lanes b0 = __builtin_shufflevector(t.y, t.z, 0, 4, 2, 6);  // ty0 tz0 ty2 tz2
     const Lanes b1 = __builtin_shufflevector(t.y, t.z, 1, 5, 3, 7);
-    const F64x2 tail[batch_lanes] = {
-        __builtin_shufflevector(b0, b0, 0, 1), __builtin_shufflevector(b1, b1, 0, 1),
-        __builtin_shufflevector(b0, b0, 2, 3), __builtin_shufflevector(b1, b1, 2, 3)};
+    return {{__builtin_shufflevector(a0, a2, 0, 1, 4, 5), __builtin_shufflevector(a1, a3, 0, 1, 4, 5),
+             __builtin_shufflevector(a0, a2, 2, 3, 6, 7), __builtin_shufflevector(a1, a3, 2, 3, 6, 7)},
+            {__builtin_shufflevector(b0, b0, 0, 1), __builtin_shufflevector(b1, b1, 0, 1),
+             __builtin_shufflevector(b0, b0, 2, 3), __builtin_shufflevector(b1, b1, 2, 3)}};
+}
+
+}  // namespace
+
+// Lane l's force and torque to recs[slot[l]] as whole-record stores.
+void Simulation::store_records(Contribution* recs, const std::uint32_t* slot, const V3<Lanes>& f,
+                               const V3<Lanes>& t) {
+    static_assert(sizeof(Contribution) == 6 * sizeof(double) && batch_lanes == 4);
+    const RecordLanes r = record_lanes(f, t);
     for (int l = 0; l < batch_lanes; ++l) {
-        char* r = reinterpret_cast<char*>(recs + slot[l]);
-        std::memcpy(r, &head[l], sizeof(Lanes));
-        std::memcpy(r + sizeof(Lanes), &tail[l], sizeof(F64x2));
+        char* rec = reinterpret_cast<char*>(recs + slot[l]);
+        std::memcpy(rec, &r.head[l], sizeof(Lanes));
+        std::memcpy(rec + sizeof(Lanes), &r.tail[l], sizeof(F64x2));
     }
 }
 
-// add_pair_record for the four lanes of a batch: the same transpose as store_records, then per lane the
-// old record, the sum and the choice between them as whole-record selects (no branch per lane).
+// add_pair for the lanes of a batch: per lane the old record, the sum and the choice between them as
+// whole-record selects (no branch per lane).
 void Simulation::add_pair_records(Contribution* recs, const std::uint32_t* slot, const Mask4& bonded,
                                   std::size_t count, const V3<Lanes>& f, const V3<Lanes>& t) {
     using Mask2 = std::int64_t __attribute__((vector_size(16)));
-    const Lanes a0 = __builtin_shufflevector(f.x, f.y, 0, 4, 2, 6);
-    const Lanes a1 = __builtin_shufflevector(f.x, f.y, 1, 5, 3, 7);
-    const Lanes a2 = __builtin_shufflevector(f.z, t.x, 0, 4, 2, 6);
-    const Lanes a3 = __builtin_shufflevector(f.z, t.x, 1, 5, 3, 7);
-    const Lanes head[batch_lanes] = {__builtin_shufflevector(a0, a2, 0, 1, 4, 5),
-                                     __builtin_shufflevector(a1, a3, 0, 1, 4, 5),
-                                     __builtin_shufflevector(a0, a2, 2, 3, 6, 7),
-                                     __builtin_shufflevector(a1, a3, 2, 3, 6, 7)};
-    const Lanes b0 = __builtin_shufflevector(t.y, t.z, 0, 4, 2, 6);
-    const Lanes b1 = __builtin_shufflevector(t.y, t.z, 1, 5, 3, 7);
-    const F64x2 tail[batch_lanes] = {
-        __builtin_shufflevector(b0, b0, 0, 1), __builtin_shufflevector(b1, b1, 0, 1),
-        __builtin_shufflevector(b0, b0, 2, 3), __builtin_shufflevector(b1, b1, 2, 3)};
+    const RecordLanes r = record_lanes(f, t);
     for (std::size_t l = 0; l < count; ++l) {
-        char* r = reinterpret_cast<char*>(recs + slot[l]);
+        char* rec = reinterpret_cast<char*>(recs + slot[l]);
         Lanes old_head;
         F64x2 old_tail;
-        std::memcpy(&old_head, r, sizeof(Lanes));
-        std::memcpy(&old_tail, r + sizeof(Lanes), sizeof(F64x2));
+        std::memcpy(&old_head, rec, sizeof(Lanes));
+        std::memcpy(&old_tail, rec + sizeof(Lanes), sizeof(F64x2));
         const Mask4 b4 = Mask4{} + bonded[l];
         const Mask2 b2 = Mask2{} + bonded[l];
-        const Lanes new_head = b4 ? old_head + head[l] : head[l];
-        const F64x2 new_tail = b2 ? old_tail + tail[l] : tail[l];
-        std::memcpy(r, &new_head, sizeof(Lanes));
-        std::memcpy(r + sizeof(Lanes), &new_tail, sizeof(F64x2));
+        const Lanes new_head = b4 ? old_head + r.head[l] : r.head[l];
+        const F64x2 new_tail = b2 ? old_tail + r.tail[l] : r.tail[l];
+        std::memcpy(rec, &new_head, sizeof(Lanes));
+        std::memcpy(rec + sizeof(Lanes), &new_tail, sizeof(F64x2));
     }
 }
 
