@@ -427,7 +427,7 @@ void Simulation::layout_records() {
     if (2 * (np + nb) > std::size_t{UINT32_MAX})
         throw std::runtime_error(
             "Simulation: more than 4.29e9 force records (two per listed pair and per bond)");
-    constexpr std::uint32_t none = no_bond;
+    constexpr std::uint32_t none = no_bond;  // shorter in the loops below
     // The bond of each listed pair: the pairs of particle i are i_begin[i] .. i_begin[i+1]-1. A second bond
     // between the same two particles has records of its own.
     m_pair_bond.assign(np, none);
@@ -473,7 +473,7 @@ void Simulation::layout_records() {
         m_pair_i_slot[q] = same ? m_bond_a_slot[k] : m_bond_b_slot[k];
         m_pair_j_slot[q] = same ? m_bond_b_slot[k] : m_bond_a_slot[k];
     }
-    m_records.assign(at, Contribution{});  // a broken bond's records stay zero
+    m_records.assign(at, Contribution{});  // the next pass writes every bond's and every touching pair's
     m_records_stale = false;
 }
 
