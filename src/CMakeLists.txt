@@ -44,6 +44,7 @@ add_library(orebreak_lib
   io/import_config.cpp
   engine/simulation.cpp
   engine/simulation_state.cpp
+  engine/stable_step.cpp
   calibration/executor.cpp
   calibration/evaluation.cpp
   calibration/optimiser.cpp

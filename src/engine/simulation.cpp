@@ -171,6 +171,11 @@ void Simulation::prepare_splits() {
     }, m_particle_split);
 }
 
+void Simulation::set_dt(double dt) {
+    if (!(dt > 0.0)) throw std::invalid_argument("Simulation: time step must be positive");
+    m_settings.dt = dt;
+}
+
 void Simulation::step() {
     if (!m_initialised) initialise();
     const double step_start = omp_get_wtime();

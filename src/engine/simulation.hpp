@@ -173,6 +173,9 @@ public:
     double time() const { return m_time; }
     std::uint64_t step_count() const { return m_steps; }
     double dt() const { return m_settings.dt; }
+    /// Changes the time step from the next step on (velocity Verlet takes a new step at any step boundary;
+    /// the drop weight loop lowers it where a pinched bed needs it, see engine/stable_step.hpp).
+    void set_dt(double dt);
     const SimulationSettings& settings() const { return m_settings; }
     const ParticleStore& particles() const { return m_particles; }
     const MaterialTable& materials() const { return m_materials; }
