@@ -2,8 +2,11 @@
 
 #include "io/csv.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
+#include <string_view>
 
 namespace ob {
 
@@ -37,6 +40,25 @@ std::uint16_t type_index(ConfigReader& r, std::string_view key, const std::strin
     r.fail(key, "unknown particle type \"" + name + "\"; defined types: " + list);
 }
 
+/// The one of `keys` that is given. Several given: an error at the one given last in the file, naming
+/// another; none: an error at the table's line.
+std::string_view exactly_one(const ConfigReader& r, std::initializer_list<std::string_view> keys) {
+    std::string list;
+    std::size_t k = 0;
+    for (std::string_view key : keys)
+        list += (k++ == 0 ? "" : k == keys.size() ? " and " : ", ") + std::string(key);
+    std::vector<std::string_view> given;
+    for (std::string_view key : keys)
+        if (r.has(key)) given.push_back(key);
+    if (given.empty()) r.fail(*keys.begin(), "give exactly one of " + list);
+    if (given.size() > 1) {
+        std::stable_sort(given.begin(), given.end(),
+                         [&](std::string_view x, std::string_view y) { return r.line_of(x) < r.line_of(y); });
+        r.fail(given.back(), "give exactly one of " + list + " (" + std::string(given.front()) + " is given too)");
+    }
+    return given.front();
+}
+
 void put_rule(std::vector<BondPairRule>& rules, const BondPairRule& r) {
     for (auto& e : rules)
         if ((e.type_a == r.type_a && e.type_b == r.type_b) || (e.type_a == r.type_b && e.type_b == r.type_a)) {
@@ -50,16 +72,36 @@ void put_rule(std::vector<BondPairRule>& rules, const BondPairRule& r) {
 
 BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping, std::optional<double> radius_factor) {
     BondPairRule r;
-    if (pr.has("normal_modulus_pa") == pr.has("normal_stiffness_n_m3"))
-        pr.fail("normal_stiffness_n_m3", "give exactly one of normal_stiffness_n_m3 and normal_modulus_pa");
-    if (pr.has("shear_modulus_pa") == pr.has("shear_stiffness_n_m3"))
-        pr.fail("shear_stiffness_n_m3", "give exactly one of shear_stiffness_n_m3 and shear_modulus_pa");
-    r.normal_stiffness = pr.number_or("normal_stiffness_n_m3", 0.0, Range::positive());
-    r.shear_stiffness = pr.number_or("shear_stiffness_n_m3", 0.0, Range::positive());
-    r.normal_modulus = pr.optional_number("normal_modulus_pa", Range::positive());
-    r.shear_modulus = pr.optional_number("shear_modulus_pa", Range::positive());
-    r.tensile_strength = pr.number("tensile_strength_pa", Range::positive());
-    r.shear_strength = pr.number("shear_strength_pa", Range::positive());
+    // Normal stiffness: per unit area, or from a bond modulus (S_n = E_b / L per bond).
+    if (exactly_one(pr, {"normal_stiffness_n_m3", "normal_modulus_pa"}) == "normal_modulus_pa")
+        r.normal_modulus = pr.number("normal_modulus_pa", Range::positive());
+    else
+        r.normal_stiffness = pr.number("normal_stiffness_n_m3", Range::positive());
+    // Shear stiffness: its own value, or a ratio to the normal one (in the form the normal one is given).
+    const std::string_view shear =
+        exactly_one(pr, {"shear_stiffness_n_m3", "shear_modulus_pa", "shear_to_normal_stiffness_ratio"});
+    if (shear == "shear_stiffness_n_m3") {
+        r.shear_stiffness = pr.number("shear_stiffness_n_m3", Range::positive());
+    } else if (shear == "shear_modulus_pa") {
+        r.shear_modulus = pr.number("shear_modulus_pa", Range::positive());
+    } else {
+        const double q = pr.number("shear_to_normal_stiffness_ratio", Range::open_closed(0.0, 10.0));
+        if (r.normal_modulus) r.shear_modulus = q * *r.normal_modulus;
+        else r.shear_stiffness = q * r.normal_stiffness;
+    }
+    if (exactly_one(pr, {"tensile_strength_pa", "tensile_strength_mpa"}) == "tensile_strength_mpa")
+        r.tensile_strength = pr.number("tensile_strength_mpa", Range::positive()) * 1e6;
+    else
+        r.tensile_strength = pr.number("tensile_strength_pa", Range::positive());
+    const std::string_view shear_strength =
+        exactly_one(pr, {"shear_strength_pa", "shear_strength_mpa", "shear_to_tensile_strength_ratio"});
+    if (shear_strength == "shear_strength_pa")
+        r.shear_strength = pr.number("shear_strength_pa", Range::positive());
+    else if (shear_strength == "shear_strength_mpa")
+        r.shear_strength = pr.number("shear_strength_mpa", Range::positive()) * 1e6;
+    else
+        r.shear_strength =
+            pr.number("shear_to_tensile_strength_ratio", Range::open_closed(0.0, 10.0)) * r.tensile_strength;
     if (pr.has("bond_radius_mm") && pr.has("bond_radius_factor"))
         pr.fail("bond_radius_factor", "give bond_radius_mm or bond_radius_factor, not both");
     if (auto mm = pr.optional_number("bond_radius_mm", Range::positive())) r.bond_radius = *mm * 1e-3;
@@ -139,8 +181,47 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
         put_rule(rules.pairs, r);
     }
 
-    // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table and the inline
-    // rules, to every pair: stiffness scales k_n, k_t (or the moduli), strength scales sigma_c and tau_c.
+    // One rule for every pair that neither the table nor an inline rule gives.
+    if (b.has("all_pairs")) {
+        ConfigReader ar = b.table("all_pairs");
+        const BondPairRule all = read_bond_rule_values(ar, default_damping, radius_factor);
+        ar.finish();
+        for (std::size_t ta = 0; ta < types.size(); ++ta)
+            for (std::size_t tb = ta; tb < types.size(); ++tb) {
+                if (rules.find(static_cast<std::uint16_t>(ta), static_cast<std::uint16_t>(tb))) continue;
+                BondPairRule r = all;
+                r.type_a = static_cast<std::uint16_t>(ta);
+                r.type_b = static_cast<std::uint16_t>(tb);
+                rules.pairs.push_back(r);
+            }
+    }
+
+    // Per-bond strength scatter (drawn when the specimen is built, from its seed).
+    StrengthScatter& scatter = rules.strength_scatter;
+    const std::string distribution =
+        b.choice_or("strength_distribution", {"none", "weibull", "lognormal"}, "none");
+    scatter.distribution = distribution == "weibull"     ? StrengthScatter::Distribution::weibull
+                           : distribution == "lognormal" ? StrengthScatter::Distribution::lognormal
+                                                         : StrengthScatter::Distribution::none;
+    auto scatter_value = [&](const char* key, const char* needs, Range range, const char* what) {
+        if (distribution == needs) {
+            if (!b.has(key))
+                b.fail(key,
+                       std::string("required with strength_distribution = \"") + needs + "\" (" + what + ")");
+            return b.number(key, range);
+        }
+        b.accept(key);
+        if (b.has(key)) b.fail(key, std::string("only used with strength_distribution = \"") + needs + "\"");
+        return 0.0;
+    };
+    scatter.weibull_modulus = scatter_value("weibull_modulus", "weibull", Range::closed(0.5, 100.0),
+                                            "the Weibull modulus m, e.g. 3-10");
+    scatter.cov = scatter_value("strength_cov", "lognormal", Range::open_closed(0.0, 10.0),
+                                "the coefficient of variation of the strength factor, e.g. 0.2-0.5");
+
+    // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table, the inline
+    // rules and all_pairs, to every pair: stiffness scales k_n, k_t (or the moduli), strength scales
+    // sigma_c and tau_c.
     const double stiffness_scale = b.number_or("stiffness_scale", 1.0, Range::positive());
     const double strength_scale = b.number_or("strength_scale", 1.0, Range::positive());
     for (BondPairRule& r : rules.pairs) scale_bond_rule(r, stiffness_scale, strength_scale);
@@ -152,7 +233,9 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
                 b.fail(b.has("table_csv") ? "table_csv" : "pairs",
                        "no bond parameters for the particle pair " + types[ta].name + " - " + types[tb].name +
                            " (diameters " + std::to_string(types[ta].diameter * 1e3) + " and " +
-                           std::to_string(types[tb].diameter * 1e3) + " mm)");
+                           std::to_string(types[tb].diameter * 1e3) +
+                           " mm); give it in a [[bonds.pairs]] entry, or one rule for every pair in "
+                           "[bonds.all_pairs]");
     b.finish();
     return spec;
 }

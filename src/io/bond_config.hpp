@@ -2,7 +2,9 @@
 // Config for basic particle types and parallel bonds:
 //   [[particle_types]]  name, diameter_mm, material
 //   [bonds]             table_csv (+ group), contact_radius_offset_mm / contact_radius_factor,
-//                       bond_radius_factor, damping_ratio, bonded_contact, [[bonds.pairs]] inline rules
+//                       bond_radius_factor, damping_ratio, bonded_contact, stiffness_scale, strength_scale,
+//                       strength_distribution (+ weibull_modulus | strength_cov), [[bonds.pairs]] inline
+//                       rules, [bonds.all_pairs] one rule for every pair the table and inline rules leave
 // See docs/case_file.md. Table 3 of the seed paper is read from its CSV (shared/data).
 #include "io/config_reader.hpp"
 #include "physics/material.hpp"
@@ -25,11 +27,16 @@ struct BondSpec {
 };
 
 /// Reads the parameter keys of one bond rule (everything of a [[bonds.pairs]] entry except `types` and
-/// `max_gap_mm`): stiffness or modulus, strengths, bond radius, damping. The caller calls finish().
+/// `max_gap_mm`; all of [bonds.all_pairs] and [import.bond]): stiffness or modulus, the shear one possibly
+/// as a ratio to the normal one, strengths in Pa or MPa, the shear one possibly as a ratio to the tensile
+/// one, bond radius, damping. Each quantity takes exactly one of its keys; the rule holds SI values only.
+/// The caller calls finish().
 BondPairRule read_bond_rule_values(ConfigReader& rule, double default_damping, std::optional<double> radius_factor);
 
 /// Reads [bonds]; relative CSV paths are resolved against `base_dir` (the case file's directory).
-/// Every pair of types must have parameters; a missing pair is an InputError naming it.
+/// Precedence per type pair: an inline [[bonds.pairs]] rule, then the table's row, then [bonds.all_pairs];
+/// the scale factors then multiply every rule. Every pair of types must have parameters; a missing pair
+/// is an InputError naming it.
 BondSpec read_bond_section(ConfigReader bonds, const std::vector<BasicType>& types, const std::string& base_dir);
 
 }  // namespace ob

@@ -388,6 +388,16 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
             pairs.push_back(std::move(t));
         }
         bonds.insert("pairs", std::move(pairs));
+        // The per-bond strength scatter, drawn again from the specimen seed, so the rerun has the same bonds
+        // (nothing for "none": the resolved text, and a checkpoint's fingerprint of it, stay as before).
+        const StrengthScatter& sc = r.strength_scatter;
+        if (sc.distribution == StrengthScatter::Distribution::weibull) {
+            bonds.insert("strength_distribution", "weibull");
+            bonds.insert("weibull_modulus", sc.weibull_modulus);
+        } else if (sc.distribution == StrengthScatter::Distribution::lognormal) {
+            bonds.insert("strength_distribution", "lognormal");
+            bonds.insert("strength_cov", sc.cov);
+        }
         root.insert("bonds", std::move(bonds));
         const SpecimenSpec& sp = spec.specimen;
         toml::table st;

@@ -86,6 +86,8 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         ConfigReader b = r.table("bonds");
         for (const char* k : {"contact_radius_offset_mm", "contact_radius_factor"})
             if (b.has(k)) b.fail(k, "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
+        for (const char* k : {"strength_distribution", "weibull_modulus", "strength_cov"})
+            if (b.has(k)) b.fail(k, "not used by an imported specimen: its bonds are not built from a seed");
         for (ConfigReader pr : b.tables("pairs"))
             if (pr.has("max_gap_mm")) pr.fail("max_gap_mm", "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
         const std::string base = std::filesystem::path(file).parent_path().string();

@@ -51,8 +51,19 @@ inline void scale_bond_rule(BondPairRule& r, double stiffness_scale, double stre
     r.shear_strength *= strength_scale;
 }
 
+/// Per-bond strength scatter (heterogeneity): each bond's sigma_c and tau_c are multiplied by one factor f
+/// with E[f] = 1, drawn per bond in bond order from a stream of the specimen seed
+/// (scenario/heterogeneity.hpp; docs/models/parallel_bond.md, "Setting bonds like rock").
+struct StrengthScatter {
+    enum class Distribution { none, weibull, lognormal };
+    Distribution distribution = Distribution::none;  ///< none: the rules' strengths as they are
+    double weibull_modulus = 0.0;                    ///< Weibull shape m (dimensionless), with weibull
+    double cov = 0.0;                                ///< coefficient of variation of f, with lognormal
+};
+
 struct BondFormationRules {
     std::vector<BondPairRule> pairs;
+    StrengthScatter strength_scatter;  ///< applied by build_specimen after form_bonds
     double contact_radius_factor = 1.0;  ///< rc = factor * r + offset
     double contact_radius_offset = 0.0;  ///< m
     /// Names of the basic types, for messages (index = type).

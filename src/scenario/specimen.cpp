@@ -1,6 +1,7 @@
 #include "scenario/specimen.hpp"
 
 #include "core/rng.hpp"
+#include "scenario/heterogeneity.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -81,6 +82,8 @@ Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& 
         out.particles.add(init);
     }
     out.bonds = form_bonds(out.particles, rules, threads);
+    // Per-bond strength scatter from the seed's own stream, in bond order (none: no draw, no change).
+    scatter_bond_strengths(out.bonds, rules.strength_scatter, spec.seed);
     return out;
 }
 

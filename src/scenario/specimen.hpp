@@ -1,8 +1,9 @@
 #pragma once
 // Specimen builder: an ore lump as bonded basic particles. Counts per basic type (or volume fractions and
 // a target fill fraction, from which counts are computed), a dense random packing in the envelope,
-// particle density given or derived from the ore density, bonds formed by the size-pair rules, an
-// optional random rotation for replicates.
+// particle density given or derived from the ore density, bonds formed by the size-pair rules (their
+// strengths optionally scattered per bond, scenario/heterogeneity.hpp), an optional random rotation for
+// replicates.
 #include "physics/material.hpp"
 #include "scenario/bonding.hpp"
 #include "scenario/envelope.hpp"

@@ -1,13 +1,16 @@
 // Bond configuration: the seed paper's Table 3 read from shared/data, inline rules, the modulus form,
-// formation by the contact-radius rule, and the errors for missing pairs and malformed CSV files.
+// formation by the contact-radius rule, and the errors for missing pairs and malformed CSV files; the
+// rock-style keys (strengths in MPa, shear as a ratio, [bonds.all_pairs]) and the strength scatter keys.
 #include "core/error.hpp"
 #include "io/bond_config.hpp"
+#include "io/case_config.hpp"
 #include "io/csv.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 using namespace ob;
 
@@ -140,6 +143,190 @@ TEST(BondConfig, FormationUsesContactRadius) {
     EXPECT_EQ(b.id_b[0], 1u);
     EXPECT_NEAR(b.params[0].radius, 0.6e-3, 1e-15);
     EXPECT_EQ(b.params[0].normal_stiffness, 5.5e7);
+}
+
+// Strengths in MPa convert to Pa (x 1e6), the shear stiffness as a ratio applies to the normal stiffness
+// or modulus (whichever is given), the shear strength as a ratio to the tensile one. Reference: the
+// definitions (docs/case_file.md); exact up to the one multiplication, hence DOUBLE_EQ.
+TEST(BondConfig, MegapascalsAndRatios) {
+    const BondSpec s = read(R"(
+[bonds]
+[bonds.all_pairs]
+normal_stiffness_n_m3 = 2e12
+shear_to_normal_stiffness_ratio = 0.4
+tensile_strength_mpa = 30
+shear_to_tensile_strength_ratio = 1.5
+[[bonds.pairs]]
+types = ["d1", "d3"]
+normal_modulus_pa = 2e10
+shear_to_normal_stiffness_ratio = 0.35
+tensile_strength_pa = 2.5e7
+shear_strength_mpa = 40
+)");
+    const BondPairRule* r11 = s.rules.find(0, 0);
+    EXPECT_DOUBLE_EQ(r11->normal_stiffness, 2e12);
+    EXPECT_DOUBLE_EQ(r11->shear_stiffness, 0.4 * 2e12);
+    EXPECT_FALSE(r11->normal_modulus || r11->shear_modulus);
+    EXPECT_DOUBLE_EQ(r11->tensile_strength, 3e7);
+    EXPECT_DOUBLE_EQ(r11->shear_strength, 4.5e7);
+    const BondPairRule* r13 = s.rules.find(2, 0);
+    EXPECT_DOUBLE_EQ(*r13->normal_modulus, 2e10);
+    EXPECT_DOUBLE_EQ(*r13->shear_modulus, 0.35 * 2e10);  // a modulus ratio: S_t = 0.35 E_b / L per bond
+    EXPECT_DOUBLE_EQ(r13->tensile_strength, 2.5e7);
+    EXPECT_DOUBLE_EQ(r13->shear_strength, 4e7);
+    const BondParameters p = bond_parameters(*r13, 0.5e-3, 1.5e-3);
+    EXPECT_DOUBLE_EQ(p.normal_stiffness, 2e10 / 2e-3);
+    EXPECT_DOUBLE_EQ(p.shear_stiffness, 0.35 * 2e10 / 2e-3);
+}
+
+// [bonds.all_pairs] alone covers every type pair; an inline [[bonds.pairs]] entry overrides it for its
+// pair; the section's damping and bond radius factor defaults apply to it; the scale factors multiply it.
+// Reference: the precedence in docs/case_file.md. Exact values (one multiplication at most).
+TEST(BondConfig, AllPairsCoverEveryPairAndInlinePairsOverride) {
+    const BondSpec s = read(R"(
+[bonds]
+damping_ratio = 0.05
+bond_radius_factor = 0.8
+stiffness_scale = 2.0
+strength_scale = 0.5
+[bonds.all_pairs]
+normal_modulus_pa = 1e10
+shear_modulus_pa = 4e9
+tensile_strength_mpa = 20
+shear_strength_mpa = 30
+[[bonds.pairs]]
+types = ["d2", "d3"]
+normal_stiffness_n_m3 = 1e12
+shear_stiffness_n_m3 = 5e11
+tensile_strength_mpa = 10
+shear_strength_mpa = 10
+damping_ratio = 0.0
+)");
+    ASSERT_EQ(s.rules.pairs.size(), 6u);
+    for (std::uint16_t a = 0; a < 3; ++a)
+        for (std::uint16_t b = a; b < 3; ++b) {
+            const BondPairRule* r = s.rules.find(a, b);
+            ASSERT_NE(r, nullptr);
+            EXPECT_EQ(r->bond_radius_factor, 0.8);
+            if (a == 1 && b == 2) {
+                EXPECT_EQ(r->normal_stiffness, 2e12);
+                EXPECT_EQ(r->tensile_strength, 5e6);
+                EXPECT_EQ(r->damping_ratio, 0.0);
+            } else {
+                EXPECT_EQ(*r->normal_modulus, 2e10);
+                EXPECT_EQ(*r->shear_modulus, 8e9);
+                EXPECT_EQ(r->tensile_strength, 1e7);
+                EXPECT_EQ(r->shear_strength, 1.5e7);
+                EXPECT_EQ(r->damping_ratio, 0.05);
+            }
+        }
+    EXPECT_EQ(s.rules.strength_scatter.distribution, StrengthScatter::Distribution::none);
+}
+
+// With table_csv, the table's rows win and [bonds.all_pairs] fills the pairs the table has no row for (a
+// 4 mm type here); an inline rule still overrides both. Reference: Table 3 group 2's d1-d2 row (5.5e7).
+TEST(BondConfig, AllPairsFillWhatTheTableLeaves) {
+    const std::vector<BasicType> types{{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d4", 4e-3, 0}};
+    const BondSpec s = read(R"(
+[bonds]
+table_csv = "bond_parameters_table3.csv"
+group = 2
+[bonds.all_pairs]
+normal_stiffness_n_m3 = 3e12
+shear_to_normal_stiffness_ratio = 0.5
+tensile_strength_mpa = 25
+shear_to_tensile_strength_ratio = 2
+bond_radius_mm = 0.9
+[[bonds.pairs]]
+types = ["d2", "d2"]
+normal_stiffness_n_m3 = 1e12
+shear_stiffness_n_m3 = 1e12
+tensile_strength_pa = 1e7
+shear_strength_pa = 1e7
+)", types);
+    ASSERT_EQ(s.rules.pairs.size(), 6u);
+    EXPECT_EQ(s.rules.find(0, 1)->normal_stiffness, 5.5e7);  // the table's row
+    EXPECT_EQ(s.rules.find(0, 0)->tensile_strength, 30000);
+    EXPECT_EQ(s.rules.find(1, 1)->normal_stiffness, 1e12);  // inline
+    for (std::uint16_t a : {0, 1, 2}) {
+        const BondPairRule* r = s.rules.find(a, 2);  // any pair with d4: all_pairs
+        EXPECT_EQ(r->normal_stiffness, 3e12);
+        EXPECT_EQ(r->shear_stiffness, 1.5e12);
+        EXPECT_EQ(r->tensile_strength, 2.5e7);
+        EXPECT_EQ(r->shear_strength, 5e7);
+        EXPECT_NEAR(*r->bond_radius, 0.9e-3, 1e-18);
+    }
+}
+
+// The scatter keys: weibull with its modulus, lognormal with its cov; default none. Malformed values are
+// named with file:line:key (the binary's messages are checked in test_malformed_inputs).
+TEST(BondConfig, StrengthScatterKeys) {
+    const std::string base = "[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 2\n";
+    const BondSpec w = read(base + "strength_distribution = \"weibull\"\nweibull_modulus = 6\n");
+    EXPECT_EQ(w.rules.strength_scatter.distribution, StrengthScatter::Distribution::weibull);
+    EXPECT_EQ(w.rules.strength_scatter.weibull_modulus, 6.0);
+    const BondSpec l = read(base + "strength_distribution = \"lognormal\"\nstrength_cov = 0.3\n");
+    EXPECT_EQ(l.rules.strength_scatter.distribution, StrengthScatter::Distribution::lognormal);
+    EXPECT_EQ(l.rules.strength_scatter.cov, 0.3);
+    auto fails_with = [&](const std::string& text, const std::string& what) {
+        try {
+            read(base + text);
+            ADD_FAILURE() << "no error for " << text;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+        }
+    };
+    fails_with("strength_distribution = \"weibull\"\n", "case.toml:1: bonds.weibull_modulus: required");
+    fails_with("strength_distribution = \"lognormal\"\nweibull_modulus = 5\nstrength_cov = 0.2\n",
+               "case.toml:5: bonds.weibull_modulus: only used");
+    fails_with("strength_distribution = \"normal\"\n", "case.toml:4: bonds.strength_distribution");
+    fails_with("[bonds.all_pairs]\nnormal_stiffness_n_m3 = 1e12\nshear_to_normal_stiffness_ratio = 0.5\n"
+               "shear_stiffness_n_m3 = 1e12\ntensile_strength_mpa = 1\nshear_strength_mpa = 1\n",
+               "case.toml:7: bonds.all_pairs.shear_stiffness_n_m3: give exactly one of");
+}
+
+// config.resolved.toml writes the bond rules as inline pairs (SI values, ratios and MPa resolved) and the
+// scatter keys, so the rerun reads the same rules and the same scatter (and, from the same seed, builds the
+// same bonds). Reference: the first read. Tolerance: exact (values are written with full precision).
+TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string t = text.str();
+    const std::string table = "table_csv = \"../../../shared/data/bond_parameters_table3.csv\"\ngroup = 2\n";
+    ASSERT_NE(t.find(table), std::string::npos);
+    t.replace(t.find(table), table.size(),
+              "strength_distribution = \"lognormal\"\nstrength_cov = 0.35\nstrength_scale = 1.5\n");
+    t.replace(t.find("[specimen]"), 10,
+              "[bonds.all_pairs]\nnormal_modulus_pa = 2e10\nshear_to_normal_stiffness_ratio = 0.4\n"
+              "tensile_strength_mpa = 30\nshear_to_tensile_strength_ratio = 1.5\n[specimen]");
+    const CaseSpec a = load_case_text(file, t, {});
+    std::ostringstream resolved;
+    resolved << resolved_case_table(a, TimeStepReport{}, 0.0) << "\n";
+    const CaseSpec b =
+        read_case(parse_toml_text(resolved.str(), "config.resolved.toml"), "config.resolved.toml");
+    EXPECT_EQ(b.bond_rules.strength_scatter.distribution, StrengthScatter::Distribution::lognormal);
+    EXPECT_EQ(b.bond_rules.strength_scatter.cov, 0.35);
+    ASSERT_EQ(b.bond_rules.pairs.size(), a.bond_rules.pairs.size());
+    for (const BondPairRule& r : a.bond_rules.pairs) {
+        const BondPairRule* q = b.bond_rules.find(r.type_a, r.type_b);
+        ASSERT_NE(q, nullptr);
+        EXPECT_EQ(*q->normal_modulus, *r.normal_modulus);
+        EXPECT_EQ(*q->shear_modulus, *r.shear_modulus);
+        EXPECT_EQ(q->tensile_strength, r.tensile_strength);
+        EXPECT_EQ(q->shear_strength, r.shear_strength);
+    }
+    EXPECT_EQ(a.bond_rules.find(0, 0)->tensile_strength, 4.5e7);  // 30 MPa x strength_scale 1.5
+    // Without scatter the resolved file has no scatter keys (its text, which a checkpoint's fingerprint
+    // covers, is as before the option existed) and reads again as "none".
+    const CaseSpec plain = load_case(file, {});
+    std::ostringstream plain_text;
+    plain_text << resolved_case_table(plain, TimeStepReport{}, 0.0);
+    EXPECT_EQ(plain_text.str().find("strength_distribution"), std::string::npos) << plain_text.str();
+    const CaseSpec plain_again =
+        read_case(parse_toml_text(plain_text.str(), "config.resolved.toml"), "config.resolved.toml");
+    EXPECT_EQ(plain_again.bond_rules.strength_scatter.distribution, StrengthScatter::Distribution::none);
 }
 
 }  // namespace

@@ -218,6 +218,62 @@ std::vector<Malformed> cases() {
         dwt_case("dwt_bond_table_nan", dd, {"{1}:2:", "sigma_c_pa", "finite"}, {{"bonds.csv", hdr + "1,1,1,1,nan,1,1\n"}});
     }
     {
+        // Rock-style bond keys and the strength scatter: a case with one rule for every pair, [bonds.all_pairs].
+        const std::string rock = "[bonds.all_pairs]\nnormal_modulus_pa = 2e10\nshear_to_normal_stiffness_ratio = 0.4\n"
+                                 "tensile_strength_mpa = 30\nshear_to_tensile_strength_ratio = 1.5\n\n[specimen]";
+        const std::string a_bonds = replaced(
+            replaced(replaced(d, "table_csv = \"" + shared_data + "/bond_parameters_table3.csv\"\n", ""), "group = 2\n", ""),
+            "[specimen]", rock);
+        // The expected line: that of `anchor` (default: `from`) in the unedited text, plus `offset`.
+        auto bond_key = [&](const std::string& name, const std::string& from, const std::string& to,
+                            const std::string& key, const std::string& word, int offset = 0, std::string anchor = "") {
+            const std::string line = at(a_bonds, anchor.empty() ? from : anchor);
+            dwt_case(name, replaced(a_bonds, from, to),
+                     {"{0}:" + std::to_string(std::stoi(line.substr(1)) + offset) + ":", key, word});
+        };
+        bond_key("bond_tensile_mpa_negative", "tensile_strength_mpa = 30", "tensile_strength_mpa = -30",
+                 "bonds.all_pairs.tensile_strength_mpa", "positive");
+        bond_key("bond_tensile_mpa_and_pa", "tensile_strength_mpa = 30", "tensile_strength_mpa = 30\ntensile_strength_pa = 3e7",
+                 "bonds.all_pairs.tensile_strength_pa", "exactly one", 1);
+        bond_key("bond_tensile_missing", "tensile_strength_mpa = 30\n", "", "bonds.all_pairs.tensile_strength_pa",
+                 "exactly one", 0, "[bonds.all_pairs]");
+        bond_key("bond_shear_mpa_zero", "shear_to_tensile_strength_ratio = 1.5", "shear_strength_mpa = 0",
+                 "bonds.all_pairs.shear_strength_mpa", "positive");
+        bond_key("bond_shear_strength_ratio_out_of_range", "shear_to_tensile_strength_ratio = 1.5",
+                 "shear_to_tensile_strength_ratio = 20", "bonds.all_pairs.shear_to_tensile_strength_ratio", "(0, 10]");
+        bond_key("bond_shear_strength_ratio_and_mpa", "shear_to_tensile_strength_ratio = 1.5",
+                 "shear_to_tensile_strength_ratio = 1.5\nshear_strength_mpa = 40", "bonds.all_pairs.shear_strength_mpa",
+                 "exactly one", 1);
+        bond_key("bond_stiffness_ratio_zero", "shear_to_normal_stiffness_ratio = 0.4", "shear_to_normal_stiffness_ratio = 0",
+                 "bonds.all_pairs.shear_to_normal_stiffness_ratio", "(0, 10]");
+        bond_key("bond_stiffness_ratio_and_modulus", "shear_to_normal_stiffness_ratio = 0.4",
+                 "shear_to_normal_stiffness_ratio = 0.4\nshear_modulus_pa = 8e9", "bonds.all_pairs.shear_modulus_pa",
+                 "exactly one", 1);
+        bond_key("bond_all_pairs_with_types", "normal_modulus_pa = 2e10", "normal_modulus_pa = 2e10\ntypes = [\"d1\", \"d2\"]",
+                 "bonds.all_pairs.types", "unknown key", 1);
+        bond_key("bond_all_pairs_not_a_table", "[bonds.all_pairs]", "[[bonds.all_pairs]]", "bonds.all_pairs", "table");
+        // An inline pair with both tensile forms given (the error at the second, 5 lines below its header).
+        bond_key("bond_pair_tensile_mpa_and_pa", "[bonds.all_pairs]",
+                 "[[bonds.pairs]]\ntypes = [\"d1\", \"d1\"]\nnormal_stiffness_n_m3 = 1e12\nshear_stiffness_n_m3 = 4e11\n"
+                 "tensile_strength_pa = 3e7\ntensile_strength_mpa = 30\nshear_strength_mpa = 45\n[bonds.all_pairs]",
+                 "bonds.pairs[0].tensile_strength_mpa", "exactly one", 5);
+        // The scatter keys, in [bonds] (after contact_radius_offset_mm); a missing one is named at [bonds].
+        const std::string off = "contact_radius_offset_mm = 0.1";
+        bond_key("scatter_unknown_distribution", off, off + "\nstrength_distribution = \"gaussian\"",
+                 "bonds.strength_distribution", "\"weibull\"", 1);
+        bond_key("scatter_weibull_without_modulus", off, off + "\nstrength_distribution = \"weibull\"", "bonds.weibull_modulus",
+                 "required", 0, "[bonds]");
+        bond_key("scatter_lognormal_without_cov", off, off + "\nstrength_distribution = \"lognormal\"", "bonds.strength_cov",
+                 "required", 0, "[bonds]");
+        bond_key("scatter_weibull_modulus_zero", off, off + "\nweibull_modulus = 0\nstrength_distribution = \"weibull\"",
+                 "bonds.weibull_modulus", "[0.5, 100]", 1);
+        bond_key("scatter_cov_negative", off, off + "\nstrength_cov = -0.2\nstrength_distribution = \"lognormal\"",
+                 "bonds.strength_cov", "(0, 10]", 1);
+        bond_key("scatter_modulus_without_weibull", off, off + "\nweibull_modulus = 5", "bonds.weibull_modulus", "only used", 1);
+        bond_key("scatter_cov_with_weibull", off, off + "\nstrength_cov = 0.3\nstrength_distribution = \"weibull\"\nweibull_modulus = 5",
+                 "bonds.strength_cov", "only used", 1);
+    }
+    {
         const std::string ds = dwt_with_specimen_dir();
         dwt_case("dwt_specimen_dir_missing", ds, {"{0}" + at(ds, "specimen_dir"), "drop_weight.specimen_dir", "particles.csv"});
         dwt_case("dwt_specimen_dir_failed_build", ds, {"{0}" + at(ds, "specimen_dir"), "drop_weight.specimen_dir", "failed"},
@@ -265,6 +321,12 @@ std::vector<Malformed> cases() {
     spec_case("spec_counts_and_fractions", replaced(p, "seed = 1", "seed = 1\nvolume_fractions = { d1 = 1.0 }"),
               {"{0}" + at(p, "counts"), "specimen.counts", "either"});
     spec_case("spec_empty_file", "", {"{0}:1:", "materials", "at least one"});
+    spec_case("spec_scatter_cov_zero",
+              replaced(p, "contact_radius_offset_mm = 0.1",
+                       "contact_radius_offset_mm = 0.1\nstrength_distribution = \"lognormal\"\nstrength_cov = 0"),
+              {"{0}:" + std::to_string(std::stoi(at(p, "contact_radius_offset_mm").substr(1)) + 2) + ":",
+               "bonds.strength_cov", "(0, 10]"});
+
 
     // --- PSD CSVs (score) ---
     auto score_case = [&](const std::string& name, const std::string& text, std::vector<std::string> expect) {

@@ -1,0 +1,198 @@
+// Per-bond strength scatter (scenario/heterogeneity): the unit-mean Weibull and lognormal factors against
+// their analytical distributions, and the seeded, bond-ordered application to a bond store and to a built
+// specimen.
+// References: the Weibull CDF F(f) = 1 - exp(-(f/lambda)^m) with lambda = 1/Gamma(1 + 1/m); the lognormal
+// CDF Phi((ln f - mu)/sigma) with sigma^2 = ln(1 + c^2), mu = -sigma^2/2 (both of mean 1); the
+// Kolmogorov-Smirnov test's asymptotic critical value 1.628/sqrt(n) at alpha = 0.01.
+#include "core/rng.hpp"
+#include "scenario/heterogeneity.hpp"
+#include "scenario/specimen.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <vector>
+
+using namespace ob;
+
+namespace {
+
+constexpr std::size_t n_draws = 20000;
+// Kolmogorov's limit distribution: P(sqrt(n) D > 1.628) = 0.01. The draws are fixed by their seeds, so a
+// correct sampler passes or fails each case once and for all; alpha = 0.01 makes a false alarm unlikely
+// across the six cases, while a wrong shape or scale (tests below) gives D far above the limit.
+const double ks_limit = 1.628 / std::sqrt(static_cast<double>(n_draws));
+
+double ks_statistic(std::vector<double> x, const std::function<double(double)>& cdf) {
+    std::sort(x.begin(), x.end());
+    const double n = static_cast<double>(x.size());
+    double d = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        const double f = cdf(x[i]);
+        d = std::max({d, (i + 1) / n - f, f - i / n});
+    }
+    return d;
+}
+
+double weibull_cdf(double f, double m) {
+    const double lambda = 1.0 / std::tgamma(1.0 + 1.0 / m);
+    return f <= 0.0 ? 0.0 : -std::expm1(-std::pow(f / lambda, m));
+}
+
+double lognormal_cdf(double f, double cov) {
+    const double s2 = std::log1p(cov * cov);
+    return f <= 0.0 ? 0.0 : 0.5 * std::erfc(-(std::log(f) + 0.5 * s2) / std::sqrt(2.0 * s2));
+}
+
+double mean(const std::vector<double>& x) {
+    double s = 0.0;
+    for (double v : x) s += v;
+    return s / static_cast<double>(x.size());
+}
+
+double weibull_cov(double m) {
+    const double g1 = std::tgamma(1.0 + 1.0 / m);
+    return std::sqrt(std::tgamma(1.0 + 2.0 / m) / (g1 * g1) - 1.0);
+}
+
+// The Weibull factor's draws follow F(f) = 1 - exp(-(f/lambda)^m), lambda = 1/Gamma(1 + 1/m), for moduli
+// 3, 5 and 10 (rock's range). Tolerances: KS at alpha = 0.01; the mean within 5 standard errors
+// (CoV/sqrt(n), 0.0016-0.0026 here), so only a wrong scale or a biased sampler fails it.
+TEST(Heterogeneity, WeibullFactorsFollowTheirCdfWithMeanOne) {
+    for (double m : {3.0, 5.0, 10.0}) {
+        Rng rng(2024 + static_cast<std::uint64_t>(m));
+        std::vector<double> x(n_draws);
+        for (double& v : x) v = unit_mean_weibull(rng, m);
+        EXPECT_LT(ks_statistic(x, [m](double f) { return weibull_cdf(f, m); }), ks_limit) << "m = " << m;
+        const double se = weibull_cov(m) / std::sqrt(static_cast<double>(n_draws));
+        EXPECT_NEAR(mean(x), 1.0, 5.0 * se) << "m = " << m;
+        EXPECT_GT(*std::min_element(x.begin(), x.end()), 0.0);
+        // The check is sharp enough: with scale 1 instead of 1/Gamma(1 + 1/m) the mean would be
+        // Gamma(1 + 1/m) (0.951 at m = 10, 0.893 at m = 3), many standard errors away.
+        EXPECT_GT(std::abs(std::tgamma(1.0 + 1.0 / m) - 1.0), 10.0 * se);
+    }
+}
+
+// The lognormal factor's draws follow Phi((ln f - mu)/sigma), sigma^2 = ln(1 + c^2), mu = -sigma^2/2, for
+// c = 0.1, 0.3 and 0.6. Tolerances as above (standard error c/sqrt(n)).
+TEST(Heterogeneity, LognormalFactorsFollowTheirCdfWithMeanOne) {
+    for (double c : {0.1, 0.3, 0.6}) {
+        Rng rng(77 + static_cast<std::uint64_t>(10 * c));
+        std::vector<double> x(n_draws);
+        for (double& v : x) v = unit_mean_lognormal(rng, c);
+        EXPECT_LT(ks_statistic(x, [c](double f) { return lognormal_cdf(f, c); }), ks_limit) << "cov = " << c;
+        const double se = c / std::sqrt(static_cast<double>(n_draws));
+        EXPECT_NEAR(mean(x), 1.0, 5.0 * se) << "cov = " << c;
+        // mu = 0 instead of -sigma^2/2 would give the mean sqrt(1 + c^2), more than 5 standard errors off.
+        EXPECT_GT(std::sqrt(1.0 + c * c) - 1.0, 5.0 * se);
+    }
+}
+
+// The KS check rejects a wrong distribution: Weibull draws of modulus 5 against the modulus-4 CDF, and
+// against the right shape with scale 1 (the missing 1/Gamma factor). Reference: D is then ~0.02-0.1,
+// against the limit 0.0115.
+TEST(Heterogeneity, KolmogorovSmirnovRejectsAWrongShapeOrScale) {
+    Rng rng(5);
+    std::vector<double> x(n_draws);
+    for (double& v : x) v = unit_mean_weibull(rng, 5.0);
+    EXPECT_GT(ks_statistic(x, [](double f) { return weibull_cdf(f, 4.0); }), ks_limit);
+    EXPECT_GT(ks_statistic(x, [](double f) { return -std::expm1(-std::pow(f, 5.0)); }), ks_limit);
+}
+
+BondStore bond_row(std::size_t n) {
+    BondStore b;
+    for (std::size_t k = 0; k < n; ++k)
+        b.add(static_cast<ParticleId>(k), static_cast<ParticleId>(k + 1),
+              BondParameters{.radius = 1e-3, .normal_stiffness = 1e12, .shear_stiffness = 4e11,
+                             .tensile_strength = 3e7, .shear_strength = 4.5e7});
+    return b;
+}
+
+// scatter_bond_strengths: bond k's sigma_c and tau_c are both multiplied by the k-th factor of
+// Rng(seed ^ strength_scatter_stream) (exact: the same operations); the same seed gives the same bits,
+// another seed other strengths; "none" changes nothing. Regression of the stream only, no tolerance.
+TEST(Heterogeneity, ScatterIsSeededPerBondInBondOrder) {
+    const StrengthScatter weibull{StrengthScatter::Distribution::weibull, 6.0, 0.0};
+    const StrengthScatter lognormal{StrengthScatter::Distribution::lognormal, 0.0, 0.4};
+    for (const StrengthScatter& s : {weibull, lognormal}) {
+        BondStore a = bond_row(500), b = bond_row(500), c = bond_row(500);
+        scatter_bond_strengths(a, s, 11);
+        scatter_bond_strengths(b, s, 11);
+        scatter_bond_strengths(c, s, 12);
+        Rng rng(11 ^ strength_scatter_stream);
+        std::size_t differ = 0;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+            const double f = unit_mean_factor(rng, s);
+            EXPECT_EQ(a.params[k].tensile_strength, 3e7 * f);
+            EXPECT_EQ(a.params[k].shear_strength, 4.5e7 * f);
+            EXPECT_EQ(a.params[k].normal_stiffness, 1e12);  // stiffness and radius untouched
+            EXPECT_EQ(a.params[k].radius, 1e-3);
+            EXPECT_EQ(a.params[k].tensile_strength, b.params[k].tensile_strength);
+            EXPECT_EQ(a.params[k].shear_strength, b.params[k].shear_strength);
+            differ += a.params[k].tensile_strength != c.params[k].tensile_strength;
+        }
+        EXPECT_EQ(differ, a.size());
+    }
+    BondStore none = bond_row(10);
+    scatter_bond_strengths(none, StrengthScatter{}, 11);
+    for (const BondParameters& p : none.params) {
+        EXPECT_EQ(p.tensile_strength, 3e7);
+        EXPECT_EQ(p.shear_strength, 4.5e7);
+    }
+}
+
+// build_specimen applies the scatter after forming the bonds: the same packing and bonds as without it,
+// each bond's strengths scaled by one common factor, the same seed giving the same bits (1 or 2 threads),
+// another seed other strengths; "none" leaves every bond at the rule's strengths exactly. The mean factor
+// over the specimen's bonds is near 1 (a few hundred bonds: within 5 standard errors).
+TEST(Heterogeneity, SpecimenBuilderScattersTheBondsFromItsSeed) {
+    const std::vector<BasicType> types{{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}};
+    Material m{.name = "ore", .density = 2700, .youngs_modulus = 1e9, .poisson_ratio = 0.25,
+               .restitution = 0.5, .friction = 0.5};
+    const MaterialTable mt({m}, {}, NormalDamping::no_tension);
+    BondFormationRules plain;
+    plain.type_names = {"d1", "d2", "d3"};
+    plain.contact_radius_offset = 1e-4;
+    for (std::uint16_t a = 0; a < 3; ++a)
+        for (std::uint16_t b = a; b < 3; ++b)
+            plain.pairs.push_back(BondPairRule{.type_a = a, .type_b = b, .normal_stiffness = 5e7,
+                                               .shear_stiffness = 2e7, .tensile_strength = 3e4,
+                                               .shear_strength = 6e4, .bond_radius_factor = 1.0});
+    BondFormationRules scattered = plain;
+    scattered.strength_scatter = {StrengthScatter::Distribution::weibull, 4.0, 0.0};
+    SpecimenSpec spec;
+    spec.envelope = Envelope{Envelope::Shape::prism, Vec3(0.012, 0.012, 0.012)};
+    spec.counts = {60, 40, 50};
+    spec.seed = 9;
+
+    const Specimen p = build_specimen(spec, types, mt, plain, 1);
+    const Specimen s = build_specimen(spec, types, mt, scattered, 1);
+    const Specimen s2 = build_specimen(spec, types, mt, scattered, 2);
+    SpecimenSpec other = spec;
+    other.seed = 10;
+    const Specimen o = build_specimen(other, types, mt, scattered, 1);
+    ASSERT_GT(p.bonds.size(), 100u);
+    ASSERT_EQ(s.bonds.size(), p.bonds.size());
+    EXPECT_EQ(s.particles.position, p.particles.position);
+    double sum = 0.0;
+    for (std::size_t k = 0; k < p.bonds.size(); ++k) {
+        EXPECT_EQ(p.bonds.params[k].tensile_strength, 3e4);
+        EXPECT_EQ(p.bonds.params[k].shear_strength, 6e4);
+        EXPECT_EQ(s.bonds.id_a[k], p.bonds.id_a[k]);
+        const double f = s.bonds.params[k].tensile_strength / 3e4;
+        EXPECT_NEAR(s.bonds.params[k].shear_strength / 6e4, f, 1e-15 * f);
+        EXPECT_EQ(s.bonds.params[k].tensile_strength, s2.bonds.params[k].tensile_strength);
+        EXPECT_EQ(s.bonds.params[k].shear_strength, s2.bonds.params[k].shear_strength);
+        sum += f;
+    }
+    const double n = static_cast<double>(p.bonds.size());
+    EXPECT_NEAR(sum / n, 1.0, 5.0 * weibull_cov(4.0) / std::sqrt(n));
+    std::size_t same = 0;
+    for (std::size_t k = 0; k < std::min(o.bonds.size(), s.bonds.size()); ++k)
+        same += o.bonds.params[k].tensile_strength == s.bonds.params[k].tensile_strength;
+    EXPECT_EQ(same, 0u);
+}
+
+}  // namespace
