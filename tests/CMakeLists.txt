@@ -75,6 +75,7 @@ orebreak_test(test_parallel_bond   physics physics/test_parallel_bond.cpp)
 orebreak_test(test_specimen        physics physics/test_specimen.cpp COST 12)
 orebreak_test(test_drop_weight_small regression regression/test_drop_weight_small.cpp)
 orebreak_test(test_drop_weight_reference regression regression/test_drop_weight_reference.cpp)
+orebreak_test(test_drop_weight_full_stroke regression regression/test_drop_weight_full_stroke.cpp)
 orebreak_test(test_wall_press      regression regression/test_wall_press.cpp)
 orebreak_test(test_checkpoint      regression regression/test_checkpoint.cpp COST 10)
 # The SIGTERM test runs the real executable.

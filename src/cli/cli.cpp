@@ -11,6 +11,7 @@
 #include "core/interrupt.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
+#include "io/specimen_io.hpp"
 #include "io/case_config.hpp"
 #include "io/impact_output.hpp"
 #include "io/psd_csv.hpp"
@@ -88,7 +89,22 @@ int command_check(const CaseOptions& o, std::ostream& out) {
     check_referenced_files(spec);
     if (spec.scenario == "drop_weight") {
         out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()
-            << " tests; the time step is chosen per test once the specimen is built)\n";
+            << " tests); the set-up step of each test for lump 0 (built now), which the run lowers where the "
+               "contacts and bonds need it (time.recheck_every_steps)\n";
+        const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+        DropWeightSetup setup = drop_weight_setup(spec, 1);
+        if (!spec.specimen_dir.empty()) {
+            LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
+            Specimen s;
+            s.particles = std::move(loaded.particles);
+            s.bonds = std::move(loaded.bonds);
+            setup.prebuilt = std::move(s);
+        }
+        const std::vector<TimeStepReport> reports = drop_weight_step_reports(setup, spec.drop_weight, mt);
+        for (std::size_t k = 0; k < reports.size(); ++k) {
+            out << "\n## test E" << spec.drop_weight.tests[k].label << "\n";
+            print_criteria(out, reports[k], choose_time_step(setup.requested_dt, setup.force_dt, reports[k]));
+        }
         return 0;
     }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);

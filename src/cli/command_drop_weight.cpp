@@ -40,6 +40,15 @@ std::string fragments_csv(const DropWeightRun& run) {
     return out;
 }
 
+/// The hammer's time series of one lump.
+std::string hammer_csv(const DropWeightRun& run) {
+    std::string out = "time_s,face_height_mm,velocity_m_s,force_n,bonds_broken,dt_s\n";
+    for (const HammerSample& h : run.series)
+        out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{},{:.6g}\n", h.time, h.height * 1e3, h.velocity, h.force,
+                           h.bonds_broken, h.dt);
+    return out;
+}
+
 nlohmann::json psd_json(const Psd& p) {
     nlohmann::json j;
     std::vector<double> mm;
@@ -214,11 +223,11 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     };
     const CheckpointSpec& every = spec.checkpoint;
     StepHook hook = [&](const DropWeightPoint& pt) {
-        if (pt.simulation) ++total_steps;
+        total_steps += pt.new_steps;
         const int sig = control.handle_signals ? interrupt_requested() : 0;
         const bool stop = control.stop_after_steps && total_steps >= *control.stop_after_steps;
         bool due = false;
-        if (pt.simulation && !sig && !stop) {
+        if (pt.new_steps > 0 && !sig && !stop) {
             due = every.every_steps > 0 && total_steps - checkpoint_steps >= every.every_steps;
             if (!due && every.every_wall_s > 0.0)
                 due = std::chrono::duration<double>(std::chrono::steady_clock::now() - checkpoint_clock).count() >=
@@ -254,13 +263,9 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         const DropWeightTest& test = spec.drop_weight.tests[ti];
         const std::filesystem::path tdir = dir / ("E" + test.label);
         ensure_directory(tdir / "frames");
-        // Frames are numbered through the test's replicates; a resumed test goes on from the frames it has.
-        int frame_counter = 0;
-        for (const DropWeightRun& run : resumes[ti].finished) frame_counter += static_cast<int>(run.frames.size());
-        if (resumes[ti].current) frame_counter += static_cast<int>(resumes[ti].current->run.frames.size());
-        FrameWriter frame = [&](std::size_t, int rep, double, const Simulation& sim) {
-            const std::string name = fmt::format("frames/r{}_{:05d}.vtu", rep, frame_counter);
-            ++frame_counter;
+        // Called from the lumps' threads: everything here is the lump's own (its files, its state).
+        FrameWriter frame = [&](std::size_t, int rep, std::size_t index, double, const Simulation& sim) {
+            const std::string name = fmt::format("frames/r{}_{:05d}.vtu", rep, index);
             const std::string hammer_name = hammer_frame_name(name);
             // Fragment id per particle (the fragment's smallest particle id), as of this frame.
             const ParticleStore& p = sim.particles();
@@ -277,23 +282,34 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             if (sim.hammer()) write_file_atomic(tdir / hammer_name, cylinder_vtu(*sim.hammer()));
             return name;
         };
-        // Progress on a terminal: simulated time, speed, breaks, and the time left at most (to max_time; the
-        // run usually ends earlier, once breakage has stopped).
-        auto started = std::chrono::steady_clock::now();
-        std::uint64_t last_steps = 0;
-        Progress progress = [&](double t, std::uint64_t steps, std::size_t broken) {
+        // Progress on a terminal: lumps done of all, and each running lump's simulated time and the wall time
+        // it has left, estimated from the simulated time the finished lumps of this test took (max_time_s
+        // before the first one finishes).
+        const auto n_lumps = static_cast<std::size_t>(spec.drop_weight.replicates);
+        std::size_t lumps_done = resumes[ti].finished.size();
+        double finished_simulated = 0.0;
+        std::map<int, LumpProgress> running;
+        Progress progress = [&](const LumpProgress& lp) {
+            if (lp.finished) {
+                running.erase(lp.replicate);
+                ++lumps_done;
+                finished_simulated += lp.time;
+            } else {
+                running[lp.replicate] = lp;
+            }
             if (!tty) return;
-            if (steps < last_steps) started = std::chrono::steady_clock::now();  // a new replicate
-            last_steps = steps;
-            const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-            const double rate = wall > 0.0 ? static_cast<double>(steps) / wall : 0.0;
-            const double eta = t > 0.0 ? wall * (spec.drop_weight.max_time - t) / t : 0.0;
-            err << fmt::format("\r  E = {}: t = {:.3f} ms, {:.0f} steps/s, {} bonds broken, ETA <= {:.0f} s   ", test.label,
-                               t * 1e3, rate, broken, eta)
-                << std::flush;
+            const double typical = lumps_done > resumes[ti].finished.size()
+                                       ? finished_simulated / static_cast<double>(lumps_done - resumes[ti].finished.size())
+                                       : spec.drop_weight.max_time;
+            std::string line = fmt::format("\r  E = {}: {} / {} lumps done", test.label, lumps_done, n_lumps);
+            for (const auto& [rep, r] : running) {
+                const double left = r.time > 0.0 ? r.wall_seconds * std::max(0.0, typical - r.time) / r.time : 0.0;
+                line += fmt::format("; lump {} at {:.2f} ms, ~{:.0f} s left", rep, r.time * 1e3, left);
+            }
+            err << line << "   " << std::flush;
         };
         DropWeightResult res = run_drop_weight(setup, spec.drop_weight, ti, mt, frame, progress, hook, std::move(resumes[ti]));
-        if (tty) err << "\r" << std::string(70, ' ') << "\r";
+        if (tty) err << "\r" << std::string(110, ' ') << "\r";
 
         nlohmann::json tj;
         tj["label"] = test.label;
@@ -312,13 +328,24 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             nlohmann::json bp = nlohmann::json::object();
             for (const auto& [k, c] : run.broken_by_pair)
                 bp[spec.types[k.first].name + "-" + spec.types[k.second].name] = {{"tension", c.first}, {"shear", c.second}};
+            const char* faces[6] = {"-z", "+z", "-x", "+x", "-y", "+y"};
             runs.push_back({{"replicate", r},
                             {"specimen_mass_kg", run.specimen_mass},
+                            {"lump_size_mm", run.lump_size * 1e3},
+                            {"pose", run.pose_face < 0 ? nlohmann::json{{"random_3d", true}}
+                                                      : nlohmann::json{{"face_down", faces[run.pose_face]},
+                                                                       {"turn_deg", run.pose_turn * 180.0 / pi}}},
+                            {"strength_factor", run.strength_factor},
                             {"drop_height_m", run.drop_height},
                             {"impact_speed_m_s", run.impact_speed},
                             {"input_energy_j", run.energy.input},
                             {"specific_energy_kwh_t", run.specific_energy / 3600.0},
                             {"delivered_energy_j", run.energy.delivered},
+                            {"delivered_fraction_of_input", run.energy.delivered / run.energy.input},
+                            {"net_specific_energy_kwh_t", run.net_specific_energy(test.hammer_mass) / 3600.0},
+                            {"hammer_start_height_mm", run.hammer_start_height * 1e3},
+                            {"hammer_final_height_mm", run.hammer_final_height() * 1e3},
+                            {"hammer_final_velocity_m_s", run.series.empty() ? 0.0 : run.series.back().velocity},
                             {"energy_ledger",
                              {{"bond_strain_energy_released_j", run.energy.bond_released},
                               {"contact_dissipation_j", run.energy.contact_dissipated},
@@ -331,11 +358,19 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                             {"fragments", run.fragments.fragments.size()},
                             {"largest_fragment_mm", res.per_replicate[r].largest_size * 1e3},
                             {"dt_s", run.dt},
+                            {"min_dt_s", run.min_dt},
+                            {"max_particle_speed_m_s", run.max_particle_speed},
+                            {"max_particle_speed_time_s", run.max_particle_speed_time},
+                            {"max_particle_kinetic_energy_j", run.max_particle_energy},
+                            {"deepest_overlap_ratio", run.deepest_overlap_ratio},
                             {"steps", run.steps},
                             {"simulated_time_s", run.simulated_time},
-                            {"end_reason", run.end_reason},
+                            {"end_reason", impact_end_name(run.end)},
+                            {"end_criterion_met", run.end_criterion_met()},
+                            {"failure", run.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.failure)},
                             {"final_state_hash", state_hash(run.particles)},
                             {"wall_time_s", run.wall_seconds}});
+            write_file_atomic(tdir / fmt::format("hammer_r{}.csv", r), hammer_csv(run));
             write_file_atomic(tdir / fmt::format("fragments_r{}.csv", r), fragments_csv(run));
         }
         tj["replicates"] = runs;
@@ -481,15 +516,43 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             summary["tests"][idx[k]]["score_all_classes"] = opt(scores[k].all_classes_score);
         }
     }
+    // Per test, over its lumps: the end criterion, the energy delivered and the ledger (their worst),
+    // the fastest particle, breakage and the wall time.
+    std::size_t failed_ends = 0;
     for (std::size_t k = 0; k < results.size(); ++k) {
-        const DropWeightRun& r0 = results[k].runs.front();
-        out << fmt::format("  E{}: h = {:.1f} cm, v = {:.2f} m/s, {} / {} bonds broken, {} fragments, largest {:.1f} mm, "
-                           "t10 = {}, ledger closure {:+.2f}% of input, {} steps in {:.1f} s ({})\n",
-                           results[k].test.label, r0.drop_height * 100, r0.impact_speed, r0.bonds_broken, r0.bonds_formed,
-                           r0.fragments.fragments.size(), results[k].pooled.largest_size * 1e3,
-                           results[k].t.t10 ? fmt::format("{:.1f}%", *results[k].t.t10) : std::string("n/a"),
-                           100 * r0.energy.closure, r0.steps, r0.wall_seconds, r0.end_reason);
+        const std::vector<DropWeightRun>& runs = results[k].runs;
+        const DropWeightRun& r0 = runs.front();
+        std::size_t ended = 0, broken = 0, formed = 0;
+        double delivered_min = 1e300, closure_worst = 0.0, fastest = 0.0, wall = 0.0, ecs_net = 0.0, hf = 0.0;
+        std::uint64_t steps = 0;
+        for (const DropWeightRun& r : runs) {
+            ended += r.end_criterion_met() ? 1 : 0;
+            broken += r.bonds_broken;
+            formed += r.bonds_formed;
+            delivered_min = std::min(delivered_min, r.energy.delivered / r.energy.input);
+            if (std::abs(r.energy.closure) > std::abs(closure_worst)) closure_worst = r.energy.closure;
+            fastest = std::max(fastest, r.max_particle_speed);
+            wall += r.wall_seconds;
+            steps += r.steps;
+            ecs_net += r.net_specific_energy(results[k].test.hammer_mass) / 3600.0 / static_cast<double>(runs.size());
+            hf += r.hammer_final_height() * 1e3 / static_cast<double>(runs.size());
+        }
+        failed_ends += runs.size() - ended;
+        out << fmt::format("  E{}: {} lump(s), h = {:.1f} cm, v = {:.2f} m/s, {} / {} bonds broken, largest {:.1f} mm, "
+                           "t10 = {}; end criterion met {} / {}, delivered >= {:.1f}% of input, net Ecs {:.3f} kWh/t, "
+                           "hammer at {:.1f} mm, ledger closure within {:+.2f}%, fastest particle {:.1f} m/s; "
+                           "{} steps, {:.1f} s of lump time\n",
+                           results[k].test.label, runs.size(), r0.drop_height * 100, r0.impact_speed, broken, formed,
+                           results[k].pooled.largest_size * 1e3,
+                           results[k].t.t10 ? fmt::format("{:.1f}%", *results[k].t.t10) : std::string("n/a"), ended,
+                           runs.size(), 100 * delivered_min, ecs_net, hf, 100 * closure_worst, fastest, steps, wall);
     }
+    if (failed_ends > 0)
+        err << fmt::format("warning: {} lump(s) did not meet the end criterion (the hammer at rest or rebounding "
+                           "with breakage stopped): they reached drop_weight.max_time_s or failed numerically "
+                           "(failed_lumps = \"keep\"); their fragments are pooled as they were then, see each "
+                           "lump's end_reason and failure in summary.json\n",
+                           failed_ends);
     write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
     // Complete: the checkpoints have served (the run directory's status says complete next).
     std::error_code ec;
@@ -499,7 +562,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     if (checkpoints_written > 0)
         out << fmt::format("  checkpoints: {} written ({:.2f} MB the last), {:.3f} s in all\n", checkpoints_written,
                            checkpoint_bytes / 1e6, checkpoint_seconds);
-    out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/drop_weight.pvd}\n";
+    out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/hammer_r*.csv,E*/drop_weight.pvd}\n";
     return 0;
 }
 

@@ -45,6 +45,7 @@ void read_time(ConfigReader t, TimeSpec& out) {
     out.criteria.max_impact_speed = t.number_or("max_impact_speed_m_s", 0.0, Range::non_negative());
     out.force_dt = t.boolean_or("force_dt", false);
     out.max_time = t.optional_number("max_time_s", Range::positive());
+    out.recheck_every_steps = static_cast<int>(t.integer_or("recheck_every_steps", out.recheck_every_steps, 0, 1000000));
     t.finish();
 }
 
@@ -171,8 +172,16 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
         d.fail("hammer_diameter_mm", "the hammer face must be at least as wide as the specimen");
     w.replicates = static_cast<int>(d.integer_or("replicates", 1, 1, 1000));
     w.start_gap = d.number_or("start_gap_mm", 0.1, Range::non_negative()) * 1e-3;
-    w.max_time = d.number_or("max_time_s", 0.03, Range::positive());
-    w.quiet_time = d.number_or("quiet_time_s", 0.002, Range::positive());
+    w.max_time = d.number_or("max_time_s", w.max_time, Range::positive());
+    w.quiet_time = d.number_or("quiet_time_s", w.quiet_time, Range::positive());
+    w.quiet_break_fraction = d.number_or("quiet_break_fraction", w.quiet_break_fraction, Range::closed(0.0, 1.0));
+    const std::string pose = d.choice_or("pose", {"random_face", "random_3d", "as_built"}, "random_face");
+    w.pose = pose == "as_built" ? LumpPose::as_built : pose == "random_3d" ? LumpPose::random_3d : LumpPose::random_face;
+    w.lump_strength_cov = d.number_or("lump_strength_cov", 0.0, Range::closed(0.0, 10.0));
+    w.lumps_at_once = static_cast<int>(d.integer_or("lumps_at_once", 0, 0, 1024));
+    w.keep_failed_lumps = d.choice_or("failed_lumps", {"stop", "keep"}, "stop") == "keep";
+    w.frame_replicates = static_cast<int>(d.integer_or("frame_replicates", w.frame_replicates, 0, 1000));
+    w.series_interval = d.number_or("series_interval_s", w.series_interval, Range::positive());
     w.size_measure = size_measure(
         d.choice_or("size_measure", {"sieve", "obb_intermediate", "equivalent_volume", "feret_max"}, "sieve"));
     if (d.has("sieves_mm")) {
@@ -432,6 +441,13 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
                   {"start_gap_mm", w.start_gap * 1e3},
                   {"max_time_s", w.max_time},
                   {"quiet_time_s", w.quiet_time},
+                  {"quiet_break_fraction", w.quiet_break_fraction},
+                  {"pose", w.pose == LumpPose::as_built ? "as_built" : w.pose == LumpPose::random_3d ? "random_3d" : "random_face"},
+                  {"lump_strength_cov", w.lump_strength_cov},
+                  {"lumps_at_once", w.lumps_at_once},
+                  {"failed_lumps", w.keep_failed_lumps ? "keep" : "stop"},
+                  {"frame_replicates", w.frame_replicates},
+                  {"series_interval_s", w.series_interval},
                   {"size_measure", measure_name(w.size_measure)},
                   {"sieves_mm", std::move(sieves)},
                   {"original_size_mm", w.original_size * 1e3},
@@ -490,7 +506,8 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
                      {"rayleigh_fraction", spec.time.criteria.rayleigh_fraction},
                      {"steps_per_contact", spec.time.criteria.steps_per_contact},
                      {"max_impact_speed_m_s", spec.time.criteria.max_impact_speed},
-                     {"force_dt", spec.time.force_dt}};
+                     {"force_dt", spec.time.force_dt},
+                     {"recheck_every_steps", spec.time.recheck_every_steps}};
     put_optional(time, "max_time_s", spec.time.max_time);
     if (dt > 0.0) time.insert("dt_s", dt);
     else time.insert("dt_s", "auto");  // chosen per test (drop weight): see summary.json

@@ -104,6 +104,7 @@ template <class Ar> void serialize(Ar& ar, BondState& s);
 template <class Ar> void serialize(Ar& ar, BondBreakEvent& e);
 template <class Ar> void serialize(Ar& ar, EnergyLedger& e);
 template <class Ar> void serialize(Ar& ar, EnergyAccount& e);
+template <class Ar> void serialize(Ar& ar, HammerSample& h);
 
 template <class T>
 void Writer::operator()(const T& v) {
@@ -171,6 +172,10 @@ void Reader::operator()(T& v) {
     }
 }
 
+template <class Ar>
+void serialize(Ar& ar, HammerSample& h) {
+    ar(h.time), ar(h.height), ar(h.velocity), ar(h.force), ar(h.bonds_broken), ar(h.dt);
+}
 template <class Ar>
 void serialize(Ar& ar, ContactHistory& h) {
     ar(h.tangential), ar(h.rolling);
@@ -276,8 +281,10 @@ void simulation(Ar& ar, SimulationState& s) {
 template <class Ar>
 void run_values(Ar& ar, DropWeightRun& r) {
     std::uint64_t formed = r.bonds_formed;
-    ar(r.specimen_mass), ar(r.drop_height), ar(r.impact_speed), ar(r.specific_energy), ar(r.dt), ar(r.steps),
-        ar(r.simulated_time), ar(r.wall_seconds), ar(r.end_reason), ar(r.energy), ar(formed), ar(r.frames);
+    ar(r.specimen_mass), ar(r.lump_size), ar(r.drop_height), ar(r.impact_speed), ar(r.specific_energy),
+        ar(r.strength_factor), ar(r.pose_face), ar(r.pose_turn), ar(r.hammer_start_height), ar(r.dt), ar(r.min_dt),
+        ar(r.max_particle_speed), ar(r.max_particle_speed_time), ar(r.max_particle_energy), ar(r.deepest_overlap_ratio), ar(r.steps), ar(r.simulated_time),
+        ar(r.wall_seconds), ar(r.end), ar(r.failure), ar(r.energy), ar(formed), ar(r.series), ar(r.frames);
     r.bonds_formed = static_cast<std::size_t>(formed);
     particles(ar, r.particles);
     bonds(ar, r.bonds);
@@ -285,9 +292,7 @@ void run_values(Ar& ar, DropWeightRun& r) {
 
 template <class Ar>
 void loop_state(Ar& ar, DropWeightLoopState& l) {
-    std::uint64_t breaks = l.breaks;
-    ar(l.last_break), ar(breaks), ar(l.touched), ar(l.next_frame), ar(l.e0), ar(l.hammer_e0);
-    l.breaks = static_cast<std::size_t>(breaks);
+    ar(l.touched), ar(l.next_frame), ar(l.next_sample), ar(l.dt), ar(l.e0), ar(l.hammer_e0);
 }
 
 template <class Ar>

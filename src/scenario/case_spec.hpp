@@ -27,6 +27,8 @@ struct TimeSpec {
     TimeStepSettings criteria;
     bool force_dt = false;         ///< accept a requested step above the stable one
     std::optional<double> max_time;  ///< s; scenario default when absent
+    /// drop_weight: steps between re-checks of the stable step against the state (0: off)
+    int recheck_every_steps = 10;
 };
 
 struct LimitsSpec {
@@ -118,6 +120,7 @@ inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
     setup.requested_dt = spec.time.dt;
     setup.force_dt = spec.time.force_dt;
     setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    setup.recheck_every_steps = spec.time.recheck_every_steps;
     setup.neighbor_skin = spec.neighbor.skin;
     setup.threads = threads;
     return setup;

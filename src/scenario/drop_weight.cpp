@@ -4,10 +4,17 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 
+#include "engine/stable_step.hpp"
+#include "scenario/heterogeneity.hpp"
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace ob {
 
@@ -66,6 +73,42 @@ TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specime
 
 namespace {
 
+/// The rotation that lays face `face` of the envelope on the anvil (0: -z as built, 1: +z, 2: -x, 3: +x,
+/// 4: -y, 5: +y), the face's outward normal turned to -z.
+Quat face_down(int face) {
+    static const Vec3 normals[6] = {-Vec3::UnitZ(), Vec3::UnitZ(), -Vec3::UnitX(), Vec3::UnitX(), -Vec3::UnitY(),
+                                    Vec3::UnitY()};
+    if (face == 1) return Quat(Eigen::AngleAxisd(pi, Vec3::UnitX()));
+    return Quat::FromTwoVectors(normals[face], -Vec3::UnitZ());
+}
+
+/// The streams of a lump's seed for its strength factor and its pose (apart from the packing's, the
+/// rotation's and the bond scatter's).
+constexpr std::uint64_t lump_strength_stream = 0x3C6EF372FE94F82Bull;
+constexpr std::uint64_t lump_pose_stream = 0x9B05688C2B3E6C1Full;
+
+/// The lump's pose from its seed's own stream: the face down and the turn about the vertical.
+void pose_lump(Specimen& sp, DropWeightRun& run, LumpPose pose, std::uint64_t seed) {
+    if (pose == LumpPose::as_built) return;
+    Rng rng(seed ^ lump_pose_stream);
+    // One draw per statement: the order of arguments' evaluation differs between compilers.
+    const double u_face = rng.uniform();
+    const double u_turn = rng.uniform();
+    run.pose_face = std::min(5, static_cast<int>(6.0 * u_face));
+    run.pose_turn = 2.0 * pi * u_turn;
+    Quat q = Quat(Eigen::AngleAxisd(run.pose_turn, Vec3::UnitZ())) * face_down(run.pose_face);
+    if (pose == LumpPose::random_3d) {
+        // A uniform rotation: a normalised 4-vector of standard normals (one draw per statement).
+        const double qw = rng.normal(), qx = rng.normal(), qy = rng.normal(), qz = rng.normal();
+        q = Quat(qw, qx, qy, qz);
+        q.normalize();
+        run.pose_face = -1;
+        run.pose_turn = 0.0;
+    }
+    sp.rotation = q * sp.rotation;
+    for (auto& x : sp.particles.position) x = q * x;
+}
+
 /// One replicate set up: its specimen on the anvil, the hammer at t = 0 and the run's set-up values.
 struct ImpactSetup {
     Specimen specimen;
@@ -73,34 +116,44 @@ struct ImpactSetup {
     DropWeightRun run;
 };
 
-ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& spec, const DropWeightTest& test,
-                          int rep, const MaterialTable& mt) {
-    ImpactSetup out;
-    Specimen& sp = out.specimen;
+/// Lump `rep` on the anvil: built (or the prebuilt one), posed and placed; its pose, mass and size go to
+/// `run`.
+Specimen lay_lump(const DropWeightSetup& setup, const DropWeightSpec& spec, int rep, const MaterialTable& mt,
+                  DropWeightRun& run) {
+    Specimen sp;
+    const std::uint64_t seed = setup.specimen.seed + static_cast<std::uint64_t>(rep);
     if (setup.prebuilt) {
         sp = *setup.prebuilt;
-        if (rep > 0) {
-            Rng rng(static_cast<std::uint64_t>(rep) ^ 0x5DEECE66Dull);
-            // One draw per statement: the order of arguments' evaluation differs between compilers.
-            const double qz = rng.normal(), qy = rng.normal(), qx = rng.normal(), qw = rng.normal();
-            Quat q(qw, qx, qy, qz);
-            q.normalize();
-            sp.rotation = q;
-            for (auto& x : sp.particles.position) x = q * x;
-        }
     } else {
         SpecimenSpec ss = setup.specimen;
-        ss.seed = setup.specimen.seed + static_cast<std::uint64_t>(rep);
+        ss.seed = seed;
         sp = build_specimen(ss, setup.types, mt, setup.bond_rules, setup.threads);
         if (!sp.packing.converged)
             throw NumericalError("the specimen packing did not relax within specimen.packing.max_sweeps (" +
                                  std::to_string(sp.packing.sweeps) +
                                  " sweeps); lower the fill fraction or raise the limit");
     }
+    if (spec.lump_strength_cov > 0.0) {
+        // Lump-to-lump scatter: one factor on every bond of this lump, from the seed's own stream.
+        Rng rng(seed ^ lump_strength_stream);
+        run.strength_factor = unit_mean_lognormal(rng, spec.lump_strength_cov);
+        for (BondParameters& b : sp.bonds.params) {
+            b.tensile_strength *= run.strength_factor;
+            b.shear_strength *= run.strength_factor;
+        }
+    }
+    pose_lump(sp, run, spec.pose, seed);
     place_on_anvil(sp.particles);
-
-    DropWeightRun& run = out.run;
     for (double m : sp.particles.mass) run.specimen_mass += m;
+    std::vector<Vec3> centres(sp.particles.position.begin(), sp.particles.position.end());
+    run.lump_size = fragment_size(spec.size_measure, centres, sp.particles.radius);
+    run.bonds_formed = sp.bonds.size();
+    return sp;
+}
+
+/// The hammer of `test` over the lump, its drop height, speed and energy (to `run`), and the step.
+GuidedCylinder aim_hammer(const DropWeightSetup& setup, const DropWeightSpec& spec, const DropWeightTest& test,
+                          const Specimen& sp, const MaterialTable& mt, DropWeightRun& run, TimeStepReport& report) {
     run.drop_height = test.specific_energy ? *test.specific_energy * run.specimen_mass / (test.hammer_mass * g_earth)
                                            : *test.drop_height;
     run.impact_speed = std::sqrt(2.0 * g_earth * run.drop_height);
@@ -108,7 +161,7 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
     run.specific_energy = run.energy.input / run.specimen_mass;
 
     const Material& lead = mt.material(spec.hammer_material);
-    GuidedCylinder& hammer = out.hammer;
+    GuidedCylinder hammer;
     hammer.radius = 0.5 * spec.hammer_diameter;
     hammer.mass = test.hammer_mass;
     hammer.height = lead.density > 0.0 ? test.hammer_mass / (lead.density * pi * hammer.radius * hammer.radius)
@@ -117,21 +170,32 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
     hammer.base_centre = Vec3(0.0, 0.0, top_of(sp.particles) + spec.start_gap);
     hammer.velocity = -run.impact_speed;
     hammer.material = spec.hammer_material;
+    run.hammer_start_height = hammer.base_centre.z();
 
-    const TimeStepReport report = drop_weight_time_step(setup, sp, mt, hammer, run.impact_speed);
-    run.dt = choose_time_step(setup.requested_dt, setup.force_dt, report);
-    run.bonds_formed = sp.bonds.size();
+    report = drop_weight_time_step(setup, sp, mt, hammer, run.impact_speed);
+    return hammer;
+}
+
+ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& spec, const DropWeightTest& test,
+                          int rep, const MaterialTable& mt) {
+    ImpactSetup out;
+    out.specimen = lay_lump(setup, spec, rep, mt, out.run);
+    TimeStepReport report;
+    out.hammer = aim_hammer(setup, spec, test, out.specimen, mt, out.run, report);
+    out.run.dt = choose_time_step(setup.requested_dt, setup.force_dt, report);
+    out.run.min_dt = out.run.dt;
     return out;
 }
 
 /// The impact's Simulation: the specimen's particles and bonds, the anvil and the hammer at t = 0.
 Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeightSpec& spec, const MaterialTable& mt,
-                                  double dt, const GuidedCylinder& hammer, ParticleStore particles, BondStore bonds) {
+                                  double dt, const GuidedCylinder& hammer, ParticleStore particles, BondStore bonds,
+                                  int threads) {
     SimulationSettings s;
     s.dt = dt;
     s.gravity = Vec3(0.0, 0.0, -g_earth);
     s.contact = setup.contact;
-    s.threads = setup.threads;
+    s.threads = threads;
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;
     s.neighbor.skin = setup.neighbor_skin;
@@ -144,7 +208,357 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     return sim;
 }
 
+double hammer_energy(const GuidedCylinder& h) {
+    return 0.5 * h.mass * h.velocity * h.velocity + h.mass * g_earth * h.base_centre.z();
+}
+
+HammerSample hammer_sample(const Simulation& sim) {
+    const GuidedCylinder& h = *sim.hammer();
+    return {sim.time(), h.base_centre.z(), h.velocity, sim.hammer_axial_force(), sim.bonds().breaks.size(), sim.dt()};
+}
+
+/// Bonds broken in the last `window` seconds (the break log is in time order).
+std::size_t breaks_within(const BondStore& b, double now, double window) {
+    const auto first = std::upper_bound(b.breaks.begin(), b.breaks.end(), now - window,
+                                        [](double t, const BondBreakEvent& e) { return t < e.time; });
+    return static_cast<std::size_t>(b.breaks.end() - first);
+}
+
+/// The fastest particle's speed and the largest kinetic energy of translation of one particle.
+struct Fastest {
+    double speed = 0.0;   ///< m/s
+    double energy = 0.0;  ///< J
+};
+
+Fastest fastest_particle(const ParticleStore& p) {
+    Fastest f;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+        const double v2 = p.velocity[k].squaredNorm();
+        f.speed = std::max(f.speed, v2);
+        f.energy = std::max(f.energy, 0.5 * p.mass[k] * v2);
+    }
+    f.speed = std::sqrt(f.speed);
+    return f;
+}
+
+/// Everything one impact needs besides its own state.
+struct ImpactContext {
+    const DropWeightSetup& setup;
+    const DropWeightSpec& spec;
+    const MaterialTable& mt;
+    std::size_t test_index;
+    const FrameWriter& frame;
+    int threads;
+};
+
+/// An impact being run: its Simulation and bookkeeping, from its set-up or from a checkpoint.
+class Impact {
+public:
+    Impact(const ImpactContext& c, int rep, std::optional<DropWeightImpactState> resume) : m_c(c), m_rep(rep) {
+        if (resume) {
+            m_run = std::move(resume->run);
+            m_hammer_start = resume->hammer_start;
+            m_loop = resume->loop;
+            m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_loop.dt, m_hammer_start, ParticleStore{},
+                                                 BondStore{}, c.threads));
+            m_sim->import_state(std::move(resume->simulation));
+            return;
+        }
+        ImpactSetup is = set_up_impact(c.setup, c.spec, c.spec.tests.at(c.test_index), rep, c.mt);
+        m_run = std::move(is.run);
+        m_hammer_start = is.hammer;
+        m_loop.dt = m_run.dt;
+        m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_run.dt, m_hammer_start,
+                                             std::move(is.specimen.particles), std::move(is.specimen.bonds),
+                                             c.threads));
+        m_sim->refresh_forces();
+        m_loop.e0 = m_sim->energy();
+        m_loop.hammer_e0 = hammer_energy(m_hammer_start);
+        if (frames_on()) {
+            write_frame();
+            m_loop.next_frame = c.spec.frame_interval;
+        }
+        m_run.series.push_back(hammer_sample(*m_sim));
+        m_loop.next_sample = c.spec.series_interval;
+    }
+
+    const Simulation& simulation() const { return *m_sim; }
+    const DropWeightRun& run() const { return m_run; }
+    const GuidedCylinder& hammer_start() const { return m_hammer_start; }
+    const DropWeightLoopState& loop() const { return m_loop; }
+
+    /// One step and the checks after it; true once the impact has ended.
+    bool step() {
+        Simulation& sim = *m_sim;
+        const DropWeightSpec& spec = m_c.spec;
+        if (sim.time() >= spec.max_time) {
+            m_run.end = ImpactEnd::max_time;
+            return true;
+        }
+        if (spec.keep_failed_lumps) {
+            try {
+                sim.step();
+            } catch (const NumericalError& e) {
+                m_run.end = ImpactEnd::numerical_failure;
+                m_run.failure = e.what();
+                return true;
+            }
+        } else {
+            sim.step();
+        }
+        if (sim.hammer_axial_force() > 0.0) m_loop.touched = true;
+        const int every = m_c.setup.recheck_every_steps;
+        if (every > 0 && sim.step_count() % static_cast<std::uint64_t>(every) == 0) recheck();
+        if (frames_on() && sim.time() >= m_loop.next_frame) {
+            write_frame();
+            m_loop.next_frame += spec.frame_interval;
+        }
+        if (sim.time() >= m_loop.next_sample) {
+            m_run.series.push_back(hammer_sample(sim));
+            m_loop.next_sample += spec.series_interval;
+        }
+        const double vh = sim.hammer()->velocity;
+        const double v0 = m_run.impact_speed;
+        if (m_loop.touched && vh >= -0.01 * v0 &&
+            static_cast<double>(breaks_within(sim.bonds(), sim.time(), spec.quiet_time)) <=
+                spec.quiet_break_fraction * static_cast<double>(m_run.bonds_formed)) {
+            m_run.end = vh > 0.01 * v0 ? ImpactEnd::hammer_rebounding : ImpactEnd::hammer_at_rest;
+            return true;
+        }
+        return false;
+    }
+
+    /// The end: the final frame and series row, the energy account, the final state and its analysis.
+    DropWeightRun finish() {
+        Simulation& sim = *m_sim;
+        if (frames_on() && (m_run.frames.empty() || m_run.frames.back().first < sim.time())) write_frame();
+        if (m_run.series.empty() || m_run.series.back().time < sim.time()) m_run.series.push_back(hammer_sample(sim));
+        m_run.steps = sim.step_count();
+        m_run.simulated_time = sim.time();
+        note_fastest(sim);
+
+        const EnergyLedger e1 = sim.energy();
+        m_run.energy.delivered = m_loop.hammer_e0 - hammer_energy(*sim.hammer());
+        m_run.energy.bond_released = e1.bond_energy_released;
+        m_run.energy.contact_dissipated = e1.dissipated_contact;
+        m_run.energy.bond_dissipated = e1.dissipated_bond;
+        m_run.energy.kinetic_left = e1.kinetic_translational + e1.kinetic_rotational;
+        m_run.energy.elastic_left = e1.contact_elastic + e1.bond_elastic;
+        m_run.energy.closure = (e1.balance() - m_loop.e0.balance()) / m_run.energy.input;
+
+        m_run.particles = sim.particles();
+        m_run.bonds = sim.bonds();
+        analyse_drop_weight_run(m_run, m_c.spec);
+        return std::move(m_run);
+    }
+
+private:
+    bool frames_on() const { return m_c.spec.frame_interval > 0.0 && m_rep < m_c.spec.frame_replicates && m_c.frame; }
+
+    void write_frame() {
+        const Simulation& sim = *m_sim;
+        m_run.frames.emplace_back(sim.time(), m_c.frame(m_c.test_index, m_rep, m_run.frames.size(), sim.time(), sim));
+    }
+
+    /// The running step check: the step the contacts and bonds need now (never above the set-up step), and
+    /// the records of the fastest particle and the deepest overlap.
+    void recheck() {
+        Simulation& sim = *m_sim;
+        const RunningStepLimits l = running_step_limits(sim);
+        m_run.deepest_overlap_ratio = std::max(m_run.deepest_overlap_ratio, l.deepest_overlap_ratio);
+        note_fastest(sim);
+        const double need = std::min(m_run.dt, m_c.setup.time.safety_factor * l.min());
+        if (need != sim.dt()) {
+            sim.set_dt(need);
+            m_loop.dt = need;
+            m_run.min_dt = std::min(m_run.min_dt, need);
+        }
+    }
+
+    void note_fastest(const Simulation& sim) {
+        const Fastest f = fastest_particle(sim.particles());
+        if (f.speed > m_run.max_particle_speed) {
+            m_run.max_particle_speed = f.speed;
+            m_run.max_particle_speed_time = sim.time();
+        }
+        m_run.max_particle_energy = std::max(m_run.max_particle_energy, f.energy);
+    }
+
+    const ImpactContext& m_c;
+    int m_rep;
+    DropWeightRun m_run;
+    GuidedCylinder m_hammer_start;
+    DropWeightLoopState m_loop;
+    std::optional<Simulation> m_sim;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The lumps one at a time (each with all the threads): the hook after every step can checkpoint the
+/// impact in progress.
+void run_in_turn(const ImpactContext& c, DropWeightResult& result, const Progress& progress, const StepHook& hook,
+                 std::optional<DropWeightImpactState> current) {
+    for (int rep = static_cast<int>(result.runs.size()); rep < c.spec.replicates; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        DropWeightPoint point;
+        point.test = c.test_index;
+        point.replicate = rep;
+        point.finished = &result.runs;
+        if (!current && hook) hook(point);  // before the (possibly long) specimen build: a stop between lumps
+        Impact impact(c, rep, std::move(current));
+        current.reset();
+        const double wall_before = impact.run().wall_seconds;
+        point.simulation = &impact.simulation();
+        point.run = &impact.run();
+        point.hammer_start = &impact.hammer_start();
+        point.loop = &impact.loop();
+        point.new_steps = 1;
+        LumpProgress lp;
+        lp.replicate = rep;
+        while (!impact.step()) {
+            const Simulation& sim = impact.simulation();
+            if (progress && sim.step_count() % 2000 == 0) {
+                lp.time = sim.time();
+                lp.steps = sim.step_count();
+                lp.bonds_broken = sim.bonds().breaks.size();
+                lp.wall_seconds = wall_before + seconds_since(t0);
+                progress(lp);
+            }
+            if (hook) {
+                point.wall_seconds = wall_before + seconds_since(t0);
+                hook(point);
+            }
+        }
+        result.runs.push_back(impact.finish());
+        result.runs.back().wall_seconds = wall_before + seconds_since(t0);
+        if (progress) {
+            lp.finished = true;
+            lp.time = result.runs.back().simulated_time;
+            lp.steps = result.runs.back().steps;
+            lp.wall_seconds = result.runs.back().wall_seconds;
+            progress(lp);
+        }
+    }
+}
+
+/// The lumps side by side, `at_once` of them, each with threads / at_once threads. The hook (and the
+/// progress display) are called under one lock every `poll_steps` steps of each lump and after each lump;
+/// it sees the finished lumps of the unbroken run from replicate 0 (a lump finished out of turn waits for
+/// the ones before it), and no impact state.
+void run_side_by_side(const ImpactContext& c, DropWeightResult& result, const Progress& progress, const StepHook& hook,
+                      int at_once) {
+    constexpr std::uint64_t poll_steps = 200;
+    const int n = c.spec.replicates;
+    const int first = static_cast<int>(result.runs.size());
+    std::vector<std::optional<DropWeightRun>> done(static_cast<std::size_t>(n));
+    std::mutex lock;
+    int next = first;
+    bool stop = false;
+    std::exception_ptr failure;
+    // Moves the finished lumps that follow the unbroken run into result.runs (under the lock).
+    auto collect = [&] {
+        while (static_cast<int>(result.runs.size()) < n && done[result.runs.size()]) {
+            result.runs.push_back(std::move(*done[result.runs.size()]));
+            done[result.runs.size() - 1].reset();
+        }
+    };
+    auto call_hook = [&](std::uint64_t new_steps) {
+        if (!hook) return;
+        DropWeightPoint point;
+        point.test = c.test_index;
+        point.replicate = static_cast<int>(result.runs.size());
+        point.new_steps = new_steps;
+        point.finished = &result.runs;
+        if (point.replicate < n) hook(point);
+    };
+    auto worker = [&] {
+        for (;;) {
+            int rep;
+            {
+                std::lock_guard<std::mutex> g(lock);
+                if (stop || next >= n) return;
+                rep = next++;
+            }
+            try {
+                const auto t0 = std::chrono::steady_clock::now();
+                Impact impact(c, rep, std::nullopt);
+                LumpProgress lp;
+                lp.replicate = rep;
+                std::uint64_t unreported = 0;
+                for (bool ended = false; !ended;) {
+                    ended = impact.step();
+                    if (++unreported < poll_steps && !ended) continue;
+                    std::lock_guard<std::mutex> g(lock);
+                    if (stop) return;
+                    const Simulation& sim = impact.simulation();
+                    if (progress) {
+                        lp.time = sim.time();
+                        lp.steps = sim.step_count();
+                        lp.bonds_broken = sim.bonds().breaks.size();
+                        lp.wall_seconds = seconds_since(t0);
+                        progress(lp);
+                    }
+                    call_hook(unreported);
+                    unreported = 0;
+                }
+                DropWeightRun run = impact.finish();
+                run.wall_seconds = seconds_since(t0);
+                std::lock_guard<std::mutex> g(lock);
+                if (progress) {
+                    lp.finished = true;
+                    lp.time = run.simulated_time;
+                    lp.steps = run.steps;
+                    lp.wall_seconds = run.wall_seconds;
+                    progress(lp);
+                }
+                done[static_cast<std::size_t>(rep)] = std::move(run);
+                collect();
+                call_hook(0);
+            } catch (...) {
+                std::lock_guard<std::mutex> g(lock);
+                if (!failure) failure = std::current_exception();
+                stop = true;
+                return;
+            }
+        }
+    };
+    std::vector<std::thread> team;
+    for (int t = 0; t < at_once; ++t) team.emplace_back(worker);
+    for (std::thread& t : team) t.join();
+    if (failure) std::rethrow_exception(failure);
+}
+
 }  // namespace
+
+std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setup, const DropWeightSpec& spec,
+                                                     const MaterialTable& mt) {
+    DropWeightRun lump;
+    const Specimen sp = lay_lump(setup, spec, 0, mt, lump);
+    std::vector<TimeStepReport> out;
+    for (const DropWeightTest& test : spec.tests) {
+        DropWeightRun run = lump;
+        out.emplace_back();
+        aim_hammer(setup, spec, test, sp, mt, run, out.back());
+    }
+    return out;
+}
+
+const char* impact_end_name(ImpactEnd end) {
+    switch (end) {
+        case ImpactEnd::running: return "running";
+        case ImpactEnd::hammer_at_rest: return "hammer at rest, breakage stopped";
+        case ImpactEnd::hammer_rebounding: return "hammer rebounding, breakage stopped";
+        case ImpactEnd::max_time: return "max_time: the end criterion was not met";
+        case ImpactEnd::numerical_failure: return "numerical failure: the end criterion was not met";
+    }
+    return "running";
+}
+
+double DropWeightRun::net_specific_energy(double hammer_mass) const {
+    return hammer_mass * g_earth * (drop_height + hammer_start_height - hammer_final_height()) / specimen_mass;
+}
 
 void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec) {
     const BreakCounts bc = count_breaks(run.bonds, run.particles);
@@ -156,104 +570,38 @@ void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec) {
     run.fragment_sizes = fragment_sizes(run.particles, run.fragments, spec.size_measure);
 }
 
+int lumps_at_once(const DropWeightSpec& spec, int threads, std::size_t lumps_left) {
+    const int left = static_cast<int>(std::min<std::size_t>(lumps_left, static_cast<std::size_t>(spec.replicates)));
+    const int want = spec.lumps_at_once > 0 ? spec.lumps_at_once : threads;
+    return std::max(1, std::min({want, threads, left}));
+}
+
 DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightSpec& spec, std::size_t ti,
                                  const MaterialTable& mt, const FrameWriter& frame, const Progress& progress,
                                  const StepHook& hook, DropWeightResume resume) {
     DropWeightResult result;
     result.test = spec.tests.at(ti);
-    const DropWeightTest& test = result.test;
     if (resume.finished.size() > static_cast<std::size_t>(spec.replicates))
         throw std::invalid_argument("run_drop_weight: more finished replicates than the test has");
     result.runs = std::move(resume.finished);
-    for (int rep = static_cast<int>(result.runs.size()); rep < spec.replicates; ++rep) {
-        const auto t0 = std::chrono::steady_clock::now();
-        DropWeightPoint point;
-        point.test = ti;
-        point.replicate = rep;
-        point.finished = &result.runs;
-
-        DropWeightRun run;
-        GuidedCylinder hammer_start;
-        DropWeightLoopState loop;
-        std::optional<Simulation> sim_storage;
-        if (resume.current && rep == static_cast<int>(result.runs.size())) {
-            DropWeightImpactState& cur = *resume.current;
-            run = std::move(cur.run);
-            hammer_start = cur.hammer_start;
-            loop = cur.loop;
-            sim_storage.emplace(make_impact_simulation(setup, spec, mt, run.dt, hammer_start, ParticleStore{}, BondStore{}));
-            sim_storage->import_state(std::move(cur.simulation));
-            resume.current.reset();
+    const std::size_t left = static_cast<std::size_t>(spec.replicates) - result.runs.size();
+    // An impact resumed from its checkpoint continues one lump at a time; the lumps after it may go side
+    // by side.
+    if (resume.current && left > 0) {
+        DropWeightSpec upto = spec;
+        upto.replicates = static_cast<int>(result.runs.size()) + 1;
+        const ImpactContext c{setup, upto, mt, ti, frame, setup.threads};
+        run_in_turn(c, result, progress, hook, std::move(resume.current));
+    }
+    const int at_once = lumps_at_once(spec, setup.threads, static_cast<std::size_t>(spec.replicates) - result.runs.size());
+    if (static_cast<int>(result.runs.size()) < spec.replicates) {
+        if (at_once <= 1) {
+            ImpactContext c{setup, spec, mt, ti, frame, setup.threads};
+            run_in_turn(c, result, progress, hook, std::nullopt);
         } else {
-            if (hook) hook(point);  // before the (possibly long) specimen build: a stop between replicates
-            ImpactSetup is = set_up_impact(setup, spec, test, rep, mt);
-            run = std::move(is.run);
-            hammer_start = is.hammer;
-            sim_storage.emplace(make_impact_simulation(setup, spec, mt, run.dt, hammer_start,
-                                                       std::move(is.specimen.particles), std::move(is.specimen.bonds)));
-            sim_storage->refresh_forces();
-            loop.e0 = sim_storage->energy();
-            const GuidedCylinder& h = hammer_start;
-            loop.hammer_e0 = 0.5 * h.mass * h.velocity * h.velocity + h.mass * g_earth * h.base_centre.z();
-            if (spec.frame_interval > 0.0) {
-                if (frame) run.frames.emplace_back(sim_storage->time(), frame(ti, rep, sim_storage->time(), *sim_storage));
-                loop.next_frame = spec.frame_interval;
-            }
-            run.end_reason = "max_time";
+            ImpactContext c{setup, spec, mt, ti, frame, std::max(1, setup.threads / at_once)};
+            run_side_by_side(c, result, progress, hook, at_once);
         }
-        Simulation& sim = *sim_storage;
-        const double wall_before = run.wall_seconds;
-        auto write_frame = [&] {
-            if (frame) run.frames.emplace_back(sim.time(), frame(ti, rep, sim.time(), sim));
-        };
-        point.simulation = &sim;
-        point.run = &run;
-        point.hammer_start = &hammer_start;
-        point.loop = &loop;
-        while (sim.time() < spec.max_time) {
-            sim.step();
-            if (sim.bonds().breaks.size() != loop.breaks) {
-                loop.breaks = sim.bonds().breaks.size();
-                loop.last_break = sim.time();
-            }
-            if (sim.hammer_axial_force() > 0.0) loop.touched = true;
-            if (spec.frame_interval > 0.0 && sim.time() >= loop.next_frame) {
-                write_frame();
-                loop.next_frame += spec.frame_interval;
-            }
-            if (progress && sim.step_count() % 2000 == 0) progress(sim.time(), sim.step_count(), loop.breaks);
-            const double vh = sim.hammer()->velocity;
-            if (loop.touched && vh >= -0.01 * run.impact_speed && sim.time() - loop.last_break >= spec.quiet_time) {
-                run.end_reason = vh > 0.01 * run.impact_speed ? "hammer rebounding, breakage stopped"
-                                                              : "hammer at rest, breakage stopped";
-                break;
-            }
-            if (hook) {
-                point.wall_seconds =
-                    wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                hook(point);
-            }
-        }
-        if (spec.frame_interval > 0.0 && (run.frames.empty() || run.frames.back().first < sim.time())) write_frame();
-        run.steps = sim.step_count();
-        run.simulated_time = sim.time();
-
-        const EnergyLedger e1 = sim.energy();
-        const GuidedCylinder& h1 = *sim.hammer();
-        const double hammer_e1 = 0.5 * h1.mass * h1.velocity * h1.velocity + h1.mass * g_earth * h1.base_centre.z();
-        run.energy.delivered = loop.hammer_e0 - hammer_e1;
-        run.energy.bond_released = e1.bond_energy_released;
-        run.energy.contact_dissipated = e1.dissipated_contact;
-        run.energy.bond_dissipated = e1.dissipated_bond;
-        run.energy.kinetic_left = e1.kinetic_translational + e1.kinetic_rotational;
-        run.energy.elastic_left = e1.contact_elastic + e1.bond_elastic;
-        run.energy.closure = (e1.balance() - loop.e0.balance()) / run.energy.input;
-
-        run.particles = sim.particles();
-        run.bonds = sim.bonds();
-        analyse_drop_weight_run(run, spec);
-        run.wall_seconds = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        result.runs.push_back(std::move(run));
     }
     std::vector<SizedMass> pooled;
     for (const DropWeightRun& run : result.runs) {

@@ -34,9 +34,12 @@ namespace {
 const std::string small_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
 
 /// The small example shortened to seconds: two energies x two replicates of 0.45 ms impacts (the hammer
-/// starts touching, so bonds break within it), frames every 0.15 ms, a checkpoint every 400 steps.
+/// starts touching, so bonds break within it), frames of both lumps every 0.15 ms, a checkpoint every 400
+/// steps, the lumps one at a time (so a checkpoint holds the impact in progress).
 std::vector<std::string> short_case(int threads) {
     return {"--threads", std::to_string(threads),
+            "--set", "drop_weight.lumps_at_once=1",
+            "--set", "drop_weight.frame_replicates=2",
             "--set", "drop_weight.max_time_s=0.00045",
             "--set", "drop_weight.replicates=2",
             "--set", "drop_weight.start_gap_mm=0",
@@ -94,7 +97,8 @@ void expect_same_outputs(const fs::path& a, const fs::path& b, const std::vector
 const std::vector<std::string> short_case_files{"summary.json",          "psd.csv",
                                                 "config.resolved.toml",  "E1.00/fragments_r1.csv",
                                                 "E0.25/fragments_r0.csv", "E0.25/drop_weight_r1.pvd",
-                                                "E0.25/frames/r1_00007.vtu", "E0.25/frames/r1_00007_hammer.vtu"};
+                                                "E0.25/frames/r1_00003.vtu", "E0.25/frames/r1_00003_hammer.vtu",
+                                                "E0.25/hammer_r1.csv"};
 
 std::string status_of(const fs::path& dir) {
     return nlohmann::json::parse(slurp(dir / "status.json"))["status"].get<std::string>();
@@ -177,6 +181,33 @@ TEST_P(CheckpointResume, StoppedAtRandomStepsAndResumedIsBitIdentical) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, CheckpointResume, ::testing::Values(1, 2));
+
+// Lumps side by side (two single-thread lumps at once on two threads): a checkpoint holds the finished
+// lumps only, and a resumed run starts the unfinished ones again from their seeds. Run A straight through,
+// run B stopped in the first test's lumps and again in the second's, resumed to the end: B's outputs are
+// A's, byte for byte (each lump is a function of its seed alone, whatever ran beside it).
+TEST(CheckpointResume, LumpsSideBySideResumeFromTheirFinishedLumps) {
+    const fs::path root = fresh("orebreak_ckpt_side_by_side");
+    const fs::path a = root / "A", b = root / "B";
+    std::vector<std::string> side = short_case(2);
+    side.erase(side.begin() + 2, side.begin() + 4);  // not one at a time
+    const auto ra = test::cli(concat({"run", small_case, "--out", a.string()}, side));
+    ASSERT_EQ(ra.code, 0) << ra.err;
+    const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
+    const std::uint64_t first_test = sa["tests"][0]["replicates"][0]["steps"].get<std::uint64_t>() +
+                                     sa["tests"][0]["replicates"][1]["steps"].get<std::uint64_t>();
+    const auto b1 = test::cli(concat({"run", small_case, "--out", b.string(), "--stop-after-steps",
+                                      std::to_string(first_test / 2)}, side));
+    ASSERT_EQ(b1.code, 75) << b1.err;
+    EXPECT_EQ(status_of(b), "interrupted");
+    const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", "2", "--stop-after-steps",
+                               std::to_string(first_test + first_test / 4)});
+    ASSERT_EQ(b2.code, 75) << b2.err;
+    const auto b3 = test::cli({"run", "--resume", b.string(), "--threads", "2"});
+    ASSERT_EQ(b3.code, 0) << b3.err;
+    EXPECT_EQ(status_of(b), "complete");
+    expect_same_outputs(a, b, {"summary.json", "psd.csv", "E1.00/fragments_r1.csv", "E0.25/hammer_r1.csv"});
+}
 
 /// A stopped run of the short case, one replicate of one energy at 0.2 ms (two impacts' worth of
 /// records: the first finished, the second in progress).

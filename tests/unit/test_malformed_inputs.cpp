@@ -189,6 +189,26 @@ std::vector<Malformed> cases() {
              {"{0}" + at(d, "ecs_kwh_t = 0.10"), "drop_weight.tests[0].ecs_kwh_t", "exactly one"});
     dwt_case("dwt_replicates_zero", replaced(d, "replicates = 1", "replicates = 0"),
              {"{0}" + at(d, "replicates = 1"), "drop_weight.replicates", "[1,"});
+    {
+        // The full-stroke, pose and side-by-side keys, each on the line after `replicates`.
+        const std::string next = std::string(":") + std::to_string(std::stoi(at(d, "replicates = 1").substr(1)) + 1) + ":";
+        auto after_replicates = [&](const std::string& name, const std::string& line, const std::string& key,
+                                    const std::string& why) {
+            dwt_case(name, replaced(d, "replicates = 1", "replicates = 1\n" + line), {"{0}" + next, key, why});
+        };
+        after_replicates("dwt_quiet_fraction_above_one", "quiet_break_fraction = 2", "drop_weight.quiet_break_fraction", "[0, 1]");
+        after_replicates("dwt_quiet_time_zero", "quiet_time_s = 0", "drop_weight.quiet_time_s", "positive");
+        after_replicates("dwt_unknown_pose", "pose = \"tumbled\"", "drop_weight.pose", "\"random_face\"");
+        after_replicates("dwt_lump_cov_negative", "lump_strength_cov = -0.1", "drop_weight.lump_strength_cov", "[0, 10]");
+        after_replicates("dwt_lumps_at_once_negative", "lumps_at_once = -1", "drop_weight.lumps_at_once", "[0,");
+        after_replicates("dwt_frame_replicates_negative", "frame_replicates = -2", "drop_weight.frame_replicates", "[0,");
+        after_replicates("dwt_series_interval_zero", "series_interval_s = 0.0", "drop_weight.series_interval_s", "positive");
+        after_replicates("dwt_failed_lumps_word", "failed_lumps = \"ignore\"", "drop_weight.failed_lumps", "\"keep\"");
+        after_replicates("dwt_max_time_negative", "max_time_s = -1.0", "drop_weight.max_time_s", "positive");
+    }
+    dwt_case("dwt_recheck_negative", replaced(d, "[time]", "[time]\nrecheck_every_steps = -5"),
+             {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "[time]").substr(1)) + 1) + ":",
+              "time.recheck_every_steps", "[0,"});
     dwt_case("dwt_missing_measured_csv", replaced(d, "dwt_gold_ore_table2.csv", "no_such_table.csv"),
              {"{0}" + at(d, "measured_psd_csv"), "drop_weight.measured_psd_csv", "no such file"});
     dwt_case("dwt_missing_bond_table", replaced(d, "bond_parameters_table3.csv", "no_such_table.csv"),

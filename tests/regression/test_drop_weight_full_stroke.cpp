@@ -1,0 +1,48 @@
+// A full stroke at 1.00 kWh/t on the small example (360 bonded spheres, 16 mm cube, a 49.91 kg hammer),
+// with the bonds of the reproduction that used to blow up at t = 16.8 ms (Table 3 scaled by 30 in
+// stiffness and strength, two lumps from seed 11): the hammer comes to rest on the fragments, or
+// rebounds, with breakage stopped, well before max_time; nothing blows up; the energy ledger closes
+// within 2 % of the input over the whole stroke (verification.md §6 asks 1 %; the contact dissipation is
+// integrated at first order in the step); the hammer delivers at least 90 % of the input (the rest can
+// only leave with a rebound); and no particle carries more than 5 % of the input as kinetic energy. A
+// blow-up creates energy without bound (the old failure left at 132 m/s and rising); a sphere squeezed out
+// from under the hammer carries part of the elastic energy of its contact, which is bounded but not small
+// for unbreakable spheres pinched under 50 kg: 1.3-1.9 % of the input here, up to 150 m/s
+// (docs/models/drop_weight.md, "Overlaps and ejected particles").
+// Regression only for the values; the bounds are physical.
+#include "io/case_config.hpp"
+#include "scenario/drop_weight.hpp"
+
+#include <gtest/gtest.h>
+
+
+using namespace ob;
+
+namespace {
+
+TEST(DropWeightFullStroke, HeavyHammerComesToRestOnTheFragmentsWithoutBlowUp) {
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const CaseSpec spec = load_case(file, {"bonds.strength_scale=30", "bonds.stiffness_scale=30",
+                                           "drop_weight.replicates=2", "specimen.seed=11"});
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    const DropWeightSetup setup = drop_weight_setup(spec, 2);
+    ASSERT_EQ(spec.drop_weight.tests[2].label, "1.00");
+    const DropWeightResult r = run_drop_weight(setup, spec.drop_weight, 2, mt);
+    ASSERT_EQ(r.runs.size(), 2u);
+    for (const DropWeightRun& run : r.runs) {
+        SCOPED_TRACE("lump with " + std::to_string(run.bonds_formed) + " bonds");
+        EXPECT_TRUE(run.end_criterion_met()) << impact_end_name(run.end);
+        EXPECT_LT(std::abs(run.energy.closure), 0.02);
+        EXPECT_GE(run.energy.delivered, 0.9 * run.energy.input);
+        EXPECT_GT(run.bonds_broken, 0u);
+        // The hammer ends on the fragments: below the lump's top, above the anvil.
+        EXPECT_LT(run.hammer_final_height(), run.hammer_start_height);
+        EXPECT_GT(run.hammer_final_height(), 0.0);
+        EXPECT_LT(run.max_particle_energy, 0.05 * run.energy.input)
+            << "fastest particle " << run.max_particle_speed << " m/s at t = " << run.max_particle_speed_time;
+        EXPECT_LE(run.min_dt, run.dt);
+        EXPECT_GT(run.net_specific_energy(49.91), 0.9 * run.specific_energy);
+    }
+}
+
+}  // namespace
