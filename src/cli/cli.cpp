@@ -93,13 +93,7 @@ int command_check(const CaseOptions& o, std::ostream& out) {
                "contacts and bonds need it (time.recheck_every_steps)\n";
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         DropWeightSetup setup = drop_weight_setup(spec, 1);
-        if (!spec.specimen_dir.empty()) {
-            LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
-            Specimen s;
-            s.particles = std::move(loaded.particles);
-            s.bonds = std::move(loaded.bonds);
-            setup.prebuilt = std::move(s);
-        }
+        if (!spec.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(spec.specimen_dir, mt);
         const std::vector<TimeStepReport> reports = drop_weight_step_reports(setup, spec.drop_weight, mt);
         for (std::size_t k = 0; k < reports.size(); ++k) {
             out << "\n## test E" << spec.drop_weight.tests[k].label << "\n";

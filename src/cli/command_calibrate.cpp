@@ -84,11 +84,7 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     CaseSource source;
     source.load = [&](const std::vector<std::string>& overrides) { return load_case(in.spec.base_case, overrides); };
     source.prebuilt = [](const CaseSpec& spec, const MaterialTable& mt) {
-        LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
-        Specimen s;
-        s.particles = std::move(loaded.particles);
-        s.bonds = std::move(loaded.bonds);
-        return s;
+        return read_prebuilt_specimen(spec.specimen_dir, mt);
     };
     CalibrationHooks hooks;
     hooks.recorded = [&](const History& h) {

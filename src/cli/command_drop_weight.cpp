@@ -130,13 +130,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
                          std::ostream& out, std::ostream& err, const DropWeightRunControl& control) {
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     DropWeightSetup setup = drop_weight_setup(spec, threads);
-    if (!spec.specimen_dir.empty()) {
-        LoadedSpecimen loaded = read_specimen(spec.specimen_dir, [&](const std::string& name) { return mt.find(name); });
-        Specimen s;
-        s.particles = std::move(loaded.particles);
-        s.bonds = std::move(loaded.bonds);
-        setup.prebuilt = std::move(s);
-    }
+    if (!spec.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(spec.specimen_dir, mt);
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem() : std::filesystem::path(out_dir);
     ensure_directory(dir);

@@ -1,5 +1,7 @@
 #include "engine/stable_step.hpp"
 
+#include "integrate/time_step.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -59,24 +61,10 @@ RunningStepLimits running_step_limits(const Simulation& sim) {
         }
     }
 
-    const BondStore& b = sim.bonds();
-    for (std::size_t k = 0; k < b.size(); ++k) {
-        if (!b.intact[k]) continue;
-        const BondParameters& q = b.params[k];
-        const std::size_t i = p.index_of(b.id_a[k]);
-        const std::size_t j = p.index_of(b.id_b[k]);
-        const double kn = q.normal_stiffness * q.area();
-        const double kt = q.shear_stiffness * q.area();
-        const double k_moment = std::max(q.normal_stiffness * q.bending_inertia(), q.shear_stiffness * q.polar_inertia());
-        k_trans[i] += std::max(kn, kt);
-        k_trans[j] += std::max(kn, kt);
-        k_rot[i] += k_moment + kt * p.radius[i] * p.radius[i];
-        k_rot[j] += k_moment + kt * p.radius[j] * p.radius[j];
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-        if (k_trans[i] > 0.0) out.translational = std::min(out.translational, std::sqrt(2.0 * p.mass[i] / k_trans[i]));
-        if (k_rot[i] > 0.0) out.rotational = std::min(out.rotational, std::sqrt(2.0 * p.inertia[i] / k_rot[i]));
-    }
+    add_bond_stiffness(p, sim.bonds(), k_trans, k_rot);
+    const BondStepLimits l = gershgorin_step_limits(p, k_trans, k_rot);
+    out.translational = l.translational;
+    out.rotational = l.rotational;
     return out;
 }
 

@@ -4,8 +4,8 @@
 // hammer and the anvil loads each particle through many contacts at overlaps far deeper than one impact
 // reaches. This estimate sums, per particle, the tangent stiffness of every touching contact
 //     Hertz:  k_n = 2 E* sqrt(R* delta),  k_t = 8 G* sqrt(R* delta)      (R* = r for a wall or the hammer)
-// and of every intact bond (k_n A, k_t A, the bond's moment stiffnesses), and bounds the highest
-// frequency by Gershgorin's theorem as the bond criteria do:
+// and of every intact bond (k_n A, k_t A, the bond's moment stiffnesses, the set-up criteria's own sums),
+// and bounds the highest frequency by Gershgorin's theorem as the bond criteria do:
 //     dt_translational = min_i sqrt(2 m_i / sum_j max(k_n, k_t)),
 //     dt_rotational    = min_i sqrt(2 I_i / sum_j (k_t r_i^2 + k_moment)).
 // The drop weight loop re-checks it every few steps and lowers (or restores) the step

@@ -23,9 +23,8 @@ double hertz_contact_duration(double effective_mass, double effective_radius, do
     return 2.87 * std::pow(m2 / (effective_radius * effective_youngs * effective_youngs * impact_speed), 0.2);
 }
 
-BondStepLimits bond_time_step_limits(const ParticleStore& p, const BondStore& b) {
-    const std::size_t n = p.size();
-    std::vector<double> k_trans(n, 0.0), k_rot(n, 0.0);
+void add_bond_stiffness(const ParticleStore& p, const BondStore& b, std::vector<double>& k_trans,
+                        std::vector<double>& k_rot) {
     for (std::size_t k = 0; k < b.size(); ++k) {
         if (!b.intact[k]) continue;
         const BondParameters& q = b.params[k];
@@ -42,12 +41,22 @@ BondStepLimits bond_time_step_limits(const ParticleStore& p, const BondStore& b)
         k_rot[i] += k_moment + kt * ri * ri;
         k_rot[j] += k_moment + kt * rj * rj;
     }
+}
+
+BondStepLimits gershgorin_step_limits(const ParticleStore& p, const std::vector<double>& k_trans,
+                                      const std::vector<double>& k_rot) {
     BondStepLimits out;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
         if (k_trans[i] > 0.0) out.translational = std::min(out.translational, std::sqrt(2.0 * p.mass[i] / k_trans[i]));
         if (k_rot[i] > 0.0) out.rotational = std::min(out.rotational, std::sqrt(2.0 * p.inertia[i] / k_rot[i]));
     }
     return out;
+}
+
+BondStepLimits bond_time_step_limits(const ParticleStore& p, const BondStore& b) {
+    std::vector<double> k_trans(p.size(), 0.0), k_rot(p.size(), 0.0);
+    add_bond_stiffness(p, b, k_trans, k_rot);
+    return gershgorin_step_limits(p, k_trans, k_rot);
 }
 
 void add_bond_criteria(TimeStepReport& r, const ParticleStore& p, const BondStore& b) {

@@ -48,6 +48,14 @@ struct BondStepLimits {
     double rotational = std::numeric_limits<double>::infinity();
 };
 BondStepLimits bond_time_step_limits(const ParticleStore& particles, const BondStore& bonds);
+/// Adds each intact bond's stiffness to its two particles' sums (indexed by storage index): max(k_n, k_t)
+/// A-weighted to k_trans, the larger moment stiffness plus k_t times the lever (radius + half the gap)
+/// squared to k_rot.
+void add_bond_stiffness(const ParticleStore& particles, const BondStore& bonds, std::vector<double>& k_trans,
+                        std::vector<double>& k_rot);
+/// min_i sqrt(2 m_i / k_trans_i) and min_i sqrt(2 I_i / k_rot_i) over the particles with a non-zero sum.
+BondStepLimits gershgorin_step_limits(const ParticleStore& particles, const std::vector<double>& k_trans,
+                                      const std::vector<double>& k_rot);
 /// Adds the two bond criteria to a report (no-op without intact bonds).
 void add_bond_criteria(TimeStepReport& report, const ParticleStore& particles, const BondStore& bonds);
 

@@ -125,4 +125,12 @@ LoadedSpecimen read_specimen(const std::filesystem::path& dir,
     return out;
 }
 
+Specimen read_prebuilt_specimen(const std::filesystem::path& dir, const MaterialTable& materials) {
+    LoadedSpecimen loaded = read_specimen(dir, [&](const std::string& name) { return materials.find(name); });
+    Specimen s;
+    s.particles = std::move(loaded.particles);
+    s.bonds = std::move(loaded.bonds);
+    return s;
+}
+
 }  // namespace ob

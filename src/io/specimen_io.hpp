@@ -40,4 +40,8 @@ struct LoadedSpecimen {
 LoadedSpecimen read_specimen(const std::filesystem::path& dir,
                              const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index);
 
+/// read_specimen's particles and bonds as the Specimen a drop weight test lays on the anvil (materials
+/// resolved by name in `materials`).
+Specimen read_prebuilt_specimen(const std::filesystem::path& dir, const MaterialTable& materials);
+
 }  // namespace ob

@@ -82,8 +82,7 @@ TEST(RunningStepLimits, ABondedChainWithoutContactsMatchesTheSetUpBondCriteria) 
     const RunningStepLimits l = running_step_limits(sim);
     const BondStepLimits set_up = bond_time_step_limits(sim.particles(), sim.bonds());
     EXPECT_NEAR(l.translational, set_up.translational, 1e-12 * set_up.translational);
-    // The set-up criterion takes the lever arm to the gap's middle; the running one the radius.
-    EXPECT_NEAR(l.rotational, set_up.rotational, 1e-2 * set_up.rotational);
+    EXPECT_NEAR(l.rotational, set_up.rotational, 1e-12 * set_up.rotational);
     EXPECT_EQ(l.deepest_overlap_ratio, 0.0);
 }
 
