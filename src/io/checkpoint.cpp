@@ -292,7 +292,7 @@ void run_values(Ar& ar, DropWeightRun& r) {
 
 template <class Ar>
 void loop_state(Ar& ar, DropWeightLoopState& l) {
-    ar(l.touched), ar(l.next_frame), ar(l.next_sample), ar(l.dt), ar(l.e0), ar(l.hammer_e0);
+    ar(l.touched), ar(l.next_frame), ar(l.next_sample), ar(l.dt), ar(l.moving_at), ar(l.e0), ar(l.hammer_e0);
 }
 
 template <class Ar>

@@ -87,26 +87,14 @@ Quat face_down(int face) {
 constexpr std::uint64_t lump_strength_stream = 0x3C6EF372FE94F82Bull;
 constexpr std::uint64_t lump_pose_stream = 0x9B05688C2B3E6C1Full;
 
-/// The lump's pose from its seed's own stream: the face down and the turn about the vertical.
+/// Turns the lump by its pose (drawn from its seed) and records the pose in `run`.
 void pose_lump(Specimen& sp, DropWeightRun& run, LumpPose pose, std::uint64_t seed) {
     if (pose == LumpPose::as_built) return;
-    Rng rng(seed ^ lump_pose_stream);
-    // One draw per statement: the order of arguments' evaluation differs between compilers.
-    const double u_face = rng.uniform();
-    const double u_turn = rng.uniform();
-    run.pose_face = std::min(5, static_cast<int>(6.0 * u_face));
-    run.pose_turn = 2.0 * pi * u_turn;
-    Quat q = Quat(Eigen::AngleAxisd(run.pose_turn, Vec3::UnitZ())) * face_down(run.pose_face);
-    if (pose == LumpPose::random_3d) {
-        // A uniform rotation: a normalised 4-vector of standard normals (one draw per statement).
-        const double qw = rng.normal(), qx = rng.normal(), qy = rng.normal(), qz = rng.normal();
-        q = Quat(qw, qx, qy, qz);
-        q.normalize();
-        run.pose_face = -1;
-        run.pose_turn = 0.0;
-    }
-    sp.rotation = q * sp.rotation;
-    for (auto& x : sp.particles.position) x = q * x;
+    const LumpPoseDraw d = draw_lump_pose(pose, seed);
+    run.pose_face = d.face;
+    run.pose_turn = d.turn;
+    sp.rotation = d.rotation * sp.rotation;
+    for (auto& x : sp.particles.position) x = d.rotation * x;
 }
 
 /// One replicate set up: its specimen on the anvil, the hammer at t = 0 and the run's set-up values.
@@ -135,8 +123,7 @@ Specimen lay_lump(const DropWeightSetup& setup, const DropWeightSpec& spec, int 
     }
     if (spec.lump_strength_cov > 0.0) {
         // Lump-to-lump scatter: one factor on every bond of this lump, from the seed's own stream.
-        Rng rng(seed ^ lump_strength_stream);
-        run.strength_factor = unit_mean_lognormal(rng, spec.lump_strength_cov);
+        run.strength_factor = draw_lump_strength_factor(spec.lump_strength_cov, seed);
         for (BondParameters& b : sp.bonds.params) {
             b.tensile_strength *= run.strength_factor;
             b.shear_strength *= run.strength_factor;
@@ -317,12 +304,19 @@ public:
             m_run.series.push_back(hammer_sample(sim));
             m_loop.next_sample += spec.series_interval;
         }
+        // The hammer is at rest once its speed has stayed below 1 % of the impact speed for quiet_time (a
+        // bouncing hammer passes through zero speed at each turn), rebounding once it moves up clear of the
+        // lump (the test's guide catches it then).
         const double vh = sim.hammer()->velocity;
         const double v0 = m_run.impact_speed;
-        if (m_loop.touched && vh >= -0.01 * v0 &&
+        if (std::abs(vh) > 0.01 * v0) m_loop.moving_at = sim.time();
+        if (!m_loop.touched) return false;
+        const bool rebounding = vh > 0.01 * v0 && !(sim.hammer_axial_force() > 0.0);
+        const bool at_rest = sim.time() - m_loop.moving_at >= spec.quiet_time;
+        if ((rebounding || at_rest) &&
             static_cast<double>(breaks_within(sim.bonds(), sim.time(), spec.quiet_time)) <=
                 spec.quiet_break_fraction * static_cast<double>(m_run.bonds_formed)) {
-            m_run.end = vh > 0.01 * v0 ? ImpactEnd::hammer_rebounding : ImpactEnd::hammer_at_rest;
+            m_run.end = rebounding ? ImpactEnd::hammer_rebounding : ImpactEnd::hammer_at_rest;
             return true;
         }
         return false;
@@ -531,6 +525,32 @@ void run_side_by_side(const ImpactContext& c, DropWeightResult& result, const Pr
 }
 
 }  // namespace
+
+LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed) {
+    LumpPoseDraw d;
+    if (pose == LumpPose::as_built) return d;
+    Rng rng(lump_seed ^ lump_pose_stream);
+    if (pose == LumpPose::random_3d) {
+        // A uniform rotation: a normalised 4-vector of standard normals (one draw per declarator, in order).
+        const double qw = rng.normal(), qx = rng.normal(), qy = rng.normal(), qz = rng.normal();
+        d.rotation = Quat(qw, qx, qy, qz);
+        d.rotation.normalize();
+        d.face = -1;
+        return d;
+    }
+    const double u_face = rng.uniform();
+    const double u_turn = rng.uniform();
+    d.face = std::min(5, static_cast<int>(6.0 * u_face));
+    d.turn = 2.0 * pi * u_turn;
+    d.rotation = Quat(Eigen::AngleAxisd(d.turn, Vec3::UnitZ())) * face_down(d.face);
+    return d;
+}
+
+double draw_lump_strength_factor(double cov, std::uint64_t lump_seed) {
+    if (!(cov > 0.0)) return 1.0;
+    Rng rng(lump_seed ^ lump_strength_stream);
+    return unit_mean_lognormal(rng, cov);
+}
 
 std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setup, const DropWeightSpec& spec,
                                                      const MaterialTable& mt) {

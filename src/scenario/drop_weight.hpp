@@ -6,7 +6,7 @@
 // hammer) starts `start_gap` above its highest point with the free-fall speed sqrt(2 g h) (the fall itself
 // is not simulated). The drop height is given, or set from a specific energy Ecs: h = Ecs m / (M g), m the
 // specimen mass, M the hammer mass (1 kWh/t = 3600 J/kg). The impact runs its full stroke: it ends when the
-// hammer is at rest or rebounding and breakage has stopped (at most `quiet_break_fraction` of the bonds
+// hammer is at rest (for quiet_time) or rebounding clear of the lump, and breakage has stopped (at most `quiet_break_fraction` of the bonds
 // broke within the last `quiet_time`); `max_time` is a safety limit whose end is reported as a failed end
 // criterion. The step is re-checked during the run against the contacts' and bonds' stiffness as they
 // are (engine/stable_step.hpp). Fragments (clusters of intact bonds) are sized and sieved; the lumps are
@@ -198,6 +198,7 @@ struct DropWeightLoopState {
     double next_frame = 0.0;  ///< s, when the next ParaView frame is due
     double next_sample = 0.0; ///< s, when the hammer's next series row is due
     double dt = 0.0;          ///< s, the step in use
+    double moving_at = 0.0;   ///< s, the last time the hammer moved faster than 1 % of the impact speed
     EnergyLedger e0;          ///< at t = 0, for the ledger's closure
     double hammer_e0 = 0.0;   ///< J, hammer kinetic + potential energy at t = 0
 };
@@ -241,6 +242,20 @@ using StepHook = std::function<void(const DropWeightPoint&)>;
 /// The stable step of one test (criteria incl. the impact speed and the bonds).
 TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& specimen, const MaterialTable& mt,
                                      const GuidedCylinder& hammer, double impact_speed);
+
+/// A lump's pose, drawn from its seed (the specimen seed + the replicate): the face laid on the anvil
+/// (0 -z as built, 1 +z, 2 -x, 3 +x, 4 -y, 5 +y; -1 for random_3d), the turn about the vertical (rad) and
+/// the rotation that does both (about the origin).
+struct LumpPoseDraw {
+    int face = 0;
+    double turn = 0.0;
+    Quat rotation = Quat::Identity();
+};
+LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed);
+
+/// A lump's strength factor, lognormal with mean 1 and coefficient of variation `cov`, drawn from its seed
+/// (1 when cov is 0).
+double draw_lump_strength_factor(double cov, std::uint64_t lump_seed);
 
 /// The set-up step criteria of each test for lump 0 (built once): what `orebreak check` prints.
 std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setup, const DropWeightSpec& spec,

@@ -133,3 +133,48 @@ TEST(DropWeightSmall, ResolvedConfigRunsAgainToTheSameResult) {
 }
 
 }  // namespace
+
+namespace {
+
+// Lump-to-lump scatter, poses and lumps side by side in run_drop_weight. Each lump's bonds carry its
+// strength factor (its bond strengths are those of the same lump without the scatter times the factor,
+// to rounding), the factors and poses are the draws of the lumps' seeds (specimen seed + replicate), and
+// three lumps run two at a time on two threads end bit for bit as when run one at a time on one thread
+// (each lump is a function of its seed). Reference: the draws' own functions (tested in test_lump_draws).
+TEST(DropWeightSmall, LumpsCarryTheirSeedsStrengthFactorAndPoseWhateverRunsBesideThem) {
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const std::vector<std::string> base{"drop_weight.max_time_s=0.0002", "drop_weight.replicates=3",
+                                        "drop_weight.start_gap_mm=0"};
+    std::vector<std::string> scattered = base;
+    scattered.push_back("drop_weight.lump_strength_cov=0.3");
+    const CaseSpec plain = load_case(file, base);
+    const CaseSpec spec = load_case(file, scattered);
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    const DropWeightResult r0 = run_drop_weight(drop_weight_setup(plain, 2), plain.drop_weight, 0, mt);
+    const DropWeightResult side = run_drop_weight(drop_weight_setup(spec, 2), spec.drop_weight, 0, mt);
+    const DropWeightResult turn = run_drop_weight(drop_weight_setup(spec, 1), spec.drop_weight, 0, mt);
+    ASSERT_EQ(side.runs.size(), 3u);
+    ASSERT_EQ(lumps_at_once(spec.drop_weight, 2, 3), 2);
+    for (std::size_t r = 0; r < 3; ++r) {
+        const std::uint64_t seed = spec.specimen.seed + r;
+        const DropWeightRun& a = side.runs[r];
+        const double f = draw_lump_strength_factor(0.3, seed);
+        EXPECT_EQ(a.strength_factor, f);
+        EXPECT_EQ(a.pose_face, draw_lump_pose(LumpPose::random_face, seed).face);
+        EXPECT_EQ(a.pose_turn, draw_lump_pose(LumpPose::random_face, seed).turn);
+        ASSERT_EQ(a.bonds.size(), r0.runs[r].bonds.size());
+        for (std::size_t k = 0; k < a.bonds.size(); ++k) {
+            EXPECT_NEAR(a.bonds.params[k].tensile_strength, f * r0.runs[r].bonds.params[k].tensile_strength,
+                        1e-15 * a.bonds.params[k].tensile_strength);
+            EXPECT_NEAR(a.bonds.params[k].shear_strength, f * r0.runs[r].bonds.params[k].shear_strength,
+                        1e-15 * a.bonds.params[k].shear_strength);
+        }
+        const DropWeightRun& b = turn.runs[r];
+        EXPECT_EQ(a.steps, b.steps);
+        EXPECT_TRUE(a.particles.position == b.particles.position) << "lump " << r << " differs side by side";
+        EXPECT_TRUE(a.particles.velocity == b.particles.velocity) << "lump " << r << " differs side by side";
+    }
+    EXPECT_NE(side.runs[0].strength_factor, side.runs[1].strength_factor);
+}
+
+}  // namespace
