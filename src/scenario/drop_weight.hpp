@@ -6,7 +6,7 @@
 // hammer) starts `start_gap` above its highest point with the free-fall speed sqrt(2 g h) (the fall itself
 // is not simulated). The drop height is given, or set from a specific energy Ecs: h = Ecs m / (M g), m the
 // specimen mass, M the hammer mass (1 kWh/t = 3600 J/kg). The impact runs its full stroke: it ends when the
-// hammer is at rest (for quiet_time) or rebounding clear of the lump, and breakage has stopped (at most `quiet_break_fraction` of the bonds
+// hammer is at rest (for quiet_time) or rebounding (its bounce over), and breakage has stopped (at most `quiet_break_fraction` of the bonds
 // broke within the last `quiet_time`); `max_time` is a safety limit whose end is reported as a failed end
 // criterion. The step is re-checked during the run against the contacts' and bonds' stiffness as they
 // are (engine/stable_step.hpp). Fragments (clusters of intact bonds) are sized and sieved; the lumps are
