@@ -174,6 +174,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.start_gap = d.number_or("start_gap_mm", 0.1, Range::non_negative()) * 1e-3;
     w.max_time = d.number_or("max_time_s", w.max_time, Range::positive());
     w.quiet_time = d.number_or("quiet_time_s", w.quiet_time, Range::positive());
+    w.rest_speed_fraction = d.number_or("rest_speed_fraction", w.rest_speed_fraction, Range::open_closed(0.0, 1.0));
     w.quiet_break_fraction = d.number_or("quiet_break_fraction", w.quiet_break_fraction, Range::closed(0.0, 1.0));
     const std::string pose = d.choice_or("pose", {"random_face", "random_3d", "as_built"}, "random_face");
     w.pose = pose == "as_built" ? LumpPose::as_built : pose == "random_3d" ? LumpPose::random_3d : LumpPose::random_face;
@@ -442,6 +443,7 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
                   {"max_time_s", w.max_time},
                   {"quiet_time_s", w.quiet_time},
                   {"quiet_break_fraction", w.quiet_break_fraction},
+                  {"rest_speed_fraction", w.rest_speed_fraction},
                   {"pose", w.pose == LumpPose::as_built ? "as_built" : w.pose == LumpPose::random_3d ? "random_3d" : "random_face"},
                   {"lump_strength_cov", w.lump_strength_cov},
                   {"lumps_at_once", w.lumps_at_once},

@@ -304,15 +304,16 @@ public:
             m_run.series.push_back(hammer_sample(sim));
             m_loop.next_sample += spec.series_interval;
         }
-        // The hammer is at rest once its speed has stayed below 1 % of the impact speed for quiet_time (a
-        // bouncing hammer passes through zero speed at each turn), rebounding once it moves up and the lump
-        // pushes it with less than its weight (the bounce is over: the test's guide catches it then).
+        // The hammer is at rest once its speed has stayed below rest_speed_fraction of the impact speed for
+        // quiet_time (a bouncing hammer passes through zero speed at each turn; a bed that relaxes lifts it
+        // slowly), rebounding once it moves up faster and the lump pushes it with less than its weight (the
+        // bounce is over: the test's guide catches it then).
         const GuidedCylinder& h = *sim.hammer();
         const double vh = h.velocity;
-        const double v0 = m_run.impact_speed;
-        if (std::abs(vh) > 0.01 * v0) m_loop.moving_at = sim.time();
+        const double v_rest = spec.rest_speed_fraction * m_run.impact_speed;
+        if (std::abs(vh) > v_rest) m_loop.moving_at = sim.time();
         if (!m_loop.touched) return false;
-        const bool rebounding = vh > 0.01 * v0 && sim.hammer_axial_force() < h.mass * g_earth;
+        const bool rebounding = vh > v_rest && sim.hammer_axial_force() < h.mass * g_earth;
         const bool at_rest = sim.time() - m_loop.moving_at >= spec.quiet_time;
         if ((rebounding || at_rest) &&
             static_cast<double>(breaks_within(sim.bonds(), sim.time(), spec.quiet_time)) <=

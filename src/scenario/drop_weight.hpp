@@ -55,6 +55,9 @@ struct DropWeightSpec {
     /// Breakage has stopped when at most this fraction of the bonds formed broke within quiet_time (a
     /// stressed bond network keeps shedding the odd bond long after the fragments have formed).
     double quiet_break_fraction = 1e-3;
+    /// The hammer is at rest once its speed has stayed below this fraction of the impact speed for
+    /// quiet_time (0.1: it keeps less than 1 % of its impact kinetic energy).
+    double rest_speed_fraction = 0.1;
     LumpPose pose = LumpPose::random_face;
     /// Lump-to-lump scatter: each lump's bond strengths times one lognormal factor of mean 1 and this
     /// coefficient of variation, drawn from its seed (0: off). The test's lumps differ far more than the
@@ -198,7 +201,7 @@ struct DropWeightLoopState {
     double next_frame = 0.0;  ///< s, when the next ParaView frame is due
     double next_sample = 0.0; ///< s, when the hammer's next series row is due
     double dt = 0.0;          ///< s, the step in use
-    double moving_at = 0.0;   ///< s, the last time the hammer moved faster than 1 % of the impact speed
+    double moving_at = 0.0;   ///< s, the last time the hammer moved faster than its rest speed
     EnergyLedger e0;          ///< at t = 0, for the ledger's closure
     double hammer_e0 = 0.0;   ///< J, hammer kinetic + potential energy at t = 0
 };

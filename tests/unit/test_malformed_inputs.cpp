@@ -197,6 +197,7 @@ std::vector<Malformed> cases() {
             dwt_case(name, replaced(d, "replicates = 1", "replicates = 1\n" + line), {"{0}" + next, key, why});
         };
         after_replicates("dwt_quiet_fraction_above_one", "quiet_break_fraction = 2", "drop_weight.quiet_break_fraction", "[0, 1]");
+        after_replicates("dwt_rest_speed_zero", "rest_speed_fraction = 0.0", "drop_weight.rest_speed_fraction", "(0, 1]");
         after_replicates("dwt_quiet_time_zero", "quiet_time_s = 0", "drop_weight.quiet_time_s", "positive");
         after_replicates("dwt_unknown_pose", "pose = \"tumbled\"", "drop_weight.pose", "\"random_face\"");
         after_replicates("dwt_lump_cov_negative", "lump_strength_cov = -0.1", "drop_weight.lump_strength_cov", "[0, 10]");

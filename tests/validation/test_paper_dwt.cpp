@@ -1,18 +1,18 @@
-// Validation (opt-in, label `validation`; several minutes): the main job, the seed paper's drop weight
-// test on its 6,000-sphere specimen at 0.10 / 0.25 / 1.00 kWh/t (examples/drop_weight/paper_dwt.toml),
-// run through the command line exactly as the README's first command runs it.
+// Validation (opt-in, label `validation`; tens of minutes): the main job, the seed paper's drop weight
+// test on its 6,000-sphere specimen at 0.10 / 0.25 / 1.00 kWh/t with ten lumps per energy
+// (examples/drop_weight/paper_dwt.toml), run through the command line exactly as the README's first
+// command runs it.
 //
-// Checked against the paper and the measured test (Tables 2, 4, 6):
-//   - every output is written and summary.json holds the three energies;
-//   - physics bookkeeping: the fragments' masses add up to the specimen mass (1e-9), the energy ledger
-//     closes within 2 % of the input (issue: 1-2 %), Ecs of the model equals the requested energy (1e-9);
+// Checked against the paper, the measured test (Tables 2, 4, 6) and the full-stroke requirements:
+//   - every output is written and summary.json holds the three energies with ten lumps each;
+//   - physics bookkeeping per lump: the specific energy is the requested one (1e-9), the ledger closes
+//     within 2 % of the input, the fragments' masses add up to the lumps' (1e-9);
+//   - every lump ends on the hammer's criterion (at rest or rebounding, breakage stopped), not on
+//     max_time nor on a kept numerical failure, and the hammer delivers at least 90 % of the input;
 //   - breakage grows with energy: bonds broken and t10 increase, the largest fragment does not grow;
-//   - the largest fragment at 0.10 kWh/t lies in the test's coarse classes (>= 19 mm; the paper's
-//     Table 4 criterion is the 26.5-37.5 mm class, the paper's own model reached 30.78 mm);
 //   - the score (mean |delta %| over the paper's 8 classes) at each energy is at most k_max_score.
-//     The paper's EDEM model scored 1.96 / 3.31 / 1.66; orebreak's defaults are not yet calibrated to
-//     that level (see docs/models/drop_weight.md, "How close we are"), so this bound guards against
-//     regressions of the calibrated defaults rather than claiming the paper's agreement.
+// The screened defaults do not meet all of these yet (docs/models/drop_weight.md, "Bond stiffness and
+// strength of the paper example" and "Overlaps and ejected particles"): this test states the target.
 #include "support/cli_runner.hpp"
 
 #include <nlohmann/json.hpp>
@@ -44,12 +44,18 @@ TEST(PaperDropWeight, MainJobReproducesTheTestWithinTheStatedBounds) {
     for (std::size_t k = 0; k < 3; ++k) {
         const nlohmann::json& t = s["tests"][k];
         SCOPED_TRACE("E = " + t["label"].get<std::string>());
-        const nlohmann::json& run = t["replicates"][0];
-        EXPECT_NEAR(run["specific_energy_kwh_t"].get<double>(), ecs[k], 1e-9 * ecs[k]);
-        EXPECT_NEAR(t["psd"]["total_mass_kg"].get<double>(), run["specimen_mass_kg"].get<double>(),
-                    1e-9 * run["specimen_mass_kg"].get<double>());
-        EXPECT_LT(std::abs(run["energy_ledger"]["closure_fraction_of_input"].get<double>()), 0.02);
-        const double broken = run["bonds_broken"]["total"].get<double>();
+        ASSERT_EQ(t["replicates"].size(), 10u);
+        double mass = 0.0, broken = 0.0;
+        for (const nlohmann::json& run : t["replicates"]) {
+            SCOPED_TRACE("lump " + std::to_string(run["replicate"].get<int>()));
+            EXPECT_NEAR(run["specific_energy_kwh_t"].get<double>(), ecs[k], 1e-9 * ecs[k]);
+            EXPECT_LT(std::abs(run["energy_ledger"]["closure_fraction_of_input"].get<double>()), 0.02);
+            EXPECT_TRUE(run["end_criterion_met"].get<bool>()) << run["end_reason"].get<std::string>();
+            EXPECT_GE(run["delivered_fraction_of_input"].get<double>(), 0.9);
+            mass += run["specimen_mass_kg"].get<double>();
+            broken += run["bonds_broken"]["total"].get<double>();
+        }
+        EXPECT_NEAR(t["psd"]["total_mass_kg"].get<double>(), mass, 1e-9 * mass);
         const double t10 = t["t10"].is_null() ? 0.0 : t["t10"].get<double>();
         const double largest = t["largest_fragment_mm"].get<double>();
         EXPECT_GT(broken, prev_broken);
