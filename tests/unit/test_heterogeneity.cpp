@@ -8,6 +8,8 @@
 #include "scenario/heterogeneity.hpp"
 #include "scenario/specimen.hpp"
 
+#include "support/ks_statistic.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +18,7 @@
 #include <vector>
 
 using namespace ob;
+using ob::test::ks_statistic;
 
 namespace {
 
@@ -24,17 +27,6 @@ constexpr std::size_t n_draws = 20000;
 // correct sampler passes or fails each case once and for all; alpha = 0.01 makes a false alarm unlikely
 // across the six cases, while a wrong shape or scale (tests below) gives D far above the limit.
 const double ks_limit = 1.628 / std::sqrt(static_cast<double>(n_draws));
-
-double ks_statistic(std::vector<double> x, const std::function<double(double)>& cdf) {
-    std::sort(x.begin(), x.end());
-    const double n = static_cast<double>(x.size());
-    double d = 0.0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-        const double f = cdf(x[i]);
-        d = std::max({d, (i + 1) / n - f, f - i / n});
-    }
-    return d;
-}
 
 double weibull_cdf(double f, double m) {
     const double lambda = 1.0 / std::tgamma(1.0 + 1.0 / m);

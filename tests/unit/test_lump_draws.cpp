@@ -5,6 +5,8 @@
 // counts and means within 5 standard errors of their expectation (a false alarm about once in 1.7 million).
 #include "scenario/drop_weight.hpp"
 
+#include "support/ks_statistic.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,20 +16,9 @@
 #include <vector>
 
 using namespace ob;
+using ob::test::ks_statistic;
 
 namespace {
-
-/// sup |F_n - F| of the sample against the CDF.
-double ks_statistic(std::vector<double> x, const std::function<double(double)>& cdf) {
-    std::sort(x.begin(), x.end());
-    const double n = static_cast<double>(x.size());
-    double d = 0.0;
-    for (std::size_t k = 0; k < x.size(); ++k) {
-        const double f = cdf(x[k]);
-        d = std::max({d, f - static_cast<double>(k) / n, static_cast<double>(k + 1) / n - f});
-    }
-    return d;
-}
 
 TEST(LumpDraws, StrengthFactorsAreLognormalWithMeanOne) {
     const double cov = 0.3;
