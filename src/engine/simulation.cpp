@@ -1016,39 +1016,43 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     if (m_hammer) {
         const GuidedCylinder& hm = *m_hammer;
         BoundaryContactState& st = m_hammer_state[a];
-        const auto cp = closest_point_on_cylinder(hm, p.position[a]);
         bool touching = false;
-        if (!cp) {
-            // Centre inside the hammer: flagged by check_state() as a blow-up.
-            m_flags[a] |= 8;
-        } else {
-            const Vec3 d = p.position[a] - *cp;
-            const double dist2 = d.squaredNorm();
-            if (dist2 < r * r && dist2 > 0.0) {
-                touching = true;
-                const double dist = std::sqrt(dist2);
-                ContactKinematics kin;
-                kin.overlap = r - dist;
-                kin.normal = d / dist;
-                kin.lever_i = -dist * kin.normal;
-                kin.angular_velocity_i = p.angular_velocity[a];
-                const Vec3 v_hammer = hm.velocity * hm.axis;
-                kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
-                kin.damping_angular_velocity_i = m_angular_velocity_end[a];
-                const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
-                kin.damping_velocity = m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
-                kin.effective_radius = r;
-                kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
-                kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
-                const ContactResponse res = law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
-                f += res.force;
-                t += res.torque_i;
-                energy += res.elastic_energy;
-                diss += res.dissipation_power;
-                m_hammer_axial[a] = -res.force.dot(hm.axis);
-                st.overlap = kin.overlap;
-                st.normal_force = res.normal_force;
-                st.force = res.force;
+        // A sphere more than its radius below the face cannot touch the hammer (most of the lump, and
+        // every fragment on the anvil): the closest-point search is skipped, with the same outcome.
+        if ((p.position[a] - hm.base_centre).dot(hm.axis) >= -r) {
+            const auto cp = closest_point_on_cylinder(hm, p.position[a]);
+            if (!cp) {
+                // Centre inside the hammer: flagged by check_state() as a blow-up.
+                m_flags[a] |= 8;
+            } else {
+                const Vec3 d = p.position[a] - *cp;
+                const double dist2 = d.squaredNorm();
+                if (dist2 < r * r && dist2 > 0.0) {
+                    touching = true;
+                    const double dist = std::sqrt(dist2);
+                    ContactKinematics kin;
+                    kin.overlap = r - dist;
+                    kin.normal = d / dist;
+                    kin.lever_i = -dist * kin.normal;
+                    kin.angular_velocity_i = p.angular_velocity[a];
+                    const Vec3 v_hammer = hm.velocity * hm.axis;
+                    kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
+                    kin.damping_angular_velocity_i = m_angular_velocity_end[a];
+                    const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
+                    kin.damping_velocity = m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
+                    kin.effective_radius = r;
+                    kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
+                    kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
+                    const ContactResponse res = law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
+                    f += res.force;
+                    t += res.torque_i;
+                    energy += res.elastic_energy;
+                    diss += res.dissipation_power;
+                    m_hammer_axial[a] = -res.force.dot(hm.axis);
+                    st.overlap = kin.overlap;
+                    st.normal_force = res.normal_force;
+                    st.force = res.force;
+                }
             }
         }
         if (!touching && touched_before) {

@@ -1,6 +1,7 @@
 #include "neighbor/verlet_list.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -77,44 +78,57 @@ void VerletList::build(const ParticleStore& p) {
         return;
     }
 
-    // Cell grid. The cell edge is at least the largest interaction distance, and the grid is capped
-    // at about 2 cells per particle so that a far-flung particle cannot blow up memory.
+    // Cell grid with cells of edge 2 r_max + skin, the largest listed reach: a pair's particles lie in the
+    // same or adjacent cells. The grid is dense (a start offset per cell of the bounding box) while the box
+    // holds at most about 2 cells per particle, else sparse (the occupied cells only, sorted by key): the
+    // fragments that fly off a broken lump spread the box over hundreds of millimetres, and a coarser dense
+    // grid would put hundreds of the lump's particles in each cell.
     const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(1e-12));
-    double cell = 2.0 * r_max + m_skin;
-    const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(n));
-    auto cell_count = [&](double c) {
-        return std::floor(extent.x() / c + 1) * std::floor(extent.y() / c + 1) * std::floor(extent.z() / c + 1);
-    };
-    while (cell_count(cell) > max_cells) cell *= 1.26;
-    const auto nx = static_cast<std::uint32_t>(extent.x() / cell) + 1;
-    const auto ny = static_cast<std::uint32_t>(extent.y() / cell) + 1;
-    const auto nz = static_cast<std::uint32_t>(extent.z() / cell) + 1;
-    const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
-
-    m_cell_of.resize(n);
-    m_cell_start.assign(ncell + 1, 0);
+    const double cell = 2.0 * r_max + m_skin;
     const double inv_cell = 1.0 / cell;
+    const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(n));
+    // Cells per axis, capped at 2^21 (keys fit 63 bits): a particle beyond is clamped into the last cell,
+    // which keeps every pair within reach in the same or adjacent cells (clamping only shortens distances).
+    constexpr double max_axis = 2097152.0;
+    auto axis_cells = [&](double e) { return std::min(std::floor(e * inv_cell) + 1.0, max_axis); };
+    const double fx = axis_cells(extent.x()), fy = axis_cells(extent.y()), fz = axis_cells(extent.z());
+    const auto nx = static_cast<std::uint32_t>(fx);
+    const auto ny = static_cast<std::uint32_t>(fy);
+    const auto nz = static_cast<std::uint32_t>(fz);
+    const bool dense = fx * fy * fz <= max_cells;
     auto coord = [&](double x, double origin, std::uint32_t nmax) {
         auto c = static_cast<std::int64_t>((x - origin) * inv_cell);
         return static_cast<std::uint32_t>(std::clamp<std::int64_t>(c, 0, nmax - 1));
     };
-    for (std::size_t k = 0; k < n; ++k) {
-        const Vec3& x = p.position[k];
-        const std::uint32_t c = (coord(x.z(), lo.z(), nz) * ny + coord(x.y(), lo.y(), ny)) * nx +
-                                coord(x.x(), lo.x(), nx);
-        m_cell_of[k] = c;
-        ++m_cell_start[c + 1];
-    }
-    for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
+    auto cell_key = [&](const Vec3& x) {
+        return (static_cast<std::uint64_t>(coord(x.z(), lo.z(), nz)) * ny + coord(x.y(), lo.y(), ny)) * nx +
+               coord(x.x(), lo.x(), nx);
+    };
+
+    m_cell_of.resize(n);
     m_cell_particles.resize(n);
-    m_fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k)
-        m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
+    if (dense) {
+        const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
+        m_cell_start.assign(ncell + 1, 0);
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto c = static_cast<std::uint32_t>(cell_key(p.position[k]));
+            m_cell_of[k] = c;
+            ++m_cell_start[c + 1];
+        }
+        for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
+        m_fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
+        for (std::size_t k = 0; k < n; ++k)
+            m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
+    } else {
+        m_keyed.resize(n);
+        for (std::size_t k = 0; k < n; ++k) m_keyed[k] = {cell_key(p.position[k]), static_cast<std::uint32_t>(k)};
+        build_sparse_cells(nx, ny, nz);
+    }
 
     // One pass of the search: the particles are split into contiguous parts, each part writes the j's of
     // its particles, in particle order, to its own buffer (every candidate is written and the write
     // position advances only for a neighbour: no branch on the outcome). Then the parts are concatenated
-    // in order. Neither the pairs nor their order depend on the thread count.
+    // in order. Neither the pairs nor their order depend on the thread count or the grid.
     const int threads = m_settings.threads;
     const std::size_t parts = static_cast<std::size_t>(std::max(1, threads));
     m_part_pairs.resize(parts);
@@ -127,6 +141,7 @@ void VerletList::build(const ParticleStore& p) {
     const double* r = p.radius.data();
     const std::uint32_t* cell_start = m_cell_start.data();
     const std::uint32_t* cell_particles = m_cell_particles.data();
+    const std::array<std::uint32_t, 2>* rows = m_rows.data();
 #pragma omp parallel num_threads(threads)
     {
         const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
@@ -136,40 +151,49 @@ void VerletList::build(const ParticleStore& p) {
             std::size_t w = 0;
             for (std::size_t a = m_part_begin[part]; a < m_part_begin[part + 1]; ++a) {
                 const std::size_t first = w;
-                const std::uint32_t c = m_cell_of[a];
-                const std::uint32_t cx = c % nx;
-                const std::uint32_t cy = (c / nx) % ny;
-                const std::uint32_t cz = c / (nx * ny);
                 const Vec3 xa = x[a];
                 const double ra = r[a];
                 const auto self = static_cast<std::uint32_t>(a);
-                for (std::uint32_t z = cz == 0 ? 0 : cz - 1; z <= std::min(cz + 1, nz - 1); ++z)
-                    for (std::uint32_t y = cy == 0 ? 0 : cy - 1; y <= std::min(cy + 1, ny - 1); ++y) {
-                        // The cells x-1 .. x+1 of a row are consecutive: one range of cell_particles.
-                        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-                        const std::uint32_t s0 = cell_start[row + (cx == 0 ? 0 : cx - 1)];
-                        const std::uint32_t s1 = cell_start[row + std::min(cx + 1, nx - 1) + 1];
-                        if (buf.size() < w + (s1 - s0)) buf.resize(2 * (w + (s1 - s0)));
-                        std::uint32_t* out = buf.data();
-                        if (margin) {
-                            const double ma = margin[a];
-                            for (std::uint32_t s = s0; s < s1; ++s) {
-                                const std::uint32_t b = cell_particles[s];
-                                const double reach = ra + r[b] + (ma + margin[b]);
-                                const Vec3 d = x[b] - xa;
-                                out[w] = b;
-                                w += (b > self) & (d.squaredNorm() < reach * reach);
-                            }
-                        } else {
-                            for (std::uint32_t s = s0; s < s1; ++s) {
-                                const std::uint32_t b = cell_particles[s];
-                                const double reach = ra + r[b] + skin;
-                                const Vec3 d = x[b] - xa;
-                                out[w] = b;
-                                w += (b > self) & (d.squaredNorm() < reach * reach);
-                            }
+                // The candidates of one row of cells x-1 .. x+1: one range [s0, s1) of cell_particles.
+                auto scan = [&](std::uint32_t s0, std::uint32_t s1) {
+                    if (buf.size() < w + (s1 - s0)) buf.resize(2 * (w + (s1 - s0)));
+                    std::uint32_t* out = buf.data();
+                    if (margin) {
+                        const double ma = margin[a];
+                        for (std::uint32_t s = s0; s < s1; ++s) {
+                            const std::uint32_t b = cell_particles[s];
+                            const double reach = ra + r[b] + (ma + margin[b]);
+                            const Vec3 d = x[b] - xa;
+                            out[w] = b;
+                            w += (b > self) & (d.squaredNorm() < reach * reach);
+                        }
+                    } else {
+                        for (std::uint32_t s = s0; s < s1; ++s) {
+                            const std::uint32_t b = cell_particles[s];
+                            const double reach = ra + r[b] + skin;
+                            const Vec3 d = x[b] - xa;
+                            out[w] = b;
+                            w += (b > self) & (d.squaredNorm() < reach * reach);
                         }
                     }
+                };
+                const std::uint32_t c = m_cell_of[a];
+                if (dense) {
+                    const std::uint32_t cx = c % nx;
+                    const std::uint32_t cy = (c / nx) % ny;
+                    const std::uint32_t cz = c / (nx * ny);
+                    for (std::uint32_t z = cz == 0 ? 0 : cz - 1; z <= std::min(cz + 1, nz - 1); ++z)
+                        for (std::uint32_t y = cy == 0 ? 0 : cy - 1; y <= std::min(cy + 1, ny - 1); ++y) {
+                            // The cells x-1 .. x+1 of a row are consecutive.
+                            const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+                            scan(cell_start[row + (cx == 0 ? 0 : cx - 1)], cell_start[row + std::min(cx + 1, nx - 1) + 1]);
+                        }
+                } else {
+                    for (std::size_t o = 0; o < 9; ++o) {
+                        const std::array<std::uint32_t, 2>& row = rows[9 * static_cast<std::size_t>(c) + o];
+                        scan(row[0], row[1]);
+                    }
+                }
                 // Ascending j: a row's particles come cell by cell, so the j's need sorting.
                 std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.begin() + static_cast<std::ptrdiff_t>(w));
                 m_count[a] = static_cast<std::uint32_t>(w - first);
@@ -211,6 +235,52 @@ void VerletList::build(const ParticleStore& p) {
     // case: a merge of each particle's old and new i-side ranges), else by id pair.
     if (same_storage_order(p)) carry_history_by_index();
     else carry_history_by_id();
+}
+
+void VerletList::build_sparse_cells(std::uint32_t nx, std::uint32_t ny, std::uint32_t nz) {
+    const std::size_t n = m_keyed.size();
+    // The particles sorted by cell key (then by index): the occupied cells, ascending, each one range.
+    std::sort(m_keyed.begin(), m_keyed.end(), [](const KeyedParticle& a, const KeyedParticle& b) {
+        return a.key != b.key ? a.key < b.key : a.index < b.index;
+    });
+    m_cell_keys.clear();
+    m_cell_start.clear();
+    for (std::size_t s = 0; s < n; ++s) {
+        if (s == 0 || m_keyed[s].key != m_keyed[s - 1].key) {
+            m_cell_keys.push_back(m_keyed[s].key);
+            m_cell_start.push_back(static_cast<std::uint32_t>(s));
+        }
+        m_cell_particles[s] = m_keyed[s].index;
+        m_cell_of[m_keyed[s].index] = static_cast<std::uint32_t>(m_cell_keys.size() - 1);
+    }
+    m_cell_start.push_back(static_cast<std::uint32_t>(n));
+
+    // Each occupied cell's 9 rows of neighbour cells (dz, dy in -1..1; x-1 .. x+1 are consecutive keys) as
+    // ranges of cell_particles. For one (dz, dy) the rows' first and last keys never decrease from one
+    // occupied cell to the next, so one forward cursor each finds them all in a single sweep.
+    const std::size_t cells = m_cell_keys.size();
+    m_rows.assign(9 * cells, {0u, 0u});
+    const auto sx = static_cast<std::int64_t>(nx), sy = static_cast<std::int64_t>(ny);
+    const auto sz = static_cast<std::int64_t>(nz);
+    std::array<std::size_t, 9> lo_cursor{}, hi_cursor{};
+    for (std::size_t c = 0; c < cells; ++c) {
+        const auto key = static_cast<std::int64_t>(m_cell_keys[c]);
+        const std::int64_t cx = key % sx, cy = (key / sx) % sy, cz = key / (sx * sy);
+        for (std::int64_t dz = -1, o = 0; dz <= 1; ++dz)
+            for (std::int64_t dy = -1; dy <= 1; ++dy, ++o) {
+                const std::int64_t y = cy + dy, z = cz + dz;
+                if (y < 0 || y >= sy || z < 0 || z >= sz) continue;
+                const std::int64_t row = (z * sy + y) * sx;
+                const auto first = static_cast<std::uint64_t>(row + std::max<std::int64_t>(cx - 1, 0));
+                const auto last = static_cast<std::uint64_t>(row + std::min<std::int64_t>(cx + 1, sx - 1));
+                std::size_t& a = lo_cursor[static_cast<std::size_t>(o)];
+                std::size_t& b = hi_cursor[static_cast<std::size_t>(o)];
+                while (a < cells && m_cell_keys[a] < first) ++a;
+                if (b < a) b = a;
+                while (b < cells && m_cell_keys[b] <= last) ++b;
+                m_rows[9 * c + static_cast<std::size_t>(o)] = {m_cell_start[a], m_cell_start[b]};
+            }
+    }
 }
 
 bool VerletList::same_storage_order(const ParticleStore& p) const {

@@ -19,6 +19,7 @@
 #include "physics/contact/hertz_mindlin.hpp"
 #include "state/particle_store.hpp"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -100,9 +101,19 @@ private:
     std::vector<Vec3> m_position_at_build;
     std::vector<ParticleId> m_id_i_at_build;  // ids of the pair members when the history was written
     std::vector<ParticleId> m_id_j_at_build;
+    // The cell grid of a build: each particle's cell, each cell's start in m_cell_particles (the particles
+    // by cell). Dense: every cell of the box. Sparse: the occupied cells, with their keys and their 9 rows
+    // of neighbour cells as ranges of m_cell_particles.
     std::vector<std::uint32_t> m_cell_of;
     std::vector<std::uint32_t> m_cell_start;
     std::vector<std::uint32_t> m_cell_particles;
+    struct KeyedParticle {
+        std::uint64_t key;
+        std::uint32_t index;
+    };
+    std::vector<KeyedParticle> m_keyed;
+    std::vector<std::uint64_t> m_cell_keys;
+    std::vector<std::array<std::uint32_t, 2>> m_rows;
     std::vector<std::uint32_t> m_count;
     // Scratch of build(), kept so that a rebuild inside the step loop does not allocate.
     struct SavedHistory {
@@ -123,6 +134,9 @@ private:
     void carry_history_by_index();
     void carry_history_by_id();
     void choose_margins(const ParticleStore& p, double r_max);
+    /// The sparse grid from m_keyed (each particle's cell key): m_cell_keys, m_cell_start, m_cell_particles,
+    /// m_cell_of and m_rows.
+    void build_sparse_cells(std::uint32_t nx, std::uint32_t ny, std::uint32_t nz);
 };
 
 /// All pairs i < j whose surface gap is below `skin`, by brute force (test oracle), sorted.

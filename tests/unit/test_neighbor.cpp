@@ -409,6 +409,42 @@ TEST(VerletList, FarFlungParticleDoesNotBlowUpTheGrid) {
     EXPECT_TRUE(list_pairs(nl).count({2000u, 2001u}));
 }
 
+// A broken lump: a dense cluster and its fragments scattered over a box hundreds of cell edges wide (more
+// cells than 2 per particle, so the grid is the sparse one), some touching pairs out there, fast particles
+// with wide margins. The list equals brute force, for any thread count and after the cloud moves.
+// Reference: brute_force_pairs with the list's margins; exact.
+TEST(VerletList, SparseGridOfAScatteredLumpEqualsBruteForce) {
+    ParticleStore p = random_cloud(3000, 30.0 * mm, 21);
+    std::mt19937_64 rng(8);
+    std::uniform_real_distribution<double> far(-300.0 * mm, 300.0 * mm);
+    for (int k = 0; k < 400; ++k) {
+        ob::ParticleInit init;
+        init.position = Vec3(far(rng), far(rng), 0.2 * far(rng));
+        init.radius = (k % 3 == 0 ? 1.5 : 0.5) * mm;
+        init.density = 2700.0;
+        init.velocity = (k % 4 == 0 ? 80.0 : 5.0) * random_unit(rng);
+        p.add(init);
+        if (k % 5 == 0) {  // a touching partner: a two-particle fragment
+            init.position += 0.9 * (init.radius + 0.5 * mm) * random_unit(rng);
+            init.radius = 0.5 * mm;
+            p.add(init);
+        }
+    }
+    for (std::size_t k = 0; k < 3000; k += 50) p.velocity[k] = 40.0 * random_unit(rng);
+    for (int threads : {1, 3}) {
+        VerletList nl(ob::NeighborSettings{0.2 * mm, threads});
+        for (int move = 0; move < 3; ++move) {
+            nl.build(p);
+            std::vector<double> margin(p.size());
+            for (std::size_t k = 0; k < p.size(); ++k) margin[k] = nl.margin(k);
+            const auto oracle = ob::brute_force_pairs(p, margin);
+            EXPECT_EQ(list_pairs(nl), PairSet(oracle.begin(), oracle.end())) << threads << " threads, move " << move;
+            expect_consistent(nl, p.size());
+            jiggle(p, 2.0 * mm, rng);
+        }
+    }
+}
+
 }  // namespace
 
 // import_state accepts an exported list as it is and refuses j-side lists that do not match the pairs
