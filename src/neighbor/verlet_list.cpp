@@ -78,13 +78,27 @@ void VerletList::build(const ParticleStore& p) {
         return;
     }
 
-    // Cell grid with cells of edge 2 r_max + skin, the largest listed reach: a pair's particles lie in the
-    // same or adjacent cells. The grid is dense (a start offset per cell of the bounding box) while the box
+    // Cell grid with cells of edge the largest listed reach: a pair's particles lie in the same or adjacent
+    // cells. The grid is dense (a start offset per cell of the bounding box) while the box
     // holds at most about 2 cells per particle, else sparse (the occupied cells only, sorted by key): the
     // fragments that fly off a broken lump spread the box over hundreds of millimetres, and a coarser dense
     // grid would put hundreds of the lump's particles in each cell.
     const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(1e-12));
-    const double cell = 2.0 * r_max + m_skin;
+    // The largest listed reach: the two largest r + margin (2 r_max + skin with uniform margins).
+    double reach1 = r_max + 0.5 * m_skin, reach2 = reach1;
+    if (!m_uniform) {
+        reach1 = reach2 = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+            const double q = p.radius[k] + m_margin[k];
+            if (q > reach1) {
+                reach2 = reach1;
+                reach1 = q;
+            } else if (q > reach2) {
+                reach2 = q;
+            }
+        }
+    }
+    const double cell = reach1 + reach2;
     const double inv_cell = 1.0 / cell;
     const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(n));
     // Cells per axis, capped at 2^21 (keys fit 63 bits): a particle beyond is clamped into the last cell,
@@ -300,8 +314,9 @@ bool VerletList::same_storage_order(const ParticleStore& p) const {
 }
 
 void VerletList::choose_margins(const ParticleStore& p, double r_max) {
-    // The reference speed: that of the particle ranked n/64 from the fastest. Particles more than twice as
-    // fast get the margin that lasts them as long as skin/2 lasts a particle at the reference speed, capped.
+    // The reference speed: that of the particle ranked n/64 from the fastest. When some particle is more
+    // than twice as fast, every particle faster than the reference gets the margin that lasts it as long as
+    // skin/2 lasts a particle at the reference speed, capped.
     const std::size_t n = p.size();
     const double base = 0.5 * m_skin;
     m_uniform = true;
@@ -324,8 +339,11 @@ void VerletList::choose_margins(const ParticleStore& p, double r_max) {
     m_margin2.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
         double m = base;
-        if (m_speed2[k] > fast2) {
-            const double cap = base + std::max(0.0, r_max - p.radius[k]);
+        if (m_speed2[k] > sorted[rank]) {
+            // Up to skin/2 + (r_max - r), within the reach of the largest particles at rest, and at least up
+            // to 4 skin/2: one fast sphere of the largest size would otherwise set the rebuild pace alone
+            // (the cell edge is then a little wider, build()).
+            const double cap = base + std::max(3.0 * base, r_max - p.radius[k]);
             m = std::clamp(std::sqrt(m_speed2[k]) * horizon, base, cap);
         }
         m_margin[k] = m;

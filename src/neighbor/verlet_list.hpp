@@ -8,11 +8,13 @@
 //
 // Each particle has a margin m_a, and a pair is listed when its surface gap is below m_a + m_b. The list
 // stays valid while no particle has moved more than its margin since the build (then no pair can have
-// closed its gap). The margin is skin/2, except for the few particles much faster than the rest at the
-// build (those that fly off a breaking lump): they get a margin in proportion to their speed, so that they
-// do not force rebuilds at their own pace, up to skin/2 + (r_max - r_a), which keeps every listed reach
-// within the cell edge 2 r_max + skin. Which pairs touch, and so every result, does not depend on the
-// margins: they only decide how often the list is rebuilt and how many non-touching pairs it holds. Contact history lives next to each pair, oriented from pair_i to pair_j,
+// closed its gap). The margin is skin/2 unless some particle is more than twice as fast as the one ranked
+// n/64 from the fastest at the build (fragments flying off a breaking lump). Then every particle faster
+// than that reference gets a margin in proportion to its speed, so that the few fast ones do not force
+// rebuilds at their own pace, up to skin/2 + max(r_max - r_a, 3 skin/2). The cell edge is the largest
+// listed reach, the sum of the two largest r + margin (2 r_max + skin at rest). Which pairs touch, and so
+// every result, does not depend on the margins: they only decide how often the list is rebuilt and how
+// many non-touching pairs it holds. Contact history lives next to each pair, oriented from pair_i to pair_j,
 // and is carried across rebuilds: by storage index while the store's order is unchanged since the last
 // build (a merge of each particle's old and new i-side ranges), else by the particle-id pair.
 #include "core/types.hpp"

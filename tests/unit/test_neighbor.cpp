@@ -409,6 +409,32 @@ TEST(VerletList, FarFlungParticleDoesNotBlowUpTheGrid) {
     EXPECT_TRUE(list_pairs(nl).count({2000u, 2001u}));
 }
 
+// Once some particle is more than twice the reference speed, every particle faster than the reference gets
+// a margin in proportion to its speed (those between one and two times it too), and a fast sphere of the
+// largest size gets up to 4 skin/2 (the cell edge grows with it): the list equals brute force with those
+// margins. Reference: the margin rule of verlet_list.hpp and brute_force_pairs; exact.
+TEST(VerletList, MarginsGrowWithSpeedForEverySize) {
+    ParticleStore p = random_cloud(n_cloud, box, 91);
+    std::mt19937_64 rng(4);
+    const double skin = 0.2 * mm;
+    for (std::size_t k = 0; k < p.size(); ++k) p.velocity[k] = (k % 100 == 0 ? 30.0 : 1.0) * random_unit(rng);
+    std::size_t largest = 0;
+    for (std::size_t k = 0; k < p.size(); ++k)
+        if (p.radius[k] > p.radius[largest]) largest = k;
+    p.velocity[largest] = Vec3(0.0, 0.0, 200.0);  // the largest sphere, far faster than the rest
+    p.velocity[largest == 7 ? 8 : 7] = Vec3(1.5, 0.0, 0.0);  // between one and two times the reference
+    VerletList nl(ob::NeighborSettings{skin, 1});
+    nl.build(p);
+    ASSERT_NE(nl.rebuild_limits2(), nullptr);
+    EXPECT_DOUBLE_EQ(nl.margin(largest), 4.0 * 0.5 * skin);
+    EXPECT_DOUBLE_EQ(nl.margin(largest == 7 ? 8 : 7), 1.5 * 0.5 * skin);
+    std::vector<double> margin(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k) margin[k] = nl.margin(k);
+    const auto oracle = ob::brute_force_pairs(p, margin);
+    EXPECT_EQ(list_pairs(nl), PairSet(oracle.begin(), oracle.end()));
+    expect_consistent(nl, p.size());
+}
+
 // A broken lump: a dense cluster and its fragments scattered over a box hundreds of cell edges wide (more
 // cells than 2 per particle, so the grid is the sparse one), some touching pairs out there, fast particles
 // with wide margins. The list equals brute force, for any thread count and after the cloud moves.
