@@ -211,8 +211,13 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;
     s.neighbor.skin = setup.neighbor_skin;
-    s.domain_lo = Vec3(-1.0, -1.0, -0.01);
-    s.domain_hi = Vec3(1.0, 1.0, hammer.base_centre.z() + hammer.height + 1.0);
+    // The domain is a blow-up guard, not the test's shroud: a sphere squeezed out of the pinched bed can
+    // leave at a few hundred m/s (docs/models/drop_weight.md, "Overlaps and ejected particles") and is
+    // still a fragment, so the box holds 300 m/s over the safety limit max_time (at least 1 m). A far-flung
+    // sphere costs nothing: the neighbour grid keeps only the occupied cells.
+    const double reach = std::max(1.0, 300.0 * spec.max_time);
+    s.domain_lo = Vec3(-reach, -reach, -0.01);
+    s.domain_hi = Vec3(reach, reach, hammer.base_centre.z() + hammer.height + reach);
     Simulation sim(std::move(particles), mt, s);
     sim.set_bonds(std::move(bonds));
     sim.add_wall(PlaneWall{.name = "anvil", .normal = Vec3::UnitZ(), .material = spec.anvil_material});
