@@ -105,9 +105,10 @@ BENCHMARK_CAPTURE(BM_PeerBlock, hertz, std::string("hertz"))->Apply(sizes);
 ///   capacity   = the two concurrent runs' summed rate / the 1-thread rate
 ///   efficiency = speedup / capacity
 /// and the counters are the medians over rounds. On the 2-core VM this was built on, both cores' speed moves
-/// by 15-30 % within minutes, and at times the second core runs two independent jobs at well under 2 x one:
-/// runs minutes apart (as BM_PeerBlock's) compare different machines. All four simulations advance the same
-/// steps, so they end bit-identical (counter `identical`). One iteration is one round.
+/// within minutes by more than most effects measured, and at times the second core runs two independent
+/// jobs at well under 2 x one: runs minutes apart (as BM_PeerBlock's) compare different machines. All four
+/// simulations advance the same steps, so they end bit-identical (counter `identical`). One iteration is one
+/// round.
 void BM_PeerSpeedup(benchmark::State& state, const std::string& physics) {
     const int tiles = static_cast<int>(state.range(0));
     std::unique_ptr<Simulation> one = peer_block(physics, tiles, 1);

@@ -66,9 +66,9 @@ if(OREBREAK_MPI)
 endif()
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
 # The engine's batch kernels (bond_batch, pair_batch) keep more vectors live than the registers hold. GCC's
-# scheduling before register allocation, pressure-aware, spills less there: bonded peer case +7-9 % on one
-# thread, Hertz unchanged (docs/performance.md, session 13). Scheduling reorders no arithmetic: the results
-# are the same bits.
+# scheduling before register allocation, pressure-aware, spills less there: the bonded peer case runs
+# faster, Hertz about the same (docs/performance.md). Scheduling reorders no arithmetic: the results are the
+# same bits.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_property(SOURCE engine/simulation.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
 endif()

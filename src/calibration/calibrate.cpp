@@ -257,7 +257,7 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
                           spec.parameters.size(), spec.optimise.max_evaluations));
         std::vector<double> u0;
         for (const CalibrationParameter& p : spec.parameters) u0.push_back(to_unit(p, p.start));
-        double computing = 0.0;  // wall seconds spent computing (not replaying) in this session
+        double computing = 0.0;  // wall s computing (not replaying) since this run started or resumed
         std::string stage = "optimise";
         const auto objective = [&](const std::vector<double>& u) -> std::optional<double> {
             std::vector<double> values;

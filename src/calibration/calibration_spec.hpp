@@ -50,7 +50,7 @@ struct OptimiseSpec {
     int polish_max_evaluations = 10;  ///< maxeval of the polish
     double polish_initial_step = 0.05;  ///< its first step, a fraction of each parameter's (log-)range
     int max_evaluations = 30;    ///< NLopt's maxeval (replayed evaluations count: the sequence is the same)
-    double max_wall_time = 0.0;  ///< s of computing in this session (0: no limit)
+    double max_wall_time = 0.0;  ///< s of computing since this run started or resumed (0: no limit)
     double initial_step = 0.25;  ///< first step, as a fraction of each parameter's (log-)range
     double xtol_rel = 1e-3;      ///< relative tolerance on the scaled parameters
     double ftol_abs = 1e-3;      ///< absolute tolerance on the objective (percentage points)

@@ -171,7 +171,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     }
     std::uint64_t checkpoint_steps = total_steps;
     auto checkpoint_clock = std::chrono::steady_clock::now();
-    std::size_t checkpoints_written = 0;  // this session, for the closing line: count, bytes, seconds
+    std::size_t checkpoints_written = 0;  // by this process, for the closing line: count, bytes, seconds
     std::size_t checkpoint_bytes = 0;
     double checkpoint_seconds = 0.0;
     std::vector<DropWeightResult> results;

@@ -3,8 +3,8 @@
 //
 // A step's gathers touch the particle, pair and bond arrays all over: ~10 MB for the 6,000-sphere peer
 // case, 2,500 pages of 4 KiB, more than the core's second-level TLB holds, so most cache misses also miss
-// the TLB. Backed by 2 MiB pages the same arrays need a handful of entries: measured +5 % (bonded) and
-// +4 % (Hertz) particle-steps/s on 1 thread (docs/performance.md). glibc (2.35 on) asks the kernel for them
+// the TLB. Backed by 2 MiB pages the same arrays need a handful of entries, and the peer cases run faster
+// (docs/performance.md). glibc (2.35 on) asks the kernel for them
 // when the tunable glibc.malloc.hugetlb=1 is set, and reads its tunables only at start-up: the program
 // sets it and starts itself again, once. OREBREAK_HUGE_PAGES=0 turns this off; nothing is done under
 // valgrind (it would lose the restarted program). The kernel's THP setting decides the rest ("never":

@@ -103,8 +103,9 @@ namespace {
 // a ledger sum is formed in index order by the thread that owns the block, and the blocks are then added
 // in block order, so the sums do not depend on the thread count.
 constexpr std::size_t step_block = 256;
-// The pair and bond batches evaluate this many items at once, one per lane (core/lanes.hpp). Eight lanes
-// of AVX-512 were measured 13 % slower than four on the Intel Xeon VM of session 12 (docs/performance.md).
+// The pair and bond batches evaluate this many items at once, one per lane (core/lanes.hpp). Four lanes,
+// not eight: on the AVX-512 Xeon the project measures on, eight lanes made every kernel slower by about the
+// same, as when the core lowers its clock for 512-bit work (docs/performance.md).
 using Lanes = F64x4;
 constexpr int batch_lanes = lane_count;
 // Particle blocks are smaller: the first pass and the gather are split between threads at their boundaries,
@@ -114,20 +115,22 @@ constexpr std::size_t particle_block = 64;
 std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
 std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) / particle_block; }
 // The first pass and the gather request the lines they will write this many particles ahead, for writing:
-// at a thread's range boundary the other core has just read them (a line takes ~250 ns between this VM's
-// cores), and a plain store would wait for it. Measured +1-5 % on 2 threads, none on 1 (docs/performance.md).
+// at a thread's range boundary the other core has just read them (a cache line takes hundreds of ns to move
+// between the cores of the VMs measured), and a plain store would wait for it. Measured faster on 2 threads
+// and no slower on 1 (docs/performance.md).
 constexpr std::size_t prefetch_ahead = 8;
 
-// The bond loop requests the particle lines of the bonds this many ahead (two groups of four). Measured
-// +0.7-1.4 % bonded on 1 thread (16 ahead: no better; docs/performance.md).
+// The bond loop requests the particle lines of the bonds this many ahead (two groups of four): a bond is
+// stored by its lower end, so its other end is near in space but not next in memory. Measured faster on
+// the bonded case; 16 ahead was no better (docs/performance.md).
 constexpr std::size_t bond_prefetch_ahead = 8;
 // The sum requests the records this far ahead of the one it adds: the hardware prefetchers stop at every
-// 4 KiB page of the stream. Measured +3.7 % bonded on 1 thread, +4.6 % on 2 (1.9 KiB ahead: +3 %; 4.7 KiB:
-// no better than 3; docs/performance.md).
+// 4 KiB page of the stream. Nearer (1.9 KiB) or farther (4.7 KiB) measured no better (docs/performance.md).
 constexpr std::uintptr_t record_prefetch_bytes = 3072;
 
-// The pair batches request the records of the next batch's pairs (this many ahead): +1.5 % bonded on 1
-// thread; two batches ahead, none (docs/performance.md).
+// The pair batches request the records of the next batch's pairs (this many ahead): a bonded pair's were
+// just written by the bond pass. Measured faster on the bonded case; two batches ahead gained nothing
+// (docs/performance.md).
 constexpr std::size_t record_ahead_pairs = 4;
 
 double sum_in_order(const std::vector<double>& v) {

@@ -253,10 +253,10 @@ struct DropWeightPoint {
     std::uint64_t new_steps = 0;  ///< steps taken since the previous call (all lumps of the test)
     const std::vector<DropWeightRun>* finished = nullptr;  ///< this test's finished replicates, in order
     const Simulation* simulation = nullptr;
-    const DropWeightRun* run = nullptr;  ///< as in DropWeightImpactState::run (wall_seconds: before this session)
+    const DropWeightRun* run = nullptr;  ///< as in DropWeightImpactState::run (wall_seconds: before this process)
     const GuidedCylinder* hammer_start = nullptr;
     const DropWeightLoopState* loop = nullptr;
-    double wall_seconds = 0.0;  ///< the impact's wall time so far, this session included
+    double wall_seconds = 0.0;  ///< the impact's wall time so far, this process's included
 };
 using StepHook = std::function<void(const DropWeightPoint&)>;
 
