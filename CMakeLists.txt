@@ -8,9 +8,10 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(OREBREAK_BUILD_TESTS "Build the test suite" ON)
 option(OREBREAK_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
-# -march=native lets the four-lane bond batches (core/lanes.hpp) use AVX: ~1.4x on bonded specimens. The
-# numbers do not change (no FMA contraction, see below). OFF builds a portable binary, and one that valgrind
-# can run (it does not decode AVX-512).
+# -march=native lets the four-lane batches (core/lanes.hpp) use AVX: with SSE2's two lanes the bond batches
+# measured no faster than one bond at a time (docs/performance.md). The numbers do not change (no FMA
+# contraction, see below). OFF builds a portable binary, and one that valgrind can run (it does not decode
+# AVX-512).
 option(OREBREAK_NATIVE "Tune for the build machine (-march=native)" ON)
 option(OREBREAK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any finding aborts)" OFF)
 option(OREBREAK_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; coverage-instruments the readers)" OFF)
