@@ -115,8 +115,8 @@ constexpr std::size_t particle_block = 64;
 std::size_t blocks_of(std::size_t n) { return (n + step_block - 1) / step_block; }
 std::size_t particle_blocks_of(std::size_t n) { return (n + particle_block - 1) / particle_block; }
 // The first pass and the gather request the lines they will write this many particles ahead, for writing:
-// at a thread's range boundary the other core has just read them (a cache line takes hundreds of ns to move
-// between the cores of the VMs measured), and a plain store would wait for it. Measured faster on 2 threads
+// at a thread's range boundary the other core has just read them (a cache line took about 250 ns to move
+// between the cores of the VM measured), and a plain store would wait for it. Measured faster on 2 threads
 // and no slower on 1 (docs/performance.md).
 constexpr std::size_t prefetch_ahead = 8;
 
