@@ -4,8 +4,8 @@
 #      Hertz cases (bench/peer_case/, 1,000 steps) and the small drop weight example cut at 4 ms;
 #   2. build/release is configured with that profile (OREBREAK_PGO_USE) and built.
 # The profile (build/pgo-profile) is made again only when a file under src/ or CMakeLists.txt changed.
-# The results do not change (same state hashes); the step loop is ~2 % faster on the bonded peer case
-# (docs/performance.md). OREBREAK_PGO=0 builds the plain release preset instead.
+# The results do not change (same state hashes); the step loop is faster on both peer cases, more on
+# Hertz (docs/performance.md). OREBREAK_PGO=0 builds the plain release preset instead.
 # Usage: bash tools/build_release.sh [cmake --build targets, e.g. --target orebreak]
 set -euo pipefail
 cd "$(dirname "$0")/.."
