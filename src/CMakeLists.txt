@@ -1,6 +1,6 @@
 # The orebreak library: every module except the command-line front end. Sources are listed
 # explicitly, grouped by module in dependency order (core <- state <- neighbor <- physics <-
-# integrate <- engine <- scenario/analysis <- io).
+# integrate <- engine <- scenario/analysis <- io <- calibration <- runner).
 add_library(orebreak_lib
   core/interrupt.cpp
   state/particle_store.cpp
@@ -53,6 +53,11 @@ add_library(orebreak_lib
   calibration/calibrate.cpp
   io/calibration_config.cpp
   io/calibration_output.cpp
+  runner/timing_report.cpp
+  runner/wall_press_run.cpp
+  runner/drop_weight_run.cpp
+  runner/run_case.cpp
+  runner/specimen_build.cpp
 )
 target_include_directories(orebreak_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(orebreak_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
@@ -79,9 +84,9 @@ if(OREBREAK_FUZZ)
 endif()
 
 # The command-line front end as a library, so tests can run subcommands in-process.
-add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp cli/command_drop_weight.cpp
+add_library(orebreak_cli cli/cli.cpp cli/command_score.cpp cli/command_specimen.cpp
   cli/command_select_sizes.cpp cli/command_fit_ab.cpp cli/command_calibrate.cpp cli/option_parsing.cpp
-  cli/command_wall_press.cpp cli/timing_report.cpp cli/huge_pages.cpp)
+  cli/huge_pages.cpp)
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 
 add_executable(orebreak cli/main.cpp)

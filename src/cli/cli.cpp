@@ -1,31 +1,22 @@
 #include "cli/cli.hpp"
 
 #include "cli/command_calibrate.hpp"
-#include "cli/command_drop_weight.hpp"
 #include "cli/command_fit_ab.hpp"
 #include "cli/command_score.hpp"
 #include "cli/command_select_sizes.hpp"
 #include "cli/command_specimen.hpp"
-#include "cli/command_wall_press.hpp"
 #include "core/error.hpp"
 #include "core/interrupt.hpp"
-#include "io/atomic_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/specimen_io.hpp"
 #include "io/case_config.hpp"
-#include "io/impact_output.hpp"
-#include "io/psd_csv.hpp"
-#include "io/run_directory.hpp"
+#include "io/specimen_io.hpp"
+#include "runner/run_case.hpp"
+#include "runner/wall_press_run.hpp"
 #include "scenario/impact.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <omp.h>
 
-#include <chrono>
-#include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <optional>
 #include <ostream>
@@ -46,41 +37,12 @@ struct ResumeOptions {
     std::optional<std::uint64_t> stop_after_steps;  ///< --stop-after-steps N
 };
 
-/// Files whose presence shows that a directory holds a previous `run`'s results.
-const std::vector<std::string> run_result_files{"summary.json"};
-
-/// Chooses the step: the requested one if it is stable (or forced), else refuses; the stable one if
-/// none was requested.
-double choose_time_step(const CaseSpec& spec, const TimeStepReport& report) {
-    try {
-        return ob::choose_time_step(spec.time.dt, spec.time.force_dt, report);
-    } catch (const std::domain_error& e) {
-        const SourceRef& s = spec.time.dt_source;
-        throw InputError(s.file, s.line, s.key, e.what());
-    }
-}
-
-TimeStepReport time_step_report(const CaseSpec& spec, const MaterialTable& mt) {
-    return impact_time_step(spec, mt);
-}
-
 void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
     out << "time-step criteria:\n";
     for (const auto& c : r.criteria) out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
     out << fmt::format("  stable step = {:.3g} x {:.5g} s = {:.5g} s (governing: {})\n", r.safety_factor,
                        r.stable / r.safety_factor, r.stable, r.governing);
     out << fmt::format("  chosen step = {:.5g} s\n", dt);
-}
-
-std::string rel_diff(double sim, double theory) {
-    if (theory == 0.0) return "";
-    return fmt::format("{:+.3f}%", 100.0 * (sim - theory) / theory);
-}
-
-/// Reads the files a case refers to that are cheap to read, so that `check` finds their errors and `run`
-/// finds them before it claims an output directory.
-void check_referenced_files(const CaseSpec& spec) {
-    if (!spec.measured_psd_csv.empty()) read_psd_csv(spec.measured_psd_csv);
 }
 
 int command_check(const CaseOptions& o, std::ostream& out) {
@@ -102,77 +64,20 @@ int command_check(const CaseOptions& o, std::ostream& out) {
         return 0;
     }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    const TimeStepReport report = time_step_report(spec, mt);
-    const double dt = choose_time_step(spec, report);
+    const TimeStepReport report = impact_time_step(spec, mt);
+    const double dt = impact_case_time_step(spec, report);
     out << "# " << o.case_file << ": valid\n";
     out << resolved_case_table(spec, report, dt) << "\n\n";
     print_criteria(out, report, dt);
     return 0;
 }
 
-void print_impact(std::ostream& out, const std::string& case_file, double dt, const TimeStepReport& report,
-                  const ImpactResult& r, double wall, const std::filesystem::path& dir, bool time_series) {
-    out << fmt::format("impact {}: dt = {:.4g} s ({}), {} steps, {:.3f} s wall\n", case_file, dt, report.governing,
-                       r.steps, wall);
-    if (!r.elastic) out << "  (the Hertz columns are the elastic e = 1 reference; this impact is damped)\n";
-    out << fmt::format("  {:<22} {:>14} {:>14} {:>10}\n", "", "simulated", "Hertz elastic", "diff");
-    out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "max overlap [m]", r.max_overlap, r.hertz.max_overlap,
-                       rel_diff(r.max_overlap, r.hertz.max_overlap));
-    out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "max normal force [N]", r.max_normal_force,
-                       r.hertz.max_normal_force, rel_diff(r.max_normal_force, r.hertz.max_normal_force));
-    out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "contact duration [s]", r.contact_duration,
-                       r.hertz.contact_duration, rel_diff(r.contact_duration, r.hertz.contact_duration));
-    out << fmt::format("  {:<22} {:>14.6f}\n", "restitution (normal)", r.restitution_normal);
-    out << fmt::format("  {:<22} [{:.6g}, {:.6g}, {:.6g}] m/s\n", "rebound velocity", r.rebound_velocity.x(),
-                       r.rebound_velocity.y(), r.rebound_velocity.z());
-    out << fmt::format("  {:<22} [{:.6g}, {:.6g}, {:.6g}] rad/s\n", "rebound spin", r.rebound_angular_velocity.x(),
-                       r.rebound_angular_velocity.y(), r.rebound_angular_velocity.z());
-    if (!r.separated) out << "  warning: the bodies had not separated by time.max_time_s\n";
-    out << "  outputs: " << dir.string() << "/{summary.json,config.resolved.toml"
-        << (time_series ? ",impact_series.csv" : "") << "}\n";
-}
-
-std::string read_case_text(const std::string& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 /// `run --resume DIR`: the case, its overrides and where the run stands all come from DIR's checkpoint.
 int command_resume(const ResumeOptions& r, int threads, std::ostream& out, std::ostream& err) {
-    const std::filesystem::path dir = r.dir;
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) throw InputError(r.dir, 0, "--resume", "no such directory");
-    const InterruptGuard guard;
-    RunDirectory run_dir = RunDirectory::resume(dir, "run", "");
-    return run_dir.run([&] {
-        std::string note;
-        DropWeightRunControl control;
-        control.resume = read_checkpoint(dir, note);
-        if (!note.empty()) err << "note: " << note << "\n";
-        const DropWeightCheckpoint& c = *control.resume;
-        const CaseSpec spec = load_case_text(c.source.case_path, c.source.case_text, c.source.overrides);
-        check_referenced_files(spec);
-        if (spec.scenario != "drop_weight")
-            throw InputError(r.dir, 0, "--resume", "the checkpoint's case is not a drop_weight case");
-        if (case_fingerprint(spec, resolved_drop_weight_case(spec)) != c.source.fingerprint)
-            throw InputError(c.source.case_path, 0, "",
-                             "the case no longer resolves as it did when the checkpoint was written (a file it reads "
-                             "changed: bond table, measured PSD or specimen directory), so the run cannot continue bit "
-                             "for bit; restore the file or rerun with --overwrite");
-        control.source = c.source;
-        control.stop_after_steps = r.stop_after_steps;
-        control.handle_signals = true;
-        out << fmt::format("resuming {} at step {} (test E{}, replicate {}{})\n", dir.string(), c.total_steps,
-                           spec.drop_weight.tests.at(c.test).label, c.replicate, c.current ? "" : ", not started");
-        try {
-            return run_drop_weight_case(spec, c.source.case_file, dir.string(), threads, out, err, control);
-        } catch (const std::domain_error& e) {  // a requested step above the stable one
-            const SourceRef& s = spec.time.dt_source;
-            throw InputError(s.file, s.line, s.key, e.what());
-        }
-    });
+    RunOptions options;
+    options.threads = threads;
+    options.stop_after_steps = r.stop_after_steps;
+    return resume_run(r.dir, options, out, err).exit_code;
 }
 
 int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite, int threads,
@@ -185,56 +90,12 @@ int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite
         return command_resume(resume, threads, out, err);
     }
     if (o.case_file.empty()) throw InputError("", 0, "case", "a case file (or --resume DIR) is required");
-    const CaseSpec spec = load_case(o.case_file, o.overrides);
-    check_referenced_files(spec);
-    if (resume.stop_after_steps && spec.scenario != "drop_weight")
-        throw InputError(o.case_file, 0, "--stop-after-steps", "checkpoints are supported by scenario drop_weight only");
-    const std::filesystem::path dir = out_dir.empty()
-                                          ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
-                                          : std::filesystem::path(out_dir);
-    if (spec.scenario == "wall_press") {
-        RunDirectory run_dir(dir, "run", o.case_file, overwrite, run_result_files);
-        return run_dir.run([&] { return run_wall_press_case(spec, o.case_file, dir.string(), threads, out); });
-    }
-    if (spec.scenario == "drop_weight") {
-        DropWeightRunControl control;
-        control.source = checkpoint_case(spec, o.case_file, read_case_text(o.case_file), o.overrides);
-        control.stop_after_steps = resume.stop_after_steps;
-        control.handle_signals = true;
-        const InterruptGuard guard;
-        RunDirectory run_dir(dir, "run", o.case_file, overwrite, run_result_files);
-        return run_dir.run([&] {
-            try {
-                return run_drop_weight_case(spec, o.case_file, dir.string(), threads, out, err, control);
-            } catch (const std::domain_error& e) {  // a requested step above the stable one
-                const SourceRef& s = spec.time.dt_source;
-                throw InputError(s.file, s.line, s.key, e.what());
-            }
-        });
-    }
-    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    const TimeStepReport report = time_step_report(spec, mt);
-    const double dt = choose_time_step(spec, report);
-    RunDirectory run_dir(dir, "run", o.case_file, overwrite, run_result_files);
-    return run_dir.run([&] {
-        std::ostringstream resolved;
-        resolved << resolved_case_table(spec, report, dt) << "\n";
-        write_file_atomic(dir / "config.resolved.toml", resolved.str());
-
-        const auto t0 = std::chrono::steady_clock::now();
-        const ImpactResult r = run_impact(spec, mt, dt, threads);
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-        // summary.json last: it is the run's result, written only once everything else is.
-        if (spec.impact.time_series) write_file_atomic(dir / "impact_series.csv", impact_series_csv(r));
-        nlohmann::json j = impact_summary_json(r);
-        j["case_file"] = o.case_file;
-        j["threads"] = threads;
-        j["wall_time_s"] = wall;
-        write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
-        print_impact(out, o.case_file, dt, report, r, wall, dir, spec.impact.time_series);
-        return 0;
-    });
+    RunOptions options;
+    options.out_dir = out_dir;
+    options.overwrite = overwrite;
+    options.threads = threads;
+    options.stop_after_steps = resume.stop_after_steps;
+    return run_case(load_case_file(o.case_file, o.overrides), options, out, err).exit_code;
 }
 
 }  // namespace

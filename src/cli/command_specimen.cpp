@@ -5,11 +5,11 @@
 #include "io/run_directory.hpp"
 #include "io/specimen_config.hpp"
 #include "io/specimen_io.hpp"
+#include "runner/specimen_build.hpp"
 
 #include <fmt/format.h>
 #include <omp.h>
 
-#include <chrono>
 #include <filesystem>
 #include <ostream>
 
@@ -32,23 +32,10 @@ namespace {
 int build_and_write(const SpecimenOptions& o, const SpecimenCase& c, const std::filesystem::path& dir,
                     std::ostream& out) {
     const MaterialTable mt(c.materials, c.material_pairs, NormalDamping::no_tension);
-    const auto t0 = std::chrono::steady_clock::now();
-    Specimen s;
-    try {
-        s = build_specimen(c.specimen, c.types, mt, c.bonds.rules, o.threads);
-    } catch (const std::invalid_argument& e) {
-        throw InputError(o.spec_file, 0, "specimen", e.what());
-    } catch (const MissingBondRule& e) {
-        throw InputError(o.spec_file, 0, "bonds", e.what());
-    }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const SpecimenStats st = specimen_stats(s.particles, s.bonds, o.threads);
-    if (st.max_overlap_ratio > c.specimen.max_overlap_ratio || st.mean_overlap_ratio > c.specimen.mean_overlap_ratio)
-        throw NumericalError(fmt::format(
-            "the packing did not relax enough: max overlap {:.3g}, mean {:.3g} of the smaller radius (limits {:.3g}, "
-            "{:.3g}) after {} sweeps; raise specimen.packing.max_sweeps or lower the fill fraction",
-            st.max_overlap_ratio, st.mean_overlap_ratio, c.specimen.max_overlap_ratio, c.specimen.mean_overlap_ratio,
-            s.packing.sweeps));
+    const CheckedSpecimen built = build_checked_specimen(o.spec_file, c.specimen, c.types, mt, c.bonds.rules, o.threads);
+    const Specimen& s = built.specimen;
+    const SpecimenStats& st = built.stats;
+    const double seconds = built.seconds;
     std::vector<std::string> names;
     for (const auto& m : c.materials) names.push_back(m.name);
     write_specimen(dir, s, st, c.types, names, seconds);

@@ -1,6 +1,6 @@
-#include "cli/command_wall_press.hpp"
+#include "runner/wall_press_run.hpp"
 
-#include "cli/timing_report.hpp"
+#include "runner/timing_report.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"

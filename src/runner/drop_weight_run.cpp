@@ -1,4 +1,4 @@
-#include "cli/command_drop_weight.hpp"
+#include "runner/drop_weight_run.hpp"
 
 #include "analysis/fragments.hpp"
 #include "analysis/score.hpp"
@@ -70,8 +70,15 @@ std::string hammer_frame_name(const std::string& particles) {
     return particles.substr(0, particles.size() - 4) + "_hammer.vtu";
 }
 
-/// FNV-1a 64 of the bits of every final position, velocity and angular velocity in id order (equal
-/// hashes: bit-identical final states).
+std::string read_text_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+}  // namespace
+
 std::string state_hash(const ParticleStore& p) {
     std::string bits;
     bits.reserve(p.size() * 72);
@@ -84,15 +91,6 @@ std::string state_hash(const ParticleStore& p) {
     }
     return fmt::format("{:016x}", fnv1a64(bits));
 }
-
-std::string read_text_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-}  // namespace
 
 std::string resolved_drop_weight_case(const CaseSpec& spec) {
     std::ostringstream resolved;
@@ -127,14 +125,15 @@ CheckpointCase checkpoint_case(const CaseSpec& spec, const std::string& case_fil
 }
 
 int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
-                         std::ostream& out, std::ostream& err, const DropWeightRunControl& control) {
+                         std::ostream& out, std::ostream& err, const DropWeightRunControl& control,
+                         std::vector<DropWeightResult>* results_out) {
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     DropWeightSetup setup = drop_weight_setup(spec, threads);
     if (!spec.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(spec.specimen_dir, mt);
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem() : std::filesystem::path(out_dir);
     ensure_directory(dir);
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    const bool tty = control.display_progress && ::isatty(STDERR_FILENO) != 0;
     write_file_atomic(dir / "config.resolved.toml", resolved_drop_weight_case(spec));
 
     // Checkpoints: the finished impacts of every test (read back on a resume, their record files written
@@ -291,6 +290,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
             } else {
                 running[lp.replicate] = lp;
             }
+            if (control.observer) control.observer(ti, lp);
             if (!tty) return;
             const double typical = lumps_done > resumes[ti].finished.size()
                                        ? finished_simulated / static_cast<double>(lumps_done - resumes[ti].finished.size())
@@ -572,6 +572,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         out << fmt::format("  checkpoints: {} written ({:.2f} MB the last), {:.3f} s in all\n", checkpoints_written,
                            checkpoint_bytes / 1e6, checkpoint_seconds);
     out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/hammer_r*.csv,E*/drop_weight.pvd}\n";
+    if (results_out) *results_out = std::move(results);
     return 0;
 }
 

@@ -1,4 +1,4 @@
-#include "cli/timing_report.hpp"
+#include "runner/timing_report.hpp"
 
 #include <fmt/format.h>
 
