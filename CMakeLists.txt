@@ -14,6 +14,7 @@ option(OREBREAK_BUILD_BENCH "Build the Google Benchmark benchmarks" ON)
 option(OREBREAK_NATIVE "Tune for the build machine (-march=native)" ON)
 option(OREBREAK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any finding aborts)" OFF)
 option(OREBREAK_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; coverage-instruments the readers)" OFF)
+option(OREBREAK_PYTHON "Build the orebreak Python module (python/; needs pybind11-dev and python3-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
@@ -33,6 +34,29 @@ find_package(MPI COMPONENTS CXX QUIET)
 option(OREBREAK_MPI "Build the MPI executor of orebreak calibrate" ${MPI_CXX_FOUND})
 if(OREBREAK_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
+
+# The Python module (python/, docs/python.md): on when pybind11 and the Python headers are installed, off
+# with a note otherwise. The sanitizer and fuzzing builds leave it out (a sanitized module would need the
+# sanitizer runtime preloaded into python3).
+if(OREBREAK_PYTHON AND (OREBREAK_SANITIZE OR OREBREAK_FUZZ))
+  set(OREBREAK_PYTHON OFF)
+endif()
+if(OREBREAK_PYTHON)
+  # The Debian interpreter, for which tools/setup.sh installs NumPy and pytest (not whichever python3 comes
+  # first on PATH); -DPython3_EXECUTABLE=... chooses another.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "orebreak: the Python module is off (install python3-dev and pybind11-dev: tools/setup.sh)")
+    set(OREBREAK_PYTHON OFF)
+  endif()
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -88,6 +112,9 @@ if(OREBREAK_FUZZ)
 endif()
 
 add_subdirectory(src)
+if(OREBREAK_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(examples)
 if(OREBREAK_FUZZ)
   add_subdirectory(fuzz)

@@ -70,6 +70,13 @@ if(OREBREAK_MPI)
   target_compile_definitions(orebreak_lib PRIVATE OREBREAK_HAVE_MPI)
 endif()
 set_target_properties(orebreak_lib PROPERTIES OUTPUT_NAME orebreak)
+# The Python module links the library into a shared object, so its code is position-independent then;
+# without interposition of its own functions (-fno-semantic-interposition) the calls inside it are as
+# direct as in the executable. Neither changes a floating-point operation.
+if(OREBREAK_PYTHON)
+  set_target_properties(orebreak_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(orebreak_lib PRIVATE -fno-semantic-interposition)
+endif()
 # The engine's batch kernels (bond_batch, pair_batch) keep more vectors live than the registers hold. GCC's
 # scheduling before register allocation, pressure-aware, spills less there: bonded peer case +7-9 % on one
 # thread, Hertz unchanged (docs/performance.md, session 13). Scheduling reorders no arithmetic: the results

@@ -109,3 +109,17 @@ endif()
 # Opt-in validation (several minutes): ctest --preset release -L validation
 orebreak_test(test_paper_dwt validation validation/test_paper_dwt.cpp)
 orebreak_test(test_calibrate_independent validation validation/test_calibrate_independent.cpp)
+
+# The Python module's tests (pytest, tests/python/), label `python`: one ctest test per file, each with its
+# own pytest temporary directory under tests/tmp.
+orebreak_label_wanted(python python_wanted)
+if(OREBREAK_PYTHON AND python_wanted)
+  foreach(t case_errors run read_run analysis examples)
+    add_test(NAME python_${t}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/tmp/python_${t}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${t}.py)
+    set_tests_properties(python_${t} PROPERTIES LABELS python TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OREBREAK_BINARY=$<TARGET_FILE:orebreak>;OREBREAK_SOURCE_DIR=${PROJECT_SOURCE_DIR};OREBREAK_SHARED_DIR=${OREBREAK_SHARED_DIR};OMP_WAIT_POLICY=PASSIVE;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

@@ -1,0 +1,37 @@
+"""orebreak.read_run: a run directory's summary, PSD and per-lump tables as Python / NumPy objects, equal
+to what the run returned. Regression only.
+"""
+
+import numpy as np
+import pytest
+
+import orebreak
+from conftest import SHORT, SMALL_CASE
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("read") / "run"
+    return orebreak.run(orebreak.load_case(SMALL_CASE, SHORT), out=out, threads=2)
+
+
+def test_read_run(run):
+    d = orebreak.read_run(run.dir)
+    assert d.status["status"] == "complete"
+    assert d.summary["scenario"] == "drop_weight"
+    assert [s.label for s in d.psd.series] == ["1.00"]
+    np.testing.assert_allclose(d.psd.series[0].retained_pct, run.tests[0].pooled.retained_pct, rtol=0, atol=1e-5)  # psd.csv: 6 decimals
+    np.testing.assert_allclose(d.psd.aperture, run.tests[0].pooled.aperture, rtol=1e-8)
+    frags = d.fragments[("1.00", 0)]
+    sizes = np.asarray(frags["size_m"])
+    assert len(sizes) == len(run.tests[0].lumps[0].fragment_sizes)
+    np.testing.assert_allclose(sizes, run.tests[0].lumps[0].fragment_sizes, rtol=1e-8)
+    assert len(d.hammer[("1.00", 0)]["time_s"]) > 2
+    table = d.psd_table
+    assert list(table["sieve_mm"])[-1] == 0.0  # the pan
+    assert "complete" in repr(d)
+
+
+def test_read_run_missing(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        orebreak.read_run(tmp_path / "nowhere")
