@@ -22,11 +22,6 @@ namespace ob::python {
 
 namespace {
 
-template <class T>
-py::array_t<T> to_array(const std::vector<T>& v) {
-    return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
-}
-
 py::array_t<double> to_rows3(const std::vector<Vec3>& v) {
     py::array_t<double> out({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}});
     auto o = out.mutable_unchecked<2>();

@@ -5,10 +5,12 @@
 #include "state/bond_store.hpp"
 #include "state/particle_store.hpp"
 
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace ob::python {
 
@@ -36,6 +38,12 @@ struct State {
 /// A State of `particles` and `bonds` owned by `owner`.
 py::object make_state(py::object owner, const ParticleStore& particles, const BondStore& bonds,
                       const FragmentSet* fragments);
+
+/// A NumPy copy of `v`.
+template <class T>
+py::array_t<T> to_array(const std::vector<T>& v) {
+    return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
+}
 
 /// Runs `body` (which calls the library) with the GIL released.
 template <class Body>

@@ -33,11 +33,6 @@ struct ProgressRaised : std::runtime_error {
     ProgressRaised() : std::runtime_error("the progress callable raised an exception") {}
 };
 
-template <class T>
-py::array_t<T> to_array(const std::vector<T>& v) {
-    return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
-}
-
 /// Items of `items` (held by `owner`) as a list of references that keep `owner` alive.
 template <class T>
 py::list references(const std::vector<T>& items, py::handle owner) {
