@@ -24,7 +24,7 @@ SMALL_CASE = HERE.parent / "drop_weight" / "small_dwt.toml"
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--case", default=SMALL_CASE, type=pathlib.Path)
-    p.add_argument("--scales", default="0.5,1,2", help="bonds.strength_scale values (comma-separated)")
+    p.add_argument("--scales", default="1,2,5", help="bonds.strength_scale values (comma-separated)")
     p.add_argument("--out", default=pathlib.Path("out/sweep"), type=pathlib.Path)
     p.add_argument("--threads", type=int, default=None)
     p.add_argument("--max-time-s", type=float, default=None, help="drop_weight.max_time_s (cut the impacts short)")

@@ -6,7 +6,6 @@
 #include "cli/command_select_sizes.hpp"
 #include "cli/command_specimen.hpp"
 #include "core/error.hpp"
-#include "core/interrupt.hpp"
 #include "io/case_config.hpp"
 #include "io/specimen_io.hpp"
 #include "runner/run_case.hpp"
