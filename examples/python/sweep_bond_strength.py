@@ -27,7 +27,8 @@ def main():
     p.add_argument("--scales", default="1,2,5", help="bonds.strength_scale values (comma-separated)")
     p.add_argument("--out", default=pathlib.Path("out/sweep"), type=pathlib.Path)
     p.add_argument("--threads", type=int, default=None)
-    p.add_argument("--max-time-s", type=float, default=None, help="drop_weight.max_time_s (cut the impacts short)")
+    p.add_argument("--max-time-s", type=float, default=None,
+                   help="drop_weight.max_time_s (cut the impacts short)")
     p.add_argument("--overwrite", action="store_true")
     a = p.parse_args()
 
@@ -49,7 +50,8 @@ def main():
             energies.append(ecs)
             t10.append(test.t_family.t10)
         ax_t10.plot(energies, t10, "o-", color=f"C{k}", label=f"strength x{scale:g}")
-        print(f"strength_scale {scale:g}: t10 = " + ", ".join("n/a" if t is None else f"{t:.1f} %" for t in t10))
+        shown = ", ".join("n/a" if t is None else f"{t:.1f} %" for t in t10)
+        print(f"strength_scale {scale:g}: t10 = {shown}")
     ax_psd.set_xlabel("sieve size [mm]")
     ax_psd.set_ylabel("passing [%]")
     ax_psd.set_title("PSD per strength scale and energy")

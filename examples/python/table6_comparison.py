@@ -48,13 +48,15 @@ def main():
         ax.bar(x - 0.27, [c.measured for c in classes], 0.27, label="measured (Table 2)")
         ax.bar(x, [c.simulated for c in paper[label].paper_classes], 0.27,
                label=f"paper (Table 6): {paper[label].paper_score:.2f}")
-        ax.bar(x + 0.27, [c.simulated for c in classes], 0.27, label=f"this run: {ours[label].paper_score:.2f}")
+        ax.bar(x + 0.27, [c.simulated for c in classes], 0.27,
+               label=f"this run: {ours[label].paper_score:.2f}")
         ax.set_xticks(x, names, rotation=45)
         ax.set_xlabel("retained on sieve [mm]")
         ax.set_ylabel("retained [%]")
         ax.set_title(f"Ecs = {label} kWh/t (score, percentage points)")
         ax.legend(fontsize=8)
-        print(f"E = {label} kWh/t: score {ours[label].paper_score:.2f} (paper {paper[label].paper_score:.2f})")
+        print(f"E = {label} kWh/t: score {ours[label].paper_score:.2f} "
+              f"(paper {paper[label].paper_score:.2f})")
     fig.tight_layout()
     out = a.plot or a.run / "table6_comparison.png"
     fig.savefig(out, dpi=120)

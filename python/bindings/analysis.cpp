@@ -99,6 +99,8 @@ void bind_fragments(py::module_& m) {
     m.def(
         "fragment_sizes",
         [](const State& s, const FragmentSet& f, SizeMeasure measure) {
+            if (f.fragment_of.size() != s.particles->size())
+                throw py::value_error("these fragments are not of this state (their particle counts differ)");
             return to_array(without_gil([&] { return fragment_sizes(*s.particles, f, measure); }));
         },
         py::arg("state"), py::arg("fragments"), py::arg("measure") = SizeMeasure::sieve,
@@ -153,6 +155,17 @@ void bind_psd(py::module_& m) {
           "the original size of a DWT fraction, sqrt(upper lower), m");
 }
 
+/// A table built in Python has the shape the library's readers guarantee (one % per sieve and the pan),
+/// so that the library reads no class that is not there.
+const PsdTable& checked(const PsdTable& t) {
+    for (const PsdSeries& s : t.series)
+        if (s.retained_pct.size() != t.aperture.size() + 1 ||
+            (!s.retained_mass.empty() && s.retained_mass.size() != t.aperture.size() + 1))
+            throw py::value_error("series " + s.label + ": one value per sieve and the pan (" +
+                                  std::to_string(t.aperture.size() + 1) + ") is needed");
+    return t;
+}
+
 void bind_scores(py::module_& m) {
     py::class_<PsdSeries>(m, "PsdSeries", "One specific energy's distribution in a table")
         .def(py::init([](py::kwargs kw) {
@@ -193,10 +206,17 @@ void bind_scores(py::module_& m) {
     m.def(
         "read_psd_csv", [](const std::filesystem::path& path) { return read_psd_csv(path.string()); },
         py::arg("path"), "reads a size-distribution CSV (shared/data format, or a run's psd.csv)");
-    m.def("score_psd", &score_psd, py::arg("measured"), py::arg("simulated"),
-          "scores each simulated series against the measured one of its energy (paper and passing scores)");
-    m.def("psd_from_table", &psd_from_table, py::arg("table"), py::arg("series"),
-          "a Psd from series `series` of a table (for t_n / t_family)");
+    m.def(
+        "score_psd",
+        [](const PsdTable& measured, const PsdTable& simulated) {
+            return score_psd(checked(measured), checked(simulated));
+        },
+        py::arg("measured"), py::arg("simulated"),
+        "scores each simulated series against the measured one of its energy (paper and passing scores)");
+    m.def(
+        "psd_from_table",
+        [](const PsdTable& table, std::size_t series) { return psd_from_table(checked(table), series); },
+        py::arg("table"), py::arg("series"), "a Psd from series `series` of a table (for t_n / t_family)");
 }
 
 void bind_breakage_fit(py::module_& m) {

@@ -9,7 +9,7 @@ import json as _json
 import os as _os
 
 from . import _orebreak
-from ._orebreak import (  # noqa: F401  (the public API)
+from ._orebreak import (  # the public API, with the functions below (__all__)
     AbFit, Case, ClassComparison, EnergyScore, Error, FileError, Fragments, ImpactResult, InputError,
     Interrupted, Lump, LumpProgress, NumericalError, Psd, PsdSeries, PsdTable, RunResult, SieveCombination,
     SizeMeasure, SizeSelection, SizeSelectionSpec, SizeSet, Specimen, State, TestResult, TFamily,
@@ -17,9 +17,19 @@ from ._orebreak import (  # noqa: F401  (the public API)
     percent_passing, psd_from_table, read_psd_csv, read_specimen, score_psd, select_sizes, sieve, sieve_size,
     sieves_above, t10_model, t_family, t_n,
 )
-from .run_directory import RunDirectory, read_run  # noqa: F401
+from .run_directory import RunDirectory, read_run
 
 __version__ = _orebreak.__version__
+
+__all__ = [
+    "AbFit", "Case", "ClassComparison", "EnergyScore", "Error", "FileError", "Fragments", "ImpactResult",
+    "InputError", "Interrupted", "KWH_PER_T", "Lump", "LumpProgress", "NumericalError", "Psd", "PsdSeries",
+    "PsdTable", "RunDirectory", "RunResult", "SieveCombination", "SizeMeasure", "SizeSelection",
+    "SizeSelectionSpec", "SizeSet", "Specimen", "State", "TestResult", "TFamily", "build_specimen",
+    "diameter_grid", "dwt_sieve_series", "fit_ab", "fraction_original_size", "fragment_sizes", "fragments",
+    "load_case", "percent_passing", "psd_from_table", "read_psd_csv", "read_run", "read_specimen", "resume",
+    "run", "score_psd", "select_sizes", "sieve", "sieve_size", "sieves_above", "t10_model", "t_family", "t_n",
+]
 
 #: 1 kWh/t in J/kg.
 KWH_PER_T = 3600.0

@@ -42,7 +42,8 @@ def cli(tmp_path):
     """Runs the orebreak executable; returns (exit code, stdout, stderr)."""
 
     def run(*args):
-        p = subprocess.run([os.environ.get("OREBREAK_BINARY", "orebreak"), *map(str, args)], capture_output=True,
+        exe = os.environ.get("OREBREAK_BINARY", "orebreak")
+        p = subprocess.run([exe, *map(str, args)], capture_output=True,
                            text=True, cwd=tmp_path, env={**os.environ, "OREBREAK_HUGE_PAGES": "0"})
         return p.returncode, p.stdout, p.stderr
 

@@ -31,7 +31,8 @@ def test_passing_score_of_identical_tables_is_zero():
 
 def test_score_a_table_built_in_python():
     m = orebreak.read_psd_csv(TABLE2)
-    series = [orebreak.PsdSeries(energy=x.energy, label=x.label, retained_pct=list(x.retained_pct)) for x in m.series]
+    series = [orebreak.PsdSeries(energy=x.energy, label=x.label, retained_pct=list(x.retained_pct))
+              for x in m.series]
     sim = orebreak.PsdTable(source="python", aperture=list(m.aperture), series=series)
     assert [x.paper_score for x in orebreak.score_psd(m, sim)] == [0.0, 0.0, 0.0]
 
@@ -75,3 +76,28 @@ def test_sieve_and_sizes():
     assert psd.total_mass == 4.0 and psd.largest_size == 2.5e-3
     with pytest.raises(ValueError):
         orebreak.sieve([1e-3], [1.0, 2.0], [3e-3])
+
+
+def test_a_malformed_table_is_refused_not_read_past():
+    m = orebreak.read_psd_csv(TABLE2)
+    one_class = orebreak.PsdSeries(energy=360.0, label="0.10", retained_pct=[100.0])
+    short = orebreak.PsdTable(aperture=list(m.aperture), series=[one_class])
+    with pytest.raises(ValueError, match="one value per sieve and the pan"):
+        orebreak.score_psd(m, short)
+    with pytest.raises(ValueError):
+        orebreak.psd_from_table(short, 0)
+    with pytest.raises(ValueError):
+        orebreak.psd_from_table(m, 3)  # no such series
+
+
+def test_fragment_sizes_of_another_state_are_refused():
+    import conftest
+
+    case = orebreak.load_case(conftest.SMALL_CASE)
+    a = orebreak.build_specimen(case, threads=1).state
+    fewer = {"specimen.counts": "{ d1 = 10, d2 = 5, d3 = 5 }"}
+    b = orebreak.build_specimen(orebreak.load_case(conftest.SMALL_CASE, fewer), threads=1).state
+    sizes = orebreak.fragment_sizes(a, orebreak.fragments(a))
+    assert len(sizes) == len(orebreak.fragments(a)) and (sizes > 0).all()  # m
+    with pytest.raises(ValueError, match="not of this state"):
+        orebreak.fragment_sizes(b, orebreak.fragments(a))

@@ -12,7 +12,8 @@ EXAMPLES = SOURCE_DIR / "examples" / "python"
 
 
 def run_script(name, *args, cwd):
-    p = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args)], capture_output=True, text=True,
+    p = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args)], capture_output=True,
+                       text=True,
                        cwd=cwd, env={**os.environ, "MPLBACKEND": "Agg"})
     assert p.returncode == 0, p.stdout + p.stderr
     return p.stdout
@@ -20,7 +21,8 @@ def run_script(name, *args, cwd):
 
 def test_sweep_then_table6(tmp_path):
     out = tmp_path / "sweep"
-    text = run_script("sweep_bond_strength.py", "--scales", "0.5,2", "--max-time-s", "0.0003", "--threads", "2",
+    text = run_script("sweep_bond_strength.py", "--scales", "0.5,2", "--max-time-s", "0.0003",
+                      "--threads", "2",
                       "--out", out, cwd=tmp_path)
     assert text.count("strength_scale") == 2
     assert (out / "sweep.png").stat().st_size > 10_000

@@ -31,7 +31,9 @@ def test_read_run(run, tables):
     assert d.status["status"] == "complete"
     assert d.summary["scenario"] == "drop_weight"
     assert [s.label for s in d.psd.series] == ["1.00"]
-    np.testing.assert_allclose(d.psd.series[0].retained_pct, run.tests[0].pooled.retained_pct, rtol=0, atol=1e-5)  # psd.csv: 6 decimals
+    # psd.csv holds the percentages to 6 decimals.
+    np.testing.assert_allclose(d.psd.series[0].retained_pct, run.tests[0].pooled.retained_pct,
+                               rtol=0, atol=1e-5)
     np.testing.assert_allclose(d.psd.aperture, run.tests[0].pooled.aperture, rtol=1e-8)
     frags = d.fragments[("1.00", 0)]
     sizes = np.asarray(frags["size_m"])

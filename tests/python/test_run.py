@@ -68,7 +68,8 @@ def test_final_state_arrays(short_run):
     assert f.shape == (n,)
     again = orebreak.fragments(s)
     np.testing.assert_array_equal(again.fragment_of[s.ids], f)
-    assert len(again) == len(lump.fragment_sizes) == summary(short_run.dir)["tests"][0]["replicates"][0]["fragments"]
+    counted = summary(short_run.dir)["tests"][0]["replicates"][0]["fragments"]
+    assert len(again) == len(lump.fragment_sizes) == counted
     # Bonded particles share a fragment.
     intact = b[s.bond_intact]
     assert np.array_equal(f[intact[:, 0]], f[intact[:, 1]])
@@ -188,7 +189,7 @@ def test_specimen_arrays(short_run):
 
 
 def test_specimen_file_equals_cli(tmp_path, cli):
-    """A specimen file built from Python is the one `orebreak specimen` writes (its particles.csv, read back)."""
+    """A specimen file built from Python is the one `orebreak specimen` writes (its CSV files read back)."""
     spec = SOURCE_DIR / "examples" / "specimen" / "paper_prism.toml"
     small = {"specimen.size_mm": [12.0, 12.0, 12.0], "specimen.counts": "{ d1 = 60, d2 = 30, d3 = 20 }"}
     sp = orebreak.build_specimen(spec, small, threads=1)
@@ -199,4 +200,5 @@ def test_specimen_file_equals_cli(tmp_path, cli):
     order = np.argsort(s.ids)
     np.testing.assert_array_equal(s.positions[order, 0], cols["x_m"])
     np.testing.assert_array_equal(s.radii[order], cols["radius_m"])
-    assert len(s.bonds) == len(orebreak.run_directory._orebreak._read_csv(tmp_path / "cli" / "bonds.csv")["id_a"])
+    bonds = orebreak.run_directory._orebreak._read_csv(tmp_path / "cli" / "bonds.csv")
+    assert len(s.bonds) == len(bonds["id_a"])
