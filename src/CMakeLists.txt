@@ -20,6 +20,7 @@ add_library(orebreak_lib
   scenario/specimen.cpp
   scenario/drop_weight.cpp
   scenario/wall_press.cpp
+  scenario/platen_test.cpp
   analysis/bond_statistics.cpp
   analysis/fragments.cpp
   analysis/fragment_size.cpp
@@ -44,6 +45,8 @@ add_library(orebreak_lib
   io/impact_output.cpp
   io/sphere_text.cpp
   io/import_config.cpp
+  io/platen_test_config.cpp
+  io/platen_test_output.cpp
   engine/simulation.cpp
   engine/simulation_state.cpp
   engine/stable_step.cpp
@@ -55,6 +58,7 @@ add_library(orebreak_lib
   io/calibration_output.cpp
   runner/timing_report.cpp
   runner/wall_press_run.cpp
+  runner/platen_test_run.cpp
   runner/drop_weight_run.cpp
   runner/run_case.cpp
   runner/specimen_build.cpp

@@ -10,6 +10,7 @@
 #include "io/case_config.hpp"
 #include "io/specimen_io.hpp"
 #include "runner/run_case.hpp"
+#include "runner/platen_test_run.hpp"
 #include "runner/wall_press_run.hpp"
 #include "scenario/impact.hpp"
 
@@ -48,6 +49,8 @@ void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
     if (spec.scenario == "wall_press") return check_wall_press_case(spec, o.case_file, out);
+    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian")
+        return check_platen_test_case(spec, o.case_file, out);
     check_referenced_files(spec);
     if (spec.scenario == "drop_weight") {
         out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()

@@ -2,6 +2,7 @@
 
 #include "io/config_reader.hpp"
 #include "io/import_config.hpp"
+#include "io/platen_test_config.hpp"
 #include "io/run_directory.hpp"
 #include "physics/material.hpp"
 #include "io/specimen_config.hpp"
@@ -15,7 +16,7 @@ namespace ob {
 
 namespace {
 
-const std::vector<std::string> scenarios{"impact", "drop_weight", "wall_press"};
+const std::vector<std::string> scenarios{"impact", "drop_weight", "wall_press", "uniaxial_compression", "brazilian"};
 
 MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map<std::string, MaterialIndex>& names) {
     const std::string name = r.string(key);
@@ -326,6 +327,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     }
     if (spec.scenario == "drop_weight") read_drop_weight(r, names, file, spec);
     if (spec.scenario == "wall_press") read_wall_press(r, names, file, spec);
+    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") read_platen_test(r, names, file, spec);
     if (r.has("checkpoint") && spec.scenario != "drop_weight")
         r.fail("checkpoint", "checkpoints are supported by scenario \"drop_weight\" only (an impact runs for seconds; "
                              "wall_press is a timed benchmark); remove the [checkpoint] table");
@@ -379,15 +381,14 @@ const char* measure_name(SizeMeasure m) {
     return "sieve";
 }
 
-/// The drop-weight sections, written so that the resolved file runs again (bond rules are written out
-/// as inline pairs, with the table's values).
-void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
+/// The specimen recipe ([[particle_types]], [bonds], [specimen]), written so that the resolved file runs
+/// again (bond rules are written out as inline pairs, with the table's values).
+void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
     toml::array types;
     for (const BasicType& t : spec.types)
         types.push_back(toml::table{{"name", t.name}, {"diameter_mm", t.diameter * 1e3}, {"material", spec.materials[t.material].name}});
     root.insert("particle_types", std::move(types));
     const char* policy = spec.bonded_contact == BondedContact::additive ? "additive" : "bond_only";
-    const DropWeightSpec& w = spec.drop_weight;
     if (spec.specimen_dir.empty()) {
         const BondFormationRules& r = spec.bond_rules;
         toml::table bonds{{"bonded_contact", policy}};
@@ -461,6 +462,12 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
     } else {
         root.insert("bonds", toml::table{{"bonded_contact", policy}});
     }
+}
+
+/// The drop-weight sections: the specimen recipe and [drop_weight].
+void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
+    insert_specimen_recipe(root, spec);
+    const DropWeightSpec& w = spec.drop_weight;
     toml::array sieves;
     for (double a : w.sieves) sieves.push_back(a * 1e3);
     toml::table d{{"hammer_material", spec.materials[w.hammer_material].name},
@@ -573,6 +580,10 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
                                               {"every_wall_s", spec.checkpoint.every_wall_s}});
     }
     if (spec.scenario == "wall_press") insert_wall_press(root, spec);
+    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") {
+        insert_specimen_recipe(root, spec);
+        insert_platen_test(root, spec);
+    }
     // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
     // file can be run again as it is.
     toml::array crit;

@@ -8,6 +8,7 @@
 #include "io/impact_output.hpp"
 #include "io/psd_csv.hpp"
 #include "io/run_directory.hpp"
+#include "runner/platen_test_run.hpp"
 #include "runner/wall_press_run.hpp"
 
 #include <fmt/format.h>
@@ -122,6 +123,12 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_wall_press_case(spec, c.file, dir.string(), options.threads, out); });
+        return outcome;
+    }
+    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") {
+        RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
+        outcome.exit_code = run_dir.run(
+            [&] { return run_platen_test_case(spec, c.file, dir.string(), options.threads, out, err); });
         return outcome;
     }
     if (spec.scenario == "drop_weight") {

@@ -6,6 +6,7 @@
 #include "physics/contact/hertz_mindlin.hpp"
 #include "physics/material.hpp"
 #include "scenario/drop_weight.hpp"
+#include "scenario/platen_test.hpp"
 #include "scenario/wall_press.hpp"
 
 #include <optional>
@@ -106,6 +107,10 @@ struct CaseSpec {
     // Scenario wall_press: the imported specimen and the moving top plane.
     ImportSpec import;
     WallPressSpec wall_press;
+
+    // Scenarios uniaxial_compression and brazilian: the specimen recipe above (types, bond_rules,
+    // specimen) and the platens.
+    PlatenTestSpec platen_test;
 };
 
 /// The drop weight test's settings taken from the case.
@@ -134,6 +139,19 @@ inline WallPressSetup wall_press_setup(const CaseSpec& spec, double dt, int thre
     setup.bonded_contact = spec.bonded_contact;
     setup.dt = dt;
     setup.gravity = spec.gravity;
+    setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
+    setup.neighbor_skin = spec.neighbor.skin;
+    setup.threads = threads;
+    return setup;
+}
+
+/// The platen test's settings taken from the case, with the step `dt` chosen for it.
+inline PlatenTestSetup platen_test_setup(const CaseSpec& spec, double dt, int threads) {
+    PlatenTestSetup setup;
+    setup.test = spec.platen_test;
+    setup.contact = spec.contact;
+    setup.bonded_contact = spec.bonded_contact;
+    setup.dt = dt;
     setup.max_overlap_ratio = spec.limits.max_overlap_ratio;
     setup.neighbor_skin = spec.neighbor.skin;
     setup.threads = threads;

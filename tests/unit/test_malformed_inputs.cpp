@@ -65,6 +65,10 @@ std::string dwt() {
 }
 std::string prism() { return replaced(read_text(source_dir + "/examples/specimen/paper_prism.toml"),
                                       "../../../shared/data", shared_data); }
+/// The rock test examples with absolute paths to the shared data.
+std::string rock(const std::string& name) {
+    return replaced(read_text(source_dir + "/examples/rock_tests/" + name), "../../../shared/data", shared_data);
+}
 std::string table2() { return read_text(shared_data + "/dwt_gold_ore_table2.csv"); }
 std::string table6() { return read_text(shared_data + "/paper_simulated_psd_table6.csv"); }
 
@@ -414,6 +418,51 @@ std::vector<Malformed> cases() {
     score_case("csv_sieves_ascending", replaced(t6, "26.50", "46.50"), {"{0}" + at(t6, "26.50"), "sieve_mm", "descending"});
     c.push_back({"csv_missing_file", {}, {"score", "--measured", "{dir}/no_such.csv", "--simulated", "{dir}/no_such.csv"},
                  {"{dir}/no_such.csv", "cannot open"}});
+
+    // --- rock tests: uniaxial_compression and brazilian ---
+    {
+        const std::string u = rock("ucs.toml");
+        const std::string b = rock("brazilian.toml");
+        const std::string rate = "strain_rate_per_s = 10.0";
+        auto rock_case = [&](const std::string& name, const std::string& text, std::vector<std::string> expect) {
+            c.push_back({name, {{"case.toml", text}}, check, std::move(expect)});
+        };
+        rock_case("ucs_rate_zero", replaced(u, rate, "strain_rate_per_s = 0.0"),
+                  {"{0}" + at(u, rate), "uniaxial_compression.strain_rate_per_s", "(0, 10000]"});
+        rock_case("ucs_rate_word", replaced(u, rate, "strain_rate_per_s = \"slow\""),
+                  {"{0}" + at(u, rate), "uniaxial_compression.strain_rate_per_s", "expected a number"});
+        rock_case("ucs_stop_fraction_one", replaced(u, "stop_load_fraction = 0.7", "stop_load_fraction = 1.0"),
+                  {"{0}" + at(u, "stop_load_fraction"), "uniaxial_compression.stop_load_fraction", "(0, 1)"});
+        rock_case("ucs_max_strain_negative", replaced(u, "max_strain = 0.03", "max_strain = -0.01"),
+                  {"{0}" + at(u, "max_strain"), "uniaxial_compression.max_strain", "(0, 0.5]"});
+        rock_case("ucs_frame_interval_negative", replaced(u, "frame_interval_strain = 5e-4", "frame_interval_strain = -1"),
+                  {"{0}" + at(u, "frame_interval_strain"), "uniaxial_compression.frame_interval_strain", "[0, 0.5]"});
+        rock_case("ucs_rate_check_number", replaced(u, "rate_check = true", "rate_check = 2"),
+                  {"{0}" + at(u, "rate_check"), "uniaxial_compression.rate_check", "true or false"});
+        rock_case("ucs_curve_interval_too_big", replaced(u, rate, rate + "\ncurve_interval_strain = 0.05"),
+                  {"{0}" + std::string(":") + std::to_string(std::stoi(at(u, rate).substr(1)) + 1) + ":",
+                   "uniaxial_compression.curve_interval_strain", "(0, 0.01]"});
+        rock_case("ucs_unknown_platen", replaced(u, "platen_material = \"steel_platen\"", "platen_material = \"glass\""),
+                  {"{0}" + at(u, "platen_material"), "uniaxial_compression.platen_material", "unknown material"});
+        rock_case("ucs_unknown_key", replaced(u, rate, rate + "\nplaten_speed_m_s = 1"),
+                  {"{0}:", "uniaxial_compression.platen_speed_m_s", "unknown key"});
+        rock_case("ucs_missing_table", u.substr(0, u.find("[uniaxial_compression]")),
+                  {"{0}:", "uniaxial_compression", "missing"});
+        rock_case("ucs_sphere_specimen", replaced(replaced(u, "shape = \"cylinder\"", "shape = \"sphere\""),
+                                                          "diameter_mm = 20.0\nheight_mm = 40.0", "diameter_mm = 40.0"),
+                  {"{0}" + at(u, "shape = \"cylinder\""), "specimen.shape", "cylinder or a prism"});
+        rock_case("ucs_random_rotation", replaced(u, "seed = 1", "seed = 1\nrandom_rotation = true"),
+                  {"{0}" + std::string(":") + std::to_string(std::stoi(at(u, "seed = 1").substr(1)) + 1) + ":",
+                   "specimen.random_rotation", "must be false"});
+        rock_case("brazilian_prism", replaced(replaced(b, "shape = \"cylinder\"", "shape = \"prism\""),
+                                              "diameter_mm = 30.0\nheight_mm = 15.0", "size_mm = [30.0, 30.0, 15.0]"),
+                  {"{0}" + at(b, "shape = \"cylinder\""), "specimen.shape", "disc"});
+        rock_case("brazilian_thick_disc", replaced(b, "height_mm = 15.0", "height_mm = 60.0"),
+                  {"{0}" + at(b, "height_mm"), "specimen.height_mm", "thickness"});
+        rock_case("brazilian_max_time_zero", replaced(b, rate, rate + "\nmax_time_s = 0"),
+                  {"{0}" + std::string(":") + std::to_string(std::stoi(at(b, rate).substr(1)) + 1) + ":",
+                   "brazilian.max_time_s", "positive"});
+    }
 
     // --- --set overrides ---
     auto set_case = [&](const std::string& name, const std::string& assignment, std::vector<std::string> expect) {

@@ -1,0 +1,20 @@
+#pragma once
+// Config of scenarios uniaxial_compression and brazilian: the specimen recipe ([[particle_types]], [bonds],
+// [specimen], as for drop_weight) and the platens ([uniaxial_compression] or [brazilian]). See
+// docs/case_file.md.
+#include "io/config_reader.hpp"
+#include "scenario/case_spec.hpp"
+
+#include <map>
+#include <string>
+
+namespace ob {
+
+/// Reads the specimen recipe and the scenario's table into `spec` (spec.scenario already set).
+void read_platen_test(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
+                      const std::string& file, CaseSpec& spec);
+
+/// The scenario's table of the resolved case.
+void insert_platen_test(toml::table& root, const CaseSpec& spec);
+
+}  // namespace ob
