@@ -48,7 +48,7 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
         out += "set xlabel 'platen travel (mm)'\nset ylabel 'load (kN)'\nset y2label 'indirect tensile stress (MPa)'\n";
         // The right axis is the left one in MPa: sigma_t = 2 F / (pi D t).
         const double k = 2.0e3 / (pi * r.geometry.diameter * r.geometry.thickness) * 1e-6;
-        out += fmt::format("set ytics nomirror\nset y2tics\nset link y2 via y*{0:.9g} inverse y/{0:.9g}\n", k);
+        out += fmt::format("set ytics nomirror\nset y2tics format '%.3g'\nset link y2 via y*{0:.9g} inverse y/{0:.9g}\n", k);
         out += fmt::format("set label 1 \"BTS {:.4g} MPa\" at graph 0.6, graph 0.1\n", r.peak_stress * 1e-6);
         out += "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'load (right axis: 2F / (pi D t))'\n";
     }
