@@ -18,6 +18,8 @@
 // 3. Reproducibility: the same seed gives the same state hash; 1 and 2 threads give the same bits.
 // 4. Brazilian arithmetic: BTS = 2 F / (pi D t) of the curve's peak load, for a disc case run through the
 //    config layer.
+// 6. `orebreak run` of both examples, shortened (a small specimen, a short strain): the outputs and summary
+//    keys of docs/case_file.md exist, and config.resolved.toml is a valid case (contract, no tolerance).
 // 5. Brazilian formula against the elastic disc's stress field (Hertz 1883 / Hondros 1959): a disc of
 //    unbreakable bonds loaded to a small strain; the mean stress over a central cylinder of radius
 //    r_m = rho R through the thickness, sigma = -(1/V) sum_c f_c (x) l_c over the bonds and contacts whose
@@ -30,10 +32,12 @@
 //    rho = 1/3 the region holds some 70 particles of a random packing of 1 to 3 mm spheres; over seeds
 //    1-4 the ratios to the reference were 0.97-1.04 (sigma_yy) and 0.99-1.03 (sigma_xx), hence 8 %.
 #include "io/case_config.hpp"
+#include "support/cli_runner.hpp"
 #include "scenario/platen_test.hpp"
 #include "scenario/specimen.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <iostream>
@@ -267,4 +271,46 @@ TEST(Brazilian, CentreStressOfAnElasticDiscMatchesHondros) {
     EXPECT_LT(last.alpha, 8.0 * pi / 180.0);
     EXPECT_NEAR(syy, 1.0, 0.08);
     EXPECT_NEAR(sxx, 1.0, 0.08);
+}
+
+TEST(RockTestRuns, WriteTheCurvesPlotsFramesAndSummaryKeys) {
+    struct Case {
+        std::string file, table;
+        std::vector<std::string> sets, keys;
+    };
+    const std::vector<Case> cases{
+        {"ucs.toml", "uniaxial_compression",
+         {"specimen.diameter_mm=10", "specimen.height_mm=20", "specimen.counts.d1=400", "specimen.counts.d2=160",
+          "specimen.counts.d3=0"},
+         {"ucs_pa", "youngs_modulus_pa", "youngs_modulus_mid_pa", "poisson_ratio", "strain_at_peak",
+          "platen_speed_to_wave_speed", "wave_speed_m_s", "cross_section_m2"}},
+        {"brazilian.toml", "brazilian",
+         {"specimen.diameter_mm=16", "specimen.height_mm=8", "specimen.counts.d1=600", "specimen.counts.d2=140",
+          "specimen.counts.d3=0"},
+         {"bts_pa", "disc", "strain_at_peak"}}};
+    for (const Case& c : cases) {
+        const std::string out = test::temp_dir("ob_rock_" + c.table).string();
+        std::vector<std::string> args{"run", std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/" + c.file,
+                                      "--out", out, "--overwrite", "--set", c.table + ".max_strain=1e-3", "--set",
+                                      c.table + ".frame_interval_strain=5e-4"};
+        for (const std::string& set : c.sets) {
+            args.push_back("--set");
+            args.push_back(set);
+        }
+        const auto r = test::cli(args);
+        ASSERT_EQ(r.code, 0) << r.err;
+        for (const char* f : {"curve.csv", "curve_plot.gp", "frames.pvd", "frames/f_00000.vtu", "config.resolved.toml"})
+            EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / f)) << c.table << ": " << f;
+        const std::string csv = test::read_text(out + "/curve.csv");
+        EXPECT_EQ(csv.rfind("time_s,travel_m,platen_strain,force_moving_n,force_fixed_n,stress_pa,", 0), 0u);
+        const nlohmann::json j = nlohmann::json::parse(test::read_text(out + "/summary.json"));
+        for (const std::string& k : c.keys) EXPECT_TRUE(j.contains(k)) << c.table << ": " << k;
+        for (const char* k : {"bonds", "bonds_broken", "end_reason", "rate_check", "state_hash", "peak_force_n"})
+            EXPECT_TRUE(j.contains(k)) << c.table << ": " << k;
+        EXPECT_TRUE(j["rate_check"].contains("peak_change"));
+        EXPECT_EQ(j["end_reason"], "max_strain");
+        const auto again = test::cli({"check", out + "/config.resolved.toml"});
+        EXPECT_EQ(again.code, 0) << again.err;
+        std::filesystem::remove_all(out);
+    }
 }
