@@ -4,8 +4,8 @@
 
 namespace ob {
 
-void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
-                      CaseSpec& spec) {
+void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                      const std::string& file, CaseSpec& spec) {
     SpecimenCase parts;
     read_specimen_parts(r, names, file, parts);
     spec.types = parts.types;
@@ -23,13 +23,16 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
         ConfigReader s = r.table("specimen");
         const Envelope& e = spec.specimen.envelope;
         if (spec.specimen.random_rotation)
-            s.fail("random_rotation", "must be false for " + spec.scenario + " (the platens load the envelope's axes)");
+            s.fail("random_rotation",
+                   "must be false for " + spec.scenario + " (the platens load the envelope's axes)");
         if (brazilian && e.shape != Envelope::Shape::cylinder)
-            s.fail("shape", "the Brazilian test loads a disc: shape = \"cylinder\" (axis z, height = thickness)");
+            s.fail("shape",
+                   "the Brazilian test loads a disc: shape = \"cylinder\" (axis z, height = thickness)");
         if (!brazilian && e.shape != Envelope::Shape::cylinder && e.shape != Envelope::Shape::prism)
             s.fail("shape", "uniaxial compression loads a cylinder or a prism along z");
         if (brazilian && !(e.size.z() <= e.size.x()))
-            s.fail("height_mm", "a Brazilian disc's thickness must not exceed its diameter (ISRM: t/D about 0.5)");
+            s.fail("height_mm",
+                   "a Brazilian disc's thickness must not exceed its diameter (ISRM: t/D about 0.5)");
     }
     ConfigReader d = r.table(spec.scenario);
     auto material_ref = [&](std::string_view key) {
@@ -50,9 +53,11 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
     t.curve_interval_strain =
         d.number_or("curve_interval_strain", t.curve_interval_strain, Range::open_closed(0.0, 0.01));
     if (!(t.curve_interval_strain < t.max_strain))
-        d.fail("curve_interval_strain", "must be smaller than max_strain (the curve needs more than one row)");
+        d.fail("curve_interval_strain",
+               "must be smaller than max_strain (the curve needs more than one row)");
     t.rate_check = d.boolean_or("rate_check", t.rate_check);
-    t.frame_interval_strain = d.number_or("frame_interval_strain", t.frame_interval_strain, Range::closed(0.0, 0.5));
+    t.frame_interval_strain =
+        d.number_or("frame_interval_strain", t.frame_interval_strain, Range::closed(0.0, 0.5));
     d.finish();
 }
 

@@ -11,9 +11,9 @@ std::string platen_curve_csv(const PlatenTestResult& r) {
         "time_s,travel_m,platen_strain,force_moving_n,force_fixed_n,stress_pa,axial_strain_mid,"
         "lateral_strain_mid,volumetric_strain,bonds_broken_tension,bonds_broken_shear\n";
     for (const PlatenCurvePoint& c : r.curve)
-        out += fmt::format("{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{}\n", c.time, c.travel,
-                           c.strain, c.force_top, c.force_bottom, c.stress, c.axial_strain_mid, c.lateral_strain_mid,
-                           c.volumetric_strain, c.broken_tension, c.broken_shear);
+        out += fmt::format("{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{}\n", c.time,
+                           c.travel, c.strain, c.force_top, c.force_bottom, c.stress, c.axial_strain_mid,
+                           c.lateral_strain_mid, c.volumetric_strain, c.broken_tension, c.broken_shear);
     return out;
 }
 
@@ -29,39 +29,52 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
     out += "set grid\nset key left top\n$d << EOD\n";
     for (const PlatenCurvePoint& c : r.curve) {
         if (ucs)
-            out += fmt::format("{:.6g} {:.6g} {:.6g} {:.6g} {:.6g}\n", c.strain * 1e3, c.stress * 1e-6,
-                               c.axial_strain_mid * 1e3, c.lateral_strain_mid * 1e3, c.volumetric_strain * 1e3);
+            out +=
+                fmt::format("{:.6g} {:.6g} {:.6g} {:.6g} {:.6g}\n", c.strain * 1e3, c.stress * 1e-6,
+                            c.axial_strain_mid * 1e3, c.lateral_strain_mid * 1e3, c.volumetric_strain * 1e3);
         else
-            out += fmt::format("{:.6g} {:.6g} {:.6g}\n", c.travel * 1e3, 0.5 * (c.force_top + c.force_bottom) * 1e-3,
-                               c.stress * 1e-6);
+            out += fmt::format("{:.6g} {:.6g} {:.6g}\n", c.travel * 1e3,
+                               0.5 * (c.force_top + c.force_bottom) * 1e-3, c.stress * 1e-6);
     }
     out += "EOD\n";
     if (ucs) {
         out += "set xlabel 'strain (1e-3; > 0 shortening / widening)'\nset ylabel 'axial stress (MPa)'\n";
-        out += fmt::format("set label 1 \"UCS {:.4g} MPa, E {:.4g} GPa, nu {:.3f}\" at graph 0.55, graph 0.1\n",
-                           r.peak_stress * 1e-6, r.youngs_modulus * 1e-9, r.poisson_ratio);
-        out += "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'platen strain', \\\n"
-               "     $d using 3:2 with lines lw 2 lc rgb '#2ca02c' title 'axial (middle third)', \\\n"
-               "     $d using (-$4):2 with lines lw 2 lc rgb '#d62728' title 'lateral (middle third), negated', \\\n"
-               "     $d using 5:2 with lines lw 1 dt 2 lc rgb '#9467bd' title 'volumetric'\n";
+        out +=
+            fmt::format("set label 1 \"UCS {:.4g} MPa, E {:.4g} GPa, nu {:.3f}\" at graph 0.55, graph 0.1\n",
+                        r.peak_stress * 1e-6, r.youngs_modulus * 1e-9, r.poisson_ratio);
+        out +=
+            "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'platen strain', \\\n"
+            "     $d using 3:2 with lines lw 2 lc rgb '#2ca02c' title 'axial (middle third)', \\\n"
+            "     $d using (-$4):2 with lines lw 2 lc rgb '#d62728' title 'lateral (middle third), negated', "
+            "\\\n"
+            "     $d using 5:2 with lines lw 1 dt 2 lc rgb '#9467bd' title 'volumetric'\n";
     } else {
-        out += "set xlabel 'platen travel (mm)'\nset ylabel 'load (kN)'\nset y2label 'indirect tensile stress (MPa)'\n";
+        out +=
+            "set xlabel 'platen travel (mm)'\nset ylabel 'load (kN)'\nset y2label 'indirect tensile stress "
+            "(MPa)'\n";
         // The right axis is the left one in MPa: sigma_t = 2 F / (pi D t).
         const double k = 2.0e3 / (pi * r.geometry.diameter * r.geometry.thickness) * 1e-6;
-        out += fmt::format("set ytics nomirror\nset y2tics format '%.3g'\nset link y2 via y*{0:.9g} inverse y/{0:.9g}\n", k);
+        out += fmt::format(
+            "set ytics nomirror\nset y2tics format '%.3g'\nset link y2 via y*{0:.9g} inverse y/{0:.9g}\n", k);
         out += fmt::format("set label 1 \"BTS {:.4g} MPa\" at graph 0.6, graph 0.1\n", r.peak_stress * 1e-6);
-        out += "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'load (right axis: 2F / (pi D t))'\n";
+        out +=
+            "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'load (right axis: 2F / (pi D t))'\n";
     }
     return out;
 }
 
-nlohmann::json platen_test_json(const PlatenTestResult& r, PlatenTest test, const std::optional<PlatenTestResult>& half) {
+nlohmann::json platen_test_json(const PlatenTestResult& r, PlatenTest test,
+                                const std::optional<PlatenTestResult>& half) {
     const bool ucs = test == PlatenTest::uniaxial_compression;
     nlohmann::json j;
     const PlatenGeometry& g = r.geometry;
     j["platen_gap_m"] = g.gap;
-    if (ucs) j["cross_section_m2"] = g.area;
-    else j["disc"] = {{"diameter_m", g.diameter}, {"thickness_m", g.thickness}, {"thickness_to_diameter", g.thickness / g.diameter}};
+    if (ucs)
+        j["cross_section_m2"] = g.area;
+    else
+        j["disc"] = {{"diameter_m", g.diameter},
+                     {"thickness_m", g.thickness},
+                     {"thickness_to_diameter", g.thickness / g.diameter}};
     j["dt_s"] = r.dt;
     j["steps"] = r.steps;
     j["platen_speed_m_s"] = r.platen_speed;

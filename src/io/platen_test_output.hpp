@@ -20,6 +20,7 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
                                      const std::string& png_name);
 
 /// The result's summary keys; `half_rate`: the rate check's run at half the strain rate.
-nlohmann::json platen_test_json(const PlatenTestResult& r, PlatenTest test, const std::optional<PlatenTestResult>& half_rate);
+nlohmann::json platen_test_json(const PlatenTestResult& r, PlatenTest test,
+                                const std::optional<PlatenTestResult>& half_rate);
 
 }  // namespace ob

@@ -31,7 +31,8 @@ struct Prepared {
 Prepared prepare(const CaseSpec& spec, int threads) {
     Prepared p;
     p.materials = MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping);
-    p.built = build_checked_specimen(spec.file, spec.specimen, spec.types, p.materials, spec.bond_rules, threads);
+    p.built =
+        build_checked_specimen(spec.file, spec.specimen, spec.types, p.materials, spec.bond_rules, threads);
     p.specimen.particles = p.built.specimen.particles;
     p.specimen.bonds = p.built.specimen.bonds;
     p.report = platen_test_time_step(p.specimen, p.materials, spec.platen_test, p.built.specimen.envelope,
@@ -49,17 +50,18 @@ Prepared prepare(const CaseSpec& spec, int threads) {
 
 int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, std::ostream& out) {
     const Prepared p = prepare(spec, 1);
-    out << "# " << case_file << ": valid (" << spec.scenario << ": " << p.specimen.particles.size() << " particles, "
-        << p.specimen.bonds.size() << " bonds)\n";
+    out << "# " << case_file << ": valid (" << spec.scenario << ": " << p.specimen.particles.size()
+        << " particles, " << p.specimen.bonds.size() << " bonds)\n";
     out << resolved_case_table(spec, p.report, p.dt) << "\n\n";
-    out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n", p.report.stable,
-                       p.report.governing, p.dt);
-    for (const auto& c : p.report.criteria) out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
+    out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n",
+                       p.report.stable, p.report.governing, p.dt);
+    for (const auto& c : p.report.criteria)
+        out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
     return 0;
 }
 
-int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
-                         std::ostream& out, std::ostream& err) {
+int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
+                         int threads, std::ostream& out, std::ostream& err) {
     const auto t0 = std::chrono::steady_clock::now();
     Prepared p = prepare(spec, threads);
     const std::filesystem::path dir(out_dir);
@@ -83,7 +85,8 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
                 broken.values[pp.index_of(b.id_a[k])] += 1.0;
                 broken.values[pp.index_of(b.id_b[k])] += 1.0;
             }
-        write_file_atomic(dir / name, particles_vtu(pp, &b, {broken}, &sim.bond_tensile_stress(), &sim.bond_shear_stress()));
+        write_file_atomic(dir / name, particles_vtu(pp, &b, {broken}, &sim.bond_tensile_stress(),
+                                                    &sim.bond_shear_stress()));
         frames.emplace_back(sim.time(), name);
     };
     std::optional<BuiltSpecimen> copy;
@@ -100,8 +103,10 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
 
     const bool ucs = spec.platen_test.test == PlatenTest::uniaxial_compression;
     write_file_atomic(dir / "curve.csv", platen_curve_csv(r));
-    const std::string title = fmt::format("{}: {}", spec.scenario, std::filesystem::path(case_file).filename().string());
-    write_file_atomic(dir / "curve_plot.gp", platen_curve_plot_script(r, spec.platen_test.test, title, "curve_plot.png"));
+    const std::string title =
+        fmt::format("{}: {}", spec.scenario, std::filesystem::path(case_file).filename().string());
+    write_file_atomic(dir / "curve_plot.gp",
+                      platen_curve_plot_script(r, spec.platen_test.test, title, "curve_plot.png"));
     if (const std::string why = run_gnuplot((dir / "curve_plot.gp").string(), "curve_plot.png"); !why.empty())
         err << "note: no curve_plot.png: " << why << "\n";
 
@@ -115,24 +120,28 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
     j["wall_time_s"] = wall;
     write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
 
-    out << fmt::format("{} {}: {} particles, {} bonds, dt = {:.4g} s ({}), {} steps, {:.1f} s wall\n", spec.scenario,
-                       case_file, j["particles"].get<std::size_t>(), r.bonds, p.dt, p.report.governing, r.steps, wall);
+    out << fmt::format("{} {}: {} particles, {} bonds, dt = {:.4g} s ({}), {} steps, {:.1f} s wall\n",
+                       spec.scenario, case_file, j["particles"].get<std::size_t>(), r.bonds, p.dt,
+                       p.report.governing, r.steps, wall);
     if (ucs)
-        out << fmt::format("  UCS {:.4g} MPa at strain {:.4g}; E {:.4g} GPa (secant at 50 %, platens), {:.4g} GPa "
-                           "(middle third); nu {:.3f}\n",
-                           r.peak_stress * 1e-6, r.strain_at_peak, r.youngs_modulus * 1e-9, r.youngs_modulus_mid * 1e-9,
-                           r.poisson_ratio);
+        out << fmt::format(
+            "  UCS {:.4g} MPa at strain {:.4g}; E {:.4g} GPa (secant at 50 %, platens), {:.4g} GPa "
+            "(middle third); nu {:.3f}\n",
+            r.peak_stress * 1e-6, r.strain_at_peak, r.youngs_modulus * 1e-9, r.youngs_modulus_mid * 1e-9,
+            r.poisson_ratio);
     else
-        out << fmt::format("  BTS {:.4g} MPa (peak load {:.4g} kN at {:.4g} mm travel)\n", r.peak_stress * 1e-6,
-                           r.peak_force * 1e-3, r.strain_at_peak * r.geometry.gap * 1e3);
-    out << fmt::format("  bonds broken: {} tension, {} shear of {}; end: {}\n", r.broken_tension, r.broken_shear,
-                       r.bonds, r.end_reason);
+        out << fmt::format("  BTS {:.4g} MPa (peak load {:.4g} kN at {:.4g} mm travel)\n",
+                           r.peak_stress * 1e-6, r.peak_force * 1e-3,
+                           r.strain_at_peak * r.geometry.gap * 1e3);
+    out << fmt::format("  bonds broken: {} tension, {} shear of {}; end: {}\n", r.broken_tension,
+                       r.broken_shear, r.bonds, r.end_reason);
     if (ucs && r.wave_speed > 0.0)
         out << fmt::format("  platen speed {:.4g} m/s = {:.3g} x the wave speed sqrt(E / rho) = {:.4g} m/s\n",
                            r.platen_speed, r.speed_ratio, r.wave_speed);
     if (half)
         out << fmt::format("  rate check: at half the strain rate the peak is {:.4g} MPa ({:+.2f} %)\n",
-                           half->peak_stress * 1e-6, 100.0 * (half->peak_stress - r.peak_stress) / r.peak_stress);
+                           half->peak_stress * 1e-6,
+                           100.0 * (half->peak_stress - r.peak_stress) / r.peak_stress);
     out << "  outputs: " << dir.string() << "/{summary.json,curve.csv,curve_plot.gp,config.resolved.toml"
         << (frames.empty() ? "" : ",frames.pvd") << "}\n";
     return 0;

@@ -12,7 +12,7 @@ namespace ob {
 
 int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, std::ostream& out);
 
-int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
-                         std::ostream& out, std::ostream& err);
+int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
+                         int threads, std::ostream& out, std::ostream& err);
 
 }  // namespace ob

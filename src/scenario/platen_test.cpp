@@ -100,9 +100,12 @@ PlatenGeometry platen_geometry(PlatenTest test, const Envelope& envelope, const 
         g.diameter = envelope.size.x();
         g.thickness = envelope.size.z();
     } else {
-        if (envelope.shape == Envelope::Shape::cylinder) g.area = pi / 4.0 * envelope.size.x() * envelope.size.x();
-        else if (envelope.shape == Envelope::Shape::prism) g.area = envelope.size.x() * envelope.size.y();
-        else throw std::invalid_argument("uniaxial compression needs a cylinder or a prism specimen");
+        if (envelope.shape == Envelope::Shape::cylinder)
+            g.area = pi / 4.0 * envelope.size.x() * envelope.size.x();
+        else if (envelope.shape == Envelope::Shape::prism)
+            g.area = envelope.size.x() * envelope.size.y();
+        else
+            throw std::invalid_argument("uniaxial compression needs a cylinder or a prism specimen");
     }
     return g;
 }
@@ -111,7 +114,8 @@ TimeStepReport platen_test_time_step(const BuiltSpecimen& specimen, const Materi
                                      const PlatenTestSpec& spec, const Envelope& envelope,
                                      const TimeStepSettings& criteria) {
     const PlatenGeometry g = platen_geometry(spec.test, envelope, specimen.particles);
-    return wall_press_time_step(specimen, materials, spec.platen_material, spec.strain_rate * g.gap, criteria);
+    return wall_press_time_step(specimen, materials, spec.platen_material, spec.strain_rate * g.gap,
+                                criteria);
 }
 
 void reduce_platen_curve(PlatenTestResult& r, PlatenTest test) {
@@ -206,7 +210,8 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
             c.force_top -= sim.wall_contact(1, k).force.dot(axis);
         }
         const double f = 0.5 * (c.force_top + c.force_bottom);
-        c.stress = spec.test == PlatenTest::brazilian ? 2.0 * f / (pi * g.diameter * g.thickness) : f / g.area;
+        c.stress =
+            spec.test == PlatenTest::brazilian ? 2.0 * f / (pi * g.diameter * g.thickness) : f / g.area;
         const Vec3 e = gauges.strains(p);
         c.axial_strain_mid = -e[axis_index];
         c.lateral_strain_mid = 0.5 * (e[lat_a] + e[lat_b]);
@@ -244,13 +249,15 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
         const PlatenCurvePoint& c = r.curve.back();
         peak = std::max(peak, c.stress);
         maybe_frame(false);
-        if (peak > 0.0 && c.stress < spec.stop_load_fraction * peak && c.broken_tension + c.broken_shear > 0) {
+        if (peak > 0.0 && c.stress < spec.stop_load_fraction * peak &&
+            c.broken_tension + c.broken_shear > 0) {
             r.reached_stop = true;
             r.end_reason = "post_peak";
             break;
         }
     }
-    if (!r.reached_stop && sim.step_count() >= max_steps && spec.max_time / setup.dt < spec.max_strain / step_strain)
+    if (!r.reached_stop && sim.step_count() >= max_steps &&
+        spec.max_time / setup.dt < spec.max_strain / step_strain)
         r.end_reason = "max_time";
     maybe_frame(true);
     r.steps = sim.step_count();

@@ -54,7 +54,8 @@ MaterialTable lattice_materials() {
     Material ore{.name = "ore", .density = 2700.0, .youngs_modulus = 5.0e10, .poisson_ratio = 0.25};
     ore.restitution = 0.5;
     ore.friction = 0.5;
-    Material steel{.name = "steel", .density = 0.0, .youngs_modulus = 0.0, .poisson_ratio = 0.25, .rigid = true};
+    Material steel{
+        .name = "steel", .density = 0.0, .youngs_modulus = 0.0, .poisson_ratio = 0.25, .rigid = true};
     return MaterialTable({ore, steel}, {}, NormalDamping::no_tension);
 }
 
@@ -122,7 +123,8 @@ TEST(SimpleCubicLattice, ModulusAndPoissonRatioMatchTheClosedForm) {
               << r.poisson_ratio << ", E_platen " << r.youngs_modulus << " Pa, " << r.steps << " steps\n";
     EXPECT_EQ(r.end_reason, "max_strain");
     EXPECT_EQ(r.broken_tension + r.broken_shear, 0u);
-    EXPECT_NEAR(r.youngs_modulus_mid / e_closed, 1.0, 0.01) << "E_mid " << r.youngs_modulus_mid << " closed " << e_closed;
+    EXPECT_NEAR(r.youngs_modulus_mid / e_closed, 1.0, 0.01)
+        << "E_mid " << r.youngs_modulus_mid << " closed " << e_closed;
     EXPECT_LT(std::abs(r.poisson_ratio), 1.0e-3);
     // The platen strain holds the end contacts' compliance too: the platen modulus is lower.
     EXPECT_LT(r.youngs_modulus, r.youngs_modulus_mid);
@@ -132,9 +134,12 @@ namespace {
 
 /// A small random bonded cylinder (10 x 20 mm, 1 and 2 mm spheres, rock-like bonds) from the config layer.
 CaseSpec small_ucs_case(const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> o{"specimen.diameter_mm=10",    "specimen.height_mm=20",
-                               "specimen.counts.d1=400",     "specimen.counts.d2=160",
-                               "specimen.counts.d3=0",       "uniaxial_compression.rate_check=false",
+    std::vector<std::string> o{"specimen.diameter_mm=10",
+                               "specimen.height_mm=20",
+                               "specimen.counts.d1=400",
+                               "specimen.counts.d2=160",
+                               "specimen.counts.d3=0",
+                               "uniaxial_compression.rate_check=false",
                                "uniaxial_compression.frame_interval_strain=0"};
     o.insert(o.end(), extra.begin(), extra.end());
     return load_case(std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/ucs.toml", o);
@@ -144,22 +149,25 @@ PlatenTestResult run_case_spec(const CaseSpec& spec, int threads) {
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     Specimen sp = build_specimen(spec.specimen, spec.types, mt, spec.bond_rules, threads);
     BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
-    const TimeStepReport report = platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria);
+    const TimeStepReport report =
+        platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria);
     return run_platen_test(std::move(b), mt, sp.envelope, platen_test_setup(spec, report.stable, threads));
 }
 
 }  // namespace
 
 TEST(UniaxialCompression, ElasticPartDoesNotDependOnTheStrainRate) {
-    const std::vector<std::string> elastic{"bonds.strength_scale=1e6", "uniaxial_compression.max_strain=1e-3"};
+    const std::vector<std::string> elastic{"bonds.strength_scale=1e6",
+                                           "uniaxial_compression.max_strain=1e-3"};
     std::vector<std::string> slow = elastic;
     slow.push_back("uniaxial_compression.strain_rate_per_s=0.5");
     std::vector<std::string> fast = elastic;
     fast.push_back("uniaxial_compression.strain_rate_per_s=1.0");
     const PlatenTestResult a = run_case_spec(small_ucs_case(slow), 1);
     const PlatenTestResult b = run_case_spec(small_ucs_case(fast), 1);
-    std::cout << "rate: E " << a.youngs_modulus << " / " << b.youngs_modulus << " Pa, E_mid " << a.youngs_modulus_mid
-              << " / " << b.youngs_modulus_mid << " Pa at 0.5 / 1 per s, v/c " << a.speed_ratio << "\n";
+    std::cout << "rate: E " << a.youngs_modulus << " / " << b.youngs_modulus << " Pa, E_mid "
+              << a.youngs_modulus_mid << " / " << b.youngs_modulus_mid << " Pa at 0.5 / 1 per s, v/c "
+              << a.speed_ratio << "\n";
     ASSERT_EQ(a.broken_tension + a.broken_shear, 0u);
     ASSERT_EQ(b.broken_tension + b.broken_shear, 0u);
     ASSERT_GT(a.youngs_modulus, 0.0);
@@ -177,16 +185,17 @@ TEST(UniaxialCompression, SameSeedSameBitsOnOneAndTwoThreads) {
     EXPECT_EQ(one.state_hash, again.state_hash);
     EXPECT_EQ(one.state_hash, two.state_hash);
     EXPECT_EQ(one.peak_stress, two.peak_stress);
-    const PlatenTestResult other = run_case_spec(small_ucs_case({"uniaxial_compression.max_strain=1e-3",
-                                                                 "specimen.seed=2"}), 1);
+    const PlatenTestResult other =
+        run_case_spec(small_ucs_case({"uniaxial_compression.max_strain=1e-3", "specimen.seed=2"}), 1);
     EXPECT_NE(one.state_hash, other.state_hash);
 }
 
 TEST(Brazilian, TensileStrengthIsTwiceThePeakLoadOverPiDT) {
-    const CaseSpec spec = load_case(std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/brazilian.toml",
-                                    {"specimen.diameter_mm=16", "specimen.height_mm=8", "specimen.counts.d1=600",
-                                     "specimen.counts.d2=140", "specimen.counts.d3=0", "brazilian.rate_check=false",
-                                     "brazilian.frame_interval_strain=0", "brazilian.max_strain=0.05"});
+    const CaseSpec spec =
+        load_case(std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/brazilian.toml",
+                  {"specimen.diameter_mm=16", "specimen.height_mm=8", "specimen.counts.d1=600",
+                   "specimen.counts.d2=140", "specimen.counts.d3=0", "brazilian.rate_check=false",
+                   "brazilian.frame_interval_strain=0", "brazilian.max_strain=0.05"});
     const PlatenTestResult r = run_case_spec(spec, 1);
     EXPECT_DOUBLE_EQ(r.geometry.diameter, 0.016);
     EXPECT_DOUBLE_EQ(r.geometry.thickness, 0.008);
@@ -218,7 +227,9 @@ Eigen::Matrix3d centre_stress(const Simulation& sim, double radius_m, double t) 
         Vec3 f = sim.pair_force(k);
         // A bonded pair's record holds its bond's force too (counted above): keep its contact only.
         const std::int64_t bond = b.find_intact(i, j);
-        if (bond >= 0) f -= b.index_a[static_cast<std::size_t>(bond)] == i ? sim.bond_force(bond) : Vec3(-sim.bond_force(bond));
+        if (bond >= 0)
+            f -= b.index_a[static_cast<std::size_t>(bond)] == i ? sim.bond_force(bond)
+                                                                : Vec3(-sim.bond_force(bond));
         add(i, j, f);
     }
     return sum / (pi * radius_m * radius_m * t);
@@ -227,15 +238,16 @@ Eigen::Matrix3d centre_stress(const Simulation& sim, double radius_m, double t) 
 }  // namespace
 
 TEST(Brazilian, CentreStressOfAnElasticDiscMatchesHondros) {
-    const CaseSpec spec = load_case(std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/brazilian.toml",
-                                    {"bonds.strength_scale=1e6", "brazilian.rate_check=false",
-                                     "brazilian.strain_rate_per_s=2", "brazilian.max_strain=6e-3",
-                                     "brazilian.frame_interval_strain=1e-3"});
+    const CaseSpec spec =
+        load_case(std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/brazilian.toml",
+                  {"bonds.strength_scale=1e6", "brazilian.rate_check=false", "brazilian.strain_rate_per_s=2",
+                   "brazilian.max_strain=6e-3", "brazilian.frame_interval_strain=1e-3"});
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     Specimen sp = build_specimen(spec.specimen, spec.types, mt, spec.bond_rules, 1);
     const double d = sp.envelope.size.x(), t = sp.envelope.size.z();
     BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
-    const TimeStepReport report = platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria);
+    const TimeStepReport report =
+        platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria);
     struct Frame {
         double load = 0.0;
         double alpha = 0.0;  // half the loaded arc (rad)
@@ -279,19 +291,27 @@ TEST(RockTestRuns, WriteTheCurvesPlotsFramesAndSummaryKeys) {
         std::vector<std::string> sets, keys;
     };
     const std::vector<Case> cases{
-        {"ucs.toml", "uniaxial_compression",
-         {"specimen.diameter_mm=10", "specimen.height_mm=20", "specimen.counts.d1=400", "specimen.counts.d2=160",
-          "specimen.counts.d3=0"},
+        {"ucs.toml",
+         "uniaxial_compression",
+         {"specimen.diameter_mm=10", "specimen.height_mm=20", "specimen.counts.d1=400",
+          "specimen.counts.d2=160", "specimen.counts.d3=0"},
          {"ucs_pa", "youngs_modulus_pa", "youngs_modulus_mid_pa", "poisson_ratio", "strain_at_peak",
           "platen_speed_to_wave_speed", "wave_speed_m_s", "cross_section_m2"}},
-        {"brazilian.toml", "brazilian",
-         {"specimen.diameter_mm=16", "specimen.height_mm=8", "specimen.counts.d1=600", "specimen.counts.d2=140",
-          "specimen.counts.d3=0"},
+        {"brazilian.toml",
+         "brazilian",
+         {"specimen.diameter_mm=16", "specimen.height_mm=8", "specimen.counts.d1=600",
+          "specimen.counts.d2=140", "specimen.counts.d3=0"},
          {"bts_pa", "disc", "strain_at_peak"}}};
     for (const Case& c : cases) {
         const std::string out = test::temp_dir("ob_rock_" + c.table).string();
-        std::vector<std::string> args{"run", std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/" + c.file,
-                                      "--out", out, "--overwrite", "--set", c.table + ".max_strain=1e-3", "--set",
+        std::vector<std::string> args{"run",
+                                      std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/" + c.file,
+                                      "--out",
+                                      out,
+                                      "--overwrite",
+                                      "--set",
+                                      c.table + ".max_strain=1e-3",
+                                      "--set",
                                       c.table + ".frame_interval_strain=5e-4"};
         for (const std::string& set : c.sets) {
             args.push_back("--set");
@@ -299,13 +319,15 @@ TEST(RockTestRuns, WriteTheCurvesPlotsFramesAndSummaryKeys) {
         }
         const auto r = test::cli(args);
         ASSERT_EQ(r.code, 0) << r.err;
-        for (const char* f : {"curve.csv", "curve_plot.gp", "frames.pvd", "frames/f_00000.vtu", "config.resolved.toml"})
+        for (const char* f :
+             {"curve.csv", "curve_plot.gp", "frames.pvd", "frames/f_00000.vtu", "config.resolved.toml"})
             EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / f)) << c.table << ": " << f;
         const std::string csv = test::read_text(out + "/curve.csv");
         EXPECT_EQ(csv.rfind("time_s,travel_m,platen_strain,force_moving_n,force_fixed_n,stress_pa,", 0), 0u);
         const nlohmann::json j = nlohmann::json::parse(test::read_text(out + "/summary.json"));
         for (const std::string& k : c.keys) EXPECT_TRUE(j.contains(k)) << c.table << ": " << k;
-        for (const char* k : {"bonds", "bonds_broken", "end_reason", "rate_check", "state_hash", "peak_force_n"})
+        for (const char* k :
+             {"bonds", "bonds_broken", "end_reason", "rate_check", "state_hash", "peak_force_n"})
             EXPECT_TRUE(j.contains(k)) << c.table << ": " << k;
         EXPECT_TRUE(j["rate_check"].contains("peak_change"));
         EXPECT_EQ(j["end_reason"], "max_strain");
