@@ -104,15 +104,20 @@ void VerletList::build(const ParticleStore& p) {
     // Cells per axis, capped at 2^21 (keys fit 63 bits): a particle beyond is clamped into the last cell,
     // which keeps every pair within reach in the same or adjacent cells (clamping only shortens distances).
     constexpr double max_axis = 2097152.0;
-    auto axis_cells = [&](double e) { return std::min(std::floor(e * inv_cell) + 1.0, max_axis); };
+    auto axis_cells = [&](double e) {
+        const double c = std::floor(e * inv_cell) + 1.0;
+        return c < max_axis ? c : max_axis;  // also for a non-finite extent (a blow-up being caught)
+    };
     const double fx = axis_cells(extent.x()), fy = axis_cells(extent.y()), fz = axis_cells(extent.z());
     const auto nx = static_cast<std::uint32_t>(fx);
     const auto ny = static_cast<std::uint32_t>(fy);
     const auto nz = static_cast<std::uint32_t>(fz);
     const bool dense = fx * fy * fz <= max_cells;
+    // Clamped in floating point: a blown-up position can lie beyond any integer's range.
     auto coord = [&](double x, double origin, std::uint32_t nmax) {
-        auto c = static_cast<std::int64_t>((x - origin) * inv_cell);
-        return static_cast<std::uint32_t>(std::clamp<std::int64_t>(c, 0, nmax - 1));
+        const double c = (x - origin) * inv_cell;
+        if (!(c > 0.0)) return std::uint32_t{0};
+        return static_cast<std::uint32_t>(std::min(c, static_cast<double>(nmax - 1)));
     };
     auto cell_key = [&](const Vec3& x) {
         return (static_cast<std::uint64_t>(coord(x.z(), lo.z(), nz)) * ny + coord(x.y(), lo.y(), ny)) * nx +

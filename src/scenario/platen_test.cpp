@@ -150,7 +150,11 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
     const PlatenGeometry& g = r.geometry;
     const Vec3 axis = g.axis;
     const int axis_index = spec.test == PlatenTest::brazilian ? 0 : 2;
-    const auto [lat_a, lat_b] = lateral_axes(spec.test);
+    // Plain ints, not a structured binding: the lambda below captures them (clang before 16 cannot
+    // capture a binding).
+    const std::pair<int, int> lateral = lateral_axes(spec.test);
+    const int lat_a = lateral.first;
+    const int lat_b = lateral.second;
     const auto [lo_s, hi_s] = extent(p0, axis);
     double mass = 0.0;
     for (double m : p0.mass) mass += m;
