@@ -37,18 +37,31 @@ bool VerletList::needs_rebuild(const ParticleStore& p) const {
     return flag != 0;
 }
 
+struct VerletList::CellGrid {
+    Vec3 lo;              ///< origin: the particles' lowest corner (m)
+    double inv_cell = 0;  ///< 1 / cell edge (1/m)
+    std::uint32_t nx = 1, ny = 1, nz = 1;
+    bool dense = true;  ///< a start offset per cell of the box, else the occupied cells only
+
+    /// The cell coordinate of x on one axis, clamped in floating point: a blown-up position can lie beyond
+    /// any integer's range.
+    static std::uint32_t coord(double x, double origin, double inv_cell, std::uint32_t nmax) {
+        const double c = (x - origin) * inv_cell;
+        if (!(c > 0.0)) return std::uint32_t{0};
+        return static_cast<std::uint32_t>(std::min(c, static_cast<double>(nmax - 1)));
+    }
+    std::uint64_t key(const Vec3& x) const {
+        return (static_cast<std::uint64_t>(coord(x.z(), lo.z(), inv_cell, nz)) * ny +
+                coord(x.y(), lo.y(), inv_cell, ny)) * nx +
+               coord(x.x(), lo.x(), inv_cell, nx);
+    }
+};
+
 void VerletList::build(const ParticleStore& p) {
     const std::size_t n = p.size();
     if (n > std::numeric_limits<std::uint32_t>::max() / 2)
         throw std::length_error("VerletList: too many particles");
-
-    // The list being replaced becomes the "old" one; its histories are carried over below.
-    pair_i.swap(m_old_pair_i);
-    pair_j.swap(m_old_pair_j);
-    i_begin.swap(m_old_i_begin);
-    history.swap(m_old_history);
-    m_id_i_at_build.swap(m_old_id_i);
-    m_id_j_at_build.swap(m_old_id_j);
+    swap_in_old_list();
 
     double r_max = 0.0;
     double r_min = std::numeric_limits<double>::infinity();
@@ -77,12 +90,33 @@ void VerletList::build(const ParticleStore& p) {
         m_id_j_at_build.clear();
         return;
     }
+    const CellGrid grid = choose_grid(p, r_max, lo, hi);
+    bin_particles(p, grid);
+    search_pairs(p, grid);
+    assemble_pairs(p);
+    // Histories: by storage index when the particles are where they were at the last build (the usual
+    // case: a merge of each particle's old and new i-side ranges), else by id pair.
+    if (same_storage_order(p)) carry_history_by_index();
+    else carry_history_by_id();
+}
 
-    // Cell grid with cells of edge the largest listed reach: a pair's particles lie in the same or adjacent
-    // cells. The grid is dense (a start offset per cell of the bounding box) while the box
-    // holds at most about 2 cells per particle, else sparse (the occupied cells only, sorted by key): the
-    // fragments that fly off a broken lump spread the box over hundreds of millimetres, and a coarser dense
-    // grid would put hundreds of the lump's particles in each cell.
+void VerletList::swap_in_old_list() {
+    pair_i.swap(m_old_pair_i);
+    pair_j.swap(m_old_pair_j);
+    i_begin.swap(m_old_i_begin);
+    history.swap(m_old_history);
+    m_id_i_at_build.swap(m_old_id_i);
+    m_id_j_at_build.swap(m_old_id_j);
+}
+
+VerletList::CellGrid VerletList::choose_grid(const ParticleStore& p, double r_max, const Vec3& lo,
+                                             const Vec3& hi) const {
+    // Cells of edge the largest listed reach: a pair's particles lie in the same or adjacent cells. The grid
+    // is dense (a start offset per cell of the bounding box) while the box holds at most about 2 cells per
+    // particle, else sparse (the occupied cells only, sorted by key): the fragments that fly off a broken
+    // lump spread the box over hundreds of millimetres, and a coarser dense grid would put hundreds of the
+    // lump's particles in each cell.
+    const std::size_t n = p.size();
     const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(1e-12));
     // The largest listed reach: the two largest r + margin (2 r_max + skin with uniform margins).
     double reach1 = r_max + 0.5 * m_skin, reach2 = reach1;
@@ -98,39 +132,34 @@ void VerletList::build(const ParticleStore& p) {
             }
         }
     }
-    const double cell = reach1 + reach2;
-    const double inv_cell = 1.0 / cell;
+    CellGrid g;
+    g.lo = lo;
+    g.inv_cell = 1.0 / (reach1 + reach2);
     const double max_cells = std::max<double>(64.0, 2.0 * static_cast<double>(n));
     // Cells per axis, capped at 2^21 (keys fit 63 bits): a particle beyond is clamped into the last cell,
     // which keeps every pair within reach in the same or adjacent cells (clamping only shortens distances).
     constexpr double max_axis = 2097152.0;
     auto axis_cells = [&](double e) {
-        const double c = std::floor(e * inv_cell) + 1.0;
+        const double c = std::floor(e * g.inv_cell) + 1.0;
         return c < max_axis ? c : max_axis;  // also for a non-finite extent (a blow-up being caught)
     };
     const double fx = axis_cells(extent.x()), fy = axis_cells(extent.y()), fz = axis_cells(extent.z());
-    const auto nx = static_cast<std::uint32_t>(fx);
-    const auto ny = static_cast<std::uint32_t>(fy);
-    const auto nz = static_cast<std::uint32_t>(fz);
-    const bool dense = fx * fy * fz <= max_cells;
-    // Clamped in floating point: a blown-up position can lie beyond any integer's range.
-    auto coord = [&](double x, double origin, std::uint32_t nmax) {
-        const double c = (x - origin) * inv_cell;
-        if (!(c > 0.0)) return std::uint32_t{0};
-        return static_cast<std::uint32_t>(std::min(c, static_cast<double>(nmax - 1)));
-    };
-    auto cell_key = [&](const Vec3& x) {
-        return (static_cast<std::uint64_t>(coord(x.z(), lo.z(), nz)) * ny + coord(x.y(), lo.y(), ny)) * nx +
-               coord(x.x(), lo.x(), nx);
-    };
+    g.nx = static_cast<std::uint32_t>(fx);
+    g.ny = static_cast<std::uint32_t>(fy);
+    g.nz = static_cast<std::uint32_t>(fz);
+    g.dense = fx * fy * fz <= max_cells;
+    return g;
+}
 
+void VerletList::bin_particles(const ParticleStore& p, const CellGrid& grid) {
+    const std::size_t n = p.size();
     m_cell_of.resize(n);
     m_cell_particles.resize(n);
-    if (dense) {
-        const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
+    if (grid.dense) {
+        const std::size_t ncell = static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz;
         m_cell_start.assign(ncell + 1, 0);
         for (std::size_t k = 0; k < n; ++k) {
-            const auto c = static_cast<std::uint32_t>(cell_key(p.position[k]));
+            const auto c = static_cast<std::uint32_t>(grid.key(p.position[k]));
             m_cell_of[k] = c;
             ++m_cell_start[c + 1];
         }
@@ -140,14 +169,17 @@ void VerletList::build(const ParticleStore& p) {
             m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
     } else {
         m_keyed.resize(n);
-        for (std::size_t k = 0; k < n; ++k) m_keyed[k] = {cell_key(p.position[k]), static_cast<std::uint32_t>(k)};
-        build_sparse_cells(nx, ny, nz);
+        for (std::size_t k = 0; k < n; ++k) m_keyed[k] = {grid.key(p.position[k]), static_cast<std::uint32_t>(k)};
+        build_sparse_cells(grid.nx, grid.ny, grid.nz);
     }
+}
 
+void VerletList::search_pairs(const ParticleStore& p, const CellGrid& grid) {
     // One pass of the search: the particles are split into contiguous parts, each part writes the j's of
     // its particles, in particle order, to its own buffer (every candidate is written and the write
     // position advances only for a neighbour: no branch on the outcome). Then the parts are concatenated
-    // in order. Neither the pairs nor their order depend on the thread count or the grid.
+    // in order (assemble_pairs). Neither the pairs nor their order depend on the thread count or the grid.
+    const std::size_t n = p.size();
     const int threads = m_settings.threads;
     const std::size_t parts = static_cast<std::size_t>(std::max(1, threads));
     m_part_pairs.resize(parts);
@@ -161,6 +193,8 @@ void VerletList::build(const ParticleStore& p) {
     const std::uint32_t* cell_start = m_cell_start.data();
     const std::uint32_t* cell_particles = m_cell_particles.data();
     const std::array<std::uint32_t, 2>* rows = m_rows.data();
+    const bool dense = grid.dense;
+    const std::uint32_t nx = grid.nx, ny = grid.ny, nz = grid.nz;
 #pragma omp parallel num_threads(threads)
     {
         const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
@@ -219,6 +253,12 @@ void VerletList::build(const ParticleStore& p) {
             }
         }
     }
+}
+
+void VerletList::assemble_pairs(const ParticleStore& p) {
+    const std::size_t n = p.size();
+    const int threads = m_settings.threads;
+    const std::size_t parts = m_part_pairs.size();
     for (std::size_t a = 0; a < n; ++a) i_begin[a + 1] = i_begin[a] + m_count[a];
     const std::size_t npairs = i_begin[n];
     pair_i.resize(npairs);
@@ -242,18 +282,12 @@ void VerletList::build(const ParticleStore& p) {
                 }
         }
     }
-
     // j-side CSR, ascending pair index within each particle.
     for (std::size_t k = 0; k < npairs; ++k) ++j_begin[pair_j[k] + 1];
     for (std::size_t a = 0; a < n; ++a) j_begin[a + 1] += j_begin[a];
     j_pairs.resize(npairs);
     m_fill.assign(j_begin.begin(), j_begin.end() - 1);
     for (std::size_t k = 0; k < npairs; ++k) j_pairs[m_fill[pair_j[k]]++] = static_cast<std::uint32_t>(k);
-
-    // Histories: by storage index when the particles are where they were at the last build (the usual
-    // case: a merge of each particle's old and new i-side ranges), else by id pair.
-    if (same_storage_order(p)) carry_history_by_index();
-    else carry_history_by_id();
 }
 
 void VerletList::build_sparse_cells(std::uint32_t nx, std::uint32_t ny, std::uint32_t nz) {

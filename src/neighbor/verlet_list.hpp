@@ -132,6 +132,18 @@ private:
     std::vector<std::vector<std::uint32_t>> m_part_pairs;
     std::vector<std::size_t> m_part_begin;
 
+    /// The cell grid of one build (verlet_list.cpp): origin, cell edge, cells per axis, dense or sparse.
+    struct CellGrid;
+    /// The list being replaced becomes the old one, whose histories the new one carries.
+    void swap_in_old_list();
+    /// The grid for the particles' box and the largest listed reach.
+    CellGrid choose_grid(const ParticleStore& p, double r_max, const Vec3& lo, const Vec3& hi) const;
+    /// m_cell_of, m_cell_start and m_cell_particles (and the sparse grid's keys and rows).
+    void bin_particles(const ParticleStore& p, const CellGrid& grid);
+    /// The search: each part's j's in m_part_pairs, each particle's count in m_count.
+    void search_pairs(const ParticleStore& p, const CellGrid& grid);
+    /// pair_i, pair_j, i_begin and the ids at build from the parts' buffers, then the j-side CSR.
+    void assemble_pairs(const ParticleStore& p);
     bool same_storage_order(const ParticleStore& p) const;
     void carry_history_by_index();
     void carry_history_by_id();
