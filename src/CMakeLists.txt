@@ -48,6 +48,11 @@ add_library(orebreak_lib
   io/platen_test_config.cpp
   io/platen_test_output.cpp
   engine/simulation.cpp
+  engine/step_phases.cpp
+  engine/checks.cpp
+  engine/reference_pass.cpp
+  engine/batched/layout.cpp
+  engine/batched/pass.cpp
   engine/simulation_state.cpp
   engine/stable_step.cpp
   calibration/executor.cpp
@@ -86,7 +91,7 @@ endif()
 # faster, Hertz about the same (docs/performance.md). Scheduling reorders no arithmetic: the results are the
 # same bits.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_property(SOURCE engine/simulation.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
+  set_property(SOURCE engine/batched/pass.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
 endif()
 if(OREBREAK_FUZZ)
   set_source_files_properties(io/config_reader.cpp io/csv.cpp io/psd_csv.cpp io/bond_config.cpp

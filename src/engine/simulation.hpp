@@ -1,16 +1,18 @@
 #pragma once
 // Simulation: owns the particle store, the boundaries and the neighbour list, and advances them with
-// velocity Verlet. The whole step order lives in step() (see ARCHITECTURE.md):
+// velocity Verlet. step() reads as the algorithm (see ARCHITECTURE.md):
 //
-//   1. one pass per particle: half kick, drift, end-of-step velocity estimate, neighbour displacement test;
-//      walls and hammer move
-//   2. neighbours     rebuild the Verlet list if some particle moved more than skin/2
-//   3. forces         one parallel region: bonds, then particle pairs (a bonded pair adds its contact to
-//                     its bond's result slots, see m_records), then per particle walls and hammer, the
-//                     fixed-order sum onto the particle, gravity, and the second half kick with the
-//                     NaN/Inf and domain checks; bond breaks in bond order
-//   4. ledger         dissipation and boundary work from fixed-block sums; flagged checks -> NumericalError
+//   boundaries      the hammer's half kick; walls and hammer drift
+//   particles       half kick, drift, end-of-step velocity estimate, neighbour displacement test
+//   neighbours      rebuild the Verlet list if some particle moved more than its margin
+//   forces          bonds, then particle pairs (a bonded pair adds its contact to its bond's records), then
+//                   per particle walls and hammer, the fixed-order sum, gravity, the second half kick and
+//                   the per-particle checks (engine/checks.hpp); bond breaks in bond order
+//   ledger          dissipation and boundary work from fixed-block sums; flagged checks -> NumericalError
 //
+// The force pass is the batched backend (engine/batched/) or the scalar reference pass it is tested against
+// (engine/reference_pass.cpp); both call the one-at-a-time kernels of engine/scalar_kernels.hpp or the same
+// laws over lanes.
 // No global state: thread count, laws and tolerances are settings of this object.
 #include "core/lanes.hpp"
 #include "core/types.hpp"
@@ -39,6 +41,12 @@ enum class BondedContact {
     bond_only,  ///< the contact law is suppressed while the bond is intact (LAMMPS BPM special bonds)
 };
 
+/// The force pass's implementation (the results are the same bits; a test compares them).
+enum class ForceBackend {
+    batched,    ///< threads, blocks, four-lane batches, record layout and prefetching (the default)
+    reference,  ///< serial, one bond and one pair at a time through the scalar kernels: the oracle
+};
+
 struct SimulationSettings {
     double dt = 0.0;                ///< time step (s)
     Vec3 gravity = Vec3::Zero();    ///< m/s^2
@@ -52,11 +60,9 @@ struct SimulationSettings {
     /// Cundall's non-viscous local damping alpha in [0, 1): F_i -= alpha |F_i| sign(v_i) per component
     /// (quasi-static relaxation only; 0 for dynamics).
     double local_damping = 0.0;
-    /// Evaluate undamped bonds four at a time (SIMD lanes). The results are bit for bit those of the
-    /// one-at-a-time kernel (a test compares the two); off only for that test.
-    bool batch_bonds = true;
-    /// The same for touching Hertz-Mindlin pairs without rolling resistance.
-    bool batch_pairs = true;
+    /// Which force pass runs the steps: the batched backend (engine/batched/), or the plain scalar reference
+    /// pass it is tested against (engine/reference_pass.cpp: one thread, one item at a time, the same bits).
+    ForceBackend force_backend = ForceBackend::batched;
 };
 
 /// A constant external force and torque on one particle (N, N m).
@@ -229,13 +235,35 @@ private:
         int flags = 0;
     };
     void initialise();
+    /// The hammer's first half kick, then walls and hammer drift over dt.
+    void move_boundaries(double dt);
+    void rebuild_neighbors();
+    /// Adds the step's dissipation and boundary work to the ledger (fixed-order block sums).
+    void book_ledger(double dt);
+    /// Records the step's time per part, and feeds the work shares.
+    void book_timing(double step_start);
+    /// The particles' first pass and, if the list still holds, the force pass (the backend's); true if the
+    /// forces were computed.
+    bool drift_and_forces(double dt, bool kick, bool listed);
+    /// The force pass of the settings' backend and contact law.
+    void force_pass(double dt, bool kick);
+    /// The two backends' entry points (engine/batched/pass.cpp, engine/reference_pass.cpp).
+    bool batched_drift_and_forces(double dt, bool kick, bool listed);
+    void batched_force_pass(double dt, bool kick);
+    bool reference_drift_and_forces(double dt, bool kick, bool listed);
+    void reference_force_pass(double dt, bool kick);
+    /// The reference pass: serial, one bond and one pair at a time through the scalar kernels.
+    template <class Law>
+    void reference_pass(const Law& law, double dt, bool kick);
+    /// Zeroes pair k's results and history once it is apart (its records too unless a bond shares them).
+    void clear_pair(std::size_t k);
     /// Evaluates all forces; contact histories advance by history_dt (0 when re-evaluating in place).
     /// With `kick`, the same pass applies the second half kick and flags the per-particle checks.
     void compute_forces(double history_dt, bool kick);
     /// What follows the force pass: bond breaks, external loads, local damping, the hammer's force.
     void finish_forces(double history_dt);
     template <class Law>
-    void force_pass(const Law& law, double dt, bool kick);
+    void force_pass_with(const Law& law, double dt, bool kick);
     /// The force pass's array sizes and thread ranges, before its team starts.
     void prepare_force_pass();
     /// Keeps a finished force pass's totals for finish_forces() and the step's checks.
@@ -244,6 +272,13 @@ private:
     /// barrier, pairs, a barrier, then the per-particle sums; the team's totals are combined into `totals`.
     template <class Law>
     void force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals);
+    /// The three phases of force_pass_team for one thread (t of nt): its bond blocks, its pair blocks, its
+    /// particle blocks (boundaries, sum, second half kick, checks).
+    void bond_phase(std::size_t t, std::size_t nt, double dt, int& failures);
+    template <class Law>
+    void pair_phase(const Law& law, std::size_t t, std::size_t nt, double dt, std::size_t& worst_pair);
+    template <class Law>
+    void gather_phase(const Law& law, std::size_t t, std::size_t nt, double dt, bool kick, int& flags);
     /// One thread's share of the step's first pass (half kick, drift, end-of-step velocity estimate,
     /// orientation, displacement test) on the particle blocks of `part`; true if a particle moved past the
     /// list's limit.
@@ -423,7 +458,7 @@ private:
     double m_dissipated = 0.0;
     std::vector<double> m_reduce_scratch;  // block sums of the fixed-order reductions (no allocation per step)
     double m_boundary_work = 0.0;
-    mutable std::vector<std::uint8_t> m_flags;  // per-particle check results
+    mutable std::vector<std::uint8_t> m_flags;  // per-particle check results (CheckFlags, engine/checks.hpp)
     // Checks flagged by the last force pass (OR of the per-particle flags, first pair over the overlap limit).
     int m_pass_flags = 0;
     std::size_t m_pass_worst_pair = 0;

@@ -17,6 +17,9 @@ struct PlaneWall {
     Vec3 normal = Vec3::UnitZ();  ///< unit, towards the particles
     Vec3 velocity = Vec3::Zero(); ///< m/s
     MaterialIndex material = 0;
+
+    /// Moves the plane by its velocity over dt.
+    void drift(double dt) { point += dt * velocity; }
 };
 
 /// The six inward-facing planes of an axis-aligned box [lo, hi].
@@ -34,6 +37,11 @@ struct GuidedCylinder {
     double mass = 0.0;                ///< kg
     double velocity = 0.0;            ///< speed along axis (m/s), signed
     MaterialIndex material = 0;
+
+    /// A half kick by the axial acceleration a (m/s^2) over dt/2 = h, and a drift over dt: velocity Verlet
+    /// for the body, which the engine moves through these two alone.
+    void kick(double h, double a) { velocity += h * a; }
+    void drift(double dt) { base_centre += (dt * velocity) * axis; }
 };
 
 /// Closest point of the solid cylinder to point x; nullopt if x is inside the cylinder.

@@ -211,7 +211,7 @@ TEST(Dynamics, OneAndTwoThreadsAreBitIdentical) {
 
 // A lattice of 14^3 spheres squeezed into a box: every neighbour pair starts overlapped (up to 10 % of a
 // radius) and the random velocities make contacts stick and slide as the lattice relaxes.
-Simulation squeezed_lattice(bool batch_pairs) {
+Simulation squeezed_lattice(ForceBackend backend) {
     constexpr int side = 14;
     constexpr double r_max = 0.001, spacing = 1.9 * r_max;
     std::mt19937_64 rng(5);
@@ -230,7 +230,7 @@ Simulation squeezed_lattice(bool batch_pairs) {
     const Material m = ore(0.5, 0.5, 5e8);
     SimulationSettings s;
     s.gravity = Vec3(0, 0, -9.81);
-    s.batch_pairs = batch_pairs;
+    s.force_backend = backend;
     s.dt = stable_dt(0.95 * r_max, m, 2.0);
     Simulation sim(p, table({m, rigid()}), s);
     const double L = side * spacing;
@@ -238,12 +238,13 @@ Simulation squeezed_lattice(bool batch_pairs) {
     return sim;
 }
 
-// The engine evaluates touching Hertz-Mindlin pairs (no rolling resistance) four at a time with the same
-// generic law and kinematics as the one-pair kernel. Reference: the one-at-a-time kernel. Tolerance: none,
-// every bit of the particle states, the pair forces and the energy ledger must agree.
+// The batched backend evaluates touching Hertz-Mindlin pairs (no rolling resistance) four at a time with the
+// same generic law and kinematics as the one-pair kernel. Reference: the reference force pass (serial, one
+// pair at a time). Tolerance: none, every bit of the particle states, the pair forces and the energy ledger
+// must agree.
 TEST(Dynamics, FourPairBatchesAreBitIdenticalToOneAtATime) {
-    Simulation a = squeezed_lattice(true);
-    Simulation b = squeezed_lattice(false);
+    Simulation a = squeezed_lattice(ForceBackend::batched);
+    Simulation b = squeezed_lattice(ForceBackend::reference);
     a.run_steps(1000);
     b.run_steps(1000);
     std::size_t touching = 0;

@@ -570,7 +570,7 @@ namespace {
 
 // Determinism with bonds and breaks: a random bonded block (a few thousand bonds) crushed by a moving
 // wall gives bit-identical trajectories and the same break log on 1 and 2 threads.
-Simulation crushed_block(int threads, bool batch_bonds = true) {
+Simulation crushed_block(int threads, ForceBackend backend = ForceBackend::batched) {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
     ParticleStore p;
@@ -590,7 +590,7 @@ Simulation crushed_block(int threads, bool batch_bonds = true) {
     const BondStore b = form_bonds(p, rules, threads);
     SimulationSettings s;
     s.threads = threads;
-    s.batch_bonds = batch_bonds;
+    s.force_backend = backend;
     s.gravity = Vec3(0, 0, -9.81);
     const BondStepLimits lim = bond_time_step_limits(p, b);
     s.dt = 0.3 * std::min(lim.translational, lim.rotational);
@@ -631,12 +631,12 @@ TEST(ParallelBond, OneTwoAndThreeThreadsAreBitIdenticalWithBreaks) {
     }
 }
 
-// The engine evaluates undamped bonds four at a time (SIMD lanes, core/lanes.hpp) with the same generic
-// update as the one-bond law. Reference: the one-at-a-time kernel. Tolerance: none, every bit of every
+// The batched backend evaluates undamped bonds four at a time (SIMD lanes, core/lanes.hpp) with the same
+// generic update as the one-bond law. Reference: the reference force pass (serial, one bond at a time). Tolerance: none, every bit of every
 // bond state, stress, break and particle state must agree (the lanes run the same IEEE operations).
 TEST(ParallelBond, FourBondBatchesAreBitIdenticalToOneAtATime) {
-    Simulation a = crushed_block(1, true);
-    Simulation b = crushed_block(1, false);
+    Simulation a = crushed_block(1, ForceBackend::batched);
+    Simulation b = crushed_block(1, ForceBackend::reference);
     a.run_steps(1500);
     b.run_steps(1500);
     ASSERT_GT(a.bonds().breaks.size(), 20u);  // broken lanes inside batches are exercised too

@@ -105,6 +105,28 @@ struct HertzMotion {
     T effective_radius, effective_mass;
 };
 
+/// Kinematics of a contact between spheres i and j (any lane type): n from j to i, contact point in the
+/// middle of the overlap, contact-point velocities of i minus j at the step's half-kicked velocities and at
+/// its end (for the viscous terms).
+template <class T>
+HertzMotion<T> sphere_contact_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, T mi, T mj, const V3<T>& vi,
+                                     const V3<T>& vj, const V3<T>& wi, const V3<T>& wj, const V3<T>& vi_end,
+                                     const V3<T>& vj_end, const V3<T>& wi_end, const V3<T>& wj_end) {
+    HertzMotion<T> m;
+    const V3<T> d = xi - xj;
+    const T rsum = ri + rj;
+    const T dist = lane_sqrt(dot(d, d));
+    m.overlap = rsum - dist;
+    m.normal = d * (1.0 / dist);
+    m.lever_i = -(ri - 0.5 * m.overlap) * m.normal;
+    m.lever_j = (rj - 0.5 * m.overlap) * m.normal;
+    m.relative_velocity = (vi + cross(wi, m.lever_i)) - (vj + cross(wj, m.lever_j));
+    m.damping_velocity = (vi_end + cross(wi_end, m.lever_i)) - (vj_end + cross(wj_end, m.lever_j));
+    m.effective_radius = ri * rj / rsum;
+    m.effective_mass = mi * mj / (mi + mj);
+    return m;
+}
+
 /// PairCoefficients' fields that the normal and sliding parts read.
 template <class T>
 struct HertzCoefficients {
