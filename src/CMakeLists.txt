@@ -26,6 +26,7 @@ add_library(orebreak_lib
   analysis/fragment_size.cpp
   analysis/psd.cpp
   analysis/score.cpp
+  analysis/replicate_stats.cpp
   analysis/size_selection.cpp
   analysis/breakage_fit.cpp
   analysis/specimen_stats.cpp
