@@ -1,18 +1,51 @@
 #pragma once
-// Reading back the t10 results of `orebreak run` on a drop weight case (its summary.json, written by
-// cli/command_drop_weight.cpp): per test tests[i].label, tests[i].t10 (%, null when the PSD does not
-// reach one tenth of the original size), tests[i].t_family {t2, t4, t10, t25, t50, t75} (%),
-// tests[i].original_size_mm and per replicate tests[i].replicates[r].specific_energy_kwh_t.
-// The test's Ecs is the mean over its replicates of the delivered specific input energy.
-// Errors are InputError naming the file and the JSON key (e.g.
+// summary.json of `orebreak run` on a drop weight case: written from a typed DropWeightSummary
+// (runner/drop_weight_run.cpp fills it) and read back for its t10 results (`fit-ab`).
+//
+// Written: scenario, case_file, threads and per test tests[i]: label, hammer_mass_kg, psd (the pooled
+// replicates: sieve_mm, retained_pct, passing_pct, total_mass_kg, largest_fragment_mm, fragments), t10,
+// t_family {t2, t4, t10, t25, t50, t75} (%, null where the PSD does not reach the size), original_size_mm,
+// largest_fragment_mm, replicates[r] (each lump: set-up, energies, ledger, breakage, steps, end, state
+// hash; docs/models/drop_weight.md), replicate_spread (per class mean and sd of the replicates' retained
+// %, of their largest fragment, their t10s) and, when the test was scored against a measured PSD,
+// score_paper_classes, score_all_classes and (more than one replicate) replicate_spread's
+// paper_classes_sd_pct, score_paper_classes_mean and score_paper_classes_sd.
+//
+// Read back: per test tests[i].label, tests[i].t10, tests[i].t_family, tests[i].original_size_mm and per
+// replicate tests[i].replicates[r].specific_energy_kwh_t. The test's Ecs is the mean over its replicates
+// of the delivered specific input energy. Errors are InputError naming the file and the JSON key (e.g.
 // "tests[1].replicates[0].specific_energy_kwh_t").
 #include "analysis/psd.hpp"
+#include "analysis/replicate_stats.hpp"
+#include "analysis/score.hpp"
+#include "scenario/drop_weight.hpp"
 
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace ob {
+
+/// What summary.json records of one test besides the results themselves.
+struct DropWeightTestSummary {
+    const DropWeightResult* result = nullptr;     ///< the test, its runs and PSDs (not owned)
+    std::vector<std::string> final_state_hashes;  ///< per replicate (runner/drop_weight_run.hpp's state_hash)
+    ReplicateSpread spread;
+    std::optional<EnergyScore> score;                  ///< when the test was scored against a measured PSD
+    std::optional<ReplicateScoreSpread> score_spread;  ///< scored, with more than one replicate
+};
+
+/// Everything summary.json holds.
+struct DropWeightSummary {
+    std::string case_file;
+    int threads = 1;
+    double original_size = 0.0;           ///< m, the size t_n refers to
+    std::vector<std::string> type_names;  ///< particle types by index (bonds_broken.by_pair's keys)
+    std::vector<DropWeightTestSummary> tests;
+};
+
+/// summary.json's text (2-space indented, keys sorted, a final newline).
+std::string drop_weight_summary_json(const DropWeightSummary& summary);
 
 struct SimulatedBreakage {
     std::string label;       ///< the test's label (its energy as written in the case)
