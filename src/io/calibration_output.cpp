@@ -200,6 +200,7 @@ std::string best_case_toml(const CalibrationInput& in, const std::vector<std::st
     };
     absolute("bonds", "table_csv");
     absolute("drop_weight", "measured_psd_csv");
+    absolute("drop_weight", "paper_psd_csv");
     absolute("drop_weight", "specimen_dir");
     std::ostringstream s;
     s << "# orebreak calibrate: the best point of " << in.spec.file << "\n# base case " << in.spec.base_case

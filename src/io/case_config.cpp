@@ -215,6 +215,12 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
         if (!is_existing_file(spec.measured_psd_csv))
             d.fail("measured_psd_csv", "no such file: " + spec.measured_psd_csv);
     }
+    if (d.has("paper_psd_csv")) {
+        spec.paper_psd_csv = resolve(d.string("paper_psd_csv"));
+        if (spec.measured_psd_csv.empty())
+            d.fail("paper_psd_csv", "needs measured_psd_csv: the paper's PSD is scored against the measured one");
+        if (!is_existing_file(spec.paper_psd_csv)) d.fail("paper_psd_csv", "no such file: " + spec.paper_psd_csv);
+    }
     for (ConfigReader t : d.tables("tests")) {
         DropWeightTest test;
         test.hammer_mass = t.number("hammer_mass_kg", Range::positive());
@@ -492,6 +498,8 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
     // Absolute paths: the resolved file lives in the output directory, not beside the case.
     if (!spec.measured_psd_csv.empty())
         d.insert("measured_psd_csv", std::filesystem::absolute(spec.measured_psd_csv).lexically_normal().string());
+    if (!spec.paper_psd_csv.empty())
+        d.insert("paper_psd_csv", std::filesystem::absolute(spec.paper_psd_csv).lexically_normal().string());
     if (!spec.specimen_dir.empty())
         d.insert("specimen_dir", std::filesystem::absolute(spec.specimen_dir).lexically_normal().string());
     toml::array tests;

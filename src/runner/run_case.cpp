@@ -1,5 +1,6 @@
 #include "runner/run_case.hpp"
 
+#include "analysis/score.hpp"
 #include "core/error.hpp"
 #include "core/interrupt.hpp"
 #include "io/atomic_file.hpp"
@@ -95,7 +96,9 @@ LoadedCase load_case_file(const std::string& file, const std::vector<std::string
 }
 
 void check_referenced_files(const CaseSpec& spec) {
-    if (!spec.measured_psd_csv.empty()) read_psd_csv(spec.measured_psd_csv);
+    if (spec.measured_psd_csv.empty()) return;
+    const PsdTable measured = read_psd_csv(spec.measured_psd_csv);
+    if (!spec.paper_psd_csv.empty()) score_psd(measured, read_psd_csv(spec.paper_psd_csv));
 }
 
 double impact_case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
@@ -192,8 +195,8 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
             throw InputError(
                 cp.source.case_path, 0, "",
                 "the case no longer resolves as it did when the checkpoint was written (a file it reads "
-                "changed: bond table, measured PSD or specimen directory), so the run cannot continue bit "
-                "for bit; restore the file or rerun with --overwrite");
+                "changed: bond table, measured or paper PSD, or specimen directory), so the run cannot "
+                "continue bit for bit; restore the file or rerun with --overwrite");
         control.source = cp.source;
         out << fmt::format("resuming {} at step {} (test E{}, replicate {}{})\n", dir.string(),
                            cp.total_steps, spec.drop_weight.tests.at(cp.test).label, cp.replicate,

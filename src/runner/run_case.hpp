@@ -29,8 +29,8 @@ struct LoadedCase {
 /// Reads, overrides and validates a case file (io/case_config.hpp's load_case) and keeps its text.
 LoadedCase load_case_file(const std::string& file, const std::vector<std::string>& overrides);
 
-/// Reads the files a case refers to that are cheap to read (the measured PSD), so that their errors show
-/// before an output directory is claimed.
+/// Reads the files a case refers to that are cheap to read (the measured PSD, and the paper's PSD scored
+/// against it), so that their errors show before an output directory is claimed.
 void check_referenced_files(const CaseSpec& spec);
 
 /// The impact case's step: the requested one if it is stable (or forced), else InputError at time.dt; the

@@ -98,6 +98,7 @@ struct CaseSpec {
     SpecimenSpec specimen;
     DropWeightSpec drop_weight;
     std::string measured_psd_csv;  ///< resolved path; empty if none
+    std::string paper_psd_csv;     ///< resolved path of the paper's simulated PSD (its scores); empty if none
     std::string specimen_dir;      ///< resolved path of a prebuilt specimen; empty: build from [specimen]
     std::string bond_table_csv;    ///< resolved path of the bond table, for the record
     int bond_group = 0;

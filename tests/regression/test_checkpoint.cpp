@@ -320,6 +320,8 @@ TEST(Checkpoint, ResumeRefusesAChangedDataFile) {
     fs::copy_file(shared + "/data/dwt_gold_ore_table2.csv", root / "measured.csv");
     std::string text = test::edited(small_case, "../../../shared/data/bond_parameters_table3.csv",
                                     shared + "/data/bond_parameters_table3.csv");
+    const std::string paper = "../../../shared/data/paper_simulated_psd_table6.csv";
+    text.replace(text.find(paper), paper.size(), shared + "/data/paper_simulated_psd_table6.csv");
     const auto pos = text.find("../../../shared/data/dwt_gold_ore_table2.csv");
     ASSERT_NE(pos, std::string::npos);
     text.replace(pos, std::strlen("../../../shared/data/dwt_gold_ore_table2.csv"), (root / "measured.csv").string());

@@ -72,7 +72,8 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     text.replace(text.find("[drop_weight]"), 13,
                  "[drop_weight]\nspecimen_dir = \"" + (dir / "spec").string() + "\"\n");
     text.replace(text.find("replicates = 1"), 14, "replicates = 2");
-    text.replace(text.find("../../../shared/data/"), 21, std::string(OREBREAK_SHARED_DIR) + "/data/");
+    for (std::size_t pos; (pos = text.find("../../../shared/data/")) != std::string::npos;)
+        text.replace(pos, 21, std::string(OREBREAK_SHARED_DIR) + "/data/");
     std::ofstream(dir / "case.toml") << text;
     std::vector<std::string> run_args{"orebreak", "run", (dir / "case.toml").string(), "--out", (dir / "run").string(),
                                       "--threads", "1", "--set", "drop_weight.max_time_s=0.001"};

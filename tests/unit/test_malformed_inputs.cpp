@@ -222,6 +222,19 @@ std::vector<Malformed> cases() {
               "time.recheck_every_steps", "[0,"});
     dwt_case("dwt_missing_measured_csv", replaced(d, "dwt_gold_ore_table2.csv", "no_such_table.csv"),
              {"{0}" + at(d, "measured_psd_csv"), "drop_weight.measured_psd_csv", "no such file"});
+    dwt_case("dwt_missing_paper_csv", replaced(d, "paper_simulated_psd_table6.csv", "no_such_table.csv"),
+             {"{0}" + at(d, "paper_psd_csv"), "drop_weight.paper_psd_csv", "no such file"});
+    dwt_case("dwt_paper_csv_without_measured",
+             replaced(d, "measured_psd_csv = \"" + shared_data + "/dwt_gold_ore_table2.csv\"\n", ""),
+             {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "paper_psd_csv").substr(1)) - 1) + ":",
+              "drop_weight.paper_psd_csv", "needs measured_psd_csv"});
+    {
+        // An energy the measured table lacks: the paper's table names the column (check scores it).
+        const std::string wrong = replaced(table6(), "pct_E1.00", "pct_E2.00");
+        dwt_case("dwt_paper_csv_energy_not_measured",
+                 replaced(d, shared_data + "/paper_simulated_psd_table6.csv", "paper.csv"),
+                 {"{1}" + at(wrong, "\nsieve_mm,"), "pct_E2.00", "no measured series"}, {{"paper.csv", wrong}});
+    }
     dwt_case("dwt_missing_bond_table", replaced(d, "bond_parameters_table3.csv", "no_such_table.csv"),
              {"{0}" + at(d, "table_csv"), "bonds.table_csv", "no such file"});
     // A name the file system rejects (longer than NAME_MAX and PATH_MAX): found by libFuzzer, it used to
