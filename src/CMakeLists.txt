@@ -60,6 +60,8 @@ add_library(orebreak_lib
   runner/timing_report.cpp
   runner/wall_press_run.cpp
   runner/platen_test_run.cpp
+  runner/drop_weight_checkpoints.cpp
+  runner/drop_weight_report.cpp
   runner/drop_weight_run.cpp
   runner/run_case.cpp
   runner/specimen_build.cpp

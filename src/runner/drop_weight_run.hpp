@@ -1,8 +1,9 @@
 #pragma once
 // A drop_weight case run into its output directory (`orebreak run CASE.toml` and the Python module's
-// `run`): runs every test of the case, writes the outputs and prints a Table 6 style comparison with the
-// measured distribution. Writes checkpoints (every [checkpoint] interval, and on SIGINT / SIGTERM) and
-// resumes from one (docs/checkpoints.md).
+// `run`): runs every test of the case, writes the outputs (per test its lumps' files, psd.csv, the plot,
+// summary.json through io/drop_weight_summary.hpp) and prints a Table 6 style comparison with the
+// measured distribution (runner/drop_weight_report.hpp). Writes checkpoints (every [checkpoint] interval,
+// and on SIGINT / SIGTERM) and resumes from one (runner/drop_weight_checkpoints.hpp, docs/checkpoints.md).
 #include "io/checkpoint.hpp"
 #include "scenario/case_spec.hpp"
 #include "scenario/drop_weight.hpp"
@@ -31,8 +32,8 @@ struct DropWeightRunControl {
 /// The record of the case a run starts from: its text, overrides, resolved table and fingerprint.
 CheckpointCase checkpoint_case(const CaseSpec& spec, const std::string& case_file, const std::string& case_text,
                                const std::vector<std::string>& overrides);
-/// Fingerprint of the resolved case and the data files it reads (measured PSD, prebuilt specimen): a
-/// resumed run must see the same.
+/// Fingerprint of the resolved case and the data files it reads (measured PSD, paper PSD, prebuilt
+/// specimen): a resumed run must see the same.
 std::uint64_t case_fingerprint(const CaseSpec& spec, const std::string& resolved);
 std::string resolved_drop_weight_case(const CaseSpec& spec);
 

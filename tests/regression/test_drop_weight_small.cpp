@@ -232,3 +232,43 @@ TEST(DropWeightSmall, PolyhedronLumpsEndToEnd) {
 }
 
 }  // namespace
+
+namespace {
+
+// The table's paper column comes from the case's drop_weight.paper_psd_csv: the seed paper's Table 6
+// scored against the measured Table 2 (1.96 / 3.31 / 1.66, test_score) beside each scored energy; a case
+// without the key prints the same table and summary.json without it. Regression only for the rest.
+TEST(DropWeightSmall, PaperScoresComeFromTheCaseFile) {
+    const auto dir = ob::test::temp_dir("orebreak_dwt_paper_column");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const auto with = test::cli({"run", file, "--out", (dir / "with").string(), "--threads", "1", "--set",
+                                 "drop_weight.max_time_s=0.0002"});
+    ASSERT_EQ(with.code, 0) << with.err;
+    EXPECT_NE(with.out.find("0.10 kWh/t: "), std::string::npos) << with.out;
+    for (const char* p : {"   [paper: 1.96]\n", "   [paper: 3.31]\n", "   [paper: 1.66]\n"})
+        EXPECT_NE(with.out.find(p), std::string::npos) << with.out;
+
+    std::string text = test::read_text(file);
+    const std::string key = "\npaper_psd_csv = ";
+    ASSERT_NE(text.find(key), std::string::npos);
+    text.erase(text.find(key) + 1, text.find('\n', text.find(key) + 1) - text.find(key));
+    for (std::size_t pos; (pos = text.find("../../../shared/data/")) != std::string::npos;)
+        text.replace(pos, 21, std::string(OREBREAK_SHARED_DIR) + "/data/");
+    std::ofstream(dir / "case.toml") << text;
+    const auto without = test::cli({"run", (dir / "case.toml").string(), "--out", (dir / "without").string(),
+                                    "--threads", "1", "--set", "drop_weight.max_time_s=0.0002"});
+    ASSERT_EQ(without.code, 0) << without.err;
+    EXPECT_EQ(without.out.find("[paper:"), std::string::npos) << without.out;
+    EXPECT_NE(without.out.find("0.10 kWh/t: "), std::string::npos) << without.out;
+    std::ifstream ja(dir / "with" / "summary.json"), jb(dir / "without" / "summary.json");
+    const nlohmann::json sa = nlohmann::json::parse(ja), sb = nlohmann::json::parse(jb);
+    ASSERT_EQ(sa["tests"].size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ(sa["tests"][k]["score_paper_classes"], sb["tests"][k]["score_paper_classes"]);
+        EXPECT_EQ(sa["tests"][k]["psd"], sb["tests"][k]["psd"]);
+    }
+}
+
+}  // namespace
