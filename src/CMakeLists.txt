@@ -26,6 +26,7 @@ add_library(orebreak_lib
   analysis/fragment_size.cpp
   analysis/psd.cpp
   analysis/score.cpp
+  analysis/replicate_stats.cpp
   analysis/size_selection.cpp
   analysis/breakage_fit.cpp
   analysis/specimen_stats.cpp
@@ -64,6 +65,8 @@ add_library(orebreak_lib
   runner/timing_report.cpp
   runner/wall_press_run.cpp
   runner/platen_test_run.cpp
+  runner/drop_weight_checkpoints.cpp
+  runner/drop_weight_report.cpp
   runner/drop_weight_run.cpp
   runner/run_case.cpp
   runner/specimen_build.cpp
