@@ -67,7 +67,7 @@ int command_check(const CaseOptions& o, std::ostream& out) {
     }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = impact_time_step(spec, mt);
-    const double dt = impact_case_time_step(spec, report);
+    const double dt = case_time_step(spec, report);
     out << "# " << o.case_file << ": valid\n";
     out << resolved_case_table(spec, report, dt) << "\n\n";
     print_criteria(out, report, dt);

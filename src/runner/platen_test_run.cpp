@@ -6,6 +6,7 @@
 #include "io/platen_test_output.hpp"
 #include "io/psd_plot.hpp"
 #include "io/vtk.hpp"
+#include "runner/run_case.hpp"
 #include "runner/specimen_build.hpp"
 
 #include <fmt/format.h>
@@ -37,12 +38,7 @@ Prepared prepare(const CaseSpec& spec, int threads) {
     p.specimen.bonds = p.built.specimen.bonds;
     p.report = platen_test_time_step(p.specimen, p.materials, spec.platen_test, p.built.specimen.envelope,
                                      spec.time.criteria);
-    try {
-        p.dt = choose_time_step(spec.time.dt, spec.time.force_dt, p.report);
-    } catch (const std::domain_error& e) {
-        const SourceRef& s = spec.time.dt_source;
-        throw InputError(s.file, s.line, s.key, e.what());
-    }
+    p.dt = case_time_step(spec, p.report);
     return p;
 }
 

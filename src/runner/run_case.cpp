@@ -98,7 +98,7 @@ void check_referenced_files(const CaseSpec& spec) {
     if (!spec.measured_psd_csv.empty()) read_psd_csv(spec.measured_psd_csv);
 }
 
-double impact_case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
+double case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
     try {
         return choose_time_step(spec.time.dt, spec.time.force_dt, report);
     } catch (const std::domain_error& e) {
@@ -143,7 +143,7 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
     }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = impact_time_step(spec, mt);
-    const double dt = impact_case_time_step(spec, report);
+    const double dt = case_time_step(spec, report);
     RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
     outcome.exit_code = run_dir.run([&] {
         std::ostringstream resolved;

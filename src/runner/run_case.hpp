@@ -33,9 +33,10 @@ LoadedCase load_case_file(const std::string& file, const std::vector<std::string
 /// before an output directory is claimed.
 void check_referenced_files(const CaseSpec& spec);
 
-/// The impact case's step: the requested one if it is stable (or forced), else InputError at time.dt; the
-/// stable one if none was requested.
-double impact_case_time_step(const CaseSpec& spec, const TimeStepReport& report);
+/// The case's step from its stable-step report (impact, wall_press and the platen tests; the drop weight
+/// test chooses one per test): the requested one if it is stable (or forced), else InputError at time.dt;
+/// the stable one if none was requested.
+double case_time_step(const CaseSpec& spec, const TimeStepReport& report);
 
 struct RunOptions {
     std::string out_dir;                            ///< default: out/<case name>

@@ -1,5 +1,6 @@
 #include "runner/wall_press_run.hpp"
 
+#include "runner/run_case.hpp"
 #include "runner/timing_report.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -34,12 +35,7 @@ Prepared prepare(const CaseSpec& spec) {
     }
     p.report = wall_press_time_step(p.specimen, p.materials, spec.wall_press.wall_material, spec.wall_press.top_speed,
                                     spec.time.criteria);
-    try {
-        p.dt = choose_time_step(spec.time.dt, spec.time.force_dt, p.report);
-    } catch (const std::domain_error& e) {
-        const SourceRef& s = spec.time.dt_source;
-        throw InputError(s.file, s.line, s.key, e.what());
-    }
+    p.dt = case_time_step(spec, p.report);
     return p;
 }
 
