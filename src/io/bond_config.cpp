@@ -1,5 +1,6 @@
 #include "io/bond_config.hpp"
 
+#include "io/config_names.hpp"
 #include "io/csv.hpp"
 
 #include <algorithm>
@@ -198,25 +199,23 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
 
     // Per-bond strength scatter (drawn when the specimen is built, from its seed).
     StrengthScatter& scatter = rules.strength_scatter;
-    const std::string distribution =
-        b.choice_or("strength_distribution", {"none", "weibull", "lognormal"}, "none");
-    scatter.distribution = distribution == "weibull"     ? StrengthScatter::Distribution::weibull
-                           : distribution == "lognormal" ? StrengthScatter::Distribution::lognormal
-                                                         : StrengthScatter::Distribution::none;
-    auto scatter_value = [&](const char* key, const char* needs, Range range, const char* what) {
-        if (distribution == needs) {
+    using Distribution = StrengthScatter::Distribution;
+    scatter.distribution =
+        b.choice_or("strength_distribution", strength_distribution_names, Distribution::none);
+    auto scatter_value = [&](const char* key, Distribution needs, Range range, const char* what) {
+        const std::string needs_name(name_of(strength_distribution_names, needs));
+        if (scatter.distribution == needs) {
             if (!b.has(key))
-                b.fail(key,
-                       std::string("required with strength_distribution = \"") + needs + "\" (" + what + ")");
+                b.fail(key, "required with strength_distribution = \"" + needs_name + "\" (" + what + ")");
             return b.number(key, range);
         }
         b.accept(key);
-        if (b.has(key)) b.fail(key, std::string("only used with strength_distribution = \"") + needs + "\"");
+        if (b.has(key)) b.fail(key, "only used with strength_distribution = \"" + needs_name + "\"");
         return 0.0;
     };
-    scatter.weibull_modulus = scatter_value("weibull_modulus", "weibull", Range::closed(0.5, 100.0),
-                                            "the Weibull modulus m, e.g. 3-10");
-    scatter.cov = scatter_value("strength_cov", "lognormal", Range::open_closed(0.0, 10.0),
+    scatter.weibull_modulus = scatter_value("weibull_modulus", Distribution::weibull,
+                                            Range::closed(0.5, 100.0), "the Weibull modulus m, e.g. 3-10");
+    scatter.cov = scatter_value("strength_cov", Distribution::lognormal, Range::open_closed(0.0, 10.0),
                                 "the coefficient of variation of the strength factor, e.g. 0.2-0.5");
 
     // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table, the inline

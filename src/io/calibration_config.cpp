@@ -3,6 +3,7 @@
 #include "calibration/evaluation.hpp"
 #include "calibration/optimiser.hpp"
 #include "io/case_config.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/psd_csv.hpp"
 
@@ -84,8 +85,7 @@ CalibrationInput load_calibration(const std::string& file) {
     }
     in.measured = read_psd_csv(s.measured_psd_csv);
 
-    s.mode = r.choice_or("mode", {"optimise", "sweep"}, "optimise") == "sweep" ? CalibrationMode::sweep
-                                                                                : CalibrationMode::optimise;
+    s.mode = r.choice_or("mode", calibration_mode_names, CalibrationMode::optimise);
     s.replicates = static_cast<int>(r.integer_or("replicates", 1, 1, 1000));
     if (r.has("seed")) s.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
     else r.accept("seed");
@@ -128,8 +128,8 @@ CalibrationInput load_calibration(const std::string& file) {
         r.accept("weights");
         s.weights.assign(s.fit_energies.size(), 1.0);
     }
-    if (r.choice_or("objective", {"paper_score", "passing_score"}, "paper_score") == "passing_score") {
-        s.objective = ObjectiveScore::passing_score;
+    s.objective = r.choice_or("objective", objective_score_names, ObjectiveScore::paper_score);
+    if (s.objective == ObjectiveScore::passing_score) {
         // The passing score compares the % passing every measured sieve: the case must sieve on all of them.
         PsdTable simulated;
         simulated.aperture = in.base.drop_weight.sieves;

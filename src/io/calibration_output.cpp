@@ -2,6 +2,7 @@
 
 #include "analysis/breakage_fit.hpp"
 #include "calibration/optimiser.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/csv.hpp"
 
@@ -217,7 +218,7 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     j["base_case"] = spec.base_case;
     j["measured_psd_csv"] = spec.measured_psd_csv;
     j["replicates_per_evaluation"] = spec.replicates;
-    j["objective"] = spec.objective == ObjectiveScore::passing_score ? "passing_score" : "paper_score";
+    j["objective"] = std::string(name_of(objective_score_names, spec.objective));
     j["evaluations"] = history.records().size();
     auto energies = [&](const std::vector<std::size_t>& idx) {
         nlohmann::json a = nlohmann::json::array();
@@ -251,7 +252,7 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
         for (const auto& q : spec.parameters)
             p.push_back({{"key", q.key}, {"min", q.lo}, {"max", q.hi}, {"log", q.log}, {"start", q.start}});
         j["parameter_space"] = p;
-        j["stage2"] = {{"mode", spec.mode == CalibrationMode::sweep ? "sweep" : "optimise"},
+        j["stage2"] = {{"mode", std::string(name_of(calibration_mode_names, spec.mode))},
                        {"algorithm", spec.mode == CalibrationMode::sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
                        {"stop_reason", out.stop_reason},
                        {"optimiser_calls", out.optimiser_calls}};

@@ -1,5 +1,6 @@
 #include "io/case_config.hpp"
 
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/import_config.hpp"
 #include "io/platen_test_config.hpp"
@@ -52,15 +53,9 @@ void read_time(ConfigReader t, TimeSpec& out) {
 
 void read_contact(ConfigReader c, HertzMindlin& law, NormalDamping& damping) {
     c.choice_or("law", {"hertz_mindlin"}, "hertz_mindlin");
-    const std::string nd = c.choice_or("normal_damping", {"no_tension", "edem", "edem_clipped"}, "no_tension");
-    damping = nd == "no_tension" ? NormalDamping::no_tension
-              : nd == "edem"     ? NormalDamping::edem
-                                 : NormalDamping::edem_clipped;
+    damping = c.choice_or("normal_damping", normal_damping_names, NormalDamping::no_tension);
     law.clip_attractive = damping != NormalDamping::edem;
-    const std::string rolling = c.choice_or("rolling", {"none", "constant_torque", "epsd"}, "none");
-    law.rolling = rolling == "none" ? RollingModel::none
-                  : rolling == "constant_torque" ? RollingModel::constant_torque
-                                                 : RollingModel::epsd;
+    law.rolling = c.choice_or("rolling", rolling_model_names, RollingModel::none);
     law.rolling_viscous_ratio = c.number_or("rolling_viscous_ratio", 0.0, Range::non_negative());
     c.finish();
 }
@@ -117,13 +112,6 @@ ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>&
 }  // namespace
 
 namespace {
-
-SizeMeasure size_measure(const std::string& s) {
-    if (s == "sieve") return SizeMeasure::sieve;
-    if (s == "obb_intermediate") return SizeMeasure::obb_intermediate;
-    if (s == "equivalent_volume") return SizeMeasure::equivalent_volume;
-    return SizeMeasure::feret_max;
-}
 
 void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
                       CaseSpec& spec) {
@@ -183,15 +171,13 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.quiet_time = d.number_or("quiet_time_s", w.quiet_time, Range::positive());
     w.rest_speed_fraction = d.number_or("rest_speed_fraction", w.rest_speed_fraction, Range::open_closed(0.0, 1.0));
     w.quiet_break_fraction = d.number_or("quiet_break_fraction", w.quiet_break_fraction, Range::closed(0.0, 1.0));
-    const std::string pose = d.choice_or("pose", {"random_face", "random_3d", "as_built"}, "random_face");
-    w.pose = pose == "as_built" ? LumpPose::as_built : pose == "random_3d" ? LumpPose::random_3d : LumpPose::random_face;
+    w.pose = d.choice_or("pose", lump_pose_names, LumpPose::random_face);
     w.lump_strength_cov = d.number_or("lump_strength_cov", 0.0, Range::closed(0.0, 10.0));
     w.lumps_at_once = static_cast<int>(d.integer_or("lumps_at_once", 0, 0, 1024));
     w.keep_failed_lumps = d.choice_or("failed_lumps", {"stop", "keep"}, "stop") == "keep";
     w.frame_replicates = static_cast<int>(d.integer_or("frame_replicates", w.frame_replicates, 0, 1000));
     w.series_interval = d.number_or("series_interval_s", w.series_interval, Range::positive());
-    w.size_measure = size_measure(
-        d.choice_or("size_measure", {"sieve", "obb_intermediate", "equivalent_volume", "feret_max"}, "sieve"));
+    w.size_measure = d.choice_or("size_measure", size_measure_names, SizeMeasure::sieve);
     if (d.has("sieves_mm")) {
         for (double v : d.numbers("sieves_mm", Range::positive())) w.sieves.push_back(v * 1e-3);
         for (std::size_t k = 1; k < w.sieves.size(); ++k)
@@ -371,16 +357,6 @@ toml::table body_table(const ImpactBody& b, const CaseSpec& spec) {
 
 namespace {
 
-const char* measure_name(SizeMeasure m) {
-    switch (m) {
-        case SizeMeasure::sieve: return "sieve";
-        case SizeMeasure::obb_intermediate: return "obb_intermediate";
-        case SizeMeasure::equivalent_volume: return "equivalent_volume";
-        case SizeMeasure::feret_max: return "feret_max";
-    }
-    return "sieve";
-}
-
 /// The specimen recipe ([[particle_types]], [bonds], [specimen]), written so that the resolved file runs
 /// again (bond rules are written out as inline pairs, with the table's values).
 void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
@@ -388,7 +364,7 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
     for (const BasicType& t : spec.types)
         types.push_back(toml::table{{"name", t.name}, {"diameter_mm", t.diameter * 1e3}, {"material", spec.materials[t.material].name}});
     root.insert("particle_types", std::move(types));
-    const char* policy = spec.bonded_contact == BondedContact::additive ? "additive" : "bond_only";
+    const std::string_view policy = name_of(bonded_contact_names, spec.bonded_contact);
     if (spec.specimen_dir.empty()) {
         const BondFormationRules& r = spec.bond_rules;
         toml::table bonds{{"bonded_contact", policy}};
@@ -413,18 +389,16 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
         // The per-bond strength scatter, drawn again from the specimen seed, so the rerun has the same bonds
         // (nothing for "none": the resolved text, and a checkpoint's fingerprint of it, stay as before).
         const StrengthScatter& sc = r.strength_scatter;
-        if (sc.distribution == StrengthScatter::Distribution::weibull) {
-            bonds.insert("strength_distribution", "weibull");
+        if (sc.distribution != StrengthScatter::Distribution::none)
+            bonds.insert("strength_distribution", name_of(strength_distribution_names, sc.distribution));
+        if (sc.distribution == StrengthScatter::Distribution::weibull)
             bonds.insert("weibull_modulus", sc.weibull_modulus);
-        } else if (sc.distribution == StrengthScatter::Distribution::lognormal) {
-            bonds.insert("strength_distribution", "lognormal");
-            bonds.insert("strength_cov", sc.cov);
-        }
+        if (sc.distribution == StrengthScatter::Distribution::lognormal) bonds.insert("strength_cov", sc.cov);
         root.insert("bonds", std::move(bonds));
         const SpecimenSpec& sp = spec.specimen;
         toml::table st;
         const Vec3 mm = sp.envelope.size * 1e3;
-        st.insert("shape", sp.envelope.name());
+        st.insert("shape", name_of(envelope_shape_names, sp.envelope.shape));
         if (sp.envelope.shape == Envelope::Shape::polyhedron) {
             const RockPolyhedronSpec& ps = sp.envelope.polyhedron_spec;
             st.insert("faces", toml::array{ps.faces_min, ps.faces_max});
@@ -479,13 +453,13 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
                   {"quiet_time_s", w.quiet_time},
                   {"quiet_break_fraction", w.quiet_break_fraction},
                   {"rest_speed_fraction", w.rest_speed_fraction},
-                  {"pose", w.pose == LumpPose::as_built ? "as_built" : w.pose == LumpPose::random_3d ? "random_3d" : "random_face"},
+                  {"pose", name_of(lump_pose_names, w.pose)},
                   {"lump_strength_cov", w.lump_strength_cov},
                   {"lumps_at_once", w.lumps_at_once},
                   {"failed_lumps", w.keep_failed_lumps ? "keep" : "stop"},
                   {"frame_replicates", w.frame_replicates},
                   {"series_interval_s", w.series_interval},
-                  {"size_measure", measure_name(w.size_measure)},
+                  {"size_measure", name_of(size_measure_names, w.size_measure)},
                   {"sieves_mm", std::move(sieves)},
                   {"original_size_mm", w.original_size * 1e3},
                   {"frame_interval_s", w.frame_interval}};
@@ -550,15 +524,9 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     if (dt > 0.0) time.insert("dt_s", dt);
     else time.insert("dt_s", "auto");  // chosen per test (drop weight): see summary.json
     root.insert("time", std::move(time));
-    const char* rolling = spec.contact.rolling == RollingModel::none ? "none"
-                          : spec.contact.rolling == RollingModel::constant_torque ? "constant_torque"
-                                                                                   : "epsd";
-    const char* nd = spec.normal_damping == NormalDamping::no_tension ? "no_tension"
-                     : spec.normal_damping == NormalDamping::edem   ? "edem"
-                                                                    : "edem_clipped";
     root.insert("contact", toml::table{{"law", "hertz_mindlin"},
-                                       {"normal_damping", nd},
-                                       {"rolling", rolling},
+                                       {"normal_damping", name_of(normal_damping_names, spec.normal_damping)},
+                                       {"rolling", name_of(rolling_model_names, spec.contact.rolling)},
                                        {"rolling_viscous_ratio", spec.contact.rolling_viscous_ratio}});
     root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
     if (spec.neighbor.skin > 0.0) root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});

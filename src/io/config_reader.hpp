@@ -4,6 +4,7 @@
 // InputError with the file, line and full dotted key.
 #include "core/error.hpp"
 #include "core/types.hpp"
+#include "io/name_table.hpp"
 
 #include <toml++/toml.h>
 
@@ -57,6 +58,18 @@ public:
     /// A string that must be one of `choices`.
     std::string choice(std::string_view key, const std::vector<std::string>& choices);
     std::string choice_or(std::string_view key, const std::vector<std::string>& choices, std::string fallback);
+    /// A string that must be one of the table's names (io/config_names.hpp): its value. Any other string
+    /// is an error at the key that lists the names.
+    template <class E, std::size_t N>
+    E choice(std::string_view key, const NameTable<E, N>& names) {
+        const std::string v = string(key);
+        if (const std::optional<E> e = value_of(names, v)) return *e;
+        fail(key, "\"" + v + "\" is not one of " + quoted_names(names));
+    }
+    template <class E, std::size_t N>
+    E choice_or(std::string_view key, const NameTable<E, N>& names, E fallback) {
+        return has(key) ? choice(key, names) : (accept(key), fallback);
+    }
     Vec3 vec3(std::string_view key, Range range = Range::any());
     Vec3 vec3_or(std::string_view key, const Vec3& fallback, Range range = Range::any());
     std::vector<double> numbers(std::string_view key, Range range = Range::any());

@@ -1,6 +1,7 @@
 #include "io/import_config.hpp"
 
 #include "io/bond_config.hpp"
+#include "io/config_names.hpp"
 #include "io/sphere_text.hpp"
 
 #include <cmath>
@@ -140,7 +141,7 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
     toml::table t{{"spheres_txt", abs(im.spheres_txt)}};
     if (!im.bonds_txt.empty()) t.insert("bonds_txt", abs(im.bonds_txt));
     if (im.material) t.insert("material", spec.materials[*im.material].name);
-    const char* policy = spec.bonded_contact == BondedContact::additive ? "additive" : "bond_only";
+    const std::string_view policy = name_of(bonded_contact_names, spec.bonded_contact);
     if (!im.bonds_txt.empty()) {
         auto rule_table = [](const BondPairRule& b) {
             toml::table r{{"tensile_strength_pa", b.tensile_strength},

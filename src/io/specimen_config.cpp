@@ -1,6 +1,7 @@
 #include "io/specimen_config.hpp"
 
 #include "io/case_config.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 
 #include <cmath>
@@ -49,22 +50,23 @@ RockPolyhedronSpec read_polyhedron(ConfigReader& s) {
 
 Envelope read_envelope(ConfigReader& s) {
     Envelope e;
-    const std::string shape = s.choice("shape", {"prism", "sphere", "cylinder", "polyhedron"});
-    if (shape == "polyhedron") {
-        e.shape = Envelope::Shape::polyhedron;
-        e.polyhedron_spec = read_polyhedron(s);
-        e.size = Vec3::Constant(e.polyhedron_spec.sieve_max);
-    } else if (shape == "prism") {
-        e.shape = Envelope::Shape::prism;
-        e.size = s.vec3("size_mm", Range::positive()) * 1e-3;
-    } else if (shape == "sphere") {
-        e.shape = Envelope::Shape::sphere;
-        const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
-        e.size = Vec3(d, d, d);
-    } else {
-        e.shape = Envelope::Shape::cylinder;
-        const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
-        e.size = Vec3(d, d, s.number("height_mm", Range::positive()) * 1e-3);
+    e.shape = s.choice("shape", envelope_shape_names);
+    switch (e.shape) {
+        case Envelope::Shape::polyhedron:
+            e.polyhedron_spec = read_polyhedron(s);
+            e.size = Vec3::Constant(e.polyhedron_spec.sieve_max);
+            break;
+        case Envelope::Shape::prism: e.size = s.vec3("size_mm", Range::positive()) * 1e-3; break;
+        case Envelope::Shape::sphere: {
+            const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
+            e.size = Vec3(d, d, d);
+            break;
+        }
+        case Envelope::Shape::cylinder: {
+            const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
+            e.size = Vec3(d, d, s.number("height_mm", Range::positive()) * 1e-3);
+            break;
+        }
     }
     return e;
 }

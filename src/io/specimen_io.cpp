@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/config_names.hpp"
 #include "io/csv.hpp"
 #include "io/run_directory.hpp"
 #include "io/vtk.hpp"
@@ -34,7 +35,7 @@ nlohmann::json specimen_json(const Specimen& s, const SpecimenStats& st, const s
                              const std::vector<std::string>& names, double seconds) {
     nlohmann::json j;
     j["format"] = "orebreak specimen 1";
-    j["shape"] = s.envelope.name();
+    j["shape"] = name_of(envelope_shape_names, s.envelope.shape);
     j["envelope_size_m"] = {s.envelope.size.x(), s.envelope.size.y(), s.envelope.size.z()};
     j["envelope_volume_m3"] = s.envelope.volume();
     if (s.envelope.polyhedron) {

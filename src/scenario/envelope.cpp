@@ -40,16 +40,6 @@ double Envelope::volume() const {
     return 0.0;
 }
 
-std::string Envelope::name() const {
-    switch (shape) {
-        case Shape::prism: return "prism";
-        case Shape::sphere: return "sphere";
-        case Shape::cylinder: return "cylinder";
-        case Shape::polyhedron: return "polyhedron";
-    }
-    return "";
-}
-
 double Envelope::protrusion(const Vec3& x, double r) const {
     switch (shape) {
         case Shape::prism: return ((x.cwiseAbs() + Vec3::Constant(r)) - 0.5 * size).maxCoeff();

@@ -39,7 +39,6 @@ struct Envelope {
     /// A random point where a sphere of radius r fits, from one uniform [0,1)^3 draw: uniform over where
     /// it fits (polyhedron: over the envelope shrunk about its centre until the sphere fits everywhere).
     Vec3 sample(const Vec3& u, double r) const;
-    std::string name() const;
 };
 
 }  // namespace ob

@@ -1,0 +1,58 @@
+#pragma once
+// The config names of the enums that case and calibration files choose: one name-value table per enum
+// (io/name_table.hpp). The reader parses a choice with it (ConfigReader::choice) and the writers of
+// config.resolved.toml and calibration.json name a value with it (name_of), so what is read and what is
+// written back cannot drift apart. A table's order is the order messages list the names in; each key's
+// default is given where the key is read.
+#include "analysis/fragment_size.hpp"
+#include "calibration/calibration_spec.hpp"
+#include "engine/simulation.hpp"
+#include "physics/contact/hertz_mindlin.hpp"
+#include "physics/contact/normal_damping.hpp"
+#include "scenario/bonding.hpp"
+#include "scenario/drop_weight.hpp"
+#include "scenario/envelope.hpp"
+#include "io/name_table.hpp"
+
+#include <string_view>
+
+namespace ob {
+
+inline constexpr NameTable<NormalDamping, 3> normal_damping_names{{{"no_tension", NormalDamping::no_tension},
+                                                                   {"edem", NormalDamping::edem},
+                                                                   {"edem_clipped", NormalDamping::edem_clipped}}};
+
+inline constexpr NameTable<RollingModel, 3> rolling_model_names{{{"none", RollingModel::none},
+                                                                 {"constant_torque", RollingModel::constant_torque},
+                                                                 {"epsd", RollingModel::epsd}}};
+
+inline constexpr NameTable<BondedContact, 2> bonded_contact_names{
+    {{"additive", BondedContact::additive}, {"bond_only", BondedContact::bond_only}}};
+
+inline constexpr NameTable<StrengthScatter::Distribution, 3> strength_distribution_names{
+    {{"none", StrengthScatter::Distribution::none},
+     {"weibull", StrengthScatter::Distribution::weibull},
+     {"lognormal", StrengthScatter::Distribution::lognormal}}};
+
+inline constexpr NameTable<Envelope::Shape, 4> envelope_shape_names{{{"prism", Envelope::Shape::prism},
+                                                                     {"sphere", Envelope::Shape::sphere},
+                                                                     {"cylinder", Envelope::Shape::cylinder},
+                                                                     {"polyhedron", Envelope::Shape::polyhedron}}};
+
+inline constexpr NameTable<LumpPose, 3> lump_pose_names{{{"random_face", LumpPose::random_face},
+                                                         {"random_3d", LumpPose::random_3d},
+                                                         {"as_built", LumpPose::as_built}}};
+
+inline constexpr NameTable<SizeMeasure, 4> size_measure_names{
+    {{"sieve", SizeMeasure::sieve},
+     {"obb_intermediate", SizeMeasure::obb_intermediate},
+     {"equivalent_volume", SizeMeasure::equivalent_volume},
+     {"feret_max", SizeMeasure::feret_max}}};
+
+inline constexpr NameTable<CalibrationMode, 2> calibration_mode_names{
+    {{"optimise", CalibrationMode::optimise}, {"sweep", CalibrationMode::sweep}}};
+
+inline constexpr NameTable<ObjectiveScore, 2> objective_score_names{
+    {{"paper_score", ObjectiveScore::paper_score}, {"passing_score", ObjectiveScore::passing_score}}};
+
+}  // namespace ob
