@@ -112,6 +112,10 @@ BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping, std
     return r;
 }
 
+BondedContact read_bonded_contact(ConfigReader& table) {
+    return table.choice_or("bonded_contact", bonded_contact_names, BondedContact::additive);
+}
+
 BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, const std::string& base_dir) {
     BondSpec spec;
     BondFormationRules& rules = spec.rules;
@@ -119,8 +123,7 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
     if (types.empty()) b.fail("pairs", "bonds need [[particle_types]] to match their size pairs");
 
     const double default_damping = b.number_or("damping_ratio", 0.0, Range::closed(0.0, 10.0));
-    const std::string policy = b.choice_or("bonded_contact", {"additive", "bond_only"}, "additive");
-    spec.bonded_contact = policy == "additive" ? BondedContact::additive : BondedContact::bond_only;
+    spec.bonded_contact = read_bonded_contact(b);
     if (b.has("contact_radius_offset_mm") && b.has("contact_radius_factor"))
         b.fail("contact_radius_factor", "give contact_radius_offset_mm or contact_radius_factor, not both");
     rules.contact_radius_offset = b.number_or("contact_radius_offset_mm", 0.0, Range::non_negative()) * 1e-3;

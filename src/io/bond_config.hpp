@@ -33,6 +33,10 @@ struct BondSpec {
 /// The caller calls finish().
 BondPairRule read_bond_rule_values(ConfigReader& rule, double default_damping, std::optional<double> radius_factor);
 
+/// The `bonded_contact` key of `table` ([bonds] or [import.bond]): what a bonded pair's contact does
+/// (BondedContact), "additive" when absent.
+BondedContact read_bonded_contact(ConfigReader& table);
+
 /// Reads [bonds]; relative CSV paths are resolved against `base_dir` (the case file's directory).
 /// Precedence per type pair: an inline [[bonds.pairs]] rule, then the table's row, then [bonds.all_pairs];
 /// the scale factors then multiply every rule. Every pair of types must have parameters; a missing pair

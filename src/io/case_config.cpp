@@ -140,19 +140,11 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
         if (r.has("specimen")) r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
         spec.types = read_particle_types(r, names);
         ConfigReader b = r.table_or_empty("bonds");
-        const std::string policy = b.choice_or("bonded_contact", {"additive", "bond_only"}, "additive");
-        spec.bonded_contact = policy == "additive" ? BondedContact::additive : BondedContact::bond_only;
+        spec.bonded_contact = read_bonded_contact(b);
         b.finish();
         spec.specimen.envelope = Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
     } else {
-        SpecimenCase parts;
-        read_specimen_parts(r, names, file, parts);
-        spec.types = parts.types;
-        spec.bond_rules = parts.bonds.rules;
-        spec.bonded_contact = parts.bonds.bonded_contact;
-        spec.bond_table_csv = parts.bonds.table_csv;
-        spec.bond_group = parts.bonds.group;
-        spec.specimen = parts.specimen;
+        read_specimen_recipe(r, names, file, spec);
     }
 
     DropWeightSpec& w = spec.drop_weight;
@@ -256,6 +248,18 @@ void read_materials(ConfigReader& r, std::vector<Material>& materials, std::vect
     } catch (const std::invalid_argument& e) {
         r.fail("material_pairs", std::string(e.what()) + "; give it in the materials or in a [[material_pairs]] table");
     }
+}
+
+void read_specimen_recipe(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                          const std::string& file, CaseSpec& spec) {
+    SpecimenCase parts;
+    read_specimen_parts(r, names, file, parts);
+    spec.types = parts.types;
+    spec.bond_rules = parts.bonds.rules;
+    spec.bonded_contact = parts.bonds.bonded_contact;
+    spec.bond_table_csv = parts.bonds.table_csv;
+    spec.bond_group = parts.bonds.group;
+    spec.specimen = parts.specimen;
 }
 
 CaseSpec read_case(const toml::table& root, const std::string& file,

@@ -65,8 +65,7 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
     if (has_inline) {
         ConfigReader b = in.table("bond");
         BondPairRule rule = read_bond_rule_values(b, 0.0, std::nullopt);
-        const std::string policy = b.choice_or("bonded_contact", {"additive", "bond_only"}, "additive");
-        spec.bonded_contact = policy == "additive" ? BondedContact::additive : BondedContact::bond_only;
+        spec.bonded_contact = read_bonded_contact(b);
         b.finish();
         if (by_type) {
             for (std::uint16_t a = 0; a < sp.types.size(); ++a)

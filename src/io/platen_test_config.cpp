@@ -1,19 +1,13 @@
 #include "io/platen_test_config.hpp"
 
-#include "io/specimen_config.hpp"
+#include "io/case_config.hpp"
+#include "io/config_names.hpp"
 
 namespace ob {
 
 void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
                       const std::string& file, CaseSpec& spec) {
-    SpecimenCase parts;
-    read_specimen_parts(r, names, file, parts);
-    spec.types = parts.types;
-    spec.bond_rules = parts.bonds.rules;
-    spec.bonded_contact = parts.bonds.bonded_contact;
-    spec.bond_table_csv = parts.bonds.table_csv;
-    spec.bond_group = parts.bonds.group;
-    spec.specimen = parts.specimen;
+    read_specimen_recipe(r, names, file, spec);
 
     const bool brazilian = spec.scenario == "brazilian";
     PlatenTestSpec& t = spec.platen_test;
