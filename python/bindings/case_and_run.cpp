@@ -3,6 +3,7 @@
 // fragments. The run releases the GIL; the progress callable is called with it held.
 #include "bindings.hpp"
 
+#include "io/config_names.hpp"
 #include "io/specimen_config.hpp"
 #include "io/specimen_io.hpp"
 #include "runner/run_case.hpp"
@@ -79,7 +80,8 @@ void bind_case(py::module_& m) {
     py::class_<LoadedCase>(m, "Case", "A validated case file (load_case)")
         .def_readonly("file", &LoadedCase::file)
         .def_readonly("overrides", &LoadedCase::overrides, "the overrides as key.path=value")
-        .def_property_readonly("scenario", [](const LoadedCase& c) { return c.spec.scenario; })
+        .def_property_readonly(
+            "scenario", [](const LoadedCase& c) { return std::string(scenario_name(c.spec.scenario)); })
         .def_property_readonly("replicates",
                                [](const LoadedCase& c) { return c.spec.drop_weight.replicates; })
         .def_property_readonly(
@@ -255,7 +257,8 @@ void bind_results(py::module_& m) {
 
     py::class_<RunResult>(m, "RunResult", "A finished run: its directory, what it printed and its results")
         .def_property_readonly("dir", [](const RunResult& r) { return r.outcome.dir; })
-        .def_property_readonly("scenario", [](const RunResult& r) { return r.outcome.scenario; })
+        .def_property_readonly(
+            "scenario", [](const RunResult& r) { return std::string(scenario_name(r.outcome.scenario)); })
         .def_property_readonly("exit_code", [](const RunResult& r) { return r.outcome.exit_code; })
         .def_readonly("report", &RunResult::report)
         .def_readonly("notes", &RunResult::notes)

@@ -47,11 +47,10 @@ void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
 
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
-    if (spec.scenario == "wall_press") return check_wall_press_case(spec, o.case_file, out);
-    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian")
-        return check_platen_test_case(spec, o.case_file, out);
+    if (spec.scenario == Scenario::wall_press) return check_wall_press_case(spec, o.case_file, out);
+    if (is_platen_test(spec.scenario)) return check_platen_test_case(spec, o.case_file, out);
     check_referenced_files(spec);
-    if (spec.scenario == "drop_weight") {
+    if (spec.scenario == Scenario::drop_weight) {
         out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()
             << " tests); the set-up step of each test for lump 0 (built now), which the run lowers where the "
                "contacts and bonds need it (time.recheck_every_steps)\n";

@@ -73,7 +73,9 @@ CalibrationInput load_calibration(const std::string& file) {
     else
         r.accept("set");
     in.base = try_case(s, s.base_overrides, r, r.has("set") ? "set" : "base_case", "the base case does not load");
-    if (in.base.scenario != "drop_weight") r.fail("base_case", "must be a drop_weight case, not " + in.base.scenario);
+    if (in.base.scenario != Scenario::drop_weight)
+        r.fail("base_case",
+               "must be a drop_weight case, not " + std::string(scenario_name(in.base.scenario)));
 
     if (r.has("measured_psd_csv")) {
         s.measured_psd_csv = resolve_relative_to(file, r.string("measured_psd_csv"));

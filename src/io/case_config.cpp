@@ -17,8 +17,6 @@ namespace ob {
 
 namespace {
 
-const std::vector<std::string> scenarios{"impact", "drop_weight", "wall_press", "uniaxial_compression", "brazilian"};
-
 MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map<std::string, MaterialIndex>& names) {
     const std::string name = r.string(key);
     auto it = names.find(name);
@@ -107,6 +105,29 @@ ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>&
     body.angular_velocity = b.vec3_or("angular_velocity_rad_s", Vec3::Zero());
     b.finish();
     return body;
+}
+
+void read_impact(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, ImpactSpec& s) {
+    ConfigReader im = r.table("impact");
+    s.wall_target = im.choice("target", {"wall", "sphere"}) == "wall";
+    s.projectile = read_body(im.table("projectile"), names, true);
+    if (s.wall_target) {
+        s.wall_material = material_ref(im, "wall_material", names);
+        if (im.has("target_sphere")) im.fail("target_sphere", "only used with target = \"sphere\"");
+    } else {
+        s.target = read_body(im.table("target_sphere"), names, false);
+        if (im.has("wall_material")) im.fail("wall_material", "only used with target = \"wall\"");
+    }
+    s.gap = im.number_or("gap_m", 0.0);
+    if (s.gap < 0.0)
+        im.fail("gap_m", "the bodies overlap at the start by " + std::to_string(-s.gap) +
+                             " m; the initial gap must be >= 0");
+    s.time_series = im.boolean_or("time_series", true);
+    s.series_every = im.integer_or("series_every", 1, 1, 1000000000);
+    const double v_rel = s.projectile.velocity.z() - (s.wall_target ? 0.0 : s.target.velocity.z());
+    if (!(v_rel < 0.0))
+        im.fail("projectile", "the projectile must approach the target (relative velocity along -z)");
+    im.finish();
 }
 
 }  // namespace
@@ -267,7 +288,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     ConfigReader r(root, "", file, std::move(overridden));
     CaseSpec spec;
     spec.file = file;
-    spec.scenario = r.choice("scenario", scenarios);
+    spec.scenario = r.choice("scenario", scenario_names);
 
     std::map<std::string, MaterialIndex> names;
     read_materials(r, spec.materials, spec.material_pairs, names);
@@ -292,36 +313,17 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     spec.gravity = r.vec3_or("gravity_m_s2", Vec3::Zero());
     r.accept("derived");  // written into config.resolved.toml for the record; ignored on input
 
-    if (spec.scenario == "impact") {
-        ConfigReader im = r.table("impact");
-        ImpactSpec& s = spec.impact;
-        s.wall_target = im.choice("target", {"wall", "sphere"}) == "wall";
-        s.projectile = read_body(im.table("projectile"), names, true);
-        if (s.wall_target) {
-            s.wall_material = material_ref(im, "wall_material", names);
-            if (im.has("target_sphere")) im.fail("target_sphere", "only used with target = \"sphere\"");
-        } else {
-            s.target = read_body(im.table("target_sphere"), names, false);
-            if (im.has("wall_material")) im.fail("wall_material", "only used with target = \"wall\"");
-        }
-        s.gap = im.number_or("gap_m", 0.0);
-        if (s.gap < 0.0)
-            im.fail("gap_m", "the bodies overlap at the start by " + std::to_string(-s.gap) +
-                                 " m; the initial gap must be >= 0");
-        s.time_series = im.boolean_or("time_series", true);
-        s.series_every = im.integer_or("series_every", 1, 1, 1000000000);
-        const double v_rel = s.projectile.velocity.z() - (s.wall_target ? 0.0 : s.target.velocity.z());
-        if (!(v_rel < 0.0))
-            im.fail("projectile", "the projectile must approach the target (relative velocity along -z)");
-        im.finish();
+    switch (spec.scenario) {
+        case Scenario::impact: read_impact(r, names, spec.impact); break;
+        case Scenario::drop_weight: read_drop_weight(r, names, file, spec); break;
+        case Scenario::wall_press: read_wall_press(r, names, file, spec); break;
+        case Scenario::uniaxial_compression:
+        case Scenario::brazilian: read_platen_test(r, names, file, spec); break;
     }
-    if (spec.scenario == "drop_weight") read_drop_weight(r, names, file, spec);
-    if (spec.scenario == "wall_press") read_wall_press(r, names, file, spec);
-    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") read_platen_test(r, names, file, spec);
-    if (r.has("checkpoint") && spec.scenario != "drop_weight")
+    if (r.has("checkpoint") && spec.scenario != Scenario::drop_weight)
         r.fail("checkpoint", "checkpoints are supported by scenario \"drop_weight\" only (an impact runs for seconds; "
                              "wall_press is a timed benchmark); remove the [checkpoint] table");
-    if (spec.scenario == "drop_weight") {
+    if (spec.scenario == Scenario::drop_weight) {
         ConfigReader c = r.table_or_empty("checkpoint");
         spec.checkpoint.every_steps = static_cast<std::uint64_t>(
             c.integer_or("every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps), 0, 1000000000000));
@@ -442,6 +444,18 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
     }
 }
 
+void insert_impact(toml::table& root, const CaseSpec& spec) {
+    const ImpactSpec& s = spec.impact;
+    toml::table im{{"target", s.wall_target ? "wall" : "sphere"},
+                   {"gap_m", s.gap},
+                   {"time_series", s.time_series},
+                   {"series_every", s.series_every},
+                   {"projectile", body_table(s.projectile, spec)}};
+    if (s.wall_target) im.insert("wall_material", spec.materials[s.wall_material].name);
+    else im.insert("target_sphere", body_table(s.target, spec));
+    root.insert("impact", std::move(im));
+}
+
 /// The drop-weight sections: the specimen recipe and [drop_weight].
 void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
     insert_specimen_recipe(root, spec);
@@ -487,7 +501,7 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
 
 toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt) {
     toml::table root;
-    root.insert("scenario", spec.scenario);
+    root.insert("scenario", scenario_name(spec.scenario));
     root.insert("gravity_m_s2", vec(spec.gravity));
     toml::array mats;
     for (const Material& m : spec.materials) {
@@ -535,26 +549,20 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
     if (spec.neighbor.skin > 0.0) root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});
     else root.insert("neighbor", toml::table{{"skin_m", "auto"}});
-    if (spec.scenario == "impact") {
-        const ImpactSpec& s = spec.impact;
-        toml::table im{{"target", s.wall_target ? "wall" : "sphere"},
-                       {"gap_m", s.gap},
-                       {"time_series", s.time_series},
-                       {"series_every", s.series_every},
-                       {"projectile", body_table(s.projectile, spec)}};
-        if (s.wall_target) im.insert("wall_material", spec.materials[s.wall_material].name);
-        else im.insert("target_sphere", body_table(s.target, spec));
-        root.insert("impact", std::move(im));
-    }
-    if (spec.scenario == "drop_weight") {
-        insert_drop_weight(root, spec);
-        root.insert("checkpoint", toml::table{{"every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps)},
-                                              {"every_wall_s", spec.checkpoint.every_wall_s}});
-    }
-    if (spec.scenario == "wall_press") insert_wall_press(root, spec);
-    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") {
-        insert_specimen_recipe(root, spec);
-        insert_platen_test(root, spec);
+    switch (spec.scenario) {
+        case Scenario::impact: insert_impact(root, spec); break;
+        case Scenario::drop_weight:
+            insert_drop_weight(root, spec);
+            root.insert("checkpoint",
+                        toml::table{{"every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps)},
+                                    {"every_wall_s", spec.checkpoint.every_wall_s}});
+            break;
+        case Scenario::wall_press: insert_wall_press(root, spec); break;
+        case Scenario::uniaxial_compression:
+        case Scenario::brazilian:
+            insert_specimen_recipe(root, spec);
+            insert_platen_test(root, spec);
+            break;
     }
     // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
     // file can be run again as it is.

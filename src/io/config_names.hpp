@@ -10,6 +10,7 @@
 #include "physics/contact/hertz_mindlin.hpp"
 #include "physics/contact/normal_damping.hpp"
 #include "scenario/bonding.hpp"
+#include "scenario/case_spec.hpp"
 #include "scenario/drop_weight.hpp"
 #include "scenario/envelope.hpp"
 #include "io/name_table.hpp"
@@ -17,6 +18,15 @@
 #include <string_view>
 
 namespace ob {
+
+inline constexpr NameTable<Scenario, 5> scenario_names{{{"impact", Scenario::impact},
+                                                        {"drop_weight", Scenario::drop_weight},
+                                                        {"wall_press", Scenario::wall_press},
+                                                        {"uniaxial_compression", Scenario::uniaxial_compression},
+                                                        {"brazilian", Scenario::brazilian}}};
+
+/// The scenario's name: the `scenario` key's value, the name of its table and of summary.json's field.
+constexpr std::string_view scenario_name(Scenario s) { return name_of(scenario_names, s); }
 
 inline constexpr NameTable<NormalDamping, 3> normal_damping_names{{{"no_tension", NormalDamping::no_tension},
                                                                    {"edem", NormalDamping::edem},

@@ -9,7 +9,8 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
                       const std::string& file, CaseSpec& spec) {
     read_specimen_recipe(r, names, file, spec);
 
-    const bool brazilian = spec.scenario == "brazilian";
+    const bool brazilian = spec.scenario == Scenario::brazilian;
+    const std::string scenario(scenario_name(spec.scenario));
     PlatenTestSpec& t = spec.platen_test;
     t.test = brazilian ? PlatenTest::brazilian : PlatenTest::uniaxial_compression;
     {
@@ -18,7 +19,7 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
         const Envelope& e = spec.specimen.envelope;
         if (spec.specimen.random_rotation)
             s.fail("random_rotation",
-                   "must be false for " + spec.scenario + " (the platens load the envelope's axes)");
+                   "must be false for " + scenario + " (the platens load the envelope's axes)");
         if (brazilian && e.shape != Envelope::Shape::cylinder)
             s.fail("shape",
                    "the Brazilian test loads a disc: shape = \"cylinder\" (axis z, height = thickness)");
@@ -28,7 +29,7 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
             s.fail("height_mm",
                    "a Brazilian disc's thickness must not exceed its diameter (ISRM: t/D about 0.5)");
     }
-    ConfigReader d = r.table(spec.scenario);
+    ConfigReader d = r.table(scenario);
     auto material_ref = [&](std::string_view key) {
         const std::string name = d.string(key);
         auto it = names.find(name);
@@ -57,14 +58,15 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
 
 void insert_platen_test(toml::table& root, const CaseSpec& spec) {
     const PlatenTestSpec& t = spec.platen_test;
-    root.insert(spec.scenario, toml::table{{"platen_material", spec.materials[t.platen_material].name},
-                                           {"strain_rate_per_s", t.strain_rate},
-                                           {"stop_load_fraction", t.stop_load_fraction},
-                                           {"max_strain", t.max_strain},
-                                           {"max_time_s", t.max_time},
-                                           {"curve_interval_strain", t.curve_interval_strain},
-                                           {"rate_check", t.rate_check},
-                                           {"frame_interval_strain", t.frame_interval_strain}});
+    root.insert(scenario_name(spec.scenario),
+                toml::table{{"platen_material", spec.materials[t.platen_material].name},
+                            {"strain_rate_per_s", t.strain_rate},
+                            {"stop_load_fraction", t.stop_load_fraction},
+                            {"max_strain", t.max_strain},
+                            {"max_time_s", t.max_time},
+                            {"curve_interval_strain", t.curve_interval_strain},
+                            {"rate_check", t.rate_check},
+                            {"frame_interval_strain", t.frame_interval_strain}});
 }
 
 }  // namespace ob

@@ -10,7 +10,8 @@
 
 namespace ob {
 
-/// Reads the specimen recipe and the scenario's table into `spec` (spec.scenario already set).
+/// Reads the specimen recipe and the scenario's table into `spec` (spec.scenario already set: the table is
+/// named after it).
 void read_platen_test(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
                       const std::string& file, CaseSpec& spec);
 

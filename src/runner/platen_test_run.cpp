@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
+#include "io/config_names.hpp"
 #include "io/platen_test_output.hpp"
 #include "io/psd_plot.hpp"
 #include "io/vtk.hpp"
@@ -46,8 +47,8 @@ Prepared prepare(const CaseSpec& spec, int threads) {
 
 int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, std::ostream& out) {
     const Prepared p = prepare(spec, 1);
-    out << "# " << case_file << ": valid (" << spec.scenario << ": " << p.specimen.particles.size()
-        << " particles, " << p.specimen.bonds.size() << " bonds)\n";
+    out << "# " << case_file << ": valid (" << scenario_name(spec.scenario) << ": "
+        << p.specimen.particles.size() << " particles, " << p.specimen.bonds.size() << " bonds)\n";
     out << resolved_case_table(spec, p.report, p.dt) << "\n\n";
     out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n",
                        p.report.stable, p.report.governing, p.dt);
@@ -99,8 +100,8 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
 
     const bool ucs = spec.platen_test.test == PlatenTest::uniaxial_compression;
     write_file_atomic(dir / "curve.csv", platen_curve_csv(r));
-    const std::string title =
-        fmt::format("{}: {}", spec.scenario, std::filesystem::path(case_file).filename().string());
+    const std::string title = fmt::format("{}: {}", scenario_name(spec.scenario),
+                                          std::filesystem::path(case_file).filename().string());
     write_file_atomic(dir / "curve_plot.gp",
                       platen_curve_plot_script(r, spec.platen_test.test, title, "curve_plot.png"));
     if (const std::string why = run_gnuplot((dir / "curve_plot.gp").string(), "curve_plot.png"); !why.empty())
@@ -109,7 +110,7 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
     // summary.json last: it is the run's result, written only once everything else is.
     nlohmann::json j = platen_test_json(r, spec.platen_test.test, half);
     j["case_file"] = case_file;
-    j["scenario"] = spec.scenario;
+    j["scenario"] = std::string(scenario_name(spec.scenario));
     j["threads"] = threads;
     j["particles"] = p.built.specimen.particles.size();
     j["specimen_seed"] = spec.specimen.seed;
@@ -117,8 +118,8 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
     write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
 
     out << fmt::format("{} {}: {} particles, {} bonds, dt = {:.4g} s ({}), {} steps, {:.1f} s wall\n",
-                       spec.scenario, case_file, j["particles"].get<std::size_t>(), r.bonds, p.dt,
-                       p.report.governing, r.steps, wall);
+                       scenario_name(spec.scenario), case_file, j["particles"].get<std::size_t>(), r.bonds,
+                       p.dt, p.report.governing, r.steps, wall);
     if (ucs)
         out << fmt::format(
             "  UCS {:.4g} MPa at strain {:.4g}; E {:.4g} GPa (secant at 50 %, platens), {:.4g} GPa "

@@ -110,7 +110,7 @@ double case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
 RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream& out, std::ostream& err) {
     const CaseSpec& spec = c.spec;
     check_referenced_files(spec);
-    if (options.stop_after_steps && spec.scenario != "drop_weight")
+    if (options.stop_after_steps && spec.scenario != Scenario::drop_weight)
         throw InputError(c.file, 0, "--stop-after-steps",
                          "checkpoints are supported by scenario drop_weight only");
     RunOutcome outcome;
@@ -119,19 +119,19 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
                       ? std::filesystem::path("out") / std::filesystem::path(c.file).stem()
                       : std::filesystem::path(options.out_dir);
     const std::filesystem::path& dir = outcome.dir;
-    if (spec.scenario == "wall_press") {
+    if (spec.scenario == Scenario::wall_press) {
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_wall_press_case(spec, c.file, dir.string(), options.threads, out); });
         return outcome;
     }
-    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") {
+    if (is_platen_test(spec.scenario)) {
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_platen_test_case(spec, c.file, dir.string(), options.threads, out, err); });
         return outcome;
     }
-    if (spec.scenario == "drop_weight") {
+    if (spec.scenario == Scenario::drop_weight) {
         DropWeightRunControl control = drop_weight_control(options);
         control.source = checkpoint_case(spec, c.file, c.text, c.overrides);
         const InterruptGuard guard;
@@ -174,7 +174,7 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
     if (!std::filesystem::is_directory(dir, ec))
         throw InputError(dir.string(), 0, "--resume", "no such directory");
     RunOutcome outcome;
-    outcome.scenario = "drop_weight";
+    outcome.scenario = Scenario::drop_weight;
     outcome.dir = dir;
     const InterruptGuard guard;
     RunDirectory run_dir = RunDirectory::resume(dir, "run", "");
@@ -186,7 +186,7 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
         const DropWeightCheckpoint& cp = *control.resume;
         const CaseSpec spec = load_case_text(cp.source.case_path, cp.source.case_text, cp.source.overrides);
         check_referenced_files(spec);
-        if (spec.scenario != "drop_weight")
+        if (spec.scenario != Scenario::drop_weight)
             throw InputError(dir.string(), 0, "--resume", "the checkpoint's case is not a drop_weight case");
         if (case_fingerprint(spec, resolved_drop_weight_case(spec)) != cp.source.fingerprint)
             throw InputError(

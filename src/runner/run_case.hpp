@@ -53,7 +53,7 @@ struct RunOptions {
 struct RunOutcome {
     int exit_code = 0;
     std::filesystem::path dir;
-    std::string scenario;
+    Scenario scenario = Scenario::impact;
     std::vector<DropWeightResult> drop_weight;  ///< per test (scenario drop_weight)
     std::optional<ImpactResult> impact;         ///< scenario impact
 };

@@ -15,6 +15,14 @@
 
 namespace ob {
 
+/// The case's scenario (the `scenario` key; its names are in io/config_names.hpp).
+enum class Scenario { impact, drop_weight, wall_press, uniaxial_compression, brazilian };
+
+/// The two scenarios of a specimen between platens (scenario/platen_test).
+constexpr bool is_platen_test(Scenario s) {
+    return s == Scenario::uniaxial_compression || s == Scenario::brazilian;
+}
+
 /// Where a value came from, for errors raised after parsing (e.g. a time step found unstable).
 struct SourceRef {
     std::string file;
@@ -80,7 +88,7 @@ struct CheckpointSpec {
 
 struct CaseSpec {
     std::string file;
-    std::string scenario;  ///< "impact"
+    Scenario scenario = Scenario::impact;
     std::vector<Material> materials;
     std::vector<MaterialPairOverride> material_pairs;
     TimeSpec time;
