@@ -3,6 +3,7 @@
 // the same validation as the file.
 #include "cli/cli.hpp"
 #include "io/case_config.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "integrate/time_step.hpp"
 #include "physics/material.hpp"
@@ -255,6 +256,127 @@ TEST(Config, UnwritableOutputIsExitCode4) {
     const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out", "/proc/orebreak_cannot_write"});
     EXPECT_EQ(r.code, 4) << r.err;
     EXPECT_NE(r.err.find("/proc/orebreak_cannot_write"), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// The enum name tables (io/config_names.hpp). What is verified: every name reads as its value and every
+// value writes back as its name (the reader and the config.resolved.toml writer share the table), names
+// and values are unique, and every enumerator has a name. Reference: the names docs/case_file.md lists.
+// Exact (strings and enums).
+template <class E, std::size_t N>
+void expect_round_trip(const NameTable<E, N>& table, std::initializer_list<E> every_value) {
+    EXPECT_EQ(every_value.size(), N) << "a value without a name, or a name for a value not listed here";
+    for (E v : every_value) EXPECT_EQ(value_of(table, name_of(table, v)), v) << name_of(table, v);
+    for (std::size_t a = 0; a < N; ++a) {
+        EXPECT_EQ(name_of(table, table[a].second), table[a].first);
+        for (std::size_t b = a + 1; b < N; ++b) {
+            EXPECT_NE(table[a].first, table[b].first);
+            EXPECT_NE(table[a].second, table[b].second);
+        }
+    }
+    EXPECT_FALSE(value_of(table, "no such name"));
+    EXPECT_FALSE(value_of(table, ""));
+}
+
+TEST(ConfigNames, EveryNameRoundTrips) {
+    expect_round_trip(scenario_names, {Scenario::impact, Scenario::drop_weight, Scenario::wall_press,
+                                       Scenario::uniaxial_compression, Scenario::brazilian});
+    expect_round_trip(normal_damping_names,
+                      {NormalDamping::no_tension, NormalDamping::edem, NormalDamping::edem_clipped});
+    expect_round_trip(rolling_model_names,
+                      {RollingModel::none, RollingModel::constant_torque, RollingModel::epsd});
+    expect_round_trip(bonded_contact_names, {BondedContact::additive, BondedContact::bond_only});
+    using D = StrengthScatter::Distribution;
+    expect_round_trip(strength_distribution_names, {D::none, D::weibull, D::lognormal});
+    using S = Envelope::Shape;
+    expect_round_trip(envelope_shape_names, {S::prism, S::sphere, S::cylinder, S::polyhedron});
+    expect_round_trip(lump_pose_names, {LumpPose::as_built, LumpPose::random_face, LumpPose::random_3d});
+    expect_round_trip(size_measure_names, {SizeMeasure::sieve, SizeMeasure::obb_intermediate,
+                                           SizeMeasure::equivalent_volume, SizeMeasure::feret_max});
+    expect_round_trip(calibration_mode_names, {CalibrationMode::optimise, CalibrationMode::sweep});
+    expect_round_trip(objective_score_names, {ObjectiveScore::paper_score, ObjectiveScore::passing_score});
+    // The scenario names are the config's (and summary.json's) words.
+    EXPECT_EQ(scenario_name(Scenario::uniaxial_compression), "uniaxial_compression");
+    EXPECT_EQ(name_of(normal_damping_names, NormalDamping::edem_clipped), "edem_clipped");
+}
+
+// A name not in the table is an InputError at file:line:key whose message gives the bad value and lists
+// every allowed name; an absent key takes the caller's default. Reference: the message format of
+// ConfigReader::choice (tests/unit/test_malformed_inputs.cpp checks the same form for strings).
+TEST(ConfigNames, ABadNameListsTheAllowedOnes) {
+    const toml::table root = parse_toml_text("a = 1\n[contact]\nrolling = \"epsdd\"\n", "names.toml");
+    ConfigReader r(root, "", "names.toml");
+    ConfigReader c = r.table("contact");
+    try {
+        c.choice("rolling", rolling_model_names);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        const std::string m = e.what();
+        EXPECT_EQ(e.file(), "names.toml");
+        EXPECT_EQ(e.line(), 3);
+        EXPECT_EQ(e.key(), "contact.rolling");
+        const std::string expected = R"("epsdd" is not one of "none", "constant_torque", "epsd")";
+        EXPECT_NE(m.find(expected), std::string::npos) << m;
+    }
+    EXPECT_EQ(c.choice_or("normal_damping", normal_damping_names, NormalDamping::edem), NormalDamping::edem);
+    EXPECT_THROW(r.choice("a", scenario_names), InputError);  // not a string
+
+    // Through a case file: the key named with its --set origin, every scenario listed.
+    try {
+        load_case(example("chung_ooi/test1_glass.toml"), {"scenario=impakt"});
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        const std::string m = e.what();
+        EXPECT_EQ(e.key(), "scenario");
+        for (const auto& [name, value] : scenario_names)
+            EXPECT_NE(m.find("\"" + std::string(name) + "\""), std::string::npos) << m;
+    }
+    try {
+        load_case(example("drop_weight/small_dwt.toml"), {"drop_weight.size_measure=feret"});
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.key(), "drop_weight.size_measure");
+        const std::string m = e.what();
+        EXPECT_NE(m.find("\"sieve\", \"obb_intermediate\", \"equivalent_volume\", \"feret_max\""),
+                  std::string::npos)
+            << m;
+    }
+}
+
+// The scenario is read once into its enum, for every scenario, and the resolved case writes its name
+// back (and reads again as the same scenario). Reference: the examples' `scenario` keys. Exact.
+TEST(ConfigNames, ScenarioParsesToItsEnum) {
+    EXPECT_EQ(load_case(example("chung_ooi/test1_glass.toml"), {}).scenario, Scenario::impact);
+    EXPECT_EQ(load_case(example("drop_weight/small_dwt.toml"), {}).scenario, Scenario::drop_weight);
+    EXPECT_EQ(load_case(example("rock_tests/ucs.toml"), {}).scenario, Scenario::uniaxial_compression);
+    EXPECT_EQ(load_case(example("rock_tests/brazilian.toml"), {}).scenario, Scenario::brazilian);
+    EXPECT_TRUE(is_platen_test(Scenario::brazilian));
+    EXPECT_FALSE(is_platen_test(Scenario::drop_weight));
+
+    const auto dir = ob::test::temp_dir("orebreak_test_scenario");
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "s.txt") << "# x y z r\n0 0 0.001 0.001\n0.002 0 0.001 0.001\n";
+    const std::string press = temp_case(
+        "press.toml", "scenario = \"wall_press\"\n"
+                      "[[materials]]\nname = \"ore\"\ndensity_kg_m3 = 2700\nyoungs_modulus_pa = 1e8\n"
+                      "poisson_ratio = 0.25\nrestitution = 0.5\nfriction = 0.5\n"
+                      "[[materials]]\nname = \"platen\"\nrigid = true\n"
+                      "[import]\nspheres_txt = \"" + (dir / "s.txt").string() + "\"\nmaterial = \"ore\"\n"
+                      "[wall_press]\nwall_material = \"platen\"\ntop_speed_m_s = 1.0\nsteps = 2\n");
+    EXPECT_EQ(load_case(press, {}).scenario, Scenario::wall_press);
+
+    const CaseSpec s = load_case(example("chung_ooi/test1_glass.toml"), {});
+    const MaterialTable mt(s.materials, s.material_pairs, s.normal_damping);
+    const TimeStepReport report = impact_time_step(s, mt);
+    const toml::table resolved = resolved_case_table(s, report, report.stable);
+    EXPECT_EQ(resolved["scenario"].value<std::string>(), "impact");
+    std::ostringstream text;
+    text << resolved;
+    EXPECT_EQ(read_case(parse_toml_text(text.str(), "config.resolved.toml"), "config.resolved.toml").scenario,
+              Scenario::impact);
 }
 
 }  // namespace
