@@ -33,9 +33,10 @@ LoadedCase load_case_file(const std::string& file, const std::vector<std::string
 /// against it), so that their errors show before an output directory is claimed.
 void check_referenced_files(const CaseSpec& spec);
 
-/// The impact case's step: the requested one if it is stable (or forced), else InputError at time.dt; the
-/// stable one if none was requested.
-double impact_case_time_step(const CaseSpec& spec, const TimeStepReport& report);
+/// The case's step from its stable-step report (impact, wall_press and the platen tests; the drop weight
+/// test chooses one per test): the requested one if it is stable (or forced), else InputError at time.dt;
+/// the stable one if none was requested.
+double case_time_step(const CaseSpec& spec, const TimeStepReport& report);
 
 struct RunOptions {
     std::string out_dir;                            ///< default: out/<case name>
@@ -52,7 +53,7 @@ struct RunOptions {
 struct RunOutcome {
     int exit_code = 0;
     std::filesystem::path dir;
-    std::string scenario;
+    Scenario scenario = Scenario::impact;
     std::vector<DropWeightResult> drop_weight;  ///< per test (scenario drop_weight)
     std::optional<ImpactResult> impact;         ///< scenario impact
 };
