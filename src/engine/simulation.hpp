@@ -301,7 +301,8 @@ private:
     void pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation, std::size_t& worst_pair);
     /// Evaluates touching pairs pairs[0 .. count-1] (count <= lane_count) at once (the same bits as
     /// pair_kernel; no rolling resistance).
-    void pair_batch(const HertzMindlin& law, const std::uint32_t* pairs, std::size_t count, double dt,
+    template <class Law>
+    void pair_batch(const Law& law, const std::uint32_t* pairs, std::size_t count, double dt,
                     double& dissipation, std::size_t& worst_pair);
     /// True if particle a is clear of every wall: each gap, computed as boundary_kernel does, is >= 0.
     bool clear_of_walls(std::size_t a) const;

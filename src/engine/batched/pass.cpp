@@ -343,10 +343,10 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
     std::uint32_t touching[step_block];
     const std::size_t n = touching_pairs(begin, end, touching);
     std::size_t q = 0;
-    if constexpr (std::is_same_v<Law, HertzMindlin>) {
+    if constexpr (LaneContactLaw<Law>) {
         // Four at a time, a short last batch padded (pair_batch). Dissipation is added lane by lane in index
         // order, as the one-at-a-time loop (rolling resistance, or batches turned off) adds it.
-        if (law.rolling == RollingModel::none)
+        if (law.batches())
             for (; q < n; q += batch_lanes) {
                 // The records the next batch adds to: a bonded pair's were written by the bond pass, long
                 // enough ago to have left the near caches.
@@ -405,7 +405,8 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
 // Touching pairs pairs[0 .. count-1] (count <= batch_lanes) at once: the same kinematics and law as
 // pair_kernel (without rolling resistance), one pair per lane, so every result has the bits the scalar
 // kernel gives it.
-[[gnu::flatten]] void Simulation::pair_batch(const HertzMindlin& law, const std::uint32_t* pairs,
+template <class Law>
+[[gnu::flatten]] void Simulation::pair_batch(const Law& law, const std::uint32_t* pairs,
                                              std::size_t count, double dt, double& dissipation,
                                              std::size_t& worst_pair) {
     using T = Lanes;
@@ -443,10 +444,7 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
         tangential.z[l] = h.tangential.z();
         if (m_plastic_contacts) max_overlap[l] = h.max_overlap;
     }
-    const HertzResult<T> r =
-        m_plastic_contacts
-            ? hertz_mindlin_sliding_plastic(m, c, tangential, max_overlap, dt, law.clip_attractive)
-            : hertz_mindlin_sliding(m, c, tangential, dt, law.clip_attractive);
+    const auto r = law.evaluate(m, c, tangential, max_overlap, dt, m_plastic_contacts);
     std::uint32_t i_slot[batch_lanes], j_slot[batch_lanes];
     Mask4 bonded;
     for (int l = 0; l < batch_lanes; ++l) {

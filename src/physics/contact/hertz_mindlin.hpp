@@ -38,6 +38,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 
 namespace ob {
 
@@ -270,6 +271,19 @@ struct HertzMindlin {
 
     /// Whether respond() reads ContactKinematics::rolling_inertia (the engine skips it otherwise).
     bool uses_rolling_inertia() const { return rolling == RollingModel::epsd; }
+    /// Whether evaluate() is the whole law as configured, so the engine may run it four contacts at a time
+    /// (rolling resistance is evaluated one contact at a time, in respond()).
+    bool batches() const { return rolling == RollingModel::none; }
+
+    /// The normal and sliding parts for any lane type T (double, or four contacts in F64x4): the one
+    /// evaluation that respond() and the engine's batches both call. Advances the tangential history and,
+    /// with `plastic` (the elastic-plastic normal force), the largest overlap.
+    template <class T>
+    HertzResult<T> evaluate(const HertzMotion<T>& m, const HertzCoefficients<T>& c, V3<T>& tangential,
+                            T& max_overlap, double dt, bool plastic) const {
+        return plastic ? hertz_mindlin_sliding_plastic(m, c, tangential, max_overlap, dt, clip_attractive)
+                       : hertz_mindlin_sliding(m, c, tangential, dt, clip_attractive);
+    }
 
     /// Elastic normal force 4/3 E* sqrt(R*) d^{3/2} (N).
     static double normal_elastic_force(double e_star, double r_star, double overlap) {
@@ -292,10 +306,7 @@ struct HertzMindlin {
         V3<double> tangential = v3(h.tangential);
         const HertzCoefficients<double> hc{c.effective_youngs, c.effective_shear, c.damping_ratio, c.friction,
                                            c.yield_pressure};
-        const HertzResult<double> r =
-            c.yield_pressure > 0.0
-                ? hertz_mindlin_sliding_plastic(m, hc, tangential, h.max_overlap, dt, clip_attractive)
-                : hertz_mindlin_sliding(m, hc, tangential, dt, clip_attractive);
+        const HertzResult<double> r = evaluate<double>(m, hc, tangential, h.max_overlap, dt, c.yield_pressure > 0.0);
         h.tangential = vec3_of(tangential);
         ContactResponse out;
         out.force = vec3_of(r.force);
@@ -356,6 +367,15 @@ struct HertzMindlin {
         }
         return out;
     }
+};
+
+/// A contact law the engine can evaluate four contacts at a time: batches() says whether evaluate() is the
+/// whole law as configured, and evaluate() runs on lanes with the same bits as on one contact.
+template <class Law>
+concept LaneContactLaw = requires(const Law& law, const HertzMotion<F64x4>& m, const HertzCoefficients<F64x4>& c,
+                                  V3<F64x4>& tangential, F64x4& max_overlap, double dt) {
+    { law.batches() } -> std::convertible_to<bool>;
+    law.evaluate(m, c, tangential, max_overlap, dt, true);
 };
 
 }  // namespace ob
