@@ -18,6 +18,7 @@ add_library(orebreak_lib
   scenario/heterogeneity.cpp
   scenario/packing.cpp
   scenario/specimen.cpp
+  scenario/lump_draws.cpp
   scenario/drop_weight.cpp
   scenario/wall_press.cpp
   scenario/platen_test.cpp

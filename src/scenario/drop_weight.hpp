@@ -16,6 +16,7 @@
 #include "analysis/psd.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/time_step.hpp"
+#include "scenario/lump_draws.hpp"
 #include "scenario/specimen.hpp"
 
 #include <functional>
@@ -33,17 +34,6 @@ struct DropWeightTest {
     std::string label;                      ///< e.g. "0.10" (kWh/t)
 };
 
-/// How each lump is laid on the anvil.
-enum class LumpPose {
-    as_built,     ///< as the builder packed it (every lump the same way up)
-    /// one of the envelope's six faces down (uniform), then a uniform turn about the vertical; a polyhedron
-    /// envelope: one of its stable facets down (uniform among them), then the turn
-    random_face,
-    /// a uniformly random orientation, lowest point on the anvil: the hammer meets a corner or an edge and
-    /// the anvil carries the lump on one, as an irregular lump is loaded at a few points (it would tip
-    /// over under gravity in tens of milliseconds; the impact is over in a few)
-    random_3d,
-};
 
 struct DropWeightSpec {
     std::vector<DropWeightTest> tests;
@@ -263,27 +253,6 @@ using StepHook = std::function<void(const DropWeightPoint&)>;
 /// The stable step of one test (criteria incl. the impact speed and the bonds).
 TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& specimen, const MaterialTable& mt,
                                      const GuidedCylinder& hammer, double impact_speed);
-
-/// A lump's pose, drawn from its seed (the specimen seed + the replicate): the face laid on the anvil
-/// (0 -z as built, 1 +z, 2 -x, 3 +x, 4 -y, 5 +y; -1 for random_3d), the turn about the vertical (rad) and
-/// the rotation that does both (about the origin).
-struct LumpPoseDraw {
-    int face = 0;
-    double turn = 0.0;
-    Quat rotation = Quat::Identity();
-    int stable_facets = 0;  ///< a polyhedron's stable facets (random_face); 0 otherwise
-};
-LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed);
-/// The pose of a lump whose envelope is `envelope` turned by `built` (the specimen's rotation): for a
-/// drawn polyhedron, random_face lays one of its stable facets (ConvexPolyhedron::stable_facets, uniform
-/// among them; `face` is the facet's index) on the anvil and turns it about the vertical, from the same
-/// two draws as the six faces of a prism; any other envelope or pose is draw_lump_pose(pose, lump_seed).
-LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed, const Envelope& envelope,
-                            const Quat& built = Quat::Identity());
-
-/// A lump's strength factor, lognormal with mean 1 and coefficient of variation `cov`, drawn from its seed
-/// (1 when cov is 0).
-double draw_lump_strength_factor(double cov, std::uint64_t lump_seed);
 
 /// The set-up step criteria of each test for lump 0 (built once): what `orebreak check` prints.
 std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setup, const DropWeightSpec& spec,
