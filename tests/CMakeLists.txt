@@ -48,6 +48,18 @@ function(orebreak_test name label source)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The build's include rule (tools/check_includes.sh, run by src/CMakeLists.txt before the modules compile)
+# on a two-module tree where core includes state: it must fail and name that line, and only that one.
+orebreak_label_wanted(unit include_check_wanted)
+if(include_check_wanted)
+  add_test(NAME include_check_refuses_upward
+           COMMAND bash -c [=[out=$(bash "$1" "$2" core=core state=state,core 2>&1); rc=$?; echo "$out"
+                              [ "$rc" = 1 ] && grep -q "core/upward.hpp:3: error: module 'core' includes 'state/'" <<<"$out" &&
+                              ! grep -q "store.hpp" <<<"$out"]=]
+                   check ${PROJECT_SOURCE_DIR}/tools/check_includes.sh ${CMAKE_CURRENT_SOURCE_DIR}/include_check/src)
+  set_tests_properties(include_check_refuses_upward PROPERTIES LABELS unit TIMEOUT 60)
+endif()
+
 orebreak_test(test_config          unit    unit/test_config.cpp)
 orebreak_test(test_malformed_inputs unit  unit/test_malformed_inputs.cpp)
 # It runs the real executable (crashes, hangs and exit codes as a user sees them).
