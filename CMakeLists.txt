@@ -72,11 +72,12 @@ endif()
 # different optimisation levels agree bit for bit.
 add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 
-# Profile-guided optimisation, GCC only (tools/build_release.sh does both stages): OREBREAK_PGO_GENERATE=<dir>
-# builds an instrumented orebreak that writes its profile to <dir> when it runs; OREBREAK_PGO_USE=<dir>
-# optimises with that profile (code never run in the training is optimised as without one). The profile
-# moves and specialises code, never a floating-point operation: the results keep every bit. The profile's
-# file names are kept relative to the build directory, so another build directory can use it.
+# Profile-guided optimisation, GCC only, opt-in (tools/build_pgo.sh does both stages, into build/pgo; the
+# release preset clears both variables): OREBREAK_PGO_GENERATE=<dir> builds an instrumented orebreak that
+# writes its profile to <dir> when it runs; OREBREAK_PGO_USE=<dir> optimises with that profile (code never
+# run in the training is optimised as without one). The profile moves and specialises code, never a
+# floating-point operation: the results keep every bit. The profile's file names are kept relative to the
+# build directory, so another build directory can use it.
 set(OREBREAK_PGO_GENERATE "" CACHE PATH "Build instrumented for profile-guided optimisation, profile to this directory")
 set(OREBREAK_PGO_USE "" CACHE PATH "Optimise with the profile in this directory (profile-guided optimisation)")
 if(OREBREAK_PGO_GENERATE OR OREBREAK_PGO_USE)
@@ -93,7 +94,7 @@ if(OREBREAK_PGO_GENERATE)
   add_link_options(-fprofile-generate=${OREBREAK_PGO_GENERATE})
 elseif(OREBREAK_PGO_USE)
   # A source edited since the training keeps building (GCC would stop at the mismatch): its changed
-  # functions are optimised without the profile until tools/build_release.sh trains again.
+  # functions are optimised without the profile until tools/build_pgo.sh trains again.
   add_compile_options(-fprofile-use=${OREBREAK_PGO_USE} -fprofile-partial-training -Wno-missing-profile
                       -Wno-coverage-mismatch -fprofile-prefix-path=${CMAKE_BINARY_DIR})
 endif()

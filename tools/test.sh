@@ -7,7 +7,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
-bash tools/build_release.sh  # the release preset with profile-guided optimisation
+# The plain release preset (profile-guided builds are opt-in: tools/build_pgo.sh). The build fails on an
+# include of a module above the including one (tools/check_includes.sh).
+cmake --preset release
+cmake --build --preset release
 mkdir -p build
 ctest --preset release -j "$(nproc)" --label-exclude validation "$@" | tee build/test_release.log
 if [ "${OREBREAK_SANITIZERS:-1}" = "0" ]; then exit 0; fi

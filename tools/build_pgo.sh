@@ -1,20 +1,16 @@
 #!/usr/bin/env bash
-# Builds the release preset (build/release) with profile-guided optimisation, GCC's two stages:
+# Opt-in: a release build with GCC's profile-guided optimisation in build/pgo (the README's commands build
+# the plain release preset, build/release). Two stages:
 #   1. an instrumented orebreak (build/pgo-train) runs the training cases: the peer benchmark's bonded and
 #      Hertz cases (bench/peer_case/, 1,000 steps) and the small drop weight example cut at 4 ms;
-#   2. build/release is configured with that profile (OREBREAK_PGO_USE) and built.
-# The profile (build/pgo-profile) is made again only when a file under src/ or CMakeLists.txt changed.
-# The results do not change (same state hashes); the step loop is faster on both peer cases, more on
-# Hertz (docs/performance.md). OREBREAK_PGO=0 builds the plain release preset instead.
-# Usage: bash tools/build_release.sh [cmake --build targets, e.g. --target orebreak]
+#   2. build/pgo is configured like the release preset plus that profile (OREBREAK_PGO_USE) and built.
+# The profile (build/pgo-profile) is made again only when a file under src/ or a CMakeLists.txt changed,
+# and costs a second full build then. The results are the same bits as the release preset's (same state
+# hashes); the step loop is a little faster, more on Hertz than on bonded (docs/performance.md).
+# Usage: bash tools/build_pgo.sh [cmake --build targets, e.g. --target orebreak]; then build/pgo/src/orebreak
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
-if [ "${OREBREAK_PGO:-1}" = "0" ]; then
-    cmake --preset release -DOREBREAK_PGO_USE= >/dev/null
-    cmake --build --preset release -j "$jobs" "$@"
-    exit 0
-fi
 prof=$PWD/build/pgo-profile
 stamp=$(cat CMakeLists.txt $(find src -type f \( -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt \) | sort) |
         sha256sum | cut -d' ' -f1)
@@ -34,7 +30,7 @@ if [ ! -f "$prof/stamp" ] || [ "$(cat "$prof/stamp")" != "$stamp" ]; then
         --out "$train/dwt" >/dev/null
     echo "$stamp" > "$prof/stamp"
     # A new profile: the objects built with the old one are stale although no flag changed.
-    if [ -f build/release/build.ninja ]; then cmake --build --preset release --target clean >/dev/null; fi
+    if [ -f build/pgo/build.ninja ]; then cmake --build build/pgo --target clean >/dev/null; fi
 fi
-cmake --preset release -DOREBREAK_PGO_USE="$prof" >/dev/null
-cmake --build --preset release -j "$jobs" "$@"
+cmake -S . -B build/pgo -G Ninja -DCMAKE_BUILD_TYPE=Release -DOREBREAK_PGO_USE="$prof" >/dev/null
+cmake --build build/pgo -j "$jobs" "$@"
