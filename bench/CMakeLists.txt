@@ -11,7 +11,7 @@ target_link_libraries(bench_specimen PRIVATE orebreak_lib benchmark::benchmark)
 
 add_executable(bench_peer bench_peer.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(bench_peer PRIVATE orebreak_cli benchmark::benchmark Threads::Threads)
+target_link_libraries(bench_peer PRIVATE orebreak_lib benchmark::benchmark Threads::Threads)
 target_compile_definitions(bench_peer PRIVATE OREBREAK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # What the machine's interruptions cost a team that meets once per step (docs/performance.md).

@@ -7,8 +7,6 @@
 // Arguments: tiles per side, threads. Each run: set-up, 10 untimed steps, then the timed steps.
 // PeerSpeedup (tiles per side) measures the 2-thread speed-up beside the machine's capacity, in one process:
 //   bench_peer --benchmark_filter='PeerSpeedup/hertz/1/'
-// Like orebreak it starts once more with huge pages for the heap (OREBREAK_HUGE_PAGES=0: without).
-#include "cli/huge_pages.hpp"
 #include "io/case_config.hpp"
 #include "scenario/wall_press.hpp"
 
@@ -198,7 +196,6 @@ BENCHMARK(BM_PeerListBuild)->ArgsProduct({{1, 6}, {1, 2}})->Unit(benchmark::kMic
 }  // namespace
 
 int main(int argc, char** argv) {
-    restart_with_huge_pages(argv);  // as orebreak does (cli/huge_pages.hpp): the same memory as a user's run
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     benchmark::RunSpecifiedBenchmarks();

@@ -37,6 +37,7 @@ endfunction()
 
 orebreak_module(core SOURCES
   core/interrupt.cpp
+  core/huge_page_allocator.cpp
 )
 # Every file is compiled with the same third-party include directories and flags (OpenMP's among them),
 # so they come in once, here, and reach every module through core.
@@ -172,7 +173,6 @@ orebreak_module(cli DEPENDS runner SOURCES
   cli/command_fit_ab.cpp
   cli/command_calibrate.cpp
   cli/option_parsing.cpp
-  cli/huge_pages.cpp
 )
 target_link_libraries(orebreak_cli PUBLIC orebreak_lib CLI11::CLI11)
 

@@ -104,8 +104,6 @@ int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite
 
 int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     CLI::App app{"orebreak: bonded-particle DEM for ore breakage (drop weight test simulation and calibration)"};
-    app.footer("Environment: OREBREAK_HUGE_PAGES=0 keeps the heap on 4 KiB pages (by default, on Linux with\n"
-               "glibc, orebreak starts itself once more with transparent huge pages: a few per cent faster steps).");
     app.require_subcommand(1);
     app.set_version_flag("--version", "orebreak 0.1.0");
 

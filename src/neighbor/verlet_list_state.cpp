@@ -9,12 +9,12 @@ namespace ob {
 
 VerletListState VerletList::export_state() const {
     VerletListState s;
-    s.pair_i = pair_i;
-    s.pair_j = pair_j;
-    s.history = history;
-    s.i_begin = i_begin;
-    s.j_begin = j_begin;
-    s.j_pairs = j_pairs;
+    s.pair_i.assign(pair_i.begin(), pair_i.end());
+    s.pair_j.assign(pair_j.begin(), pair_j.end());
+    s.history.assign(history.begin(), history.end());
+    s.i_begin.assign(i_begin.begin(), i_begin.end());
+    s.j_begin.assign(j_begin.begin(), j_begin.end());
+    s.j_pairs.assign(j_pairs.begin(), j_pairs.end());
     s.position_at_build = m_position_at_build;
     s.id_i_at_build = m_id_i_at_build;
     s.id_j_at_build = m_id_j_at_build;
@@ -63,12 +63,12 @@ void VerletList::import_state(VerletListState s) {
         }
     if (std::find(seen.begin(), seen.end(), 0) != seen.end())
         throw std::invalid_argument("neighbour list: the j-side lists do not match the pairs");
-    pair_i = std::move(s.pair_i);
-    pair_j = std::move(s.pair_j);
-    history = std::move(s.history);
-    i_begin = std::move(s.i_begin);
-    j_begin = std::move(s.j_begin);
-    j_pairs = std::move(s.j_pairs);
+    pair_i.assign(s.pair_i.begin(), s.pair_i.end());
+    pair_j.assign(s.pair_j.begin(), s.pair_j.end());
+    history.assign(s.history.begin(), s.history.end());
+    i_begin.assign(s.i_begin.begin(), s.i_begin.end());
+    j_begin.assign(s.j_begin.begin(), s.j_begin.end());
+    j_pairs.assign(s.j_pairs.begin(), s.j_pairs.end());
     m_position_at_build = std::move(s.position_at_build);
     m_id_i_at_build = std::move(s.id_i_at_build);
     m_id_j_at_build = std::move(s.id_j_at_build);
