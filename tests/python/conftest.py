@@ -43,8 +43,7 @@ def cli(tmp_path):
 
     def run(*args):
         exe = os.environ.get("OREBREAK_BINARY", "orebreak")
-        p = subprocess.run([exe, *map(str, args)], capture_output=True,
-                           text=True, cwd=tmp_path, env={**os.environ, "OREBREAK_HUGE_PAGES": "0"})
+        p = subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=tmp_path)
         return p.returncode, p.stdout, p.stderr
 
     return run
