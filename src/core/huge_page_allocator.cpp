@@ -4,16 +4,17 @@
 
 #if defined(__linux__)
 #include <sys/mman.h>
-#define OREBREAK_HUGE_PAGE_MAPPING 1
 #endif
 
 namespace ob {
 
 namespace {
 
+#if defined(__linux__)
 std::size_t whole_huge_pages(std::size_t bytes) {
     return (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
 }
+#endif
 
 void* allocate_small(std::size_t bytes, std::size_t alignment) {
     if (alignment > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
@@ -32,10 +33,10 @@ void deallocate_small(void* block, std::size_t alignment) noexcept {
 }  // namespace
 
 void* allocate_huge_page_block(std::size_t bytes, std::size_t alignment) {
-#if defined(OREBREAK_HUGE_PAGE_MAPPING)
+#if defined(__linux__)
     if (uses_huge_pages(bytes)) {
         const std::size_t length = whole_huge_pages(bytes);
-        if (length < bytes) throw std::bad_alloc();  // the rounding overflowed
+        if (length < bytes || length > SIZE_MAX - huge_page_bytes) throw std::bad_alloc();  // no such block
         // Map one huge page more than needed, then unmap the parts before the first boundary and after
         // the block, so that the block starts on a boundary and nothing else shares its pages.
         const std::size_t mapped = length + huge_page_bytes;
@@ -57,11 +58,13 @@ void* allocate_huge_page_block(std::size_t bytes, std::size_t alignment) {
 
 void deallocate_huge_page_block(void* block, std::size_t bytes, std::size_t alignment) noexcept {
     if (!block) return;
-#if defined(OREBREAK_HUGE_PAGE_MAPPING)
+#if defined(__linux__)
     if (uses_huge_pages(bytes)) {
         munmap(block, whole_huge_pages(bytes));
         return;
     }
+#else
+    (void)bytes;
 #endif
     deallocate_small(block, alignment);
 }
