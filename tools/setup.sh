@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libomp-dev
-  libnlopt-dev libnlopt-cxx-dev libopenmpi-dev openmpi-bin gnuplot-nox clang
+  libnlopt-dev libnlopt-cxx-dev libopenmpi-dev openmpi-bin gnuplot-nox clang clang-format
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
 )
 
