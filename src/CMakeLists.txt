@@ -68,6 +68,11 @@ orebreak_module(integrate DEPENDS state SOURCES
 
 orebreak_module(engine DEPENDS integrate neighbor physics state SOURCES
   engine/simulation.cpp
+  engine/step_phases.cpp
+  engine/checks.cpp
+  engine/reference_pass.cpp
+  engine/batched/layout.cpp
+  engine/batched/pass.cpp
   engine/simulation_state.cpp
   engine/stable_step.cpp
 )
@@ -76,7 +81,7 @@ orebreak_module(engine DEPENDS integrate neighbor physics state SOURCES
 # faster, Hertz about the same (docs/performance.md). Scheduling reorders no arithmetic: the results are the
 # same bits.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_property(SOURCE engine/simulation.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
+  set_property(SOURCE engine/batched/pass.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
 endif()
 
 # Pure functions of the stores (the specimen statistics count contacts with a neighbour list).
@@ -86,6 +91,7 @@ orebreak_module(analysis DEPENDS state neighbor SOURCES
   analysis/fragment_size.cpp
   analysis/psd.cpp
   analysis/score.cpp
+  analysis/replicate_stats.cpp
   analysis/size_selection.cpp
   analysis/breakage_fit.cpp
   analysis/specimen_stats.cpp
@@ -146,6 +152,8 @@ orebreak_module(runner DEPENDS io SOURCES
   runner/timing_report.cpp
   runner/wall_press_run.cpp
   runner/platen_test_run.cpp
+  runner/drop_weight_checkpoints.cpp
+  runner/drop_weight_report.cpp
   runner/drop_weight_run.cpp
   runner/run_case.cpp
   runner/specimen_build.cpp

@@ -2,6 +2,7 @@
 
 #include "analysis/breakage_fit.hpp"
 #include "calibration/optimiser.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/csv.hpp"
 
@@ -200,6 +201,7 @@ std::string best_case_toml(const CalibrationInput& in, const std::vector<std::st
     };
     absolute("bonds", "table_csv");
     absolute("drop_weight", "measured_psd_csv");
+    absolute("drop_weight", "paper_psd_csv");
     absolute("drop_weight", "specimen_dir");
     std::ostringstream s;
     s << "# orebreak calibrate: the best point of " << in.spec.file << "\n# base case " << in.spec.base_case
@@ -217,7 +219,7 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     j["base_case"] = spec.base_case;
     j["measured_psd_csv"] = spec.measured_psd_csv;
     j["replicates_per_evaluation"] = spec.replicates;
-    j["objective"] = spec.objective == ObjectiveScore::passing_score ? "passing_score" : "paper_score";
+    j["objective"] = std::string(name_of(objective_score_names, spec.objective));
     j["evaluations"] = history.records().size();
     auto energies = [&](const std::vector<std::size_t>& idx) {
         nlohmann::json a = nlohmann::json::array();
@@ -251,7 +253,7 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
         for (const auto& q : spec.parameters)
             p.push_back({{"key", q.key}, {"min", q.lo}, {"max", q.hi}, {"log", q.log}, {"start", q.start}});
         j["parameter_space"] = p;
-        j["stage2"] = {{"mode", spec.mode == CalibrationMode::sweep ? "sweep" : "optimise"},
+        j["stage2"] = {{"mode", std::string(name_of(calibration_mode_names, spec.mode))},
                        {"algorithm", spec.mode == CalibrationMode::sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
                        {"stop_reason", out.stop_reason},
                        {"optimiser_calls", out.optimiser_calls}};

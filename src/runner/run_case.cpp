@@ -1,5 +1,6 @@
 #include "runner/run_case.hpp"
 
+#include "analysis/score.hpp"
 #include "core/error.hpp"
 #include "core/interrupt.hpp"
 #include "io/atomic_file.hpp"
@@ -95,10 +96,12 @@ LoadedCase load_case_file(const std::string& file, const std::vector<std::string
 }
 
 void check_referenced_files(const CaseSpec& spec) {
-    if (!spec.measured_psd_csv.empty()) read_psd_csv(spec.measured_psd_csv);
+    if (spec.measured_psd_csv.empty()) return;
+    const PsdTable measured = read_psd_csv(spec.measured_psd_csv);
+    if (!spec.paper_psd_csv.empty()) score_psd(measured, read_psd_csv(spec.paper_psd_csv));
 }
 
-double impact_case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
+double case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
     try {
         return choose_time_step(spec.time.dt, spec.time.force_dt, report);
     } catch (const std::domain_error& e) {
@@ -110,7 +113,7 @@ double impact_case_time_step(const CaseSpec& spec, const TimeStepReport& report)
 RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream& out, std::ostream& err) {
     const CaseSpec& spec = c.spec;
     check_referenced_files(spec);
-    if (options.stop_after_steps && spec.scenario != "drop_weight")
+    if (options.stop_after_steps && spec.scenario != Scenario::drop_weight)
         throw InputError(c.file, 0, "--stop-after-steps",
                          "checkpoints are supported by scenario drop_weight only");
     RunOutcome outcome;
@@ -119,19 +122,19 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
                       ? std::filesystem::path("out") / std::filesystem::path(c.file).stem()
                       : std::filesystem::path(options.out_dir);
     const std::filesystem::path& dir = outcome.dir;
-    if (spec.scenario == "wall_press") {
+    if (spec.scenario == Scenario::wall_press) {
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_wall_press_case(spec, c.file, dir.string(), options.threads, out); });
         return outcome;
     }
-    if (spec.scenario == "uniaxial_compression" || spec.scenario == "brazilian") {
+    if (is_platen_test(spec.scenario)) {
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_platen_test_case(spec, c.file, dir.string(), options.threads, out, err); });
         return outcome;
     }
-    if (spec.scenario == "drop_weight") {
+    if (spec.scenario == Scenario::drop_weight) {
         DropWeightRunControl control = drop_weight_control(options);
         control.source = checkpoint_case(spec, c.file, c.text, c.overrides);
         const InterruptGuard guard;
@@ -143,7 +146,7 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
     }
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = impact_time_step(spec, mt);
-    const double dt = impact_case_time_step(spec, report);
+    const double dt = case_time_step(spec, report);
     RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
     outcome.exit_code = run_dir.run([&] {
         std::ostringstream resolved;
@@ -174,7 +177,7 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
     if (!std::filesystem::is_directory(dir, ec))
         throw InputError(dir.string(), 0, "--resume", "no such directory");
     RunOutcome outcome;
-    outcome.scenario = "drop_weight";
+    outcome.scenario = Scenario::drop_weight;
     outcome.dir = dir;
     const InterruptGuard guard;
     RunDirectory run_dir = RunDirectory::resume(dir, "run", "");
@@ -186,14 +189,14 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
         const DropWeightCheckpoint& cp = *control.resume;
         const CaseSpec spec = load_case_text(cp.source.case_path, cp.source.case_text, cp.source.overrides);
         check_referenced_files(spec);
-        if (spec.scenario != "drop_weight")
+        if (spec.scenario != Scenario::drop_weight)
             throw InputError(dir.string(), 0, "--resume", "the checkpoint's case is not a drop_weight case");
         if (case_fingerprint(spec, resolved_drop_weight_case(spec)) != cp.source.fingerprint)
             throw InputError(
                 cp.source.case_path, 0, "",
                 "the case no longer resolves as it did when the checkpoint was written (a file it reads "
-                "changed: bond table, measured PSD or specimen directory), so the run cannot continue bit "
-                "for bit; restore the file or rerun with --overwrite");
+                "changed: bond table, measured or paper PSD, or specimen directory), so the run cannot "
+                "continue bit for bit; restore the file or rerun with --overwrite");
         control.source = cp.source;
         out << fmt::format("resuming {} at step {} (test E{}, replicate {}{})\n", dir.string(),
                            cp.total_steps, spec.drop_weight.tests.at(cp.test).label, cp.replicate,
