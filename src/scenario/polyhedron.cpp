@@ -24,13 +24,16 @@ ConvexPolyhedron ConvexPolyhedron::from_planes(std::vector<Vec3> normals, std::v
     return p;
 }
 
-void ConvexPolyhedron::build() {
-    const std::size_t n = m_normals.size();
-    const double scale = *std::max_element(m_offsets.begin(), m_offsets.end());
-    const double tol = 1e-9 * scale;
-    // The planes plus a far box: a vertex on the box means the half-spaces leave a direction open.
-    std::vector<Vec3> nn = m_normals;
-    std::vector<double> dd = m_offsets;
+namespace {
+
+/// The vertices of the polyhedron bounded by the half-spaces n_k . x <= d_k: every feasible intersection
+/// of three planes, duplicates (closer than 10 tol) merged. A far box of planes is added so that an
+/// unbounded region shows as a vertex on the box, which throws.
+std::vector<Vec3> bounded_vertices(const std::vector<Vec3>& normals, const std::vector<double>& offsets,
+                                   double scale, double tol) {
+    const std::size_t n = normals.size();
+    std::vector<Vec3> nn = normals;
+    std::vector<double> dd = offsets;
     const double far = 1e4 * scale;
     for (int c = 0; c < 3; ++c)
         for (double s : {-1.0, 1.0}) {
@@ -43,7 +46,7 @@ void ConvexPolyhedron::build() {
             if (nn[q].dot(x) > dd[q] + tol) return false;
         return true;
     };
-    m_vertices.clear();
+    std::vector<Vec3> vertices;
     for (std::size_t i = 0; i < m; ++i)
         for (std::size_t j = i + 1; j < m; ++j)
             for (std::size_t k = j + 1; k < m; ++k) {
@@ -56,42 +59,61 @@ void ConvexPolyhedron::build() {
                 if (!feasible(x)) continue;
                 if (k >= n) throw std::invalid_argument("the half-spaces do not bound a polyhedron");
                 bool known = false;
-                for (const Vec3& v : m_vertices)
+                for (const Vec3& v : vertices)
                     if ((v - x).norm() < 10.0 * tol) {
                         known = true;
                         break;
                     }
-                if (!known) m_vertices.push_back(x);
+                if (!known) vertices.push_back(x);
             }
-    if (m_vertices.size() < 4) throw std::invalid_argument("the half-spaces do not bound a solid polyhedron");
+    if (vertices.size() < 4) throw std::invalid_argument("the half-spaces do not bound a solid polyhedron");
+    return vertices;
+}
 
-    // Facets: the vertices on each plane, ordered by angle about the plane's normal.
+/// The vertices on plane k (within 10 tol), ordered by angle about its normal; fewer than 3 when the
+/// plane only touches the polyhedron at a point or an edge.
+PolyhedronFacet facet_on_plane(std::size_t k, const Vec3& normal, double offset,
+                               const std::vector<Vec3>& vertices, double tol) {
+    PolyhedronFacet f;
+    f.plane = k;
+    Vec3 mid = Vec3::Zero();
+    for (std::size_t v = 0; v < vertices.size(); ++v)
+        if (std::abs(normal.dot(vertices[v]) - offset) <= 10.0 * tol) {
+            f.vertices.push_back(v);
+            mid += vertices[v];
+        }
+    if (f.vertices.size() < 3) return f;
+    mid /= static_cast<double>(f.vertices.size());
+    const Vec3 e1 = normal.unitOrthogonal();
+    const Vec3 e2 = normal.cross(e1);
+    std::vector<std::pair<double, std::size_t>> by_angle;
+    for (std::size_t v : f.vertices) {
+        const Vec3 d = vertices[v] - mid;
+        by_angle.emplace_back(std::atan2(d.dot(e2), d.dot(e1)), v);
+    }
+    std::sort(by_angle.begin(), by_angle.end());
+    for (std::size_t q = 0; q < by_angle.size(); ++q) f.vertices[q] = by_angle[q].second;
+    return f;
+}
+
+}  // namespace
+
+void ConvexPolyhedron::build() {
+    const std::size_t n = m_normals.size();
+    const double scale = *std::max_element(m_offsets.begin(), m_offsets.end());
+    const double tol = 1e-9 * scale;
+    m_vertices = bounded_vertices(m_normals, m_offsets, scale, tol);
+
+    // Facets, each fanned into tetrahedra with the origin (inside): area, volume and centroid.
     m_facets.clear();
     m_tets.clear();
     m_tet_cumulative.clear();
     m_volume = 0.0;
     Vec3 moment = Vec3::Zero();
     for (std::size_t k = 0; k < n; ++k) {
-        PolyhedronFacet f;
-        f.plane = k;
-        Vec3 mid = Vec3::Zero();
-        for (std::size_t v = 0; v < m_vertices.size(); ++v)
-            if (std::abs(m_normals[k].dot(m_vertices[v]) - m_offsets[k]) <= 10.0 * tol) {
-                f.vertices.push_back(v);
-                mid += m_vertices[v];
-            }
-        if (f.vertices.size() < 3) continue;  // a plane that only touches the polyhedron at a point or edge
-        mid /= static_cast<double>(f.vertices.size());
+        PolyhedronFacet f = facet_on_plane(k, m_normals[k], m_offsets[k], m_vertices, tol);
+        if (f.vertices.size() < 3) continue;
         const Vec3& nk = m_normals[k];
-        const Vec3 e1 = nk.unitOrthogonal();
-        const Vec3 e2 = nk.cross(e1);
-        std::vector<std::pair<double, std::size_t>> by_angle;
-        for (std::size_t v : f.vertices) {
-            const Vec3 d = m_vertices[v] - mid;
-            by_angle.emplace_back(std::atan2(d.dot(e2), d.dot(e1)), v);
-        }
-        std::sort(by_angle.begin(), by_angle.end());
-        for (std::size_t q = 0; q < by_angle.size(); ++q) f.vertices[q] = by_angle[q].second;
         const Vec3& v0 = m_vertices[f.vertices[0]];
         for (std::size_t q = 1; q + 1 < f.vertices.size(); ++q) {
             const Vec3& v1 = m_vertices[f.vertices[q]];
