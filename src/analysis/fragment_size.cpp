@@ -211,6 +211,125 @@ Vec3 normal_to(const Vec3& d, const Mat3& frame) {
     return (frame.col(k) - frame.col(k).dot(d) * d).normalized();
 }
 
+void check_search(const SieveSearch& search) {
+    if (search.directions < 1 || search.angle_steps < 1 || search.refine_starts < 1 ||
+        search.polls_per_step < 1 || !(search.tolerance_rad > 0.0))
+        throw std::invalid_argument("sieve_fit: the search resolution must be positive");
+}
+
+/// The fit of hole axes frame.col(0), frame.col(1) and passing direction frame.col(2).
+SieveFit fit_of_frame(const Spheres& spheres, const Mat3& frame, int evaluations) {
+    SieveFit fit;
+    fit.axis1 = frame.col(0);
+    fit.axis2 = frame.col(1);
+    fit.direction = frame.col(2);
+    fit.extent1 = spheres.extent(fit.axis1);
+    fit.extent2 = spheres.extent(fit.axis2);
+    fit.size = std::max(fit.extent1, fit.extent2);
+    fit.evaluations = evaluations;
+    return fit;
+}
+
+/// Whether every centre lies on the line through the mean centre along `axis` (to rounding).
+bool centres_on_line(const Spheres& spheres, const Vec3& axis) {
+    double off_line = 0.0;
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        const Vec3 x(spheres.x[i], spheres.y[i], spheres.z[i]);
+        off_line = std::max(off_line, (x - x.dot(axis) * axis).norm());
+    }
+    return off_line <= 1e-12 * (spheres.max_reach + spheres.max_radius);
+}
+
+/// The frame passing end-on along the principal (first) axis.
+Mat3 end_on_frame(const Mat3& pca) {
+    Mat3 end_on;
+    end_on.col(0) = pca.col(1);
+    end_on.col(1) = pca.col(2);
+    end_on.col(2) = pca.col(0);
+    return end_on;
+}
+
+/// The best of the M frames of direction d with in-plane basis (a, d x a), scanned at phi_k = k 90 deg / M:
+/// the hole axes are u(phi_k) and u(phi_k + 90 deg), so 2M extents over [0, 180 deg) serve the M frames
+/// (E(-u) = E(u)). Its value is the objective's for the orthonormalised frame.
+Candidate scan_direction(FrameObjective& f, const Spheres& spheres, const Vec3& d, const Vec3& a, int m) {
+    const Vec3 b = d.cross(a);
+    std::vector<double> e(2 * m);
+    for (int k = 0; k < 2 * m; ++k) {
+        const double phi = 0.5 * pi * k / m;
+        e[k] = spheres.extent(std::cos(phi) * a + std::sin(phi) * b);
+    }
+    Candidate best;
+    best.value = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < m; ++k) {
+        const double v = std::max(e[k], e[k + m]);
+        if (v < best.value) {
+            const double phi = 0.5 * pi * k / m;
+            Mat3 frame;
+            frame.col(0) = std::cos(phi) * a + std::sin(phi) * b;
+            frame.col(1) = d.cross(frame.col(0));
+            frame.col(2) = d;
+            best = {v, frame};
+        }
+    }
+    best.frame = orthonormalise(best.frame);
+    best.value = f(best.frame);
+    return best;
+}
+
+/// Global phase: the best frame of each direction, in scan order.
+std::vector<Candidate> scan_directions(FrameObjective& f, const Spheres& spheres, const Mat3& pca,
+                                       const SieveSearch& search) {
+    const int m = search.angle_steps;
+    std::vector<Candidate> per_direction;
+    // Seeds: the principal and the coordinate frames, each axis in turn as d, so that aligned shapes
+    // (chains, plates, lattice blocks) are hit exactly.
+    for (const Mat3& frame : {pca, Mat3(Mat3::Identity())})
+        for (int k = 0; k < 3; ++k)
+            per_direction.push_back(scan_direction(f, spheres, frame.col(k), frame.col((k + 1) % 3), m));
+    // Fibonacci spiral on the hemisphere z > 0 of the principal frame (d and -d are the same direction).
+    const double golden = pi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < search.directions; ++i) {
+        const double z = 1.0 - (i + 0.5) / search.directions;
+        const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+        const Vec3 local(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
+        const Vec3 d = (pca * local).normalized();
+        per_direction.push_back(scan_direction(f, spheres, d, normal_to(d, pca), m));
+    }
+    return per_direction;
+}
+
+/// Local phase: refines the best directions, in order of value then scan order, until `refine_starts`
+/// distinct directions were refined or the best reaches `lower_bound`.
+Candidate refine_best(FrameObjective& f, const std::vector<Candidate>& per_direction, double lower_bound,
+                      const SieveSearch& search) {
+    std::vector<std::size_t> order(per_direction.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+        return per_direction[i].value < per_direction[j].value;
+    });
+    // First step: about the grid spacing, the larger of the direction and the angle spacing.
+    const double step0 = std::max(std::sqrt(2.0 * pi / search.directions), 0.5 * pi / search.angle_steps);
+    // Starts closer than a quarter step to an already refined direction are skipped (the seeds can
+    // repeat: principal axes that are coordinate axes), so the starts are distinct directions.
+    Candidate best = per_direction[order[0]];
+    std::vector<Vec3> started;
+    const double same = std::cos(0.25 * step0);
+    for (std::size_t s = 0;
+         s < order.size() && started.size() < static_cast<std::size_t>(search.refine_starts); ++s) {
+        const Candidate& start = per_direction[order[s]];
+        const Vec3 d = start.frame.col(2);
+        if (std::any_of(started.begin(), started.end(),
+                        [&](const Vec3& e) { return std::abs(e.dot(d)) > same; }))
+            continue;
+        if (best.value <= lower_bound) break;  // cannot improve on the bound
+        started.push_back(d);
+        const Candidate c = refine(f, start, step0, search);
+        if (c.value < best.value) best = c;
+    }
+    return best;
+}
+
 }  // namespace
 
 double extent_along(std::span<const Vec3> centres, std::span<const double> radii, const Vec3& u) {
@@ -247,112 +366,26 @@ Mat3 principal_axes(std::span<const Vec3> centres) {
 
 SieveFit sieve_fit(std::span<const Vec3> centres, std::span<const double> radii, const SieveSearch& search) {
     check_input(centres, radii, "sieve_fit");
-    if (search.directions < 1 || search.angle_steps < 1 || search.refine_starts < 1 || search.polls_per_step < 1 ||
-        !(search.tolerance_rad > 0.0))
-        throw std::invalid_argument("sieve_fit: the search resolution must be positive");
-    SieveFit fit;
+    check_search(search);
     if (centres.size() == 1) {
         // Every extent of one sphere is its diameter.
+        SieveFit fit;
         fit.size = fit.extent1 = fit.extent2 = 2.0 * radii[0];
         return fit;
     }
     const Spheres spheres = centred_spheres(centres, radii);
     FrameObjective f(spheres);
     const Mat3 pca = principal_axes(centres);
-    auto finish = [&](const Mat3& frame) {
-        fit.axis1 = frame.col(0);
-        fit.axis2 = frame.col(1);
-        fit.direction = frame.col(2);
-        fit.extent1 = spheres.extent(fit.axis1);
-        fit.extent2 = spheres.extent(fit.axis2);
-        fit.size = std::max(fit.extent1, fit.extent2);
-        fit.evaluations = f.evaluations();
-        return fit;
-    };
     // No square hole is smaller than the largest sphere's diameter. Centres on a line reach that bound
     // passing end-on along the line (the principal axis), so there is nothing to search.
-    const double lower_bound = 2.0 * spheres.max_radius;
-    double off_line = 0.0;
-    for (std::size_t i = 0; i < spheres.size(); ++i) {
-        const Vec3 x(spheres.x[i], spheres.y[i], spheres.z[i]);
-        off_line = std::max(off_line, (x - x.dot(pca.col(0)) * pca.col(0)).norm());
-    }
-    if (off_line <= 1e-12 * (spheres.max_reach + spheres.max_radius)) {
-        Mat3 end_on;
-        end_on.col(0) = pca.col(1);
-        end_on.col(1) = pca.col(2);
-        end_on.col(2) = pca.col(0);
+    if (centres_on_line(spheres, pca.col(0))) {
+        const Mat3 end_on = end_on_frame(pca);
         f(end_on);
-        return finish(end_on);
+        return fit_of_frame(spheres, end_on, f.evaluations());
     }
-
-    // Global phase. Each direction d with in-plane basis (a, b) is scanned at φ_k = k·90°/M: the hole axes
-    // are u(φ_k) and u(φ_k + 90°), so 2M extents over [0, 180°) serve the M frames (E(-u) = E(u)).
-    const int m = search.angle_steps;
-    std::vector<Candidate> per_direction;
-    auto scan = [&](const Vec3& d, const Vec3& a) {
-        const Vec3 b = d.cross(a);
-        std::vector<double> e(2 * m);
-        for (int k = 0; k < 2 * m; ++k) {
-            const double phi = 0.5 * pi * k / m;
-            e[k] = spheres.extent(std::cos(phi) * a + std::sin(phi) * b);
-        }
-        Candidate best;
-        best.value = std::numeric_limits<double>::infinity();
-        for (int k = 0; k < m; ++k) {
-            const double v = std::max(e[k], e[k + m]);
-            if (v < best.value) {
-                const double phi = 0.5 * pi * k / m;
-                Mat3 frame;
-                frame.col(0) = std::cos(phi) * a + std::sin(phi) * b;
-                frame.col(1) = d.cross(frame.col(0));
-                frame.col(2) = d;
-                best = {v, frame};
-            }
-        }
-        // Keep the value of the frame as the objective evaluates it (orthonormalised).
-        best.frame = orthonormalise(best.frame);
-        best.value = f(best.frame);
-        per_direction.push_back(best);
-    };
-    // Seeds: the principal and the coordinate frames, each axis in turn as d, so that aligned shapes
-    // (chains, plates, lattice blocks) are hit exactly.
-    for (const Mat3& frame : {pca, Mat3(Mat3::Identity())})
-        for (int k = 0; k < 3; ++k) scan(frame.col(k), frame.col((k + 1) % 3));
-    // Fibonacci spiral on the hemisphere z > 0 of the principal frame (d and -d are the same direction).
-    const double golden = pi * (3.0 - std::sqrt(5.0));
-    for (int i = 0; i < search.directions; ++i) {
-        const double z = 1.0 - (i + 0.5) / search.directions;
-        const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
-        const Vec3 local(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
-        const Vec3 d = (pca * local).normalized();
-        scan(d, normal_to(d, pca));
-    }
-
-    // Local phase from the best directions, in order of value then scan order.
-    std::vector<std::size_t> order(per_direction.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t i, std::size_t j) { return per_direction[i].value < per_direction[j].value; });
-    // First step: about the grid spacing, the larger of the direction and the angle spacing.
-    const double step0 = std::max(std::sqrt(2.0 * pi / search.directions), 0.5 * pi / m);
-    // Starts closer than a quarter step to an already refined direction are skipped (the seeds can
-    // repeat: principal axes that are coordinate axes), so the starts are distinct directions.
-    Candidate best = per_direction[order[0]];
-    std::vector<Vec3> started;
-    const double same = std::cos(0.25 * step0);
-    for (std::size_t s = 0; s < order.size() && started.size() < static_cast<std::size_t>(search.refine_starts); ++s) {
-        const Candidate& start = per_direction[order[s]];
-        const Vec3 d = start.frame.col(2);
-        if (std::any_of(started.begin(), started.end(), [&](const Vec3& e) { return std::abs(e.dot(d)) > same; }))
-            continue;
-        if (best.value <= lower_bound) break;  // cannot improve on the bound
-        started.push_back(d);
-        const Candidate c = refine(f, start, step0, search);
-        if (c.value < best.value) best = c;
-    }
-
-    return finish(best.frame);
+    const std::vector<Candidate> per_direction = scan_directions(f, spheres, pca, search);
+    const Candidate best = refine_best(f, per_direction, 2.0 * spheres.max_radius, search);
+    return fit_of_frame(spheres, best.frame, f.evaluations());
 }
 
 double sieve_size(std::span<const Vec3> centres, std::span<const double> radii, const SieveSearch& search) {
