@@ -194,7 +194,10 @@ double specimen_particle_count(std::span<const double> diameters, double volume,
     return n;
 }
 
-SizeSelection select_sizes(const SizeSelectionSpec& spec) {
+namespace {
+
+/// Checks the sieves, the tolerance and the set sizes; returns the smallest sieve (µm).
+Micron check_spec(const SizeSelectionSpec& spec) {
     if (spec.sieves.empty()) throw std::invalid_argument("size selection: no sieves");
     if (spec.candidates.empty()) throw std::invalid_argument("size selection: no candidate diameters");
     if (spec.min_sizes == 0 || spec.min_sizes > spec.max_sizes)
@@ -205,7 +208,12 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
         check_sieve(s);
         smallest_sieve = std::min(smallest_sieve, to_um(s));
     }
-    std::vector<double> cand = spec.candidates;
+    return smallest_sieve;
+}
+
+/// The candidate diameters ascending, each at least 1 µm, below the smallest sieve and distinct.
+std::vector<double> sorted_candidates(std::span<const double> candidates, Micron smallest_sieve) {
+    std::vector<double> cand(candidates.begin(), candidates.end());
     std::sort(cand.begin(), cand.end());
     for (std::size_t i = 0; i < cand.size(); ++i) {
         if (!std::isfinite(cand[i]) || to_um(cand[i]) <= 0)
@@ -217,18 +225,88 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
         if (i > 0 && to_um(cand[i]) == to_um(cand[i - 1]))
             throw std::invalid_argument("size selection: candidate diameters must be distinct");
     }
-    const std::size_t max_n = std::min(spec.max_sizes, cand.size());
+    return cand;
+}
+
+/// Throws when the subsets of min_sizes .. max_n of `candidates` diameters are more than max_subsets.
+void check_subset_count(std::size_t candidates, std::size_t min_sizes, std::size_t max_n) {
     double subsets = 0.0;
-    for (std::size_t n = spec.min_sizes; n <= max_n; ++n) {
+    for (std::size_t n = min_sizes; n <= max_n; ++n) {
         double c = 1.0;
         for (std::size_t j = 0; j < n; ++j)
-            c = c * static_cast<double>(cand.size() - j) / static_cast<double>(j + 1);
+            c = c * static_cast<double>(candidates - j) / static_cast<double>(j + 1);
         subsets += c;
     }
     if (subsets > max_subsets)
         throw std::invalid_argument(
             "size selection: more than 2e6 candidate sets; coarsen the grid or lower "
             "the largest set size");
+}
+
+/// Tries one set of diameters: a valid set (every sieve met) goes to out.valid with its errors and
+/// particle count; otherwise each sieve it fails records the set if it comes closest.
+void try_set(const SizeSelectionSpec& spec, const std::vector<double>& set, SizeSelection& out) {
+    ++out.sets_tried;
+    SizeSet s;
+    s.diameters = set;
+    bool ok = true;
+    for (std::size_t m = 0; m < spec.sieves.size(); ++m) {
+        const auto c = best_combination(set, spec.sieves[m], spec.tolerance, spec.every_size_in_every_sieve);
+        if (!c) {
+            ok = false;
+            SieveBlock& b = out.sieves[m];
+            ++b.sets_failing;
+            const double closest = closest_approach(set, spec.sieves[m], spec.every_size_in_every_sieve);
+            if (closest < b.closest_abs_error) {
+                b.closest_abs_error = closest;
+                b.closest_set = set;
+            }
+            continue;
+        }
+        if (ok) s.rows.push_back(*c);
+    }
+    if (!ok) return;
+    for (const SieveCombination& c : s.rows) {
+        s.max_abs_error = std::max(s.max_abs_error, std::abs(c.error));
+        s.mean_abs_error += std::abs(c.error) / static_cast<double>(s.rows.size());
+        s.total_k += c.particles;
+    }
+    s.particles_for_specimen = specimen_particle_count(set, spec.specimen_volume, spec.fill_fraction);
+    out.valid.push_back(std::move(s));
+}
+
+/// Tries every subset of n candidates that extends `set` with candidates from `start` on, in
+/// lexicographic order of candidate indices.
+void try_subsets(const SizeSelectionSpec& spec, const std::vector<double>& cand, std::size_t start,
+                 std::size_t n, std::vector<double>& set, SizeSelection& out) {
+    if (set.size() == n) {
+        try_set(spec, set, out);
+        return;
+    }
+    for (std::size_t i = start; i + (n - set.size()) <= cand.size(); ++i) {
+        set.push_back(cand[i]);
+        try_subsets(spec, cand, i + 1, n, set, out);
+        set.pop_back();
+    }
+}
+
+/// Fewest sizes, then fewest particles, then largest |error| (to 1 µm), mean |error|, sum k.
+void rank_sets(std::vector<SizeSet>& valid) {
+    std::stable_sort(valid.begin(), valid.end(), [](const SizeSet& a, const SizeSet& b) {
+        const auto err_a = to_um(a.max_abs_error), err_b = to_um(b.max_abs_error);
+        return std::make_tuple(a.diameters.size(), a.particles_for_specimen, err_a, a.mean_abs_error,
+                               a.total_k) < std::make_tuple(b.diameters.size(), b.particles_for_specimen,
+                                                            err_b, b.mean_abs_error, b.total_k);
+    });
+}
+
+}  // namespace
+
+SizeSelection select_sizes(const SizeSelectionSpec& spec) {
+    const Micron smallest_sieve = check_spec(spec);
+    const std::vector<double> cand = sorted_candidates(spec.candidates, smallest_sieve);
+    const std::size_t max_n = std::min(spec.max_sizes, cand.size());
+    check_subset_count(cand.size(), spec.min_sizes, max_n);
 
     SizeSelection out;
     out.sieves.resize(spec.sieves.size());
@@ -236,59 +314,10 @@ SizeSelection select_sizes(const SizeSelectionSpec& spec) {
         out.sieves[m].sieve = spec.sieves[m];
         out.sieves[m].closest_abs_error = std::numeric_limits<double>::infinity();
     }
-
-    std::vector<std::size_t> pick;
-    std::vector<double> set;
-    auto try_set = [&]() {
-        ++out.sets_tried;
-        SizeSet s;
-        s.diameters = set;
-        bool ok = true;
-        for (std::size_t m = 0; m < spec.sieves.size(); ++m) {
-            const auto c =
-                best_combination(set, spec.sieves[m], spec.tolerance, spec.every_size_in_every_sieve);
-            if (!c) {
-                ok = false;
-                SieveBlock& b = out.sieves[m];
-                ++b.sets_failing;
-                const double closest = closest_approach(set, spec.sieves[m], spec.every_size_in_every_sieve);
-                if (closest < b.closest_abs_error) {
-                    b.closest_abs_error = closest;
-                    b.closest_set = set;
-                }
-                continue;
-            }
-            if (ok) s.rows.push_back(*c);
-        }
-        if (!ok) return;
-        for (const SieveCombination& c : s.rows) {
-            s.max_abs_error = std::max(s.max_abs_error, std::abs(c.error));
-            s.mean_abs_error += std::abs(c.error) / static_cast<double>(s.rows.size());
-            s.total_k += c.particles;
-        }
-        s.particles_for_specimen = specimen_particle_count(set, spec.specimen_volume, spec.fill_fraction);
-        out.valid.push_back(std::move(s));
-    };
     // Subsets in lexicographic order of candidate indices, sizes min_sizes .. max_n.
-    auto recurse = [&](auto&& self, std::size_t start, std::size_t n) -> void {
-        if (set.size() == n) {
-            try_set();
-            return;
-        }
-        for (std::size_t i = start; i + (n - set.size()) <= cand.size(); ++i) {
-            set.push_back(cand[i]);
-            self(self, i + 1, n);
-            set.pop_back();
-        }
-    };
-    for (std::size_t n = spec.min_sizes; n <= max_n; ++n) recurse(recurse, 0, n);
-
-    std::stable_sort(out.valid.begin(), out.valid.end(), [](const SizeSet& a, const SizeSet& b) {
-        const auto err_a = to_um(a.max_abs_error), err_b = to_um(b.max_abs_error);
-        return std::make_tuple(a.diameters.size(), a.particles_for_specimen, err_a, a.mean_abs_error,
-                               a.total_k) < std::make_tuple(b.diameters.size(), b.particles_for_specimen,
-                                                            err_b, b.mean_abs_error, b.total_k);
-    });
+    std::vector<double> set;
+    for (std::size_t n = spec.min_sizes; n <= max_n; ++n) try_subsets(spec, cand, 0, n, set, out);
+    rank_sets(out.valid);
     return out;
 }
 
