@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace ob {
 
@@ -121,12 +122,9 @@ void gauss_newton_b(std::span<const T10Point> p, double A, double& b) {
     }
 }
 
-}  // namespace
-
-double t10_model(double A, double b, double ecs) { return A * saturation(b, ecs); }
-
-AbFit fit_ab(std::span<const T10Point> points, double A_max) {
-    if (!(A_max > 0.0) || !std::isfinite(A_max)) throw std::invalid_argument("fit_ab: A_max must be > 0");
+/// Checks every point (ecs > 0, t10 in [0, 100] %), at least 3 distinct energies and some t10 > 0;
+/// returns the smallest and the largest energy.
+std::pair<double, double> check_points(std::span<const T10Point> points) {
     std::vector<double> energies;
     double e_min = std::numeric_limits<double>::infinity(), e_max = 0.0, t_max = 0.0;
     for (const T10Point& q : points) {
@@ -145,9 +143,12 @@ AbFit fit_ab(std::span<const T10Point> points, double A_max) {
         throw std::invalid_argument("fit_ab: needs t10 at 3 or more distinct energies, got " +
                                     std::to_string(energies.size()));
     if (!(t_max > 0.0)) throw std::invalid_argument("fit_ab: every t10 is 0; there is nothing to fit");
+    return {e_min, e_max};
+}
 
-    // 1. Global search over b by variable projection: b·E from 1e-6 (at the largest energy) to 1e3 (at
-    // the smallest), 60 points per decade, then golden section on ln b around the best grid point.
+/// Global search over b by variable projection: b·E from 1e-6 (at the largest energy) to 1e3 (at the
+/// smallest), 60 points per decade, then golden section on ln b around the best grid point.
+double search_b(std::span<const T10Point> points, double A_max, double e_min, double e_max) {
     const double u_lo = std::log(1e-6 / e_max), u_hi = std::log(1e3 / e_min);
     const int grid = static_cast<int>(std::ceil((u_hi - u_lo) / std::log(10.0) * 60.0));
     int best = 0;
@@ -184,25 +185,12 @@ AbFit fit_ab(std::span<const T10Point> points, double A_max) {
             g2 = g(x2);
         }
     }
-    double b = std::exp(0.5 * (a + c));
-    Projected pr = project(points, b, A_max);
+    return std::exp(0.5 * (a + c));
+}
 
-    // 2. Polish.
-    AbFit fit;
-    fit.A_at_bound = pr.A_free >= A_max;
-    double A = pr.A;
-    if (!fit.A_at_bound) {
-        double A1 = A, b1 = b;
-        if (levenberg_marquardt(points, A_max, A1, b1) && rss_of(points, A1, b1) <= rss_of(points, A, b)) {
-            A = A1;
-            b = b1;
-        }
-    } else {
-        gauss_newton_b(points, A, b);
-    }
-    if (!(A > 0.0)) throw std::domain_error("fit_ab: the best fit has A = 0");
-
-    // 3. Residuals and the linearised covariance.
+/// Residuals, standard errors and the A-b correlation of the fit (A, b) from the linearised covariance
+/// (A fixed when on its bound; A·b by the delta method otherwise).
+void fill_statistics(std::span<const T10Point> points, double A, double b, AbFit& fit) {
     fit.A = A;
     fit.b = b;
     fit.Ab = A * b;
@@ -235,6 +223,37 @@ AbFit fit_ab(std::span<const T10Point> points, double A_max) {
         fit.se_Ab = std::sqrt(std::max(var_Ab, 0.0));
         fit.correlation_Ab = var_A > 0.0 && var_b > 0.0 ? cov / std::sqrt(var_A * var_b) : 0.0;
     }
+}
+
+}  // namespace
+
+double t10_model(double A, double b, double ecs) { return A * saturation(b, ecs); }
+
+AbFit fit_ab(std::span<const T10Point> points, double A_max) {
+    if (!(A_max > 0.0) || !std::isfinite(A_max)) throw std::invalid_argument("fit_ab: A_max must be > 0");
+    const auto [e_min, e_max] = check_points(points);
+
+    // 1. Global search over b, A projected.
+    double b = search_b(points, A_max, e_min, e_max);
+    const Projected pr = project(points, b, A_max);
+
+    // 2. Polish.
+    AbFit fit;
+    fit.A_at_bound = pr.A_free >= A_max;
+    double A = pr.A;
+    if (!fit.A_at_bound) {
+        double A1 = A, b1 = b;
+        if (levenberg_marquardt(points, A_max, A1, b1) && rss_of(points, A1, b1) <= rss_of(points, A, b)) {
+            A = A1;
+            b = b1;
+        }
+    } else {
+        gauss_newton_b(points, A, b);
+    }
+    if (!(A > 0.0)) throw std::domain_error("fit_ab: the best fit has A = 0");
+
+    // 3. Residuals and the linearised covariance.
+    fill_statistics(points, A, b, fit);
     return fit;
 }
 
