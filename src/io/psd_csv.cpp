@@ -39,20 +39,17 @@ std::string energy_label(double kwh_per_t) {
     return label;
 }
 
-}  // namespace
+void check_sieve_column(const CsvTable& t) {
+    if (t.has_column("sieve_mm")) return;
+    std::string cols;
+    for (const std::string& c : t.header()) cols += (cols.empty() ? "" : ", ") + c;
+    throw InputError(t.file(), t.header_line(), "sieve_mm", "missing column; the columns are: " + cols);
+}
 
-PsdTable parse_psd_csv(const CsvTable& t) {
-    PsdTable out;
-    out.source = t.file();
-    out.header_line = t.header_line();
+/// Reads the header: sieve_mm once, pct_E<e> once per energy (a series of `out` each), mass_g_E<e> at
+/// most once per energy. Returns each series' mass column ("" for none).
+std::vector<std::string> read_columns(const CsvTable& t, PsdTable& out) {
     const int hl = t.header_line();
-    if (!t.has_column("sieve_mm")) {
-        std::string cols;
-        for (const std::string& c : t.header()) cols += (cols.empty() ? "" : ", ") + c;
-        throw InputError(t.file(), hl, "sieve_mm", "missing column; the columns are: " + cols);
-    }
-
-    // Columns: sieve_mm once, pct_E<e> once per energy, mass_g_E<e> at most once per energy.
     std::vector<std::string> mass_columns;
     std::vector<double> mass_energies;
     int sieve_columns = 0;
@@ -95,9 +92,14 @@ PsdTable parse_psd_csv(const CsvTable& t) {
             throw InputError(t.file(), hl, mass_columns[k], "a mass column without its pct_E column");
         mass_of[s] = mass_columns[k];
     }
+    return mass_of;
+}
 
-    // Rows: sieves strictly descending, then exactly one pan row (sieve_mm = 0), last.
-    if (t.rows() < 2) throw InputError(t.file(), hl, "sieve_mm", "needs at least one sieve row and the pan row (0)");
+/// Rows: sieves strictly descending, then exactly one pan row (sieve_mm = 0), last.
+void read_sieve_rows(const CsvTable& t, PsdTable& out) {
+    if (t.rows() < 2)
+        throw InputError(t.file(), t.header_line(), "sieve_mm",
+                         "needs at least one sieve row and the pan row (0)");
     for (std::size_t r = 0; r < t.rows(); ++r) {
         const double mm = t.number(r, "sieve_mm");
         const bool last = r + 1 == t.rows();
@@ -116,38 +118,57 @@ PsdTable parse_psd_csv(const CsvTable& t) {
         }
         out.class_line.push_back(t.line(r));
     }
+}
 
+/// The retained percentages of `series`, each in [0, 100], summing to 100 +- 0.5.
+void read_percentages(const CsvTable& t, PsdSeries& series) {
+    double sum = 0.0;
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+        const double p = t.number(r, series.column);
+        if (p < 0.0 || p > 100.0)
+            throw InputError(t.file(), t.line(r), series.column,
+                             "a percentage must be in [0, 100], got " + t.text(r, series.column));
+        series.retained_pct.push_back(p);
+        sum += p;
+    }
+    if (std::abs(sum - 100.0) > 0.5)
+        throw InputError(t.file(), t.header_line(), series.column,
+                         fmt::format("the retained percentages sum to {:.4g}, not 100 (+-0.5)", sum));
+}
+
+/// The retained masses of `series` from column `mass` (g in the file, kg here), each >= 0, not all 0,
+/// whose shares agree with the percentages to 0.1 %.
+void read_masses(const CsvTable& t, const std::string& mass, PsdSeries& series) {
+    double total = 0.0;
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+        const double g = t.number(r, mass);
+        if (g < 0.0)
+            throw InputError(t.file(), t.line(r), mass, "a mass must be >= 0, got " + t.text(r, mass));
+        series.retained_mass.push_back(g * 1e-3);
+        total += g;
+    }
+    if (!(total > 0.0)) throw InputError(t.file(), t.header_line(), mass, "the masses sum to zero");
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+        const double from_mass = 100.0 * series.retained_mass[r] * 1e3 / total;
+        if (std::abs(from_mass - series.retained_pct[r]) > 0.1)
+            throw InputError(t.file(), t.line(r), series.column,
+                             fmt::format("{} % disagrees with the mass column {} ({:.3f} % of its total)",
+                                         t.text(r, series.column), mass, from_mass));
+    }
+}
+
+}  // namespace
+
+PsdTable parse_psd_csv(const CsvTable& t) {
+    PsdTable out;
+    out.source = t.file();
+    out.header_line = t.header_line();
+    check_sieve_column(t);
+    const std::vector<std::string> mass_of = read_columns(t, out);
+    read_sieve_rows(t, out);
     for (std::size_t s = 0; s < out.series.size(); ++s) {
-        PsdSeries& series = out.series[s];
-        double sum = 0.0;
-        for (std::size_t r = 0; r < t.rows(); ++r) {
-            const double p = t.number(r, series.column);
-            if (p < 0.0 || p > 100.0)
-                throw InputError(t.file(), t.line(r), series.column,
-                                 "a percentage must be in [0, 100], got " + t.text(r, series.column));
-            series.retained_pct.push_back(p);
-            sum += p;
-        }
-        if (std::abs(sum - 100.0) > 0.5)
-            throw InputError(t.file(), hl, series.column,
-                             fmt::format("the retained percentages sum to {:.4g}, not 100 (+-0.5)", sum));
-        if (mass_of[s].empty()) continue;
-        double total = 0.0;
-        for (std::size_t r = 0; r < t.rows(); ++r) {
-            const double g = t.number(r, mass_of[s]);
-            if (g < 0.0)
-                throw InputError(t.file(), t.line(r), mass_of[s], "a mass must be >= 0, got " + t.text(r, mass_of[s]));
-            series.retained_mass.push_back(g * 1e-3);
-            total += g;
-        }
-        if (!(total > 0.0)) throw InputError(t.file(), hl, mass_of[s], "the masses sum to zero");
-        for (std::size_t r = 0; r < t.rows(); ++r) {
-            const double from_mass = 100.0 * series.retained_mass[r] * 1e3 / total;
-            if (std::abs(from_mass - series.retained_pct[r]) > 0.1)
-                throw InputError(t.file(), t.line(r), series.column,
-                                 fmt::format("{} % disagrees with the mass column {} ({:.3f} % of its total)",
-                                             t.text(r, series.column), mass_of[s], from_mass));
-        }
+        read_percentages(t, out.series[s]);
+        if (!mass_of[s].empty()) read_masses(t, mass_of[s], out.series[s]);
     }
     return out;
 }
