@@ -113,6 +113,93 @@ nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& p
     return j;
 }
 
+nlohmann::json energies_json(const CalibrationPlan& plan, const std::vector<std::size_t>& idx) {
+    nlohmann::json a = nlohmann::json::array();
+    for (std::size_t k : idx) a.push_back(plan.energies[k] / joule_per_kg_per_kwh_per_t);
+    return a;
+}
+
+/// Stage 1: the screening's energy and class, every candidate's record and which was chosen.
+nlohmann::json screening_json(const CalibrationSpec& spec, const CalibrationOutcome& out) {
+    const CalibrationPlan& plan = out.plan;
+    nlohmann::json s;
+    s["energy_kwh_t"] = spec.screening.energy / joule_per_kg_per_kwh_per_t;
+    s["top_class_mm"] = {spec.screening.class_lo * 1e3, std::isinf(spec.screening.class_hi)
+                                                            ? nlohmann::json(nullptr)
+                                                            : nlohmann::json(spec.screening.class_hi * 1e3)};
+    s["top_class_from_measured"] = spec.screening.class_from_measured;
+    nlohmann::json c = nlohmann::json::array();
+    for (std::size_t i = 0; i < out.screening.size(); ++i) {
+        nlohmann::json r = record_json(spec, plan, out.screening[i]);
+        r["kept"] = static_cast<bool>(out.kept[i]);
+        c.push_back(r);
+    }
+    s["candidates"] = c;
+    s["chosen"] =
+        out.chosen ? nlohmann::json(spec.screening.candidates[*out.chosen].name) : nlohmann::json(nullptr);
+    s["none_kept"] = out.none_kept;
+    return s;
+}
+
+nlohmann::json parameter_space_json(const CalibrationSpec& spec) {
+    nlohmann::json p = nlohmann::json::array();
+    for (const auto& q : spec.parameters)
+        p.push_back({{"key", q.key}, {"min", q.lo}, {"max", q.hi}, {"log", q.log}, {"start", q.start}});
+    return p;
+}
+
+/// Stage 2: mode, algorithm, why it stopped and, with a polish, the polish's.
+nlohmann::json stage2_json(const CalibrationSpec& spec, const CalibrationOutcome& out) {
+    const bool sweep = spec.mode == CalibrationMode::sweep;
+    nlohmann::json j = {{"mode", sweep ? "sweep" : "optimise"},
+                        {"algorithm", sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
+                        {"stop_reason", out.stop_reason},
+                        {"optimiser_calls", out.optimiser_calls}};
+    if (spec.mode == CalibrationMode::optimise && spec.optimise.polish) {
+        const std::string why = out.polish_stop_reason.empty() ? "not run (budget)" : out.polish_stop_reason;
+        j["polish"] = {{"algorithm", optimiser_name(*spec.optimise.polish)},
+                       {"stop_reason", why},
+                       {"optimiser_calls", out.polish_calls}};
+    }
+    return j;
+}
+
+/// The final record's scores at the fit and the hold-out energies, and the hold-out mean (null unless
+/// every hold-out energy has a score).
+void final_scores_json(const CalibrationPlan& plan, const EvaluationRecord& f, nlohmann::json& j) {
+    nlohmann::json best_scores = nlohmann::json::object(), holdout = nlohmann::json::object();
+    for (std::size_t k : plan.fit) best_scores[label(plan.energies[k])] = opt(f.score[k]);
+    double hsum = 0.0;
+    bool hall = !plan.holdout.empty();
+    for (std::size_t k : plan.holdout) {
+        holdout[label(plan.energies[k])] = opt(f.score[k]);
+        if (f.score[k])
+            hsum += *f.score[k];
+        else
+            hall = false;
+    }
+    j["best_score_by_fit_energy_kwh_t"] = best_scores;
+    j["best_objective"] = f.objective;
+    j["holdout_score_by_energy_kwh_t"] = holdout;
+    j["holdout_score_mean"] =
+        hall ? nlohmann::json(hsum / static_cast<double>(plan.holdout.size())) : nlohmann::json(nullptr);
+}
+
+/// A, b, A·b: simulated (the final record's t10 at every energy it was run at) next to the measured.
+nlohmann::json breakage_parameters_json(const CalibrationInput& in, const CalibrationPlan& plan,
+                                        const EvaluationRecord& f) {
+    std::vector<T10Point> sim;
+    for (std::size_t k = 0; k < plan.energies.size(); ++k)
+        if (f.t10[k]) sim.push_back({plan.energies[k] / joule_per_kg_per_kwh_per_t, *f.t10[k]});
+    const double orig = in.spec.original_size.value_or(in.base.drop_weight.original_size);
+    std::vector<T10Point> meas;
+    for (std::size_t s = 0; s < in.measured.series.size(); ++s) {
+        const std::optional<double> t10 = t_n(psd_from_table(in.measured, s), orig, 10.0);
+        if (t10) meas.push_back({in.measured.series[s].energy / joule_per_kg_per_kwh_per_t, *t10});
+    }
+    return {{"original_size_mm", orig * 1e3}, {"simulated", ab_json(sim)}, {"measured", ab_json(meas)}};
+}
+
 }  // namespace
 
 std::string history_csv(const CalibrationSpec& spec, const CalibrationPlan& plan, const History& history) {
@@ -219,81 +306,19 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     j["replicates_per_evaluation"] = spec.replicates;
     j["objective"] = spec.objective == ObjectiveScore::passing_score ? "passing_score" : "paper_score";
     j["evaluations"] = history.records().size();
-    auto energies = [&](const std::vector<std::size_t>& idx) {
-        nlohmann::json a = nlohmann::json::array();
-        for (std::size_t k : idx) a.push_back(plan.energies[k] / joule_per_kg_per_kwh_per_t);
-        return a;
-    };
-    j["fit_energies_kwh_t"] = energies(plan.fit);
-    j["holdout_energies_kwh_t"] = energies(plan.holdout);
+    j["fit_energies_kwh_t"] = energies_json(plan, plan.fit);
+    j["holdout_energies_kwh_t"] = energies_json(plan, plan.holdout);
     j["weights"] = spec.weights;
-
-    if (!out.screening.empty()) {
-        nlohmann::json s;
-        s["energy_kwh_t"] = spec.screening.energy / joule_per_kg_per_kwh_per_t;
-        s["top_class_mm"] = {spec.screening.class_lo * 1e3,
-                             std::isinf(spec.screening.class_hi) ? nlohmann::json(nullptr)
-                                                                 : nlohmann::json(spec.screening.class_hi * 1e3)};
-        s["top_class_from_measured"] = spec.screening.class_from_measured;
-        nlohmann::json c = nlohmann::json::array();
-        for (std::size_t i = 0; i < out.screening.size(); ++i) {
-            nlohmann::json r = record_json(spec, plan, out.screening[i]);
-            r["kept"] = static_cast<bool>(out.kept[i]);
-            c.push_back(r);
-        }
-        s["candidates"] = c;
-        s["chosen"] = out.chosen ? nlohmann::json(spec.screening.candidates[*out.chosen].name) : nlohmann::json(nullptr);
-        s["none_kept"] = out.none_kept;
-        j["screening"] = s;
-    }
+    if (!out.screening.empty()) j["screening"] = screening_json(spec, out);
     if (!spec.parameters.empty()) {
-        nlohmann::json p = nlohmann::json::array();
-        for (const auto& q : spec.parameters)
-            p.push_back({{"key", q.key}, {"min", q.lo}, {"max", q.hi}, {"log", q.log}, {"start", q.start}});
-        j["parameter_space"] = p;
-        j["stage2"] = {{"mode", spec.mode == CalibrationMode::sweep ? "sweep" : "optimise"},
-                       {"algorithm", spec.mode == CalibrationMode::sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
-                       {"stop_reason", out.stop_reason},
-                       {"optimiser_calls", out.optimiser_calls}};
-        if (spec.mode == CalibrationMode::optimise && spec.optimise.polish) {
-            const std::string why = out.polish_stop_reason.empty() ? "not run (budget)" : out.polish_stop_reason;
-            j["stage2"]["polish"] = {{"algorithm", optimiser_name(*spec.optimise.polish)},
-                                     {"stop_reason", why},
-                                     {"optimiser_calls", out.polish_calls}};
-        }
+        j["parameter_space"] = parameter_space_json(spec);
+        j["stage2"] = stage2_json(spec, out);
     }
     j["best"] = record_json(spec, plan, out.best);
     j["best_overrides"] = out.best_overrides;
-    const EvaluationRecord& f = out.final_record;
-    j["final"] = record_json(spec, plan, f);
-    nlohmann::json best_scores = nlohmann::json::object(), holdout = nlohmann::json::object();
-    for (std::size_t k : plan.fit)
-        best_scores[label(plan.energies[k])] = opt(f.score[k]);
-    double hsum = 0.0;
-    bool hall = !plan.holdout.empty();
-    for (std::size_t k : plan.holdout) {
-        holdout[label(plan.energies[k])] = opt(f.score[k]);
-        if (f.score[k]) hsum += *f.score[k];
-        else hall = false;
-    }
-    j["best_score_by_fit_energy_kwh_t"] = best_scores;
-    j["best_objective"] = f.objective;
-    j["holdout_score_by_energy_kwh_t"] = holdout;
-    j["holdout_score_mean"] = hall ? nlohmann::json(hsum / static_cast<double>(plan.holdout.size())) : nlohmann::json(nullptr);
-
-    // A, b, A·b: simulated (the best point's t10 at every energy it was run at) next to the measured.
-    std::vector<T10Point> sim;
-    for (std::size_t k = 0; k < plan.energies.size(); ++k)
-        if (f.t10[k]) sim.push_back({plan.energies[k] / joule_per_kg_per_kwh_per_t, *f.t10[k]});
-    const double orig = spec.original_size.value_or(in.base.drop_weight.original_size);
-    std::vector<T10Point> meas;
-    for (std::size_t s = 0; s < in.measured.series.size(); ++s) {
-        const std::optional<double> t10 = t_n(psd_from_table(in.measured, s), orig, 10.0);
-        if (t10) meas.push_back({in.measured.series[s].energy / joule_per_kg_per_kwh_per_t, *t10});
-    }
-    j["breakage_parameters"] = {{"original_size_mm", orig * 1e3},
-                                {"simulated", ab_json(sim)},
-                                {"measured", ab_json(meas)}};
+    j["final"] = record_json(spec, plan, out.final_record);
+    final_scores_json(plan, out.final_record, j);
+    j["breakage_parameters"] = breakage_parameters_json(in, plan, out.final_record);
     return j;
 }
 
