@@ -172,10 +172,172 @@ std::vector<std::size_t> with(std::vector<std::size_t> v, std::optional<std::siz
     return v;
 }
 
+/// Stage 1's results: kept (status ok, largest fragment in the class), the kept candidate with the lowest
+/// objective as chosen, else the nearest to the class (none_kept).
+void choose_candidate(const Driver& d, CalibrationOutcome& out) {
+    const CalibrationSpec& spec = d.spec;
+    const std::size_t se = *d.plan.screening;
+    double best = std::numeric_limits<double>::infinity();
+    double nearest = std::numeric_limits<double>::infinity();
+    std::optional<std::size_t> nearest_index;
+    for (std::size_t i = 0; i < out.screening.size(); ++i) {
+        const EvaluationRecord& r = out.screening[i];
+        const std::optional<double> L = r.largest[se];
+        const bool keep =
+            r.status == "ok" && L && *L >= spec.screening.class_lo && *L < spec.screening.class_hi;
+        out.kept.push_back(keep);
+        if (keep && r.objective < best) {
+            best = r.objective;
+            out.chosen = i;
+        }
+        if (r.status == "ok" && L) {
+            const double dist = *L < spec.screening.class_lo
+                                    ? std::log(spec.screening.class_lo / *L)
+                                    : std::log(*L / std::min(*L, spec.screening.class_hi));
+            if (dist < nearest) {
+                nearest = dist;
+                nearest_index = i;
+            }
+        }
+        d.log(fmt::format("  candidate {}: largest fragment {} mm -> {}", r.candidate,
+                          L ? fmt::format("{:.2f}", *L * 1e3) : std::string("n/a"),
+                          keep ? "kept" : "dropped"));
+    }
+    if (!out.chosen) {
+        out.none_kept = true;
+        out.chosen = nearest_index;
+        if (out.chosen)
+            d.log("  no candidate in the class: stage 2 builds on the nearest, " +
+                  spec.screening.candidates[*out.chosen].name);
+    }
+}
+
+/// The point stage 2 builds on: the base overrides and the chosen candidate's.
+struct Stage2Base {
+    std::vector<std::string> overrides;
+    std::string candidate;
+};
+
+/// Stage 1: screening, all candidates in one batch (parallel across ranks).
+void run_screening(Driver& d, Stage2Base& base, CalibrationOutcome& out) {
+    const CalibrationSpec& spec = d.spec;
+    d.log(fmt::format(
+        "stage 1: screening {} candidate(s), keep a largest fragment in [{:.2f}, {}) mm at {:.2f} kWh/t",
+        spec.screening.candidates.size(), spec.screening.class_lo * 1e3,
+        std::isinf(spec.screening.class_hi) ? std::string("inf")
+                                            : fmt::format("{:.2f}", spec.screening.class_hi * 1e3),
+        spec.screening.energy / 3600.0));
+    std::vector<Driver::Request> reqs;
+    for (const ScreeningCandidate& c : spec.screening.candidates) {
+        std::vector<std::string> ov = base.overrides;
+        ov.insert(ov.end(), c.overrides.begin(), c.overrides.end());
+        reqs.push_back({ov, c.name, {}});
+    }
+    out.screening = d.evaluate(reqs, "screening", with(d.plan.fit, d.plan.screening));
+    choose_candidate(d, out);
+    if (out.chosen) {
+        const auto& c = spec.screening.candidates[*out.chosen];
+        base.overrides.insert(base.overrides.end(), c.overrides.begin(), c.overrides.end());
+        base.candidate = c.name;
+    }
+}
+
+Driver::Request stage2_request(const CalibrationSpec& spec, const Stage2Base& base,
+                               const std::vector<double>& values) {
+    std::vector<std::string> ov = base.overrides;
+    for (std::size_t k = 0; k < values.size(); ++k)
+        ov.push_back(parameter_override(spec.parameters[k], values[k]));
+    return Driver::Request{ov, base.candidate, values};
+}
+
+/// Stage 2 as a sweep: all points in one batch.
+std::vector<EvaluationRecord> run_sweep(Driver& d, const Stage2Base& base, CalibrationOutcome& out) {
+    const CalibrationSpec& spec = d.spec;
+    d.log(fmt::format("stage 2: sweep of {} point(s)", spec.sweep_points.size()));
+    std::vector<Driver::Request> reqs;
+    for (const auto& p : spec.sweep_points) reqs.push_back(stage2_request(spec, base, p));
+    std::vector<EvaluationRecord> stage2 = d.evaluate(reqs, "sweep", d.plan.fit);
+    out.stop_reason = "sweep done";
+    return stage2;
+}
+
+/// Stage 2 with the optimiser (one evaluation at a time; its jobs in parallel), then the optional polish
+/// from its best point.
+std::vector<EvaluationRecord> run_optimise(Driver& d, const Stage2Base& base, CalibrationOutcome& out) {
+    const CalibrationSpec& spec = d.spec;
+    std::vector<EvaluationRecord> stage2;
+    d.log(fmt::format("stage 2: {} on {} parameter(s), at most {} evaluations",
+                      optimiser_name(spec.optimise.algorithm), spec.parameters.size(),
+                      spec.optimise.max_evaluations));
+    std::vector<double> u0;
+    for (const CalibrationParameter& p : spec.parameters) u0.push_back(to_unit(p, p.start));
+    double computing = 0.0;  // wall s computing (not replaying) since this run started or resumed
+    std::string stage = "optimise";
+    const auto objective = [&](const std::vector<double>& u) -> std::optional<double> {
+        std::vector<double> values;
+        for (std::size_t k = 0; k < u.size(); ++k) values.push_back(from_unit(spec.parameters[k], u[k]));
+        const Driver::Request rq = stage2_request(spec, base, values);
+        const std::string key = join_overrides(rq.overrides);
+        if (stage == "polish")
+            if (const EvaluationRecord* r = d.history.find("optimise", key)) {
+                d.log(
+                    fmt::format("  [polish] the point of evaluation {} (first optimiser): "
+                                "objective {:.4f}",
+                                r->evaluation, r->objective));
+                return r->objective;
+            }
+        if (!d.history.find(stage, key)) {
+            // Rank 0's clock decides, so every rank stops at the same evaluation.
+            const bool over = spec.optimise.max_wall_time > 0.0 && computing >= spec.optimise.max_wall_time;
+            if (d.exec.broadcast(over ? "1" : "0") == "1") return std::nullopt;
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        EvaluationRecord r = d.evaluate({rq}, stage, d.plan.fit).front();
+        computing += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        stage2.push_back(r);
+        return r.objective;
+    };
+    const OptimiserOutcome oo = minimise(spec.optimise, u0, objective);
+    out.stop_reason = oo.stop_reason;
+    out.optimiser_calls = oo.calls;
+    if (spec.optimise.polish && oo.stop_reason != "wall-time budget reached" && !oo.u.empty()) {
+        OptimiseSpec local = spec.optimise;
+        local.algorithm = *spec.optimise.polish;
+        local.max_evaluations = spec.optimise.polish_max_evaluations;
+        local.initial_step = spec.optimise.polish_initial_step;
+        d.log(fmt::format("stage 2, polish: {} from the best point, at most {} evaluations",
+                          optimiser_name(local.algorithm), local.max_evaluations));
+        stage = "polish";
+        const OptimiserOutcome po = minimise(local, oo.u, objective);
+        out.polish_stop_reason = po.stop_reason;
+        out.polish_calls = po.calls;
+    }
+    return stage2;
+}
+
+/// The best point: lowest objective of stage 2 (first one on ties), else stage 1's chosen candidate;
+/// and its overrides.
+void choose_best(const CalibrationSpec& spec, const std::vector<EvaluationRecord>& stage2,
+                 const Stage2Base& base, CalibrationOutcome& out) {
+    if (!stage2.empty()) {
+        out.best = stage2.front();
+        for (const auto& r : stage2)
+            if (r.objective < out.best.objective) out.best = r;
+    } else if (out.chosen) {
+        out.best = out.screening[*out.chosen];
+    } else {
+        out.best.key = join_overrides(base.overrides);
+    }
+    out.best_overrides = base.overrides;
+    for (std::size_t k = 0; k < out.best.parameters.size(); ++k)
+        out.best_overrides.push_back(parameter_override(spec.parameters[k], out.best.parameters[k]));
+}
+
 }  // namespace
 
-CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source, const PsdTable& measured,
-                                   int threads, Executor& exec, History& history, const CalibrationHooks& hooks) {
+CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source,
+                                   const PsdTable& measured, int threads, Executor& exec, History& history,
+                                   const CalibrationHooks& hooks) {
     Driver d{spec, source, measured, exec, history, hooks, plan_calibration(spec), {}};
     d.settings.replicates = spec.replicates;
     d.settings.seed = spec.seed;
@@ -184,133 +346,14 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
     CalibrationOutcome out;
     out.plan = d.plan;
 
-    std::vector<std::string> base = spec.base_overrides;
-    std::string base_candidate;
-
-    // Stage 1: screening, all candidates in one batch (parallel across ranks).
-    if (!spec.screening.candidates.empty()) {
-        d.log(fmt::format("stage 1: screening {} candidate(s), keep a largest fragment in [{:.2f}, {}) mm at {:.2f} kWh/t",
-                          spec.screening.candidates.size(), spec.screening.class_lo * 1e3,
-                          std::isinf(spec.screening.class_hi) ? std::string("inf")
-                                                              : fmt::format("{:.2f}", spec.screening.class_hi * 1e3),
-                          spec.screening.energy / 3600.0));
-        std::vector<Driver::Request> reqs;
-        for (const ScreeningCandidate& c : spec.screening.candidates) {
-            std::vector<std::string> ov = base;
-            ov.insert(ov.end(), c.overrides.begin(), c.overrides.end());
-            reqs.push_back({ov, c.name, {}});
-        }
-        out.screening = d.evaluate(reqs, "screening", with(d.plan.fit, d.plan.screening));
-        const std::size_t se = *d.plan.screening;
-        double best = std::numeric_limits<double>::infinity();
-        double nearest = std::numeric_limits<double>::infinity();
-        std::optional<std::size_t> nearest_index;
-        for (std::size_t i = 0; i < out.screening.size(); ++i) {
-            const EvaluationRecord& r = out.screening[i];
-            const std::optional<double> L = r.largest[se];
-            const bool keep = r.status == "ok" && L && *L >= spec.screening.class_lo && *L < spec.screening.class_hi;
-            out.kept.push_back(keep);
-            if (keep && r.objective < best) {
-                best = r.objective;
-                out.chosen = i;
-            }
-            if (r.status == "ok" && L) {
-                const double dist = *L < spec.screening.class_lo ? std::log(spec.screening.class_lo / *L)
-                                                                  : std::log(*L / std::min(*L, spec.screening.class_hi));
-                if (dist < nearest) {
-                    nearest = dist;
-                    nearest_index = i;
-                }
-            }
-            d.log(fmt::format("  candidate {}: largest fragment {} mm -> {}", r.candidate,
-                              L ? fmt::format("{:.2f}", *L * 1e3) : std::string("n/a"), keep ? "kept" : "dropped"));
-        }
-        if (!out.chosen) {
-            out.none_kept = true;
-            out.chosen = nearest_index;
-            if (out.chosen)
-                d.log("  no candidate in the class: stage 2 builds on the nearest, " +
-                      spec.screening.candidates[*out.chosen].name);
-        }
-        if (out.chosen) {
-            const auto& c = spec.screening.candidates[*out.chosen];
-            base.insert(base.end(), c.overrides.begin(), c.overrides.end());
-            base_candidate = c.name;
-        }
-    }
-
-    // Stage 2: the optimiser (one evaluation at a time; its jobs in parallel) or a sweep (all in one batch).
+    Stage2Base base{spec.base_overrides, {}};
+    if (!spec.screening.candidates.empty()) run_screening(d, base, out);
     std::vector<EvaluationRecord> stage2;
-    auto request = [&](const std::vector<double>& values) {
-        std::vector<std::string> ov = base;
-        for (std::size_t k = 0; k < values.size(); ++k) ov.push_back(parameter_override(spec.parameters[k], values[k]));
-        return Driver::Request{ov, base_candidate, values};
-    };
-    if (!spec.parameters.empty() && spec.mode == CalibrationMode::sweep) {
-        d.log(fmt::format("stage 2: sweep of {} point(s)", spec.sweep_points.size()));
-        std::vector<Driver::Request> reqs;
-        for (const auto& p : spec.sweep_points) reqs.push_back(request(p));
-        stage2 = d.evaluate(reqs, "sweep", d.plan.fit);
-        out.stop_reason = "sweep done";
-    } else if (!spec.parameters.empty()) {
-        d.log(fmt::format("stage 2: {} on {} parameter(s), at most {} evaluations", optimiser_name(spec.optimise.algorithm),
-                          spec.parameters.size(), spec.optimise.max_evaluations));
-        std::vector<double> u0;
-        for (const CalibrationParameter& p : spec.parameters) u0.push_back(to_unit(p, p.start));
-        double computing = 0.0;  // wall s computing (not replaying) since this run started or resumed
-        std::string stage = "optimise";
-        const auto objective = [&](const std::vector<double>& u) -> std::optional<double> {
-            std::vector<double> values;
-            for (std::size_t k = 0; k < u.size(); ++k) values.push_back(from_unit(spec.parameters[k], u[k]));
-            const Driver::Request rq = request(values);
-            const std::string key = join_overrides(rq.overrides);
-            if (stage == "polish")
-                if (const EvaluationRecord* r = history.find("optimise", key)) {
-                    d.log(fmt::format("  [polish] the point of evaluation {} (first optimiser): "
-                                      "objective {:.4f}", r->evaluation, r->objective));
-                    return r->objective;
-                }
-            if (!history.find(stage, key)) {
-                // Rank 0's clock decides, so every rank stops at the same evaluation.
-                const bool over = spec.optimise.max_wall_time > 0.0 && computing >= spec.optimise.max_wall_time;
-                if (exec.broadcast(over ? "1" : "0") == "1") return std::nullopt;
-            }
-            const auto t0 = std::chrono::steady_clock::now();
-            EvaluationRecord r = d.evaluate({rq}, stage, d.plan.fit).front();
-            computing += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            stage2.push_back(r);
-            return r.objective;
-        };
-        const OptimiserOutcome oo = minimise(spec.optimise, u0, objective);
-        out.stop_reason = oo.stop_reason;
-        out.optimiser_calls = oo.calls;
-        if (spec.optimise.polish && oo.stop_reason != "wall-time budget reached" && !oo.u.empty()) {
-            OptimiseSpec local = spec.optimise;
-            local.algorithm = *spec.optimise.polish;
-            local.max_evaluations = spec.optimise.polish_max_evaluations;
-            local.initial_step = spec.optimise.polish_initial_step;
-            d.log(fmt::format("stage 2, polish: {} from the best point, at most {} evaluations",
-                              optimiser_name(local.algorithm), local.max_evaluations));
-            stage = "polish";
-            const OptimiserOutcome po = minimise(local, oo.u, objective);
-            out.polish_stop_reason = po.stop_reason;
-            out.polish_calls = po.calls;
-        }
-    }
-
-    // The best point: lowest objective of stage 2 (first one on ties), else stage 1's chosen candidate.
-    if (!stage2.empty()) {
-        out.best = stage2.front();
-        for (const auto& r : stage2)
-            if (r.objective < out.best.objective) out.best = r;
-    } else if (out.chosen) {
-        out.best = out.screening[*out.chosen];
-    } else {
-        out.best.key = join_overrides(base);
-    }
-    out.best_overrides = base;
-    for (std::size_t k = 0; k < out.best.parameters.size(); ++k)
-        out.best_overrides.push_back(parameter_override(spec.parameters[k], out.best.parameters[k]));
+    if (!spec.parameters.empty() && spec.mode == CalibrationMode::sweep)
+        stage2 = run_sweep(d, base, out);
+    else if (!spec.parameters.empty())
+        stage2 = run_optimise(d, base, out);
+    choose_best(spec, stage2, base, out);
 
     // The best point at every energy: the hold-out score and the t10 values for A, b.
     std::vector<std::size_t> all;
