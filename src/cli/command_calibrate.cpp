@@ -20,6 +20,75 @@
 
 namespace ob {
 
+namespace {
+
+/// The calibration file with the command line's overrides of the evaluation budgets.
+CalibrationInput load_with_overrides(const CalibrateOptions& o) {
+    CalibrationInput in = load_calibration(o.file);
+    if (o.max_evaluations) in.spec.optimise.max_evaluations = *o.max_evaluations;
+    if (o.polish_max_evaluations) {
+        if (!in.spec.optimise.polish)
+            throw InputError(o.file, 0, "optimise.polish",
+                             "--polish-max-evaluations needs [optimise] polish = \"LN_...\"");
+        in.spec.optimise.polish_max_evaluations = *o.polish_max_evaluations;
+    }
+    return in;
+}
+
+/// MPI ranks under mpirun (when built with MPI), else one serial rank.
+std::unique_ptr<Executor> make_executor() {
+    if (!launched_by_mpi()) return std::make_unique<SerialExecutor>();
+    if (!mpi_built())
+        throw InputError(
+            "", 0, "mpirun",
+            "this orebreak was built without MPI (CMake option OREBREAK_MPI); run it without mpirun");
+    return make_mpi_executor();
+}
+
+/// Resume: rank 0 reads the history; every rank parses the same text.
+History read_history(Executor& exec, const std::filesystem::path& dir, const CalibrationSpec& spec,
+                     const CalibrationPlan& plan) {
+    std::string text;
+    if (exec.is_root()) {
+        ensure_directory(dir);
+        if (std::ifstream f(dir / "history.csv"); f) {
+            std::ostringstream s;
+            s << f.rdbuf();
+            text = s.str();
+        }
+    }
+    text = exec.broadcast(text);
+    History history;
+    if (!text.empty()) history = parse_history_csv(text, (dir / "history.csv").string(), spec, plan);
+    return history;
+}
+
+/// The best point, its fit and hold-out scores, why the stages stopped and where the outputs are.
+void print_outcome(const CalibrationSpec& spec, const CalibrationPlan& plan, const CalibrationOutcome& res,
+                   const std::filesystem::path& dir, std::ostream& out) {
+    const EvaluationRecord& f = res.final_record;
+    out << fmt::format("best (evaluation {}{}): objective {:.4f}", res.best.evaluation,
+                       res.best.candidate.empty() ? "" : ", " + res.best.candidate, res.best.objective);
+    for (std::size_t k = 0; k < res.best.parameters.size(); ++k)
+        out << fmt::format(", {} = {:.6g}", spec.parameters[k].key, res.best.parameters[k]);
+    out << "\n";
+    auto line = [&](const char* what, const std::vector<std::size_t>& idx) {
+        for (std::size_t k : idx)
+            out << fmt::format(
+                "  {} score at {:.2f} kWh/t: {}{}\n", what, plan.energies[k] / 3600.0,
+                f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k]) : std::string("n/a"),
+                k < f.passing.size() && f.passing[k] ? fmt::format(" (passing score {:.3f})", *f.passing[k])
+                                                     : std::string());
+    };
+    line("fit", plan.fit);
+    line("hold-out", plan.holdout);
+    if (!res.stop_reason.empty()) out << "  stage 2 stopped: " << res.stop_reason << "\n";
+    if (!res.polish_stop_reason.empty()) out << "  polish stopped: " << res.polish_stop_reason << "\n";
+    out << "  outputs: " << dir.string() << "/{history.csv,summary.json,best_case.toml}\n";
+}
+
+}  // namespace
+
 CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     CLI::App* c = app.add_subcommand(
         "calibrate",
@@ -38,41 +107,12 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
 }
 
 int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ostream& err) {
-    CalibrationInput in = load_calibration(o.file);
-    if (o.max_evaluations) in.spec.optimise.max_evaluations = *o.max_evaluations;
-    if (o.polish_max_evaluations) {
-        if (!in.spec.optimise.polish)
-            throw InputError(o.file, 0, "optimise.polish",
-                             "--polish-max-evaluations needs [optimise] polish = \"LN_...\"");
-        in.spec.optimise.polish_max_evaluations = *o.polish_max_evaluations;
-    }
-
-    std::unique_ptr<Executor> exec;
-    if (launched_by_mpi()) {
-        if (!mpi_built())
-            throw InputError("", 0, "mpirun",
-                             "this orebreak was built without MPI (CMake option OREBREAK_MPI); run it without mpirun");
-        exec = make_mpi_executor();
-    } else {
-        exec = std::make_unique<SerialExecutor>();
-    }
+    CalibrationInput in = load_with_overrides(o);
+    std::unique_ptr<Executor> exec = make_executor();
     const int threads = o.threads.value_or(std::max(1, omp_get_num_procs() / exec->size()));
     const std::filesystem::path dir = o.out_dir;
     const CalibrationPlan plan = plan_calibration(in.spec);
-
-    // Resume: rank 0 reads the history; every rank parses the same text.
-    std::string text;
-    if (exec->is_root()) {
-        ensure_directory(dir);
-        if (std::ifstream f(dir / "history.csv"); f) {
-            std::ostringstream s;
-            s << f.rdbuf();
-            text = s.str();
-        }
-    }
-    text = exec->broadcast(text);
-    History history;
-    if (!text.empty()) history = parse_history_csv(text, (dir / "history.csv").string(), in.spec, plan);
+    History history = read_history(*exec, dir, in.spec, plan);
 
     if (exec->is_root()) {
         out << fmt::format("calibrate {}: base case {}, {} rank(s) x {} thread(s), {} replicate(s) per evaluation\n",
@@ -115,26 +155,7 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
         write_file_atomic(dir / "best_case.toml", best_case_toml(in, res.best_overrides));
         const nlohmann::json summary = calibration_summary(in, res, history);
         write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
-        const EvaluationRecord& f = res.final_record;
-        out << fmt::format("best (evaluation {}{}): objective {:.4f}", res.best.evaluation,
-                           res.best.candidate.empty() ? "" : ", " + res.best.candidate, res.best.objective);
-        for (std::size_t k = 0; k < res.best.parameters.size(); ++k)
-            out << fmt::format(", {} = {:.6g}", in.spec.parameters[k].key, res.best.parameters[k]);
-        out << "\n";
-        auto line = [&](const char* what, const std::vector<std::size_t>& idx) {
-            for (std::size_t k : idx)
-                out << fmt::format("  {} score at {:.2f} kWh/t: {}{}\n", what, plan.energies[k] / 3600.0,
-                                   f.score[k] ? fmt::format("{:.3f} percentage points", *f.score[k])
-                                              : std::string("n/a"),
-                                   k < f.passing.size() && f.passing[k]
-                                       ? fmt::format(" (passing score {:.3f})", *f.passing[k])
-                                       : std::string());
-        };
-        line("fit", plan.fit);
-        line("hold-out", plan.holdout);
-        if (!res.stop_reason.empty()) out << "  stage 2 stopped: " << res.stop_reason << "\n";
-        if (!res.polish_stop_reason.empty()) out << "  polish stopped: " << res.polish_stop_reason << "\n";
-        out << "  outputs: " << dir.string() << "/{history.csv,summary.json,best_case.toml}\n";
+        print_outcome(in.spec, plan, res, dir, out);
     }
     (void)err;
     return 0;
