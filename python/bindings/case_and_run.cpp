@@ -75,7 +75,7 @@ RunResult run_with(RunOptions options, const py::object& progress,
     return r;
 }
 
-void bind_case(py::module_& m) {
+void bind_loaded_case(py::module_& m) {
     py::class_<LoadedCase>(m, "Case", "A validated case file (load_case)")
         .def_readonly("file", &LoadedCase::file)
         .def_readonly("overrides", &LoadedCase::overrides, "the overrides as key.path=value")
@@ -107,7 +107,9 @@ void bind_case(py::module_& m) {
             return load_case_file(file, overrides);
         },
         py::arg("path"), py::arg("overrides"));
+}
 
+void bind_specimen(py::module_& m) {
     py::class_<CheckedSpecimen>(m, "Specimen",
                                 "A packed and bonded specimen, checked as orebreak specimen checks it")
         .def_property_readonly("state",
@@ -163,7 +165,7 @@ void bind_case(py::module_& m) {
         "reads an `orebreak specimen` directory (materials named as in the case)");
 }
 
-void bind_results(py::module_& m) {
+void bind_lump(py::module_& m) {
     py::class_<LumpProgress>(m, "LumpProgress", "A running lump's progress")
         .def_readonly("replicate", &LumpProgress::replicate)
         .def_readonly("time", &LumpProgress::time, "s simulated")
@@ -223,7 +225,9 @@ void bind_results(py::module_& m) {
                 return d;
             },
             "the hammer's time series: time s, face height m, velocity m/s, force N, bonds broken, dt s");
+}
 
+void bind_results(py::module_& m) {
     py::class_<DropWeightResult>(m, "TestResult", "One test (energy) of a drop_weight run")
         .def_property_readonly(
             "label", [](const DropWeightResult& r) { return r.test.label; }, "kWh/t as written")
@@ -299,7 +303,9 @@ void bind_run(py::module_& m) {
 }  // namespace
 
 void bind_case_and_run(py::module_& m) {
-    bind_case(m);
+    bind_loaded_case(m);
+    bind_specimen(m);
+    bind_lump(m);
     bind_results(m);
     bind_run(m);
 }

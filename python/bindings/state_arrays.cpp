@@ -55,12 +55,11 @@ py::object make_state(py::object owner, const ParticleStore& particles, const Bo
     return py::cast(std::move(s));
 }
 
-void bind_state_arrays(py::module_& m) {
-    py::class_<State>(
-        m, "State",
-        "Particles and bonds as NumPy arrays (SI units). Per-particle arrays are read-only views in "
-        "storage order; ids[k] is row k's stable particle id.")
-        .def("__len__", [](const State& s) { return s.particles->size(); })
+namespace {
+
+/// The per-particle arrays: views of the ParticleStore's columns.
+void bind_particle_arrays(py::class_<State>& c) {
+    c.def("__len__", [](const State& s) { return s.particles->size(); })
         .def_property_readonly(
             "ids", [](py::object self) { return column(self.cast<const State&>().particles->id, self); },
             "(n,) uint32 stable particle ids")
@@ -100,20 +99,24 @@ void bind_state_arrays(py::module_& m) {
         .def_property_readonly(
             "materials",
             [](py::object self) { return column(self.cast<const State&>().particles->material, self); },
-            "(n,) uint16 material: index into the case's [[materials]]")
-        .def_property_readonly(
-            "bonds",
-            [](const State& s) {
-                const BondStore& b = *s.bonds;
-                py::array_t<std::int64_t> out({static_cast<py::ssize_t>(b.id_a.size()), py::ssize_t{2}});
-                auto o = out.mutable_unchecked<2>();
-                for (std::size_t k = 0; k < b.id_a.size(); ++k) {
-                    o(k, 0) = static_cast<std::int64_t>(s.particles->index_of(b.id_a[k]));
-                    o(k, 1) = static_cast<std::int64_t>(s.particles->index_of(b.id_b[k]));
-                }
-                return out;
-            },
-            "(m, 2) int64: each bond's two particles as rows of the per-particle arrays (a copy)")
+            "(n,) uint16 material: index into the case's [[materials]]");
+}
+
+/// The bonds' particle rows and ids (copies) and intact flags (a view).
+void bind_bond_arrays(py::class_<State>& c) {
+    c.def_property_readonly(
+         "bonds",
+         [](const State& s) {
+             const BondStore& b = *s.bonds;
+             py::array_t<std::int64_t> out({static_cast<py::ssize_t>(b.id_a.size()), py::ssize_t{2}});
+             auto o = out.mutable_unchecked<2>();
+             for (std::size_t k = 0; k < b.id_a.size(); ++k) {
+                 o(k, 0) = static_cast<std::int64_t>(s.particles->index_of(b.id_a[k]));
+                 o(k, 1) = static_cast<std::int64_t>(s.particles->index_of(b.id_b[k]));
+             }
+             return out;
+         },
+         "(m, 2) int64: each bond's two particles as rows of the per-particle arrays (a copy)")
         .def_property_readonly(
             "bond_ids",
             [](const State& s) {
@@ -133,18 +136,22 @@ void bind_state_arrays(py::module_& m) {
                 a.attr("setflags")(py::arg("write") = false);
                 return a;
             },
-            "(m,) bool: the bond is intact (a view)")
-        .def_property_readonly(
-            "fragment",
-            [](State& s) {
-                const FragmentSet& f = fragments_of(s);
-                const ParticleStore& p = *s.particles;
-                py::array_t<std::uint32_t> out(static_cast<py::ssize_t>(p.size()));
-                auto o = out.mutable_unchecked<1>();
-                for (std::size_t k = 0; k < p.size(); ++k) o(k) = f.fragment_of[p.id[k]];
-                return out;
-            },
-            "(n,) uint32: the fragment of each row (fragments numbered by their smallest particle id)")
+            "(m,) bool: the bond is intact (a view)");
+}
+
+/// Each row's fragment and the fragments themselves (clusters of intact bonds).
+void bind_fragment_arrays(py::class_<State>& c) {
+    c.def_property_readonly(
+         "fragment",
+         [](State& s) {
+             const FragmentSet& f = fragments_of(s);
+             const ParticleStore& p = *s.particles;
+             py::array_t<std::uint32_t> out(static_cast<py::ssize_t>(p.size()));
+             auto o = out.mutable_unchecked<1>();
+             for (std::size_t k = 0; k < p.size(); ++k) o(k) = f.fragment_of[p.id[k]];
+             return out;
+         },
+         "(n,) uint32: the fragment of each row (fragments numbered by their smallest particle id)")
         .def_property_readonly(
             "fragments",
             [](py::object self) -> py::object {
@@ -153,6 +160,18 @@ void bind_state_arrays(py::module_& m) {
                 return py::cast(&f, py::return_value_policy::reference_internal, self);
             },
             "the fragments (clusters of intact bonds) of this state");
+}
+
+}  // namespace
+
+void bind_state_arrays(py::module_& m) {
+    py::class_<State> c(
+        m, "State",
+        "Particles and bonds as NumPy arrays (SI units). Per-particle arrays are read-only views "
+        "in storage order; ids[k] is row k's stable particle id.");
+    bind_particle_arrays(c);
+    bind_bond_arrays(c);
+    bind_fragment_arrays(c);
 }
 
 }  // namespace ob::python
