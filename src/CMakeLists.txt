@@ -26,6 +26,7 @@ add_library(orebreak_lib
   analysis/fragment_size.cpp
   analysis/psd.cpp
   analysis/score.cpp
+  analysis/replicate_stats.cpp
   analysis/size_selection.cpp
   analysis/breakage_fit.cpp
   analysis/specimen_stats.cpp
@@ -48,6 +49,11 @@ add_library(orebreak_lib
   io/platen_test_config.cpp
   io/platen_test_output.cpp
   engine/simulation.cpp
+  engine/step_phases.cpp
+  engine/checks.cpp
+  engine/reference_pass.cpp
+  engine/batched/layout.cpp
+  engine/batched/pass.cpp
   engine/simulation_state.cpp
   engine/stable_step.cpp
   calibration/executor.cpp
@@ -59,6 +65,8 @@ add_library(orebreak_lib
   runner/timing_report.cpp
   runner/wall_press_run.cpp
   runner/platen_test_run.cpp
+  runner/drop_weight_checkpoints.cpp
+  runner/drop_weight_report.cpp
   runner/drop_weight_run.cpp
   runner/run_case.cpp
   runner/specimen_build.cpp
@@ -86,7 +94,7 @@ endif()
 # faster, Hertz about the same (docs/performance.md). Scheduling reorders no arithmetic: the results are the
 # same bits.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_property(SOURCE engine/simulation.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
+  set_property(SOURCE engine/batched/pass.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
 endif()
 if(OREBREAK_FUZZ)
   set_source_files_properties(io/config_reader.cpp io/csv.cpp io/psd_csv.cpp io/bond_config.cpp

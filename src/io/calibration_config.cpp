@@ -3,6 +3,7 @@
 #include "calibration/evaluation.hpp"
 #include "calibration/optimiser.hpp"
 #include "io/case_config.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/psd_csv.hpp"
 
@@ -67,7 +68,9 @@ void read_base_case(ConfigReader& r, const std::string& file, CalibrationInput& 
     else
         r.accept("set");
     in.base = try_case(s, s.base_overrides, r, r.has("set") ? "set" : "base_case", "the base case does not load");
-    if (in.base.scenario != "drop_weight") r.fail("base_case", "must be a drop_weight case, not " + in.base.scenario);
+    if (in.base.scenario != Scenario::drop_weight)
+        r.fail("base_case",
+               "must be a drop_weight case, not " + std::string(scenario_name(in.base.scenario)));
 }
 
 /// measured_psd_csv, or the base case's drop_weight.measured_psd_csv when it is not given.
@@ -86,8 +89,7 @@ void read_measured(ConfigReader& r, const std::string& file, CalibrationInput& i
 
 /// mode, replicates, seed, failure_penalty and original_size_mm.
 void read_run_settings(ConfigReader& r, CalibrationSpec& s) {
-    s.mode = r.choice_or("mode", {"optimise", "sweep"}, "optimise") == "sweep" ? CalibrationMode::sweep
-                                                                                : CalibrationMode::optimise;
+    s.mode = r.choice_or("mode", calibration_mode_names, CalibrationMode::optimise);
     s.replicates = static_cast<int>(r.integer_or("replicates", 1, 1, 1000));
     if (r.has("seed")) s.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
     else r.accept("seed");
@@ -148,8 +150,8 @@ void read_weights(ConfigReader& r, CalibrationSpec& s) {
 
 void read_objective(ConfigReader& r, CalibrationInput& in) {
     CalibrationSpec& s = in.spec;
-    if (r.choice_or("objective", {"paper_score", "passing_score"}, "paper_score") != "passing_score") return;
-    s.objective = ObjectiveScore::passing_score;
+    s.objective = r.choice_or("objective", objective_score_names, ObjectiveScore::paper_score);
+    if (s.objective != ObjectiveScore::passing_score) return;
     // The passing score compares the % passing every measured sieve: the case must sieve on all of them.
     PsdTable simulated;
     simulated.aperture = in.base.drop_weight.sieves;

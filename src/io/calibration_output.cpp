@@ -2,6 +2,7 @@
 
 #include "analysis/breakage_fit.hpp"
 #include "calibration/optimiser.hpp"
+#include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/csv.hpp"
 
@@ -151,7 +152,7 @@ nlohmann::json parameter_space_json(const CalibrationSpec& spec) {
 /// Stage 2: mode, algorithm, why it stopped and, with a polish, the polish's.
 nlohmann::json stage2_json(const CalibrationSpec& spec, const CalibrationOutcome& out) {
     const bool sweep = spec.mode == CalibrationMode::sweep;
-    nlohmann::json j = {{"mode", sweep ? "sweep" : "optimise"},
+    nlohmann::json j = {{"mode", std::string(name_of(calibration_mode_names, spec.mode))},
                         {"algorithm", sweep ? "sweep" : optimiser_name(spec.optimise.algorithm)},
                         {"stop_reason", out.stop_reason},
                         {"optimiser_calls", out.optimiser_calls}};
@@ -287,6 +288,7 @@ std::string best_case_toml(const CalibrationInput& in, const std::vector<std::st
     };
     absolute("bonds", "table_csv");
     absolute("drop_weight", "measured_psd_csv");
+    absolute("drop_weight", "paper_psd_csv");
     absolute("drop_weight", "specimen_dir");
     std::ostringstream s;
     s << "# orebreak calibrate: the best point of " << in.spec.file << "\n# base case " << in.spec.base_case
@@ -304,7 +306,7 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     j["base_case"] = spec.base_case;
     j["measured_psd_csv"] = spec.measured_psd_csv;
     j["replicates_per_evaluation"] = spec.replicates;
-    j["objective"] = spec.objective == ObjectiveScore::passing_score ? "passing_score" : "paper_score";
+    j["objective"] = std::string(name_of(objective_score_names, spec.objective));
     j["evaluations"] = history.records().size();
     j["fit_energies_kwh_t"] = energies_json(plan, plan.fit);
     j["holdout_energies_kwh_t"] = energies_json(plan, plan.holdout);

@@ -15,6 +15,14 @@
 
 namespace ob {
 
+/// The case's scenario (the `scenario` key; its names are in io/config_names.hpp).
+enum class Scenario { impact, drop_weight, wall_press, uniaxial_compression, brazilian };
+
+/// The two scenarios of a specimen between platens (scenario/platen_test).
+constexpr bool is_platen_test(Scenario s) {
+    return s == Scenario::uniaxial_compression || s == Scenario::brazilian;
+}
+
 /// Where a value came from, for errors raised after parsing (e.g. a time step found unstable).
 struct SourceRef {
     std::string file;
@@ -80,7 +88,7 @@ struct CheckpointSpec {
 
 struct CaseSpec {
     std::string file;
-    std::string scenario;  ///< "impact"
+    Scenario scenario = Scenario::impact;
     std::vector<Material> materials;
     std::vector<MaterialPairOverride> material_pairs;
     TimeSpec time;
@@ -98,6 +106,7 @@ struct CaseSpec {
     SpecimenSpec specimen;
     DropWeightSpec drop_weight;
     std::string measured_psd_csv;  ///< resolved path; empty if none
+    std::string paper_psd_csv;     ///< resolved path of the paper's simulated PSD (its scores); empty if none
     std::string specimen_dir;      ///< resolved path of a prebuilt specimen; empty: build from [specimen]
     std::string bond_table_csv;    ///< resolved path of the bond table, for the record
     int bond_group = 0;
