@@ -162,6 +162,8 @@ void Simulation::force_pass_with(const Law& law, double dt, bool kick) {
     store_pass_totals(totals);
 }
 
+// The three phases are forced inline into the team's body: as one function the compiler keeps the team's
+// values in registers across them (the bonded peer case on 2 threads is slower with calls).
 template <class Law>
 void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals) {
     // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
@@ -184,7 +186,7 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     }
 }
 
-inline void Simulation::bond_phase(std::size_t t0, std::size_t nt, double dt, int& my_failures) {
+[[gnu::always_inline]] inline void Simulation::bond_phase(std::size_t t0, std::size_t nt, double dt, int& my_failures) {
     const ParticleStore& p = m_particles;
     const BondStore& bs = m_bonds;
     const std::size_t nb = bs.size();
@@ -220,7 +222,7 @@ inline void Simulation::bond_phase(std::size_t t0, std::size_t nt, double dt, in
 }
 
 template <class Law>
-inline void Simulation::pair_phase(const Law& law, std::size_t t0, std::size_t nt, double dt,
+[[gnu::always_inline]] inline void Simulation::pair_phase(const Law& law, std::size_t t0, std::size_t nt, double dt,
                                    std::size_t& my_worst) {
     const std::size_t np = m_neighbors.size();
     const std::size_t parts = m_particle_split.size() - 1;
@@ -237,7 +239,7 @@ inline void Simulation::pair_phase(const Law& law, std::size_t t0, std::size_t n
 }
 
 template <class Law>
-inline void Simulation::gather_phase(const Law& law, std::size_t t0, std::size_t nt, double dt, bool kick,
+[[gnu::always_inline]] inline void Simulation::gather_phase(const Law& law, std::size_t t0, std::size_t nt, double dt, bool kick,
                                      int& my_flags) {
     ParticleStore& p = m_particles;
     const std::size_t n = p.size();
