@@ -3,13 +3,13 @@
 # the robustness stage: the `unit` and `physics` labels again under AddressSanitizer + UndefinedBehavior-
 # Sanitizer (clang, preset `asan`, every finding fatal) and each libFuzzer target for 60 s, the two
 # at once (tools/fuzz.sh). OREBREAK_SANITIZERS=0 skips the robustness stage (quick local runs).
-# OREBREAK_FORMAT_CHECK=1 first checks that the C++ sources are as clang-format writes them
-# (tools/check_format.sh); it is off until the tree has been formatted once with .clang-format.
+# First it checks that the C++ sources are as clang-format writes them with .clang-format
+# (tools/check_format.sh; OREBREAK_FORMAT_CHECK=0 skips it).
 # Usage: bash tools/test.sh [extra ctest arguments, for the release tests]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
-if [ "${OREBREAK_FORMAT_CHECK:-0}" = "1" ]; then bash tools/check_format.sh; fi
+if [ "${OREBREAK_FORMAT_CHECK:-1}" = "1" ]; then bash tools/check_format.sh; fi
 # The plain release preset (profile-guided builds are opt-in: tools/build_pgo.sh). The build fails on an
 # include of a module above the including one (tools/check_includes.sh).
 cmake --preset release
