@@ -25,7 +25,10 @@ void BM_BondLaw(benchmark::State& state) {
     Rng rng(3);
     std::vector<BondKinematics> kin(n);
     std::vector<BondState> st(n);
-    BondParameters p{.radius = 6e-4, .normal_stiffness = 5e7, .shear_stiffness = 2e7, .tensile_strength = 1e12,
+    BondParameters p{.radius = 6e-4,
+                     .normal_stiffness = 5e7,
+                     .shear_stiffness = 2e7,
+                     .tensile_strength = 1e12,
                      .shear_strength = 1e12};
     for (auto& k : kin) {
         k.normal = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
@@ -43,7 +46,8 @@ void BM_BondLaw(benchmark::State& state) {
         }
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
-    state.counters["bond_steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations() * n), benchmark::Counter::kIsRate);
+    state.counters["bond_steps_per_s"] =
+        benchmark::Counter(static_cast<double>(state.iterations() * n), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_BondLaw)->Unit(benchmark::kMillisecond);
 
@@ -55,7 +59,11 @@ std::unique_ptr<Simulation> paper_block(int threads) {
     s.counts = {2500, 1500, 2000};
     s.ore_density = 2700;
     std::vector<BasicType> types{{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}};
-    Material ore{.name = "ore", .density = 2700, .youngs_modulus = 1e9, .poisson_ratio = 0.25, .restitution = 0.5,
+    Material ore{.name = "ore",
+                 .density = 2700,
+                 .youngs_modulus = 1e9,
+                 .poisson_ratio = 0.25,
+                 .restitution = 0.5,
                  .friction = 0.5};
     Material wall{.name = "steel", .rigid = true};
     MaterialTable mt({ore, wall}, {}, NormalDamping::no_tension);
@@ -65,21 +73,27 @@ std::unique_ptr<Simulation> paper_block(int threads) {
     const double kt[3][3] = {{5e7, 2.5e7, 1e7}, {2.5e7, 4e7, 1.5e7}, {1e7, 1.5e7, 2e7}};
     for (std::uint16_t a = 0; a < 3; ++a)
         for (std::uint16_t b = a; b < 3; ++b)
-            rules.pairs.push_back(BondPairRule{.type_a = a, .type_b = b, .normal_stiffness = kn[a][b],
-                                               .shear_stiffness = kt[a][b], .tensile_strength = 3.2e4,
-                                               .shear_strength = 3.2e4, .bond_radius = 0.5e-3 * (std::min(a, b) + 1) + 1e-4});
+            rules.pairs.push_back(BondPairRule{.type_a = a,
+                                               .type_b = b,
+                                               .normal_stiffness = kn[a][b],
+                                               .shear_stiffness = kt[a][b],
+                                               .tensile_strength = 3.2e4,
+                                               .shear_strength = 3.2e4,
+                                               .bond_radius = 0.5e-3 * (std::min(a, b) + 1) + 1e-4});
     Specimen sp = build_specimen(s, types, mt, rules, threads);
     SimulationSettings set;
     set.threads = threads;
     set.gravity = Vec3(0, 0, -9.81);
     TimeStepReport rep;
     rep.safety_factor = 0.8;
-    rep.criteria.push_back({"rayleigh", 0.2 * rayleigh_time_step(5e-4, sp.particle_density, ore.shear_modulus(), 0.25), ""});
+    rep.criteria.push_back(
+        {"rayleigh", 0.2 * rayleigh_time_step(5e-4, sp.particle_density, ore.shear_modulus(), 0.25), ""});
     add_bond_criteria(rep, sp.particles, sp.bonds);
     set.dt = rep.stable;
     auto sim = std::make_unique<Simulation>(sp.particles, mt, set);
     sim->set_bonds(sp.bonds);
-    sim->add_wall(PlaneWall{.name = "anvil", .point = Vec3(0, 0, -0.0195), .normal = Vec3::UnitZ(), .material = 1});
+    sim->add_wall(
+        PlaneWall{.name = "anvil", .point = Vec3(0, 0, -0.0195), .normal = Vec3::UnitZ(), .material = 1});
     sim->run_steps(200);  // settle the neighbour list and caches
     return sim;
 }
@@ -91,9 +105,10 @@ void BM_BondedBlockStep(benchmark::State& state) {
     Simulation& sim = *sims[threads];
     for (auto _ : state) sim.step();
     const double n = static_cast<double>(sim.particles().size());
-    state.counters["particle_steps_per_s"] = benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
-    state.counters["bond_steps_per_s"] =
-        benchmark::Counter(static_cast<double>(sim.bonds().size()) * state.iterations(), benchmark::Counter::kIsRate);
+    state.counters["particle_steps_per_s"] =
+        benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
+    state.counters["bond_steps_per_s"] = benchmark::Counter(
+        static_cast<double>(sim.bonds().size()) * state.iterations(), benchmark::Counter::kIsRate);
     state.counters["bonds"] = static_cast<double>(sim.bonds().size());
     state.counters["peak_rss_bytes_per_particle"] = bench::peak_rss_bytes() / n;
 }

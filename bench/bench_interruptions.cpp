@@ -26,7 +26,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Gap {
-    double start_us;   // from the common start
+    double start_us;  // from the common start
     double length_us;
 };
 
@@ -52,8 +52,9 @@ int main(int argc, char** argv) {
     const double threshold_us = argc > 2 ? std::atof(argv[2]) : 2.0;
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     if (!(seconds > 0.0) || !(threshold_us > 0.0)) {
-        std::fprintf(stderr, "bench_interruptions: usage: bench_interruptions [seconds > 0] "
-                             "[threshold_us > 0]\n");
+        std::fprintf(stderr,
+                     "bench_interruptions: usage: bench_interruptions [seconds > 0] "
+                     "[threshold_us > 0]\n");
         return 2;
     }
     std::vector<std::vector<Gap>> gaps(cores);

@@ -54,13 +54,14 @@ ImportedSpecimen tiled(const ImportedSpecimen& one, int tiles) {
 }
 
 /// The peer case's wall press on the tiled block, after 10 untimed steps; `skin` receives its neighbour skin.
-std::unique_ptr<Simulation> peer_block(const std::string& physics, int tiles, int threads, double* skin = nullptr) {
+std::unique_ptr<Simulation> peer_block(const std::string& physics, int tiles, int threads,
+                                       double* skin = nullptr) {
     const CaseSpec spec = peer_case(physics);
     BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
     const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
     if (skin) *skin = setup.neighbor_skin;
-    std::unique_ptr<Simulation> sim =
-        make_wall_press(std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping), setup);
+    std::unique_ptr<Simulation> sim = make_wall_press(
+        std::move(sp), MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping), setup);
     sim->run_steps(10);
     return sim;
 }
@@ -135,9 +136,21 @@ void BM_PeerSpeedup(benchmark::State& state, const std::string& physics) {
     for (auto _ : state) {
         double t1 = 0.0, t2 = 0.0, ta = 0.0, tb = 0.0;
         switch (speedup.size() % 3) {
-            case 0: t1 = timed(*one, chunk); t2 = timed(*two, chunk); concurrent(ta, tb); break;
-            case 1: t2 = timed(*two, chunk); concurrent(ta, tb); t1 = timed(*one, chunk); break;
-            default: concurrent(ta, tb); t1 = timed(*one, chunk); t2 = timed(*two, chunk); break;
+            case 0:
+                t1 = timed(*one, chunk);
+                t2 = timed(*two, chunk);
+                concurrent(ta, tb);
+                break;
+            case 1:
+                t2 = timed(*two, chunk);
+                concurrent(ta, tb);
+                t1 = timed(*one, chunk);
+                break;
+            default:
+                concurrent(ta, tb);
+                t1 = timed(*one, chunk);
+                t2 = timed(*two, chunk);
+                break;
         }
         state.SetIterationTime(t1 + t2 + std::max(ta, tb));
         speedup.push_back(t1 / t2);
@@ -164,8 +177,10 @@ void BM_PeerSpeedup(benchmark::State& state, const std::string& physics) {
     state.counters["ns_2threads"] = sum_two / (n * steps) * 1e9;
     const std::uint64_t h = summarise_wall_press(*one, 0.0).state_hash;
     state.counters["identical"] = summarise_wall_press(*two, 0.0).state_hash == h &&
-                                  summarise_wall_press(*pair_a, 0.0).state_hash == h &&
-                                  summarise_wall_press(*pair_b, 0.0).state_hash == h ? 1.0 : 0.0;
+                                          summarise_wall_press(*pair_a, 0.0).state_hash == h &&
+                                          summarise_wall_press(*pair_b, 0.0).state_hash == h
+                                      ? 1.0
+                                      : 0.0;
 }
 void rounds(benchmark::internal::Benchmark* b) {
     for (int tiles : {1, 3, 6, 13}) b->Args({tiles});
@@ -188,10 +203,15 @@ void BM_PeerListBuild(benchmark::State& state) {
     state.counters["particles"] = n;
     state.counters["pairs_per_particle"] = static_cast<double>(list.size()) / n;
     state.counters["ns_per_particle"] =
-        benchmark::Counter(n * static_cast<double>(state.iterations()) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+        benchmark::Counter(n * static_cast<double>(state.iterations()) * 1e-9,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-BENCHMARK(BM_PeerListBuild)->ArgsProduct({{1, 6}, {1, 2}})->Unit(benchmark::kMicrosecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_PeerListBuild)
+    ->ArgsProduct({{1, 6}, {1, 2}})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(1.0)
+    ->UseRealTime();
 
 }  // namespace
 

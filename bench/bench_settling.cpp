@@ -356,7 +356,6 @@ ob::Simulation make_simulation(const Bed& bed, int threads) {
 
 // ---- measurements -------------------------------------------------------------------------------
 
-
 struct ContactCount {
     std::size_t pair_contacts = 0;
     std::size_t wall_contacts = 0;

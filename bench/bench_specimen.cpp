@@ -25,15 +25,23 @@ void BM_BuildSpecimen(benchmark::State& state) {
     s.counts = {static_cast<std::size_t>(2500 * scale), static_cast<std::size_t>(1500 * scale),
                 static_cast<std::size_t>(2000 * scale)};
     std::vector<BasicType> types{{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}};
-    Material ore{.name = "ore", .density = 2700, .youngs_modulus = 1e9, .poisson_ratio = 0.25, .restitution = 0.5,
+    Material ore{.name = "ore",
+                 .density = 2700,
+                 .youngs_modulus = 1e9,
+                 .poisson_ratio = 0.25,
+                 .restitution = 0.5,
                  .friction = 0.5};
     MaterialTable mt({ore}, {}, NormalDamping::no_tension);
     BondFormationRules rules;
     rules.contact_radius_offset = 1e-4;
     for (std::uint16_t a = 0; a < 3; ++a)
         for (std::uint16_t b = a; b < 3; ++b)
-            rules.pairs.push_back(BondPairRule{.type_a = a, .type_b = b, .normal_stiffness = 5e7, .shear_stiffness = 2e7,
-                                               .tensile_strength = 3e4, .shear_strength = 3e4});
+            rules.pairs.push_back(BondPairRule{.type_a = a,
+                                               .type_b = b,
+                                               .normal_stiffness = 5e7,
+                                               .shear_stiffness = 2e7,
+                                               .tensile_strength = 3e4,
+                                               .shear_strength = 3e4});
     Specimen sp;
     for (auto _ : state) sp = build_specimen(s, types, mt, rules, threads);
     const SpecimenStats st = specimen_stats(sp.particles, sp.bonds);

@@ -52,7 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<std::string> overrides;
     for (std::size_t pos = 0; text.compare(pos, 5, "#set ") == 0;) {
         const std::size_t end = text.find('\n', pos);
-        overrides.push_back(text.substr(pos + 5, end == std::string::npos ? std::string::npos : end - pos - 5));
+        overrides.push_back(
+            text.substr(pos + 5, end == std::string::npos ? std::string::npos : end - pos - 5));
         if (end == std::string::npos) break;
         pos = end + 1;
     }

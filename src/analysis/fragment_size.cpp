@@ -108,7 +108,8 @@ public:
             hi[k] = -std::numeric_limits<double>::infinity();
             lo[k] = std::numeric_limits<double>::infinity();
             for (std::size_t i = 0; i < m_all.size(); ++i) {
-                const double s = m_all.x[i] * axes[k].x() + m_all.y[i] * axes[k].y() + m_all.z[i] * axes[k].z();
+                const double s =
+                    m_all.x[i] * axes[k].x() + m_all.y[i] * axes[k].y() + m_all.z[i] * axes[k].z();
                 hi[k] = std::max(hi[k], s + m_all.r[i]);
                 lo[k] = std::min(lo[k], s - m_all.r[i]);
             }
@@ -120,7 +121,8 @@ public:
             const double margin = (m_all.reach[i] + m_all.max_reach) * radius * (1.0 + 1e-9) + slack;
             bool keep = false;
             for (int k = 0; k < 2 && !keep; ++k) {
-                const double s = m_all.x[i] * axes[k].x() + m_all.y[i] * axes[k].y() + m_all.z[i] * axes[k].z();
+                const double s =
+                    m_all.x[i] * axes[k].x() + m_all.y[i] * axes[k].y() + m_all.z[i] * axes[k].z();
                 keep = s + m_all.r[i] >= hi[k] - margin || s - m_all.r[i] <= lo[k] + margin;
             }
             if (keep) m_active.push(m_all.x[i], m_all.y[i], m_all.z[i], m_all.r[i]);
@@ -427,7 +429,8 @@ double feret_max_diameter(std::span<const Vec3> centres, std::span<const double>
     }
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return rho[i] > rho[j]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t i, std::size_t j) { return rho[i] > rho[j]; });
     const double slack = 1.0 + 1e-12;
     for (std::size_t a = 0; a + 1 < n; ++a) {
         const std::size_t i = order[a];
@@ -457,8 +460,8 @@ double fragment_size(SizeMeasure measure, std::span<const Vec3> centres, std::sp
     throw std::invalid_argument("fragment_size: unknown size measure");
 }
 
-std::vector<double> fragment_sizes(const ParticleStore& particles, const FragmentSet& fragments, SizeMeasure measure,
-                                   const SieveSearch& search) {
+std::vector<double> fragment_sizes(const ParticleStore& particles, const FragmentSet& fragments,
+                                   SizeMeasure measure, const SieveSearch& search) {
     const std::size_t n = fragments.fragments.size();
     std::vector<double> sizes(n, 0.0);
     // Each fragment is sized on its own, in its own slot: the result is the same for any thread count.

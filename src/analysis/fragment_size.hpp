@@ -59,8 +59,10 @@ double extent_along(std::span<const Vec3> centres, std::span<const double> radii
 
 /// The sieve-size search; see the header comment. Throws std::invalid_argument on empty or mismatched
 /// input or a non-positive resolution.
-SieveFit sieve_fit(std::span<const Vec3> centres, std::span<const double> radii, const SieveSearch& search = {});
-double sieve_size(std::span<const Vec3> centres, std::span<const double> radii, const SieveSearch& search = {});
+SieveFit sieve_fit(std::span<const Vec3> centres, std::span<const double> radii,
+                   const SieveSearch& search = {});
+double sieve_size(std::span<const Vec3> centres, std::span<const double> radii,
+                  const SieveSearch& search = {});
 
 /// Principal axes of the centres as the columns of a rotation matrix, major axis first (deterministic
 /// signs). For one particle, or isotropic scatter, the axes are whatever the eigen-solver returns.
@@ -75,7 +77,7 @@ double fragment_size(SizeMeasure measure, std::span<const Vec3> centres, std::sp
 
 /// The size of every fragment of `fragments` (particles of `particles`), in fragment order. Fragments
 /// are independent, so they are sized in parallel with the same result for any thread count.
-std::vector<double> fragment_sizes(const ParticleStore& particles, const FragmentSet& fragments, SizeMeasure measure,
-                                   const SieveSearch& search = {});
+std::vector<double> fragment_sizes(const ParticleStore& particles, const FragmentSet& fragments,
+                                   SizeMeasure measure, const SieveSearch& search = {});
 
 }  // namespace ob

@@ -16,7 +16,8 @@ std::vector<double> dwt_sieve_series() {
 }
 
 double fraction_original_size(double upper, double lower) {
-    if (!(upper > 0.0) || !(lower > 0.0)) throw std::invalid_argument("fraction_original_size: sizes must be > 0");
+    if (!(upper > 0.0) || !(lower > 0.0))
+        throw std::invalid_argument("fraction_original_size: sizes must be > 0");
     return std::sqrt(upper * lower);
 }
 
@@ -49,7 +50,8 @@ Psd sieve_fragments(std::span<const SizedMass> fragments, std::span<const double
     for (const double m : psd.retained_mass) psd.total_mass += m;
     if (!(psd.total_mass > 0.0)) throw std::invalid_argument("sieve_fragments: the fragments have no mass");
     psd.retained_pct.resize(n_sieves + 1);
-    for (std::size_t k = 0; k <= n_sieves; ++k) psd.retained_pct[k] = 100.0 * psd.retained_mass[k] / psd.total_mass;
+    for (std::size_t k = 0; k <= n_sieves; ++k)
+        psd.retained_pct[k] = 100.0 * psd.retained_mass[k] / psd.total_mass;
     // Passing D_m = everything retained below it (finer sieves and the pan), summed from the pan upwards.
     psd.passing_pct.assign(n_sieves, 0.0);
     double finer = psd.retained_mass[n_sieves];

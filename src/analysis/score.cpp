@@ -23,8 +23,9 @@ void require_paper_sieves(const PsdTable& t) {
     const std::vector<double> sieves = paper_score_sieves();
     const std::vector<double> missing = missing_sieves(t, sieves);
     if (!missing.empty())
-        throw InputError(t.source, t.header_line, "sieve_mm",
-                         "the paper's score needs the sieves " + mm_list(sieves) + "; missing " + mm_list(missing));
+        throw InputError(
+            t.source, t.header_line, "sieve_mm",
+            "the paper's score needs the sieves " + mm_list(sieves) + "; missing " + mm_list(missing));
 }
 
 double mean_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
@@ -36,7 +37,7 @@ double mean_abs_diff(const std::vector<double>& a, const std::vector<double>& b)
 /// Mean over the sieves of |P_b - P_a|, P the cumulative % passing each sieve of `aperture_count` sieves
 /// (classes 0 .. aperture_count - 1, then the pan): P(D_m) = sum of the classes m + 1 .. aperture_count.
 double mean_abs_passing_diff(const std::vector<double>& a, const std::vector<double>& b,
-                              std::size_t aperture_count) {
+                             std::size_t aperture_count) {
     double pa = 0.0, pb = 0.0, sum = 0.0;
     for (std::size_t m = aperture_count; m-- > 0;) {
         pa += a[m + 1];

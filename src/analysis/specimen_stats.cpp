@@ -16,7 +16,8 @@ SpecimenStats specimen_stats(const ParticleStore& p, const BondStore& b, int thr
         ++s.count_by_diameter[2.0 * p.radius[k]];
     }
     s.bonds = b.size();
-    s.coordination_number = p.size() ? 2.0 * static_cast<double>(b.size()) / static_cast<double>(p.size()) : 0.0;
+    s.coordination_number =
+        p.size() ? 2.0 * static_cast<double>(b.size()) / static_cast<double>(p.size()) : 0.0;
     Eigen::Matrix3d fabric = Eigen::Matrix3d::Zero();
     for (std::size_t k = 0; k < b.size(); ++k) {
         const std::size_t i = p.index_of(b.id_a[k]), j = p.index_of(b.id_b[k]);

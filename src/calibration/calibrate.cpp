@@ -73,8 +73,9 @@ struct Driver {
     }
 
     /// The record of a computed point; `energies` are indices into plan.energies.
-    EvaluationRecord record(const PointOutcome& po, const std::vector<std::size_t>& energies, std::string stage,
-                            std::string candidate, std::vector<double> params, const std::string& key) const {
+    EvaluationRecord record(const PointOutcome& po, const std::vector<std::size_t>& energies,
+                            std::string stage, std::string candidate, std::vector<double> params,
+                            const std::string& key) const {
         EvaluationRecord r;
         r.stage = std::move(stage);
         r.candidate = std::move(candidate);
@@ -124,8 +125,8 @@ struct Driver {
             const std::string key = join_overrides(reqs[i].overrides);
             if (const EvaluationRecord* r = history.find(stage, key)) {
                 out[i] = *r;
-                log(fmt::format("  [{}] evaluation {} replayed (in the history): objective {:.4f}", stage, r->evaluation,
-                                r->objective));
+                log(fmt::format("  [{}] evaluation {} replayed (in the history): objective {:.4f}", stage,
+                                r->evaluation, r->objective));
             } else {
                 todo.push_back(reqs[i].overrides);
                 todo_index.push_back(i);
@@ -137,7 +138,8 @@ struct Driver {
         std::vector<PointOutcome> pos;
         auto add_record = [&](std::size_t t) {
             const Request& rq = reqs[todo_index[t]];
-            EvaluationRecord r = record(pos[t], energies, stage, rq.candidate, rq.parameters, join_overrides(rq.overrides));
+            EvaluationRecord r =
+                record(pos[t], energies, stage, rq.candidate, rq.parameters, join_overrides(rq.overrides));
             r.evaluation = history.next_evaluation();
             history.add(r);
             if (hooks.recorded) hooks.recorded(history);
@@ -145,7 +147,8 @@ struct Driver {
             for (std::size_t k = 0; k < r.parameters.size(); ++k)
                 params += fmt::format(" {}={:.5g}", spec.parameters[k].key, r.parameters[k]);
             log(fmt::format("  [{}] evaluation {}{}{}: objective {:.4f} ({}, {:.1f} s)", stage, r.evaluation,
-                            r.candidate.empty() ? "" : " " + r.candidate, params, r.objective, r.status, r.wall_seconds));
+                            r.candidate.empty() ? "" : " " + r.candidate, params, r.objective, r.status,
+                            r.wall_seconds));
             out[todo_index[t]] = std::move(r);
         };
         if (exec.size() == 1) {
@@ -359,8 +362,8 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
     std::vector<std::size_t> all;
     for (std::size_t k = 0; k < d.plan.energies.size(); ++k) all.push_back(k);
     d.log("final: the best point at every energy");
-    out.final_record = d.evaluate({{out.best_overrides, out.best.candidate, out.best.parameters}}, "final", all,
-                                  &out.final_outcome)
+    out.final_record = d.evaluate({{out.best_overrides, out.best.candidate, out.best.parameters}}, "final",
+                                  all, &out.final_outcome)
                            .front();
     return out;
 }

@@ -78,7 +78,7 @@ struct CalibrationOutcome {
     bool none_kept = false;             ///< no candidate passed; `chosen` is the nearest to the class
     std::string stop_reason;            ///< of stage 2 (its first optimiser)
     int optimiser_calls = 0;
-    std::string polish_stop_reason;     ///< of the polish (empty: none ran)
+    std::string polish_stop_reason;  ///< of the polish (empty: none ran)
     int polish_calls = 0;
     EvaluationRecord best;                    ///< the best point of stage 2 (or of stage 1 alone)
     EvaluationRecord final_record;            ///< the best point at every energy
@@ -98,7 +98,8 @@ struct CalibrationHooks {
 
 /// Runs the calibration. `history` holds the records of an earlier run to replay (empty for a fresh run)
 /// and receives the new ones.
-CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source, const PsdTable& measured,
-                                   int threads, Executor& exec, History& history, const CalibrationHooks& hooks);
+CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source,
+                                   const PsdTable& measured, int threads, Executor& exec, History& history,
+                                   const CalibrationHooks& hooks);
 
 }  // namespace ob

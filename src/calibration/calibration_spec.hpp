@@ -16,11 +16,11 @@ namespace ob {
 /// One optimised parameter: a case-file key path with its bounds. With `log`, the optimiser works on
 /// ln(value) (bounds then must be > 0), so a factor of 2 is the same step anywhere in the range.
 struct CalibrationParameter {
-    std::string key;    ///< case key path, e.g. "bonds.strength_scale" or "materials.gold_ore.friction"
-    double lo = 0.0;    ///< lower bound (the key's own unit)
-    double hi = 0.0;    ///< upper bound
+    std::string key;  ///< case key path, e.g. "bonds.strength_scale" or "materials.gold_ore.friction"
+    double lo = 0.0;  ///< lower bound (the key's own unit)
+    double hi = 0.0;  ///< upper bound
     bool log = false;
-    double start = 0.0; ///< starting value (default: the geometric or arithmetic middle of the bounds)
+    double start = 0.0;  ///< starting value (default: the geometric or arithmetic middle of the bounds)
 };
 
 /// A candidate of the stage-1 screening (e.g. one bond group of Table 3).
@@ -47,7 +47,7 @@ struct OptimiseSpec {
     Optimiser algorithm = Optimiser::ln_bobyqa;
     /// A local optimiser run after `algorithm` from its best point (global, then local); nullopt: none.
     std::optional<Optimiser> polish;
-    int polish_max_evaluations = 10;  ///< maxeval of the polish
+    int polish_max_evaluations = 10;    ///< maxeval of the polish
     double polish_initial_step = 0.05;  ///< its first step, a fraction of each parameter's (log-)range
     int max_evaluations = 30;    ///< NLopt's maxeval (replayed evaluations count: the sequence is the same)
     double max_wall_time = 0.0;  ///< s of computing since this run started or resumed (0: no limit)
@@ -71,10 +71,10 @@ struct CalibrationSpec {
     std::vector<double> fit_energies;         ///< J/kg, the energies the objective sums over
     std::vector<double> weights;              ///< one per fit energy
     ObjectiveScore objective = ObjectiveScore::paper_score;
-    std::vector<double> holdout_energies;     ///< J/kg, scored once at the best point
-    int replicates = 1;                       ///< per evaluation; replicate r uses specimen seed + r
-    std::optional<std::uint64_t> seed;        ///< specimen seed of replicate 0 (default: the case's)
-    std::optional<double> original_size;      ///< m, for the measured t10 (default: the case's)
+    std::vector<double> holdout_energies;  ///< J/kg, scored once at the best point
+    int replicates = 1;                    ///< per evaluation; replicate r uses specimen seed + r
+    std::optional<std::uint64_t> seed;     ///< specimen seed of replicate 0 (default: the case's)
+    std::optional<double> original_size;   ///< m, for the measured t10 (default: the case's)
     ScreeningSpec screening;
     CalibrationMode mode = CalibrationMode::optimise;
     std::vector<CalibrationParameter> parameters;

@@ -39,7 +39,8 @@ private:
 class Reader {
 public:
     explicit Reader(const std::string& s) : m_s(s) {}
-    template <class T> T get() {
+    template <class T>
+    T get() {
         if (m_pos + sizeof(T) > m_s.size()) throw std::runtime_error("calibration: truncated job result");
         T v;
         std::memcpy(&v, m_s.data() + m_pos, sizeof v);
@@ -104,7 +105,8 @@ struct PlannedPoint {
     std::vector<std::size_t> tests;  ///< per energy
 };
 
-JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSettings& settings, const CaseSource& source) {
+JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSettings& settings,
+                  const CaseSource& source) {
     JobResult r;
     const auto t0 = std::chrono::steady_clock::now();
     try {
@@ -117,7 +119,8 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
             dw.replicates = settings.replicates;
         } else {
             // Replicate r alone: run_drop_weight's replicate r is built with seed s0 + r.
-            setup.specimen.seed = settings.seed.value_or(spec.specimen.seed) + static_cast<std::uint64_t>(job.replicate);
+            setup.specimen.seed =
+                settings.seed.value_or(spec.specimen.seed) + static_cast<std::uint64_t>(job.replicate);
             dw.replicates = 1;
         }
         StepHook hook;
@@ -147,7 +150,8 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
 
 }  // namespace
 
-std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec, const std::vector<double>& energies) {
+std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec,
+                                                    const std::vector<double>& energies) {
     std::vector<std::optional<std::size_t>> out;
     for (double e : energies) {
         std::optional<std::size_t> found;
@@ -161,8 +165,9 @@ std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec, const 
 }
 
 std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::string>>& points,
-                                          const std::vector<double>& energies, const EvaluationSettings& settings,
-                                          const CaseSource& source, const PsdTable& measured, Executor& exec) {
+                                          const std::vector<double>& energies,
+                                          const EvaluationSettings& settings, const CaseSource& source,
+                                          const PsdTable& measured, Executor& exec) {
     // Plan on every rank (loading a case is cheap and deterministic): the same job list everywhere.
     std::vector<PlannedPoint> planned;
     std::vector<Job> jobs;
@@ -188,7 +193,8 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
     });
 
     std::vector<PointOutcome> out(points.size());
-    std::vector<std::vector<std::vector<std::vector<SizedMass>>>> reps(points.size());  // [point][energy][rep]
+    std::vector<std::vector<std::vector<std::vector<SizedMass>>>> reps(
+        points.size());  // [point][energy][rep]
     for (std::size_t p = 0; p < points.size(); ++p) reps[p].resize(energies.size());
     for (std::size_t j = 0; j < jobs.size(); ++j) {
         JobResult r = decode(raw[j]);

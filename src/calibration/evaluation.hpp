@@ -34,14 +34,14 @@ struct EnergyOutcome {
     std::string label;    ///< the case test's label, e.g. "0.10"
     Psd pooled;
     std::vector<Psd> per_replicate;
-    std::optional<double> t10;  ///< %, of the pooled PSD relative to the case's original size
+    std::optional<double> t10;    ///< %, of the pooled PSD relative to the case's original size
     std::optional<double> score;  ///< paper score (percentage points) when the measured table has the energy
     std::optional<double> passing_score;  ///< passing score (pp), also needs every measured sieve simulated
 };
 
 struct PointOutcome {
     bool ok = true;
-    std::string message;  ///< why it failed (numerical failure or unstable step)
+    std::string message;                  ///< why it failed (numerical failure or unstable step)
     std::vector<EnergyOutcome> energies;  ///< in the order asked
     double wall_seconds = 0.0;            ///< sum over its jobs (CPU-side cost of the point)
 };
@@ -56,12 +56,14 @@ struct EvaluationSettings {
 };
 
 /// Indices of the case's tests whose nominal energy is `energies` (relative 1e-6); nullopt for a missing one.
-std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec, const std::vector<double>& energies);
+std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec,
+                                                    const std::vector<double>& energies);
 
 /// Runs every point at every energy (all their jobs in one batch on `exec`) and scores them against
 /// `measured`. Numerical failures make that point !ok; other errors propagate (on every rank).
 std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::string>>& points,
-                                          const std::vector<double>& energies, const EvaluationSettings& settings,
-                                          const CaseSource& source, const PsdTable& measured, Executor& exec);
+                                          const std::vector<double>& energies,
+                                          const EvaluationSettings& settings, const CaseSource& source,
+                                          const PsdTable& measured, Executor& exec);
 
 }  // namespace ob

@@ -19,7 +19,8 @@ public:
     virtual int size() const = 0;
     bool is_root() const { return rank() == 0; }
     /// Runs jobs 0 .. n-1 (job j on rank j mod size); returns every job's result (bytes), on every rank.
-    virtual std::vector<std::string> run(std::size_t n, const std::function<std::string(std::size_t)>& job) = 0;
+    virtual std::vector<std::string> run(std::size_t n,
+                                         const std::function<std::string(std::size_t)>& job) = 0;
     /// Rank 0's `value` on every rank.
     virtual std::string broadcast(const std::string& value) = 0;
 };

@@ -40,7 +40,8 @@ public:
         std::vector<std::string> out(n);
         for (std::size_t j = static_cast<std::size_t>(m_rank); j < n; j += static_cast<std::size_t>(m_size))
             out[j] = job(j);
-        for (std::size_t j = 0; j < n; ++j) out[j] = bcast(out[j], static_cast<int>(j % static_cast<std::size_t>(m_size)));
+        for (std::size_t j = 0; j < n; ++j)
+            out[j] = bcast(out[j], static_cast<int>(j % static_cast<std::size_t>(m_size)));
         return out;
     }
     std::string broadcast(const std::string& value) override { return bcast(value, 0); }

@@ -23,12 +23,18 @@ double to_unit(const CalibrationParameter& p, double value) {
 
 std::string optimiser_name(Optimiser a) {
     switch (a) {
-    case Optimiser::ln_bobyqa: return "LN_BOBYQA";
-    case Optimiser::ln_neldermead: return "LN_NELDERMEAD";
-    case Optimiser::ln_sbplx: return "LN_SBPLX";
-    case Optimiser::ln_cobyla: return "LN_COBYLA";
-    case Optimiser::gn_direct_l: return "GN_DIRECT_L";
-    case Optimiser::gn_crs2_lm: return "GN_CRS2_LM";
+        case Optimiser::ln_bobyqa:
+            return "LN_BOBYQA";
+        case Optimiser::ln_neldermead:
+            return "LN_NELDERMEAD";
+        case Optimiser::ln_sbplx:
+            return "LN_SBPLX";
+        case Optimiser::ln_cobyla:
+            return "LN_COBYLA";
+        case Optimiser::gn_direct_l:
+            return "GN_DIRECT_L";
+        case Optimiser::gn_crs2_lm:
+            return "GN_CRS2_LM";
     }
     return "?";
 }
@@ -37,26 +43,40 @@ namespace {
 
 nlopt::algorithm nlopt_algorithm(Optimiser a) {
     switch (a) {
-    case Optimiser::ln_bobyqa: return nlopt::LN_BOBYQA;
-    case Optimiser::ln_neldermead: return nlopt::LN_NELDERMEAD;
-    case Optimiser::ln_sbplx: return nlopt::LN_SBPLX;
-    case Optimiser::ln_cobyla: return nlopt::LN_COBYLA;
-    case Optimiser::gn_direct_l: return nlopt::GN_DIRECT_L;
-    case Optimiser::gn_crs2_lm: return nlopt::GN_CRS2_LM;
+        case Optimiser::ln_bobyqa:
+            return nlopt::LN_BOBYQA;
+        case Optimiser::ln_neldermead:
+            return nlopt::LN_NELDERMEAD;
+        case Optimiser::ln_sbplx:
+            return nlopt::LN_SBPLX;
+        case Optimiser::ln_cobyla:
+            return nlopt::LN_COBYLA;
+        case Optimiser::gn_direct_l:
+            return nlopt::GN_DIRECT_L;
+        case Optimiser::gn_crs2_lm:
+            return nlopt::GN_CRS2_LM;
     }
     return nlopt::LN_BOBYQA;
 }
 
 std::string result_name(nlopt::result r) {
     switch (r) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "stopval reached";
-    case nlopt::FTOL_REACHED: return "ftol reached";
-    case nlopt::XTOL_REACHED: return "xtol reached";
-    case nlopt::MAXEVAL_REACHED: return "evaluation budget reached";
-    case nlopt::MAXTIME_REACHED: return "time budget reached";
-    case nlopt::FORCED_STOP: return "wall-time budget reached";
-    default: return "nlopt result " + std::to_string(static_cast<int>(r));
+        case nlopt::SUCCESS:
+            return "success";
+        case nlopt::STOPVAL_REACHED:
+            return "stopval reached";
+        case nlopt::FTOL_REACHED:
+            return "ftol reached";
+        case nlopt::XTOL_REACHED:
+            return "xtol reached";
+        case nlopt::MAXEVAL_REACHED:
+            return "evaluation budget reached";
+        case nlopt::MAXTIME_REACHED:
+            return "time budget reached";
+        case nlopt::FORCED_STOP:
+            return "wall-time budget reached";
+        default:
+            return "nlopt result " + std::to_string(static_cast<int>(r));
     }
 }
 

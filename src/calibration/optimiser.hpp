@@ -21,7 +21,7 @@ std::string optimiser_name(Optimiser a);
 struct OptimiserOutcome {
     std::vector<double> u;  ///< best point found, unit box
     double value = 0.0;
-    int calls = 0;          ///< objective calls NLopt made
+    int calls = 0;  ///< objective calls NLopt made
     std::string stop_reason;
 };
 

@@ -39,7 +39,8 @@ struct ResumeOptions {
 
 void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
     out << "time-step criteria:\n";
-    for (const auto& c : r.criteria) out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
+    for (const auto& c : r.criteria)
+        out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
     out << fmt::format("  stable step = {:.3g} x {:.5g} s = {:.5g} s (governing: {})\n", r.safety_factor,
                        r.stable / r.safety_factor, r.stable, r.governing);
     out << fmt::format("  chosen step = {:.5g} s\n", dt);
@@ -85,9 +86,10 @@ int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite
                 const ResumeOptions& resume, std::ostream& out, std::ostream& err) {
     if (!resume.dir.empty()) {
         if (!o.case_file.empty() || !o.overrides.empty() || !out_dir.empty() || overwrite)
-            throw InputError("", 0, "--resume",
-                             "takes the case, its --set overrides and the output directory from the checkpoint; "
-                             "give only --resume DIR (and --threads, --stop-after-steps)");
+            throw InputError(
+                "", 0, "--resume",
+                "takes the case, its --set overrides and the output directory from the checkpoint; "
+                "give only --resume DIR (and --threads, --stop-after-steps)");
         return command_resume(resume, threads, out, err);
     }
     if (o.case_file.empty()) throw InputError("", 0, "case", "a case file (or --resume DIR) is required");
@@ -102,7 +104,8 @@ int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite
 }  // namespace
 
 int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
-    CLI::App app{"orebreak: bonded-particle DEM for ore breakage (drop weight test simulation and calibration)"};
+    CLI::App app{
+        "orebreak: bonded-particle DEM for ore breakage (drop weight test simulation and calibration)"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "orebreak 0.1.0");
 
@@ -113,25 +116,33 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     int threads = omp_get_max_threads();  // OMP_NUM_THREADS if set, else the number of processors
 
     CLI::App* run = app.add_subcommand(
-        "run", "Run the scenario a case file describes and write its outputs. A drop_weight run writes checkpoints "
-               "([checkpoint] every_steps / every_wall_s) and, on Ctrl-C or SIGTERM, stops at the end of the step with a "
-               "checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
+        "run",
+        "Run the scenario a case file describes and write its outputs. A drop_weight run writes checkpoints "
+        "([checkpoint] every_steps / every_wall_s) and, on Ctrl-C or SIGTERM, stops at the end of the step "
+        "with a "
+        "checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
     run->add_option("case", opts.case_file, "Case file (TOML); not with --resume");
-    run->add_option("--out", out_dir,
-                    "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
+    run->add_option(
+        "--out", out_dir,
+        "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
     run->add_flag("--overwrite", overwrite, "Replace a previous run's outputs in the output directory");
-    run->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical for any count)")
+    run->add_option("--threads", threads,
+                    "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical "
+                    "for any count)")
         ->check(CLI::Range(1, 1024));
     run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
-    run->add_option("--resume", resume.dir,
-                    "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set values "
-                    "come from the checkpoint; the result equals an uninterrupted run's)");
+    run->add_option(
+        "--resume", resume.dir,
+        "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set values "
+        "come from the checkpoint; the result equals an uninterrupted run's)");
     run->add_option("--stop-after-steps", resume.stop_after_steps,
-                    "Stop as on Ctrl-C once N steps are taken over all impacts (checkpoint, status \"interrupted\", exit "
+                    "Stop as on Ctrl-C once N steps are taken over all impacts (checkpoint, status "
+                    "\"interrupted\", exit "
                     "code 75): for testing resume")
         ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
 
-    CLI::App* check = app.add_subcommand("check", "Validate a case file; print the resolved values and time step");
+    CLI::App* check =
+        app.add_subcommand("check", "Validate a case file; print the resolved values and time step");
     check->add_option("case", opts.case_file, "Case file (TOML)")->required();
     check->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
 

@@ -93,11 +93,14 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     CLI::App* c = app.add_subcommand(
         "calibrate",
         "Calibrate a drop weight case against a measured PSD: screening of parameter groups, then NLopt or a "
-        "sweep; resumable (rerun with the same --out; Ctrl-C / SIGTERM abandons the evaluation in progress and "
+        "sweep; resumable (rerun with the same --out; Ctrl-C / SIGTERM abandons the evaluation in progress "
+        "and "
         "exits with 130 / 143, history.csv keeping every finished one); runs over MPI ranks under mpirun");
     c->add_option("calibration", o.file, "Calibration file (TOML, docs/calibration.md)")->required();
-    c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")->required();
-    c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")->check(CLI::Range(1, 1024));
+    c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")
+        ->required();
+    c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")
+        ->check(CLI::Range(1, 1024));
     c->add_option("--max-evaluations", o.max_evaluations, "Override optimise.max_evaluations")
         ->check(CLI::Range(1, 100000));
     c->add_option("--polish-max-evaluations", o.polish_max_evaluations,
@@ -115,14 +118,18 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     History history = read_history(*exec, dir, in.spec, plan);
 
     if (exec->is_root()) {
-        out << fmt::format("calibrate {}: base case {}, {} rank(s) x {} thread(s), {} replicate(s) per evaluation\n",
-                           o.file, in.spec.base_case, exec->size(), threads, in.spec.replicates);
+        out << fmt::format(
+            "calibrate {}: base case {}, {} rank(s) x {} thread(s), {} replicate(s) per evaluation\n", o.file,
+            in.spec.base_case, exec->size(), threads, in.spec.replicates);
         if (!history.records().empty())
-            out << fmt::format("  resuming: {} evaluation(s) in {}\n", history.records().size(), (dir / "history.csv").string());
+            out << fmt::format("  resuming: {} evaluation(s) in {}\n", history.records().size(),
+                               (dir / "history.csv").string());
     }
 
     CaseSource source;
-    source.load = [&](const std::vector<std::string>& overrides) { return load_case(in.spec.base_case, overrides); };
+    source.load = [&](const std::vector<std::string>& overrides) {
+        return load_case(in.spec.base_case, overrides);
+    };
     source.prebuilt = [](const CaseSpec& spec, const MaterialTable& mt) {
         return read_prebuilt_specimen(spec.specimen_dir, mt);
     };
@@ -135,19 +142,21 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     // (rewritten atomically after every finished evaluation) stays valid and a rerun replays it.
     const InterruptGuard guard;
     hooks.poll = [] {
-        if (const int sig = interrupt_requested()) throw Interrupted(interrupt_exit_code(sig), signal_name(sig));
+        if (const int sig = interrupt_requested())
+            throw Interrupted(interrupt_exit_code(sig), signal_name(sig));
     };
 
     CalibrationOutcome res;
     try {
         res = run_calibration(in.spec, source, in.measured, threads, *exec, history, hooks);
     } catch (const Interrupted& e) {
-        throw Interrupted(e.exit_code(),
-                          fmt::format("calibration interrupted by {}: the evaluation in progress was abandoned; {} "
-                                      "finished evaluation(s) are in {}. Resume with the same command (orebreak "
-                                      "calibrate {} --out {}): they are replayed, not recomputed",
-                                      e.what(), history.records().size(), (dir / "history.csv").string(), o.file,
-                                      o.out_dir));
+        throw Interrupted(
+            e.exit_code(),
+            fmt::format("calibration interrupted by {}: the evaluation in progress was abandoned; {} "
+                        "finished evaluation(s) are in {}. Resume with the same command (orebreak "
+                        "calibrate {} --out {}): they are replayed, not recomputed",
+                        e.what(), history.records().size(), (dir / "history.csv").string(), o.file,
+                        o.out_dir));
     }
 
     if (exec->is_root()) {

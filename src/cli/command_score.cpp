@@ -11,8 +11,10 @@ namespace ob {
 
 CLI::App* add_score_command(CLI::App& app, ScoreOptions& options) {
     CLI::App* score = app.add_subcommand(
-        "score", "Score a simulated fragment size distribution against a measured one (the paper's 8 classes)");
-    score->add_option("--measured", options.measured, "Measured PSD CSV (sieve_mm, mass_g_E<e>, pct_E<e>)")->required();
+        "score",
+        "Score a simulated fragment size distribution against a measured one (the paper's 8 classes)");
+    score->add_option("--measured", options.measured, "Measured PSD CSV (sieve_mm, mass_g_E<e>, pct_E<e>)")
+        ->required();
     score->add_option("--simulated", options.simulated, "Simulated PSD CSV (sieve_mm, pct_E<e>)")->required();
     return score;
 }
@@ -30,14 +32,16 @@ int run_score_command(const ScoreOptions& options, std::ostream& out) {
         out << fmt::format("  {:<12} {:>11} {:>12} {:>8}\n", "class", "measured %", "simulated %", "|diff|");
         for (const ClassComparison& c : e.paper_classes) {
             const std::string name =
-                c.aperture > 0.0 ? fmt::format("{:g} mm", c.aperture * 1e3)
-                                 : fmt::format("< {:g} mm", e.paper_classes[e.paper_classes.size() - 2].aperture * 1e3);
-            out << fmt::format("  {:<12} {:>11.2f} {:>12.2f} {:>8.2f}\n", name, c.measured, c.simulated, c.abs_diff);
+                c.aperture > 0.0
+                    ? fmt::format("{:g} mm", c.aperture * 1e3)
+                    : fmt::format("< {:g} mm", e.paper_classes[e.paper_classes.size() - 2].aperture * 1e3);
+            out << fmt::format("  {:<12} {:>11.2f} {:>12.2f} {:>8.2f}\n", name, c.measured, c.simulated,
+                               c.abs_diff);
         }
         out << fmt::format("  paper score (8 classes):            {:.2f} percentage points\n", e.paper_score);
         if (e.all_classes_score) {
-            out << fmt::format("  all measured classes ({:>2} classes): {:.2f} percentage points\n", e.measured_classes,
-                               *e.all_classes_score);
+            out << fmt::format("  all measured classes ({:>2} classes): {:.2f} percentage points\n",
+                               e.measured_classes, *e.all_classes_score);
         } else {
             std::string lacks;
             for (const double a : e.simulated_lacks)

@@ -52,7 +52,8 @@ public:
 /// the message says how. Carries the exit code (128 + signal, or ExitCode::stopped).
 class Interrupted : public std::runtime_error {
 public:
-    Interrupted(int exit_code, const std::string& message) : std::runtime_error(message), m_exit_code(exit_code) {}
+    Interrupted(int exit_code, const std::string& message)
+        : std::runtime_error(message), m_exit_code(exit_code) {}
     int exit_code() const { return m_exit_code; }
 
 private:

@@ -37,7 +37,9 @@ inline F64x4 lane_sqrt(F64x4 x) {
     return F64x4{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
 #endif
 }
-inline F64x4 lane_abs(F64x4 x) { return F64x4{std::abs(x[0]), std::abs(x[1]), std::abs(x[2]), std::abs(x[3])}; }
+inline F64x4 lane_abs(F64x4 x) {
+    return F64x4{std::abs(x[0]), std::abs(x[1]), std::abs(x[2]), std::abs(x[3])};
+}
 inline F64x4 sel(Mask4 m, F64x4 a, F64x4 b) { return m ? a : b; }
 
 /// s = sin(phi), c = cos(phi) per lane, exactly as sin_cos(double) does it for each lane.
@@ -57,19 +59,42 @@ template <class T>
 struct V3 {
     T x, y, z;
 };
-template <class T> inline V3<T> operator+(const V3<T>& a, const V3<T>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-template <class T> inline V3<T> operator-(const V3<T>& a, const V3<T>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-template <class T> inline V3<T> operator-(const V3<T>& a) { return {-a.x, -a.y, -a.z}; }
-template <class T> inline V3<T> operator*(const V3<T>& a, T s) { return {a.x * s, a.y * s, a.z * s}; }
-template <class T> inline V3<T> operator*(T s, const V3<T>& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <class T>
+inline V3<T> operator+(const V3<T>& a, const V3<T>& b) {
+    return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class T>
+inline V3<T> operator-(const V3<T>& a, const V3<T>& b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class T>
+inline V3<T> operator-(const V3<T>& a) {
+    return {-a.x, -a.y, -a.z};
+}
+template <class T>
+inline V3<T> operator*(const V3<T>& a, T s) {
+    return {a.x * s, a.y * s, a.z * s};
+}
+template <class T>
+inline V3<T> operator*(T s, const V3<T>& a) {
+    return {s * a.x, s * a.y, s * a.z};
+}
 inline V3<F64x4> operator*(const V3<F64x4>& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 inline V3<F64x4> operator*(double s, const V3<F64x4>& a) { return {s * a.x, s * a.y, s * a.z}; }
-template <class T> inline V3<T> operator/(const V3<T>& a, T s) { return {a.x / s, a.y / s, a.z / s}; }
-template <class T> inline T dot(const V3<T>& a, const V3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-template <class T> inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
+template <class T>
+inline V3<T> operator/(const V3<T>& a, T s) {
+    return {a.x / s, a.y / s, a.z / s};
+}
+template <class T>
+inline T dot(const V3<T>& a, const V3<T>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <class T, class M> inline V3<T> sel(M m, const V3<T>& a, const V3<T>& b) {
+template <class T, class M>
+inline V3<T> sel(M m, const V3<T>& a, const V3<T>& b) {
     return {sel(m, a.x, b.x), sel(m, a.y, b.y), sel(m, a.z, b.z)};
 }
 

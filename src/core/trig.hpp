@@ -16,7 +16,8 @@ inline void sin_cos(double phi, double& s, double& c) {
     if (std::abs(phi) <= small_angle_limit) {
         const double p2 = phi * phi;
         s = phi * (1.0 - p2 * (1.0 / 6.0) * (1.0 - p2 * (1.0 / 20.0) * (1.0 - p2 * (1.0 / 42.0))));
-        c = 1.0 - p2 * 0.5 * (1.0 - p2 * (1.0 / 12.0) * (1.0 - p2 * (1.0 / 30.0) * (1.0 - p2 * (1.0 / 56.0))));
+        c = 1.0 -
+            p2 * 0.5 * (1.0 - p2 * (1.0 / 12.0) * (1.0 - p2 * (1.0 / 30.0) * (1.0 - p2 * (1.0 / 56.0))));
         return;
     }
     s = std::sin(phi);

@@ -19,7 +19,8 @@ void Simulation::check_state() const {
     int any = 0;
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : any)
     for (std::size_t k = 0; k < n; ++k) {
-        const CheckFlags f = check_particle(m_flags[k], p.position[k], p.velocity[k], p.angular_velocity[k], lo, hi);
+        const CheckFlags f =
+            check_particle(m_flags[k], p.position[k], p.velocity[k], p.angular_velocity[k], lo, hi);
         m_flags[k] = f;
         any |= f;
     }
@@ -41,7 +42,8 @@ void Simulation::check_state() const {
     for (std::size_t k = 0; k < n; ++k) {
         if (has_flag(m_flags[k], ParticleCheck::non_finite)) {
             msg << "particle " << p.id[k] << " has a non-finite position or velocity. Likely cause: the time "
-                << "step is too large for the stiffest contact or bond; lower time.dt_s or time.safety_factor.";
+                << "step is too large for the stiffest contact or bond; lower time.dt_s or "
+                   "time.safety_factor.";
             throw NumericalError(msg.str());
         }
     }

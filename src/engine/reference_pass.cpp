@@ -60,7 +60,8 @@ void Simulation::reference_pass(const Law& law, double dt, bool kick) {
             const std::uint32_t i = nl.pair_i[k];
             const std::uint32_t j = nl.pair_j[k];
             const double rsum = p.radius[i] + p.radius[j];
-            const bool overlapping = !((p.position[i] - p.position[j]).squaredNorm() >= rsum * rsum);  // NaN: yes
+            const bool overlapping =
+                !((p.position[i] - p.position[j]).squaredNorm() >= rsum * rsum);  // NaN: yes
             const bool touch = overlapping && !(bond_only && m_bonds.find_intact(i, j) >= 0);
             if (touch) {
                 pair_kernel(law, k, dt, dissipation, totals.worst_pair);

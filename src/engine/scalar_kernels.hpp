@@ -23,8 +23,8 @@ inline void Simulation::clear_pair(std::size_t k) {
 }
 
 template <class Law>
-[[gnu::flatten]] inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt, double& dissipation,
-                                                     std::size_t& worst_pair) {
+[[gnu::flatten]] inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt,
+                                                     double& dissipation, std::size_t& worst_pair) {
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
     const std::uint32_t i = nl.pair_i[k];
@@ -32,10 +32,11 @@ template <class Law>
     const double ri = p.radius[i];
     const double rj = p.radius[j];
     const HertzMotion<double> m = sphere_contact_motion<double>(
-        lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), ri, rj, p.mass[i], p.mass[j], lanes_of<double>(p.velocity[i]),
-        lanes_of<double>(p.velocity[j]), lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]),
-        lanes_of<double>(m_velocity_end[i]), lanes_of<double>(m_velocity_end[j]), lanes_of<double>(m_angular_velocity_end[i]),
-        lanes_of<double>(m_angular_velocity_end[j]));
+        lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), ri, rj, p.mass[i], p.mass[j],
+        lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
+        lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]),
+        lanes_of<double>(m_velocity_end[i]), lanes_of<double>(m_velocity_end[j]),
+        lanes_of<double>(m_angular_velocity_end[i]), lanes_of<double>(m_angular_velocity_end[j]));
     ContactKinematics kin;
     kin.overlap = m.overlap;
     kin.normal = vec3_of(m.normal);
@@ -54,9 +55,12 @@ template <class Law>
         const double ij = p.inertia[j] + p.mass[j] * rj * rj;
         kin.rolling_inertia = ii * ij / (ii + ij);
     }
-    const ContactResponse r = law.respond(kin, m_materials.pair(p.material[i], p.material[j]), nl.history[k], dt);
-    if (m_pair_bond[k] == no_bond) store_pair(k, r.force, r.torque_i, r.torque_j);
-    else add_pair(k, r.force, r.torque_i, r.torque_j);
+    const ContactResponse r =
+        law.respond(kin, m_materials.pair(p.material[i], p.material[j]), nl.history[k], dt);
+    if (m_pair_bond[k] == no_bond)
+        store_pair(k, r.force, r.torque_i, r.torque_j);
+    else
+        add_pair(k, r.force, r.torque_i, r.torque_j);
     m_pair_overlap[k] = kin.overlap;
     m_pair_normal_force[k] = r.normal_force;
     m_pair_energy[k] = r.elastic_energy;
@@ -105,11 +109,13 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
         kin.angular_velocity_i = p.angular_velocity[a];
         kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - wall.velocity;
         kin.damping_angular_velocity_i = m_angular_velocity_end[a];
-        kin.damping_velocity = m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
+        kin.damping_velocity =
+            m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
         kin.effective_radius = r;
         kin.effective_mass = p.mass[a];
         kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
-        const ContactResponse res = law.respond(kin, mt.pair(p.material[a], wall.material), m_wall_history[w][a], dt);
+        const ContactResponse res =
+            law.respond(kin, mt.pair(p.material[a], wall.material), m_wall_history[w][a], dt);
         f += res.force;
         t += res.torque_i;
         energy += res.elastic_energy;
@@ -143,14 +149,17 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
                     kin.lever_i = -dist * kin.normal;
                     kin.angular_velocity_i = p.angular_velocity[a];
                     const Vec3 v_hammer = hm.velocity * hm.axis;
-                    kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
+                    kin.relative_velocity =
+                        p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
                     kin.damping_angular_velocity_i = m_angular_velocity_end[a];
                     const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
-                    kin.damping_velocity = m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
+                    kin.damping_velocity =
+                        m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
                     kin.effective_radius = r;
                     kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
                     kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
-                    const ContactResponse res = law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
+                    const ContactResponse res =
+                        law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
                     f += res.force;
                     t += res.torque_i;
                     energy += res.elastic_energy;
@@ -187,8 +196,8 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     const std::uint32_t j = bs.index_b[k];
     const BondParameters& params = bs.params[k];
     const BondMotion<double> m =
-        bond_motion(lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), p.radius[i], p.radius[j],
-                    lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
+        bond_motion(lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), p.radius[i],
+                    p.radius[j], lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
                     lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]));
     BondKinematics kin;
     kin.normal = vec3_of(m.normal);

@@ -67,8 +67,10 @@ void Simulation::initialise() {
     m_plastic_contacts = false;
     for (std::size_t a = 0; a < m_materials.size(); ++a)
         for (std::size_t b = 0; b < m_materials.size(); ++b)
-            m_plastic_contacts = m_plastic_contacts ||
-                                 m_materials.pair(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b)).yield_pressure > 0.0;
+            m_plastic_contacts =
+                m_plastic_contacts ||
+                m_materials.pair(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b))
+                        .yield_pressure > 0.0;
     for (const ExternalLoad& l : m_loads)
         if (l.particle >= n) throw std::invalid_argument("Simulation: external load on a missing particle");
     m_neighbors.build(m_particles);
@@ -154,16 +156,19 @@ void Simulation::rebuild_neighbors() {
 
 void Simulation::book_ledger(double dt) {
     // Dissipation and boundary work over the step (fixed-order sums of the pass's block sums).
-    m_dissipated += (sum_in_order(m_pair_dissipation_blocks) + sum_in_order(m_boundary_dissipation_blocks)) * dt;
+    m_dissipated +=
+        (sum_in_order(m_pair_dissipation_blocks) + sum_in_order(m_boundary_dissipation_blocks)) * dt;
     m_boundary_work += sum_in_order(m_boundary_power_blocks) * dt;
     if (m_bond_damped) m_dissipated_bond += dt * bond_damping_power();
     if (m_settings.local_damping > 0.0)
-        m_dissipated_local += dt * deterministic_sum(m_local_power.size(), m_settings.threads, 0.0,
-                                                     [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
+        m_dissipated_local += dt * deterministic_sum(
+                                       m_local_power.size(), m_settings.threads, 0.0,
+                                       [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
     // Work of the external loads over the step (force times the step's mean velocity).
     for (const ExternalLoad& l : m_loads) {
         const std::size_t k = m_particles.index_of(l.particle);
-        m_boundary_work += dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
+        m_boundary_work +=
+            dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
     }
 }
 
@@ -196,8 +201,10 @@ bool Simulation::drift_and_forces(double dt, bool kick, bool listed) {
 }
 
 void Simulation::force_pass(double dt, bool kick) {
-    if (m_settings.force_backend == ForceBackend::reference) reference_force_pass(dt, kick);
-    else batched_force_pass(dt, kick);
+    if (m_settings.force_backend == ForceBackend::reference)
+        reference_force_pass(dt, kick);
+    else
+        batched_force_pass(dt, kick);
 }
 
 void Simulation::compute_forces(double history_dt, bool kick) {
@@ -217,9 +224,8 @@ EnergyLedger Simulation::energy() const {
     const int th = m_settings.threads;
     const Vec3 g = m_settings.gravity;
     EnergyLedger e;
-    e.kinetic_translational = deterministic_sum(p.size(), th, 0.0, [&](std::size_t k) {
-        return 0.5 * p.mass[k] * p.velocity[k].squaredNorm();
-    });
+    e.kinetic_translational = deterministic_sum(
+        p.size(), th, 0.0, [&](std::size_t k) { return 0.5 * p.mass[k] * p.velocity[k].squaredNorm(); });
     e.kinetic_rotational = deterministic_sum(p.size(), th, 0.0, [&](std::size_t k) {
         return 0.5 * p.inertia[k] * p.angular_velocity[k].squaredNorm();
     });
@@ -227,7 +233,8 @@ EnergyLedger Simulation::energy() const {
                                         [&](std::size_t k) { return -p.mass[k] * g.dot(p.position[k]); });
     e.contact_elastic =
         deterministic_sum(m_pair_energy.size(), th, 0.0, [&](std::size_t k) { return m_pair_energy[k]; }) +
-        deterministic_sum(m_boundary_energy.size(), th, 0.0, [&](std::size_t k) { return m_boundary_energy[k]; });
+        deterministic_sum(m_boundary_energy.size(), th, 0.0,
+                          [&](std::size_t k) { return m_boundary_energy[k]; });
     if (m_hammer) {
         e.hammer_kinetic = 0.5 * m_hammer->mass * m_hammer->velocity * m_hammer->velocity;
         e.gravitational += -m_hammer->mass * g.dot(m_hammer->base_centre);

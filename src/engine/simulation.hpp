@@ -48,8 +48,8 @@ enum class ForceBackend {
 };
 
 struct SimulationSettings {
-    double dt = 0.0;                ///< time step (s)
-    Vec3 gravity = Vec3::Zero();    ///< m/s^2
+    double dt = 0.0;              ///< time step (s)
+    Vec3 gravity = Vec3::Zero();  ///< m/s^2
     ContactLaw contact = HertzMindlin{};
     NeighborSettings neighbor{};
     int threads = 1;
@@ -79,18 +79,18 @@ struct EnergyLedger {
     double gravitational = 0.0;  ///< -m g . x summed over particles and hammer (zero at the origin)
     double contact_elastic = 0.0;
     double hammer_kinetic = 0.0;
-    double bond_elastic = 0.0;        ///< strain energy of the intact bonds
-    double dissipated_contact = 0.0;  ///< damping, friction and rolling resistance, accumulated
-    double dissipated_bond = 0.0;     ///< bond damping, accumulated
-    double dissipated_local = 0.0;    ///< local (Cundall) damping, accumulated
+    double bond_elastic = 0.0;          ///< strain energy of the intact bonds
+    double dissipated_contact = 0.0;    ///< damping, friction and rolling resistance, accumulated
+    double dissipated_bond = 0.0;       ///< bond damping, accumulated
+    double dissipated_local = 0.0;      ///< local (Cundall) damping, accumulated
     double bond_energy_released = 0.0;  ///< strain energy the bonds held when they broke, accumulated
-    double boundary_work = 0.0;       ///< work done on the particles by moving walls and loads, accumulated
+    double boundary_work = 0.0;         ///< work done on the particles by moving walls and loads, accumulated
 
     /// Total mechanical energy plus what has left it; constant for a closed system.
     double balance() const {
         return kinetic_translational + kinetic_rotational + gravitational + contact_elastic + bond_elastic +
-               hammer_kinetic + dissipated_contact + dissipated_bond + dissipated_local + bond_energy_released -
-               boundary_work;
+               hammer_kinetic + dissipated_contact + dissipated_bond + dissipated_local +
+               bond_energy_released - boundary_work;
     }
 };
 
@@ -195,7 +195,10 @@ public:
     const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
     const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
     /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
-    ParticleStore& particles_for_setup() { m_initialised = false; return m_particles; }
+    ParticleStore& particles_for_setup() {
+        m_initialised = false;
+        return m_particles;
+    }
 
     /// Contact force of the particles on the hammer along its axis at the last step (N).
     double hammer_axial_force() const { return m_hammer_axial_force; }
@@ -207,7 +210,9 @@ public:
     /// (its contact and bond share one record, see m_records).
     Vec3 pair_force(std::size_t k) const { return m_records[m_pair_i_slot[k]].force; }
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
-    const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const { return m_wall_state[w][k]; }
+    const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const {
+        return m_wall_state[w][k];
+    }
     const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
 
     /// Where the steps' time went since the start or the last reset_timing().
@@ -291,7 +296,7 @@ private:
     /// Evaluates the pairs begin .. end-1 of one block of the force pass; returns how many touch.
     template <class Law>
     std::size_t pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
-                    std::size_t& worst_pair);
+                           std::size_t& worst_pair);
     /// Writes the pairs of begin .. end-1 whose spheres touch (and whose contact no intact bond suppresses)
     /// to `touching`, in index order, and returns their number; the others' results and history are zeroed
     /// (once).
@@ -307,8 +312,8 @@ private:
     /// True if particle a is clear of every wall: each gap, computed as boundary_kernel does, is >= 0.
     bool clear_of_walls(std::size_t a) const;
     template <class Law>
-    void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque, double& dissipation,
-                         double& power);
+    void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque,
+                         double& dissipation, double& power);
     /// Evaluates bond k; true if it fails in this step.
     bool bond_kernel(std::size_t k, double dt);
     /// Power of the damped bonds' damping forces and moments at the velocities after the step's second kick
@@ -352,13 +357,13 @@ private:
         Vec3 force = Vec3::Zero();   ///< on the particle (N)
         Vec3 torque = Vec3::Zero();  ///< on the particle (N m)
     };
-    std::vector<Contribution> m_records;           // two per unbonded pair and two per bond (layout_records)
-    std::vector<std::uint32_t> m_record_begin;     // per particle, and the total at the end
+    std::vector<Contribution> m_records;        // two per unbonded pair and two per bond (layout_records)
+    std::vector<std::uint32_t> m_record_begin;  // per particle, and the total at the end
     std::vector<std::uint32_t> m_pair_i_slot, m_pair_j_slot;  // per pair: where its two records are
     std::vector<std::uint32_t> m_bond_a_slot, m_bond_b_slot;  // per bond: where its two records are
     static constexpr std::uint32_t no_bond = UINT32_MAX;
-    std::vector<std::uint32_t> m_pair_bond;        // per pair: the bond whose records it shares, or no_bond
-    bool m_records_stale = true;                   // the bonds changed since layout_records()
+    std::vector<std::uint32_t> m_pair_bond;  // per pair: the bond whose records it shares, or no_bond
+    bool m_records_stale = true;             // the bonds changed since layout_records()
     struct BondParameterLanes {  // what a batch reads of bonds 4g .. 4g+3's parameters, one lane per bond
         F64x4 radius, normal_stiffness, shear_stiffness, tensile_strength, shear_strength;
     };
@@ -405,7 +410,7 @@ private:
     std::vector<std::size_t> m_pair_split, m_bond_split, m_particle_split;  // per thread: first block
     std::vector<std::uint32_t> m_pair_block_touching;  // touching pairs per pair block at the last pass
     std::vector<std::uint32_t> m_bond_block_intact;    // intact bonds per bond block when split
-    struct SplitKey {  // what the splits were computed for
+    struct SplitKey {                                  // what the splits were computed for
         std::size_t parts = 0, particles = 0, pairs = 0, bonds = 0, list_builds = 0;
         std::uint64_t force_version = 0, particle_version = 0;
         bool operator==(const SplitKey&) const = default;
@@ -434,7 +439,7 @@ private:
     std::vector<double> m_boundary_energy;
     std::vector<double> m_boundary_dissipation_blocks;
     std::vector<double> m_boundary_power_blocks;  // power delivered by moving walls, per block of particles
-    std::vector<double> m_hammer_axial;    // per-particle axial force on the hammer
+    std::vector<double> m_hammer_axial;           // per-particle axial force on the hammer
     double m_hammer_axial_force = 0.0;
     double m_hammer_acceleration = 0.0;
 
@@ -446,21 +451,23 @@ private:
     std::vector<Vec3> m_bond_damping_moment;
     std::vector<double> m_bond_sigma;
     std::vector<double> m_bond_tau;
-    std::vector<BondFailure> m_bond_failed;  // this step's failures, processed in bond order
+    std::vector<BondFailure> m_bond_failed;            // this step's failures, processed in bond order
     std::vector<std::uint32_t> m_bond_block_failures;  // how many per bond block, in the last force pass
-    std::size_t m_bond_failures = 0;         // how many, in the last force pass
-    bool m_bond_damped = false;              // some bond has viscous damping
-    bool m_plastic_contacts = false;         // some material pair has an elastic-plastic normal contact
-    std::vector<double> m_local_power;       // per particle, local damping
+    std::size_t m_bond_failures = 0;                   // how many, in the last force pass
+    bool m_bond_damped = false;                        // some bond has viscous damping
+    bool m_plastic_contacts = false;    // some material pair has an elastic-plastic normal contact
+    std::vector<double> m_local_power;  // per particle, local damping
     double m_dissipated_bond = 0.0;
     double m_dissipated_local = 0.0;
     double m_bond_released = 0.0;
 
     double m_dissipated = 0.0;
-    std::vector<double> m_reduce_scratch;  // block sums of the fixed-order reductions (no allocation per step)
+    std::vector<double>
+        m_reduce_scratch;  // block sums of the fixed-order reductions (no allocation per step)
     double m_boundary_work = 0.0;
     mutable std::vector<std::uint8_t> m_flags;  // per-particle check results (CheckFlags, engine/checks.hpp)
-    // Checks flagged by the last force pass (OR of the per-particle flags, first pair over the overlap limit).
+    // Checks flagged by the last force pass (OR of the per-particle flags, first pair over the overlap
+    // limit).
     int m_pass_flags = 0;
     std::size_t m_pass_worst_pair = 0;
 };

@@ -72,7 +72,8 @@ void Simulation::import_state(SimulationState s) {
         if (!ok) throw std::invalid_argument(std::string("simulation state: ") + what);
     };
     require(s.walls.size() == m_walls.size(), "another number of walls than the case has");
-    require(s.hammer.has_value() == m_hammer.has_value(), "a hammer where the case has none, or none where it has one");
+    require(s.hammer.has_value() == m_hammer.has_value(),
+            "a hammer where the case has none, or none where it has one");
     require(s.wall_history.size() == m_walls.size() && s.wall_state.size() == m_walls.size(), "wall arrays");
     for (std::size_t w = 0; w < m_walls.size(); ++w)
         require(s.wall_history[w].size() == n && s.wall_state[w].size() == n, "wall contact arrays");
@@ -87,7 +88,8 @@ void Simulation::import_state(SimulationState s) {
     require(s.bond_force.size() == nb && s.bond_torque_i.size() == nb && s.bond_torque_j.size() == nb &&
                 s.bond_sigma.size() == nb && s.bond_tau.size() == nb,
             "per-bond arrays");
-    require(s.neighbors.position_at_build.size() == n || !s.neighbors.built, "neighbour list of another store");
+    require(s.neighbors.position_at_build.size() == n || !s.neighbors.built,
+            "neighbour list of another store");
     for (const ExternalLoad& l : m_loads) require(l.particle < n, "an external load on a missing particle");
 
     // Copies go in: initialise() evaluates forces (and bond states) at a zero step, which must not stay.

@@ -41,7 +41,8 @@ RunningStepLimits running_step_limits(const Simulation& sim) {
         if (!(delta > 0.0)) continue;
         const std::uint32_t i = nl.pair_i[k], j = nl.pair_j[k];
         const double ri = p.radius[i], rj = p.radius[j];
-        const HertzTangent kt = hertz_tangent(mt.pair(p.material[i], p.material[j]), ri * rj / (ri + rj), delta);
+        const HertzTangent kt =
+            hertz_tangent(mt.pair(p.material[i], p.material[j]), ri * rj / (ri + rj), delta);
         add_contact(i, kt);
         add_contact(j, kt);
         out.deepest_overlap_ratio = std::max(out.deepest_overlap_ratio, delta / std::min(ri, rj));
@@ -50,7 +51,8 @@ RunningStepLimits running_step_limits(const Simulation& sim) {
         for (std::size_t w = 0; w < sim.walls().size(); ++w) {
             const double delta = sim.wall_contact(w, i).overlap;
             if (!(delta > 0.0)) continue;
-            add_contact(i, hertz_tangent(mt.pair(p.material[i], sim.walls()[w].material), p.radius[i], delta));
+            add_contact(i,
+                        hertz_tangent(mt.pair(p.material[i], sim.walls()[w].material), p.radius[i], delta));
             out.deepest_overlap_ratio = std::max(out.deepest_overlap_ratio, delta / p.radius[i]);
         }
         if (sim.hammer()) {

@@ -21,7 +21,8 @@ void Simulation::kick_particles() {
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads)
     for (std::size_t k = 0; k < n; ++k) {
         if (!(p.dof_lock[k] & dof_lock_translation)) p.velocity[k] += (h * p.inv_mass[k]) * p.force[k];
-        if (!(p.dof_lock[k] & dof_lock_rotation)) p.angular_velocity[k] += (h * p.inv_inertia[k]) * p.torque[k];
+        if (!(p.dof_lock[k] & dof_lock_rotation))
+            p.angular_velocity[k] += (h * p.inv_inertia[k]) * p.torque[k];
     }
 }
 
@@ -38,8 +39,9 @@ void Simulation::finish_forces(double history_dt) {
 
     if (m_hammer) {
         const Vec3 g = m_settings.gravity;
-        m_hammer_axial_force = deterministic_sum(p.size(), m_settings.threads, 0.0,
-                                                 [&](std::size_t k) { return m_hammer_axial[k]; }, m_reduce_scratch);
+        m_hammer_axial_force = deterministic_sum(
+            p.size(), m_settings.threads, 0.0, [&](std::size_t k) { return m_hammer_axial[k]; },
+            m_reduce_scratch);
         m_hammer_acceleration = m_hammer_axial_force / m_hammer->mass + g.dot(m_hammer->axis);
     }
 }
@@ -52,17 +54,20 @@ double Simulation::bond_damping_power() {
     // more than the damping removes when w dt is not small (several times more near the stable step).
     const ParticleStore& p = m_particles;
     const BondStore& bs = m_bonds;
-    return deterministic_sum(bs.size(), m_settings.threads, 0.0, [&](std::size_t k) {
-        if (!bs.intact[k] || !(bs.params[k].damping_ratio > 0.0)) return 0.0;
-        const std::uint32_t i = bs.index_a[k];
-        const std::uint32_t j = bs.index_b[k];
-        const BondMotion<double> m =
-            bond_motion(lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), p.radius[i],
-                        p.radius[j], lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
-                        lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]));
-        return -(m_bond_damping_force[k].dot(vec3_of(m.relative_velocity)) +
-                 m_bond_damping_moment[k].dot(vec3_of(m.relative_angular_velocity)));
-    }, m_reduce_scratch);
+    return deterministic_sum(
+        bs.size(), m_settings.threads, 0.0,
+        [&](std::size_t k) {
+            if (!bs.intact[k] || !(bs.params[k].damping_ratio > 0.0)) return 0.0;
+            const std::uint32_t i = bs.index_a[k];
+            const std::uint32_t j = bs.index_b[k];
+            const BondMotion<double> m =
+                bond_motion(lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), p.radius[i],
+                            p.radius[j], lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
+                            lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]));
+            return -(m_bond_damping_force[k].dot(vec3_of(m.relative_velocity)) +
+                     m_bond_damping_moment[k].dot(vec3_of(m.relative_angular_velocity)));
+        },
+        m_reduce_scratch);
 }
 
 void Simulation::process_bond_breaks(double dt) {

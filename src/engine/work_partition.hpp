@@ -19,7 +19,8 @@ namespace ob {
 /// Splits items 0 .. n-1 into contiguous ranges, part t taking about the fraction share[t] of the total cost:
 /// part t is bounds[t] .. bounds[t+1]-1.
 template <class Cost>
-void balanced_split(std::size_t n, const std::vector<double>& share, Cost cost, std::vector<std::size_t>& bounds) {
+void balanced_split(std::size_t n, const std::vector<double>& share, Cost cost,
+                    std::vector<std::size_t>& bounds) {
     const std::size_t parts = share.size();
     bounds.assign(parts + 1, n);
     bounds[0] = 0;

@@ -26,7 +26,8 @@ inline QuatLanes<F64x4> rotate_orientation(const QuatLanes<F64x4>& q, const V3<F
     // series are those of core/trig.hpp (exact to under one ulp for angle/2 <= 2^-7). Larger angles: libm.
     const F64x4 w2 = dot(omega, omega);
     const F64x4 h2 = 0.25 * w2 * dt * dt;
-    F64x4 c = 1.0 - h2 * 0.5 * (1.0 - h2 * (1.0 / 12.0) * (1.0 - h2 * (1.0 / 30.0) * (1.0 - h2 * (1.0 / 56.0))));
+    F64x4 c =
+        1.0 - h2 * 0.5 * (1.0 - h2 * (1.0 / 12.0) * (1.0 - h2 * (1.0 / 30.0) * (1.0 - h2 * (1.0 / 56.0))));
     F64x4 k = 0.5 * dt * (1.0 - h2 * (1.0 / 6.0) * (1.0 - h2 * (1.0 / 20.0) * (1.0 - h2 * (1.0 / 42.0))));
     constexpr double limit2 = small_angle_limit * small_angle_limit;
     for (int l = 0; l < lane_count; ++l)
@@ -39,10 +40,9 @@ inline QuatLanes<F64x4> rotate_orientation(const QuatLanes<F64x4>& q, const V3<F
         }
     const V3<F64x4> v = k * omega;
     // out = dq * q (Hamilton product), in a fixed order.
-    QuatLanes<F64x4> out{((c * q.w - v.x * q.x) - v.y * q.y) - v.z * q.z,
-                         ((c * q.x + v.x * q.w) + v.y * q.z) - v.z * q.y,
-                         ((c * q.y - v.x * q.z) + v.y * q.w) + v.z * q.x,
-                         ((c * q.z + v.x * q.y) - v.y * q.x) + v.z * q.w};
+    QuatLanes<F64x4> out{
+        ((c * q.w - v.x * q.x) - v.y * q.y) - v.z * q.z, ((c * q.x + v.x * q.w) + v.y * q.z) - v.z * q.y,
+        ((c * q.y - v.x * q.z) + v.y * q.w) + v.z * q.x, ((c * q.z + v.x * q.y) - v.y * q.x) + v.z * q.w};
     // Renormalise. A rotation by the unit dq keeps |q| = 1 up to rounding, so the first-order step
     // q (3 - |q|^2) / 2 (a norm error e becomes about 3e^2/4) holds it at 1 without a square root and a
     // division (their latency was half of the first pass over the particles); an input far from unit (the

@@ -73,9 +73,11 @@ BondStepLimits gershgorin_step_limits(const ParticleStore& p, const GershgorinSu
     BondStepLimits out;
     for (std::size_t i = 0; i < p.size(); ++i) {
         if (sums.k_trans[i] > 0.0)
-            out.translational = std::min(out.translational, damped_row_step(p.mass[i], sums.k_trans[i], sums.c_trans[i]));
+            out.translational =
+                std::min(out.translational, damped_row_step(p.mass[i], sums.k_trans[i], sums.c_trans[i]));
         if (sums.k_rot[i] > 0.0)
-            out.rotational = std::min(out.rotational, damped_row_step(p.inertia[i], sums.k_rot[i], sums.c_rot[i]));
+            out.rotational =
+                std::min(out.rotational, damped_row_step(p.inertia[i], sums.k_rot[i], sums.c_rot[i]));
     }
     return out;
 }
@@ -88,9 +90,8 @@ BondStepLimits bond_time_step_limits(const ParticleStore& p, const BondStore& b)
 
 void add_bond_criteria(TimeStepReport& r, const ParticleStore& p, const BondStore& b) {
     const BondStepLimits l = bond_time_step_limits(p, b);
-    const bool damped = std::any_of(b.params.begin(), b.params.end(), [](const BondParameters& q) {
-        return q.damping_ratio > 0.0;
-    });
+    const bool damped = std::any_of(b.params.begin(), b.params.end(),
+                                    [](const BondParameters& q) { return q.damping_ratio > 0.0; });
     const char* factor = damped ? " x (sqrt(1 + zeta^2) - zeta), bond damping" : "";
     if (std::isfinite(l.translational))
         r.criteria.push_back({"bond_translational", l.translational,
@@ -105,10 +106,11 @@ double choose_time_step(std::optional<double> requested, bool force, const TimeS
     if (!requested) return report.stable;
     if (*requested > report.stable && !force) {
         char buf[256];
-        std::snprintf(buf, sizeof buf,
-                      "%.4g s is above the stable step %.4g s (governing criterion: %s); lower it, use \"auto\", "
-                      "or set time.force_dt = true to run anyway",
-                      *requested, report.stable, report.governing.c_str());
+        std::snprintf(
+            buf, sizeof buf,
+            "%.4g s is above the stable step %.4g s (governing criterion: %s); lower it, use \"auto\", "
+            "or set time.force_dt = true to run anyway",
+            *requested, report.stable, report.governing.c_str());
         throw std::domain_error(buf);
     }
     return *requested;

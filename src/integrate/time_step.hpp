@@ -17,10 +17,10 @@ double hertz_contact_duration(double effective_mass, double effective_radius, do
                               double impact_speed);
 
 struct TimeStepSettings {
-    double safety_factor = 0.8;        ///< applied to the smallest criterion
-    double rayleigh_fraction = 0.2;    ///< fraction of T_R allowed (EDEM: 0.1-0.4)
-    double steps_per_contact = 50.0;   ///< resolution of the fastest Hertz contact
-    double max_impact_speed = 0.0;     ///< m/s; 0 = derive from the scenario
+    double safety_factor = 0.8;       ///< applied to the smallest criterion
+    double rayleigh_fraction = 0.2;   ///< fraction of T_R allowed (EDEM: 0.1-0.4)
+    double steps_per_contact = 50.0;  ///< resolution of the fastest Hertz contact
+    double max_impact_speed = 0.0;    ///< m/s; 0 = derive from the scenario
 };
 
 struct TimeStepCriterion {
@@ -33,7 +33,7 @@ struct TimeStepReport {
     std::vector<TimeStepCriterion> criteria;  ///< each limit on dt, before the safety factor
     double safety_factor = 1.0;
     double stable = std::numeric_limits<double>::infinity();  ///< safety * min(criteria)
-    std::string governing;                                      ///< name of the smallest criterion
+    std::string governing;                                    ///< name of the smallest criterion
 };
 
 class ParticleStore;
@@ -44,8 +44,8 @@ class BondStore;
 ///   rotational     min_i sqrt(2 I_i / sum_b [max(S_n I_b, S_t J_b) + S_t A r_i^2]) f(zeta_i),  r_i = lever
 /// With viscous bond damping (coefficients c summed the same way, C_i) the explicit damped step is stable
 /// up to (2 / w)(sqrt(1 + zeta^2) - zeta) for a mode of frequency w and damping ratio zeta; per particle
-/// w_i = sqrt(2 K_i / m_i) and zeta_i = C_i / sqrt(2 K_i m_i), so f(zeta) = sqrt(1 + zeta^2) - zeta (exact for
-/// a pair; 1 without damping). Infinite when no particle has a bond.
+/// w_i = sqrt(2 K_i / m_i) and zeta_i = C_i / sqrt(2 K_i m_i), so f(zeta) = sqrt(1 + zeta^2) - zeta (exact
+/// for a pair; 1 without damping). Infinite when no particle has a bond.
 struct BondStepLimits {
     double translational = std::numeric_limits<double>::infinity();
     double rotational = std::numeric_limits<double>::infinity();

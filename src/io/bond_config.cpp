@@ -12,7 +12,7 @@
 namespace ob {
 
 std::vector<BasicType> read_particle_types(ConfigReader& root,
-                                                  const std::map<std::string, MaterialIndex>& materials) {
+                                           const std::map<std::string, MaterialIndex>& materials) {
     std::vector<BasicType> out;
     for (ConfigReader t : root.tables("particle_types")) {
         BasicType s;
@@ -55,14 +55,16 @@ std::string_view exactly_one(const ConfigReader& r, std::initializer_list<std::s
     if (given.size() > 1) {
         std::stable_sort(given.begin(), given.end(),
                          [&](std::string_view x, std::string_view y) { return r.line_of(x) < r.line_of(y); });
-        r.fail(given.back(), "give exactly one of " + list + " (" + std::string(given.front()) + " is given too)");
+        r.fail(given.back(),
+               "give exactly one of " + list + " (" + std::string(given.front()) + " is given too)");
     }
     return given.front();
 }
 
 void put_rule(std::vector<BondPairRule>& rules, const BondPairRule& r) {
     for (auto& e : rules)
-        if ((e.type_a == r.type_a && e.type_b == r.type_b) || (e.type_a == r.type_b && e.type_b == r.type_a)) {
+        if ((e.type_a == r.type_a && e.type_b == r.type_b) ||
+            (e.type_a == r.type_b && e.type_b == r.type_a)) {
             e = r;
             return;
         }
@@ -71,7 +73,8 @@ void put_rule(std::vector<BondPairRule>& rules, const BondPairRule& r) {
 
 }  // namespace
 
-BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping, std::optional<double> radius_factor) {
+BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping,
+                                   std::optional<double> radius_factor) {
     BondPairRule r;
     // Normal stiffness: per unit area, or from a bond modulus (S_n = E_b / L per bond).
     if (exactly_one(pr, {"normal_stiffness_n_m3", "normal_modulus_pa"}) == "normal_modulus_pa")
@@ -87,8 +90,10 @@ BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping, std
         r.shear_modulus = pr.number("shear_modulus_pa", Range::positive());
     } else {
         const double q = pr.number("shear_to_normal_stiffness_ratio", Range::open_closed(0.0, 10.0));
-        if (r.normal_modulus) r.shear_modulus = q * *r.normal_modulus;
-        else r.shear_stiffness = q * r.normal_stiffness;
+        if (r.normal_modulus)
+            r.shear_modulus = q * *r.normal_modulus;
+        else
+            r.shear_stiffness = q * r.normal_stiffness;
     }
     if (exactly_one(pr, {"tensile_strength_pa", "tensile_strength_mpa"}) == "tensile_strength_mpa")
         r.tensile_strength = pr.number("tensile_strength_mpa", Range::positive()) * 1e6;
@@ -128,19 +133,22 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
         b.fail("contact_radius_factor", "give contact_radius_offset_mm or contact_radius_factor, not both");
     rules.contact_radius_offset = b.number_or("contact_radius_offset_mm", 0.0, Range::non_negative()) * 1e-3;
     rules.contact_radius_factor = b.number_or("contact_radius_factor", 1.0, Range::closed(1.0, 10.0));
-    const std::optional<double> radius_factor = b.optional_number("bond_radius_factor", Range::open_closed(0.0, 1.0));
+    const std::optional<double> radius_factor =
+        b.optional_number("bond_radius_factor", Range::open_closed(0.0, 1.0));
 
     // Table 3 CSV: d_a_mm, d_b_mm, kn_g<G>, kt_g<G>, sigma_c_pa, tau_c_pa, r0_mm; rows matched to types
     // by diameter (to 1e-6 mm).
     if (b.has("table_csv")) {
         const std::filesystem::path p = b.string("table_csv");
-        spec.table_csv = p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).lexically_normal().string();
+        spec.table_csv =
+            p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).lexically_normal().string();
         if (!is_existing_file(spec.table_csv)) b.fail("table_csv", "no such file: " + spec.table_csv);
         spec.group = static_cast<int>(b.integer("group", 1, 99));
         const std::string kn = "kn_g" + std::to_string(spec.group);
         const std::string kt = "kt_g" + std::to_string(spec.group);
         CsvTable csv = CsvTable::read(spec.table_csv);
-        if (!csv.has_column(kn)) b.fail("group", "the table has no column " + kn + " for group " + std::to_string(spec.group));
+        if (!csv.has_column(kn))
+            b.fail("group", "the table has no column " + kn + " for group " + std::to_string(spec.group));
         csv.require({"d_a_mm", "d_b_mm", kt, "sigma_c_pa", "tau_c_pa", "r0_mm"});
         for (std::size_t row = 0; row < csv.rows(); ++row) {
             const double da = csv.number(row, "d_a_mm"), db = csv.number(row, "d_b_mm");
@@ -157,12 +165,16 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
                     r.shear_stiffness = csv.number(row, kt);
                     r.tensile_strength = csv.number(row, "sigma_c_pa");
                     r.shear_strength = csv.number(row, "tau_c_pa");
-                    if (radius_factor) r.bond_radius_factor = *radius_factor;
-                    else r.bond_radius = csv.number(row, "r0_mm") * 1e-3;
+                    if (radius_factor)
+                        r.bond_radius_factor = *radius_factor;
+                    else
+                        r.bond_radius = csv.number(row, "r0_mm") * 1e-3;
                     r.damping_ratio = default_damping;
-                    for (double v : {r.normal_stiffness, r.shear_stiffness, r.tensile_strength, r.shear_strength})
+                    for (double v :
+                         {r.normal_stiffness, r.shear_stiffness, r.tensile_strength, r.shear_strength})
                         if (!(v > 0.0))
-                            throw InputError(spec.table_csv, csv.line(row), "", "stiffness and strength must be positive");
+                            throw InputError(spec.table_csv, csv.line(row), "",
+                                             "stiffness and strength must be positive");
                     put_rule(rules.pairs, r);
                 }
         }

@@ -17,7 +17,8 @@
 
 namespace ob {
 
-std::vector<BasicType> read_particle_types(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials);
+std::vector<BasicType> read_particle_types(ConfigReader& root,
+                                           const std::map<std::string, MaterialIndex>& materials);
 
 struct BondSpec {
     BondFormationRules rules;
@@ -31,7 +32,8 @@ struct BondSpec {
 /// as a ratio to the normal one, strengths in Pa or MPa, the shear one possibly as a ratio to the tensile
 /// one, bond radius, damping. Each quantity takes exactly one of its keys; the rule holds SI values only.
 /// The caller calls finish().
-BondPairRule read_bond_rule_values(ConfigReader& rule, double default_damping, std::optional<double> radius_factor);
+BondPairRule read_bond_rule_values(ConfigReader& rule, double default_damping,
+                                   std::optional<double> radius_factor);
 
 /// The `bonded_contact` key of `table` ([bonds] or [import.bond]): what a bonded pair's contact does
 /// (BondedContact), "additive" when absent.
@@ -41,6 +43,7 @@ BondedContact read_bonded_contact(ConfigReader& table);
 /// Precedence per type pair: an inline [[bonds.pairs]] rule, then the table's row, then [bonds.all_pairs];
 /// the scale factors then multiply every rule. Every pair of types must have parameters; a missing pair
 /// is an InputError naming it.
-BondSpec read_bond_section(ConfigReader bonds, const std::vector<BasicType>& types, const std::string& base_dir);
+BondSpec read_bond_section(ConfigReader bonds, const std::vector<BasicType>& types,
+                           const std::string& base_dir);
 
 }  // namespace ob

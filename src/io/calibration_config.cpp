@@ -44,8 +44,8 @@ CaseSpec try_case(const CalibrationSpec& spec, const std::vector<std::string>& o
 }
 
 Optimiser optimiser(const std::string& s) {
-    for (Optimiser a : {Optimiser::ln_bobyqa, Optimiser::ln_neldermead, Optimiser::ln_sbplx, Optimiser::ln_cobyla,
-                        Optimiser::gn_direct_l, Optimiser::gn_crs2_lm})
+    for (Optimiser a : {Optimiser::ln_bobyqa, Optimiser::ln_neldermead, Optimiser::ln_sbplx,
+                        Optimiser::ln_cobyla, Optimiser::gn_direct_l, Optimiser::gn_crs2_lm})
         if (optimiser_name(a) == s) return a;
     return Optimiser::ln_bobyqa;
 }
@@ -67,7 +67,8 @@ void read_base_case(ConfigReader& r, const std::string& file, CalibrationInput& 
         }
     else
         r.accept("set");
-    in.base = try_case(s, s.base_overrides, r, r.has("set") ? "set" : "base_case", "the base case does not load");
+    in.base =
+        try_case(s, s.base_overrides, r, r.has("set") ? "set" : "base_case", "the base case does not load");
     if (in.base.scenario != Scenario::drop_weight)
         r.fail("base_case",
                "must be a drop_weight case, not " + std::string(scenario_name(in.base.scenario)));
@@ -91,11 +92,15 @@ void read_measured(ConfigReader& r, const std::string& file, CalibrationInput& i
 void read_run_settings(ConfigReader& r, CalibrationSpec& s) {
     s.mode = r.choice_or("mode", calibration_mode_names, CalibrationMode::optimise);
     s.replicates = static_cast<int>(r.integer_or("replicates", 1, 1, 1000));
-    if (r.has("seed")) s.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
-    else r.accept("seed");
+    if (r.has("seed"))
+        s.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
+    else
+        r.accept("seed");
     s.failure_penalty = r.number_or("failure_penalty", 100.0, Range::positive());
-    if (r.has("original_size_mm")) s.original_size = r.number("original_size_mm", Range::positive()) * 1e-3;
-    else r.accept("original_size_mm");
+    if (r.has("original_size_mm"))
+        s.original_size = r.number("original_size_mm", Range::positive()) * 1e-3;
+    else
+        r.accept("original_size_mm");
 }
 
 /// Each energy at `key` must be a test of the base case (ecs_kwh_t) and a series of the measured table,
@@ -129,7 +134,8 @@ void read_energies(ConfigReader& r, CalibrationInput& in) {
     for (double h : s.holdout_energies)
         for (double f : s.fit_energies)
             if (std::abs(h - f) <= 1e-9 * f)
-                r.fail("holdout_energies_kwh_t", fmt::format("{:.2f} kWh/t is also a fit energy", f / 3600.0));
+                r.fail("holdout_energies_kwh_t",
+                       fmt::format("{:.2f} kWh/t is also a fit energy", f / 3600.0));
 }
 
 /// weights: one per fit energy, not all 0; 1 each when not given.
@@ -137,8 +143,8 @@ void read_weights(ConfigReader& r, CalibrationSpec& s) {
     if (r.has("weights")) {
         s.weights = r.numbers("weights", Range::non_negative());
         if (s.weights.size() != s.fit_energies.size())
-            r.fail("weights", fmt::format("expected one weight per fit energy ({}), got {}", s.fit_energies.size(),
-                                          s.weights.size()));
+            r.fail("weights", fmt::format("expected one weight per fit energy ({}), got {}",
+                                          s.fit_energies.size(), s.weights.size()));
         double w = 0.0;
         for (double v : s.weights) w += v;
         if (!(w > 0.0)) r.fail("weights", "at least one weight must be > 0");
@@ -292,7 +298,8 @@ void read_polish(ConfigReader& o, std::size_t parameters, OptimiseSpec& os) {
 void read_optimise(ConfigReader& r, CalibrationSpec& s) {
     if (!r.has("optimise")) {
         r.accept("optimise");
-        if (s.mode == CalibrationMode::optimise && s.parameters.size() == 1) s.optimise.algorithm = Optimiser::ln_sbplx;
+        if (s.mode == CalibrationMode::optimise && s.parameters.size() == 1)
+            s.optimise.algorithm = Optimiser::ln_sbplx;
         return;
     }
     ConfigReader o = r.table("optimise");

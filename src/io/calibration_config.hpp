@@ -13,7 +13,7 @@ namespace ob {
 
 struct CalibrationInput {
     CalibrationSpec spec;
-    CaseSpec base;      ///< the base case with the file's fixed overrides
+    CaseSpec base;  ///< the base case with the file's fixed overrides
     PsdTable measured;
 };
 

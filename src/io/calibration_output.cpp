@@ -21,10 +21,14 @@ std::string label(double e) { return fmt::format("{:.2f}", e / joule_per_kg_per_
 std::string escape(const std::string& s) {
     std::string o;
     for (char c : s) {
-        if (c == '%') o += "%25";
-        else if (c == ',') o += "%2C";
-        else if (c == '\n') o += "%0A";
-        else o += c;
+        if (c == '%')
+            o += "%25";
+        else if (c == ',')
+            o += "%2C";
+        else if (c == '\n')
+            o += "%0A";
+        else
+            o += c;
     }
     return o;
 }
@@ -34,9 +38,21 @@ std::string unescape(const std::string& s) {
     for (std::size_t i = 0; i < s.size(); ++i) {
         if (s[i] == '%' && i + 2 < s.size()) {
             const std::string h = s.substr(i + 1, 2);
-            if (h == "25") { o += '%'; i += 2; continue; }
-            if (h == "2C") { o += ','; i += 2; continue; }
-            if (h == "0A") { o += '\n'; i += 2; continue; }
+            if (h == "25") {
+                o += '%';
+                i += 2;
+                continue;
+            }
+            if (h == "2C") {
+                o += ',';
+                i += 2;
+                continue;
+            }
+            if (h == "0A") {
+                o += '\n';
+                i += 2;
+                continue;
+            }
         }
         o += s[i];
     }
@@ -69,14 +85,21 @@ std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationP
     return c;
 }
 
-nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+nlohmann::json opt(const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
 
 nlohmann::json ab_json(const std::vector<T10Point>& pts) {
     if (pts.size() < 3) return {{"note", fmt::format("needs t10 at >= 3 energies, has {}", pts.size())}};
     try {
         const AbFit f = fit_ab(pts);
-        nlohmann::json j{{"A", f.A}, {"b", f.b}, {"Ab", f.Ab}, {"A_at_bound", f.A_at_bound}, {"se_A", opt(f.se_A)},
-                         {"se_b", f.se_b}, {"se_Ab", f.se_Ab}};
+        nlohmann::json j{{"A", f.A},
+                         {"b", f.b},
+                         {"Ab", f.Ab},
+                         {"A_at_bound", f.A_at_bound},
+                         {"se_A", opt(f.se_A)},
+                         {"se_b", f.se_b},
+                         {"se_Ab", f.se_Ab}};
         nlohmann::json p = nlohmann::json::array();
         for (const T10Point& t : pts) p.push_back({{"ecs_kwh_t", t.ecs}, {"t10_pct", t.t10}});
         j["points"] = p;
@@ -86,7 +109,8 @@ nlohmann::json ab_json(const std::vector<T10Point>& pts) {
     }
 }
 
-nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& plan, const EvaluationRecord& r) {
+nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& plan,
+                           const EvaluationRecord& r) {
     nlohmann::json j;
     j["evaluation"] = r.evaluation;
     j["stage"] = r.stage;
@@ -236,9 +260,10 @@ History parse_history_csv(const std::string& text, const std::string& file, cons
     std::vector<std::string> expected;
     for (const auto& c : cols) expected.push_back(escape(c));
     if (t.header() != expected)
-        throw InputError(file, t.header_line(), "",
-                         "written by a different calibration (its columns differ from this file's parameters and "
-                         "energies); use another --out directory or remove it");
+        throw InputError(
+            file, t.header_line(), "",
+            "written by a different calibration (its columns differ from this file's parameters and "
+            "energies); use another --out directory or remove it");
     const std::size_t n = plan.energies.size();
     History h;
     for (std::size_t row = 0; row < t.rows(); ++row) {
@@ -275,7 +300,8 @@ std::string best_case_toml(const CalibrationInput& in, const std::vector<std::st
     for (const std::string& o : overrides) apply_override(root, o);
     if (in.spec.replicates > 1 || in.spec.seed) {
         apply_override(root, fmt::format("drop_weight.replicates={}", in.spec.replicates));
-        if (in.spec.seed && root.contains("specimen")) apply_override(root, fmt::format("specimen.seed={}", *in.spec.seed));
+        if (in.spec.seed && root.contains("specimen"))
+            apply_override(root, fmt::format("specimen.seed={}", *in.spec.seed));
     }
     // File paths in a case are relative to the case file: make them absolute, so the file runs from anywhere.
     const std::filesystem::path dir = std::filesystem::absolute(in.spec.base_case).parent_path();
@@ -298,7 +324,8 @@ std::string best_case_toml(const CalibrationInput& in, const std::vector<std::st
     return s.str();
 }
 
-nlohmann::json calibration_summary(const CalibrationInput& in, const CalibrationOutcome& out, const History& history) {
+nlohmann::json calibration_summary(const CalibrationInput& in, const CalibrationOutcome& out,
+                                   const History& history) {
     const CalibrationSpec& spec = in.spec;
     const CalibrationPlan& plan = out.plan;
     nlohmann::json j;

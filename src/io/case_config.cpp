@@ -17,7 +17,8 @@ namespace ob {
 
 namespace {
 
-MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map<std::string, MaterialIndex>& names) {
+MaterialIndex material_ref(ConfigReader& r, std::string_view key,
+                           const std::map<std::string, MaterialIndex>& names) {
     const std::string name = r.string(key);
     auto it = names.find(name);
     if (it == names.end()) {
@@ -30,14 +31,17 @@ MaterialIndex material_ref(ConfigReader& r, std::string_view key, const std::map
 
 void read_time(ConfigReader t, TimeSpec& out) {
     if (t.has("dt_s")) {
-        out.dt_source = SourceRef{t.file(), t.line_of("dt_s"), t.path().empty() ? "dt_s" : t.path() + ".dt_s"};
+        out.dt_source =
+            SourceRef{t.file(), t.line_of("dt_s"), t.path().empty() ? "dt_s" : t.path() + ".dt_s"};
         if (t.is_string("dt_s")) {
-            if (t.string("dt_s") != "auto") t.fail("dt_s", "expected a positive number of seconds or \"auto\"");
+            if (t.string("dt_s") != "auto")
+                t.fail("dt_s", "expected a positive number of seconds or \"auto\"");
         } else {
             out.dt = t.number("dt_s", Range::positive());
         }
     }
-    out.criteria.safety_factor = t.number_or("safety_factor", out.criteria.safety_factor, Range::open_closed(0.0, 1.0));
+    out.criteria.safety_factor =
+        t.number_or("safety_factor", out.criteria.safety_factor, Range::open_closed(0.0, 1.0));
     out.criteria.rayleigh_fraction =
         t.number_or("rayleigh_fraction", out.criteria.rayleigh_fraction, Range::open_closed(0.0, 1.0));
     out.criteria.steps_per_contact =
@@ -45,7 +49,8 @@ void read_time(ConfigReader t, TimeSpec& out) {
     out.criteria.max_impact_speed = t.number_or("max_impact_speed_m_s", 0.0, Range::non_negative());
     out.force_dt = t.boolean_or("force_dt", false);
     out.max_time = t.optional_number("max_time_s", Range::positive());
-    out.recheck_every_steps = static_cast<int>(t.integer_or("recheck_every_steps", out.recheck_every_steps, 0, 1000000));
+    out.recheck_every_steps =
+        static_cast<int>(t.integer_or("recheck_every_steps", out.recheck_every_steps, 0, 1000000));
     t.finish();
 }
 
@@ -67,7 +72,9 @@ Material read_material(ConfigReader m) {
         mat.density = m.number_or("density_kg_m3", 0.0, Range::non_negative());
         mat.youngs_modulus = std::numeric_limits<double>::infinity();
         m.accept("youngs_modulus_pa");
-        if (m.has("youngs_modulus_pa")) m.fail("youngs_modulus_pa", "a rigid material has no finite modulus; remove the key or set rigid = false");
+        if (m.has("youngs_modulus_pa"))
+            m.fail("youngs_modulus_pa",
+                   "a rigid material has no finite modulus; remove the key or set rigid = false");
         mat.poisson_ratio = m.number_or("poisson_ratio", 0.25, Range::open(-1.0, 0.5));
     } else {
         mat.density = m.number("density_kg_m3", Range::positive());
@@ -78,8 +85,11 @@ Material read_material(ConfigReader m) {
     mat.friction = m.optional_number("friction", Range::non_negative());
     mat.rolling_friction = m.optional_number("rolling_friction", Range::non_negative());
     if (m.has("contact_yield_pressure_mpa")) {
-        if (mat.rigid) m.fail("contact_yield_pressure_mpa", "a rigid material does not yield; remove the key or set rigid = false");
-        mat.contact_yield_pressure = m.number("contact_yield_pressure_mpa", Range::open_closed(0.0, 1.0e5)) * 1.0e6;
+        if (mat.rigid)
+            m.fail("contact_yield_pressure_mpa",
+                   "a rigid material does not yield; remove the key or set rigid = false");
+        mat.contact_yield_pressure =
+            m.number("contact_yield_pressure_mpa", Range::open_closed(0.0, 1.0e5)) * 1.0e6;
     }
     m.finish();
     return mat;
@@ -91,7 +101,8 @@ ImpactBody read_body(ConfigReader b, const std::map<std::string, MaterialIndex>&
     body.radius = b.number("radius_m", Range::positive());
     const bool has_v = b.has("velocity_m_s");
     const bool has_speed = b.has("speed_m_s");
-    if (has_v && has_speed) b.fail("speed_m_s", "give either velocity_m_s or speed_m_s (+ incidence_angle_deg), not both");
+    if (has_v && has_speed)
+        b.fail("speed_m_s", "give either velocity_m_s or speed_m_s (+ incidence_angle_deg), not both");
     if (has_speed) {
         const double speed = b.number("speed_m_s", Range::non_negative());
         const double angle = b.number_or("incidence_angle_deg", 0.0, Range::closed(0.0, 90.0)) * pi / 180.0;
@@ -134,13 +145,15 @@ void read_impact(ConfigReader& r, const std::map<std::string, MaterialIndex>& na
 
 namespace {
 
-void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
-                      CaseSpec& spec) {
+void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                      const std::string& file, CaseSpec& spec) {
     ConfigReader d = r.table("drop_weight");
     const std::string base = std::filesystem::path(file).parent_path().string();
     auto resolve = [&](const std::string& path) {
         const std::filesystem::path p = path;
-        return p.is_absolute() ? p.string() : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
+        return p.is_absolute()
+                   ? p.string()
+                   : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
     };
     if (d.has("specimen_dir")) {
         // A prebuilt specimen: its particles and bonds come from the directory; the types name the pairs.
@@ -156,14 +169,16 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
             d.fail("specimen_dir", e.what());
         }
         if (status && *status != "complete")
-            d.fail("specimen_dir", spec.specimen_dir + " holds an unfinished specimen build (status \"" + *status +
-                                       "\"); rebuild it with orebreak specimen");
-        if (r.has("specimen")) r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
+            d.fail("specimen_dir", spec.specimen_dir + " holds an unfinished specimen build (status \"" +
+                                       *status + "\"); rebuild it with orebreak specimen");
+        if (r.has("specimen"))
+            r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
         spec.types = read_particle_types(r, names);
         ConfigReader b = r.table_or_empty("bonds");
         spec.bonded_contact = read_bonded_contact(b);
         b.finish();
-        spec.specimen.envelope = Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
+        spec.specimen.envelope =
+            Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
     } else {
         read_specimen_recipe(r, names, file, spec);
     }
@@ -172,7 +187,8 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.hammer_material = material_ref(d, "hammer_material", names);
     w.anvil_material = material_ref(d, "anvil_material", names);
     if (!(spec.materials[w.hammer_material].density > 0.0))
-        d.fail("hammer_material", "the hammer material needs a density (its height follows from mass and diameter)");
+        d.fail("hammer_material",
+               "the hammer material needs a density (its height follows from mass and diameter)");
     w.hammer_diameter = d.number_or("hammer_diameter_mm", 100.0, Range::positive()) * 1e-3;
     // A polyhedron's size is its sieve fraction's upper size until each lump's shape is drawn (the run
     // then checks the drawn lump against the hammer face).
@@ -182,8 +198,10 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.start_gap = d.number_or("start_gap_mm", 0.1, Range::non_negative()) * 1e-3;
     w.max_time = d.number_or("max_time_s", w.max_time, Range::positive());
     w.quiet_time = d.number_or("quiet_time_s", w.quiet_time, Range::positive());
-    w.rest_speed_fraction = d.number_or("rest_speed_fraction", w.rest_speed_fraction, Range::open_closed(0.0, 1.0));
-    w.quiet_break_fraction = d.number_or("quiet_break_fraction", w.quiet_break_fraction, Range::closed(0.0, 1.0));
+    w.rest_speed_fraction =
+        d.number_or("rest_speed_fraction", w.rest_speed_fraction, Range::open_closed(0.0, 1.0));
+    w.quiet_break_fraction =
+        d.number_or("quiet_break_fraction", w.quiet_break_fraction, Range::closed(0.0, 1.0));
     w.pose = d.choice_or("pose", lump_pose_names, LumpPose::random_face);
     w.lump_strength_cov = d.number_or("lump_strength_cov", 0.0, Range::closed(0.0, 10.0));
     w.lumps_at_once = static_cast<int>(d.integer_or("lumps_at_once", 0, 0, 1024));
@@ -217,15 +235,18 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     if (d.has("paper_psd_csv")) {
         spec.paper_psd_csv = resolve(d.string("paper_psd_csv"));
         if (spec.measured_psd_csv.empty())
-            d.fail("paper_psd_csv", "needs measured_psd_csv: the paper's PSD is scored against the measured one");
-        if (!is_existing_file(spec.paper_psd_csv)) d.fail("paper_psd_csv", "no such file: " + spec.paper_psd_csv);
+            d.fail("paper_psd_csv",
+                   "needs measured_psd_csv: the paper's PSD is scored against the measured one");
+        if (!is_existing_file(spec.paper_psd_csv))
+            d.fail("paper_psd_csv", "no such file: " + spec.paper_psd_csv);
     }
     for (ConfigReader t : d.tables("tests")) {
         DropWeightTest test;
         test.hammer_mass = t.number("hammer_mass_kg", Range::positive());
         if (t.has("ecs_kwh_t") == t.has("drop_height_cm"))
-            t.fail("ecs_kwh_t", "give exactly one of ecs_kwh_t (the drop height then follows from the specimen mass) "
-                                "and drop_height_cm");
+            t.fail("ecs_kwh_t",
+                   "give exactly one of ecs_kwh_t (the drop height then follows from the specimen mass) "
+                   "and drop_height_cm");
         if (t.has("ecs_kwh_t")) {
             const double ecs = t.number("ecs_kwh_t", Range::positive());
             test.specific_energy = ecs * 3600.0;
@@ -247,8 +268,8 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
 
 }  // namespace
 
-void read_materials(ConfigReader& r, std::vector<Material>& materials, std::vector<MaterialPairOverride>& pairs,
-                    std::map<std::string, MaterialIndex>& names) {
+void read_materials(ConfigReader& r, std::vector<Material>& materials,
+                    std::vector<MaterialPairOverride>& pairs, std::map<std::string, MaterialIndex>& names) {
     for (ConfigReader m : r.tables("materials")) {
         Material mat = read_material(m);
         if (names.count(mat.name)) m.fail("name", "material \"" + mat.name + "\" is defined twice");
@@ -273,7 +294,8 @@ void read_materials(ConfigReader& r, std::vector<Material>& materials, std::vect
     try {
         MaterialTable check(materials, pairs, NormalDamping::edem);  // every pair has its coefficients?
     } catch (const std::invalid_argument& e) {
-        r.fail("material_pairs", std::string(e.what()) + "; give it in the materials or in a [[material_pairs]] table");
+        r.fail("material_pairs",
+               std::string(e.what()) + "; give it in the materials or in a [[material_pairs]] table");
     }
 }
 
@@ -320,20 +342,30 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     r.accept("derived");  // written into config.resolved.toml for the record; ignored on input
 
     switch (spec.scenario) {
-        case Scenario::impact: read_impact(r, names, spec.impact); break;
-        case Scenario::drop_weight: read_drop_weight(r, names, file, spec); break;
-        case Scenario::wall_press: read_wall_press(r, names, file, spec); break;
+        case Scenario::impact:
+            read_impact(r, names, spec.impact);
+            break;
+        case Scenario::drop_weight:
+            read_drop_weight(r, names, file, spec);
+            break;
+        case Scenario::wall_press:
+            read_wall_press(r, names, file, spec);
+            break;
         case Scenario::uniaxial_compression:
-        case Scenario::brazilian: read_platen_test(r, names, file, spec); break;
+        case Scenario::brazilian:
+            read_platen_test(r, names, file, spec);
+            break;
     }
     if (r.has("checkpoint") && spec.scenario != Scenario::drop_weight)
-        r.fail("checkpoint", "checkpoints are supported by scenario \"drop_weight\" only (an impact runs for seconds; "
-                             "wall_press is a timed benchmark); remove the [checkpoint] table");
+        r.fail("checkpoint",
+               "checkpoints are supported by scenario \"drop_weight\" only (an impact runs for seconds; "
+               "wall_press is a timed benchmark); remove the [checkpoint] table");
     if (spec.scenario == Scenario::drop_weight) {
         ConfigReader c = r.table_or_empty("checkpoint");
-        spec.checkpoint.every_steps = static_cast<std::uint64_t>(
-            c.integer_or("every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps), 0, 1000000000000));
-        spec.checkpoint.every_wall_s = c.number_or("every_wall_s", spec.checkpoint.every_wall_s, Range::non_negative());
+        spec.checkpoint.every_steps = static_cast<std::uint64_t>(c.integer_or(
+            "every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps), 0, 1000000000000));
+        spec.checkpoint.every_wall_s =
+            c.number_or("every_wall_s", spec.checkpoint.every_wall_s, Range::non_negative());
         c.finish();
     }
     r.finish();
@@ -347,7 +379,8 @@ CaseSpec load_case(const std::string& file, const std::vector<std::string>& over
     return read_case(root, file, keys);
 }
 
-CaseSpec load_case_text(const std::string& file, const std::string& text, const std::vector<std::string>& overrides) {
+CaseSpec load_case_text(const std::string& file, const std::string& text,
+                        const std::vector<std::string>& overrides) {
     toml::table root = parse_toml_text(text, file);
     auto keys = std::make_shared<std::set<std::string>>();
     for (const auto& o : overrides) keys->insert(apply_override(root, o));
@@ -374,26 +407,36 @@ namespace {
 void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
     toml::array types;
     for (const BasicType& t : spec.types)
-        types.push_back(toml::table{{"name", t.name}, {"diameter_mm", t.diameter * 1e3}, {"material", spec.materials[t.material].name}});
+        types.push_back(toml::table{{"name", t.name},
+                                    {"diameter_mm", t.diameter * 1e3},
+                                    {"material", spec.materials[t.material].name}});
     root.insert("particle_types", std::move(types));
     const std::string_view policy = name_of(bonded_contact_names, spec.bonded_contact);
     if (spec.specimen_dir.empty()) {
         const BondFormationRules& r = spec.bond_rules;
         toml::table bonds{{"bonded_contact", policy}};
-        if (r.contact_radius_factor != 1.0) bonds.insert("contact_radius_factor", r.contact_radius_factor);
-        else bonds.insert("contact_radius_offset_mm", r.contact_radius_offset * 1e3);
+        if (r.contact_radius_factor != 1.0)
+            bonds.insert("contact_radius_factor", r.contact_radius_factor);
+        else
+            bonds.insert("contact_radius_offset_mm", r.contact_radius_offset * 1e3);
         toml::array pairs;
         for (const BondPairRule& b : r.pairs) {
             toml::table t{{"types", toml::array{spec.types[b.type_a].name, spec.types[b.type_b].name}},
                           {"tensile_strength_pa", b.tensile_strength},
                           {"shear_strength_pa", b.shear_strength},
                           {"damping_ratio", b.damping_ratio}};
-            if (b.normal_modulus) t.insert("normal_modulus_pa", *b.normal_modulus);
-            else t.insert("normal_stiffness_n_m3", b.normal_stiffness);
-            if (b.shear_modulus) t.insert("shear_modulus_pa", *b.shear_modulus);
-            else t.insert("shear_stiffness_n_m3", b.shear_stiffness);
-            if (b.bond_radius) t.insert("bond_radius_mm", *b.bond_radius * 1e3);
-            else t.insert("bond_radius_factor", b.bond_radius_factor);
+            if (b.normal_modulus)
+                t.insert("normal_modulus_pa", *b.normal_modulus);
+            else
+                t.insert("normal_stiffness_n_m3", b.normal_stiffness);
+            if (b.shear_modulus)
+                t.insert("shear_modulus_pa", *b.shear_modulus);
+            else
+                t.insert("shear_stiffness_n_m3", b.shear_stiffness);
+            if (b.bond_radius)
+                t.insert("bond_radius_mm", *b.bond_radius * 1e3);
+            else
+                t.insert("bond_radius_factor", b.bond_radius_factor);
             if (b.max_gap) t.insert("max_gap_mm", *b.max_gap * 1e3);
             pairs.push_back(std::move(t));
         }
@@ -421,17 +464,23 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
             const CountScaling& cs = *sp.count_scaling;
             toml::table shares;
             for (std::size_t k = 0; k < spec.types.size(); ++k) {
-                if (cs.from_counts) shares.insert(spec.types[k].name, static_cast<std::int64_t>(std::llround(cs.weights[k])));
-                else shares.insert(spec.types[k].name, cs.weights[k] * pi / 6.0 * std::pow(spec.types[k].diameter, 3));
+                if (cs.from_counts)
+                    shares.insert(spec.types[k].name, static_cast<std::int64_t>(std::llround(cs.weights[k])));
+                else
+                    shares.insert(spec.types[k].name,
+                                  cs.weights[k] * pi / 6.0 * std::pow(spec.types[k].diameter, 3));
             }
             st.insert(cs.from_counts ? "counts" : "volume_fractions", std::move(shares));
             st.insert("fill_fraction", cs.solid_fraction);
         } else {
-            if (sp.envelope.shape == Envelope::Shape::prism) st.insert("size_mm", toml::array{mm.x(), mm.y(), mm.z()});
-            else st.insert("diameter_mm", mm.x());
+            if (sp.envelope.shape == Envelope::Shape::prism)
+                st.insert("size_mm", toml::array{mm.x(), mm.y(), mm.z()});
+            else
+                st.insert("diameter_mm", mm.x());
             if (sp.envelope.shape == Envelope::Shape::cylinder) st.insert("height_mm", mm.z());
             toml::table counts;
-            for (std::size_t k = 0; k < spec.types.size(); ++k) counts.insert(spec.types[k].name, static_cast<std::int64_t>(sp.counts[k]));
+            for (std::size_t k = 0; k < spec.types.size(); ++k)
+                counts.insert(spec.types[k].name, static_cast<std::int64_t>(sp.counts[k]));
             st.insert("counts", std::move(counts));
         }
         st.insert("seed", static_cast<std::int64_t>(sp.seed));
@@ -457,8 +506,10 @@ void insert_impact(toml::table& root, const CaseSpec& spec) {
                    {"time_series", s.time_series},
                    {"series_every", s.series_every},
                    {"projectile", body_table(s.projectile, spec)}};
-    if (s.wall_target) im.insert("wall_material", spec.materials[s.wall_material].name);
-    else im.insert("target_sphere", body_table(s.target, spec));
+    if (s.wall_target)
+        im.insert("wall_material", spec.materials[s.wall_material].name);
+    else
+        im.insert("target_sphere", body_table(s.target, spec));
     root.insert("impact", std::move(im));
 }
 
@@ -489,7 +540,8 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
                   {"frame_interval_s", w.frame_interval}};
     // Absolute paths: the resolved file lives in the output directory, not beside the case.
     if (!spec.measured_psd_csv.empty())
-        d.insert("measured_psd_csv", std::filesystem::absolute(spec.measured_psd_csv).lexically_normal().string());
+        d.insert("measured_psd_csv",
+                 std::filesystem::absolute(spec.measured_psd_csv).lexically_normal().string());
     if (!spec.paper_psd_csv.empty())
         d.insert("paper_psd_csv", std::filesystem::absolute(spec.paper_psd_csv).lexically_normal().string());
     if (!spec.specimen_dir.empty())
@@ -497,8 +549,10 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
     toml::array tests;
     for (const DropWeightTest& t : w.tests) {
         toml::table tt{{"hammer_mass_kg", t.hammer_mass}};
-        if (t.specific_energy) tt.insert("ecs_kwh_t", *t.specific_energy / 3600.0);
-        else tt.insert("drop_height_cm", *t.drop_height * 100.0);
+        if (t.specific_energy)
+            tt.insert("ecs_kwh_t", *t.specific_energy / 3600.0);
+        else
+            tt.insert("drop_height_cm", *t.drop_height * 100.0);
         tests.push_back(std::move(tt));
     }
     d.insert("tests", std::move(tests));
@@ -513,12 +567,16 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     root.insert("gravity_m_s2", vec(spec.gravity));
     toml::array mats;
     for (const Material& m : spec.materials) {
-        toml::table t{{"name", m.name}, {"rigid", m.rigid}, {"density_kg_m3", m.density}, {"poisson_ratio", m.poisson_ratio}};
+        toml::table t{{"name", m.name},
+                      {"rigid", m.rigid},
+                      {"density_kg_m3", m.density},
+                      {"poisson_ratio", m.poisson_ratio}};
         if (!m.rigid) t.insert("youngs_modulus_pa", m.youngs_modulus);
         put_optional(t, "restitution", m.restitution);
         put_optional(t, "friction", m.friction);
         put_optional(t, "rolling_friction", m.rolling_friction);
-        if (m.contact_yield_pressure > 0.0) t.insert("contact_yield_pressure_mpa", m.contact_yield_pressure / 1.0e6);
+        if (m.contact_yield_pressure > 0.0)
+            t.insert("contact_yield_pressure_mpa", m.contact_yield_pressure / 1.0e6);
         mats.push_back(std::move(t));
     }
     root.insert("materials", std::move(mats));
@@ -527,45 +585,54 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     const MaterialTable table(spec.materials, spec.material_pairs, spec.normal_damping);
     for (std::size_t a = 0; a < spec.materials.size(); ++a)
         for (std::size_t b = a; b < spec.materials.size(); ++b) {
-            const PairCoefficients& c = table.pair(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b));
+            const PairCoefficients& c =
+                table.pair(static_cast<MaterialIndex>(a), static_cast<MaterialIndex>(b));
             toml::table t{{"materials", toml::array{spec.materials[a].name, spec.materials[b].name}},
                           {"restitution", c.restitution},
                           {"friction", c.friction},
                           {"rolling_friction", c.rolling_friction}};
             pairs.push_back(std::move(t));
-            coefficients.push_back(toml::table{{"materials", toml::array{spec.materials[a].name, spec.materials[b].name}},
-                                               {"damping_ratio", c.damping_ratio},
-                                               {"effective_youngs_modulus_pa", c.effective_youngs},
-                                               {"effective_shear_modulus_pa", c.effective_shear}});
+            coefficients.push_back(
+                toml::table{{"materials", toml::array{spec.materials[a].name, spec.materials[b].name}},
+                            {"damping_ratio", c.damping_ratio},
+                            {"effective_youngs_modulus_pa", c.effective_youngs},
+                            {"effective_shear_modulus_pa", c.effective_shear}});
         }
     root.insert("material_pairs", std::move(pairs));
-    toml::table time{
-                     {"safety_factor", spec.time.criteria.safety_factor},
+    toml::table time{{"safety_factor", spec.time.criteria.safety_factor},
                      {"rayleigh_fraction", spec.time.criteria.rayleigh_fraction},
                      {"steps_per_contact", spec.time.criteria.steps_per_contact},
                      {"max_impact_speed_m_s", spec.time.criteria.max_impact_speed},
                      {"force_dt", spec.time.force_dt},
                      {"recheck_every_steps", spec.time.recheck_every_steps}};
     put_optional(time, "max_time_s", spec.time.max_time);
-    if (dt > 0.0) time.insert("dt_s", dt);
-    else time.insert("dt_s", "auto");  // chosen per test (drop weight): see summary.json
+    if (dt > 0.0)
+        time.insert("dt_s", dt);
+    else
+        time.insert("dt_s", "auto");  // chosen per test (drop weight): see summary.json
     root.insert("time", std::move(time));
     root.insert("contact", toml::table{{"law", "hertz_mindlin"},
                                        {"normal_damping", name_of(normal_damping_names, spec.normal_damping)},
                                        {"rolling", name_of(rolling_model_names, spec.contact.rolling)},
                                        {"rolling_viscous_ratio", spec.contact.rolling_viscous_ratio}});
     root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
-    if (spec.neighbor.skin > 0.0) root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});
-    else root.insert("neighbor", toml::table{{"skin_m", "auto"}});
+    if (spec.neighbor.skin > 0.0)
+        root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});
+    else
+        root.insert("neighbor", toml::table{{"skin_m", "auto"}});
     switch (spec.scenario) {
-        case Scenario::impact: insert_impact(root, spec); break;
+        case Scenario::impact:
+            insert_impact(root, spec);
+            break;
         case Scenario::drop_weight:
             insert_drop_weight(root, spec);
             root.insert("checkpoint",
                         toml::table{{"every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps)},
                                     {"every_wall_s", spec.checkpoint.every_wall_s}});
             break;
-        case Scenario::wall_press: insert_wall_press(root, spec); break;
+        case Scenario::wall_press:
+            insert_wall_press(root, spec);
+            break;
         case Scenario::uniaxial_compression:
         case Scenario::brazilian:
             insert_specimen_recipe(root, spec);

@@ -19,15 +19,16 @@ namespace ob {
 CaseSpec load_case(const std::string& file, const std::vector<std::string>& overrides);
 /// The same for a case file's text held in memory (`file` names it and anchors its relative paths): a
 /// resumed run rebuilds its case from the text its checkpoint holds.
-CaseSpec load_case_text(const std::string& file, const std::string& text, const std::vector<std::string>& overrides);
+CaseSpec load_case_text(const std::string& file, const std::string& text,
+                        const std::vector<std::string>& overrides);
 /// Validates an already parsed table (overrides applied) into a CaseSpec.
 /// `overridden`: keys given with --set, so messages name them as such.
 CaseSpec read_case(const toml::table& root, const std::string& file,
                    std::shared_ptr<const std::set<std::string>> overridden = nullptr);
 
 /// Reads [[materials]] and [[material_pairs]] of `root`; fills `names`.
-void read_materials(ConfigReader& root, std::vector<Material>& materials, std::vector<MaterialPairOverride>& pairs,
-                    std::map<std::string, MaterialIndex>& names);
+void read_materials(ConfigReader& root, std::vector<Material>& materials,
+                    std::vector<MaterialPairOverride>& pairs, std::map<std::string, MaterialIndex>& names);
 
 /// Reads the specimen recipe ([[particle_types]], [bonds] and [specimen]) of `root` into `spec`'s types,
 /// bond rules, bonded_contact and specimen (scenarios drop_weight, uniaxial_compression and brazilian).

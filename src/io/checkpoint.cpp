@@ -26,7 +26,8 @@ constexpr std::size_t header_size = 8 + 4 + 4 + 8 + 8;
 static_assert(sizeof(ContactHistory) == 7 * sizeof(double), "ContactHistory changed: update serialize()");
 static_assert(sizeof(BondParameters) == 6 * sizeof(double), "BondParameters changed: update serialize()");
 static_assert(sizeof(BondState) == 11 * sizeof(double), "BondState changed: update serialize()");
-static_assert(sizeof(BoundaryContactState) == 5 * sizeof(double), "BoundaryContactState changed: update serialize()");
+static_assert(sizeof(BoundaryContactState) == 5 * sizeof(double),
+              "BoundaryContactState changed: update serialize()");
 static_assert(sizeof(EnergyLedger) == 11 * sizeof(double), "EnergyLedger changed: update serialize()");
 static_assert(sizeof(EnergyAccount) == 8 * sizeof(double), "EnergyAccount changed: update serialize()");
 
@@ -58,7 +59,8 @@ public:
     void operator()(T& v);
     bool at_end() const { return m_pos == m_data.size(); }
     [[noreturn]] void fail(const std::string& what) const {
-        throw InputError(m_file, 0, "", "corrupt checkpoint: " + what + "; resume from another checkpoint or rerun");
+        throw InputError(m_file, 0, "",
+                         "corrupt checkpoint: " + what + "; resume from another checkpoint or rerun");
     }
 
 private:
@@ -73,7 +75,8 @@ private:
     std::size_t count(std::size_t min_bytes) {
         std::uint64_t n = 0;
         raw(n);
-        if (n > (m_data.size() - m_pos) / std::max<std::size_t>(min_bytes, 1)) fail("a length exceeds the data");
+        if (n > (m_data.size() - m_pos) / std::max<std::size_t>(min_bytes, 1))
+            fail("a length exceeds the data");
         return static_cast<std::size_t>(n);
     }
     std::string_view m_data;
@@ -95,16 +98,26 @@ template <class A, class B>
 struct is_pair<std::pair<A, B>> : std::true_type {};
 
 // Field lists of the composite types (declared first: the archives call them by ADL).
-template <class Ar> void serialize(Ar& ar, ContactHistory& h);
-template <class Ar> void serialize(Ar& ar, BoundaryContactState& s);
-template <class Ar> void serialize(Ar& ar, PlaneWall& w);
-template <class Ar> void serialize(Ar& ar, GuidedCylinder& c);
-template <class Ar> void serialize(Ar& ar, BondParameters& p);
-template <class Ar> void serialize(Ar& ar, BondState& s);
-template <class Ar> void serialize(Ar& ar, BondBreakEvent& e);
-template <class Ar> void serialize(Ar& ar, EnergyLedger& e);
-template <class Ar> void serialize(Ar& ar, EnergyAccount& e);
-template <class Ar> void serialize(Ar& ar, HammerSample& h);
+template <class Ar>
+void serialize(Ar& ar, ContactHistory& h);
+template <class Ar>
+void serialize(Ar& ar, BoundaryContactState& s);
+template <class Ar>
+void serialize(Ar& ar, PlaneWall& w);
+template <class Ar>
+void serialize(Ar& ar, GuidedCylinder& c);
+template <class Ar>
+void serialize(Ar& ar, BondParameters& p);
+template <class Ar>
+void serialize(Ar& ar, BondState& s);
+template <class Ar>
+void serialize(Ar& ar, BondBreakEvent& e);
+template <class Ar>
+void serialize(Ar& ar, EnergyLedger& e);
+template <class Ar>
+void serialize(Ar& ar, EnergyAccount& e);
+template <class Ar>
+void serialize(Ar& ar, HammerSample& h);
 
 template <class T>
 void Writer::operator()(const T& v) {
@@ -203,8 +216,8 @@ void serialize(Ar& ar, BondState& s) {
 }
 template <class Ar>
 void serialize(Ar& ar, BondBreakEvent& e) {
-    ar(e.time), ar(e.step), ar(e.bond), ar(e.id_a), ar(e.id_b), ar(e.mode), ar(e.tensile_stress), ar(e.shear_stress),
-        ar(e.energy_released), ar(e.position);
+    ar(e.time), ar(e.step), ar(e.bond), ar(e.id_a), ar(e.id_b), ar(e.mode), ar(e.tensile_stress),
+        ar(e.shear_stress), ar(e.energy_released), ar(e.position);
 }
 template <class Ar>
 void serialize(Ar& ar, EnergyLedger& e) {
@@ -220,9 +233,9 @@ void serialize(Ar& ar, EnergyAccount& e) {
 
 template <class Ar>
 void particles(Ar& ar, ParticleStore& p) {
-    ar(p.id), ar(p.position), ar(p.velocity), ar(p.angular_velocity), ar(p.orientation), ar(p.force), ar(p.torque),
-        ar(p.radius), ar(p.mass), ar(p.inertia), ar(p.inv_mass), ar(p.inv_inertia), ar(p.material), ar(p.dof_lock),
-        ar(p.type);
+    ar(p.id), ar(p.position), ar(p.velocity), ar(p.angular_velocity), ar(p.orientation), ar(p.force),
+        ar(p.torque), ar(p.radius), ar(p.mass), ar(p.inertia), ar(p.inv_mass), ar(p.inv_inertia),
+        ar(p.material), ar(p.dof_lock), ar(p.type);
     if constexpr (Ar::reading) {
         try {
             p.reindex();
@@ -254,8 +267,9 @@ void bonds(Ar& ar, BondStore& b) {
 
 template <class Ar>
 void neighbors(Ar& ar, VerletListState& s) {
-    ar(s.pair_i), ar(s.pair_j), ar(s.history), ar(s.i_begin), ar(s.j_begin), ar(s.j_pairs), ar(s.position_at_build),
-        ar(s.id_i_at_build), ar(s.id_j_at_build), ar(s.skin), ar(s.margin), ar(s.built);
+    ar(s.pair_i), ar(s.pair_j), ar(s.history), ar(s.i_begin), ar(s.j_begin), ar(s.j_pairs),
+        ar(s.position_at_build), ar(s.id_i_at_build), ar(s.id_j_at_build), ar(s.skin), ar(s.margin),
+        ar(s.built);
     std::uint64_t builds = s.builds;
     ar(builds);
     s.builds = static_cast<std::size_t>(builds);
@@ -270,10 +284,10 @@ void simulation(Ar& ar, SimulationState& s) {
     ar(s.time), ar(s.steps), ar(s.wall_history), ar(s.wall_state), ar(s.hammer_history), ar(s.hammer_state),
         ar(s.boundary_touching), ar(s.boundary_energy), ar(s.hammer_axial), ar(s.hammer_axial_force),
         ar(s.hammer_acceleration), ar(s.velocity_end), ar(s.angular_velocity_end), ar(s.pair_force),
-        ar(s.pair_torque_i), ar(s.pair_torque_j), ar(s.pair_overlap), ar(s.pair_normal_force), ar(s.pair_energy),
-        ar(s.bond_force), ar(s.bond_torque_i), ar(s.bond_torque_j), ar(s.bond_sigma), ar(s.bond_tau),
-        ar(s.dissipated_contact), ar(s.dissipated_bond), ar(s.dissipated_local), ar(s.bond_released),
-        ar(s.boundary_work);
+        ar(s.pair_torque_i), ar(s.pair_torque_j), ar(s.pair_overlap), ar(s.pair_normal_force),
+        ar(s.pair_energy), ar(s.bond_force), ar(s.bond_torque_i), ar(s.bond_torque_j), ar(s.bond_sigma),
+        ar(s.bond_tau), ar(s.dissipated_contact), ar(s.dissipated_bond), ar(s.dissipated_local),
+        ar(s.bond_released), ar(s.boundary_work);
 }
 
 /// A run's own values (set-up, end, energy account, frames) and its particles and bonds; the analysis
@@ -282,12 +296,13 @@ template <class Ar>
 void run_values(Ar& ar, DropWeightRun& r) {
     std::uint64_t formed = r.bonds_formed;
     ar(r.specimen_mass), ar(r.lump_size), ar(r.drop_height), ar(r.impact_speed), ar(r.specific_energy),
-        ar(r.strength_factor), ar(r.pose_face), ar(r.pose_turn), ar(r.hammer_start_height), ar(r.dt), ar(r.min_dt),
-        ar(r.max_particle_speed), ar(r.max_particle_speed_time), ar(r.max_particle_energy), ar(r.deepest_overlap_ratio), ar(r.steps), ar(r.neighbor_list_builds), ar(r.simulated_time),
+        ar(r.strength_factor), ar(r.pose_face), ar(r.pose_turn), ar(r.hammer_start_height), ar(r.dt),
+        ar(r.min_dt), ar(r.max_particle_speed), ar(r.max_particle_speed_time), ar(r.max_particle_energy),
+        ar(r.deepest_overlap_ratio), ar(r.steps), ar(r.neighbor_list_builds), ar(r.simulated_time),
         ar(r.wall_seconds), ar(r.end), ar(r.failure), ar(r.energy), ar(formed), ar(r.series), ar(r.frames);
     LumpShape& sh = r.shape;
-    ar(sh.polyhedron), ar(sh.faces), ar(sh.stable_facets), ar(sh.elongation), ar(sh.flatness), ar(sh.semi_axis_a),
-        ar(sh.semi_axis_b), ar(sh.semi_axis_c), ar(sh.sieve_size), ar(sh.volume);
+    ar(sh.polyhedron), ar(sh.faces), ar(sh.stable_facets), ar(sh.elongation), ar(sh.flatness),
+        ar(sh.semi_axis_a), ar(sh.semi_axis_b), ar(sh.semi_axis_c), ar(sh.sieve_size), ar(sh.volume);
     r.bonds_formed = static_cast<std::size_t>(formed);
     particles(ar, r.particles);
     bonds(ar, r.bonds);
@@ -356,8 +371,9 @@ std::string_view unwrap(std::string_view bytes, std::uint32_t kind, const std::s
         throw bad("checkpoint format version " + std::to_string(version) + "; this orebreak reads version " +
                   std::to_string(checkpoint_format_version) + " (resume with the orebreak that wrote it)");
     if (k != kind)
-        throw bad(k == kind_run || k == kind_finished_impact ? "a checkpoint of another kind than expected"
-                                                              : "unknown checkpoint kind " + std::to_string(k));
+        throw bad(k == kind_run || k == kind_finished_impact
+                      ? "a checkpoint of another kind than expected"
+                      : "unknown checkpoint kind " + std::to_string(k));
     if (bytes.size() - header_size < size)
         throw bad("truncated checkpoint: " + std::to_string(bytes.size() - header_size) + " of " +
                   std::to_string(size) + " payload bytes");
@@ -451,7 +467,8 @@ DropWeightCheckpoint read_checkpoint(const std::filesystem::path& dir, std::stri
         }
         try {
             DropWeightCheckpoint c = decode_checkpoint(read_binary_file(p), p.string());
-            if (!problems.empty()) note = "resuming from the previous checkpoint " + p.string() + " (" + problems + ")";
+            if (!problems.empty())
+                note = "resuming from the previous checkpoint " + p.string() + " (" + problems + ")";
             return c;
         } catch (const InputError& e) {
             problems += std::string(problems.empty() ? "" : "; ") + e.what();

@@ -44,18 +44,19 @@ struct CheckpointCase {
 struct FinishedImpactRef {
     std::uint32_t test = 0;
     std::uint32_t replicate = 0;
-    std::string file;  ///< relative to the run directory
+    std::string file;            ///< relative to the run directory
     std::uint64_t checksum = 0;  ///< FNV-1a 64 of the whole file
 };
 
 /// Where a drop weight run stands.
 struct DropWeightCheckpoint {
     CheckpointCase source;
-    std::uint64_t total_steps = 0;  ///< steps taken over all impacts so far
-    std::uint32_t test = 0;         ///< the test in progress
-    std::uint32_t replicate = 0;    ///< its replicate in progress, or the next to start
-    std::vector<FinishedImpactRef> finished;    ///< every finished impact, in run order
-    std::optional<DropWeightImpactState> current;  ///< the impact in progress (none: `replicate` starts afresh)
+    std::uint64_t total_steps = 0;            ///< steps taken over all impacts so far
+    std::uint32_t test = 0;                   ///< the test in progress
+    std::uint32_t replicate = 0;              ///< its replicate in progress, or the next to start
+    std::vector<FinishedImpactRef> finished;  ///< every finished impact, in run order
+    std::optional<DropWeightImpactState>
+        current;  ///< the impact in progress (none: `replicate` starts afresh)
 };
 
 std::uint64_t fnv1a64(std::string_view bytes);

@@ -19,22 +19,25 @@
 
 namespace ob {
 
-inline constexpr NameTable<Scenario, 5> scenario_names{{{"impact", Scenario::impact},
-                                                        {"drop_weight", Scenario::drop_weight},
-                                                        {"wall_press", Scenario::wall_press},
-                                                        {"uniaxial_compression", Scenario::uniaxial_compression},
-                                                        {"brazilian", Scenario::brazilian}}};
+inline constexpr NameTable<Scenario, 5> scenario_names{
+    {{"impact", Scenario::impact},
+     {"drop_weight", Scenario::drop_weight},
+     {"wall_press", Scenario::wall_press},
+     {"uniaxial_compression", Scenario::uniaxial_compression},
+     {"brazilian", Scenario::brazilian}}};
 
 /// The scenario's name: the `scenario` key's value, the name of its table and of summary.json's field.
 constexpr std::string_view scenario_name(Scenario s) { return name_of(scenario_names, s); }
 
-inline constexpr NameTable<NormalDamping, 3> normal_damping_names{{{"no_tension", NormalDamping::no_tension},
-                                                                   {"edem", NormalDamping::edem},
-                                                                   {"edem_clipped", NormalDamping::edem_clipped}}};
+inline constexpr NameTable<NormalDamping, 3> normal_damping_names{
+    {{"no_tension", NormalDamping::no_tension},
+     {"edem", NormalDamping::edem},
+     {"edem_clipped", NormalDamping::edem_clipped}}};
 
-inline constexpr NameTable<RollingModel, 3> rolling_model_names{{{"none", RollingModel::none},
-                                                                 {"constant_torque", RollingModel::constant_torque},
-                                                                 {"epsd", RollingModel::epsd}}};
+inline constexpr NameTable<RollingModel, 3> rolling_model_names{
+    {{"none", RollingModel::none},
+     {"constant_torque", RollingModel::constant_torque},
+     {"epsd", RollingModel::epsd}}};
 
 inline constexpr NameTable<BondedContact, 2> bonded_contact_names{
     {{"additive", BondedContact::additive}, {"bond_only", BondedContact::bond_only}}};
@@ -44,10 +47,11 @@ inline constexpr NameTable<StrengthScatter::Distribution, 3> strength_distributi
      {"weibull", StrengthScatter::Distribution::weibull},
      {"lognormal", StrengthScatter::Distribution::lognormal}}};
 
-inline constexpr NameTable<Envelope::Shape, 4> envelope_shape_names{{{"prism", Envelope::Shape::prism},
-                                                                     {"sphere", Envelope::Shape::sphere},
-                                                                     {"cylinder", Envelope::Shape::cylinder},
-                                                                     {"polyhedron", Envelope::Shape::polyhedron}}};
+inline constexpr NameTable<Envelope::Shape, 4> envelope_shape_names{
+    {{"prism", Envelope::Shape::prism},
+     {"sphere", Envelope::Shape::sphere},
+     {"cylinder", Envelope::Shape::cylinder},
+     {"polyhedron", Envelope::Shape::polyhedron}}};
 
 inline constexpr NameTable<LumpPose, 3> lump_pose_names{{{"random_face", LumpPose::random_face},
                                                          {"random_3d", LumpPose::random_3d},

@@ -22,14 +22,17 @@ std::string Range::describe() const {
     if (lo == 0.0 && hi_inf) return lo_open ? "a positive number" : "a number >= 0";
     if (lo_inf && hi_inf) return "a finite number";
     s << "a number in " << (lo_open ? "(" : "[") << lo << ", ";
-    if (hi_inf) s << "inf)";
-    else s << hi << (hi_open ? ")" : "]");
+    if (hi_inf)
+        s << "inf)";
+    else
+        s << hi << (hi_open ? ")" : "]");
     return s.str();
 }
 
 ConfigReader::ConfigReader(const toml::table& table, std::string path, std::string file,
                            std::shared_ptr<const std::set<std::string>> overridden)
-    : m_table(&table), m_path(std::move(path)), m_file(std::move(file)), m_overridden(std::move(overridden)) {}
+    : m_table(&table), m_path(std::move(path)), m_file(std::move(file)), m_overridden(std::move(overridden)) {
+}
 
 std::string ConfigReader::full(std::string_view key) const {
     return m_path.empty() ? std::string(key) : m_path + "." + std::string(key);
@@ -69,22 +72,32 @@ const toml::node* ConfigReader::get(std::string_view key) {
 namespace {
 const char* type_name(const toml::node& n) {
     switch (n.type()) {
-        case toml::node_type::table: return "a table";
-        case toml::node_type::array: return "an array";
-        case toml::node_type::string: return "a string";
-        case toml::node_type::integer: return "an integer";
-        case toml::node_type::floating_point: return "a number";
-        case toml::node_type::boolean: return "a boolean";
-        default: return "a date/time";
+        case toml::node_type::table:
+            return "a table";
+        case toml::node_type::array:
+            return "an array";
+        case toml::node_type::string:
+            return "a string";
+        case toml::node_type::integer:
+            return "an integer";
+        case toml::node_type::floating_point:
+            return "a number";
+        case toml::node_type::boolean:
+            return "a boolean";
+        default:
+            return "a date/time";
     }
 }
 }  // namespace
 
 double ConfigReader::as_number(std::string_view key, const toml::node& node, Range range) const {
     double v = 0.0;
-    if (auto i = node.as_integer()) v = static_cast<double>(i->get());
-    else if (auto f = node.as_floating_point()) v = f->get();
-    else fail(key, std::string("expected a number, got ") + type_name(node));
+    if (auto i = node.as_integer())
+        v = static_cast<double>(i->get());
+    else if (auto f = node.as_floating_point())
+        v = f->get();
+    else
+        fail(key, std::string("expected a number, got ") + type_name(node));
     if (!std::isfinite(v)) fail(key, "expected a finite number, got " + std::to_string(v));
     if (!range.contains(v)) {
         std::ostringstream s;
@@ -123,7 +136,8 @@ std::int64_t ConfigReader::integer(std::string_view key, std::int64_t lo, std::i
     return i->get();
 }
 
-std::int64_t ConfigReader::integer_or(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
+std::int64_t ConfigReader::integer_or(std::string_view key, std::int64_t fallback, std::int64_t lo,
+                                      std::int64_t hi) {
     return has(key) ? integer(key, lo, hi) : (accept(key), fallback);
 }
 
@@ -169,7 +183,8 @@ std::vector<double> ConfigReader::numbers(std::string_view key, Range range) {
     std::vector<double> out;
     for (std::size_t k = 0; k < a->size(); ++k) {
         const toml::node& e = *a->get(k);
-        if (!e.is_number()) fail(key, "element " + std::to_string(k) + ": expected a number, got " + type_name(e));
+        if (!e.is_number())
+            fail(key, "element " + std::to_string(k) + ": expected a number, got " + type_name(e));
         double v = e.is_integer() ? static_cast<double>(e.as_integer()->get()) : e.as_floating_point()->get();
         if (!std::isfinite(v) || !range.contains(v)) {
             std::ostringstream s;
@@ -262,7 +277,8 @@ toml::table parse_toml_file(const std::string& file) {
 
 toml::table parse_toml_text(const std::string& text, const std::string& file) {
     if (const auto nul = text.find('\0'); nul != std::string::npos) {
-        const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
+        const int line = 1 + static_cast<int>(std::count(
+                                 text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
         throw InputError(file, line, "", "not a text file (contains NUL bytes)");
     }
     try {
@@ -285,7 +301,8 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
     // One value only: "1\nx = 2" parses as TOML but would silently drop the rest, so it is refused.
     if (value.find_first_of("\r\n") != std::string::npos)
         throw InputError("--set", 0, path, "the value must be on one line");
-    if (value.find('\0') != std::string::npos) throw InputError("--set", 0, path, "the value contains a NUL byte");
+    if (value.find('\0') != std::string::npos)
+        throw InputError("--set", 0, path, "the value contains a NUL byte");
     toml::table holder;
     try {
         holder = toml::parse("v = " + value, std::string_view("--set"));
@@ -298,7 +315,8 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
             throw InputError("--set", 0, path, "cannot read the value: " + std::string(e.description()));
         }
     }
-    if (holder.size() != 1 || !holder.contains("v")) throw InputError("--set", 0, path, "expected one value after '='");
+    if (holder.size() != 1 || !holder.contains("v"))
+        throw InputError("--set", 0, path, "expected one value after '='");
 
     std::vector<std::string> parts;
     std::string part;
@@ -314,20 +332,24 @@ std::string apply_override(toml::table& root, const std::string& assignment) {
             if (!t->contains(p)) t->insert(p, toml::table{});
             cur = t->get(p);
         } else if (auto a = cur->as_array()) {
-            // An element by index, or the table element whose `name` is the part (materials.gold_ore.friction).
+            // An element by index, or the table element whose `name` is the part
+            // (materials.gold_ore.friction).
             toml::node* found = nullptr;
-            const bool numeric = !p.empty() && p.size() < 10 && p.find_first_not_of("0123456789") == std::string::npos;
+            const bool numeric =
+                !p.empty() && p.size() < 10 && p.find_first_not_of("0123456789") == std::string::npos;
             if (numeric) {
                 const std::size_t idx = std::stoul(p);
-                if (idx >= a->size()) throw InputError("--set", 0, path, "array index " + p + " is out of range");
+                if (idx >= a->size())
+                    throw InputError("--set", 0, path, "array index " + p + " is out of range");
                 found = a->get(idx);
             } else {
                 for (toml::node& e : *a)
-                    if (auto et = e.as_table(); et && et->get_as<std::string>("name") &&
-                                                 et->get_as<std::string>("name")->get() == p)
+                    if (auto et = e.as_table();
+                        et && et->get_as<std::string>("name") && et->get_as<std::string>("name")->get() == p)
                         found = &e;
                 if (!found)
-                    throw InputError("--set", 0, path, "'" + p + "' is neither an array index nor the name of an element");
+                    throw InputError("--set", 0, path,
+                                     "'" + p + "' is neither an array index nor the name of an element");
             }
             cur = found;
         } else {

@@ -57,7 +57,8 @@ public:
     std::string string_or(std::string_view key, std::string fallback);
     /// A string that must be one of `choices`.
     std::string choice(std::string_view key, const std::vector<std::string>& choices);
-    std::string choice_or(std::string_view key, const std::vector<std::string>& choices, std::string fallback);
+    std::string choice_or(std::string_view key, const std::vector<std::string>& choices,
+                          std::string fallback);
     /// A string that must be one of the table's names (io/config_names.hpp): its value. Any other string
     /// is an error at the key that lists the names.
     template <class E, std::size_t N>

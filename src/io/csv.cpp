@@ -39,7 +39,8 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& file) {
     CsvTable t;
     t.m_file = file;
     if (const auto nul = text.find('\0'); nul != std::string::npos) {
-        const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
+        const int line = 1 + static_cast<int>(std::count(
+                                 text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
         throw InputError(file, line, "", "not a text file (contains NUL bytes)");
     }
     std::istringstream in(text);
@@ -53,9 +54,11 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& file) {
         if (t.m_header.empty()) {
             for (std::size_t k = 0; k < fields.size(); ++k) {
                 if (fields[k].empty())
-                    throw InputError(file, line_no, "", "column " + std::to_string(k + 1) + " of the header has no name");
+                    throw InputError(file, line_no, "",
+                                     "column " + std::to_string(k + 1) + " of the header has no name");
                 for (std::size_t j = 0; j < k; ++j)
-                    if (fields[j] == fields[k]) throw InputError(file, line_no, fields[k], "duplicate column");
+                    if (fields[j] == fields[k])
+                        throw InputError(file, line_no, fields[k], "duplicate column");
             }
             t.m_header = fields;
             t.m_header_line = line_no;
@@ -63,8 +66,8 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& file) {
         }
         if (fields.size() != t.m_header.size())
             throw InputError(file, line_no, "",
-                             "expected " + std::to_string(t.m_header.size()) + " fields as in the header, got " +
-                                 std::to_string(fields.size()));
+                             "expected " + std::to_string(t.m_header.size()) +
+                                 " fields as in the header, got " + std::to_string(fields.size()));
         t.m_rows.push_back(std::move(fields));
         t.m_lines.push_back(line_no);
     }
@@ -90,7 +93,9 @@ void CsvTable::require(const std::vector<std::string>& columns) const {
     for (const auto& c : columns) column(c);
 }
 
-const std::string& CsvTable::text(std::size_t row, const std::string& name) const { return m_rows[row][column(name)]; }
+const std::string& CsvTable::text(std::size_t row, const std::string& name) const {
+    return m_rows[row][column(name)];
+}
 
 double CsvTable::number(std::size_t row, const std::string& name) const {
     const std::string& s = text(row, name);

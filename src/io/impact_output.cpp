@@ -32,7 +32,8 @@ nlohmann::json impact_summary_json(const ImpactResult& r) {
 std::string impact_series_csv(const ImpactResult& r) {
     std::string out = "time_s,overlap_m,normal_force_n,tangential_force_n\n";
     for (const auto& s : r.series)
-        out += fmt::format("{:.9e},{:.9e},{:.9e},{:.9e}\n", s.time, s.overlap, s.normal_force, s.tangential_force);
+        out += fmt::format("{:.9e},{:.9e},{:.9e},{:.9e}\n", s.time, s.overlap, s.normal_force,
+                           s.tangential_force);
     return out;
 }
 

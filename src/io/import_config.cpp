@@ -24,14 +24,15 @@ std::uint16_t match_type(const SphereLine& s, const std::vector<BasicType>& type
             return static_cast<std::uint16_t>(t);
     std::string list;
     for (const auto& t : types) list += (list.empty() ? "" : ", ") + t.name + " (" + mm(t.diameter) + " mm)";
-    throw InputError(file, s.line, "", "sphere of diameter " + mm(2.0 * s.radius) +
-                                           " mm matches no [[particle_types]] diameter; defined: " + list);
+    throw InputError(file, s.line, "",
+                     "sphere of diameter " + mm(2.0 * s.radius) +
+                         " mm matches no [[particle_types]] diameter; defined: " + list);
 }
 
 }  // namespace
 
-void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
-                     CaseSpec& spec) {
+void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                     const std::string& file, CaseSpec& spec) {
     ImportSpec& im = spec.import;
     ImportedSpecimen& sp = im.specimen;
     ConfigReader in = r.table("import");
@@ -42,8 +43,9 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
     sp.types = read_particle_types(r, names);
     const bool by_type = !sp.types.empty();
     if (by_type && in.has("material"))
-        in.fail("material", "with [[particle_types]] each sphere takes its type's material (matched by diameter); "
-                            "remove import.material or the particle types");
+        in.fail("material",
+                "with [[particle_types]] each sphere takes its type's material (matched by diameter); "
+                "remove import.material or the particle types");
     if (!by_type) {
         const std::string m = in.string("material");
         auto it = names.find(m);
@@ -58,10 +60,12 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
     if (has_inline && has_section)
         in.fail("bond", "give the bond parameters either as [import.bond] or as [bonds] rules, not both");
     if (im.bonds_txt.empty() && (has_inline || has_section))
-        in.fail(has_inline ? "bond" : "bonds_txt", "bond parameters are given but no import.bonds_txt lists the bonds");
+        in.fail(has_inline ? "bond" : "bonds_txt",
+                "bond parameters are given but no import.bonds_txt lists the bonds");
     if (!im.bonds_txt.empty() && !has_inline && !has_section)
-        in.fail("bonds_txt", "the listed bonds need parameters: an [import.bond] table or [bonds] rules with "
-                             "[[particle_types]]");
+        in.fail("bonds_txt",
+                "the listed bonds need parameters: an [import.bond] table or [bonds] rules with "
+                "[[particle_types]]");
     if (has_inline) {
         ConfigReader b = in.table("bond");
         BondPairRule rule = read_bond_rule_values(b, 0.0, std::nullopt);
@@ -81,15 +85,20 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         for (const auto& t : sp.types) sp.rules.type_names.push_back(t.name);
         im.inline_rule = true;
     } else if (has_section) {
-        if (!by_type) r.fail("bonds", "[bonds] rules are matched by particle type: define [[particle_types]] (or use "
-                                      "a single [import.bond] rule)");
+        if (!by_type)
+            r.fail("bonds",
+                   "[bonds] rules are matched by particle type: define [[particle_types]] (or use "
+                   "a single [import.bond] rule)");
         ConfigReader b = r.table("bonds");
         for (const char* k : {"contact_radius_offset_mm", "contact_radius_factor"})
-            if (b.has(k)) b.fail(k, "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
+            if (b.has(k))
+                b.fail(k, "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
         for (const char* k : {"strength_distribution", "weibull_modulus", "strength_cov"})
             if (b.has(k)) b.fail(k, "not used by an imported specimen: its bonds are not built from a seed");
         for (ConfigReader pr : b.tables("pairs"))
-            if (pr.has("max_gap_mm")) pr.fail("max_gap_mm", "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
+            if (pr.has("max_gap_mm"))
+                pr.fail("max_gap_mm",
+                        "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
         const std::string base = std::filesystem::path(file).parent_path().string();
         BondSpec bs = read_bond_section(r.table("bonds"), sp.types, base.empty() ? "." : base);
         sp.rules = bs.rules;
@@ -104,10 +113,11 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
     const std::vector<SphereLine> spheres = read_sphere_text(im.spheres_txt);
     sp.spheres.reserve(spheres.size());
     for (const SphereLine& s : spheres)
-        sp.spheres.push_back(ImportedSphere{s.position, s.radius, by_type ? match_type(s, sp.types, im.spheres_txt)
-                                                                           : std::uint16_t{0}});
+        sp.spheres.push_back(ImportedSphere{
+            s.position, s.radius, by_type ? match_type(s, sp.types, im.spheres_txt) : std::uint16_t{0}});
     if (!im.bonds_txt.empty())
-        for (const BondLine& b : read_bond_text(im.bonds_txt, spheres.size())) sp.bonds.emplace_back(b.i, b.j);
+        for (const BondLine& b : read_bond_text(im.bonds_txt, spheres.size()))
+            sp.bonds.emplace_back(b.i, b.j);
 
     ConfigReader w = r.table("wall_press");
     WallPressSpec& ws = spec.wall_press;
@@ -128,9 +138,11 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         highest = std::max(highest, s.position.z());
     }
     if (!(lowest > ws.bottom_z))
-        w.fail("bottom_z_m", "the bottom plane is above a sphere centre (lowest centre at z = " + std::to_string(lowest) + " m)");
+        w.fail("bottom_z_m", "the bottom plane is above a sphere centre (lowest centre at z = " +
+                                 std::to_string(lowest) + " m)");
     if (ws.top_z && !(highest < *ws.top_z))
-        w.fail("top_z_m", "the top plane is below a sphere centre (highest centre at z = " + std::to_string(highest) + " m)");
+        w.fail("top_z_m", "the top plane is below a sphere centre (highest centre at z = " +
+                              std::to_string(highest) + " m)");
     w.finish();
 }
 
@@ -146,12 +158,18 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
             toml::table r{{"tensile_strength_pa", b.tensile_strength},
                           {"shear_strength_pa", b.shear_strength},
                           {"damping_ratio", b.damping_ratio}};
-            if (b.normal_modulus) r.insert("normal_modulus_pa", *b.normal_modulus);
-            else r.insert("normal_stiffness_n_m3", b.normal_stiffness);
-            if (b.shear_modulus) r.insert("shear_modulus_pa", *b.shear_modulus);
-            else r.insert("shear_stiffness_n_m3", b.shear_stiffness);
-            if (b.bond_radius) r.insert("bond_radius_mm", *b.bond_radius * 1e3);
-            else r.insert("bond_radius_factor", b.bond_radius_factor);
+            if (b.normal_modulus)
+                r.insert("normal_modulus_pa", *b.normal_modulus);
+            else
+                r.insert("normal_stiffness_n_m3", b.normal_stiffness);
+            if (b.shear_modulus)
+                r.insert("shear_modulus_pa", *b.shear_modulus);
+            else
+                r.insert("shear_stiffness_n_m3", b.shear_stiffness);
+            if (b.bond_radius)
+                r.insert("bond_radius_mm", *b.bond_radius * 1e3);
+            else
+                r.insert("bond_radius_factor", b.bond_radius_factor);
             return r;
         };
         const auto& rules = im.specimen.rules.pairs;
@@ -164,7 +182,8 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
             toml::array pairs;
             for (const BondPairRule& r : rules) {
                 toml::table e = rule_table(r);
-                e.insert("types", toml::array{im.specimen.types[r.type_a].name, im.specimen.types[r.type_b].name});
+                e.insert("types",
+                         toml::array{im.specimen.types[r.type_a].name, im.specimen.types[r.type_b].name});
                 pairs.push_back(std::move(e));
             }
             b.insert("pairs", std::move(pairs));
@@ -174,7 +193,8 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
     if (!im.material) {
         toml::array types;
         for (const BasicType& bt : im.specimen.types)
-            types.push_back(toml::table{{"name", bt.name}, {"diameter_mm", bt.diameter * 1e3},
+            types.push_back(toml::table{{"name", bt.name},
+                                        {"diameter_mm", bt.diameter * 1e3},
                                         {"material", spec.materials[bt.material].name}});
         root.insert("particle_types", std::move(types));
     }

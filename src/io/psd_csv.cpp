@@ -16,16 +16,20 @@ namespace {
 const std::string pct_prefix = "pct_E";
 const std::string mass_prefix = "mass_g_E";
 
-bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
+bool starts_with(const std::string& s, const std::string& prefix) {
+    return s.compare(0, prefix.size(), prefix) == 0;
+}
 
 /// The energy (kWh/t) written after `prefix` in a column name.
 double column_energy(const CsvTable& t, const std::string& column, const std::string& prefix) {
     const std::string text = column.substr(prefix.size());
     double v = 0.0;
     const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v) || !(v > 0.0))
-        throw InputError(t.file(), t.header_line(), column,
-                         "the energy after \"" + prefix + "\" must be a positive number (kWh/t), got \"" + text + "\"");
+    if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v) ||
+        !(v > 0.0))
+        throw InputError(
+            t.file(), t.header_line(), column,
+            "the energy after \"" + prefix + "\" must be a positive number (kWh/t), got \"" + text + "\"");
     return v;
 }
 
@@ -70,7 +74,8 @@ std::vector<std::string> read_columns(const CsvTable& t, PsdTable& out) {
             const double e = column_energy(t, c, mass_prefix);
             for (std::size_t k = 0; k < mass_energies.size(); ++k)
                 if (same_energy(mass_energies[k], e))
-                    throw InputError(t.file(), hl, c, "duplicate energy (also in column " + mass_columns[k] + ")");
+                    throw InputError(t.file(), hl, c,
+                                     "duplicate energy (also in column " + mass_columns[k] + ")");
             mass_columns.push_back(c);
             mass_energies.push_back(e);
         } else {
@@ -110,8 +115,9 @@ void read_sieve_rows(const CsvTable& t, PsdTable& out) {
         } else {
             if (!(mm > 0.0))
                 throw InputError(t.file(), t.line(r), "sieve_mm",
-                                 mm == 0.0 ? "the pan row (sieve_mm = 0) must be the last row"
-                                           : "a sieve aperture must be positive, got " + t.text(r, "sieve_mm"));
+                                 mm == 0.0
+                                     ? "the pan row (sieve_mm = 0) must be the last row"
+                                     : "a sieve aperture must be positive, got " + t.text(r, "sieve_mm"));
             if (!out.aperture.empty() && !(mm * 1e-3 < out.aperture.back()))
                 throw InputError(t.file(), t.line(r), "sieve_mm", "sieves must be strictly descending");
             out.aperture.push_back(mm * 1e-3);

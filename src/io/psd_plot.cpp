@@ -52,8 +52,9 @@ std::string psd_plot_script(const std::vector<PlotSeries>& series, const std::st
         const PlotSeries& s = series[k];
         const char* c = colours[static_cast<std::size_t>(s.colour) % 6];
         out += fmt::format("$d{} using 1:2 with {} lc rgb '{}' {} title \"{}\" noenhanced{}", k,
-                           s.measured ? "points" : "linespoints", c, s.measured ? "pt 7 ps 1.3" : "lw 2 pt 6 ps 0.8",
-                           s.label, k + 1 < series.size() ? ", \\\n     " : "\n");
+                           s.measured ? "points" : "linespoints", c,
+                           s.measured ? "pt 7 ps 1.3" : "lw 2 pt 6 ps 0.8", s.label,
+                           k + 1 < series.size() ? ", \\\n     " : "\n");
     }
     return out;
 }

@@ -12,11 +12,11 @@
 namespace ob {
 
 struct PlotSeries {
-    std::string label;               ///< legend entry, e.g. "simulated 0.10 kWh/t"
-    std::vector<double> size_mm;     ///< sieve sizes (mm), descending
-    std::vector<double> passing_pct; ///< cumulative % passing each sieve
-    bool measured = false;           ///< drawn as points (measured) or lines (simulated)
-    int colour = 0;                  ///< series of one energy share a colour index
+    std::string label;                ///< legend entry, e.g. "simulated 0.10 kWh/t"
+    std::vector<double> size_mm;      ///< sieve sizes (mm), descending
+    std::vector<double> passing_pct;  ///< cumulative % passing each sieve
+    bool measured = false;            ///< drawn as points (measured) or lines (simulated)
+    int colour = 0;                   ///< series of one energy share a colour index
 };
 
 /// Cumulative passing of every series of a table (sieves only; the pan has no size).
@@ -30,8 +30,9 @@ std::string psd_plot_script(const std::vector<PlotSeries>& series, const std::st
 
 namespace ob {
 
-/// Runs `gnuplot` on the script, writing `png_name` there (in the script's directory). Returns an empty string on success, else why
-/// not (gnuplot missing from PATH, or its exit status); the caller decides whether that matters.
+/// Runs `gnuplot` on the script, writing `png_name` there (in the script's directory). Returns an empty
+/// string on success, else why not (gnuplot missing from PATH, or its exit status); the caller decides
+/// whether that matters.
 std::string run_gnuplot(const std::string& script_path, const std::string& png_name);
 
 }  // namespace ob

@@ -38,7 +38,8 @@ std::optional<nlohmann::json> read_status_json(const std::filesystem::path& dir)
     s << in.rdbuf();
     const nlohmann::json j = nlohmann::json::parse(s.str(), nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("status") || !j["status"].is_string())
-        throw InputError(p.string(), 0, "status", "not an orebreak status file (expected a JSON object with \"status\")");
+        throw InputError(p.string(), 0, "status",
+                         "not an orebreak status file (expected a JSON object with \"status\")");
     return j;
 }
 
@@ -54,25 +55,29 @@ RunDirectory RunDirectory::resume(std::filesystem::path dir, std::string command
     const std::string where = dir.string();
     const std::optional<nlohmann::json> j = read_status_json(dir);
     if (!j)
-        throw InputError(where, 0, "", "no status.json: not the output directory of an orebreak run to resume");
+        throw InputError(where, 0, "",
+                         "no status.json: not the output directory of an orebreak run to resume");
     const std::string status = (*j)["status"].get<std::string>();
     if (status == "complete")
         throw InputError(where, 0, "", "the run in this directory is complete; there is nothing to resume");
     if (status == "running" && j->contains("pid") && (*j)["pid"].is_number_integer()) {
         const long pid = (*j)["pid"].get<long>();
         if (pid > 0 && pid != static_cast<long>(::getpid()) && ::kill(static_cast<pid_t>(pid), 0) == 0)
-            throw InputError(where, 0, "",
-                             "process " + std::to_string(pid) + " is still running in this directory; stop it first");
+            throw InputError(
+                where, 0, "",
+                "process " + std::to_string(pid) + " is still running in this directory; stop it first");
     }
     RunDirectory r;
     r.m_dir = std::move(dir);
     r.m_command = std::move(command);
-    r.m_input = !input.empty() ? std::move(input)
+    r.m_input = !input.empty()                                      ? std::move(input)
                 : j->contains("input") && (*j)["input"].is_string() ? (*j)["input"].get<std::string>()
                                                                     : std::string();
-    r.m_started = j->contains("started_utc") && (*j)["started_utc"].is_string() ? (*j)["started_utc"].get<std::string>()
-                                                                               : now_utc();
-    r.m_resumed = (j->contains("resumed") && (*j)["resumed"].is_number_integer() ? (*j)["resumed"].get<int>() : 0) + 1;
+    r.m_started = j->contains("started_utc") && (*j)["started_utc"].is_string()
+                      ? (*j)["started_utc"].get<std::string>()
+                      : now_utc();
+    r.m_resumed =
+        (j->contains("resumed") && (*j)["resumed"].is_number_integer() ? (*j)["resumed"].get<int>() : 0) + 1;
     r.write_status("running", std::nullopt, "");
     return r;
 }
@@ -97,14 +102,16 @@ RunDirectory::RunDirectory(std::filesystem::path dir, std::string command, std::
             try {
                 if (auto st = read_run_status(m_dir)) {
                     status = " (status: " + *st + ")";
-                    if (*st == "interrupted") resume = ", or continue it with orebreak run --resume " + m_dir.string();
+                    if (*st == "interrupted")
+                        resume = ", or continue it with orebreak run --resume " + m_dir.string();
                 }
             } catch (const InputError&) {
                 status = " (unreadable status.json)";
             }
             throw InputError(m_dir.string(), 0, "",
                              "the output directory holds a previous run's outputs" + status + ": " + what +
-                                 "; choose another --out directory or pass --overwrite to replace them" + resume);
+                                 "; choose another --out directory or pass --overwrite to replace them" +
+                                 resume);
         }
         for (const auto& f : found) {
             std::filesystem::remove(m_dir / f, ec);
@@ -129,7 +136,8 @@ void RunDirectory::write_status(const std::string& status, const std::optional<i
     if (!reason.empty()) j["reason"] = reason;
     if (m_resumed > 0) j["resumed"] = m_resumed;
     // Reasons carry user text (file names, values): replace invalid UTF-8 rather than throw.
-    write_file_atomic(m_dir / status_file, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    write_file_atomic(m_dir / status_file,
+                      j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 void RunDirectory::complete() { write_status("complete", std::nullopt, ""); }

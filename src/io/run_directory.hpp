@@ -4,8 +4,8 @@
 // files such as summary.json) unless asked to overwrite, and writes status.json = {"status": "running"}.
 // The run ends it as "complete" (after its last output), "failed" (with the exit code and the reason) or
 // "interrupted" (stopped on request with a checkpoint to resume from, docs/checkpoints.md), so partial
-// outputs are never mistaken for a finished run. `run --resume` re-claims an unfinished directory. Readers of a directory (a specimen read back
-// by `run`) check that its status is "complete".
+// outputs are never mistaken for a finished run. `run --resume` re-claims an unfinished directory. Readers of
+// a directory (a specimen read back by `run`) check that its status is "complete".
 //
 // status.json (format "orebreak run status 1"):
 //   status        "running" | "complete" | "failed" | "interrupted"
@@ -53,8 +53,10 @@ public:
             return code;
         } catch (...) {
             const Failure f = current_failure();
-            if (f.interrupted) interrupted(f.exit_code, f.reason);
-            else fail(f.exit_code, f.reason);
+            if (f.interrupted)
+                interrupted(f.exit_code, f.reason);
+            else
+                fail(f.exit_code, f.reason);
             throw;
         }
     }
@@ -69,7 +71,8 @@ public:
 
 private:
     RunDirectory() = default;
-    void write_status(const std::string& status, const std::optional<int>& exit_code, const std::string& reason);
+    void write_status(const std::string& status, const std::optional<int>& exit_code,
+                      const std::string& reason);
 
     std::filesystem::path m_dir;
     std::string m_command;

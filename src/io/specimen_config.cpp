@@ -13,8 +13,8 @@ namespace ob {
 namespace {
 
 /// A value or a range [lo, hi] (lo <= hi) of `key`, each within `range`; `fallback` when absent.
-std::pair<double, double> value_or_range(ConfigReader& s, std::string_view key, std::pair<double, double> fallback,
-                                         Range range) {
+std::pair<double, double> value_or_range(ConfigReader& s, std::string_view key,
+                                         std::pair<double, double> fallback, Range range) {
     if (!s.has(key)) return fallback;
     if (!s.is_array(key)) {
         const double v = s.number(key, range);
@@ -56,7 +56,9 @@ Envelope read_envelope(ConfigReader& s) {
             e.polyhedron_spec = read_polyhedron(s);
             e.size = Vec3::Constant(e.polyhedron_spec.sieve_max);
             break;
-        case Envelope::Shape::prism: e.size = s.vec3("size_mm", Range::positive()) * 1e-3; break;
+        case Envelope::Shape::prism:
+            e.size = s.vec3("size_mm", Range::positive()) * 1e-3;
+            break;
         case Envelope::Shape::sphere: {
             const double d = s.number("diameter_mm", Range::positive()) * 1e-3;
             e.size = Vec3(d, d, d);
@@ -89,10 +91,12 @@ void read_polyhedron_counts(ConfigReader& s, SpecimenCase& c, bool by_counts) {
         counts.finish();
         if (!(solid > 0.0)) s.fail("counts", "all counts are zero: the specimen would be empty");
         if (s.has("fill_fraction") && s.has("size_mm"))
-            s.fail("fill_fraction", "give fill_fraction or size_mm (the prism the counts were set for), not both");
+            s.fail("fill_fraction",
+                   "give fill_fraction or size_mm (the prism the counts were set for), not both");
         if (!s.has("fill_fraction") && !s.has("size_mm"))
-            s.fail("counts", "with shape = \"polyhedron\" give the solid fraction: fill_fraction, or size_mm (the "
-                             "prism the counts were set for)");
+            s.fail("counts",
+                   "with shape = \"polyhedron\" give the solid fraction: fill_fraction, or size_mm (the "
+                   "prism the counts were set for)");
     } else {
         ConfigReader fr = s.table("volume_fractions");
         double sum = 0.0;
@@ -103,7 +107,9 @@ void read_polyhedron_counts(ConfigReader& s, SpecimenCase& c, bool by_counts) {
             sum += f;
         }
         fr.finish();
-        if (std::abs(sum - 1.0) > 1e-6) s.fail("volume_fractions", "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
+        if (std::abs(sum - 1.0) > 1e-6)
+            s.fail("volume_fractions",
+                   "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
         if (s.has("size_mm")) s.fail("size_mm", "only used with counts (the prism the counts were set for)");
     }
     if (s.has("fill_fraction") || !by_counts) {
@@ -121,14 +127,17 @@ void read_polyhedron_counts(ConfigReader& s, SpecimenCase& c, bool by_counts) {
     // semi-axis c, its vertices within max_vertex_reach x a of the centre, a = c / (flatness elongation)):
     // refuse here what would exhaust memory later.
     const RockPolyhedronSpec& ps = sp.envelope.polyhedron_spec;
-    const double v_max = std::pow(ps.max_vertex_reach * ps.sieve_max / (ps.flatness_min * ps.elongation_min), 3);
+    const double v_max =
+        std::pow(ps.max_vertex_reach * ps.sieve_max / (ps.flatness_min * ps.elongation_min), 3);
     double weighted = 0.0;
-    for (std::size_t k = 0; k < c.types.size(); ++k) weighted += cs.weights[k] * pi / 6.0 * std::pow(c.types[k].diameter, 3);
+    for (std::size_t k = 0; k < c.types.size(); ++k)
+        weighted += cs.weights[k] * pi / 6.0 * std::pow(c.types[k].diameter, 3);
     for (std::size_t k = 0; k < c.types.size(); ++k) {
         const double n = cs.weights[k] * cs.solid_fraction * v_max / weighted;
         if (!(n <= 1e8))
-            s.fail(by_counts ? "counts" : "volume_fractions",
-                   "type \"" + c.types[k].name + "\" could need " + std::to_string(n) + " particles; at most 100000000 per type");
+            s.fail(by_counts ? "counts" : "volume_fractions", "type \"" + c.types[k].name + "\" could need " +
+                                                                  std::to_string(n) +
+                                                                  " particles; at most 100000000 per type");
     }
     // The counts at the fraction's middle size for a cube, for messages and defaults; each lump has its own.
     sp.counts = scaled_counts(cs, c.types, std::pow(0.5 * (ps.sieve_min + ps.sieve_max), 3));
@@ -156,8 +165,8 @@ SpecimenCase read_specimen_case(const toml::table& root, const std::string& file
     return c;
 }
 
-void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIndex>& names, const std::string& file,
-                         SpecimenCase& c) {
+void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                         const std::string& file, SpecimenCase& c) {
     c.types = read_particle_types(r, names);
     if (c.types.empty()) r.fail("particle_types", "at least one [[particle_types]] table is required");
     const std::string base = std::filesystem::path(file).parent_path().string();
@@ -176,7 +185,8 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
                                 " mm) is larger than the envelope's smallest dimension");
     const bool by_counts = s.has("counts");
     const bool by_fractions = s.has("volume_fractions");
-    if (by_counts == by_fractions) s.fail("counts", "give either counts = {type = n, ...} or volume_fractions + fill_fraction");
+    if (by_counts == by_fractions)
+        s.fail("counts", "give either counts = {type = n, ...} or volume_fractions + fill_fraction");
     if (polyhedron) {
         read_polyhedron_counts(s, c, by_counts);
     } else if (by_counts) {
@@ -189,7 +199,8 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
         }
         counts.finish();
         if (total == 0) s.fail("counts", "all counts are zero: the specimen would be empty");
-        if (s.has("fill_fraction")) s.fail("fill_fraction", "only used with volume_fractions (counts fix the fill fraction)");
+        if (s.has("fill_fraction"))
+            s.fail("fill_fraction", "only used with volume_fractions (counts fix the fill fraction)");
     } else {
         ConfigReader fr = s.table("volume_fractions");
         double sum = 0.0;
@@ -199,17 +210,20 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
             sum += f;
         }
         fr.finish();
-        if (std::abs(sum - 1.0) > 1e-6) s.fail("volume_fractions", "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
+        if (std::abs(sum - 1.0) > 1e-6)
+            s.fail("volume_fractions",
+                   "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
         c.target_fill_fraction = s.number("fill_fraction", Range::open_closed(0.0, 1.0));
         if (*c.target_fill_fraction > 0.64)
-            s.fail("fill_fraction", "a random packing of spheres cannot exceed about 0.64; the method reaches 0.62 reliably");
+            s.fail("fill_fraction",
+                   "a random packing of spheres cannot exceed about 0.64; the method reaches 0.62 reliably");
         // The same cap as for counts: a huge envelope must be refused here, not exhaust memory later.
         for (std::size_t k = 0; k < c.types.size(); ++k) {
             const double n = c.volume_fractions[k] * *c.target_fill_fraction * sp.envelope.volume() /
                              (pi / 6.0 * std::pow(c.types[k].diameter, 3));
             if (!(n <= 1e8))
-                s.fail("volume_fractions", "type \"" + c.types[k].name + "\" would need " + std::to_string(n) +
-                                               " particles; at most 100000000 per type");
+                s.fail("volume_fractions", "type \"" + c.types[k].name + "\" would need " +
+                                               std::to_string(n) + " particles; at most 100000000 per type");
         }
         sp.counts = counts_from_fractions(sp.envelope, c.types, c.volume_fractions, *c.target_fill_fraction);
         std::size_t total = 0;
@@ -217,12 +231,14 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
         if (total == 0) s.fail("fill_fraction", "the fractions and fill fraction give zero particles");
     }
     double solid = 0.0;
-    for (std::size_t k = 0; k < c.types.size(); ++k) solid += sp.counts[k] * pi / 6.0 * std::pow(c.types[k].diameter, 3);
+    for (std::size_t k = 0; k < c.types.size(); ++k)
+        solid += sp.counts[k] * pi / 6.0 * std::pow(c.types[k].diameter, 3);
     if (!polyhedron && solid / sp.envelope.volume() > 0.64)
         s.fail(by_counts ? "counts" : "fill_fraction",
                "the particles fill " + std::to_string(solid / sp.envelope.volume()) +
                    " of the envelope; a random packing cannot exceed about 0.64");
-    sp.seed = static_cast<std::uint64_t>(s.integer_or("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    sp.seed =
+        static_cast<std::uint64_t>(s.integer_or("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
     sp.random_rotation = s.boolean_or("random_rotation", false);
     if (s.has("particle_density_kg_m3") && s.has("ore_density_kg_m3"))
         s.fail("ore_density_kg_m3", "give particle_density_kg_m3 or ore_density_kg_m3, not both");

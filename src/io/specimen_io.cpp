@@ -12,21 +12,25 @@
 namespace ob {
 
 std::string particles_csv(const ParticleStore& p, const std::vector<std::string>& names) {
-    std::string out = "# orebreak specimen particles, format 1 (SI units)\nid,type,material,x_m,y_m,z_m,radius_m,mass_kg\n";
+    std::string out =
+        "# orebreak specimen particles, format 1 (SI units)\nid,type,material,x_m,y_m,z_m,radius_m,mass_kg\n";
     for (std::size_t k = 0; k < p.size(); ++k)
-        out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", p.id[k], p.type[k], names[p.material[k]],
-                           p.position[k].x(), p.position[k].y(), p.position[k].z(), p.radius[k], p.mass[k]);
+        out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", p.id[k], p.type[k],
+                           names[p.material[k]], p.position[k].x(), p.position[k].y(), p.position[k].z(),
+                           p.radius[k], p.mass[k]);
     return out;
 }
 
 std::string bonds_csv(const BondStore& b) {
     std::string out =
         "# orebreak specimen bonds, format 1 (SI units)\n"
-        "id_a,id_b,radius_m,normal_stiffness_n_m3,shear_stiffness_n_m3,tensile_strength_pa,shear_strength_pa,damping_ratio\n";
+        "id_a,id_b,radius_m,normal_stiffness_n_m3,shear_stiffness_n_m3,tensile_strength_pa,shear_strength_pa,"
+        "damping_ratio\n";
     for (std::size_t k = 0; k < b.size(); ++k) {
         const BondParameters& q = b.params[k];
-        out += fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.id_a[k], b.id_b[k], q.radius,
-                           q.normal_stiffness, q.shear_stiffness, q.tensile_strength, q.shear_strength, q.damping_ratio);
+        out += fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", b.id_a[k], b.id_b[k],
+                           q.radius, q.normal_stiffness, q.shear_stiffness, q.tensile_strength,
+                           q.shear_strength, q.damping_ratio);
     }
     return out;
 }
@@ -59,7 +63,8 @@ nlohmann::json specimen_json(const Specimen& s, const SpecimenStats& st, const s
     j["coordination_number"] = st.coordination_number;
     j["bonds_total"] = st.bonds;
     nlohmann::json by_pair = nlohmann::json::object();
-    for (const auto& [k, c] : st.bonds_by_type_pair) by_pair[types[k.first].name + "-" + types[k.second].name] = c;
+    for (const auto& [k, c] : st.bonds_by_type_pair)
+        by_pair[types[k.first].name + "-" + types[k.second].name] = c;
     j["bonds_by_pair"] = by_pair;
     j["contacts"] = st.contacts;
     j["max_overlap_ratio"] = st.max_overlap_ratio;
@@ -67,15 +72,18 @@ nlohmann::json specimen_json(const Specimen& s, const SpecimenStats& st, const s
     j["fabric_eigenvalues"] = {st.fabric_eigenvalues[0], st.fabric_eigenvalues[1], st.fabric_eigenvalues[2]};
     j["rotation_quaternion_wxyz"] = {s.rotation.w(), s.rotation.x(), s.rotation.y(), s.rotation.z()};
     nlohmann::json tj = nlohmann::json::array();
-    for (const auto& t : types) tj.push_back({{"name", t.name}, {"diameter_mm", t.diameter * 1e3}, {"material", names[t.material]}});
+    for (const auto& t : types)
+        tj.push_back({{"name", t.name}, {"diameter_mm", t.diameter * 1e3}, {"material", names[t.material]}});
     j["basic_types"] = tj;
-    j["packing"] = {{"sweeps", s.packing.sweeps}, {"stages", s.packing.stages}, {"converged", s.packing.converged}};
+    j["packing"] = {
+        {"sweeps", s.packing.sweeps}, {"stages", s.packing.stages}, {"converged", s.packing.converged}};
     j["build_seconds"] = seconds;
     return j;
 }
 
 void write_specimen(const std::filesystem::path& dir, const Specimen& s, const SpecimenStats& st,
-                    const std::vector<BasicType>& types, const std::vector<std::string>& names, double seconds) {
+                    const std::vector<BasicType>& types, const std::vector<std::string>& names,
+                    double seconds) {
     ensure_directory(dir);
     write_file_atomic(dir / "particles.csv", particles_csv(s.particles, names));
     write_file_atomic(dir / "bonds.csv", bonds_csv(s.bonds));
@@ -83,8 +91,9 @@ void write_specimen(const std::filesystem::path& dir, const Specimen& s, const S
     write_file_atomic(dir / "specimen.json", specimen_json(s, st, types, names, seconds).dump(2) + "\n");
 }
 
-LoadedSpecimen read_specimen(const std::filesystem::path& dir,
-                             const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index) {
+LoadedSpecimen read_specimen(
+    const std::filesystem::path& dir,
+    const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index) {
     // A directory whose build failed (or is still running) holds partial files: refuse it. Directories
     // written before status files existed have none and are read as they are.
     if (const auto status = read_run_status(dir); status && *status != "complete")
@@ -99,7 +108,9 @@ LoadedSpecimen read_specimen(const std::filesystem::path& dir,
         if (id != static_cast<double>(out.particles.size()))
             throw InputError(pc.file(), pc.line(r), "id", "particle ids must be 0, 1, 2, ... in order");
         const auto m = material_index(pc.text(r, "material"));
-        if (!m) throw InputError(pc.file(), pc.line(r), "material", "unknown material \"" + pc.text(r, "material") + "\"");
+        if (!m)
+            throw InputError(pc.file(), pc.line(r), "material",
+                             "unknown material \"" + pc.text(r, "material") + "\"");
         ParticleInit init;
         init.position = Vec3(pc.number(r, "x_m"), pc.number(r, "y_m"), pc.number(r, "z_m"));
         init.radius = pc.number(r, "radius_m");
@@ -114,8 +125,8 @@ LoadedSpecimen read_specimen(const std::filesystem::path& dir,
         out.particles.add(init);
     }
     const CsvTable bc = CsvTable::read((dir / "bonds.csv").string());
-    bc.require({"id_a", "id_b", "radius_m", "normal_stiffness_n_m3", "shear_stiffness_n_m3", "tensile_strength_pa",
-                "shear_strength_pa", "damping_ratio"});
+    bc.require({"id_a", "id_b", "radius_m", "normal_stiffness_n_m3", "shear_stiffness_n_m3",
+                "tensile_strength_pa", "shear_strength_pa", "damping_ratio"});
     for (std::size_t r = 0; r < bc.rows(); ++r) {
         const double a = bc.number(r, "id_a"), b = bc.number(r, "id_b");
         const double n = static_cast<double>(out.particles.size());
@@ -128,7 +139,8 @@ LoadedSpecimen read_specimen(const std::filesystem::path& dir,
         q.tensile_strength = bc.number(r, "tensile_strength_pa");
         q.shear_strength = bc.number(r, "shear_strength_pa");
         q.damping_ratio = bc.number(r, "damping_ratio");
-        for (double v : {q.radius, q.normal_stiffness, q.shear_stiffness, q.tensile_strength, q.shear_strength})
+        for (double v :
+             {q.radius, q.normal_stiffness, q.shear_stiffness, q.tensile_strength, q.shear_strength})
             if (!(v > 0.0)) throw InputError(bc.file(), bc.line(r), "", "bond parameters must be positive");
         out.bonds.add(static_cast<ParticleId>(a), static_cast<ParticleId>(b), q);
     }

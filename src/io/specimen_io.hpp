@@ -22,7 +22,8 @@ namespace ob {
 std::string particles_csv(const ParticleStore& p, const std::vector<std::string>& material_names);
 std::string bonds_csv(const BondStore& b);
 
-nlohmann::json specimen_json(const Specimen& s, const SpecimenStats& stats, const std::vector<BasicType>& types,
+nlohmann::json specimen_json(const Specimen& s, const SpecimenStats& stats,
+                             const std::vector<BasicType>& types,
                              const std::vector<std::string>& material_names, double build_seconds);
 
 /// Writes particles.csv, bonds.csv, specimen.json and specimen.vtu into dir (atomically, file by file).
@@ -35,10 +36,12 @@ struct LoadedSpecimen {
     BondStore bonds;
 };
 
-/// Reads particles.csv and bonds.csv from dir (InputError if its status.json says the build is not complete); material names are resolved with `material_index`
-/// (InputError naming the file and line for unknown names or malformed rows).
-LoadedSpecimen read_specimen(const std::filesystem::path& dir,
-                             const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index);
+/// Reads particles.csv and bonds.csv from dir (InputError if its status.json says the build is not complete);
+/// material names are resolved with `material_index` (InputError naming the file and line for unknown names
+/// or malformed rows).
+LoadedSpecimen read_specimen(
+    const std::filesystem::path& dir,
+    const std::function<std::optional<MaterialIndex>(const std::string&)>& material_index);
 
 /// read_specimen's particles and bonds as the Specimen a drop weight test lays on the anvil (materials
 /// resolved by name in `materials`).

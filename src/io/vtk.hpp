@@ -20,7 +20,8 @@ struct VtkPointArray {
 /// Particles as points (render with Glyph -> Sphere, scale by "radius"); bonds, if given, as lines with
 /// "intact", "tensile_stress" and "shear_stress" cell data (zero stresses when none are given).
 std::string particles_vtu(const ParticleStore& p, const BondStore* bonds = nullptr,
-                          const std::vector<VtkPointArray>& extra = {}, const std::vector<double>* bond_sigma = nullptr,
+                          const std::vector<VtkPointArray>& extra = {},
+                          const std::vector<double>* bond_sigma = nullptr,
                           const std::vector<double>* bond_tau = nullptr);
 
 /// A guided cylinder (the hammer) as a closed surface: two caps (polygons) and `segments` side quads,

@@ -32,7 +32,8 @@ bool VerletList::needs_rebuild(const ParticleStore& p) const {
     int flag = 0;
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(| : flag)
     for (std::size_t k = 0; k < n; ++k) {
-        if ((p.position[k] - m_position_at_build[k]).squaredNorm() > (limits2 ? limits2[k] : limit2)) flag |= 1;
+        if ((p.position[k] - m_position_at_build[k]).squaredNorm() > (limits2 ? limits2[k] : limit2))
+            flag |= 1;
     }
     return flag != 0;
 }
@@ -52,7 +53,8 @@ struct VerletList::CellGrid {
     }
     std::uint64_t key(const Vec3& x) const {
         return (static_cast<std::uint64_t>(coord(x.z(), lo.z(), inv_cell, nz)) * ny +
-                coord(x.y(), lo.y(), inv_cell, ny)) * nx +
+                coord(x.y(), lo.y(), inv_cell, ny)) *
+                   nx +
                coord(x.x(), lo.x(), inv_cell, nx);
     }
 };
@@ -96,8 +98,10 @@ void VerletList::build(const ParticleStore& p) {
     assemble_pairs(p);
     // Histories: by storage index when the particles are where they were at the last build (the usual
     // case: a merge of each particle's old and new i-side ranges), else by id pair.
-    if (same_storage_order(p)) carry_history_by_index();
-    else carry_history_by_id();
+    if (same_storage_order(p))
+        carry_history_by_index();
+    else
+        carry_history_by_id();
 }
 
 void VerletList::swap_in_old_list() {
@@ -169,7 +173,8 @@ void VerletList::bin_particles(const ParticleStore& p, const CellGrid& grid) {
             m_cell_particles[m_fill[m_cell_of[k]]++] = static_cast<std::uint32_t>(k);
     } else {
         m_keyed.resize(n);
-        for (std::size_t k = 0; k < n; ++k) m_keyed[k] = {grid.key(p.position[k]), static_cast<std::uint32_t>(k)};
+        for (std::size_t k = 0; k < n; ++k)
+            m_keyed[k] = {grid.key(p.position[k]), static_cast<std::uint32_t>(k)};
         build_sparse_cells(grid.nx, grid.ny, grid.nz);
     }
 }
@@ -239,7 +244,8 @@ void VerletList::search_pairs(const ParticleStore& p, const CellGrid& grid) {
                         for (std::uint32_t y = cy == 0 ? 0 : cy - 1; y <= std::min(cy + 1, ny - 1); ++y) {
                             // The cells x-1 .. x+1 of a row are consecutive.
                             const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-                            scan(cell_start[row + (cx == 0 ? 0 : cx - 1)], cell_start[row + std::min(cx + 1, nx - 1) + 1]);
+                            scan(cell_start[row + (cx == 0 ? 0 : cx - 1)],
+                                 cell_start[row + std::min(cx + 1, nx - 1) + 1]);
                         }
                 } else {
                     for (std::size_t o = 0; o < 9; ++o) {
@@ -248,7 +254,8 @@ void VerletList::search_pairs(const ParticleStore& p, const CellGrid& grid) {
                     }
                 }
                 // Ascending j: a row's particles come cell by cell, so the j's need sorting.
-                std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.begin() + static_cast<std::ptrdiff_t>(w));
+                std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first),
+                          buf.begin() + static_cast<std::ptrdiff_t>(w));
                 m_count[a] = static_cast<std::uint32_t>(w - first);
             }
         }
@@ -400,8 +407,10 @@ void VerletList::carry_history_by_index() {
         for (std::uint32_t k = i_begin[a]; k < i_begin[a + 1]; ++k) {
             const std::uint32_t j = pair_j[k];
             while (o < o_end && m_old_pair_j[o] < j) ++o;
-            if (o < o_end && m_old_pair_j[o] == j && is_nonzero(m_old_history[o])) history[k] = m_old_history[o];
-            else history[k] = ContactHistory{};
+            if (o < o_end && m_old_pair_j[o] == j && is_nonzero(m_old_history[o]))
+                history[k] = m_old_history[o];
+            else
+                history[k] = ContactHistory{};
         }
     }
 }
@@ -466,4 +475,3 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Par
 }
 
 }  // namespace ob
-

@@ -30,7 +30,8 @@ void VerletList::import_state(VerletListState s) {
     const std::size_t n = s.position_at_build.size();
     const bool sizes = s.pair_j.size() == np && s.history.size() == np && s.j_pairs.size() == np &&
                        s.id_i_at_build.size() == np && s.id_j_at_build.size() == np &&
-                       (s.i_begin.empty() ? n == 0 : s.i_begin.size() == n + 1) && s.j_begin.size() == s.i_begin.size();
+                       (s.i_begin.empty() ? n == 0 : s.i_begin.size() == n + 1) &&
+                       s.j_begin.size() == s.i_begin.size();
     if (!sizes || !(s.margin.empty() || s.margin.size() == n))
         throw std::invalid_argument("neighbour list: inconsistent array sizes");
     for (double m : s.margin)

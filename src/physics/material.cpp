@@ -27,8 +27,8 @@ std::optional<double> mix(const Material& a, const Material& b, std::optional<do
 
 }  // namespace
 
-MaterialTable::MaterialTable(std::vector<Material> materials, const std::vector<MaterialPairOverride>& overrides,
-                             NormalDamping damping)
+MaterialTable::MaterialTable(std::vector<Material> materials,
+                             const std::vector<MaterialPairOverride>& overrides, NormalDamping damping)
     : m_materials(std::move(materials)), m_n(m_materials.size()), m_damping(damping) {
     m_pairs.resize(m_n * m_n);
     // The no-tension mapping needs a small ODE solve; pairs often share e, so solve each e once.

@@ -23,14 +23,15 @@ namespace ob {
 
 struct Material {
     std::string name;
-    double density = 0.0;          ///< kg/m^3
-    double youngs_modulus = 0.0;   ///< Pa (ignored when rigid)
-    double poisson_ratio = 0.25;   ///< dimensionless, in (-1, 0.5)
-    bool rigid = false;            ///< infinitely stiff (walls, analytic rigid bodies)
+    double density = 0.0;                    ///< kg/m^3
+    double youngs_modulus = 0.0;             ///< Pa (ignored when rigid)
+    double poisson_ratio = 0.25;             ///< dimensionless, in (-1, 0.5)
+    bool rigid = false;                      ///< infinitely stiff (walls, analytic rigid bodies)
     std::optional<double> restitution;       ///< coefficient of restitution, (0, 1]
     std::optional<double> friction;          ///< sliding friction coefficient mu_s >= 0
     std::optional<double> rolling_friction;  ///< rolling friction coefficient mu_r >= 0
-    /// Limiting contact pressure p_y of the elastic-perfectly plastic normal contact (Pa); 0: Hertz (elastic).
+    /// Limiting contact pressure p_y of the elastic-perfectly plastic normal contact (Pa); 0: Hertz
+    /// (elastic).
     double contact_yield_pressure = 0.0;
 
     double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }

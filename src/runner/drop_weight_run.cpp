@@ -96,12 +96,7 @@ class ProgressLine {
 public:
     ProgressLine(const CaseSpec& spec, std::size_t test, std::size_t resumed,
                  const DropWeightRunControl& control, bool tty, std::ostream& err)
-        : m_spec(spec),
-          m_test(test),
-          m_resumed(resumed),
-          m_done(resumed),
-          m_control(control),
-          m_tty(tty),
+        : m_spec(spec), m_test(test), m_resumed(resumed), m_done(resumed), m_control(control), m_tty(tty),
           m_err(err) {}
 
     void update(const LumpProgress& lp) {

@@ -33,8 +33,8 @@ Prepared prepare(const CaseSpec& spec) {
     } catch (const MissingBondRule& e) {
         throw InputError(spec.file, 0, "bonds", e.what());
     }
-    p.report = wall_press_time_step(p.specimen, p.materials, spec.wall_press.wall_material, spec.wall_press.top_speed,
-                                    spec.time.criteria);
+    p.report = wall_press_time_step(p.specimen, p.materials, spec.wall_press.wall_material,
+                                    spec.wall_press.top_speed, spec.time.criteria);
     p.dt = case_time_step(spec, p.report);
     return p;
 }
@@ -46,18 +46,19 @@ int check_wall_press_case(const CaseSpec& spec, const std::string& case_file, st
     out << "# " << case_file << ": valid (wall_press: " << p.specimen.particles.size() << " spheres, "
         << p.specimen.bonds.size() << " bonds)\n";
     out << resolved_case_table(spec, p.report, p.dt) << "\n\n";
-    out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n", p.report.stable,
-                       p.report.governing, p.dt);
-    for (const auto& c : p.report.criteria) out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
+    out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n",
+                       p.report.stable, p.report.governing, p.dt);
+    for (const auto& c : p.report.criteria)
+        out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
     return 0;
 }
 
-int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
-                        std::ostream& out) {
+int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
+                        int threads, std::ostream& out) {
     Prepared p = prepare(spec);
-    const std::filesystem::path dir = out_dir.empty()
-                                          ? std::filesystem::path("out") / std::filesystem::path(case_file).stem()
-                                          : std::filesystem::path(out_dir);
+    const std::filesystem::path dir =
+        out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem()
+                        : std::filesystem::path(out_dir);
     ensure_directory(dir);
     std::ostringstream resolved;
     resolved << resolved_case_table(spec, p.report, p.dt) << "\n";
@@ -76,7 +77,8 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const WallPressSummary s = summarise_wall_press(*sim, top_start);
-    const double rate = static_cast<double>(s.particles) * static_cast<double>(spec.wall_press.steps) / seconds;
+    const double rate =
+        static_cast<double>(s.particles) * static_cast<double>(spec.wall_press.steps) / seconds;
     const std::string physics = bonds > 0 ? "parallel-bond+hertz-mindlin" : "hertz-mindlin";
 
     nlohmann::json j;

@@ -11,8 +11,8 @@
 
 namespace ob {
 
-int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir, int threads,
-                        std::ostream& out);
+int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
+                        int threads, std::ostream& out);
 int check_wall_press_case(const CaseSpec& spec, const std::string& case_file, std::ostream& out);
 
 }  // namespace ob

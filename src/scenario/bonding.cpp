@@ -29,7 +29,8 @@ BondStore form_bonds(const ParticleStore& p, const BondFormationRules& rules, in
     // The widest gap any rule can bond sets the search distance.
     double r_max = 0.0;
     for (double r : p.radius) r_max = std::max(r_max, r);
-    double reach = std::max(0.0, 2.0 * ((rules.contact_radius_factor - 1.0) * r_max + rules.contact_radius_offset));
+    double reach =
+        std::max(0.0, 2.0 * ((rules.contact_radius_factor - 1.0) * r_max + rules.contact_radius_offset));
     for (const auto& r : rules.pairs)
         if (r.max_gap) reach = std::max(reach, *r.max_gap);
     VerletList search(NeighborSettings{std::max(reach, 1e-12), threads});
@@ -45,7 +46,8 @@ BondStore form_bonds(const ParticleStore& p, const BondFormationRules& rules, in
         if (rule && rule->max_gap) {
             limit = p.radius[i] + p.radius[j] + *rule->max_gap;
         } else {
-            limit = rules.contact_radius_factor * (p.radius[i] + p.radius[j]) + 2.0 * rules.contact_radius_offset;
+            limit =
+                rules.contact_radius_factor * (p.radius[i] + p.radius[j]) + 2.0 * rules.contact_radius_offset;
         }
         if (dist > limit) continue;
         if (!rule) {

@@ -63,7 +63,7 @@ struct StrengthScatter {
 
 struct BondFormationRules {
     std::vector<BondPairRule> pairs;
-    StrengthScatter strength_scatter;  ///< applied by build_specimen after form_bonds
+    StrengthScatter strength_scatter;    ///< applied by build_specimen after form_bonds
     double contact_radius_factor = 1.0;  ///< rc = factor * r + offset
     double contact_radius_offset = 0.0;  ///< m
     /// Names of the basic types, for messages (index = type).

@@ -31,10 +31,10 @@ struct SourceRef {
 };
 
 struct TimeSpec {
-    std::optional<double> dt;      ///< requested step (s); nullopt = "auto" (the stable step)
+    std::optional<double> dt;  ///< requested step (s); nullopt = "auto" (the stable step)
     SourceRef dt_source;
     TimeStepSettings criteria;
-    bool force_dt = false;         ///< accept a requested step above the stable one
+    bool force_dt = false;           ///< accept a requested step above the stable one
     std::optional<double> max_time;  ///< s; scenario default when absent
     /// drop_weight: steps between re-checks of the stable step against the state (0: off)
     int recheck_every_steps = 10;
@@ -73,10 +73,10 @@ struct ImpactSpec {
 
 /// An imported specimen (scenario wall_press): sphere and bond text files, already read.
 struct ImportSpec {
-    std::string spheres_txt;  ///< resolved path
-    std::string bonds_txt;    ///< resolved path; empty: no bonds
+    std::string spheres_txt;                ///< resolved path
+    std::string bonds_txt;                  ///< resolved path; empty: no bonds
     std::optional<MaterialIndex> material;  ///< every sphere's material (no [[particle_types]])
-    bool inline_rule = false;  ///< the bonds take the single [import.bond] rule
+    bool inline_rule = false;               ///< the bonds take the single [import.bond] rule
     ImportedSpecimen specimen;
 };
 

@@ -42,8 +42,8 @@ double top_of(const ParticleStore& p) {
 
 }  // namespace
 
-TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& sp, const MaterialTable& mt,
-                                     const GuidedCylinder& hammer, double speed) {
+TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& sp,
+                                     const MaterialTable& mt, const GuidedCylinder& hammer, double speed) {
     TimeStepReport r;
     r.safety_factor = setup.time.safety_factor;
     const ParticleStore& p = sp.particles;
@@ -59,10 +59,12 @@ TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specime
         const double m_star = p.mass[k] * hammer.mass / (p.mass[k] + hammer.mass);
         t_c = std::min(t_c, hertz_contact_duration(m_star, p.radius[k], ch.effective_youngs, v));
         const PairCoefficients& cp = mt.pair(p.material[k], p.material[k]);
-        t_c = std::min(t_c, hertz_contact_duration(0.5 * p.mass[k], 0.5 * p.radius[k], cp.effective_youngs, v));
+        t_c =
+            std::min(t_c, hertz_contact_duration(0.5 * p.mass[k], 0.5 * p.radius[k], cp.effective_youngs, v));
     }
     char d[160];
-    std::snprintf(d, sizeof d, "%.3g x T_R, T_R = %.4g s (smallest particle)", setup.time.rayleigh_fraction, t_r);
+    std::snprintf(d, sizeof d, "%.3g x T_R, T_R = %.4g s (smallest particle)", setup.time.rayleigh_fraction,
+                  t_r);
     r.criteria.push_back({"rayleigh", setup.time.rayleigh_fraction * t_r, d});
     std::snprintf(d, sizeof d, "t_c / %.3g, t_c = %.4g s at %.4g m/s", setup.time.steps_per_contact, t_c, v);
     r.criteria.push_back({"hertz_contact", t_c / setup.time.steps_per_contact, d});
@@ -150,10 +152,12 @@ Specimen lay_lump(const DropWeightSetup& setup, const DropWeightSpec& spec, int 
 }
 
 /// The hammer of `test` over the lump, its drop height, speed and energy (to `run`), and the step.
-GuidedCylinder aim_hammer(const DropWeightSetup& setup, const DropWeightSpec& spec, const DropWeightTest& test,
-                          const Specimen& sp, const MaterialTable& mt, DropWeightRun& run, TimeStepReport& report) {
-    run.drop_height = test.specific_energy ? *test.specific_energy * run.specimen_mass / (test.hammer_mass * g_earth)
-                                           : *test.drop_height;
+GuidedCylinder aim_hammer(const DropWeightSetup& setup, const DropWeightSpec& spec,
+                          const DropWeightTest& test, const Specimen& sp, const MaterialTable& mt,
+                          DropWeightRun& run, TimeStepReport& report) {
+    run.drop_height = test.specific_energy
+                          ? *test.specific_energy * run.specimen_mass / (test.hammer_mass * g_earth)
+                          : *test.drop_height;
     run.impact_speed = std::sqrt(2.0 * g_earth * run.drop_height);
     run.energy.input = test.hammer_mass * g_earth * run.drop_height;
     run.specific_energy = run.energy.input / run.specimen_mass;
@@ -162,8 +166,9 @@ GuidedCylinder aim_hammer(const DropWeightSetup& setup, const DropWeightSpec& sp
     GuidedCylinder hammer;
     hammer.radius = 0.5 * spec.hammer_diameter;
     hammer.mass = test.hammer_mass;
-    hammer.height = lead.density > 0.0 ? test.hammer_mass / (lead.density * pi * hammer.radius * hammer.radius)
-                                       : spec.hammer_diameter;
+    hammer.height = lead.density > 0.0
+                        ? test.hammer_mass / (lead.density * pi * hammer.radius * hammer.radius)
+                        : spec.hammer_diameter;
     hammer.axis = Vec3::UnitZ();
     hammer.base_centre = Vec3(0.0, 0.0, top_of(sp.particles) + spec.start_gap);
     hammer.velocity = -run.impact_speed;
@@ -174,8 +179,8 @@ GuidedCylinder aim_hammer(const DropWeightSetup& setup, const DropWeightSpec& sp
     return hammer;
 }
 
-ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& spec, const DropWeightTest& test,
-                          int rep, const MaterialTable& mt) {
+ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& spec,
+                          const DropWeightTest& test, int rep, const MaterialTable& mt) {
     ImpactSetup out;
     out.specimen = lay_lump(setup, spec, rep, mt, out.run);
     TimeStepReport report;
@@ -186,9 +191,9 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
 }
 
 /// The impact's Simulation: the specimen's particles and bonds, the anvil and the hammer at t = 0.
-Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeightSpec& spec, const MaterialTable& mt,
-                                  double dt, const GuidedCylinder& hammer, ParticleStore particles, BondStore bonds,
-                                  int threads) {
+Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeightSpec& spec,
+                                  const MaterialTable& mt, double dt, const GuidedCylinder& hammer,
+                                  ParticleStore particles, BondStore bonds, int threads) {
     SimulationSettings s;
     s.dt = dt;
     s.gravity = Vec3(0.0, 0.0, -g_earth);
@@ -217,7 +222,8 @@ double hammer_energy(const GuidedCylinder& h) {
 
 HammerSample hammer_sample(const Simulation& sim) {
     const GuidedCylinder& h = *sim.hammer();
-    return {sim.time(), h.base_centre.z(), h.velocity, sim.hammer_axial_force(), sim.bonds().breaks.size(), sim.dt()};
+    return {sim.time(), h.base_centre.z(), h.velocity, sim.hammer_axial_force(), sim.bonds().breaks.size(),
+            sim.dt()};
 }
 
 /// Bonds broken in the last `window` seconds (the break log is in time order).
@@ -257,13 +263,14 @@ struct ImpactContext {
 /// An impact being run: its Simulation and bookkeeping, from its set-up or from a checkpoint.
 class Impact {
 public:
-    Impact(const ImpactContext& c, int rep, std::optional<DropWeightImpactState> resume) : m_c(c), m_rep(rep) {
+    Impact(const ImpactContext& c, int rep, std::optional<DropWeightImpactState> resume)
+        : m_c(c), m_rep(rep) {
         if (resume) {
             m_run = std::move(resume->run);
             m_hammer_start = resume->hammer_start;
             m_loop = resume->loop;
-            m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_loop.dt, m_hammer_start, ParticleStore{},
-                                                 BondStore{}, c.threads));
+            m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_loop.dt, m_hammer_start,
+                                                 ParticleStore{}, BondStore{}, c.threads));
             m_sim->import_state(std::move(resume->simulation));
             return;
         }
@@ -344,7 +351,8 @@ public:
     DropWeightRun finish() {
         Simulation& sim = *m_sim;
         if (frames_on() && (m_run.frames.empty() || m_run.frames.back().first < sim.time())) write_frame();
-        if (m_run.series.empty() || m_run.series.back().time < sim.time()) m_run.series.push_back(hammer_sample(sim));
+        if (m_run.series.empty() || m_run.series.back().time < sim.time())
+            m_run.series.push_back(hammer_sample(sim));
         m_run.steps = sim.step_count();
         m_run.neighbor_list_builds = sim.neighbors().builds();
         m_run.simulated_time = sim.time();
@@ -366,11 +374,14 @@ public:
     }
 
 private:
-    bool frames_on() const { return m_c.spec.frame_interval > 0.0 && m_rep < m_c.spec.frame_replicates && m_c.frame; }
+    bool frames_on() const {
+        return m_c.spec.frame_interval > 0.0 && m_rep < m_c.spec.frame_replicates && m_c.frame;
+    }
 
     void write_frame() {
         const Simulation& sim = *m_sim;
-        m_run.frames.emplace_back(sim.time(), m_c.frame(m_c.test_index, m_rep, m_run.frames.size(), sim.time(), sim));
+        m_run.frames.emplace_back(sim.time(),
+                                  m_c.frame(m_c.test_index, m_rep, m_run.frames.size(), sim.time(), sim));
     }
 
     /// The running step check: the step the contacts and bonds need now (never above the set-up step), and
@@ -411,8 +422,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 /// The lumps one at a time (each with all the threads): the hook after every step can checkpoint the
 /// impact in progress.
-void run_in_turn(const ImpactContext& c, DropWeightResult& result, const Progress& progress, const StepHook& hook,
-                 std::optional<DropWeightImpactState> current) {
+void run_in_turn(const ImpactContext& c, DropWeightResult& result, const Progress& progress,
+                 const StepHook& hook, std::optional<DropWeightImpactState> current) {
     for (int rep = static_cast<int>(result.runs.size()); rep < c.spec.replicates; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();
         DropWeightPoint point;
@@ -460,8 +471,8 @@ void run_in_turn(const ImpactContext& c, DropWeightResult& result, const Progres
 /// progress display) are called under one lock every `poll_steps` steps of each lump and after each lump;
 /// it sees the finished lumps of the unbroken run from replicate 0 (a lump finished out of turn waits for
 /// the ones before it), and no impact state.
-void run_side_by_side(const ImpactContext& c, DropWeightResult& result, const Progress& progress, const StepHook& hook,
-                      int at_once) {
+void run_side_by_side(const ImpactContext& c, DropWeightResult& result, const Progress& progress,
+                      const StepHook& hook, int at_once) {
     constexpr std::uint64_t poll_steps = 200;
     const int n = c.spec.replicates;
     const int first = static_cast<int>(result.runs.size());
@@ -560,17 +571,23 @@ std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setu
 
 const char* impact_end_name(ImpactEnd end) {
     switch (end) {
-        case ImpactEnd::running: return "running";
-        case ImpactEnd::hammer_at_rest: return "hammer at rest, breakage stopped";
-        case ImpactEnd::hammer_rebounding: return "hammer rebounding, breakage stopped";
-        case ImpactEnd::max_time: return "max_time: the end criterion was not met";
-        case ImpactEnd::numerical_failure: return "numerical failure: the end criterion was not met";
+        case ImpactEnd::running:
+            return "running";
+        case ImpactEnd::hammer_at_rest:
+            return "hammer at rest, breakage stopped";
+        case ImpactEnd::hammer_rebounding:
+            return "hammer rebounding, breakage stopped";
+        case ImpactEnd::max_time:
+            return "max_time: the end criterion was not met";
+        case ImpactEnd::numerical_failure:
+            return "numerical failure: the end criterion was not met";
     }
     return "running";
 }
 
 double DropWeightRun::net_specific_energy(double hammer_mass) const {
-    return hammer_mass * g_earth * (drop_height + hammer_start_height - hammer_final_height()) / specimen_mass;
+    return hammer_mass * g_earth * (drop_height + hammer_start_height - hammer_final_height()) /
+           specimen_mass;
 }
 
 void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec) {
@@ -584,7 +601,8 @@ void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec) {
 }
 
 int lumps_at_once(const DropWeightSpec& spec, int threads, std::size_t lumps_left) {
-    const int left = static_cast<int>(std::min<std::size_t>(lumps_left, static_cast<std::size_t>(spec.replicates)));
+    const int left =
+        static_cast<int>(std::min<std::size_t>(lumps_left, static_cast<std::size_t>(spec.replicates)));
     const int want = spec.lumps_at_once > 0 ? spec.lumps_at_once : threads;
     return std::max(1, std::min({want, threads, left}));
 }
@@ -606,7 +624,8 @@ DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightS
         const ImpactContext c{setup, upto, mt, ti, frame, setup.threads};
         run_in_turn(c, result, progress, hook, std::move(resume.current));
     }
-    const int at_once = lumps_at_once(spec, setup.threads, static_cast<std::size_t>(spec.replicates) - result.runs.size());
+    const int at_once =
+        lumps_at_once(spec, setup.threads, static_cast<std::size_t>(spec.replicates) - result.runs.size());
     if (static_cast<int>(result.runs.size()) < spec.replicates) {
         if (at_once <= 1) {
             ImpactContext c{setup, spec, mt, ti, frame, setup.threads};

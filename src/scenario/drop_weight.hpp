@@ -6,11 +6,11 @@
 // hammer) starts `start_gap` above its highest point with the free-fall speed sqrt(2 g h) (the fall itself
 // is not simulated). The drop height is given, or set from a specific energy Ecs: h = Ecs m / (M g), m the
 // specimen mass, M the hammer mass (1 kWh/t = 3600 J/kg). The impact runs its full stroke: it ends when the
-// hammer is at rest (for quiet_time) or rebounding (its bounce over), and breakage has stopped (at most `quiet_break_fraction` of the bonds
-// broke within the last `quiet_time`); `max_time` is a safety limit whose end is reported as a failed end
-// criterion. The step is re-checked during the run against the contacts' and bonds' stiffness as they
-// are (engine/stable_step.hpp). Fragments (clusters of intact bonds) are sized and sieved; the lumps are
-// pooled by mass, as the test pools its 10, and run side by side on the threads given.
+// hammer is at rest (for quiet_time) or rebounding (its bounce over), and breakage has stopped (at most
+// `quiet_break_fraction` of the bonds broke within the last `quiet_time`); `max_time` is a safety limit whose
+// end is reported as a failed end criterion. The step is re-checked during the run against the contacts' and
+// bonds' stiffness as they are (engine/stable_step.hpp). Fragments (clusters of intact bonds) are sized and
+// sieved; the lumps are pooled by mass, as the test pools its 10, and run side by side on the threads given.
 #include "analysis/fragment_size.hpp"
 #include "analysis/fragments.hpp"
 #include "analysis/psd.hpp"
@@ -34,16 +34,15 @@ struct DropWeightTest {
     std::string label;                      ///< e.g. "0.10" (kWh/t)
 };
 
-
 struct DropWeightSpec {
     std::vector<DropWeightTest> tests;
     MaterialIndex hammer_material = 0;
     MaterialIndex anvil_material = 0;
     double hammer_diameter = 0.1;  ///< m
     int replicates = 1;
-    double start_gap = 1e-4;      ///< m between the hammer face and the specimen's top
-    double max_time = 0.1;        ///< s; a safety limit: an impact that reaches it failed its end criterion
-    double quiet_time = 0.001;    ///< s: the window in which breakage must have stopped
+    double start_gap = 1e-4;    ///< m between the hammer face and the specimen's top
+    double max_time = 0.1;      ///< s; a safety limit: an impact that reaches it failed its end criterion
+    double quiet_time = 0.001;  ///< s: the window in which breakage must have stopped
     /// Breakage has stopped when at most this fraction of the bonds formed broke within quiet_time (a
     /// stressed bond network keeps shedding the odd bond long after the fragments have formed).
     double quiet_break_fraction = 1e-3;
@@ -61,7 +60,7 @@ struct DropWeightSpec {
     /// domain): false stops the run (exit code 3); true ends that lump there, reports it as failed and pools
     /// its fragments as they are.
     bool keep_failed_lumps = false;
-    int frame_replicates = 1;     ///< ParaView frames are written for lumps 0 .. frame_replicates-1
+    int frame_replicates = 1;       ///< ParaView frames are written for lumps 0 .. frame_replicates-1
     double series_interval = 1e-5;  ///< s between rows of the hammer's time series
     SizeMeasure size_measure = SizeMeasure::sieve;
     std::vector<double> sieves;   ///< m, descending (default: the test's series)
@@ -91,32 +90,32 @@ struct DropWeightSetup {
 };
 
 struct EnergyAccount {
-    double input = 0.0;          ///< J, M g h (the nominal drop energy)
-    double delivered = 0.0;      ///< J, the hammer's loss of kinetic + potential energy
-    double bond_released = 0.0;  ///< J, strain energy of the bonds when they broke
+    double input = 0.0;               ///< J, M g h (the nominal drop energy)
+    double delivered = 0.0;           ///< J, the hammer's loss of kinetic + potential energy
+    double bond_released = 0.0;       ///< J, strain energy of the bonds when they broke
     double contact_dissipated = 0.0;  ///< J, damping, friction and rolling resistance
     double bond_dissipated = 0.0;     ///< J, bond damping
-    double kinetic_left = 0.0;   ///< J, particles at the end
-    double elastic_left = 0.0;   ///< J, contacts and bonds at the end
-    double closure = 0.0;        ///< (change of total - dissipation) / input: 0 when the ledger closes
+    double kinetic_left = 0.0;        ///< J, particles at the end
+    double elastic_left = 0.0;        ///< J, contacts and bonds at the end
+    double closure = 0.0;             ///< (change of total - dissipation) / input: 0 when the ledger closes
 };
 
 /// One row of the hammer's time series.
 struct HammerSample {
-    double time = 0.0;    ///< s
-    double height = 0.0;  ///< m, the hammer face above the anvil
+    double time = 0.0;      ///< s
+    double height = 0.0;    ///< m, the hammer face above the anvil
     double velocity = 0.0;  ///< m/s along +z
-    double force = 0.0;   ///< N, the particles' push on the hammer along +z
+    double force = 0.0;     ///< N, the particles' push on the hammer along +z
     std::uint64_t bonds_broken = 0;
-    double dt = 0.0;      ///< s, the step in use
+    double dt = 0.0;  ///< s, the step in use
 };
 
 /// How an impact ended.
 enum class ImpactEnd {
-    running,          ///< not ended yet
-    hammer_at_rest,   ///< at rest on the fragments, breakage stopped
+    running,            ///< not ended yet
+    hammer_at_rest,     ///< at rest on the fragments, breakage stopped
     hammer_rebounding,  ///< rebounding, breakage stopped
-    max_time,         ///< the safety limit: the end criterion was not met
+    max_time,           ///< the safety limit: the end criterion was not met
     numerical_failure,  ///< stopped by a numerical failure (kept only with failed_lumps = keep)
 };
 
@@ -124,30 +123,30 @@ enum class ImpactEnd {
 struct LumpShape {
     bool polyhedron = false;
     int faces = 0;
-    int stable_facets = 0;        ///< facets it can rest on (the centroid projects inside them)
-    double elongation = 0.0;      ///< b/a of its ellipsoid
-    double flatness = 0.0;        ///< c/b
+    int stable_facets = 0;    ///< facets it can rest on (the centroid projects inside them)
+    double elongation = 0.0;  ///< b/a of its ellipsoid
+    double flatness = 0.0;    ///< c/b
     double semi_axis_a = 0.0, semi_axis_b = 0.0, semi_axis_c = 0.0;  ///< m
-    double sieve_size = 0.0;      ///< m, the envelope's (the packed lump's is lump_size)
-    double volume = 0.0;          ///< m^3, the envelope's
+    double sieve_size = 0.0;  ///< m, the envelope's (the packed lump's is lump_size)
+    double volume = 0.0;      ///< m^3, the envelope's
 };
 
 struct DropWeightRun {
-    double specimen_mass = 0.0;   ///< kg
-    double lump_size = 0.0;       ///< m, the intact lump's size by the case's measure (sieve by default)
-    double drop_height = 0.0;     ///< m
-    double impact_speed = 0.0;    ///< m/s
-    double specific_energy = 0.0; ///< J/kg, input energy / specimen mass
-    double strength_factor = 1.0; ///< the lump's bond strength factor (lump-to-lump scatter)
+    double specimen_mass = 0.0;    ///< kg
+    double lump_size = 0.0;        ///< m, the intact lump's size by the case's measure (sieve by default)
+    double drop_height = 0.0;      ///< m
+    double impact_speed = 0.0;     ///< m/s
+    double specific_energy = 0.0;  ///< J/kg, input energy / specimen mass
+    double strength_factor = 1.0;  ///< the lump's bond strength factor (lump-to-lump scatter)
     /// the envelope face on the anvil: 0 -z (as built), 1 +z, 2 -x, 3 +x, 4 -y, 5 +y; -1 random_3d; a
     /// polyhedron: its facet's index
     int pose_face = 0;
     LumpShape shape;
-    double pose_turn = 0.0;       ///< rad, the turn about the vertical after the face was laid down
-    double hammer_start_height = 0.0;  ///< m, the hammer face above the anvil at t = 0
-    double dt = 0.0;              ///< s, the set-up step (the largest the run takes)
-    double min_dt = 0.0;          ///< s, the smallest step the re-checks chose
-    double max_particle_speed = 0.0;  ///< m/s, the fastest particle seen (sampled at the re-checks)
+    double pose_turn = 0.0;                ///< rad, the turn about the vertical after the face was laid down
+    double hammer_start_height = 0.0;      ///< m, the hammer face above the anvil at t = 0
+    double dt = 0.0;                       ///< s, the set-up step (the largest the run takes)
+    double min_dt = 0.0;                   ///< s, the smallest step the re-checks chose
+    double max_particle_speed = 0.0;       ///< m/s, the fastest particle seen (sampled at the re-checks)
     double max_particle_speed_time = 0.0;  ///< s, when it was seen
     double max_particle_energy = 0.0;  ///< J, the largest kinetic energy of translation of one particle seen
     double deepest_overlap_ratio = 0.0;  ///< largest overlap / smaller radius seen at the re-checks
@@ -156,7 +155,7 @@ struct DropWeightRun {
     double simulated_time = 0.0;
     double wall_seconds = 0.0;
     ImpactEnd end = ImpactEnd::running;
-    std::string failure;          ///< the numerical failure's message (ImpactEnd::numerical_failure)
+    std::string failure;  ///< the numerical failure's message (ImpactEnd::numerical_failure)
     EnergyAccount energy;
     std::vector<HammerSample> series;  ///< the hammer every series_interval, and at the end
     std::size_t bonds_formed = 0, bonds_broken = 0, broken_tension = 0, broken_shear = 0;
@@ -164,10 +163,12 @@ struct DropWeightRun {
     ParticleStore particles;  ///< final state
     BondStore bonds;
     FragmentSet fragments;
-    std::vector<double> fragment_sizes;  ///< m, per fragment, the chosen measure
+    std::vector<double> fragment_sizes;                  ///< m, per fragment, the chosen measure
     std::vector<std::pair<double, std::string>> frames;  ///< (time, file) written through `frame`
 
-    bool end_criterion_met() const { return end == ImpactEnd::hammer_at_rest || end == ImpactEnd::hammer_rebounding; }
+    bool end_criterion_met() const {
+        return end == ImpactEnd::hammer_at_rest || end == ImpactEnd::hammer_rebounding;
+    }
     /// The hammer face's height above the anvil at the end (m).
     double hammer_final_height() const { return series.empty() ? hammer_start_height : series.back().height; }
     /// Net specific energy as the JK test defines it, M g (h_i - h_f) / m (J/kg), with h_i the height the
@@ -183,7 +184,7 @@ struct DropWeightResult {
     std::vector<DropWeightRun> runs;  ///< one per replicate
     Psd pooled;                       ///< all replicates' fragments
     std::vector<Psd> per_replicate;
-    TFamily t;                        ///< of the pooled PSD
+    TFamily t;  ///< of the pooled PSD
 };
 
 /// Called for each ParaView frame: (test index, replicate, frame number within the replicate, time,
@@ -193,10 +194,10 @@ using FrameWriter = std::function<std::string(std::size_t, int, std::size_t, dou
 /// A lump's progress, for a display.
 struct LumpProgress {
     int replicate = 0;
-    double time = 0.0;            ///< s simulated
+    double time = 0.0;  ///< s simulated
     std::uint64_t steps = 0;
     std::size_t bonds_broken = 0;
-    double wall_seconds = 0.0;    ///< spent on this lump so far
+    double wall_seconds = 0.0;  ///< spent on this lump so far
     bool finished = false;
 };
 /// Called now and then for each running lump and once when it finishes (never by two threads at once).
@@ -205,13 +206,13 @@ using Progress = std::function<void(const LumpProgress&)>;
 /// The step loop's own variables within one impact: with the Simulation's state, all that is needed to
 /// continue the impact bit for bit (checkpoints).
 struct DropWeightLoopState {
-    bool touched = false;     ///< the particles have pushed on the hammer
-    double next_frame = 0.0;  ///< s, when the next ParaView frame is due
-    double next_sample = 0.0; ///< s, when the hammer's next series row is due
-    double dt = 0.0;          ///< s, the step in use
-    double moving_at = 0.0;   ///< s, the last time the hammer moved faster than its rest speed
-    EnergyLedger e0;          ///< at t = 0, for the ledger's closure
-    double hammer_e0 = 0.0;   ///< J, hammer kinetic + potential energy at t = 0
+    bool touched = false;      ///< the particles have pushed on the hammer
+    double next_frame = 0.0;   ///< s, when the next ParaView frame is due
+    double next_sample = 0.0;  ///< s, when the hammer's next series row is due
+    double dt = 0.0;           ///< s, the step in use
+    double moving_at = 0.0;    ///< s, the last time the hammer moved faster than its rest speed
+    EnergyLedger e0;           ///< at t = 0, for the ledger's closure
+    double hammer_e0 = 0.0;    ///< J, hammer kinetic + potential energy at t = 0
 };
 
 /// An impact in progress, as a checkpoint holds it.
@@ -239,11 +240,12 @@ struct DropWeightResume {
 /// and may stop the test by throwing (Interrupted): nothing in run_drop_weight needs more than unwinding.
 struct DropWeightPoint {
     std::size_t test = 0;
-    int replicate = 0;  ///< the impact in progress; side by side: the first lump not finished
+    int replicate = 0;            ///< the impact in progress; side by side: the first lump not finished
     std::uint64_t new_steps = 0;  ///< steps taken since the previous call (all lumps of the test)
     const std::vector<DropWeightRun>* finished = nullptr;  ///< this test's finished replicates, in order
     const Simulation* simulation = nullptr;
-    const DropWeightRun* run = nullptr;  ///< as in DropWeightImpactState::run (wall_seconds: before this process)
+    const DropWeightRun* run =
+        nullptr;  ///< as in DropWeightImpactState::run (wall_seconds: before this process)
     const GuidedCylinder* hammer_start = nullptr;
     const DropWeightLoopState* loop = nullptr;
     double wall_seconds = 0.0;  ///< the impact's wall time so far, this process's included
@@ -251,8 +253,9 @@ struct DropWeightPoint {
 using StepHook = std::function<void(const DropWeightPoint&)>;
 
 /// The stable step of one test (criteria incl. the impact speed and the bonds).
-TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& specimen, const MaterialTable& mt,
-                                     const GuidedCylinder& hammer, double impact_speed);
+TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specimen& specimen,
+                                     const MaterialTable& mt, const GuidedCylinder& hammer,
+                                     double impact_speed);
 
 /// The set-up step criteria of each test for lump 0 (built once): what `orebreak check` prints.
 std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setup, const DropWeightSpec& spec,
@@ -261,10 +264,10 @@ std::vector<TimeStepReport> drop_weight_step_reports(const DropWeightSetup& setu
 /// Runs test `test_index`: every replicate, or from `resume` on (its finished replicates are taken as
 /// they are, its current impact continues from its state). `hook` is called after every step (see
 /// DropWeightPoint).
-DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightSpec& spec, std::size_t test_index,
-                                 const MaterialTable& materials, const FrameWriter& frame = {},
-                                 const Progress& progress = {}, const StepHook& hook = {},
-                                 DropWeightResume resume = {});
+DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightSpec& spec,
+                                 std::size_t test_index, const MaterialTable& materials,
+                                 const FrameWriter& frame = {}, const Progress& progress = {},
+                                 const StepHook& hook = {}, DropWeightResume resume = {});
 
 /// How many lumps run side by side with `threads` threads when `lumps_left` remain.
 int lumps_at_once(const DropWeightSpec& spec, int threads, std::size_t lumps_left);

@@ -8,7 +8,8 @@ namespace ob {
 
 namespace {
 const ConvexPolyhedron& drawn(const Envelope& e) {
-    if (!e.polyhedron) throw std::logic_error("the polyhedron envelope has not been drawn (Envelope::drawn_for)");
+    if (!e.polyhedron)
+        throw std::logic_error("the polyhedron envelope has not been drawn (Envelope::drawn_for)");
     return e.polyhedron->shape;
 }
 }  // namespace
@@ -32,24 +33,31 @@ double Envelope::smallest_dimension() const {
 
 double Envelope::volume() const {
     switch (shape) {
-        case Shape::prism: return size.x() * size.y() * size.z();
-        case Shape::sphere: return pi / 6.0 * size.x() * size.x() * size.x();
-        case Shape::cylinder: return pi / 4.0 * size.x() * size.x() * size.z();
-        case Shape::polyhedron: return drawn(*this).volume();
+        case Shape::prism:
+            return size.x() * size.y() * size.z();
+        case Shape::sphere:
+            return pi / 6.0 * size.x() * size.x() * size.x();
+        case Shape::cylinder:
+            return pi / 4.0 * size.x() * size.x() * size.z();
+        case Shape::polyhedron:
+            return drawn(*this).volume();
     }
     return 0.0;
 }
 
 double Envelope::protrusion(const Vec3& x, double r) const {
     switch (shape) {
-        case Shape::prism: return ((x.cwiseAbs() + Vec3::Constant(r)) - 0.5 * size).maxCoeff();
-        case Shape::sphere: return x.norm() + r - 0.5 * size.x();
+        case Shape::prism:
+            return ((x.cwiseAbs() + Vec3::Constant(r)) - 0.5 * size).maxCoeff();
+        case Shape::sphere:
+            return x.norm() + r - 0.5 * size.x();
         case Shape::cylinder: {
             const double radial = std::hypot(x.x(), x.y()) + r - 0.5 * size.x();
             const double axial = std::abs(x.z()) + r - 0.5 * size.z();
             return std::max(radial, axial);
         }
-        case Shape::polyhedron: return drawn(*this).protrusion(x, r);
+        case Shape::polyhedron:
+            return drawn(*this).protrusion(x, r);
     }
     return 0.0;
 }
@@ -80,7 +88,9 @@ Vec3 Envelope::push_inside(const Vec3& x, double r) const {
             if (ax > 0.0) d.z() = -std::copysign(ax, x.z());
             break;
         }
-        case Shape::polyhedron: d = drawn(*this).push_inside(x, r); break;
+        case Shape::polyhedron:
+            d = drawn(*this).push_inside(x, r);
+            break;
     }
     return d;
 }
@@ -104,7 +114,8 @@ Vec3 Envelope::sample(const Vec3& u, double r) const {
             const double hz = std::max(0.0, 0.5 * size.z() - r);
             return Vec3(rad * std::cos(phi), rad * std::sin(phi), (2 * u.z() - 1) * hz);
         }
-        case Shape::polyhedron: return drawn(*this).sample(u, r);
+        case Shape::polyhedron:
+            return drawn(*this).sample(u, r);
     }
     return Vec3::Zero();
 }

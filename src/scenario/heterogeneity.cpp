@@ -21,9 +21,12 @@ double unit_mean_lognormal(Rng& rng, double cov) {
 
 double unit_mean_factor(Rng& rng, const StrengthScatter& s) {
     switch (s.distribution) {
-        case StrengthScatter::Distribution::none: return 1.0;
-        case StrengthScatter::Distribution::weibull: return unit_mean_weibull(rng, s.weibull_modulus);
-        case StrengthScatter::Distribution::lognormal: return unit_mean_lognormal(rng, s.cov);
+        case StrengthScatter::Distribution::none:
+            return 1.0;
+        case StrengthScatter::Distribution::weibull:
+            return unit_mean_weibull(rng, s.weibull_modulus);
+        case StrengthScatter::Distribution::lognormal:
+            return unit_mean_lognormal(rng, s.cov);
     }
     return 1.0;
 }

@@ -47,9 +47,10 @@ HertzPrediction hertz_prediction(const ImpactPair& p) {
     HertzPrediction h;
     const double v = p.approach_speed;
     if (!(v > 0.0)) return h;
-    h.max_overlap = std::pow(15.0 * p.effective_mass * v * v / (16.0 * p.effective_youngs * std::sqrt(p.effective_radius)),
-                             0.4);
-    h.max_normal_force = 4.0 / 3.0 * p.effective_youngs * std::sqrt(p.effective_radius) * std::pow(h.max_overlap, 1.5);
+    h.max_overlap = std::pow(
+        15.0 * p.effective_mass * v * v / (16.0 * p.effective_youngs * std::sqrt(p.effective_radius)), 0.4);
+    h.max_normal_force =
+        4.0 / 3.0 * p.effective_youngs * std::sqrt(p.effective_radius) * std::pow(h.max_overlap, 1.5);
     h.contact_duration = 2.9432751 * h.max_overlap / v;
     return h;
 }
@@ -77,7 +78,8 @@ TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
     // Hertz contact duration at the highest expected contact speed.
     ImpactPair pair = impact_pair(spec, mt);
     const double v = ts.max_impact_speed > 0.0 ? ts.max_impact_speed : max_contact_speed(s);
-    const double t_c = hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs, v);
+    const double t_c =
+        hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs, v);
     std::ostringstream h;
     h.precision(4);
     h << "t_c / " << ts.steps_per_contact << ", t_c = " << t_c << " s at " << v << " m/s";
@@ -109,8 +111,9 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
     res.hertz = hertz_prediction(pair);
     const MaterialIndex other = s.wall_target ? s.wall_material : s.target.material;
     res.elastic = mt.pair(s.projectile.material, other).restitution == 1.0;
-    const double t_c_est = hertz_contact_duration(pair.effective_mass, pair.effective_radius,
-                                                  pair.effective_youngs, std::max(pair.approach_speed, 1e-12));
+    const double t_c_est =
+        hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs,
+                               std::max(pair.approach_speed, 1e-12));
     const double gap_time = pair.approach_speed > 0.0 ? s.gap / pair.approach_speed : 0.0;
     const double max_time = spec.time.max_time.value_or(gap_time + 20.0 * t_c_est);
 
@@ -175,9 +178,11 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
         res.max_normal_force = std::max(res.max_normal_force, cur.normal_force);
         if (!in_contact && cur.overlap > 0.0) {
             in_contact = true;
-            if (t_start < 0.0) t_start = prev.time + (cur.time - prev.time) * (-prev.overlap) / (cur.overlap - prev.overlap);
+            if (t_start < 0.0)
+                t_start = prev.time + (cur.time - prev.time) * (-prev.overlap) / (cur.overlap - prev.overlap);
         } else if (in_contact && cur.overlap <= 0.0) {
-            const double t_end = prev.time + (cur.time - prev.time) * prev.overlap / (prev.overlap - cur.overlap);
+            const double t_end =
+                prev.time + (cur.time - prev.time) * prev.overlap / (prev.overlap - cur.overlap);
             res.contact_duration = t_end - std::max(t_start, 0.0);
             res.separated = true;
             break;

@@ -10,9 +10,9 @@
 namespace ob {
 
 struct ImpactSample {
-    double time = 0.0;          ///< s
-    double overlap = 0.0;       ///< m (signed: < 0 is a gap)
-    double normal_force = 0.0;  ///< N
+    double time = 0.0;              ///< s
+    double overlap = 0.0;           ///< m (signed: < 0 is a gap)
+    double normal_force = 0.0;      ///< N
     double tangential_force = 0.0;  ///< |F_t| (N)
 };
 

@@ -15,8 +15,8 @@ namespace {
 /// The rotation that lays face `face` of the envelope on the anvil (0: -z as built, 1: +z, 2: -x, 3: +x,
 /// 4: -y, 5: +y), the face's outward normal turned to -z.
 Quat face_down(int face) {
-    static const Vec3 normals[6] = {-Vec3::UnitZ(), Vec3::UnitZ(), -Vec3::UnitX(), Vec3::UnitX(), -Vec3::UnitY(),
-                                    Vec3::UnitY()};
+    static const Vec3 normals[6] = {-Vec3::UnitZ(), Vec3::UnitZ(),  -Vec3::UnitX(),
+                                    Vec3::UnitX(),  -Vec3::UnitY(), Vec3::UnitY()};
     if (face == 1) return Quat(Eigen::AngleAxisd(pi, Vec3::UnitX()));
     return Quat::FromTwoVectors(normals[face], -Vec3::UnitZ());
 }
@@ -48,8 +48,10 @@ LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed) {
     return d;
 }
 
-LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed, const Envelope& envelope, const Quat& built) {
-    if (pose != LumpPose::random_face || envelope.shape != Envelope::Shape::polyhedron || !envelope.polyhedron)
+LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed, const Envelope& envelope,
+                            const Quat& built) {
+    if (pose != LumpPose::random_face || envelope.shape != Envelope::Shape::polyhedron ||
+        !envelope.polyhedron)
         return draw_lump_pose(pose, lump_seed);
     const ConvexPolyhedron& shape = envelope.polyhedron->shape;
     const std::vector<std::size_t> stable = shape.stable_facets();
@@ -59,7 +61,8 @@ LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed, const Envelo
     const double u_turn = rng.uniform();
     LumpPoseDraw d;
     d.stable_facets = static_cast<int>(stable.size());
-    const std::size_t pick = std::min(stable.size() - 1, static_cast<std::size_t>(u_face * static_cast<double>(stable.size())));
+    const std::size_t pick =
+        std::min(stable.size() - 1, static_cast<std::size_t>(u_face * static_cast<double>(stable.size())));
     d.face = static_cast<int>(stable[pick]);
     d.turn = 2.0 * pi * u_turn;
     const Vec3 down = built * shape.normals()[shape.facets()[stable[pick]].plane];

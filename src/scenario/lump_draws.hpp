@@ -10,7 +10,7 @@ namespace ob {
 
 /// How each lump is laid on the anvil.
 enum class LumpPose {
-    as_built,     ///< as the builder packed it (every lump the same way up)
+    as_built,  ///< as the builder packed it (every lump the same way up)
     /// one of the envelope's six faces down (uniform), then a uniform turn about the vertical; a polyhedron
     /// envelope: one of its stable facets down (uniform among them), then the turn
     random_face,

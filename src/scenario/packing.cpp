@@ -128,8 +128,10 @@ PackingResult pack_spheres(const Envelope& env, const std::vector<double>& targe
                 const Vec3 dir = dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitX() * sign);
                 sum += (s.relaxation * ov * mo / (ma + mo)) * dir;
             };
-            for (std::uint32_t q = nl.j_begin[a]; q < nl.j_begin[a + 1]; ++q) contribution(nl.j_pairs[q], nl.pair_i[nl.j_pairs[q]], -1.0);
-            for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k) contribution(k, nl.pair_j[k], 1.0);
+            for (std::uint32_t q = nl.j_begin[a]; q < nl.j_begin[a + 1]; ++q)
+                contribution(nl.j_pairs[q], nl.pair_i[nl.j_pairs[q]], -1.0);
+            for (std::uint32_t k = nl.i_begin[a]; k < nl.i_begin[a + 1]; ++k)
+                contribution(k, nl.pair_j[k], 1.0);
             const Vec3 inside = env.push_inside(pos[a] + sum, p.radius[a]);
             push[a] = sum + inside;
             protrude = std::max(protrude, env.protrusion(pos[a], p.radius[a]) / p.radius[a]);
@@ -165,7 +167,8 @@ PackingResult pack_spheres(const Envelope& env, const std::vector<double>& targe
         res.max_protrusion = std::max(res.max_protrusion, env.protrusion(res.positions[a], target[a]));
     }
     res.max_overlap_ratio = 0.0;
-    for (std::size_t k = 0; k < nl.size(); ++k) res.max_overlap_ratio = std::max(res.max_overlap_ratio, overlap_ratio[k]);
+    for (std::size_t k = 0; k < nl.size(); ++k)
+        res.max_overlap_ratio = std::max(res.max_overlap_ratio, overlap_ratio[k]);
     return res;
 }
 

@@ -20,11 +20,11 @@ namespace ob {
 
 struct PackingSettings {
     double initial_fill = 0.25;
-    double growth_step = 0.02;        ///< relative radius increase per stage
-    double relaxation = 1.0;          ///< fraction of each overlap removed per sweep
-    double stage_tolerance = 2e-3;    ///< overlap / smaller radius allowed before growing again
-    double final_max_overlap = 5e-4;  ///< overlap / smaller radius at the end
-    std::int64_t max_sweeps = 200000; ///< over all stages
+    double growth_step = 0.02;         ///< relative radius increase per stage
+    double relaxation = 1.0;           ///< fraction of each overlap removed per sweep
+    double stage_tolerance = 2e-3;     ///< overlap / smaller radius allowed before growing again
+    double final_max_overlap = 5e-4;   ///< overlap / smaller radius at the end
+    std::int64_t max_sweeps = 200000;  ///< over all stages
     int threads = 1;
     std::size_t parallel_threshold = 4096;  ///< fewer spheres run serially (identical result, less overhead)
 };
@@ -34,8 +34,8 @@ struct PackingResult {
     std::int64_t sweeps = 0;
     int stages = 0;
     bool converged = false;
-    double max_overlap_ratio = 0.0;   ///< largest overlap / smaller radius
-    double max_protrusion = 0.0;      ///< m, largest distance a surface sticks out (<= 0 inside)
+    double max_overlap_ratio = 0.0;  ///< largest overlap / smaller radius
+    double max_protrusion = 0.0;     ///< m, largest distance a surface sticks out (<= 0 inside)
 };
 
 /// Packs spheres of the given radii (m) into the envelope. Throws std::invalid_argument if a sphere is

@@ -36,12 +36,12 @@ enum class PlatenTest { uniaxial_compression, brazilian };
 struct PlatenTestSpec {
     PlatenTest test = PlatenTest::uniaxial_compression;
     MaterialIndex platen_material = 0;
-    double strain_rate = 1.0;          ///< 1/s: platen closing speed / H0
-    double stop_load_fraction = 0.7;   ///< stop after the peak once the load is below this x the peak
-    double max_strain = 0.05;          ///< stop at this platen strain (travel / H0)
-    double max_time = 1.0;             ///< s
+    double strain_rate = 1.0;             ///< 1/s: platen closing speed / H0
+    double stop_load_fraction = 0.7;      ///< stop after the peak once the load is below this x the peak
+    double max_strain = 0.05;             ///< stop at this platen strain (travel / H0)
+    double max_time = 1.0;                ///< s
     double curve_interval_strain = 1e-5;  ///< a curve row every this much platen strain
-    bool rate_check = true;            ///< run again at half the strain rate and report the peak's change
+    bool rate_check = true;               ///< run again at half the strain rate and report the peak's change
     double frame_interval_strain = 5e-4;  ///< a ParaView frame every this much platen strain (0: none)
 };
 
@@ -57,21 +57,21 @@ struct PlatenTestSetup {
 
 /// The specimen's geometry as the formulas use it (m, m^2).
 struct PlatenGeometry {
-    Vec3 axis = Vec3::UnitZ();   ///< loading direction
-    double gap = 0.0;            ///< H0: the platens' first distance (the specimen's extent along the axis)
-    double area = 0.0;           ///< uniaxial: the envelope's cross-section A0
-    double diameter = 0.0;       ///< brazilian: D
-    double thickness = 0.0;      ///< brazilian: t
-    double volume = 0.0;         ///< envelope volume (bulk density, wave speed)
+    Vec3 axis = Vec3::UnitZ();  ///< loading direction
+    double gap = 0.0;           ///< H0: the platens' first distance (the specimen's extent along the axis)
+    double area = 0.0;          ///< uniaxial: the envelope's cross-section A0
+    double diameter = 0.0;      ///< brazilian: D
+    double thickness = 0.0;     ///< brazilian: t
+    double volume = 0.0;        ///< envelope volume (bulk density, wave speed)
 };
 
 struct PlatenCurvePoint {
-    double time = 0.0;            ///< s
-    double travel = 0.0;          ///< m the platens have closed
-    double strain = 0.0;          ///< travel / H0
-    double force_top = 0.0;       ///< N on the moving platen (> 0 compressing)
-    double force_bottom = 0.0;    ///< N on the fixed platen
-    double stress = 0.0;          ///< Pa: sigma_a (uniaxial) or sigma_t (brazilian), from the mean force
+    double time = 0.0;                ///< s
+    double travel = 0.0;              ///< m the platens have closed
+    double strain = 0.0;              ///< travel / H0
+    double force_top = 0.0;           ///< N on the moving platen (> 0 compressing)
+    double force_bottom = 0.0;        ///< N on the fixed platen
+    double stress = 0.0;              ///< Pa: sigma_a (uniaxial) or sigma_t (brazilian), from the mean force
     double axial_strain_mid = 0.0;    ///< specimen fit, > 0 shortening
     double lateral_strain_mid = 0.0;  ///< specimen fit, mean of the two lateral directions, > 0 widening
     double volumetric_strain = 0.0;   ///< axial_mid - 2 lateral_mid, > 0 compacting
@@ -84,9 +84,9 @@ struct PlatenTestResult {
     std::vector<PlatenCurvePoint> curve;
     double dt = 0.0;
     std::uint64_t steps = 0;
-    double platen_speed = 0.0;        ///< m/s
-    double peak_stress = 0.0;         ///< Pa: UCS or BTS
-    double peak_force = 0.0;          ///< N (mean of the platens)
+    double platen_speed = 0.0;  ///< m/s
+    double peak_stress = 0.0;   ///< Pa: UCS or BTS
+    double peak_force = 0.0;    ///< N (mean of the platens)
     double strain_at_peak = 0.0;
     double youngs_modulus = 0.0;      ///< Pa, secant at half the peak on the platen strain (uniaxial)
     double youngs_modulus_mid = 0.0;  ///< Pa, the same on the specimen's axial strain
@@ -97,9 +97,9 @@ struct PlatenTestResult {
     std::size_t bonds = 0;
     std::size_t broken_tension = 0;
     std::size_t broken_shear = 0;
-    bool reached_stop = false;        ///< the load fell below stop_load_fraction x the peak
-    std::string end_reason;           ///< "post_peak", "max_strain" or "max_time"
-    std::uint64_t state_hash = 0;     ///< FNV-1a of positions and velocities in id order (reproducibility)
+    bool reached_stop = false;     ///< the load fell below stop_load_fraction x the peak
+    std::string end_reason;        ///< "post_peak", "max_strain" or "max_time"
+    std::uint64_t state_hash = 0;  ///< FNV-1a of positions and velocities in id order (reproducibility)
 };
 
 /// Told of frame `index` (0, 1, ...; the last one at the end of the run) with the simulation then.

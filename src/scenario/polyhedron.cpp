@@ -14,8 +14,10 @@ ConvexPolyhedron ConvexPolyhedron::from_planes(std::vector<Vec3> normals, std::v
     if (normals.size() != offsets.size() || normals.size() < 4)
         throw std::invalid_argument("a polyhedron needs at least four planes, one offset per normal");
     for (std::size_t k = 0; k < normals.size(); ++k) {
-        if (!(std::abs(normals[k].norm() - 1.0) < 1e-9)) throw std::invalid_argument("plane normals must be unit vectors");
-        if (!(offsets[k] > 0.0)) throw std::invalid_argument("plane offsets must be positive (the origin inside)");
+        if (!(std::abs(normals[k].norm() - 1.0) < 1e-9))
+            throw std::invalid_argument("plane normals must be unit vectors");
+        if (!(offsets[k] > 0.0))
+            throw std::invalid_argument("plane offsets must be positive (the origin inside)");
     }
     ConvexPolyhedron p;
     p.m_normals = std::move(normals);
@@ -139,7 +141,8 @@ void ConvexPolyhedron::build() {
 
 double ConvexPolyhedron::protrusion(const Vec3& x, double r) const {
     double worst = -std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < m_normals.size(); ++k) worst = std::max(worst, m_normals[k].dot(x) + r - m_offsets[k]);
+    for (std::size_t k = 0; k < m_normals.size(); ++k)
+        worst = std::max(worst, m_normals[k].dot(x) + r - m_offsets[k]);
     return worst;
 }
 

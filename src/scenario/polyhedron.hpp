@@ -88,7 +88,7 @@ struct RockPolyhedronSpec {
     double elongation_min = 0.6, elongation_max = 0.9;  ///< b/a
     double flatness_min = 0.6, flatness_max = 0.9;      ///< c/b
     double sieve_min = 0.0375, sieve_max = 0.045;       ///< m, the sieve fraction
-    double max_vertex_reach = 2.0;  ///< vertices beyond this ellipsoidal norm are redrawn
+    double max_vertex_reach = 2.0;                      ///< vertices beyond this ellipsoidal norm are redrawn
 };
 
 /// One drawn rock polyhedron: centred on its ellipsoid's centre (the origin), the axes a >= b >= c along
@@ -96,11 +96,11 @@ struct RockPolyhedronSpec {
 struct RockPolyhedron {
     ConvexPolyhedron shape;
     int faces = 0;
-    double elongation = 0.0;  ///< b/a
-    double flatness = 0.0;    ///< c/b
+    double elongation = 0.0;        ///< b/a
+    double flatness = 0.0;          ///< c/b
     Vec3 semi_axes = Vec3::Zero();  ///< m, (a, b, c) of the ellipsoid after scaling
-    double sieve_size = 0.0;  ///< m, of the polyhedron (the search of analysis/fragment_size.hpp)
-    int normal_draws = 0;     ///< sets of normals drawn until one was accepted
+    double sieve_size = 0.0;        ///< m, of the polyhedron (the search of analysis/fragment_size.hpp)
+    int normal_draws = 0;           ///< sets of normals drawn until one was accepted
 };
 
 /// Draws a rock polyhedron from `seed` (the same seed gives the same shape). Throws std::runtime_error if

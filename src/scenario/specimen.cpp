@@ -13,22 +13,26 @@ std::vector<std::size_t> counts_from_fractions(const Envelope& env, const std::v
     std::vector<std::size_t> out;
     for (std::size_t k = 0; k < types.size(); ++k) {
         const double v = pi / 6.0 * std::pow(types[k].diameter, 3);
-        out.push_back(static_cast<std::size_t>(std::llround(fractions[k] * fill_fraction * env.volume() / v)));
+        out.push_back(
+            static_cast<std::size_t>(std::llround(fractions[k] * fill_fraction * env.volume() / v)));
     }
     return out;
 }
 
-std::vector<std::size_t> scaled_counts(const CountScaling& c, const std::vector<BasicType>& types, double volume) {
+std::vector<std::size_t> scaled_counts(const CountScaling& c, const std::vector<BasicType>& types,
+                                       double volume) {
     double weighted = 0.0;
-    for (std::size_t k = 0; k < types.size(); ++k) weighted += c.weights[k] * pi / 6.0 * std::pow(types[k].diameter, 3);
+    for (std::size_t k = 0; k < types.size(); ++k)
+        weighted += c.weights[k] * pi / 6.0 * std::pow(types[k].diameter, 3);
     std::vector<std::size_t> out;
     for (std::size_t k = 0; k < types.size(); ++k)
-        out.push_back(static_cast<std::size_t>(std::llround(c.weights[k] * c.solid_fraction * volume / weighted)));
+        out.push_back(
+            static_cast<std::size_t>(std::llround(c.weights[k] * c.solid_fraction * volume / weighted)));
     return out;
 }
 
-Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& types, const MaterialTable& mt,
-                        const BondFormationRules& rules, int threads) {
+Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& types,
+                        const MaterialTable& mt, const BondFormationRules& rules, int threads) {
     // A polyhedron is drawn from the seed; its counts follow its volume.
     const Envelope envelope = spec.envelope.drawn_for(spec.seed);
     if (spec.count_scaling && spec.count_scaling->weights.size() != types.size())
@@ -49,8 +53,9 @@ Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& 
     if (total == 0) throw std::invalid_argument("the specimen has no particles (all counts are zero)");
     const double fill = solid / envelope.volume();
     if (fill > 0.64)
-        throw std::invalid_argument("fill fraction " + std::to_string(fill) +
-                                    " is above what a random packing reaches (about 0.64); use fewer particles");
+        throw std::invalid_argument(
+            "fill fraction " + std::to_string(fill) +
+            " is above what a random packing reaches (about 0.64); use fewer particles");
 
     Specimen out;
     out.envelope = envelope;
@@ -92,7 +97,8 @@ Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& 
         ParticleInit init;
         init.position = out.rotation * out.packing.positions[k];
         init.radius = radii[k];
-        init.density = out.density_basis == "material" ? mt.material(t.material).density : out.particle_density;
+        init.density =
+            out.density_basis == "material" ? mt.material(t.material).density : out.particle_density;
         init.material = t.material;
         init.type = type_of[k];
         out.particles.add(init);

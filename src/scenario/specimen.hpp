@@ -21,14 +21,16 @@ namespace ob {
 /// type of volume v_k and the solid fraction phi, n_k = round(w_k phi V / sum_j w_j v_j), so the counts
 /// keep the proportions of the weights and the particles fill phi of the envelope's volume V.
 struct CountScaling {
-    std::vector<double> weights;  ///< per basic type: the configured counts, or f_k / v_k from volume fractions
+    std::vector<double>
+        weights;  ///< per basic type: the configured counts, or f_k / v_k from volume fractions
     double solid_fraction = 0.0;  ///< phi
     bool from_counts = true;      ///< the weights are configured counts (else volume fractions over v_k)
 };
 
 struct SpecimenSpec {
     Envelope envelope;
-    std::vector<std::size_t> counts;  ///< per basic type (after resolving fractions; ignored with count_scaling)
+    std::vector<std::size_t>
+        counts;  ///< per basic type (after resolving fractions; ignored with count_scaling)
     std::optional<CountScaling> count_scaling;  ///< counts from the drawn envelope's volume instead
     std::uint64_t seed = 1;
     bool random_rotation = false;
@@ -43,13 +45,14 @@ struct SpecimenSpec {
 std::vector<std::size_t> counts_from_fractions(const Envelope& env, const std::vector<BasicType>& types,
                                                const std::vector<double>& fractions, double fill_fraction);
 /// Counts by the scaling rule for an envelope of volume `volume` (m^3).
-std::vector<std::size_t> scaled_counts(const CountScaling& scaling, const std::vector<BasicType>& types, double volume);
+std::vector<std::size_t> scaled_counts(const CountScaling& scaling, const std::vector<BasicType>& types,
+                                       double volume);
 
 struct Specimen {
     ParticleStore particles;
     BondStore bonds;
-    Envelope envelope;  ///< as packed (a polyhedron: the one drawn from the seed)
-    std::vector<std::size_t> counts;  ///< per basic type, as packed
+    Envelope envelope;                 ///< as packed (a polyhedron: the one drawn from the seed)
+    std::vector<std::size_t> counts;   ///< per basic type, as packed
     Quat rotation = Quat::Identity();  ///< applied about the origin after packing
     double particle_density = 0.0;
     std::string density_basis;  ///< "material", "given" or "ore_density"
@@ -58,7 +61,7 @@ struct Specimen {
 
 /// Builds the specimen; throws std::invalid_argument for impossible specs and std::runtime_error if the
 /// packing does not meet the overlap limits.
-Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& types, const MaterialTable& materials,
-                        const BondFormationRules& rules, int threads);
+Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& types,
+                        const MaterialTable& materials, const BondFormationRules& rules, int threads);
 
 }  // namespace ob

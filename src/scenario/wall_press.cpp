@@ -36,7 +36,8 @@ std::vector<std::size_t> morton_order(const ParticleStore& p, double cell) {
     }
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
     return order;
 }
 
@@ -83,9 +84,13 @@ BuiltSpecimen build_imported_specimen(const ImportedSpecimen& spec, const std::v
         const std::uint16_t tb = p.type[l.hi];
         const BondPairRule* rule = spec.rules.find(ta, tb);
         if (!rule) {
-            auto name = [&](std::uint16_t t) { return t < spec.types.size() ? spec.types[t].name : std::to_string(t); };
-            throw MissingBondRule(ta, tb, "no bond parameters for the particle pair " + name(ta) + " - " + name(tb) +
-                                              " (listed bond " + std::to_string(l.a) + " - " + std::to_string(l.b) + ")");
+            auto name = [&](std::uint16_t t) {
+                return t < spec.types.size() ? spec.types[t].name : std::to_string(t);
+            };
+            throw MissingBondRule(ta, tb,
+                                  "no bond parameters for the particle pair " + name(ta) + " - " + name(tb) +
+                                      " (listed bond " + std::to_string(l.a) + " - " + std::to_string(l.b) +
+                                      ")");
         }
         out.bonds.add(l.a, l.b, bond_parameters(*rule, p.radius[l.lo], p.radius[l.hi]));
     }
@@ -139,8 +144,9 @@ std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTabl
     return sim;
 }
 
-TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const MaterialTable& mt, MaterialIndex wall_material,
-                                    double speed, const TimeStepSettings& criteria) {
+TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const MaterialTable& mt,
+                                    MaterialIndex wall_material, double speed,
+                                    const TimeStepSettings& criteria) {
     TimeStepReport r;
     r.safety_factor = criteria.safety_factor;
     const ParticleStore& p = specimen.particles;
@@ -153,10 +159,12 @@ TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const Materia
         const PairCoefficients& cw = mt.pair(p.material[k], wall_material);
         t_c = std::min(t_c, hertz_contact_duration(p.mass[k], p.radius[k], cw.effective_youngs, v));
         const PairCoefficients& cp = mt.pair(p.material[k], p.material[k]);
-        t_c = std::min(t_c, hertz_contact_duration(0.5 * p.mass[k], 0.5 * p.radius[k], cp.effective_youngs, v));
+        t_c =
+            std::min(t_c, hertz_contact_duration(0.5 * p.mass[k], 0.5 * p.radius[k], cp.effective_youngs, v));
     }
     char d[160];
-    std::snprintf(d, sizeof d, "%.3g x T_R, T_R = %.4g s (smallest particle)", criteria.rayleigh_fraction, t_r);
+    std::snprintf(d, sizeof d, "%.3g x T_R, T_R = %.4g s (smallest particle)", criteria.rayleigh_fraction,
+                  t_r);
     r.criteria.push_back({"rayleigh", criteria.rayleigh_fraction * t_r, d});
     std::snprintf(d, sizeof d, "t_c / %.3g, t_c = %.4g s at %.4g m/s", criteria.steps_per_contact, t_c, v);
     r.criteria.push_back({"hertz_contact", t_c / criteria.steps_per_contact, d});

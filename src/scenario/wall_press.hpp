@@ -71,12 +71,14 @@ struct WallPressSetup {
 double wall_press_top(const WallPressSpec& press, const ParticleStore& p);
 
 /// The Simulation of the case: walls "bottom" (index 0) and "top" (index 1, moving), bonds installed.
-std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTable materials, const WallPressSetup& setup);
+std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTable materials,
+                                            const WallPressSetup& setup);
 
 /// Rayleigh (smallest sphere), Hertz at the top plane's speed (sphere on the plane and on its twin) and
 /// the bond criteria.
 TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const MaterialTable& materials,
-                                    MaterialIndex wall_material, double speed, const TimeStepSettings& criteria);
+                                    MaterialIndex wall_material, double speed,
+                                    const TimeStepSettings& criteria);
 
 struct WallPressSummary {
     std::size_t particles = 0;
@@ -84,11 +86,11 @@ struct WallPressSummary {
     std::size_t bonds_intact = 0;
     std::size_t bonds_broken_tension = 0;
     std::size_t bonds_broken_shear = 0;
-    std::size_t contacts = 0;        ///< particle pairs in contact at the end
-    double top_travel = 0.0;         ///< m the top plane has moved
-    double top_force = 0.0;          ///< N, force of the particles on the top plane along -z (> 0 pushing up)
-    double bottom_force = 0.0;       ///< N, on the bottom plane along -z (> 0 pressing down)
-    double kinetic_energy = 0.0;     ///< J, translational
+    std::size_t contacts = 0;     ///< particle pairs in contact at the end
+    double top_travel = 0.0;      ///< m the top plane has moved
+    double top_force = 0.0;       ///< N, force of the particles on the top plane along -z (> 0 pushing up)
+    double bottom_force = 0.0;    ///< N, on the bottom plane along -z (> 0 pressing down)
+    double kinetic_energy = 0.0;  ///< J, translational
     EnergyLedger energy;
     /// FNV-1a hash of the bits of every position, velocity and angular velocity in id order: equal hashes
     /// mean bit-identical states (compare thread counts or builds).

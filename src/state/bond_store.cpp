@@ -49,7 +49,8 @@ void BondStore::index(const ParticleStore& p) {
     index_a.resize(nb);
     index_b.resize(nb);
     for (std::size_t k = 0; k < nb; ++k) {
-        if (id_a[k] >= n || id_b[k] >= n) throw std::out_of_range("BondStore::index: bond to a missing particle");
+        if (id_a[k] >= n || id_b[k] >= n)
+            throw std::out_of_range("BondStore::index: bond to a missing particle");
         index_a[k] = static_cast<std::uint32_t>(p.index_of(id_a[k]));
         index_b[k] = static_cast<std::uint32_t>(p.index_of(id_b[k]));
     }

@@ -17,10 +17,10 @@ struct BondBreakEvent {
     ParticleId id_a = 0;
     ParticleId id_b = 0;
     BondFailure mode = BondFailure::none;
-    double tensile_stress = 0.0;  ///< Pa at the break
-    double shear_stress = 0.0;    ///< Pa
-    double energy_released = 0.0; ///< strain energy stored at the break (J)
-    Vec3 position = Vec3::Zero(); ///< contact point (m)
+    double tensile_stress = 0.0;   ///< Pa at the break
+    double shear_stress = 0.0;     ///< Pa
+    double energy_released = 0.0;  ///< strain energy stored at the break (J)
+    Vec3 position = Vec3::Zero();  ///< contact point (m)
 };
 
 class BondStore {
@@ -43,8 +43,8 @@ public:
     /// last bond stay zero), so the force pass loads and stores a batch's fields whole.
     std::vector<BondLanes<F64x4>> state_groups;
     std::vector<std::uint8_t> intact;
-    std::vector<BondFailure> failure;  ///< how it broke (none while intact)
-    std::vector<double> broken_time;   ///< s, when it broke
+    std::vector<BondFailure> failure;    ///< how it broke (none while intact)
+    std::vector<double> broken_time;     ///< s, when it broke
     std::vector<BondBreakEvent> breaks;  ///< log, in order of time then bond index
 
     // Derived (index()): storage indices of the ends, and each particle's bonds as the a-end and b-end.

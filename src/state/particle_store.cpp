@@ -80,9 +80,10 @@ void ParticleStore::reorder(std::span<const std::size_t> order) {
 void ParticleStore::reindex() {
     const std::size_t n = id.size();
     const bool sizes = position.size() == n && velocity.size() == n && angular_velocity.size() == n &&
-                       orientation.size() == n && force.size() == n && torque.size() == n && radius.size() == n &&
-                       mass.size() == n && inertia.size() == n && inv_mass.size() == n && inv_inertia.size() == n &&
-                       material.size() == n && dof_lock.size() == n && type.size() == n;
+                       orientation.size() == n && force.size() == n && torque.size() == n &&
+                       radius.size() == n && mass.size() == n && inertia.size() == n &&
+                       inv_mass.size() == n && inv_inertia.size() == n && material.size() == n &&
+                       dof_lock.size() == n && type.size() == n;
     if (!sizes) throw std::invalid_argument("particle store: arrays of different lengths");
     m_index_of_id.assign(n, n);
     for (std::size_t k = 0; k < n; ++k) {

@@ -24,7 +24,7 @@ struct ParticleInit {
     Vec3 angular_velocity = Vec3::Zero();  ///< rad/s
     double radius = 0.0;                   ///< m
     double density = 0.0;                  ///< kg/m^3 (mass = density x sphere volume ...)
-    double mass = 0.0;                     ///< kg; ... unless a positive mass is given (exact file round trips)
+    double mass = 0.0;  ///< kg; ... unless a positive mass is given (exact file round trips)
     MaterialIndex material = 0;
     std::uint8_t dof_lock = dof_free;
     std::uint16_t type = 0;  ///< basic-particle type (e.g. size class), used by bond size-pair rules

@@ -5,7 +5,8 @@
 
 namespace ob {
 
-std::vector<PlaneWall> box_walls(const std::string& name, const Vec3& lo, const Vec3& hi, MaterialIndex material) {
+std::vector<PlaneWall> box_walls(const std::string& name, const Vec3& lo, const Vec3& hi,
+                                 MaterialIndex material) {
     std::vector<PlaneWall> w;
     const char* faces[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
     for (int axis = 0; axis < 3; ++axis) {

@@ -13,9 +13,9 @@ namespace ob {
 /// The plane may translate at constant `velocity` (m/s).
 struct PlaneWall {
     std::string name;
-    Vec3 point = Vec3::Zero();    ///< m
-    Vec3 normal = Vec3::UnitZ();  ///< unit, towards the particles
-    Vec3 velocity = Vec3::Zero(); ///< m/s
+    Vec3 point = Vec3::Zero();     ///< m
+    Vec3 normal = Vec3::UnitZ();   ///< unit, towards the particles
+    Vec3 velocity = Vec3::Zero();  ///< m/s
     MaterialIndex material = 0;
 
     /// Moves the plane by its velocity over dt.
@@ -23,7 +23,8 @@ struct PlaneWall {
 };
 
 /// The six inward-facing planes of an axis-aligned box [lo, hi].
-std::vector<PlaneWall> box_walls(const std::string& name, const Vec3& lo, const Vec3& hi, MaterialIndex material);
+std::vector<PlaneWall> box_walls(const std::string& name, const Vec3& lo, const Vec3& hi,
+                                 MaterialIndex material);
 
 /// A rigid flat-ended solid cylinder that moves only along its (unit) axis, under gravity and the
 /// contact forces of the particles it touches: flat faces, rims and mantle.

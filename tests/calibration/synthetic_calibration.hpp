@@ -16,7 +16,8 @@
 
 namespace ob::test {
 
-inline const std::string small_dwt_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+inline const std::string small_dwt_case =
+    std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
 
 /// Writes `dir`/measured.csv (the truth: strength scale 0.7, 2 replicates from specimen seed `truth_seed`)
 /// and `dir`/calib.toml; returns the calibration file's path.
@@ -27,8 +28,9 @@ inline std::string write_synthetic_calibration(const std::filesystem::path& dir,
     const MaterialTable mt(truth.materials, truth.material_pairs, truth.normal_damping);
     const DropWeightResult r = run_drop_weight(drop_weight_setup(truth, 2), truth.drop_weight, 2, mt);
     const std::vector<PsdAtEnergy> psd{{3600.0, r.pooled}};
-    std::ofstream(dir / "measured.csv")
-        << psd_csv(psd, {"synthetic: small_dwt, strength_scale 0.7, 2 replicates from seed " + std::to_string(truth_seed)});
+    std::ofstream(dir / "measured.csv") << psd_csv(
+        psd,
+        {"synthetic: small_dwt, strength_scale 0.7, 2 replicates from seed " + std::to_string(truth_seed)});
     std::ofstream(dir / "calib.toml") << "base_case = \"" << small_dwt_case << "\"\n"
                                       << "measured_psd_csv = \"measured.csv\"\n"
                                       << R"(set = ["drop_weight.max_time_s=0.003"]

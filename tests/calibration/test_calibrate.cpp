@@ -86,8 +86,8 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     std::filesystem::create_directories(dir);
     test::write_synthetic_calibration(dir, 1);
     const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
-    const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations", "2",
-                                   "--polish-max-evaluations", "1"});
+    const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations",
+                                  "2", "--polish-max-evaluations", "1"});
     ASSERT_EQ(first.code, 0) << first.err;
     const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
     // comment, header, 2 optimiser evaluations, final (the polish's one evaluation is the best point: taken
@@ -101,13 +101,14 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     ASSERT_GT(h2.size(), h1.size());
     for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
     for (int e = 1; e <= 2; ++e)
-        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos) << second.out;
+        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos)
+            << second.out;
 
     std::ifstream js(out + "/summary.json");
     const nlohmann::json s = nlohmann::json::parse(js);
     const double recovered = s["best"]["parameters"]["bonds.strength_scale"].get<double>();
-    std::cout << "synthetic calibration: true 0.7, recovered " << recovered << " after "
-              << s["evaluations"] << " evaluations, objective " << s["best_objective"] << "\n";
+    std::cout << "synthetic calibration: true 0.7, recovered " << recovered << " after " << s["evaluations"]
+              << " evaluations, objective " << s["best_objective"] << "\n";
     EXPECT_LE(std::abs(recovered / 0.7 - 1.0), 0.15) << "recovered " << recovered;
     EXPECT_LT(s["best_objective"].get<double>(), 5.0);
     EXPECT_EQ(s["objective"], "passing_score");
@@ -133,8 +134,9 @@ TEST(Calibrate, InterruptedBySigintKeepsTheHistoryAndTheRerunReplays) {
     const auto dir = test::temp_dir("orebreak_calibrate_sigint");
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
-    std::ofstream(dir / "calib.toml") << "base_case = \"" << small_case << "\"\n"
-                                      << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
+    std::ofstream(dir / "calib.toml")
+        << "base_case = \"" << small_case << "\"\n"
+        << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
 mode = "sweep"
 fit_energies_kwh_t = [1.00]
 [[parameters]]
@@ -147,7 +149,8 @@ steps = [5]
 )";
     const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
     const std::string history = out + "/history.csv";
-    test::ChildProcess child = test::start_process(OREBREAK_BINARY, {"calibrate", calib, "--out", out, "--threads", "1"});
+    test::ChildProcess child =
+        test::start_process(OREBREAK_BINARY, {"calibrate", calib, "--out", out, "--threads", "1"});
     // Signal once the first evaluation is recorded (comment, header and one row).
     for (int i = 0; i < 24000 && lines(test::read_text(history)).size() < 3; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -162,13 +165,16 @@ steps = [5]
     ASSERT_GE(h1.size(), 3u);
     const std::size_t done = h1.size() - 2;
     ASSERT_LT(done, 6u);
-    EXPECT_NE(first.err.find(std::to_string(done) + " finished evaluation(s)"), std::string::npos) << first.err;
+    EXPECT_NE(first.err.find(std::to_string(done) + " finished evaluation(s)"), std::string::npos)
+        << first.err;
 
     const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
     ASSERT_EQ(second.code, 0) << second.err;
-    EXPECT_NE(second.out.find("resuming: " + std::to_string(done) + " evaluation(s)"), std::string::npos) << second.out;
+    EXPECT_NE(second.out.find("resuming: " + std::to_string(done) + " evaluation(s)"), std::string::npos)
+        << second.out;
     for (std::size_t e = 1; e <= done; ++e)
-        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos) << second.out;
+        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos)
+            << second.out;
     const std::vector<std::string> h2 = lines(test::read_text(history));
     ASSERT_EQ(h2.size(), 2u + 5u + 1u);  // comment, header, 5 sweep points, final
     for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";

@@ -64,7 +64,8 @@ TEST(CalibrationConfig, ReadsAValidFile) {
     EXPECT_EQ(s.objective, ObjectiveScore::paper_score);  // the default is the paper's score
     EXPECT_FALSE(s.optimise.polish);
     const CalibrationPlan plan = plan_calibration(s);
-    EXPECT_EQ(plan.energies.size(), 3u);  // 0.10, 1.00 (fit), 0.25 (hold-out); screening at 1.00 is a fit energy
+    EXPECT_EQ(plan.energies.size(),
+              3u);  // 0.10, 1.00 (fit), 0.25 (hold-out); screening at 1.00 is a fit energy
 }
 
 // Malformed files exit 2 and the message names the file, the line and the key.
@@ -94,7 +95,8 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
         const std::string f = write_calibration("energy.toml", body);
         const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
         EXPECT_EQ(r.code, 2);
-        EXPECT_NE(r.err.find(f + ":2: fit_energies_kwh_t: 0.50 kWh/t is not a test"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(f + ":2: fit_energies_kwh_t: 0.50 kWh/t is not a test"), std::string::npos)
+            << r.err;
     }
     {
         // Bounds the wrong way round.
@@ -107,7 +109,8 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
     }
     {
         // An objective that is not one of the two lists the valid ones.
-        const std::string f = write_calibration("objective.toml", "objective = \"t10\"\n" + std::string(valid_body));
+        const std::string f =
+            write_calibration("objective.toml", "objective = \"t10\"\n" + std::string(valid_body));
         const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
         EXPECT_EQ(r.code, 2);
         EXPECT_NE(r.err.find(f + ":2: objective"), std::string::npos) << r.err;
@@ -115,12 +118,15 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
     }
     {
         // The passing score needs every measured sieve in the case's sieve series.
-        const std::string f = write_calibration(
-            "sieves.toml", "set = [\"drop_weight.sieves_mm=[37.5, 26.5, 19.0, 13.2, 9.5, 6.7, 4.75]\"]\n"
-                           "objective = \"passing_score\"\n" + std::string(valid_body));
+        const std::string f =
+            write_calibration("sieves.toml",
+                              "set = [\"drop_weight.sieves_mm=[37.5, 26.5, 19.0, 13.2, 9.5, 6.7, 4.75]\"]\n"
+                              "objective = \"passing_score\"\n" +
+                                  std::string(valid_body));
         const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
         EXPECT_EQ(r.code, 2);
-        EXPECT_NE(r.err.find(f + ":3: objective: \"passing_score\" needs every sieve"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(f + ":3: objective: \"passing_score\" needs every sieve"), std::string::npos)
+            << r.err;
         EXPECT_NE(r.err.find("missing 3.35, 2.36"), std::string::npos) << r.err;
     }
     {
@@ -131,13 +137,15 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
         const std::string f = write_calibration("polish.toml", body);
         const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
         EXPECT_EQ(r.code, 2);
-        EXPECT_NE(r.err.find(f + ":14: optimise.polish: LN_BOBYQA needs at least 2 parameters"), std::string::npos)
+        EXPECT_NE(r.err.find(f + ":14: optimise.polish: LN_BOBYQA needs at least 2 parameters"),
+                  std::string::npos)
             << r.err;
         const std::string g =
             write_calibration("polish_steps.toml", std::string(valid_body) + "polish_max_evaluations = 3\n");
         const auto q = test::cli({"calibrate", g, "--out", "/tmp/unused"});
         EXPECT_EQ(q.code, 2);
-        EXPECT_NE(q.err.find(g + ":19: optimise.polish_max_evaluations: only used with polish"), std::string::npos)
+        EXPECT_NE(q.err.find(g + ":19: optimise.polish_max_evaluations: only used with polish"),
+                  std::string::npos)
             << q.err;
     }
 }
@@ -168,7 +176,8 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     EXPECT_EQ(b.score, r.score);
     EXPECT_EQ(b.t10, r.t10);
     ASSERT_TRUE(b.largest[0]);
-    EXPECT_NEAR(*b.largest[0], *r.largest[0], 4e-18);  // stored in mm: x 1e3 then x 1e-3, two roundings (1 ulp)
+    EXPECT_NEAR(*b.largest[0], *r.largest[0],
+                4e-18);  // stored in mm: x 1e3 then x 1e-3, two roundings (1 ulp)
     EXPECT_EQ(b.objective, r.objective);
     EXPECT_EQ(b.status, r.status);
     EXPECT_EQ(b.key, r.key);

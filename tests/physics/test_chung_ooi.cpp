@@ -48,11 +48,12 @@ TEST_P(ElasticImpact, MatchesClosedFormHertz) {
     EXPECT_NEAR(r.restitution_normal, 1.0, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(ChungOoi, ElasticImpact,
-                         ::testing::Values(ElasticCase{"chung_ooi/test1_glass.toml", 4.8e10, 0.20, 2800, 0.01, 20.0, false},
-                                           ElasticCase{"chung_ooi/test1_limestone.toml", 2.0e10, 0.25, 2500, 0.01, 20.0, false},
-                                           ElasticCase{"chung_ooi/test2_al_alloy.toml", 7.0e10, 0.30, 2699, 0.10, 0.2, true},
-                                           ElasticCase{"chung_ooi/test2_mg_alloy.toml", 4.0e10, 0.35, 1800, 0.10, 0.2, true}));
+INSTANTIATE_TEST_SUITE_P(
+    ChungOoi, ElasticImpact,
+    ::testing::Values(ElasticCase{"chung_ooi/test1_glass.toml", 4.8e10, 0.20, 2800, 0.01, 20.0, false},
+                      ElasticCase{"chung_ooi/test1_limestone.toml", 2.0e10, 0.25, 2500, 0.01, 20.0, false},
+                      ElasticCase{"chung_ooi/test2_al_alloy.toml", 7.0e10, 0.30, 2699, 0.10, 0.2, true},
+                      ElasticCase{"chung_ooi/test2_mg_alloy.toml", 4.0e10, 0.35, 1800, 0.10, 0.2, true}));
 
 // The published table values for Test 1 glass, as a cross-check of the closed form above
 // (verification.md §1.2: 274.1 um, 10.697 kN, 40.34 us; printed to 4 digits, hence 0.1 %).
@@ -110,7 +111,8 @@ double clipped_edem_restitution(double e_in, double m, double r, double e_star, 
     auto acc = [&](double d, double v) {
         if (d <= 0) return 0.0;
         const double sn = 2 * e_star * std::sqrt(r * d);
-        double f = 4.0 / 3.0 * e_star * std::sqrt(r) * std::pow(d, 1.5) + 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(sn * m) * v;
+        double f = 4.0 / 3.0 * e_star * std::sqrt(r) * std::pow(d, 1.5) +
+                   2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(sn * m) * v;
         return -std::max(f, 0.0) / m;
     };
     double d = 0, v = v0;
@@ -133,12 +135,14 @@ TEST(ChungOoiTest3, EdemConventions) {
     const double es = e_star_wall(3.8e11, 0.23);
     for (double e : {0.2, 0.5, 0.8}) {
         const ImpactResult tail =
-            run_example("chung_ooi/test3_al_oxide.toml", {"materials.0.restitution=" + num(e), "contact.normal_damping=edem"});
+            run_example("chung_ooi/test3_al_oxide.toml",
+                        {"materials.0.restitution=" + num(e), "contact.normal_damping=edem"});
         // (the example runs at 200 steps per contact: the damping force grows as d^{1/4} from the
         // start of contact, which limits the scheme to order 1.25 in e; 1e-3 needs >= 100 steps)
         EXPECT_NEAR(tail.restitution_normal, e, 1e-3) << "e = " << e;
-        const ImpactResult clip = run_example("chung_ooi/test3_al_oxide.toml",
-                                              {"materials.0.restitution=" + num(e), "contact.normal_damping=edem_clipped"});
+        const ImpactResult clip =
+            run_example("chung_ooi/test3_al_oxide.toml",
+                        {"materials.0.restitution=" + num(e), "contact.normal_damping=edem_clipped"});
         const double ref = clipped_edem_restitution(e, m, 0.0025, es, 3.9);
         EXPECT_NEAR(clip.restitution_normal, ref, 1e-3) << "e = " << e;
         EXPECT_GT(clip.restitution_normal, e + 0.005);  // clipping raises the restitution
@@ -162,7 +166,8 @@ TEST_P(Oblique, GrossSlidingMatchesRigidBody) {
     EXPECT_LT(rel(r.rebound_velocity.x() / vt, vt_out / vt), 1e-2);
     EXPECT_LT(rel(r.rebound_angular_velocity.y(), w_out), 1e-2);
     // Contact-point rebound angle, tan = (v_t' - R w') / v_n'.
-    const double angle = std::atan((r.rebound_velocity.x() - radius * r.rebound_angular_velocity.y()) / r.rebound_velocity.z());
+    const double angle = std::atan((r.rebound_velocity.x() - radius * r.rebound_angular_velocity.y()) /
+                                   r.rebound_velocity.z());
     const double angle_ref = std::atan((vt_out - radius * w_out) / (e * vn));
     EXPECT_LT(rel(angle, angle_ref), 1e-2);
 }
@@ -199,7 +204,8 @@ TEST_P(TangentialSweep, GrossSliding) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ChungOoiTest5, TangentialSweep,
-                         ::testing::Combine(::testing::Values("chung_ooi/test5_steel.toml", "chung_ooi/test5_polyethylene.toml"),
+                         ::testing::Combine(::testing::Values("chung_ooi/test5_steel.toml",
+                                                              "chung_ooi/test5_polyethylene.toml"),
                                             ::testing::Values(8.0, 10.0, 12.96, 20.0)));
 
 // Tests 6 and 8: spin against a plane or a much larger, heavier, stiffer sphere; gross sliding
@@ -217,7 +223,8 @@ TEST_P(Spin, GrossSliding) {
     Vec3 target_point = r.target_rebound_velocity;
     if (std::string(file).find("two_sizes") != std::string::npos)
         target_point += r.target_rebound_angular_velocity.cross(Vec3(0, 0, 0.5));
-    const double v_st_out = (r.rebound_velocity.x() - radius * r.rebound_angular_velocity.y()) - target_point.x();
+    const double v_st_out =
+        (r.rebound_velocity.x() - radius * r.rebound_angular_velocity.y()) - target_point.x();
     const double beta = -v_st_out / v_st;
     EXPECT_NEAR(beta, chi - 1.0, 1e-2);
     const double tan_in = v_st / vn;
@@ -226,7 +233,8 @@ TEST_P(Spin, GrossSliding) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ChungOoiTest6And8, Spin,
-                         ::testing::Combine(::testing::Values("chung_ooi/test6_spin_al_alloy.toml", "chung_ooi/test8_two_sizes.toml"),
+                         ::testing::Combine(::testing::Values("chung_ooi/test6_spin_al_alloy.toml",
+                                                              "chung_ooi/test8_two_sizes.toml"),
                                             ::testing::Values(0.2, 0.5, 0.8, 1.0)));
 
 // Test 7: equal and opposite spins of identical spheres give no slip: the tangential velocity stays

@@ -15,12 +15,19 @@ using namespace ob;
 namespace {
 
 Material ore(double e = 0.5, double mu = 0.5, double young = 1e8) {
-    return Material{.name = "ore", .density = 2500, .youngs_modulus = young, .poisson_ratio = 0.3,
-                    .restitution = e, .friction = mu, .rolling_friction = 0.0};
+    return Material{.name = "ore",
+                    .density = 2500,
+                    .youngs_modulus = young,
+                    .poisson_ratio = 0.3,
+                    .restitution = e,
+                    .friction = mu,
+                    .rolling_friction = 0.0};
 }
 Material rigid() { return Material{.name = "wall", .rigid = true}; }
 
-MaterialTable table(std::vector<Material> m) { return MaterialTable(std::move(m), {}, NormalDamping::no_tension); }
+MaterialTable table(std::vector<Material> m) {
+    return MaterialTable(std::move(m), {}, NormalDamping::no_tension);
+}
 
 double stable_dt(double radius, const Material& m, double speed) {
     const double mass = m.density * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
@@ -85,7 +92,10 @@ TEST_P(Incline, StickRollOrSlide) {
     const double r = 0.005, g = 9.81, th = c.angle_deg * M_PI / 180;
     ParticleStore p;
     const Vec3 normal(-std::sin(th), 0, std::cos(th));  // plane through the origin, tilted about y
-    p.add({.position = r * normal, .radius = r, .density = 2500, .material = 0,
+    p.add({.position = r * normal,
+           .radius = r,
+           .density = 2500,
+           .material = 0,
            .dof_lock = static_cast<std::uint8_t>(c.lock_rotation ? dof_lock_rotation : dof_free)});
     SimulationSettings s;
     s.gravity = Vec3(0, 0, -g);
@@ -113,10 +123,10 @@ INSTANTIATE_TEST_SUITE_P(
         // rolling: tan(20 deg) = 0.36 < 3.5 mu = 1.05
         InclineCase{20, mu, false, 5.0 / 7.0 * std::sin(20 * M_PI / 180)},
         // sliding while rolling: tan(50 deg) = 1.19 > 1.05
-        InclineCase{50, mu, false, std::sin(50 * M_PI / 180) - mu * std::cos(50 * M_PI / 180)},
+        InclineCase{50, mu, false, std::sin(50 * M_PI / 180) - mu* std::cos(50 * M_PI / 180)},
         // block-like (rotation locked): stick at tan(10 deg) = 0.18 < mu, slide at tan(25 deg) = 0.47 > mu
         InclineCase{10, mu, true, 0.0},
-        InclineCase{25, mu, true, std::sin(25 * M_PI / 180) - mu * std::cos(25 * M_PI / 180)}));
+        InclineCase{25, mu, true, std::sin(25 * M_PI / 180) - mu* std::cos(25 * M_PI / 180)}));
 
 // Undamped, frictionless energy conservation: a sphere oscillating on a floor under gravity without
 // ever leaving it (smooth Hertz potential) is integrated symplectically: the energy error stays
@@ -295,8 +305,12 @@ TEST(Dynamics, EnergyLedgerClosesWithPlasticContacts) {
 TEST(Hammer, FreeFallAndFlatFaceImpact) {
     const double r = 0.005, v = 2.0, mass_h = 0.05;
     Material sphere = ore(1.0, 0.0, 5e9);
-    Material lead{.name = "lead", .density = 11340, .youngs_modulus = 1.6e10, .poisson_ratio = 0.44,
-                  .restitution = 1.0, .friction = 0.0};
+    Material lead{.name = "lead",
+                  .density = 11340,
+                  .youngs_modulus = 1.6e10,
+                  .poisson_ratio = 0.44,
+                  .restitution = 1.0,
+                  .friction = 0.0};
     ParticleStore p;
     p.add({.position = Vec3(0, 0, 0), .radius = r, .density = 2500, .material = 0});
     const double m = 2500 * 4.0 / 3.0 * M_PI * r * r * r;
@@ -308,8 +322,13 @@ TEST(Hammer, FreeFallAndFlatFaceImpact) {
     SimulationSettings s;
     s.dt = tc / 100;
     Simulation sim(p, table({sphere, lead}), s);
-    sim.set_hammer(GuidedCylinder{.base_centre = Vec3(0, 0, r + 1e-6), .axis = Vec3::UnitZ(), .radius = 0.02,
-                                  .height = 0.01, .mass = mass_h, .velocity = -v, .material = 1});
+    sim.set_hammer(GuidedCylinder{.base_centre = Vec3(0, 0, r + 1e-6),
+                                  .axis = Vec3::UnitZ(),
+                                  .radius = 0.02,
+                                  .height = 0.01,
+                                  .mass = mass_h,
+                                  .velocity = -v,
+                                  .material = 1});
     double peak = 0.0;
     const double p0 = mass_h * -v;
     for (int k = 0; k < 400; ++k) {
@@ -329,8 +348,13 @@ TEST(Hammer, FreeFallAndFlatFaceImpact) {
     g.dt = 1e-5;
     g.gravity = Vec3(0, 0, -9.81);
     Simulation fall(none, table({sphere, lead}), g);
-    fall.set_hammer(GuidedCylinder{.base_centre = Vec3(0, 0, 1), .axis = Vec3::UnitZ(), .radius = 0.02,
-                                   .height = 0.01, .mass = 1.0, .velocity = 0.0, .material = 1});
+    fall.set_hammer(GuidedCylinder{.base_centre = Vec3(0, 0, 1),
+                                   .axis = Vec3::UnitZ(),
+                                   .radius = 0.02,
+                                   .height = 0.01,
+                                   .mass = 1.0,
+                                   .velocity = 0.0,
+                                   .material = 1});
     fall.run_steps(1000);
     const double t = fall.time();
     EXPECT_NEAR(fall.hammer()->base_centre.z(), 1 - 0.5 * 9.81 * t * t, 1e-12);
@@ -341,10 +365,19 @@ TEST(Hammer, FreeFallAndFlatFaceImpact) {
 TEST(Hammer, RimAndMantleContactGeometry) {
     const double r = 0.002, R = 0.01;
     Material sphere = ore(1.0, 0.0, 5e8);
-    Material lead{.name = "lead", .density = 11340, .youngs_modulus = 1.6e10, .poisson_ratio = 0.44,
-                  .restitution = 1.0, .friction = 0.0};
-    GuidedCylinder h{.base_centre = Vec3::Zero(), .axis = Vec3::UnitZ(), .radius = R, .height = 0.02,
-                     .mass = 1.0, .velocity = 0.0, .material = 1};
+    Material lead{.name = "lead",
+                  .density = 11340,
+                  .youngs_modulus = 1.6e10,
+                  .poisson_ratio = 0.44,
+                  .restitution = 1.0,
+                  .friction = 0.0};
+    GuidedCylinder h{.base_centre = Vec3::Zero(),
+                     .axis = Vec3::UnitZ(),
+                     .radius = R,
+                     .height = 0.02,
+                     .mass = 1.0,
+                     .velocity = 0.0,
+                     .material = 1};
     // Rim: sphere centre below and outside the edge, at 45 degrees, overlapping by 1e-5.
     const double dist = r - 1e-5;
     const Vec3 rim_centre(R + dist / std::sqrt(2.0), 0, -dist / std::sqrt(2.0));

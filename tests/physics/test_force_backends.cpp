@@ -59,10 +59,19 @@ Simulation struck_block(const Fixture& f, ForceBackend backend, int threads) {
                                            .max_gap = 0.3 * R,
                                            .damping_ratio = a == 1 && b == 1 ? 0.05 : 0.0});
     const BondStore bonds = form_bonds(p, rules, 1);
-    Material ore{.name = "ore", .density = RHO, .youngs_modulus = 2e10, .poisson_ratio = 0.25,
-                 .restitution = 0.5, .friction = 0.5, .contact_yield_pressure = f.yield_pressure};
-    Material steel{.name = "steel", .density = 7800, .youngs_modulus = 2e11, .poisson_ratio = 0.3,
-                   .restitution = 0.5, .friction = 0.3};
+    Material ore{.name = "ore",
+                 .density = RHO,
+                 .youngs_modulus = 2e10,
+                 .poisson_ratio = 0.25,
+                 .restitution = 0.5,
+                 .friction = 0.5,
+                 .contact_yield_pressure = f.yield_pressure};
+    Material steel{.name = "steel",
+                   .density = 7800,
+                   .youngs_modulus = 2e11,
+                   .poisson_ratio = 0.3,
+                   .restitution = 0.5,
+                   .friction = 0.3};
     Material floor{.name = "floor", .rigid = true};
     SimulationSettings s;
     s.threads = threads;
@@ -75,8 +84,12 @@ Simulation struck_block(const Fixture& f, ForceBackend backend, int threads) {
     sim.set_bonds(bonds);
     sim.add_wall(PlaneWall{.name = "floor", .normal = Vec3::UnitZ(), .material = 2});
     const double top = (side - 1) * 1.98 * R + 2.1 * R;  // just above the top layer
-    sim.set_hammer(GuidedCylinder{.base_centre = Vec3(side * R, side * R, top), .radius = 0.02, .height = 0.01,
-                                  .mass = 0.5, .velocity = -6.0, .material = 1});
+    sim.set_hammer(GuidedCylinder{.base_centre = Vec3(side * R, side * R, top),
+                                  .radius = 0.02,
+                                  .height = 0.01,
+                                  .mass = 0.5,
+                                  .velocity = -6.0,
+                                  .material = 1});
     return sim;
 }
 
@@ -124,10 +137,10 @@ TEST_P(ForceBackends, BatchedEqualsReferenceBitForBit) {
     EXPECT_TRUE(same_bits(ea.bond_energy_released, eb.bond_energy_released));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Fixtures, ForceBackends,
-    ::testing::Values(std::tuple{BondedContact::additive, 0.0, 1}, std::tuple{BondedContact::additive, 0.0, 2},
-                      std::tuple{BondedContact::bond_only, 0.0, 2},
-                      std::tuple{BondedContact::additive, 1.5e9, 2}));
+INSTANTIATE_TEST_SUITE_P(Fixtures, ForceBackends,
+                         ::testing::Values(std::tuple{BondedContact::additive, 0.0, 1},
+                                           std::tuple{BondedContact::additive, 0.0, 2},
+                                           std::tuple{BondedContact::bond_only, 0.0, 2},
+                                           std::tuple{BondedContact::additive, 1.5e9, 2}));
 
 }  // namespace

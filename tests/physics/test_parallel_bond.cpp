@@ -27,12 +27,19 @@ const double MASS = RHO * 4.0 / 3.0 * M_PI * R * R * R;
 const double IP = 0.4 * MASS * R * R;
 
 BondParameters reference_bond() {
-    return BondParameters{.radius = R, .normal_stiffness = SN, .shear_stiffness = ST, .tensile_strength = SIGMA_C,
+    return BondParameters{.radius = R,
+                          .normal_stiffness = SN,
+                          .shear_stiffness = ST,
+                          .tensile_strength = SIGMA_C,
                           .shear_strength = TAU_C};
 }
 
 MaterialTable materials() {
-    Material m{.name = "ore", .density = RHO, .youngs_modulus = EB, .poisson_ratio = NUB, .restitution = 1.0,
+    Material m{.name = "ore",
+               .density = RHO,
+               .youngs_modulus = EB,
+               .poisson_ratio = NUB,
+               .restitution = 1.0,
                .friction = 0.0};
     return MaterialTable({m}, {}, NormalDamping::no_tension);
 }
@@ -41,7 +48,8 @@ MaterialTable materials() {
 Simulation chain(int n, double dt, std::uint8_t lock = dof_free, BondParameters bp = reference_bond(),
                  double local_damping = 0.0) {
     ParticleStore p;
-    for (int k = 0; k <= n; ++k) p.add({.position = Vec3(k * L, 0, 0), .radius = R, .density = RHO, .dof_lock = lock});
+    for (int k = 0; k <= n; ++k)
+        p.add({.position = Vec3(k * L, 0, 0), .radius = R, .density = RHO, .dof_lock = lock});
     BondStore b;
     for (int k = 0; k < n; ++k) b.add(k, k + 1, bp);
     SimulationSettings s;
@@ -130,7 +138,8 @@ TEST_P(Failure, BreaksWithinOneStepOfTheStrength) {
     EXPECT_LT(prev, strength);
     EXPECT_GE(tension ? s.bonds().breaks[0].tensile_stress : s.bonds().breaks[0].shear_stress, strength);
     // ... and within one step's increment of it.
-    const double rate = (s.bonds().breaks[0].tensile_stress + s.bonds().breaks[0].shear_stress) - (sigma_prev + tau_prev);
+    const double rate =
+        (s.bonds().breaks[0].tensile_stress + s.bonds().breaks[0].shear_stress) - (sigma_prev + tau_prev);
     EXPECT_LT(strength - prev, std::abs(rate) + 1e-9 * strength);
     // Broken: nothing transmitted, before or after more steps.
     EXPECT_EQ(s.bond_force(0).norm(), 0.0);
@@ -143,12 +152,14 @@ TEST_P(Failure, BreaksWithinOneStepOfTheStrength) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(ParallelBond, Failure,
-                         ::testing::Values(FailureCase{"tension", Vec3(0.0123, 0, 0), Vec3::Zero(), Vec3::Zero(), BondFailure::tension},
-                                           FailureCase{"shear", Vec3(0, 0.0311, 0), Vec3::Zero(), Vec3::Zero(), BondFailure::shear},
-                                           FailureCase{"bending", Vec3::Zero(), Vec3(0, -3.1, 0), Vec3(0, 3.1, 0), BondFailure::tension},
-                                           FailureCase{"twist", Vec3::Zero(), Vec3(-7.7, 0, 0), Vec3(7.7, 0, 0), BondFailure::shear}),
-                         [](const auto& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(
+    ParallelBond, Failure,
+    ::testing::Values(
+        FailureCase{"tension", Vec3(0.0123, 0, 0), Vec3::Zero(), Vec3::Zero(), BondFailure::tension},
+        FailureCase{"shear", Vec3(0, 0.0311, 0), Vec3::Zero(), Vec3::Zero(), BondFailure::shear},
+        FailureCase{"bending", Vec3::Zero(), Vec3(0, -3.1, 0), Vec3(0, 3.1, 0), BondFailure::tension},
+        FailureCase{"twist", Vec3::Zero(), Vec3(-7.7, 0, 0), Vec3(7.7, 0, 0), BondFailure::shear}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 // The exact break step of the linear cases: axial k* = ceil(sigma_c / (S_n v dt)); combined tension and
 // bending superpose, sigma = S_n t (v + 2 w R_B) -> k* = ceil(sigma_c / (S_n dt (v + 2 w R_B))).
@@ -290,7 +301,8 @@ TEST_P(Cantilever, MatchesDiscreteBeamSolution) {
     relax(beam, n);
     const std::size_t tip = beam.particles().index_of(n);
     const double deflection = beam.particles().position[tip].z();
-    const double discrete = force * std::pow(L, 3) * (std::pow(n, 3) / 3.0 - n / 12.0) / ei + n * force / (ST * A);
+    const double discrete =
+        force * std::pow(L, 3) * (std::pow(n, 3) / 3.0 - n / 12.0) / ei + n * force / (ST * A);
     EXPECT_NEAR(deflection / discrete, 1.0, 1e-6) << "n = " << n;
     // Tip rotation about -y (z deflection along +x).
     const Eigen::AngleAxisd aa(beam.particles().orientation[tip]);
@@ -338,7 +350,8 @@ TEST(ParallelBond, AxialAndTorsionChains) {
 double period_from_crossings(const std::vector<double>& t, const std::vector<double>& y) {
     std::vector<double> cross;
     for (std::size_t k = 1; k < y.size(); ++k)
-        if ((y[k - 1] < 0) != (y[k] < 0)) cross.push_back(t[k - 1] + (t[k] - t[k - 1]) * y[k - 1] / (y[k - 1] - y[k]));
+        if ((y[k - 1] < 0) != (y[k] < 0))
+            cross.push_back(t[k - 1] + (t[k] - t[k - 1]) * y[k - 1] / (y[k - 1] - y[k]));
     return 2.0 * (cross.back() - cross.front()) / static_cast<double>(cross.size() - 1);
 }
 
@@ -354,7 +367,8 @@ TEST(ParallelBond, TwoBodyFrequencies) {
     };
     const std::vector<Mode> modes{
         {"axial", std::sqrt(2 * SN * A / MASS), Vec3(0.01, 0, 0), Vec3::Zero(), Vec3::Zero(), dof_free},
-        {"shear", std::sqrt(2 * ST * A / MASS), Vec3(0, 0.01, 0), Vec3::Zero(), Vec3::Zero(), dof_lock_rotation},
+        {"shear", std::sqrt(2 * ST * A / MASS), Vec3(0, 0.01, 0), Vec3::Zero(), Vec3::Zero(),
+         dof_lock_rotation},
         {"bending", std::sqrt(2 * SN * I / IP), Vec3::Zero(), Vec3(0, -1, 0), Vec3(0, 1, 0), dof_free},
         {"twist", std::sqrt(2 * ST * J / IP), Vec3::Zero(), Vec3(-1, 0, 0), Vec3(1, 0, 0), dof_free}};
     for (const Mode& m : modes) {
@@ -370,8 +384,8 @@ TEST(ParallelBond, TwoBodyFrequencies) {
             s.step();
             const BondState st = s.bonds().state(0);
             t.push_back(s.time());
-            y.push_back(std::string(m.name) == "axial"   ? st.normal_force
-                        : std::string(m.name) == "shear" ? st.shear_force.y()
+            y.push_back(std::string(m.name) == "axial"     ? st.normal_force
+                        : std::string(m.name) == "shear"   ? st.shear_force.y()
                         : std::string(m.name) == "bending" ? st.bending_moment.y()
                                                            : st.twisting_moment);
         }
@@ -419,11 +433,17 @@ TEST(ParallelBond, UndampedEnergyHasNoDrift) {
     for (int x = 0; x < 3; ++x)
         for (int y = 0; y < 3; ++y)
             for (int z = 0; z < 3; ++z)
-                p.add({.position = Vec3(x * L, y * L, z * L), .velocity = 1e-3 * Vec3(u(rng), u(rng), u(rng)),
-                       .angular_velocity = Vec3(u(rng), u(rng), u(rng)), .radius = R, .density = RHO});
+                p.add({.position = Vec3(x * L, y * L, z * L),
+                       .velocity = 1e-3 * Vec3(u(rng), u(rng), u(rng)),
+                       .angular_velocity = Vec3(u(rng), u(rng), u(rng)),
+                       .radius = R,
+                       .density = RHO});
     BondFormationRules rules;
-    rules.pairs.push_back(BondPairRule{.normal_modulus = EB, .shear_modulus = EB / 2.5, .tensile_strength = 1e12,
-                                       .shear_strength = 1e12, .max_gap = 1e-6});
+    rules.pairs.push_back(BondPairRule{.normal_modulus = EB,
+                                       .shear_modulus = EB / 2.5,
+                                       .tensile_strength = 1e12,
+                                       .shear_strength = 1e12,
+                                       .max_gap = 1e-6});
     BondStore b = form_bonds(p, rules);
     ASSERT_EQ(b.size(), 54u);  // simple cubic 3x3x3: 3 * 3 * 3 * 2 bonds
     const BondStepLimits lim = bond_time_step_limits(p, b);
@@ -457,7 +477,10 @@ TEST(ParallelBond, BondedPairInContactFeelsBondPlusContactWhateverTheSkin) {
         constexpr std::uint8_t held = dof_lock_translation | dof_lock_rotation;
         ParticleStore p;
         p.add({.position = Vec3(0, 0, 0), .radius = R, .density = RHO, .dof_lock = held});
-        p.add({.position = Vec3(L + 0.2 * R, 0, 0), .velocity = Vec3(-1.0, 0, 0), .radius = R, .density = RHO,
+        p.add({.position = Vec3(L + 0.2 * R, 0, 0),
+               .velocity = Vec3(-1.0, 0, 0),
+               .radius = R,
+               .density = RHO,
                .dof_lock = held});
         BondStore b;
         b.add(0, 1, reference_bond());
@@ -474,7 +497,9 @@ TEST(ParallelBond, BondedPairInContactFeelsBondPlusContactWhateverTheSkin) {
     Simulation wide = pressed_pair(1.0 * R);
     EXPECT_EQ(narrow.neighbors().size(), 0u);  // the bonded pair is not listed at first
     EXPECT_EQ(wide.neighbors().size(), 1u);
-    auto force_on_first = [](const Simulation& sim) { return sim.particles().force[sim.particles().index_of(0)]; };
+    auto force_on_first = [](const Simulation& sim) {
+        return sim.particles().force[sim.particles().index_of(0)];
+    };
     for (int k = 0; k < 30; ++k) {  // 0.3 R of travel: the last 0.1 R in contact
         narrow.run_steps(1000);
         wide.run_steps(1000);
@@ -485,7 +510,7 @@ TEST(ParallelBond, BondedPairInContactFeelsBondPlusContactWhateverTheSkin) {
     const Vec3 bond = wide.bond_force(0);
     const Vec3 f = force_on_first(wide);
     EXPECT_GT(contact, 0.01 * bond.norm());  // both matter
-    EXPECT_LT(bond.x(), 0.0);                 // compressed: pushes the first sphere away (-x)
+    EXPECT_LT(bond.x(), 0.0);                // compressed: pushes the first sphere away (-x)
     EXPECT_LT((f - (bond + Vec3(-contact, 0, 0))).norm(), 1e-12 * f.norm()) << f.transpose();
     EXPECT_EQ(wide.pair_force(0).norm(), f.norm());  // the pair's entry is the shared record
 }
@@ -520,14 +545,20 @@ TEST(ParallelBond, BreakLogCountsByModeAndPair) {
     for (int z = 0; z < 2; ++z)
         for (int x = 0; x < 3; ++x)
             for (int y = 0; y < 3; ++y)
-                p.add({.position = Vec3(x * L, y * L, z * L), .velocity = Vec3(0, 0, z == 1 ? 0.05 : 0.0),
-                       .radius = R, .density = RHO, .dof_lock = dof_lock_translation | dof_lock_rotation,
+                p.add({.position = Vec3(x * L, y * L, z * L),
+                       .velocity = Vec3(0, 0, z == 1 ? 0.05 : 0.0),
+                       .radius = R,
+                       .density = RHO,
+                       .dof_lock = dof_lock_translation | dof_lock_rotation,
                        .type = static_cast<std::uint16_t>(z)});
     BondFormationRules rules;
     rules.type_names = {"bottom", "top"};
     for (auto [a, b] : {std::pair{0, 0}, std::pair{1, 1}, std::pair{0, 1}})
-        rules.pairs.push_back(BondPairRule{.type_a = static_cast<std::uint16_t>(a), .type_b = static_cast<std::uint16_t>(b),
-                                           .normal_stiffness = SN, .shear_stiffness = ST, .tensile_strength = SIGMA_C,
+        rules.pairs.push_back(BondPairRule{.type_a = static_cast<std::uint16_t>(a),
+                                           .type_b = static_cast<std::uint16_t>(b),
+                                           .normal_stiffness = SN,
+                                           .shear_stiffness = ST,
+                                           .tensile_strength = SIGMA_C,
                                            .shear_strength = TAU_C});
     rules.contact_radius_offset = 1e-6;
     const BondStore b = form_bonds(p, rules);
@@ -584,9 +615,13 @@ Simulation crushed_block(int threads, ForceBackend backend = ForceBackend::batch
                        .type = static_cast<std::uint16_t>((x + y + z) % 2)});
     BondFormationRules rules;
     for (auto [a, b] : {std::pair{0, 0}, std::pair{1, 1}, std::pair{0, 1}})
-        rules.pairs.push_back(BondPairRule{.type_a = static_cast<std::uint16_t>(a), .type_b = static_cast<std::uint16_t>(b),
-                                           .normal_stiffness = SN / 100, .shear_stiffness = ST / 100,
-                                           .tensile_strength = 2e5, .shear_strength = 3e5, .max_gap = 0.4 * R});
+        rules.pairs.push_back(BondPairRule{.type_a = static_cast<std::uint16_t>(a),
+                                           .type_b = static_cast<std::uint16_t>(b),
+                                           .normal_stiffness = SN / 100,
+                                           .shear_stiffness = ST / 100,
+                                           .tensile_strength = 2e5,
+                                           .shear_strength = 3e5,
+                                           .max_gap = 0.4 * R});
     const BondStore b = form_bonds(p, rules, threads);
     SimulationSettings s;
     s.threads = threads;
@@ -597,7 +632,9 @@ Simulation crushed_block(int threads, ForceBackend backend = ForceBackend::batch
     Simulation sim(p, materials(), s);
     sim.set_bonds(b);
     sim.add_wall(PlaneWall{.name = "floor", .normal = Vec3::UnitZ()});
-    sim.add_wall(PlaneWall{.name = "press", .point = Vec3(0, 0, 12 * 2.05 * R + 1.2 * R), .normal = -Vec3::UnitZ(),
+    sim.add_wall(PlaneWall{.name = "press",
+                           .point = Vec3(0, 0, 12 * 2.05 * R + 1.2 * R),
+                           .normal = -Vec3::UnitZ(),
                            .velocity = Vec3(0, 0, -2.0)});
     return sim;
 }
@@ -632,8 +669,9 @@ TEST(ParallelBond, OneTwoAndThreeThreadsAreBitIdenticalWithBreaks) {
 }
 
 // The batched backend evaluates undamped bonds four at a time (SIMD lanes, core/lanes.hpp) with the same
-// generic update as the one-bond law. Reference: the reference force pass (serial, one bond at a time). Tolerance: none, every bit of every
-// bond state, stress, break and particle state must agree (the lanes run the same IEEE operations).
+// generic update as the one-bond law. Reference: the reference force pass (serial, one bond at a time).
+// Tolerance: none, every bit of every bond state, stress, break and particle state must agree (the lanes run
+// the same IEEE operations).
 TEST(ParallelBond, FourBondBatchesAreBitIdenticalToOneAtATime) {
     Simulation a = crushed_block(1, ForceBackend::batched);
     Simulation b = crushed_block(1, ForceBackend::reference);
@@ -702,9 +740,9 @@ namespace {
 /// mode's).
 struct DampedMode {
     const char* name;
-    double omega;      ///< undamped angular frequency sqrt(k / m*) (rad/s)
-    double m_star;     ///< m* (kg) or I* (kg m^2)
-    double rate0;      ///< initial rate of the mode coordinate (m/s or rad/s)
+    double omega;   ///< undamped angular frequency sqrt(k / m*) (rad/s)
+    double m_star;  ///< m* (kg) or I* (kg m^2)
+    double rate0;   ///< initial rate of the mode coordinate (m/s or rad/s)
     Vec3 v0, v1, w0, w1;
     std::uint8_t lock;
 };
@@ -776,7 +814,8 @@ TEST(ParallelBond, DampedPairMatchesTheDampedOscillatorAndBooksWhatItLoses) {
                 const double t = s.time();
                 const double decay = std::exp(-zeta * m.omega * t);
                 const double q = m.rate0 / wd * decay * std::sin(wd * t);
-                const double qd = m.rate0 * decay * (std::cos(wd * t) - zeta * m.omega / wd * std::sin(wd * t));
+                const double qd =
+                    m.rate0 * decay * (std::cos(wd * t) - zeta * m.omega / wd * std::sin(wd * t));
                 const double analytic = 0.5 * m.m_star * qd * qd + 0.5 * k * q * q;
                 worst = std::max(worst, std::abs(mechanical_energy(s) - analytic));
             }

@@ -20,7 +20,6 @@ using namespace ob::test;
 
 namespace {
 
-
 double thornton_restitution(double x) {
     return std::sqrt(6.0 * std::sqrt(3.0) / 5.0) * std::sqrt(1.0 - x * x / 6.0) *
            std::pow(x / (x + 2.0 * std::sqrt(6.0 / 5.0 - x * x / 5.0)), 0.25);
@@ -46,8 +45,10 @@ TEST_P(PlasticImpact, RestitutionMatchesThornton) {
     const ImpactResult r = run_impact(spec, mt, report.stable, 1);
     ASSERT_TRUE(r.separated);
 
-    const double v_y_exact = pi * pi / std::sqrt(40.0) * std::sqrt(std::pow(p_y, 5) / (std::pow(e_star, 4) * rho));
-    EXPECT_NEAR(r.restitution_normal, thornton_restitution(v_y_exact / v_i), 1e-3 * thornton_restitution(v_y_exact / v_i));
+    const double v_y_exact =
+        pi * pi / std::sqrt(40.0) * std::sqrt(std::pow(p_y, 5) / (std::pow(e_star, 4) * rho));
+    EXPECT_NEAR(r.restitution_normal, thornton_restitution(v_y_exact / v_i),
+                1e-3 * thornton_restitution(v_y_exact / v_i));
 
     // d_max from 1/2 m V_i^2 = W(d_max) (bisection on the loading curve's work).
     const double m = sphere_mass(rho, radius);

@@ -24,7 +24,11 @@ namespace {
 std::vector<BasicType> three_sizes() { return {{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}}; }
 
 MaterialTable ore() {
-    Material m{.name = "ore", .density = 2700, .youngs_modulus = 1e9, .poisson_ratio = 0.25, .restitution = 0.5,
+    Material m{.name = "ore",
+               .density = 2700,
+               .youngs_modulus = 1e9,
+               .poisson_ratio = 0.25,
+               .restitution = 0.5,
                .friction = 0.5};
     return MaterialTable({m}, {}, NormalDamping::no_tension);
 }
@@ -35,8 +39,13 @@ BondFormationRules rules(double offset = 1e-4) {
     r.contact_radius_offset = offset;
     for (std::uint16_t a = 0; a < 3; ++a)
         for (std::uint16_t b = a; b < 3; ++b)
-            r.pairs.push_back(BondPairRule{.type_a = a, .type_b = b, .normal_stiffness = 5e7, .shear_stiffness = 2e7,
-                                           .tensile_strength = 3e4, .shear_strength = 3e4, .bond_radius_factor = 1.0});
+            r.pairs.push_back(BondPairRule{.type_a = a,
+                                           .type_b = b,
+                                           .normal_stiffness = 5e7,
+                                           .shear_stiffness = 2e7,
+                                           .tensile_strength = 3e4,
+                                           .shear_strength = 3e4,
+                                           .bond_radius_factor = 1.0});
     return r;
 }
 
@@ -65,9 +74,10 @@ void check_specimen(const Specimen& sp, const SpecimenSpec& spec, const BondForm
     // Bonds: Z = 2 B / N, and every bond within the contact-radius rule.
     EXPECT_DOUBLE_EQ(st.coordination_number, 2.0 * sp.bonds.size() / sp.particles.size());
     for (std::size_t k = 0; k < sp.bonds.size(); ++k) {
-        const std::size_t i = sp.particles.index_of(sp.bonds.id_a[k]), j = sp.particles.index_of(sp.bonds.id_b[k]);
-        const double gap = (sp.particles.position[i] - sp.particles.position[j]).norm() - sp.particles.radius[i] -
-                           sp.particles.radius[j];
+        const std::size_t i = sp.particles.index_of(sp.bonds.id_a[k]),
+                          j = sp.particles.index_of(sp.bonds.id_b[k]);
+        const double gap = (sp.particles.position[i] - sp.particles.position[j]).norm() -
+                           sp.particles.radius[i] - sp.particles.radius[j];
         EXPECT_LE(gap, 2 * r.contact_radius_offset + 1e-15);
     }
     EXPECT_GT(st.coordination_number, 3.0);
@@ -93,7 +103,8 @@ TEST(Specimen, RandomAndIsotropic) {
     std::size_t aligned = 0;
     for (std::size_t k = 0; k < sp.bonds.size(); ++k) {
         const Vec3 n = (sp.particles.position[sp.particles.index_of(sp.bonds.id_a[k])] -
-                        sp.particles.position[sp.particles.index_of(sp.bonds.id_b[k])]).normalized();
+                        sp.particles.position[sp.particles.index_of(sp.bonds.id_b[k])])
+                           .normalized();
         if (n.cwiseAbs().maxCoeff() > std::cos(10 * M_PI / 180)) ++aligned;
     }
     EXPECT_LT(static_cast<double>(aligned) / sp.bonds.size(), 0.4);
@@ -106,9 +117,13 @@ TEST(Specimen, SameSeedSameSpecimenBitForBitAnyThreads) {
     const Specimen b = build_specimen(parallel, three_sizes(), ore(), rules(), 2);
     const Specimen c = build_specimen(small_prism(6), three_sizes(), ore(), rules(), 1);
     ASSERT_EQ(a.particles.size(), b.particles.size());
-    EXPECT_EQ(std::memcmp(a.particles.position.data(), b.particles.position.data(), a.particles.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.particles.position.data(), b.particles.position.data(),
+                          a.particles.size() * sizeof(Vec3)),
+              0);
     EXPECT_EQ(a.bonds.size(), b.bonds.size());
-    EXPECT_NE(std::memcmp(a.particles.position.data(), c.particles.position.data(), a.particles.size() * sizeof(Vec3)), 0);
+    EXPECT_NE(std::memcmp(a.particles.position.data(), c.particles.position.data(),
+                          a.particles.size() * sizeof(Vec3)),
+              0);
     // A random rotation gives a new replicate with the same internal geometry.
     SpecimenSpec rot = small_prism(5);
     rot.random_rotation = true;
@@ -151,8 +166,12 @@ TEST(Specimen, FilesRoundTripBitForBit) {
         return std::nullopt;
     });
     ASSERT_EQ(back.particles.size(), sp.particles.size());
-    EXPECT_EQ(std::memcmp(back.particles.position.data(), sp.particles.position.data(), sp.particles.size() * sizeof(Vec3)), 0);
-    EXPECT_EQ(std::memcmp(back.particles.mass.data(), sp.particles.mass.data(), sp.particles.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(back.particles.position.data(), sp.particles.position.data(),
+                          sp.particles.size() * sizeof(Vec3)),
+              0);
+    EXPECT_EQ(std::memcmp(back.particles.mass.data(), sp.particles.mass.data(),
+                          sp.particles.size() * sizeof(double)),
+              0);
     ASSERT_EQ(back.bonds.size(), sp.bonds.size());
     for (std::size_t k = 0; k < sp.bonds.size(); ++k) {
         EXPECT_EQ(back.bonds.id_a[k], sp.bonds.id_a[k]);
@@ -177,8 +196,9 @@ TEST(Specimen, PaperPrismThroughTheCommandLine) {
     EXPECT_EQ(j["count_by_diameter_mm"]["1"], 2500);
     EXPECT_EQ(j["count_by_diameter_mm"]["2"], 1500);
     EXPECT_EQ(j["count_by_diameter_mm"]["3"], 2000);
-    for (const char* key : {"mass_kg", "envelope_volume_m3", "coordination_number", "bonds_total", "bonds_by_pair",
-                            "max_overlap_ratio", "mean_overlap_ratio", "fabric_eigenvalues", "density_basis"})
+    for (const char* key :
+         {"mass_kg", "envelope_volume_m3", "coordination_number", "bonds_total", "bonds_by_pair",
+          "max_overlap_ratio", "mean_overlap_ratio", "fabric_eigenvalues", "density_basis"})
         EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_LE(j["max_overlap_ratio"].get<double>(), 0.02);
     EXPECT_LE(j["mean_overlap_ratio"].get<double>(), 0.005);
@@ -193,7 +213,8 @@ TEST(Specimen, BadSpecsAreInputErrors) {
         const std::string text = edited(paper, from, to);
         const auto f = std::filesystem::path(OREBREAK_SOURCE_DIR) / "examples/specimen/bad_spec.tmp.toml";
         std::ofstream(f) << text;
-        CliResult r = cli({"specimen", f.string(), "--out", ob::test::temp_dir("orebreak_bad_spec").string()});
+        CliResult r =
+            cli({"specimen", f.string(), "--out", ob::test::temp_dir("orebreak_bad_spec").string()});
         std::filesystem::remove(f);
         return r;
     };
@@ -201,10 +222,13 @@ TEST(Specimen, BadSpecsAreInputErrors) {
         std::string from, to, key;
     };
     for (const Bad& b : std::vector<Bad>{
-             {"size_mm = [40.0, 40.0, 39.0]", "size_mm = [40.0, 40.0, 2.5]", "shape"},        // diameter > envelope
-             {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }", "counts = { d1 = 2500, d2 = 1500, d3 = 2800 }", "counts"},  // ff > 0.64
-             {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }", "counts = { d1 = 0, d2 = 0, d3 = 0 }", "counts"},
-             {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }", "volume_fractions = { d1 = 0.5, d3 = 0.5 }\nfill_fraction = 0.7", "fill_fraction"},
+             {"size_mm = [40.0, 40.0, 39.0]", "size_mm = [40.0, 40.0, 2.5]", "shape"},  // diameter > envelope
+             {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }", "counts = { d1 = 2500, d2 = 1500, d3 = 2800 }",
+              "counts"},  // ff > 0.64
+             {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }", "counts = { d1 = 0, d2 = 0, d3 = 0 }",
+              "counts"},
+             {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }",
+              "volume_fractions = { d1 = 0.5, d3 = 0.5 }\nfill_fraction = 0.7", "fill_fraction"},
              {"counts = { d1 = 2500, d2 = 1500, d3 = 2000 }", "counts = { d1 = 2500, d4 = 1 }", "d4"},
              {"shape = \"prism\"", "shape = \"cube\"", "shape"},
              {"group = 2", "group = 7", "group"}}) {
@@ -224,8 +248,9 @@ namespace {
 TEST(Specimen, OutputDirectoryIsClaimedAndFailuresAreMarked) {
     const auto dir = ob::test::temp_dir("orebreak_specimen_twice");
     std::filesystem::remove_all(dir);
-    const std::vector<std::string> small{"--set", "specimen.size_mm=[16,16,16]", "--set",
-                                         "specimen.counts={d1=150,d2=90,d3=120}", "--threads", "1"};
+    const std::vector<std::string> small{"--set",     "specimen.size_mm=[16,16,16]",
+                                         "--set",     "specimen.counts={d1=150,d2=90,d3=120}",
+                                         "--threads", "1"};
     auto run = [&](std::vector<std::string> args) {
         args.insert(args.begin(), {"specimen", paper, "--out", dir.string()});
         args.insert(args.end(), small.begin(), small.end());
@@ -270,7 +295,8 @@ TEST(Specimen, PolyhedronEnvelopeFollowsTheScalingRule) {
     ASSERT_TRUE(sp.envelope.polyhedron);
     const double v = sp.envelope.volume();
     for (std::size_t k = 0; k < 3; ++k)
-        EXPECT_NEAR(static_cast<double>(sp.counts[k]), weights[k] * spec.count_scaling->solid_fraction * v / solid, 0.5);
+        EXPECT_NEAR(static_cast<double>(sp.counts[k]),
+                    weights[k] * spec.count_scaling->solid_fraction * v / solid, 0.5);
     SpecimenSpec as_counts = spec;
     as_counts.count_scaling.reset();
     as_counts.counts = sp.counts;
@@ -280,7 +306,9 @@ TEST(Specimen, PolyhedronEnvelopeFollowsTheScalingRule) {
     EXPECT_NEAR(st.mass, 2700.0 * v, 1e-12 * 2700.0 * v);
     const Specimen again = build_specimen(spec, three_sizes(), ore(), rules(), 1);
     ASSERT_EQ(again.particles.size(), sp.particles.size());
-    EXPECT_EQ(std::memcmp(again.particles.position.data(), sp.particles.position.data(), sp.particles.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(again.particles.position.data(), sp.particles.position.data(),
+                          sp.particles.size() * sizeof(Vec3)),
+              0);
     SpecimenSpec other = spec;
     other.seed = 5;
     EXPECT_NE(build_specimen(other, three_sizes(), ore(), rules(), 1).envelope.volume(), v);

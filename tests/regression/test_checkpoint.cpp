@@ -37,16 +37,25 @@ const std::string small_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/dro
 /// starts touching, so bonds break within it), frames of both lumps every 0.15 ms, a checkpoint every 400
 /// steps, the lumps one at a time (so a checkpoint holds the impact in progress).
 std::vector<std::string> short_case(int threads) {
-    return {"--threads", std::to_string(threads),
-            "--set", "drop_weight.lumps_at_once=1",
-            "--set", "drop_weight.frame_replicates=2",
-            "--set", "drop_weight.max_time_s=0.00045",
-            "--set", "drop_weight.replicates=2",
-            "--set", "drop_weight.start_gap_mm=0",
-            "--set", "drop_weight.frame_interval_s=0.00015",
-            "--set", "drop_weight.tests=[{ecs_kwh_t = 1.00, hammer_mass_kg = 49.91}, "
-                     "{ecs_kwh_t = 0.25, hammer_mass_kg = 14.95}]",
-            "--set", "checkpoint.every_steps=400"};
+    return {"--threads",
+            std::to_string(threads),
+            "--set",
+            "drop_weight.lumps_at_once=1",
+            "--set",
+            "drop_weight.frame_replicates=2",
+            "--set",
+            "drop_weight.max_time_s=0.00045",
+            "--set",
+            "drop_weight.replicates=2",
+            "--set",
+            "drop_weight.start_gap_mm=0",
+            "--set",
+            "drop_weight.frame_interval_s=0.00015",
+            "--set",
+            "drop_weight.tests=[{ecs_kwh_t = 1.00, hammer_mass_kg = 49.91}, "
+            "{ecs_kwh_t = 0.25, hammer_mass_kg = 14.95}]",
+            "--set",
+            "checkpoint.every_steps=400"};
 }
 
 std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
@@ -94,10 +103,14 @@ void expect_same_outputs(const fs::path& a, const fs::path& b, const std::vector
     for (const std::string& f : expected) EXPECT_EQ(oa.count(f), 1u) << f << " is missing";
 }
 
-const std::vector<std::string> short_case_files{"summary.json",          "psd.csv",
-                                                "config.resolved.toml",  "E1.00/fragments_r1.csv",
-                                                "E0.25/fragments_r0.csv", "E0.25/drop_weight_r1.pvd",
-                                                "E0.25/frames/r1_00003.vtu", "E0.25/frames/r1_00003_hammer.vtu",
+const std::vector<std::string> short_case_files{"summary.json",
+                                                "psd.csv",
+                                                "config.resolved.toml",
+                                                "E1.00/fragments_r1.csv",
+                                                "E0.25/fragments_r0.csv",
+                                                "E0.25/drop_weight_r1.pvd",
+                                                "E0.25/frames/r1_00003.vtu",
+                                                "E0.25/frames/r1_00003_hammer.vtu",
                                                 "E0.25/hammer_r1.csv"};
 
 std::string status_of(const fs::path& dir) {
@@ -134,15 +147,18 @@ TEST_P(CheckpointResume, StoppedAtRandomStepsAndResumedIsBitIdentical) {
     const std::uint64_t total = total_steps(a);
     ASSERT_GT(total, 100u);
     const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
-    EXPECT_GT(sa["tests"][0]["replicates"][0]["bonds_broken"]["total"].get<int>(), 0) << "no bond broke: a weak test";
+    EXPECT_GT(sa["tests"][0]["replicates"][0]["bonds_broken"]["total"].get<int>(), 0)
+        << "no bond broke: a weak test";
 
     Rng rng(20251213u + static_cast<std::uint64_t>(threads));
     const std::uint64_t k1 = 1 + rng.next() % (total / 2);
     const std::uint64_t k2 = k1 + 1 + rng.next() % (total - k1 - 2);
-    std::cout << "threads " << threads << ": stopping at steps " << k1 << " and " << k2 << " of " << total << "\n";
+    std::cout << "threads " << threads << ": stopping at steps " << k1 << " and " << k2 << " of " << total
+              << "\n";
 
-    const auto b1 = test::cli(concat({"run", small_case, "--out", b.string(), "--stop-after-steps", std::to_string(k1)},
-                                     short_case(threads)));
+    const auto b1 =
+        test::cli(concat({"run", small_case, "--out", b.string(), "--stop-after-steps", std::to_string(k1)},
+                         short_case(threads)));
     ASSERT_EQ(b1.code, 75) << b1.err;
     EXPECT_NE(b1.err.find("orebreak run --resume " + b.string()), std::string::npos) << b1.err;
     EXPECT_EQ(status_of(b), "interrupted");
@@ -151,10 +167,11 @@ TEST_P(CheckpointResume, StoppedAtRandomStepsAndResumedIsBitIdentical) {
     const auto fresh_run = test::cli(concat({"run", small_case, "--out", b.string()}, short_case(threads)));
     EXPECT_EQ(fresh_run.code, 2) << "an interrupted run's directory is not taken over by a new run";
     EXPECT_NE(fresh_run.err.find("orebreak run --resume " + b.string()), std::string::npos) << fresh_run.err;
-    const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", std::to_string(threads), "--stop-after-steps",
-                               std::to_string(k2)});
+    const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", std::to_string(threads),
+                               "--stop-after-steps", std::to_string(k2)});
     ASSERT_EQ(b2.code, 75) << b2.err;
-    EXPECT_NE(b2.out.find("resuming " + b.string() + " at step " + std::to_string(k1)), std::string::npos) << b2.out;
+    EXPECT_NE(b2.out.find("resuming " + b.string() + " at step " + std::to_string(k1)), std::string::npos)
+        << b2.out;
     const auto b3 = test::cli({"run", "--resume", b.string(), "--threads", std::to_string(threads)});
     ASSERT_EQ(b3.code, 0) << b3.err;
     EXPECT_EQ(status_of(b), "complete");
@@ -164,8 +181,9 @@ TEST_P(CheckpointResume, StoppedAtRandomStepsAndResumedIsBitIdentical) {
 
     if (threads != 1) return;
     const std::uint64_t kc = std::max<std::uint64_t>(k1, 1200);  // past a few periodic checkpoints
-    const auto c1 = test::cli(concat({"run", small_case, "--out", c.string(), "--stop-after-steps", std::to_string(kc)},
-                                     short_case(threads)));
+    const auto c1 =
+        test::cli(concat({"run", small_case, "--out", c.string(), "--stop-after-steps", std::to_string(kc)},
+                         short_case(threads)));
     ASSERT_EQ(c1.code, 75) << c1.err;
     ASSERT_TRUE(fs::exists(c / checkpoint_prev_file));
     {
@@ -196,8 +214,9 @@ TEST(CheckpointResume, LumpsSideBySideResumeFromTheirFinishedLumps) {
     const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
     const std::uint64_t first_test = sa["tests"][0]["replicates"][0]["steps"].get<std::uint64_t>() +
                                      sa["tests"][0]["replicates"][1]["steps"].get<std::uint64_t>();
-    const auto b1 = test::cli(concat({"run", small_case, "--out", b.string(), "--stop-after-steps",
-                                      std::to_string(first_test / 2)}, side));
+    const auto b1 = test::cli(
+        concat({"run", small_case, "--out", b.string(), "--stop-after-steps", std::to_string(first_test / 2)},
+               side));
     ASSERT_EQ(b1.code, 75) << b1.err;
     EXPECT_EQ(status_of(b), "interrupted");
     const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", "2", "--stop-after-steps",
@@ -213,8 +232,9 @@ TEST(CheckpointResume, LumpsSideBySideResumeFromTheirFinishedLumps) {
 /// records: the first finished, the second in progress).
 fs::path stopped_run(const std::string& name, const std::string& case_file = small_case) {
     const fs::path dir = fresh(name) / "run";
-    const auto r = test::cli({"run", case_file, "--out", dir.string(), "--threads", "1", "--stop-after-steps", "2000",
-                              "--set", "drop_weight.max_time_s=0.0002", "--set", "drop_weight.start_gap_mm=0"});
+    const auto r =
+        test::cli({"run", case_file, "--out", dir.string(), "--threads", "1", "--stop-after-steps", "2000",
+                   "--set", "drop_weight.max_time_s=0.0002", "--set", "drop_weight.start_gap_mm=0"});
     EXPECT_EQ(r.code, 75) << r.err;
     return dir;
 }
@@ -230,7 +250,8 @@ TEST(Checkpoint, DamagedTruncatedOrMismatchedCheckpointsAreBadInput) {
     fs::remove(prev);  // so that each damage below is the only candidate
     auto resume_with = [&](const std::string& bytes, const std::string& expected) {
         std::ofstream(now, std::ios::binary | std::ios::trunc) << bytes;
-        const auto r = test::cli({"run", "--resume", dir.string(), "--threads", "1", "--stop-after-steps", "2001"});
+        const auto r =
+            test::cli({"run", "--resume", dir.string(), "--threads", "1", "--stop-after-steps", "2001"});
         EXPECT_EQ(r.code, 2) << expected << ": " << r.err;
         EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
         EXPECT_NE(r.err.find(now.string()), std::string::npos) << "the message names the file: " << r.err;
@@ -324,7 +345,8 @@ TEST(Checkpoint, ResumeRefusesAChangedDataFile) {
     text.replace(text.find(paper), paper.size(), shared + "/data/paper_simulated_psd_table6.csv");
     const auto pos = text.find("../../../shared/data/dwt_gold_ore_table2.csv");
     ASSERT_NE(pos, std::string::npos);
-    text.replace(pos, std::strlen("../../../shared/data/dwt_gold_ore_table2.csv"), (root / "measured.csv").string());
+    text.replace(pos, std::strlen("../../../shared/data/dwt_gold_ore_table2.csv"),
+                 (root / "measured.csv").string());
     std::ofstream(root / "case.toml") << text;
     const fs::path dir = stopped_run("orebreak_ckpt_changed_run", (root / "case.toml").string());
     std::ofstream(root / "measured.csv", std::ios::app) << "\n";
@@ -353,14 +375,17 @@ TEST(Checkpoint, SigtermStopsWithACheckpointAndTheResumeIsBitIdentical) {
     const fs::path a = root / "A", b = root / "B";
     // A periodic checkpoint at step 1,000 of the impact's ~25,000 shows the run is under way; the signal
     // goes right after it, so the run is always interrupted mid-impact, however fast the machine.
-    const std::vector<std::string> args = {"--threads", "1", "--set", "drop_weight.max_time_s=0.003",
-                                           "--set", "drop_weight.start_gap_mm=0",
-                                           "--set", "checkpoint.every_steps=1000",
-                                           "--set", "drop_weight.tests=[{ecs_kwh_t = 1.00, hammer_mass_kg = 49.91}]"};
+    const std::vector<std::string> args = {
+        "--threads", "1",
+        "--set",     "drop_weight.max_time_s=0.003",
+        "--set",     "drop_weight.start_gap_mm=0",
+        "--set",     "checkpoint.every_steps=1000",
+        "--set",     "drop_weight.tests=[{ecs_kwh_t = 1.00, hammer_mass_kg = 49.91}]"};
     const auto ra = test::cli(concat({"run", small_case, "--out", a.string()}, args));
     ASSERT_EQ(ra.code, 0) << ra.err;
 
-    test::ChildProcess child = test::start_process(OREBREAK_BINARY, concat({"run", small_case, "--out", b.string()}, args));
+    test::ChildProcess child =
+        test::start_process(OREBREAK_BINARY, concat({"run", small_case, "--out", b.string()}, args));
     for (int i = 0; i < 12000 && !fs::exists(b / checkpoint_file); ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     ASSERT_TRUE(fs::exists(b / checkpoint_file)) << "no periodic checkpoint within 60 s";
@@ -372,7 +397,8 @@ TEST(Checkpoint, SigtermStopsWithACheckpointAndTheResumeIsBitIdentical) {
     EXPECT_EQ(status_of(b), "interrupted");
     EXPECT_EQ(nlohmann::json::parse(slurp(b / "status.json"))["exit_code"].get<int>(), 143);
 
-    const auto rr = test::run_process(OREBREAK_BINARY, {"run", "--resume", b.string(), "--threads", "1"}, 300.0);
+    const auto rr =
+        test::run_process(OREBREAK_BINARY, {"run", "--resume", b.string(), "--threads", "1"}, 300.0);
     ASSERT_EQ(rr.code, 0) << rr.err;
     expect_same_outputs(a, b, {"summary.json", "psd.csv", "E1.00/fragments_r0.csv"});
 }

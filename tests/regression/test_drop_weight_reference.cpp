@@ -31,7 +31,8 @@ using namespace ob;
 
 namespace {
 
-const std::string k_reference = std::string(OREBREAK_SOURCE_DIR) + "/tests/regression/data/drop_weight_small.json";
+const std::string k_reference =
+    std::string(OREBREAK_SOURCE_DIR) + "/tests/regression/data/drop_weight_small.json";
 
 nlohmann::json outcome(const DropWeightResult& r) {
     const DropWeightRun& run = r.runs.at(0);
@@ -92,7 +93,8 @@ TEST(DropWeightReference, SmallExampleMatchesTheStoredReference) {
         }
         ASSERT_EQ(g["retained_pct"].size(), r["retained_pct"].size());
         for (std::size_t c = 0; c < r["retained_pct"].size(); ++c)
-            EXPECT_NEAR(g["retained_pct"][c].get<double>(), r["retained_pct"][c].get<double>(), 3.0) << "class " << c;
+            EXPECT_NEAR(g["retained_pct"][c].get<double>(), r["retained_pct"][c].get<double>(), 3.0)
+                << "class " << c;
         const double input = r["input_energy_j"].get<double>();
         EXPECT_NEAR(g["input_energy_j"].get<double>(), input, 1e-9 * input);
         for (const char* key : {"delivered_energy_j", "contact_dissipation_j", "bond_energy_released_j"})

@@ -59,9 +59,17 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     const std::string spec_file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
     // Build the specimen with the specimen command from the same recipe.
     std::filesystem::remove_all(dir);
-    std::vector<std::string> args{"orebreak", "specimen", std::string(OREBREAK_SOURCE_DIR) + "/examples/specimen/paper_prism.toml",
-                                  "--out", (dir / "spec").string(), "--set", "specimen.size_mm=[16,16,16]",
-                                  "--set", "specimen.counts={d1=150,d2=90,d3=120}", "--threads", "1"};
+    std::vector<std::string> args{"orebreak",
+                                  "specimen",
+                                  std::string(OREBREAK_SOURCE_DIR) + "/examples/specimen/paper_prism.toml",
+                                  "--out",
+                                  (dir / "spec").string(),
+                                  "--set",
+                                  "specimen.size_mm=[16,16,16]",
+                                  "--set",
+                                  "specimen.counts={d1=150,d2=90,d3=120}",
+                                  "--threads",
+                                  "1"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     std::ostringstream out, err;
@@ -75,8 +83,9 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     for (std::size_t pos; (pos = text.find("../../../shared/data/")) != std::string::npos;)
         text.replace(pos, 21, std::string(OREBREAK_SHARED_DIR) + "/data/");
     std::ofstream(dir / "case.toml") << text;
-    std::vector<std::string> run_args{"orebreak", "run", (dir / "case.toml").string(), "--out", (dir / "run").string(),
-                                      "--threads", "1", "--set", "drop_weight.max_time_s=0.001"};
+    std::vector<std::string> run_args{
+        "orebreak", "run",   (dir / "case.toml").string(),  "--out", (dir / "run").string(), "--threads",
+        "1",        "--set", "drop_weight.max_time_s=0.001"};
     argv.clear();
     for (auto& a : run_args) argv.push_back(a.data());
     std::ostringstream out2, err2;
@@ -119,8 +128,8 @@ TEST(DropWeightSmall, ResolvedConfigRunsAgainToTheSameResult) {
     const auto a = test::cli({"run", file, "--out", (dir / "a").string(), "--threads", "1", "--set",
                               "drop_weight.max_time_s=0.0005"});
     ASSERT_EQ(a.code, 0) << a.err;
-    const auto b = test::cli({"run", (dir / "a" / "config.resolved.toml").string(), "--out", (dir / "b").string(),
-                              "--threads", "1"});
+    const auto b = test::cli({"run", (dir / "a" / "config.resolved.toml").string(), "--out",
+                              (dir / "b").string(), "--threads", "1"});
     ASSERT_EQ(b.code, 0) << b.err;
     std::ifstream ja(dir / "a" / "summary.json"), jb(dir / "b" / "summary.json");
     const nlohmann::json sa = nlohmann::json::parse(ja), sb = nlohmann::json::parse(jb);
@@ -129,7 +138,8 @@ TEST(DropWeightSmall, ResolvedConfigRunsAgainToTheSameResult) {
         // (sieve_mm may differ in the 16th digit: the resolved file carries the sieves in mm)
         EXPECT_EQ(sa["tests"][k]["psd"]["retained_pct"], sb["tests"][k]["psd"]["retained_pct"]);
         EXPECT_EQ(sa["tests"][k]["psd"]["largest_fragment_mm"], sb["tests"][k]["psd"]["largest_fragment_mm"]);
-        EXPECT_EQ(sa["tests"][k]["replicates"][0]["delivered_energy_j"], sb["tests"][k]["replicates"][0]["delivered_energy_j"]);
+        EXPECT_EQ(sa["tests"][k]["replicates"][0]["delivered_energy_j"],
+                  sb["tests"][k]["replicates"][0]["delivered_energy_j"]);
         EXPECT_EQ(sa["tests"][k]["replicates"][0]["steps"], sb["tests"][k]["replicates"][0]["steps"]);
     }
 }
@@ -193,10 +203,11 @@ TEST(DropWeightSmall, PolyhedronLumpsEndToEnd) {
     const auto dir = ob::test::temp_dir("orebreak_dwt_polyhedron");
     std::filesystem::remove_all(dir);
     const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
-    const auto a = test::cli({"run", file, "--out", (dir / "a").string(), "--threads", "1", "--set",
-                              "specimen.shape=\"polyhedron\"", "--set", "specimen.sieve_fraction_mm=[15.0, 17.0]",
-                              "--set", "drop_weight.replicates=2", "--set", "drop_weight.max_time_s=0.001", "--set",
-                              "drop_weight.tests=[{ecs_kwh_t=1.0, hammer_mass_kg=49.91}]"});
+    const auto a =
+        test::cli({"run", file, "--out", (dir / "a").string(), "--threads", "1", "--set",
+                   "specimen.shape=\"polyhedron\"", "--set", "specimen.sieve_fraction_mm=[15.0, 17.0]",
+                   "--set", "drop_weight.replicates=2", "--set", "drop_weight.max_time_s=0.001", "--set",
+                   "drop_weight.tests=[{ecs_kwh_t=1.0, hammer_mass_kg=49.91}]"});
     ASSERT_EQ(a.code, 0) << a.err;
     std::ifstream ja(dir / "a" / "summary.json");
     const nlohmann::json sa = nlohmann::json::parse(ja);
@@ -219,14 +230,15 @@ TEST(DropWeightSmall, PolyhedronLumpsEndToEnd) {
         EXPECT_GT(r["lump_size_mm"].get<double>(), 0.8 * sh["envelope_sieve_size_mm"].get<double>());
     }
     EXPECT_NE(reps[0]["shape"]["envelope_volume_m3"], reps[1]["shape"]["envelope_volume_m3"]);
-    const auto b = test::cli({"run", (dir / "a" / "config.resolved.toml").string(), "--out", (dir / "b").string(),
-                              "--threads", "1"});
+    const auto b = test::cli({"run", (dir / "a" / "config.resolved.toml").string(), "--out",
+                              (dir / "b").string(), "--threads", "1"});
     ASSERT_EQ(b.code, 0) << b.err;
     std::ifstream jb(dir / "b" / "summary.json");
     const nlohmann::json sb = nlohmann::json::parse(jb);
     EXPECT_EQ(sa["tests"][0]["psd"]["retained_pct"], sb["tests"][0]["psd"]["retained_pct"]);
     for (std::size_t r = 0; r < 2; ++r) {
-        EXPECT_EQ(sa["tests"][0]["replicates"][r]["specimen_mass_kg"], sb["tests"][0]["replicates"][r]["specimen_mass_kg"]);
+        EXPECT_EQ(sa["tests"][0]["replicates"][r]["specimen_mass_kg"],
+                  sb["tests"][0]["replicates"][r]["specimen_mass_kg"]);
         EXPECT_EQ(sa["tests"][0]["replicates"][r]["steps"], sb["tests"][0]["replicates"][r]["steps"]);
     }
 }

@@ -38,8 +38,9 @@ struct ShortRun {
 };
 
 ShortRun run_peer_case(int threads, std::uint64_t steps, const std::string& skin = "3e-4") {
-    const CaseSpec spec = load_case(peer_case, {"import.bond.tensile_strength_pa=3e4",
-                                                "import.bond.shear_strength_pa=3e4", "neighbor.skin_m=" + skin});
+    const CaseSpec spec =
+        load_case(peer_case, {"import.bond.tensile_strength_pa=3e4", "import.bond.shear_strength_pa=3e4",
+                              "neighbor.skin_m=" + skin});
     BuiltSpecimen sp = build_imported_specimen(spec.import.specimen, spec.materials);
     MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
@@ -121,8 +122,8 @@ TEST(WallPress, TimingAccountsForEveryStepAndThread) {
 
 TEST(WallPress, RunPrintsOneResultLine) {
     const std::string out = (ob::test::temp_dir("ob_wall_press_result")).string();
-    const auto r = test::cli({"run", std::string(OREBREAK_SOURCE_DIR) + "/bench/peer_case/hertz.toml", "--threads",
-                              "1", "--out", out, "--set", "wall_press.steps=20"});
+    const auto r = test::cli({"run", std::string(OREBREAK_SOURCE_DIR) + "/bench/peer_case/hertz.toml",
+                              "--threads", "1", "--out", out, "--set", "wall_press.steps=20"});
     ASSERT_EQ(r.code, 0) << r.err;
     std::istringstream lines(r.out);
     std::string line, result;
@@ -168,11 +169,12 @@ protected:
     void write(const std::string& name, const std::string& text) { std::ofstream(dir / name) << text; }
     std::string case_text(const std::string& extra) {
         return "scenario = \"wall_press\"\n"
-               "[[materials]]\nname = \"ore\"\ndensity_kg_m3 = 2700\nyoungs_modulus_pa = 1e8\npoisson_ratio = 0.25\n"
+               "[[materials]]\nname = \"ore\"\ndensity_kg_m3 = 2700\nyoungs_modulus_pa = 1e8\npoisson_ratio "
+               "= 0.25\n"
                "restitution = 0.5\nfriction = 0.5\n"
                "[[materials]]\nname = \"platen\"\nrigid = true\n"
-               "[time]\ndt_s = 2e-7\n" + extra +
-               "[wall_press]\nwall_material = \"platen\"\ntop_speed_m_s = 1.0\nsteps = 2\n";
+               "[time]\ndt_s = 2e-7\n" +
+               extra + "[wall_press]\nwall_material = \"platen\"\ntop_speed_m_s = 1.0\nsteps = 2\n";
     }
     test::CliResult check(const std::string& toml) {
         write("case.toml", toml);
@@ -219,11 +221,13 @@ TEST_F(ImportFiles, MalformedBondLinesNameFileAndLine) {
     write("b.txt", "0 1\n1 0\n");
     r = check(case_text(import_both));
     EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("b.txt:2: the bond 1 - 0 is listed twice (first on line 1)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("b.txt:2: the bond 1 - 0 is listed twice (first on line 1)"), std::string::npos)
+        << r.err;
     write("b.txt", "0 -1\n");
     r = check(case_text(import_both));
     EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("b.txt:1: field 2 (\"-1\") is not a non-negative integer"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("b.txt:1: field 2 (\"-1\") is not a non-negative integer"), std::string::npos)
+        << r.err;
     write("b.txt", "1 1\n");
     r = check(case_text(import_both));
     EXPECT_EQ(r.code, 2);
@@ -267,14 +271,16 @@ TEST_F(ImportFiles, ParticleTypesMatchByDiameterAndGiveTheBondRules) {
     const CaseSpec spec = load_case((dir / "case.toml").string(), {});
     const BuiltSpecimen b = build_imported_specimen(spec.import.specimen, spec.materials);
     ASSERT_EQ(b.bonds.size(), 1u);
-    EXPECT_DOUBLE_EQ(b.bonds.params[0].normal_stiffness, 2e8 / 0.0025);  // S = E_b / (r_i + r_j), the d2-d3 rule
+    EXPECT_DOUBLE_EQ(b.bonds.params[0].normal_stiffness,
+                     2e8 / 0.0025);  // S = E_b / (r_i + r_j), the d2-d3 rule
     EXPECT_EQ(b.particles.type[b.particles.index_of(1)], 1);
 
     write("s.txt", "0 0 0.001 0.001\n0.0025 0 0.0015 0.0012\n");
     const auto bad = check(case_text(imp + types));
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.err.find("s.txt:2: sphere of diameter 2.4 mm matches no [[particle_types]] diameter"),
-              std::string::npos) << bad.err;
+              std::string::npos)
+        << bad.err;
 }
 
 }  // namespace

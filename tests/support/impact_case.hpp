@@ -28,6 +28,8 @@ inline Hertz hertz_closed_form(double m_star, double r_star, double e_star, doub
     return {d, 4.0 / 3.0 * e_star * std::sqrt(r_star) * std::pow(d, 1.5), 2.9432751 * d / v};
 }
 
-inline double sphere_mass(double density, double radius) { return density * 4.0 / 3.0 * M_PI * std::pow(radius, 3); }
+inline double sphere_mass(double density, double radius) {
+    return density * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+}
 
 }  // namespace ob::test

@@ -22,9 +22,9 @@
 namespace ob::test {
 
 struct ProcessResult {
-    int code = -1;          ///< exit code, or -1 if it did not exit normally
-    int signal = 0;         ///< the terminating signal, 0 if none
-    bool timed_out = false; ///< killed after the time limit
+    int code = -1;           ///< exit code, or -1 if it did not exit normally
+    int signal = 0;          ///< the terminating signal, 0 if none
+    bool timed_out = false;  ///< killed after the time limit
     std::string out, err;
 };
 

@@ -18,9 +18,7 @@ namespace {
 
 const std::string shared = OREBREAK_SHARED_DIR;
 
-std::vector<BasicType> paper_types() {
-    return {{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}};
-}
+std::vector<BasicType> paper_types() { return {{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}}; }
 
 BondSpec read(const std::string& toml_text, const std::vector<BasicType>& types = paper_types()) {
     static toml::table root;
@@ -32,7 +30,8 @@ BondSpec read(const std::string& toml_text, const std::vector<BasicType>& types 
 // Table 3 (seed paper) group 2: the six size pairs with the paper's values (the CSV's own numbers are
 // the reference; they are the paper's).
 TEST(BondConfig, PaperTable3Group2) {
-    const BondSpec s = read("[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 2\ncontact_radius_offset_mm = 0.1\n");
+    const BondSpec s = read(
+        "[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 2\ncontact_radius_offset_mm = 0.1\n");
     ASSERT_EQ(s.rules.pairs.size(), 6u);
     const BondPairRule* r33 = s.rules.find(2, 2);
     ASSERT_NE(r33, nullptr);
@@ -48,7 +47,8 @@ TEST(BondConfig, PaperTable3Group2) {
     EXPECT_DOUBLE_EQ(s.rules.contact_radius_offset, 1e-4);
     // In every row r0 = smaller radius + 0.1 mm (the observation behind the paper's contact radius).
     for (const auto& r : s.rules.pairs) {
-        const double smaller = std::min(paper_types()[r.type_a].diameter, paper_types()[r.type_b].diameter) / 2;
+        const double smaller =
+            std::min(paper_types()[r.type_a].diameter, paper_types()[r.type_b].diameter) / 2;
         EXPECT_NEAR(*r.bond_radius, smaller + 1e-4, 1e-12);
     }
     // Group 3 differs in stiffness only.
@@ -132,11 +132,18 @@ TEST(BondConfig, MalformedCsvIsAnInputErrorWithLine) {
 // Formation with the paper's rule: contact radius = radius + 0.1 mm, so two spheres bond when their gap
 // is at most 0.2 mm; the bond radius comes from the table.
 TEST(BondConfig, FormationUsesContactRadius) {
-    const BondSpec s = read("[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 2\ncontact_radius_offset_mm = 0.1\n");
+    const BondSpec s = read(
+        "[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 2\ncontact_radius_offset_mm = 0.1\n");
     ParticleStore p;
     p.add({.position = Vec3(0, 0, 0), .radius = 0.5e-3, .density = 2700, .type = 0});
-    p.add({.position = Vec3(0.5e-3 + 1e-3 + 0.19e-3, 0, 0), .radius = 1e-3, .density = 2700, .type = 1});  // gap 0.19 mm
-    p.add({.position = Vec3(0, 3e-3 + 0.21e-3 + 0.5e-3, 0), .radius = 1.5e-3, .density = 2700, .type = 2});  // gap 0.21 mm
+    p.add({.position = Vec3(0.5e-3 + 1e-3 + 0.19e-3, 0, 0),
+           .radius = 1e-3,
+           .density = 2700,
+           .type = 1});  // gap 0.19 mm
+    p.add({.position = Vec3(0, 3e-3 + 0.21e-3 + 0.5e-3, 0),
+           .radius = 1.5e-3,
+           .density = 2700,
+           .type = 2});  // gap 0.21 mm
     const BondStore b = form_bonds(p, s.rules);
     ASSERT_EQ(b.size(), 1u);
     EXPECT_EQ(b.id_a[0], 0u);
@@ -243,7 +250,8 @@ normal_stiffness_n_m3 = 1e12
 shear_stiffness_n_m3 = 1e12
 tensile_strength_pa = 1e7
 shear_strength_pa = 1e7
-)", types);
+)",
+                            types);
     ASSERT_EQ(s.rules.pairs.size(), 6u);
     EXPECT_EQ(s.rules.find(0, 1)->normal_stiffness, 5.5e7);  // the table's row
     EXPECT_EQ(s.rules.find(0, 0)->tensile_strength, 30000);
@@ -280,9 +288,10 @@ TEST(BondConfig, StrengthScatterKeys) {
     fails_with("strength_distribution = \"lognormal\"\nweibull_modulus = 5\nstrength_cov = 0.2\n",
                "case.toml:5: bonds.weibull_modulus: only used");
     fails_with("strength_distribution = \"normal\"\n", "case.toml:4: bonds.strength_distribution");
-    fails_with("[bonds.all_pairs]\nnormal_stiffness_n_m3 = 1e12\nshear_to_normal_stiffness_ratio = 0.5\n"
-               "shear_stiffness_n_m3 = 1e12\ntensile_strength_mpa = 1\nshear_strength_mpa = 1\n",
-               "case.toml:7: bonds.all_pairs.shear_stiffness_n_m3: give exactly one of");
+    fails_with(
+        "[bonds.all_pairs]\nnormal_stiffness_n_m3 = 1e12\nshear_to_normal_stiffness_ratio = 0.5\n"
+        "shear_stiffness_n_m3 = 1e12\ntensile_strength_mpa = 1\nshear_strength_mpa = 1\n",
+        "case.toml:7: bonds.all_pairs.shear_stiffness_n_m3: give exactly one of");
 }
 
 // config.resolved.toml writes the bond rules as inline pairs (SI values, ratios and MPa resolved) and the

@@ -23,9 +23,9 @@ using namespace ob::test;
 
 namespace {
 
-std::string example(const std::string& name) { return std::string(OREBREAK_SOURCE_DIR) + "/examples/" + name; }
-
-
+std::string example(const std::string& name) {
+    return std::string(OREBREAK_SOURCE_DIR) + "/examples/" + name;
+}
 
 std::string temp_case(const std::string& name, const std::string& text) {
     const auto dir = ob::test::temp_dir("orebreak_test_config");
@@ -72,27 +72,37 @@ TEST_P(BadInput, ExitCode2NamingFileLineAndKey) {
 INSTANTIATE_TEST_SUITE_P(
     Table, BadInput,
     ::testing::Values(
-        BadCase{"unknown_key", "friction = 0.35", "friction = 0.35\nfriktion = 0.3", "materials[0].friktion", "unknown key"},
-        BadCase{"unknown_key_lists_valid", "steps_per_contact = 100", "step_per_contact = 100", "time.step_per_contact",
-                "steps_per_contact"},
-        BadCase{"wrong_type", "radius_m = 0.010", "radius_m = \"ten\"", "impact.projectile.radius_m", "expected a number"},
-        BadCase{"radius_zero", "radius_m = 0.010", "radius_m = 0.0", "impact.projectile.radius_m", "positive"},
-        BadCase{"radius_negative", "radius_m = 0.010", "radius_m = -0.01", "impact.projectile.radius_m", "positive"},
-        BadCase{"youngs_zero", "youngs_modulus_pa = 4.8e10", "youngs_modulus_pa = 0", "materials[0].youngs_modulus_pa",
+        BadCase{"unknown_key", "friction = 0.35", "friction = 0.35\nfriktion = 0.3", "materials[0].friktion",
+                "unknown key"},
+        BadCase{"unknown_key_lists_valid", "steps_per_contact = 100", "step_per_contact = 100",
+                "time.step_per_contact", "steps_per_contact"},
+        BadCase{"wrong_type", "radius_m = 0.010", "radius_m = \"ten\"", "impact.projectile.radius_m",
+                "expected a number"},
+        BadCase{"radius_zero", "radius_m = 0.010", "radius_m = 0.0", "impact.projectile.radius_m",
                 "positive"},
+        BadCase{"radius_negative", "radius_m = 0.010", "radius_m = -0.01", "impact.projectile.radius_m",
+                "positive"},
+        BadCase{"youngs_zero", "youngs_modulus_pa = 4.8e10", "youngs_modulus_pa = 0",
+                "materials[0].youngs_modulus_pa", "positive"},
         BadCase{"youngs_negative", "youngs_modulus_pa = 4.8e10", "youngs_modulus_pa = -4.8e10",
                 "materials[0].youngs_modulus_pa", "positive"},
-        BadCase{"poisson_high", "poisson_ratio = 0.20", "poisson_ratio = 0.5", "materials[0].poisson_ratio", "(-1, 0.5)"},
-        BadCase{"poisson_low", "poisson_ratio = 0.20", "poisson_ratio = -1.0", "materials[0].poisson_ratio", "(-1, 0.5)"},
-        BadCase{"restitution_zero", "restitution = 1.0", "restitution = 0.0", "materials[0].restitution", "(0, 1]"},
-        BadCase{"restitution_high", "restitution = 1.0", "restitution = 1.2", "materials[0].restitution", "(0, 1]"},
-        BadCase{"nan", "density_kg_m3 = 2800.0", "density_kg_m3 = nan", "materials[0].density_kg_m3", "finite"},
-        BadCase{"overlap_at_start", "target = \"sphere\"", "target = \"sphere\"\ngap_m = -1e-4", "impact.gap_m", "overlap"},
-        BadCase{"dt_above_stable", "dt_s = \"auto\"", "dt_s = 1e-5", "time.dt_s",
-                "above the stable step"},
-        BadCase{"unknown_material", "material = \"glass\"", "material = \"glas\"", "impact.projectile.material",
-                "unknown material"},
-        BadCase{"unknown_scenario", "scenario = \"impact\"", "scenario = \"impakt\"", "scenario", "is not one of"},
+        BadCase{"poisson_high", "poisson_ratio = 0.20", "poisson_ratio = 0.5", "materials[0].poisson_ratio",
+                "(-1, 0.5)"},
+        BadCase{"poisson_low", "poisson_ratio = 0.20", "poisson_ratio = -1.0", "materials[0].poisson_ratio",
+                "(-1, 0.5)"},
+        BadCase{"restitution_zero", "restitution = 1.0", "restitution = 0.0", "materials[0].restitution",
+                "(0, 1]"},
+        BadCase{"restitution_high", "restitution = 1.0", "restitution = 1.2", "materials[0].restitution",
+                "(0, 1]"},
+        BadCase{"nan", "density_kg_m3 = 2800.0", "density_kg_m3 = nan", "materials[0].density_kg_m3",
+                "finite"},
+        BadCase{"overlap_at_start", "target = \"sphere\"", "target = \"sphere\"\ngap_m = -1e-4",
+                "impact.gap_m", "overlap"},
+        BadCase{"dt_above_stable", "dt_s = \"auto\"", "dt_s = 1e-5", "time.dt_s", "above the stable step"},
+        BadCase{"unknown_material", "material = \"glass\"", "material = \"glas\"",
+                "impact.projectile.material", "unknown material"},
+        BadCase{"unknown_scenario", "scenario = \"impact\"", "scenario = \"impakt\"", "scenario",
+                "is not one of"},
         BadCase{"missing_section", "[impact.target_sphere]", "[impact.target_ball]", "impact.target_sphere",
                 "missing"},
         BadCase{"syntax_error", "radius_m = 0.010", "radius_m = = 0.010", "", "TOML syntax error"}));
@@ -134,7 +144,8 @@ TEST(Config, PairMeanOfHugeValuesStaysFiniteAndTheResolvedCaseReadsAgain) {
     const double dt = choose_time_step(s.time.dt, s.time.force_dt, report);
     std::ostringstream text;
     text << resolved_case_table(s, report, dt) << "\n";
-    const CaseSpec again = read_case(parse_toml_text(text.str(), "config.resolved.toml"), "config.resolved.toml");
+    const CaseSpec again =
+        read_case(parse_toml_text(text.str(), "config.resolved.toml"), "config.resolved.toml");
     EXPECT_EQ(*again.materials[0].friction, 1e308);
 }
 
@@ -228,7 +239,8 @@ TEST(Config, OutputDirectoryOfAPreviousRunIsRefusedWithoutOverwrite) {
     std::filesystem::remove(dir / "status.json");
     EXPECT_EQ(cli({"run", f, "--out", dir.string()}).code, 2);
 
-    const CliResult forced = cli({"run", f, "--out", dir.string(), "--overwrite", "--set", "impact.time_series=false"});
+    const CliResult forced =
+        cli({"run", f, "--out", dir.string(), "--overwrite", "--set", "impact.time_series=false"});
     EXPECT_EQ(forced.code, 0) << forced.err;
     EXPECT_EQ(nlohmann::json::parse(read_text((dir / "status.json").string()))["status"], "complete");
 }
@@ -253,7 +265,8 @@ namespace {
 
 // An output directory that cannot be created is an I/O error: exit code 4 with a message naming it.
 TEST(Config, UnwritableOutputIsExitCode4) {
-    const CliResult r = cli({"run", example("chung_ooi/test1_glass.toml"), "--out", "/proc/orebreak_cannot_write"});
+    const CliResult r =
+        cli({"run", example("chung_ooi/test1_glass.toml"), "--out", "/proc/orebreak_cannot_write"});
     EXPECT_EQ(r.code, 4) << r.err;
     EXPECT_NE(r.err.find("/proc/orebreak_cannot_write"), std::string::npos) << r.err;
 }
@@ -359,12 +372,15 @@ TEST(ConfigNames, ScenarioParsesToItsEnum) {
     const auto dir = ob::test::temp_dir("orebreak_test_scenario");
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "s.txt") << "# x y z r\n0 0 0.001 0.001\n0.002 0 0.001 0.001\n";
-    const std::string press = temp_case(
-        "press.toml", "scenario = \"wall_press\"\n"
-                      "[[materials]]\nname = \"ore\"\ndensity_kg_m3 = 2700\nyoungs_modulus_pa = 1e8\n"
-                      "poisson_ratio = 0.25\nrestitution = 0.5\nfriction = 0.5\n"
-                      "[[materials]]\nname = \"platen\"\nrigid = true\n"
-                      "[import]\nspheres_txt = \"" + (dir / "s.txt").string() + "\"\nmaterial = \"ore\"\n"
+    const std::string press =
+        temp_case("press.toml",
+                  "scenario = \"wall_press\"\n"
+                  "[[materials]]\nname = \"ore\"\ndensity_kg_m3 = 2700\nyoungs_modulus_pa = 1e8\n"
+                  "poisson_ratio = 0.25\nrestitution = 0.5\nfriction = 0.5\n"
+                  "[[materials]]\nname = \"platen\"\nrigid = true\n"
+                  "[import]\nspheres_txt = \"" +
+                      (dir / "s.txt").string() +
+                      "\"\nmaterial = \"ore\"\n"
                       "[wall_press]\nwall_material = \"platen\"\ntop_speed_m_s = 1.0\nsteps = 2\n");
     EXPECT_EQ(load_case(press, {}).scenario, Scenario::wall_press);
 

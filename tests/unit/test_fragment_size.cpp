@@ -152,8 +152,9 @@ TEST(SieveSize, SimpleCubicBlock) {
     const double d = 1e-3;
     std::mt19937_64 g(3);
     for (int trial = 0; trial < 4; ++trial) {
-        const Cluster c = moved(lattice(3, 3, 3, d), trial == 0 ? Eigen::Matrix3d::Identity() : random_rotation(g),
-                                Vec3(-0.2, 0.1, 0.05));
+        const Cluster c =
+            moved(lattice(3, 3, 3, d), trial == 0 ? Eigen::Matrix3d::Identity() : random_rotation(g),
+                  Vec3(-0.2, 0.1, 0.05));
         const double s = sieve_size(c.centres, c.radii);
         EXPECT_NEAR(s, 3 * d, 1e-8 * d) << trial;
         EXPECT_GE(s, 3 * d * (1 - 1e-15));
@@ -264,7 +265,8 @@ TEST(ObbIntermediate, LatticeBlock) {
 
 TEST(FragmentSize, DispatchAndPerFragment) {
     ParticleStore p;
-    for (int i = 0; i < 4; ++i) p.add({.position = Vec3(1e-3 * i, 0, 0), .radius = 0.5e-3, .density = 2700.0});
+    for (int i = 0; i < 4; ++i)
+        p.add({.position = Vec3(1e-3 * i, 0, 0), .radius = 0.5e-3, .density = 2700.0});
     p.add({.position = Vec3(0, 5e-3, 0), .radius = 0.75e-3, .density = 2700.0});
     BondStore b;
     for (ParticleId i = 0; i + 1 < 4; ++i) b.add(i, i + 1, BondParameters{});
@@ -272,8 +274,8 @@ TEST(FragmentSize, DispatchAndPerFragment) {
     ASSERT_EQ(f.fragments.size(), 2u);
     const std::vector<Vec3> chain{p.position.begin(), p.position.begin() + 4};
     const std::vector<double> chain_r(4, 0.5e-3);
-    for (const SizeMeasure m :
-         {SizeMeasure::sieve, SizeMeasure::obb_intermediate, SizeMeasure::equivalent_volume, SizeMeasure::feret_max}) {
+    for (const SizeMeasure m : {SizeMeasure::sieve, SizeMeasure::obb_intermediate,
+                                SizeMeasure::equivalent_volume, SizeMeasure::feret_max}) {
         const std::vector<double> s = fragment_sizes(p, f, m);
         ASSERT_EQ(s.size(), 2u);
         EXPECT_EQ(s[0], fragment_size(m, chain, chain_r));

@@ -16,7 +16,9 @@ namespace {
 ParticleStore line_of_particles(std::size_t n, double spacing = 1e-3, double radius = 0.5e-3) {
     ParticleStore p;
     for (std::size_t i = 0; i < n; ++i)
-        p.add({.position = Vec3(spacing * static_cast<double>(i), 0.0, 0.0), .radius = radius, .density = 2700.0});
+        p.add({.position = Vec3(spacing * static_cast<double>(i), 0.0, 0.0),
+               .radius = radius,
+               .density = 2700.0});
     return p;
 }
 
@@ -149,7 +151,9 @@ TEST(Fragments, MassConservationExact) {
 TEST(Fragments, MassConservationRounding) {
     ParticleStore p;
     for (int i = 0; i < 100; ++i)
-        p.add({.position = Vec3(1e-3 * i, 0.0, 0.0), .radius = 1e-3 * (0.5 + 0.01 * (i % 17)), .density = 2700.0});
+        p.add({.position = Vec3(1e-3 * i, 0.0, 0.0),
+               .radius = 1e-3 * (0.5 + 0.01 * (i % 17)),
+               .density = 2700.0});
     BondStore b;
     for (ParticleId i = 0; i + 2 < 100; i += 2) b.add(i, i + 2, BondParameters{});
     double specimen = 0.0;

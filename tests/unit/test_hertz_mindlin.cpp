@@ -384,8 +384,9 @@ TEST(HertzMindlin, DissipationPowerSign) {
                                        r.torque_i.norm() * k.damping_angular_velocity_i.norm(),
                                        r.torque_j.norm() * k.damping_angular_velocity_j.norm()});
         const double slack = 1e-12 * f_t.norm() * (history_in + v_t.norm() * c.dt) / c.dt + 1e-12 * scale;
-        ASSERT_GE(r.dissipation_power, -bound - std::max(stiffening, 0.0) - slack) << "trial " << trial << ", e = " << c.coeff.restitution
-                                                       << ", rolling " << static_cast<int>(law.rolling);
+        ASSERT_GE(r.dissipation_power, -bound - std::max(stiffening, 0.0) - slack)
+            << "trial " << trial << ", e = " << c.coeff.restitution << ", rolling "
+            << static_cast<int>(law.rolling);
     }
     EXPECT_GT(slipped_elastic, 1000) << "the random cases should visit the undamped slip branch often";
     EXPECT_GT(slipped_damped, 1000) << "the random cases should visit the damped slip branch often";
@@ -697,7 +698,8 @@ TEST(HertzMindlin, FourContactLanesAreBitIdenticalToOne) {
             }
             auto lanes = [](auto get) { return F64x4{get(0), get(1), get(2), get(3)}; };
             auto lanes3 = [&](auto get) {
-                return V3<F64x4>{lanes([&](int l) { return get(l).x; }), lanes([&](int l) { return get(l).y; }),
+                return V3<F64x4>{lanes([&](int l) { return get(l).x; }),
+                                 lanes([&](int l) { return get(l).y; }),
                                  lanes([&](int l) { return get(l).z; })};
             };
             HertzMotion<F64x4> m4{lanes([&](int l) { return m[l].overlap; }),
@@ -718,8 +720,8 @@ TEST(HertzMindlin, FourContactLanesAreBitIdenticalToOne) {
                 const V3<double> before = h[l];
                 const HertzResult<double> r = ob::hertz_mindlin_sliding(m[l], c[l], h[l], 1e-7, clip);
                 auto same = [&](double a, double b, const char* what) {
-                    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << what << " lane " << l << " trial " << trial << ": " << a
-                                                                << " vs " << b;
+                    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0)
+                        << what << " lane " << l << " trial " << trial << ": " << a << " vs " << b;
                 };
                 auto same3 = [&](const V3<double>& a, const V3<F64x4>& b, const char* what) {
                     same(a.x, b.x[l], what);
@@ -737,8 +739,8 @@ TEST(HertzMindlin, FourContactLanesAreBitIdenticalToOne) {
                 const double f_t2 = ob::dot(r.force, r.force) - r.normal_force * r.normal_force;
                 if (r.normal_force <= 0.0) {
                     clipped += clip ? 1 : 0;
-                } else if (c[l].friction > 0.0 &&
-                           std::abs(std::sqrt(std::max(f_t2, 0.0)) - 0.5 * r.normal_force) < 1e-6 * r.normal_force) {
+                } else if (c[l].friction > 0.0 && std::abs(std::sqrt(std::max(f_t2, 0.0)) -
+                                                           0.5 * r.normal_force) < 1e-6 * r.normal_force) {
                     ++slipped;  // at the Coulomb limit
                 } else if (ob::dot(moved, moved) > 0.0) {
                     ++stuck;

@@ -97,8 +97,11 @@ BondStore bond_row(std::size_t n) {
     BondStore b;
     for (std::size_t k = 0; k < n; ++k)
         b.add(static_cast<ParticleId>(k), static_cast<ParticleId>(k + 1),
-              BondParameters{.radius = 1e-3, .normal_stiffness = 1e12, .shear_stiffness = 4e11,
-                             .tensile_strength = 3e7, .shear_strength = 4.5e7});
+              BondParameters{.radius = 1e-3,
+                             .normal_stiffness = 1e12,
+                             .shear_stiffness = 4e11,
+                             .tensile_strength = 3e7,
+                             .shear_strength = 4.5e7});
     return b;
 }
 
@@ -141,17 +144,25 @@ TEST(Heterogeneity, ScatterIsSeededPerBondInBondOrder) {
 // over the specimen's bonds is near 1 (a few hundred bonds: within 5 standard errors).
 TEST(Heterogeneity, SpecimenBuilderScattersTheBondsFromItsSeed) {
     const std::vector<BasicType> types{{"d1", 1e-3, 0}, {"d2", 2e-3, 0}, {"d3", 3e-3, 0}};
-    Material m{.name = "ore", .density = 2700, .youngs_modulus = 1e9, .poisson_ratio = 0.25,
-               .restitution = 0.5, .friction = 0.5};
+    Material m{.name = "ore",
+               .density = 2700,
+               .youngs_modulus = 1e9,
+               .poisson_ratio = 0.25,
+               .restitution = 0.5,
+               .friction = 0.5};
     const MaterialTable mt({m}, {}, NormalDamping::no_tension);
     BondFormationRules plain;
     plain.type_names = {"d1", "d2", "d3"};
     plain.contact_radius_offset = 1e-4;
     for (std::uint16_t a = 0; a < 3; ++a)
         for (std::uint16_t b = a; b < 3; ++b)
-            plain.pairs.push_back(BondPairRule{.type_a = a, .type_b = b, .normal_stiffness = 5e7,
-                                               .shear_stiffness = 2e7, .tensile_strength = 3e4,
-                                               .shear_strength = 6e4, .bond_radius_factor = 1.0});
+            plain.pairs.push_back(BondPairRule{.type_a = a,
+                                               .type_b = b,
+                                               .normal_stiffness = 5e7,
+                                               .shear_stiffness = 2e7,
+                                               .tensile_strength = 3e4,
+                                               .shear_strength = 6e4,
+                                               .bond_radius_factor = 1.0});
     BondFormationRules scattered = plain;
     scattered.strength_scatter = {StrengthScatter::Distribution::weibull, 4.0, 0.0};
     SpecimenSpec spec;

@@ -26,7 +26,8 @@ TEST(LumpDraws, StrengthFactorsAreLognormalWithMeanOne) {
     std::vector<double> f;
     for (int s = 1; s <= n; ++s) f.push_back(draw_lump_strength_factor(cov, static_cast<std::uint64_t>(s)));
     const double sigma = std::sqrt(std::log(1.0 + cov * cov)), mu = -0.5 * sigma * sigma;
-    const double d = ks_statistic(f, [&](double x) { return 0.5 * std::erfc(-(std::log(x) - mu) / (sigma * std::sqrt(2.0))); });
+    const double d = ks_statistic(
+        f, [&](double x) { return 0.5 * std::erfc(-(std::log(x) - mu) / (sigma * std::sqrt(2.0))); });
     EXPECT_LT(d, 1.63 / std::sqrt(static_cast<double>(n)));
     double mean = 0.0;
     for (double v : f) mean += v / n;
@@ -40,7 +41,8 @@ TEST(LumpDraws, RandomFaceLaysEachFaceDownAsOftenAndTurnsUniformly) {
     const int n = 6000;
     std::vector<int> count(6, 0);
     std::vector<double> turns;
-    const Vec3 normals[6] = {-Vec3::UnitZ(), Vec3::UnitZ(), -Vec3::UnitX(), Vec3::UnitX(), -Vec3::UnitY(), Vec3::UnitY()};
+    const Vec3 normals[6] = {-Vec3::UnitZ(), Vec3::UnitZ(),  -Vec3::UnitX(),
+                             Vec3::UnitX(),  -Vec3::UnitY(), Vec3::UnitY()};
     for (int s = 1; s <= n; ++s) {
         const LumpPoseDraw d = draw_lump_pose(LumpPose::random_face, static_cast<std::uint64_t>(s));
         ASSERT_GE(d.face, 0);
@@ -53,8 +55,10 @@ TEST(LumpDraws, RandomFaceLaysEachFaceDownAsOftenAndTurnsUniformly) {
     const double p = 1.0 / 6.0, se = std::sqrt(n * p * (1 - p));
     for (int c : count) EXPECT_NEAR(c, n * p, 5.0 * se);
     const double two_pi = 2.0 * std::numbers::pi;
-    EXPECT_LT(ks_statistic(turns, [&](double x) { return x / two_pi; }), 1.63 / std::sqrt(static_cast<double>(n)));
-    const LumpPoseDraw a = draw_lump_pose(LumpPose::random_face, 5), b = draw_lump_pose(LumpPose::random_face, 5);
+    EXPECT_LT(ks_statistic(turns, [&](double x) { return x / two_pi; }),
+              1.63 / std::sqrt(static_cast<double>(n)));
+    const LumpPoseDraw a = draw_lump_pose(LumpPose::random_face, 5),
+                       b = draw_lump_pose(LumpPose::random_face, 5);
     EXPECT_EQ(a.face, b.face);
     EXPECT_EQ(a.turn, b.turn);
     EXPECT_EQ(draw_lump_pose(LumpPose::as_built, 5).rotation.coeffs(), Quat::Identity().coeffs());
@@ -65,8 +69,12 @@ TEST(LumpDraws, Random3dTurnsTheVerticalUniformlyOverTheSphere) {
     // on [-1, 1].
     const int n = 4000;
     std::vector<double> z;
-    for (int s = 1; s <= n; ++s) z.push_back((draw_lump_pose(LumpPose::random_3d, static_cast<std::uint64_t>(s)).rotation * Vec3::UnitZ()).z());
-    EXPECT_LT(ks_statistic(z, [](double x) { return 0.5 * (x + 1.0); }), 1.63 / std::sqrt(static_cast<double>(n)));
+    for (int s = 1; s <= n; ++s)
+        z.push_back(
+            (draw_lump_pose(LumpPose::random_3d, static_cast<std::uint64_t>(s)).rotation * Vec3::UnitZ())
+                .z());
+    EXPECT_LT(ks_statistic(z, [](double x) { return 0.5 * (x + 1.0); }),
+              1.63 / std::sqrt(static_cast<double>(n)));
     EXPECT_EQ(draw_lump_pose(LumpPose::random_3d, 3).face, -1);
 }
 

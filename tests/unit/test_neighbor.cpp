@@ -421,7 +421,7 @@ TEST(VerletList, MarginsGrowWithSpeedForEverySize) {
     std::size_t largest = 0;
     for (std::size_t k = 0; k < p.size(); ++k)
         if (p.radius[k] > p.radius[largest]) largest = k;
-    p.velocity[largest] = Vec3(0.0, 0.0, 200.0);  // the largest sphere, far faster than the rest
+    p.velocity[largest] = Vec3(0.0, 0.0, 200.0);             // the largest sphere, far faster than the rest
     p.velocity[largest == 7 ? 8 : 7] = Vec3(1.5, 0.0, 0.0);  // between one and two times the reference
     VerletList nl(ob::NeighborSettings{skin, 1});
     nl.build(p);
@@ -464,7 +464,8 @@ TEST(VerletList, SparseGridOfAScatteredLumpEqualsBruteForce) {
             std::vector<double> margin(p.size());
             for (std::size_t k = 0; k < p.size(); ++k) margin[k] = nl.margin(k);
             const auto oracle = ob::brute_force_pairs(p, margin);
-            EXPECT_EQ(list_pairs(nl), PairSet(oracle.begin(), oracle.end())) << threads << " threads, move " << move;
+            EXPECT_EQ(list_pairs(nl), PairSet(oracle.begin(), oracle.end()))
+                << threads << " threads, move " << move;
             expect_consistent(nl, p.size());
             jiggle(p, 2.0 * mm, rng);
         }
@@ -475,7 +476,8 @@ TEST(VerletList, SparseGridOfAScatteredLumpEqualsBruteForce) {
 
 // import_state accepts an exported list as it is and refuses j-side lists that do not match the pairs
 // (a pair listed under another particle, twice, out of order, or missing) and i-side ranges that leave a
-// pair out: the force pass stores each pair's results for its two ends where those lists say. Reference: the exported list of a real build.
+// pair out: the force pass stores each pair's results for its two ends where those lists say. Reference: the
+// exported list of a real build.
 TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
     const ParticleStore p = random_cloud(n_cloud, box, 777);
     VerletList nl(ob::NeighborSettings{0.1 * mm, 1});
@@ -506,8 +508,9 @@ TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
     twice.j_pairs[s + 1] = twice.j_pairs[s];
     refused(twice, "a pair twice");
     ob::VerletListState other = good;
-    const std::size_t elsewhere = std::find_if(good.pair_j.begin(), good.pair_j.end(),
-                                               [&](std::uint32_t j) { return j != a; }) - good.pair_j.begin();
+    const std::size_t elsewhere =
+        std::find_if(good.pair_j.begin(), good.pair_j.end(), [&](std::uint32_t j) { return j != a; }) -
+        good.pair_j.begin();
     other.j_pairs[s] = static_cast<std::uint32_t>(elsewhere);
     refused(other, "a pair of another particle");
 
@@ -521,6 +524,7 @@ TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
         target.import_state(std::move(short_i));
         ADD_FAILURE() << "i-side ranges without the last pair: accepted";
     } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("i-side ranges do not hold every pair"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("i-side ranges do not hold every pair"), std::string::npos)
+            << e.what();
     }
 }

@@ -64,7 +64,8 @@ TEST(PlasticNormal, UnloadingCurveIsContinuousAndConservative) {
     const double d_y = yield_overlap();
     const double d_max = 12.0 * d_y;
     const PlasticNormal<double> top = plastic_normal(d_max, 0.0, r_star, e_star, p_y);
-    const PlasticNormal<double> just_below = plastic_normal(d_max * (1.0 - 1e-12), d_max, r_star, e_star, p_y);
+    const PlasticNormal<double> just_below =
+        plastic_normal(d_max * (1.0 - 1e-12), d_max, r_star, e_star, p_y);
     EXPECT_NEAR(just_below.elastic_force, top.elastic_force, 1e-9 * top.elastic_force);
     EXPECT_NEAR(just_below.energy, top.energy, 1e-9 * top.energy);
     // The unloading curve: Hertz's with radius R_p through (d_max, F_max), zero at d_p = d_max (1 - R*/R_p).
@@ -78,7 +79,8 @@ TEST(PlasticNormal, UnloadingCurveIsContinuousAndConservative) {
                     1e-9 * top.elastic_force);
         const double h = 1e-6 * (d_max - d_p);
         const double du = (plastic_normal(d + h, d_max, r_star, e_star, p_y).energy -
-                           plastic_normal(d - h, d_max, r_star, e_star, p_y).energy) / (2.0 * h);
+                           plastic_normal(d - h, d_max, r_star, e_star, p_y).energy) /
+                          (2.0 * h);
         EXPECT_NEAR(du, pn.elastic_force, 1e-6 * top.elastic_force);
         EXPECT_EQ(pn.plastic_work, top.plastic_work);  // no plastic work off the loading line
         EXPECT_EQ(pn.max_overlap, d_max);
@@ -136,7 +138,8 @@ TEST(PlasticNormal, HertzBitsWithoutYieldAndLanesMatchScalar) {
 
     const double d_y = yield_overlap();
     const double overlaps[4] = {0.5 * d_y, 8.0 * d_y, 6.0 * d_y, 1.2 * d_y};
-    const double before[4] = {0.0, 5.0 * d_y, 8.0 * d_y, 9.0 * d_y};  // elastic, loading, unloading, separated
+    const double before[4] = {0.0, 5.0 * d_y, 8.0 * d_y,
+                              9.0 * d_y};  // elastic, loading, unloading, separated
     const double pressures[4] = {p_y, p_y, p_y, 0.5 * p_y};
     HertzMotion<F64x4> m4{};
     HertzCoefficients<F64x4> c4{};

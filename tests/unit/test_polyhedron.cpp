@@ -64,8 +64,9 @@ TEST(Polyhedron, CubeAndOctahedronAreExact) {
     EXPECT_EQ(o.vertices().size(), 6u);
     EXPECT_NEAR(o.volume(), 4.0 / 3.0, 1e-13);
     // Half-spaces that leave a direction open are refused.
-    EXPECT_THROW(ConvexPolyhedron::from_planes({Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), -Vec3(1, 1, 1).normalized()},
-                                               {1.0, 1.0, 1.0, -0.5}),
+    EXPECT_THROW(ConvexPolyhedron::from_planes(
+                     {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), -Vec3(1, 1, 1).normalized()},
+                     {1.0, 1.0, 1.0, -0.5}),
                  std::invalid_argument);
     EXPECT_THROW(ConvexPolyhedron::from_planes({Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY()},
                                                {1.0, 1.0, 1.0, 1.0}),
@@ -98,7 +99,8 @@ TEST(Polyhedron, RockVolumeAgreesWithMonteCarlo) {
         EXPECT_NEAR(p.volume(), q * box, 5.0 * se) << "seed " << seed;
         // The centroid too: each coordinate's standard error is at most the box's half-width / sqrt(count).
         const Vec3 mc = sum / inside;
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(p.centroid()[c], mc[c], 5.0 * 0.5 * (hi - lo)[c] / std::sqrt(inside));
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(p.centroid()[c], mc[c], 5.0 * 0.5 * (hi - lo)[c] / std::sqrt(inside));
     }
 }
 
@@ -127,12 +129,16 @@ TEST(Polyhedron, RockHasItsFacesAxisRatiosAndSieveSize) {
 }
 
 TEST(Polyhedron, SameSeedSameShapeOtherSeedsDiffer) {
-    const RockPolyhedron a = draw_rock_polyhedron(lump_fraction(), 7), b = draw_rock_polyhedron(lump_fraction(), 7);
+    const RockPolyhedron a = draw_rock_polyhedron(lump_fraction(), 7),
+                         b = draw_rock_polyhedron(lump_fraction(), 7);
     ASSERT_EQ(a.shape.vertices().size(), b.shape.vertices().size());
-    EXPECT_EQ(std::memcmp(a.shape.vertices().data(), b.shape.vertices().data(), a.shape.vertices().size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.shape.vertices().data(), b.shape.vertices().data(),
+                          a.shape.vertices().size() * sizeof(Vec3)),
+              0);
     EXPECT_EQ(a.shape.volume(), b.shape.volume());
     std::set<double> volumes;
-    for (std::uint64_t seed = 1; seed <= 10; ++seed) volumes.insert(draw_rock_polyhedron(lump_fraction(), seed).shape.volume());
+    for (std::uint64_t seed = 1; seed <= 10; ++seed)
+        volumes.insert(draw_rock_polyhedron(lump_fraction(), seed).shape.volume());
     EXPECT_EQ(volumes.size(), 10u);
     // Through the envelope: a specimen seed draws its shape.
     Envelope e;
@@ -159,7 +165,8 @@ TEST(Polyhedron, SampledAndPushedSpheresAreInside) {
         }
         // Uniform over the polyhedron at r = 0: the sample mean is the centroid (5 standard errors; each
         // coordinate's spread is below the half extent).
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c], d.polyhedron->shape.centroid()[c], 5.0 * 0.5 * d.size[c] / std::sqrt(n));
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(mean[c], d.polyhedron->shape.centroid()[c], 5.0 * 0.5 * d.size[c] / std::sqrt(n));
         // Spheres anywhere around it are pushed just inside.
         for (int k = 0; k < 2000; ++k) {
             const double r = 1.5e-3;
@@ -184,7 +191,8 @@ TEST(Polyhedron, RandomFaceRestsTheLumpOnAStableFacet) {
         ASSERT_GT(pose.stable_facets, 0);
         EXPECT_GT(p.stability_margin(static_cast<std::size_t>(pose.face)), 0.0);
         faces_used.insert(pose.face);
-        // Turned: the facet is the lowest plane (all its vertices at the bottom) and the centroid lies over it.
+        // Turned: the facet is the lowest plane (all its vertices at the bottom) and the centroid lies over
+        // it.
         const Quat q = pose.rotation * built;
         double bottom = 1e9;
         for (const Vec3& v : p.vertices()) bottom = std::min(bottom, (q * v).z());
@@ -203,12 +211,14 @@ TEST(Polyhedron, RandomFaceRestsTheLumpOnAStableFacet) {
         // Other poses are unchanged by the envelope.
         const LumpPoseDraw r3 = draw_lump_pose(LumpPose::random_3d, seed, d, built);
         EXPECT_EQ(r3.rotation.coeffs(), draw_lump_pose(LumpPose::random_3d, seed).rotation.coeffs());
-        EXPECT_EQ(draw_lump_pose(LumpPose::as_built, seed, d, built).rotation.coeffs(), Quat::Identity().coeffs());
+        EXPECT_EQ(draw_lump_pose(LumpPose::as_built, seed, d, built).rotation.coeffs(),
+                  Quat::Identity().coeffs());
     }
     EXPECT_GT(faces_used.size(), 3u);
     // A prism keeps its six faces and their draws.
     const Envelope prism{Envelope::Shape::prism, Vec3(0.04, 0.04, 0.039)};
-    const LumpPoseDraw a = draw_lump_pose(LumpPose::random_face, 9, prism), b = draw_lump_pose(LumpPose::random_face, 9);
+    const LumpPoseDraw a = draw_lump_pose(LumpPose::random_face, 9, prism),
+                       b = draw_lump_pose(LumpPose::random_face, 9);
     EXPECT_EQ(a.face, b.face);
     EXPECT_EQ(a.rotation.coeffs(), b.rotation.coeffs());
 }

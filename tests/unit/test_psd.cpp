@@ -116,8 +116,10 @@ TEST(Psd, BadInput) {
     EXPECT_THROW(sieve_fragments(f, std::vector<double>{}), std::invalid_argument);
     EXPECT_THROW(sieve_fragments(f, std::vector<double>{2 * mm, 3 * mm}), std::invalid_argument);
     EXPECT_THROW(sieve_fragments(f, std::vector<double>{2 * mm, -1 * mm}), std::invalid_argument);
-    EXPECT_THROW(sieve_fragments(std::vector<SizedMass>{{1 * mm, -1.0}}, dwt_sieve_series()), std::invalid_argument);
-    EXPECT_THROW(sieve_fragments(std::vector<SizedMass>{{NAN, 1.0}}, dwt_sieve_series()), std::invalid_argument);
+    EXPECT_THROW(sieve_fragments(std::vector<SizedMass>{{1 * mm, -1.0}}, dwt_sieve_series()),
+                 std::invalid_argument);
+    EXPECT_THROW(sieve_fragments(std::vector<SizedMass>{{NAN, 1.0}}, dwt_sieve_series()),
+                 std::invalid_argument);
     EXPECT_THROW(sieve_fragments(std::vector<SizedMass>{}, dwt_sieve_series()), std::invalid_argument);
 }
 

@@ -25,9 +25,9 @@ namespace {
 const std::string measured_csv = OREBREAK_SHARED_DIR "/data/dwt_gold_ore_table2.csv";
 const std::string simulated_csv = OREBREAK_SHARED_DIR "/data/paper_simulated_psd_table6.csv";
 
-PsdTable parse(const std::string& text, const std::string& name) { return parse_psd_csv(CsvTable::parse(text, name)); }
-
-
+PsdTable parse(const std::string& text, const std::string& name) {
+    return parse_psd_csv(CsvTable::parse(text, name));
+}
 
 std::string temp_file(const std::string& name, const std::string& text) {
     const auto dir = ob::test::temp_dir("orebreak_test_score");
@@ -101,8 +101,8 @@ TEST(Score, AllClassesWhenAvailable) {
 // Passing score by hand: moving 0.5 percentage points from the pan to the 3.35 mm class (retained on 3.35,
 // i.e. 3.35-4.75 mm) lowers the % passing 3.35, 2.36, ..., 0.30 mm (8 sieves) by 0.5 and leaves the 7
 // coarser ones: 8 * 0.5 / 15. Moving them to the 37.5 mm class lowers the % passing every sieve:
-// 15 * 0.5 / 15, while the class differences are the same 1/16 both times. Reference: the definition (score.hpp); exact up
-// to rounding.
+// 15 * 0.5 / 15, while the class differences are the same 1/16 both times. Reference: the definition
+// (score.hpp); exact up to rounding.
 TEST(Score, PassingScoreByHand) {
     const PsdTable measured = read_psd_csv(measured_csv);
     PsdTable near = measured, far = measured;
@@ -130,7 +130,8 @@ TEST(Score, PassingScoreByHand) {
 // to "< 4.75".
 TEST(Score, LumpingExtraSieves) {
     const std::string text =
-        "sieve_mm,pct_E1.00\n45,1\n37.5,2\n31.5,4\n26.5,8\n19,10\n13.2,10\n9.5,10\n6.7,10\n4.75,10\n2,20\n0,15\n";
+        "sieve_mm,pct_E1.00\n45,1\n37.5,2\n31.5,4\n26.5,8\n19,10\n13.2,10\n9.5,10\n6.7,10\n4.75,10\n2,20\n0,"
+        "15\n";
     const PsdTable t = parse(text, "fine.csv");
     const std::vector<double> l = lump_classes(t, 0, paper_score_sieves());
     EXPECT_EQ(l, (std::vector<double>{3, 12, 10, 10, 10, 10, 10, 35}));
@@ -143,7 +144,8 @@ TEST(Score, CsvRoundTrip) {
     const std::vector<PsdAtEnergy> psds{{0.1 * 3600, sieve_fragments(a, dwt_sieve_series())},
                                         {1.0 * 3600, sieve_fragments(b, dwt_sieve_series())}};
     const std::string text = psd_csv(psds, {"simulated", "bond group 2"});
-    EXPECT_EQ(text.rfind("# simulated\n# bond group 2\nsieve_mm,mass_g_E0.10,pct_E0.10,mass_g_E1.00,pct_E1.00\n", 0),
+    EXPECT_EQ(text.rfind(
+                  "# simulated\n# bond group 2\nsieve_mm,mass_g_E0.10,pct_E0.10,mass_g_E1.00,pct_E1.00\n", 0),
               0u);
     const PsdTable t = parse(text, "written.csv");
     ASSERT_EQ(t.series.size(), 2u);
@@ -251,7 +253,8 @@ TEST(ScoreCli, BadInputExitCode2) {
     const std::string bad = temp_file("bad_table2.csv", edited(measured_csv, "39.41", "39.4l"));
     CliResult r = cli({"score", "--measured", bad, "--simulated", simulated_csv});
     EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("error: " + bad + ":6: pct_E0.10: expected a finite number"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("error: " + bad + ":6: pct_E0.10: expected a finite number"), std::string::npos)
+        << r.err;
 
     r = cli({"score", "--measured", "/nonexistent/table.csv", "--simulated", simulated_csv});
     EXPECT_EQ(r.code, 2);

@@ -17,7 +17,11 @@ namespace {
 constexpr double R = 1e-3, RHO = 2700.0, E = 5e10, NU = 0.25;
 
 MaterialTable ore() {
-    Material m{.name = "ore", .density = RHO, .youngs_modulus = E, .poisson_ratio = NU, .restitution = 0.5,
+    Material m{.name = "ore",
+               .density = RHO,
+               .youngs_modulus = E,
+               .poisson_ratio = NU,
+               .restitution = 0.5,
                .friction = 0.5};
     Material steel{.name = "anvil", .rigid = true};
     return MaterialTable({m, steel}, {}, NormalDamping::no_tension);
@@ -62,17 +66,22 @@ TEST(RunningStepLimits, ASpherePressedOnAWallUsesItsOwnRadius) {
     const double a = std::sqrt(R * delta);
     const double kn = 2.0 * c.effective_youngs * a, kt = 8.0 * c.effective_shear * a;
     const RunningStepLimits l = running_step_limits(sim);
-    EXPECT_NEAR(l.translational, std::sqrt(2.0 * sim.particles().mass[0] / std::max(kn, kt)), 1e-12 * l.translational);
+    EXPECT_NEAR(l.translational, std::sqrt(2.0 * sim.particles().mass[0] / std::max(kn, kt)),
+                1e-12 * l.translational);
     EXPECT_NEAR(l.deepest_overlap_ratio, delta / R, 1e-9);
 }
 
 TEST(RunningStepLimits, ABondedChainWithoutContactsMatchesTheSetUpBondCriteria) {
     ParticleStore p;
     const double gap = 1e-5;  // apart: only the bonds count
-    for (int k = 0; k < 4; ++k) p.add({.position = Vec3(k * (2 * R + gap), 0, 0), .radius = R, .density = RHO});
+    for (int k = 0; k < 4; ++k)
+        p.add({.position = Vec3(k * (2 * R + gap), 0, 0), .radius = R, .density = RHO});
     BondStore b;
-    const BondParameters bp{.radius = 0.8 * R, .normal_stiffness = 2e13, .shear_stiffness = 8e12,
-                            .tensile_strength = 1e9, .shear_strength = 1e9};
+    const BondParameters bp{.radius = 0.8 * R,
+                            .normal_stiffness = 2e13,
+                            .shear_stiffness = 8e12,
+                            .tensile_strength = 1e9,
+                            .shear_strength = 1e9};
     for (int k = 0; k < 3; ++k) b.add(k, k + 1, bp);
     SimulationSettings s;
     s.dt = 1e-9;

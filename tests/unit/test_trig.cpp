@@ -18,7 +18,8 @@ using namespace ob;
 namespace {
 
 double ulps(double got, double want) {
-    const double ulp = std::nextafter(std::abs(want), std::numeric_limits<double>::infinity()) - std::abs(want);
+    const double ulp =
+        std::nextafter(std::abs(want), std::numeric_limits<double>::infinity()) - std::abs(want);
     return std::abs(got - want) / ulp;
 }
 
@@ -68,7 +69,8 @@ TEST(SinCos, FourLanesEqualOneAtATime) {
 TEST(SinCos, OrientationUpdateMatchesAngleAxis) {
     const Quat q0 = Quat(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
     const double rate = Vec3(120.0, -40.0, 75.0).norm();
-    for (double dt : {1e-7, 2 * 0.99 * ob::small_angle_limit / rate, 2 * 1.01 * ob::small_angle_limit / rate, 0.3}) {
+    for (double dt :
+         {1e-7, 2 * 0.99 * ob::small_angle_limit / rate, 2 * 1.01 * ob::small_angle_limit / rate, 0.3}) {
         const Vec3 w(120.0, -40.0, 75.0);
         const Quat got = rotate_orientation(q0, w, dt);
         Quat want = Quat(Eigen::AngleAxisd(w.norm() * dt, w.normalized())) * q0;
@@ -135,7 +137,8 @@ TEST(SinCos, OrientationStaysUnitOverAMillionSteps) {
     const double dt = 2e-7;
     for (int k = 0; k < 1000000; ++k) {
         const double t = k * dt;
-        const Vec3 w(300.0 * std::sin(7.0 * t + 1.0), 200.0 * std::cos(11.0 * t), 150.0 + 50.0 * std::sin(3.0 * t));
+        const Vec3 w(300.0 * std::sin(7.0 * t + 1.0), 200.0 * std::cos(11.0 * t),
+                     150.0 + 50.0 * std::sin(3.0 * t));
         q = rotate_orientation(q, w, dt);
         ref = Quat(Eigen::AngleAxisd(w.norm() * dt, w.normalized())) * ref;
         ref.normalize();

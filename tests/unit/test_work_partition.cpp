@@ -27,18 +27,22 @@ void run_windows(WorkShares& w, const std::vector<double>& rate, int windows) {
 
 TEST(BalancedSplit, UniformCostGivesEqualRanges) {
     std::vector<std::size_t> b;
-    balanced_split(12, {0.25, 0.25, 0.25, 0.25}, [](std::size_t) { return 1.0; }, b);
+    balanced_split(
+        12, {0.25, 0.25, 0.25, 0.25}, [](std::size_t) { return 1.0; }, b);
     EXPECT_EQ(b, (std::vector<std::size_t>{0, 3, 6, 9, 12}));
 }
 
 TEST(BalancedSplit, FollowsSharesAndCosts) {
     std::vector<std::size_t> b;
-    balanced_split(8, {0.25, 0.75}, [](std::size_t) { return 1.0; }, b);
+    balanced_split(
+        8, {0.25, 0.75}, [](std::size_t) { return 1.0; }, b);
     EXPECT_EQ(b, (std::vector<std::size_t>{0, 2, 8}));
     // Costs 4,1,1,1,1: half of the total (8) is reached after the first item.
-    balanced_split(5, {0.5, 0.5}, [](std::size_t i) { return i == 0 ? 4.0 : 1.0; }, b);
+    balanced_split(
+        5, {0.5, 0.5}, [](std::size_t i) { return i == 0 ? 4.0 : 1.0; }, b);
     EXPECT_EQ(b, (std::vector<std::size_t>{0, 1, 5}));
-    balanced_split(0, {0.5, 0.5}, [](std::size_t) { return 1.0; }, b);
+    balanced_split(
+        0, {0.5, 0.5}, [](std::size_t) { return 1.0; }, b);
     EXPECT_EQ(b, (std::vector<std::size_t>{0, 0, 0}));
 }
 

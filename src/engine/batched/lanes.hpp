@@ -63,7 +63,6 @@ inline Lanes gather_lanes(const std::vector<double>& a, const std::uint32_t* at)
 #endif
 }
 
-
 // Lane l's force and torque as one Contribution: a 4 x 4 transpose of (f_x, f_y, f_z, t_x) to head[l] and
 // a 2 x 4 one of (t_y, t_z) to tail[l] (the values are only moved).
 struct RecordLanes {

@@ -30,23 +30,34 @@ void Simulation::prepare_splits() {
     const std::size_t pair_blocks = blocks_of(np);
     const std::size_t bond_blocks = blocks_of(nb);
     m_pair_block_touching.resize(pair_blocks, 0);
-    balanced_split(pair_blocks, m_force_shares.shares(), [&](std::size_t b) {
-        return static_cast<double>(std::min(np, (b + 1) * step_block) - b * step_block) + 4.0 * m_pair_block_touching[b];
-    }, m_pair_split);
+    balanced_split(
+        pair_blocks, m_force_shares.shares(),
+        [&](std::size_t b) {
+            return static_cast<double>(std::min(np, (b + 1) * step_block) - b * step_block) +
+                   4.0 * m_pair_block_touching[b];
+        },
+        m_pair_split);
     m_bond_block_intact.assign(bond_blocks, 0);
     for (std::size_t k = 0; k < nb; ++k) m_bond_block_intact[k / step_block] += bs.intact[k] ? 1 : 0;
-    balanced_split(bond_blocks, m_force_shares.shares(), [&](std::size_t b) {
-        return static_cast<double>(std::min(nb, (b + 1) * step_block) - b * step_block) + 4.0 * m_bond_block_intact[b];
-    }, m_bond_split);
+    balanced_split(
+        bond_blocks, m_force_shares.shares(),
+        [&](std::size_t b) {
+            return static_cast<double>(std::min(nb, (b + 1) * step_block) - b * step_block) +
+                   4.0 * m_bond_block_intact[b];
+        },
+        m_bond_split);
     const bool listed = nl.i_begin.size() == n + 1 && nl.j_begin.size() == n + 1;
     const bool bonded = nb > 0 && bs.a_begin.size() == n + 1 && bs.b_begin.size() == n + 1;
-    balanced_split(particle_blocks_of(n), m_particle_shares.shares(), [&](std::size_t b) {
-        const std::size_t a0 = b * particle_block, a1 = std::min(n, (b + 1) * particle_block);
-        double c = 4.0 * static_cast<double>(a1 - a0);
-        if (listed) c += (nl.i_begin[a1] - nl.i_begin[a0]) + (nl.j_begin[a1] - nl.j_begin[a0]);
-        if (bonded) c += (bs.a_begin[a1] - bs.a_begin[a0]) + (bs.b_begin[a1] - bs.b_begin[a0]);
-        return c;
-    }, m_particle_split);
+    balanced_split(
+        particle_blocks_of(n), m_particle_shares.shares(),
+        [&](std::size_t b) {
+            const std::size_t a0 = b * particle_block, a1 = std::min(n, (b + 1) * particle_block);
+            double c = 4.0 * static_cast<double>(a1 - a0);
+            if (listed) c += (nl.i_begin[a1] - nl.i_begin[a0]) + (nl.j_begin[a1] - nl.j_begin[a0]);
+            if (bonded) c += (bs.a_begin[a1] - bs.a_begin[a0]) + (bs.b_begin[a1] - bs.b_begin[a0]);
+            return c;
+        },
+        m_particle_split);
 }
 
 void Simulation::store_pass_totals(const PassTotals& totals) {

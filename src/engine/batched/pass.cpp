@@ -48,7 +48,8 @@ constexpr std::size_t record_ahead_pairs = 4;
 
 }  // namespace
 
-bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, double limit2, const double* limits2) {
+bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, double limit2,
+                            const double* limits2) {
     ParticleStore& p = m_particles;
     const std::size_t n = p.size();
     const double h = 0.5 * dt;
@@ -80,11 +81,13 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
             p.position[k] += dt * v;  // locked particles move at their prescribed velocity
             m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
             m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
-            if (x_build && (p.position[k] - x_build[k]).squaredNorm() > (limits2 ? limits2[k] : limit2)) moved = true;
+            if (x_build && (p.position[k] - x_build[k]).squaredNorm() > (limits2 ? limits2[k] : limit2))
+                moved = true;
         }
         // The orientations by the new spin, four at a time (its series is one long dependency chain per
         // particle); each lane is computed alone, so a particle's bits do not depend on its batch.
-        for (std::size_t k = k0; k < k1; k += lane_count) rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
+        for (std::size_t k = k0; k < k1; k += lane_count)
+            rotate_four(k, std::min<std::size_t>(lane_count, k1 - k), dt);
     }
     m_part_busy[part].first_pass = omp_get_wtime() - start;
     return moved;
@@ -109,7 +112,8 @@ bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool
         const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
         const auto nt = static_cast<std::size_t>(omp_get_num_threads());
         bool my_moved = false;
-        for (std::size_t part = t0; part < parts; part += nt) my_moved = drift_part(part, dt, x_build, limit2, limits2) || my_moved;
+        for (std::size_t part = t0; part < parts; part += nt)
+            my_moved = drift_part(part, dt, x_build, limit2, limits2) || my_moved;
         if (my_moved) moved.fetch_or(1, std::memory_order_relaxed);
         if (listed) {
             // Every thread sees the same flag after the barrier, so the whole team takes the same branch.
@@ -143,7 +147,8 @@ void Simulation::rotate_four(std::size_t k, std::size_t count, double dt) {
 
 bool Simulation::batched_drift_and_forces(double dt, bool kick, bool listed) {
     bool done = false;
-    std::visit([&](const auto& law) { done = drift_and_force_pass(law, dt, kick, listed); }, m_settings.contact);
+    std::visit([&](const auto& law) { done = drift_and_force_pass(law, dt, kick, listed); },
+               m_settings.contact);
     return done;
 }
 
@@ -169,7 +174,8 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
     const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    std::size_t my_worst = m_neighbors.size();  // the first pair over the overlap limit, as a serial scan finds
+    std::size_t my_worst =
+        m_neighbors.size();  // the first pair over the overlap limit, as a serial scan finds
     int my_failures = 0;
     int my_flags = 0;
     bond_phase(t0, nt, dt, my_failures);
@@ -186,7 +192,8 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     }
 }
 
-[[gnu::always_inline]] inline void Simulation::bond_phase(std::size_t t0, std::size_t nt, double dt, int& my_failures) {
+[[gnu::always_inline]] inline void Simulation::bond_phase(std::size_t t0, std::size_t nt, double dt,
+                                                          int& my_failures) {
     const ParticleStore& p = m_particles;
     const BondStore& bs = m_bonds;
     const std::size_t nb = bs.size();
@@ -222,8 +229,8 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
 }
 
 template <class Law>
-[[gnu::always_inline]] inline void Simulation::pair_phase(const Law& law, std::size_t t0, std::size_t nt, double dt,
-                                   std::size_t& my_worst) {
+[[gnu::always_inline]] inline void Simulation::pair_phase(const Law& law, std::size_t t0, std::size_t nt,
+                                                          double dt, std::size_t& my_worst) {
     const std::size_t np = m_neighbors.size();
     const std::size_t parts = m_particle_split.size() - 1;
     for (std::size_t part = t0; part < parts; part += nt) {
@@ -231,7 +238,8 @@ template <class Law>
         for (std::size_t b = m_pair_split[part]; b < m_pair_split[part + 1]; ++b) {
             double diss = 0.0;
             const std::size_t end = std::min(np, (b + 1) * step_block);
-            m_pair_block_touching[b] = static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
+            m_pair_block_touching[b] =
+                static_cast<std::uint32_t>(pair_block(law, b * step_block, end, dt, diss, my_worst));
             m_pair_dissipation_blocks[b] = diss;
         }
         m_part_busy[part].force += omp_get_wtime() - start;
@@ -239,8 +247,8 @@ template <class Law>
 }
 
 template <class Law>
-[[gnu::always_inline]] inline void Simulation::gather_phase(const Law& law, std::size_t t0, std::size_t nt, double dt, bool kick,
-                                     int& my_flags) {
+[[gnu::always_inline]] inline void Simulation::gather_phase(const Law& law, std::size_t t0, std::size_t nt,
+                                                            double dt, bool kick, int& my_flags) {
     ParticleStore& p = m_particles;
     const std::size_t n = p.size();
     const double h = 0.5 * m_settings.dt;
@@ -293,7 +301,8 @@ template <class Law>
                 const std::uint8_t lock = p.dof_lock[a];
                 if (!(lock & dof_lock_translation)) p.velocity[a] += (h * p.inv_mass[a]) * f;
                 if (!(lock & dof_lock_rotation)) p.angular_velocity[a] += (h * p.inv_inertia[a]) * t;
-                const CheckFlags fl = check_particle(m_flags[a], p.position[a], p.velocity[a], p.angular_velocity[a], lo, hi);
+                const CheckFlags fl =
+                    check_particle(m_flags[a], p.position[a], p.velocity[a], p.angular_velocity[a], lo, hi);
                 m_flags[a] = fl;
                 my_flags |= fl;
             }
@@ -354,8 +363,10 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
                 // enough ago to have left the near caches.
                 const std::size_t ahead_end = std::min(n, q + record_ahead_pairs + batch_lanes);
                 for (std::size_t l = q + record_ahead_pairs; l < ahead_end; ++l) {
-                    const char* ri = reinterpret_cast<const char*>(m_records.data() + m_pair_i_slot[touching[l]]);
-                    const char* rj = reinterpret_cast<const char*>(m_records.data() + m_pair_j_slot[touching[l]]);
+                    const char* ri =
+                        reinterpret_cast<const char*>(m_records.data() + m_pair_i_slot[touching[l]]);
+                    const char* rj =
+                        reinterpret_cast<const char*>(m_records.data() + m_pair_j_slot[touching[l]]);
                     __builtin_prefetch(ri, 1);
                     __builtin_prefetch(ri + sizeof(Contribution) - 1, 1);
                     __builtin_prefetch(rj, 1);
@@ -383,9 +394,12 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
         for (std::size_t k = begin; k < end; ++k) {
             const Vec3 d = x[pair_i[k]] - x[pair_j[k]];
             const double rsum = r[pair_i[k]] + r[pair_j[k]];
-            const bool touch = !(d.squaredNorm() >= rsum * rsum) && m_bonds.find_intact(pair_i[k], pair_j[k]) < 0;
-            if (touch) touching[n++] = static_cast<std::uint32_t>(k);
-            else if (active[k]) clear_pair(k);
+            const bool touch =
+                !(d.squaredNorm() >= rsum * rsum) && m_bonds.find_intact(pair_i[k], pair_j[k]) < 0;
+            if (touch)
+                touching[n++] = static_cast<std::uint32_t>(k);
+            else if (active[k])
+                clear_pair(k);
             active[k] = touch ? 1 : 0;
         }
         return n;
@@ -395,10 +409,12 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
         const std::uint32_t j = pair_j[k];
         const Vec3 d = x[i] - x[j];
         const double rsum = r[i] + r[j];
-        const std::uint8_t touch = d.squaredNorm() >= rsum * rsum ? 0 : 1;  // NaN touches: the law then flags it
+        const std::uint8_t touch =
+            d.squaredNorm() >= rsum * rsum ? 0 : 1;  // NaN touches: the law then flags it
         touching[n] = static_cast<std::uint32_t>(k);
         n += touch;
-        if (__builtin_expect(active[k] > touch, 0)) clear_pair(k);  // rare: most apart pairs were apart before
+        if (__builtin_expect(active[k] > touch, 0))
+            clear_pair(k);  // rare: most apart pairs were apart before
         active[k] = touch;
     }
     return n;
@@ -408,9 +424,8 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
 // pair_kernel (without rolling resistance), one pair per lane, so every result has the bits the scalar
 // kernel gives it.
 template <class Law>
-[[gnu::flatten]] void Simulation::pair_batch(const Law& law, const std::uint32_t* pairs,
-                                             std::size_t count, double dt, double& dissipation,
-                                             std::size_t& worst_pair) {
+[[gnu::flatten]] void Simulation::pair_batch(const Law& law, const std::uint32_t* pairs, std::size_t count,
+                                             double dt, double& dissipation, std::size_t& worst_pair) {
     using T = Lanes;
     const ParticleStore& p = m_particles;
     VerletList& nl = m_neighbors;
@@ -470,7 +485,8 @@ template <class Law>
         m_pair_normal_force[k] = r.normal_force[l];
         m_pair_energy[k] = r.elastic_energy[l];
         dissipation += r.dissipation_power[l];
-        if (m.overlap[l] > m_settings.max_overlap_ratio * std::min(ri[l], rj[l])) worst_pair = std::min(worst_pair, k);
+        if (m.overlap[l] > m_settings.max_overlap_ratio * std::min(ri[l], rj[l]))
+            worst_pair = std::min(worst_pair, k);
     }
 }
 
@@ -511,11 +527,9 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     // A broken bond's lane keeps its history; its results were zeroed when it broke.
     Mask4 intact;
     for (int l = 0; l < batch_lanes; ++l) intact[l] = bs.intact[k + l] ? -1 : 0;
-    group = {sel(intact, s.normal_force, group.normal_force),
-             sel(intact, s.shear_force, group.shear_force),
+    group = {sel(intact, s.normal_force, group.normal_force), sel(intact, s.shear_force, group.shear_force),
              sel(intact, s.twisting_moment, group.twisting_moment),
-             sel(intact, s.bending_moment, group.bending_moment),
-             sel(intact, s.normal, group.normal)};
+             sel(intact, s.bending_moment, group.bending_moment), sel(intact, s.normal, group.normal)};
     // Failure (ParallelBond::failure_mode's test, lane by lane).
     const Mask4 fails = intact & ((sigma >= prm.tensile_strength) | (tau >= prm.shear_strength));
     const Mask4 transmits = intact & ~fails;  // its records get the results, the others zeros

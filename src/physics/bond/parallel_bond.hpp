@@ -59,16 +59,16 @@ struct BondState {
 };
 
 struct BondKinematics {
-    Vec3 normal = Vec3::UnitZ();           ///< unit, from j to i
-    Vec3 relative_velocity = Vec3::Zero();   ///< contact-point velocity of i minus j over the step (m/s)
+    Vec3 normal = Vec3::UnitZ();            ///< unit, from j to i
+    Vec3 relative_velocity = Vec3::Zero();  ///< contact-point velocity of i minus j over the step (m/s)
     Vec3 relative_angular_velocity = Vec3::Zero();  ///< w_i - w_j over the step (rad/s)
     Vec3 mean_angular_velocity = Vec3::Zero();      ///< (w_i + w_j) / 2, for the frame spin (rad/s)
     Vec3 damping_velocity = Vec3::Zero();           ///< contact-point velocity for the damping terms (m/s)
     Vec3 damping_angular_velocity = Vec3::Zero();   ///< w_i - w_j for the damping terms (rad/s)
-    Vec3 lever_i = Vec3::Zero();  ///< contact point minus centre of i (m)
-    Vec3 lever_j = Vec3::Zero();  ///< contact point minus centre of j (m)
-    double effective_mass = 0.0;     ///< m* (kg)
-    double effective_inertia = 0.0;  ///< I* (kg m^2)
+    Vec3 lever_i = Vec3::Zero();                    ///< contact point minus centre of i (m)
+    Vec3 lever_j = Vec3::Zero();                    ///< contact point minus centre of j (m)
+    double effective_mass = 0.0;                    ///< m* (kg)
+    double effective_inertia = 0.0;                 ///< I* (kg m^2)
 };
 
 enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2 };
@@ -77,10 +77,10 @@ struct BondResponse {
     Vec3 force = Vec3::Zero();     ///< on i (N)
     Vec3 torque_i = Vec3::Zero();  ///< N m
     Vec3 torque_j = Vec3::Zero();
-    double tensile_stress = 0.0;   ///< sigma (Pa) after the update
-    double shear_stress = 0.0;     ///< tau (Pa)
-    double elastic_energy = 0.0;   ///< strain energy stored in the bond (J)
-    double dissipation_power = 0.0;  ///< bond damping at the damping velocities (W)
+    double tensile_stress = 0.0;         ///< sigma (Pa) after the update
+    double shear_stress = 0.0;           ///< tau (Pa)
+    double elastic_energy = 0.0;         ///< strain energy stored in the bond (J)
+    double dissipation_power = 0.0;      ///< bond damping at the damping velocities (W)
     Vec3 damping_force = Vec3::Zero();   ///< F_d on i, part of `force` (N)
     Vec3 damping_moment = Vec3::Zero();  ///< M_d on i, part of torque_i and (negated) of torque_j (N m)
     BondFailure failure = BondFailure::none;
@@ -108,8 +108,8 @@ struct BondMotion {
 /// Kinematics of a bond between spheres i and j: n from j to i, contact point in the middle of the gap (or
 /// of the overlap) on the line of centres, contact-point relative velocity of i minus j.
 template <class T>
-inline BondMotion<T> bond_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, const V3<T>& vi, const V3<T>& vj,
-                                 const V3<T>& wi, const V3<T>& wj) {
+inline BondMotion<T> bond_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, const V3<T>& vi,
+                                 const V3<T>& vj, const V3<T>& wi, const V3<T>& wj) {
     BondMotion<T> m;
     const V3<T> d = xi - xj;
     const T dist = lane_sqrt(dot(d, d));
@@ -189,7 +189,8 @@ inline void advance_bond(const BondMotion<T>& k, T radius, T normal_stiffness, T
 
 /// Torques on i and j about their centres from the bond's total force f and moment m on i.
 template <class T>
-inline void bond_torques(const BondMotion<T>& k, const V3<T>& f, const V3<T>& m, V3<T>& torque_i, V3<T>& torque_j) {
+inline void bond_torques(const BondMotion<T>& k, const V3<T>& f, const V3<T>& m, V3<T>& torque_i,
+                         V3<T>& torque_j) {
     const V3<T> f_t = f - dot(f, k.normal) * k.normal;
     torque_i = m + cross(k.lever_i, f_t);
     torque_j = -m + cross(k.lever_j, -f_t);
@@ -220,7 +221,8 @@ struct ParallelBond {
     /// (tension on a tie), none if neither is reached.
     static BondFailure failure_mode(const BondParameters& p, double sigma, double tau) {
         if (!(sigma >= p.tensile_strength || tau >= p.shear_strength)) return BondFailure::none;
-        return sigma / p.tensile_strength >= tau / p.shear_strength ? BondFailure::tension : BondFailure::shear;
+        return sigma / p.tensile_strength >= tau / p.shear_strength ? BondFailure::tension
+                                                                    : BondFailure::shear;
     }
 
     /// Advances the bond by dt and evaluates it. If it fails the response carries the failure and zero

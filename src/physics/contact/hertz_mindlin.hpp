@@ -52,8 +52,8 @@ struct ContactHistory {
 
 /// Geometric and kinematic state of one contact at the current step.
 struct ContactKinematics {
-    double overlap = 0.0;               ///< d > 0 (m)
-    Vec3 normal = Vec3::UnitZ();        ///< unit vector from j to i
+    double overlap = 0.0;                   ///< d > 0 (m)
+    Vec3 normal = Vec3::UnitZ();            ///< unit vector from j to i
     Vec3 relative_velocity = Vec3::Zero();  ///< contact-point velocity of i minus j over the step (m/s)
     /// The same at the end of the step, for the viscous terms. Velocity Verlet evaluates forces between
     /// the two half kicks, when velocities are half a step old; the engine passes v + a dt/2 here so
@@ -61,21 +61,21 @@ struct ContactKinematics {
     Vec3 damping_velocity = Vec3::Zero();
     Vec3 damping_angular_velocity_i = Vec3::Zero();  ///< end-of-step angular velocities (rad/s)
     Vec3 damping_angular_velocity_j = Vec3::Zero();
-    Vec3 lever_i = Vec3::Zero();        ///< contact point minus centre of i (m)
-    Vec3 lever_j = Vec3::Zero();        ///< contact point minus centre of j (m); zero for walls
+    Vec3 lever_i = Vec3::Zero();             ///< contact point minus centre of i (m)
+    Vec3 lever_j = Vec3::Zero();             ///< contact point minus centre of j (m); zero for walls
     Vec3 angular_velocity_i = Vec3::Zero();  ///< rad/s
     Vec3 angular_velocity_j = Vec3::Zero();  ///< rad/s (zero for walls)
-    double effective_radius = 0.0;      ///< R* (m)
-    double effective_mass = 0.0;        ///< m* (kg)
-    double rolling_inertia = 0.0;       ///< I_r for EPSD damping (kg m^2)
+    double effective_radius = 0.0;           ///< R* (m)
+    double effective_mass = 0.0;             ///< m* (kg)
+    double rolling_inertia = 0.0;            ///< I_r for EPSD damping (kg m^2)
 };
 
 struct ContactResponse {
-    Vec3 force = Vec3::Zero();     ///< total force on i (N)
-    Vec3 torque_i = Vec3::Zero();  ///< torque on i about its centre (N m)
-    Vec3 torque_j = Vec3::Zero();  ///< torque on j about its centre (N m)
-    double normal_force = 0.0;     ///< signed total normal force (N), > 0 repulsive
-    double elastic_energy = 0.0;   ///< stored energy of the springs (J)
+    Vec3 force = Vec3::Zero();       ///< total force on i (N)
+    Vec3 torque_i = Vec3::Zero();    ///< torque on i about its centre (N m)
+    Vec3 torque_j = Vec3::Zero();    ///< torque on j about its centre (N m)
+    double normal_force = 0.0;       ///< signed total normal force (N), > 0 repulsive
+    double elastic_energy = 0.0;     ///< stored energy of the springs (J)
     double dissipation_power = 0.0;  ///< rate of dissipation (W); < 0 in damped slip and where the
                                      ///< tangential stiffness grows under a sheared spring (header)
 };
@@ -110,9 +110,10 @@ struct HertzMotion {
 /// middle of the overlap, contact-point velocities of i minus j at the step's half-kicked velocities and at
 /// its end (for the viscous terms).
 template <class T>
-HertzMotion<T> sphere_contact_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, T mi, T mj, const V3<T>& vi,
-                                     const V3<T>& vj, const V3<T>& wi, const V3<T>& wj, const V3<T>& vi_end,
-                                     const V3<T>& vj_end, const V3<T>& wi_end, const V3<T>& wj_end) {
+HertzMotion<T> sphere_contact_motion(const V3<T>& xi, const V3<T>& xj, T ri, T rj, T mi, T mj,
+                                     const V3<T>& vi, const V3<T>& vj, const V3<T>& wi, const V3<T>& wj,
+                                     const V3<T>& vi_end, const V3<T>& vj_end, const V3<T>& wi_end,
+                                     const V3<T>& wj_end) {
     HertzMotion<T> m;
     const V3<T> d = xi - xj;
     const T rsum = ri + rj;
@@ -160,14 +161,16 @@ inline HertzResult<T> hertz_mindlin_step(const HertzMotion<T>& k, const HertzCoe
     T before{};  // d_max before this step (Plastic)
     if constexpr (Plastic) {
         before = *max_overlap;
-        const PlasticNormal<T> pn = plastic_normal(d, before, k.effective_radius, c.effective_youngs, c.yield_pressure);
+        const PlasticNormal<T> pn =
+            plastic_normal(d, before, k.effective_radius, c.effective_youngs, c.yield_pressure);
         f_el = pn.elastic_force;
         s_n = pn.stiffness;
         radius = pn.contact_radius;
         normal_energy = pn.energy;
         if (dt > 0.0)
             plastic_power = (pn.plastic_work - plastic_work_at(before, k.effective_radius, c.effective_youngs,
-                                                               c.yield_pressure)) / dt;
+                                                               c.yield_pressure)) /
+                            dt;
         *max_overlap = pn.max_overlap;
     } else {
         radius = lane_sqrt(k.effective_radius * d);
@@ -221,16 +224,17 @@ inline HertzResult<T> hertz_mindlin_step(const HertzMotion<T>& k, const HertzCoe
         const V3<T> moved = reset - rotated;
         slip_power = (-dot(f_t_slip, trial - reset) + 0.5 * s_t * dot(moved, moved)) / dt;
     }
-    // The stiffness change: S_t,prev at last step's overlap d + v_n dt (the drift along n; v_n is the mid-step
-    // velocity the drift used; elastic-plastic: with last step's d_max), zero for a contact new in this step
-    // (its history is zero too).
+    // The stiffness change: S_t,prev at last step's overlap d + v_n dt (the drift along n; v_n is the
+    // mid-step velocity the drift used; elastic-plastic: with last step's d_max), zero for a contact new in
+    // this step (its history is zero too).
     T stiffening_power{};
     if (dt > 0.0) {
         const T d_prev = d + dot(k.relative_velocity, n) * dt;
         const T d_prev_touching = sel(d_prev > 0.0, d_prev, T{});
         T radius_prev;
         if constexpr (Plastic)
-            radius_prev = plastic_normal(d_prev_touching, before, k.effective_radius, c.effective_youngs, c.yield_pressure)
+            radius_prev = plastic_normal(d_prev_touching, before, k.effective_radius, c.effective_youngs,
+                                         c.yield_pressure)
                               .contact_radius;
         else
             radius_prev = lane_sqrt(k.effective_radius * d_prev_touching);
@@ -299,14 +303,14 @@ struct HertzMindlin {
                             double dt) const {
         auto v3 = [](const Vec3& v) { return lanes_of<double>(v); };
         const Vec3& n = k.normal;
-        const HertzMotion<double> m{k.overlap,          v3(n),
-                                    v3(k.relative_velocity), v3(k.damping_velocity),
-                                    v3(k.lever_i),      v3(k.lever_j),
-                                    k.effective_radius, k.effective_mass};
+        const HertzMotion<double> m{
+            k.overlap,     v3(n),         v3(k.relative_velocity), v3(k.damping_velocity),
+            v3(k.lever_i), v3(k.lever_j), k.effective_radius,      k.effective_mass};
         V3<double> tangential = v3(h.tangential);
         const HertzCoefficients<double> hc{c.effective_youngs, c.effective_shear, c.damping_ratio, c.friction,
                                            c.yield_pressure};
-        const HertzResult<double> r = evaluate<double>(m, hc, tangential, h.max_overlap, dt, c.yield_pressure > 0.0);
+        const HertzResult<double> r =
+            evaluate<double>(m, hc, tangential, h.max_overlap, dt, c.yield_pressure > 0.0);
         h.tangential = vec3_of(tangential);
         ContactResponse out;
         out.force = vec3_of(r.force);
@@ -372,8 +376,9 @@ struct HertzMindlin {
 /// A contact law the engine can evaluate four contacts at a time: batches() says whether evaluate() is the
 /// whole law as configured, and evaluate() runs on lanes with the same bits as on one contact.
 template <class Law>
-concept LaneContactLaw = requires(const Law& law, const HertzMotion<F64x4>& m, const HertzCoefficients<F64x4>& c,
-                                  V3<F64x4>& tangential, F64x4& max_overlap, double dt) {
+concept LaneContactLaw = requires(const Law& law, const HertzMotion<F64x4>& m,
+                                  const HertzCoefficients<F64x4>& c, V3<F64x4>& tangential,
+                                  F64x4& max_overlap, double dt) {
     { law.batches() } -> std::convertible_to<bool>;
     law.evaluate(m, c, tangential, max_overlap, dt, true);
 };

@@ -48,8 +48,10 @@ double hertz_damping_ratio(double restitution, NormalDamping convention) {
     while (hertz_restitution(hi, true, 4000.0) > restitution && hi < 1e3) hi *= 2.0;
     for (int it = 0; it < 48; ++it) {
         const double mid = 0.5 * (lo + hi);
-        if (hertz_restitution(mid, true, it < 30 ? 4000.0 : 20000.0) > restitution) lo = mid;
-        else hi = mid;
+        if (hertz_restitution(mid, true, it < 30 ? 4000.0 : 20000.0) > restitution)
+            lo = mid;
+        else
+            hi = mid;
         if (hi - lo < 1e-12) break;
     }
     return 0.5 * (lo + hi);

@@ -30,12 +30,12 @@ namespace ob {
 
 template <class T>
 struct PlasticNormal {
-    T elastic_force;    ///< F (N), >= 0
-    T stiffness;        ///< dF/dd along the branch followed (N/m)
-    T contact_radius;   ///< a (m)
-    T energy;           ///< stored normal energy (J)
-    T plastic_work;     ///< D(d_max) after the update (J), accumulated plastic dissipation of the contact
-    T max_overlap;      ///< d_max after the update (m)
+    T elastic_force;   ///< F (N), >= 0
+    T stiffness;       ///< dF/dd along the branch followed (N/m)
+    T contact_radius;  ///< a (m)
+    T energy;          ///< stored normal energy (J)
+    T plastic_work;    ///< D(d_max) after the update (J), accumulated plastic dissipation of the contact
+    T max_overlap;     ///< d_max after the update (m)
 };
 
 namespace plastic_detail {
