@@ -117,6 +117,25 @@ BondPairRule read_bond_rule_values(ConfigReader& pr, double default_damping,
     return r;
 }
 
+toml::table bond_rule_table(const BondPairRule& b) {
+    toml::table r{{"tensile_strength_pa", b.tensile_strength},
+                  {"shear_strength_pa", b.shear_strength},
+                  {"damping_ratio", b.damping_ratio}};
+    if (b.normal_modulus)
+        r.insert("normal_modulus_pa", *b.normal_modulus);
+    else
+        r.insert("normal_stiffness_n_m3", b.normal_stiffness);
+    if (b.shear_modulus)
+        r.insert("shear_modulus_pa", *b.shear_modulus);
+    else
+        r.insert("shear_stiffness_n_m3", b.shear_stiffness);
+    if (b.bond_radius)
+        r.insert("bond_radius_mm", *b.bond_radius * 1e3);
+    else
+        r.insert("bond_radius_factor", b.bond_radius_factor);
+    return r;
+}
+
 BondedContact read_bonded_contact(ConfigReader& table) {
     return table.choice_or("bonded_contact", bonded_contact_names, BondedContact::additive);
 }

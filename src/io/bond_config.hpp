@@ -35,6 +35,10 @@ struct BondSpec {
 BondPairRule read_bond_rule_values(ConfigReader& rule, double default_damping,
                                    std::optional<double> radius_factor);
 
+/// The inverse of read_bond_rule_values for config.resolved.toml: a rule's values under their SI keys
+/// (the modulus or the stiffness, whichever the rule holds; the bond radius or its factor).
+toml::table bond_rule_table(const BondPairRule& rule);
+
 /// The `bonded_contact` key of `table` ([bonds] or [import.bond]): what a bonded pair's contact does
 /// (BondedContact), "additive" when absent.
 BondedContact read_bonded_contact(ConfigReader& table);

@@ -421,22 +421,8 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
             bonds.insert("contact_radius_offset_mm", r.contact_radius_offset * 1e3);
         toml::array pairs;
         for (const BondPairRule& b : r.pairs) {
-            toml::table t{{"types", toml::array{spec.types[b.type_a].name, spec.types[b.type_b].name}},
-                          {"tensile_strength_pa", b.tensile_strength},
-                          {"shear_strength_pa", b.shear_strength},
-                          {"damping_ratio", b.damping_ratio}};
-            if (b.normal_modulus)
-                t.insert("normal_modulus_pa", *b.normal_modulus);
-            else
-                t.insert("normal_stiffness_n_m3", b.normal_stiffness);
-            if (b.shear_modulus)
-                t.insert("shear_modulus_pa", *b.shear_modulus);
-            else
-                t.insert("shear_stiffness_n_m3", b.shear_stiffness);
-            if (b.bond_radius)
-                t.insert("bond_radius_mm", *b.bond_radius * 1e3);
-            else
-                t.insert("bond_radius_factor", b.bond_radius_factor);
+            toml::table t = bond_rule_table(b);
+            t.insert("types", toml::array{spec.types[b.type_a].name, spec.types[b.type_b].name});
             if (b.max_gap) t.insert("max_gap_mm", *b.max_gap * 1e3);
             pairs.push_back(std::move(t));
         }

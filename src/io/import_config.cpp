@@ -154,34 +154,16 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
     if (im.material) t.insert("material", spec.materials[*im.material].name);
     const std::string_view policy = name_of(bonded_contact_names, spec.bonded_contact);
     if (!im.bonds_txt.empty()) {
-        auto rule_table = [](const BondPairRule& b) {
-            toml::table r{{"tensile_strength_pa", b.tensile_strength},
-                          {"shear_strength_pa", b.shear_strength},
-                          {"damping_ratio", b.damping_ratio}};
-            if (b.normal_modulus)
-                r.insert("normal_modulus_pa", *b.normal_modulus);
-            else
-                r.insert("normal_stiffness_n_m3", b.normal_stiffness);
-            if (b.shear_modulus)
-                r.insert("shear_modulus_pa", *b.shear_modulus);
-            else
-                r.insert("shear_stiffness_n_m3", b.shear_stiffness);
-            if (b.bond_radius)
-                r.insert("bond_radius_mm", *b.bond_radius * 1e3);
-            else
-                r.insert("bond_radius_factor", b.bond_radius_factor);
-            return r;
-        };
         const auto& rules = im.specimen.rules.pairs;
         if (im.inline_rule && !rules.empty()) {
-            toml::table b = rule_table(rules.front());
+            toml::table b = bond_rule_table(rules.front());
             b.insert("bonded_contact", policy);
             t.insert("bond", std::move(b));
         } else {
             toml::table b{{"bonded_contact", policy}};
             toml::array pairs;
             for (const BondPairRule& r : rules) {
-                toml::table e = rule_table(r);
+                toml::table e = bond_rule_table(r);
                 e.insert("types",
                          toml::array{im.specimen.types[r.type_a].name, im.specimen.types[r.type_b].name});
                 pairs.push_back(std::move(e));
