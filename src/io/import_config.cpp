@@ -29,17 +29,10 @@ std::uint16_t match_type(const SphereLine& s, const std::vector<BasicType>& type
                          " mm matches no [[particle_types]] diameter; defined: " + list);
 }
 
-}  // namespace
-
-void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
-                     const std::string& file, CaseSpec& spec) {
-    ImportSpec& im = spec.import;
+/// The types: the case's [[particle_types]] (spheres matched by diameter), or one type of `material`.
+void read_import_types(ConfigReader& r, ConfigReader& in, const std::map<std::string, MaterialIndex>& names,
+                       ImportSpec& im) {
     ImportedSpecimen& sp = im.specimen;
-    ConfigReader in = r.table("import");
-    im.spheres_txt = resolve_relative_to(file, in.string("spheres_txt"));
-    if (in.has("bonds_txt")) im.bonds_txt = resolve_relative_to(file, in.string("bonds_txt"));
-
-    // Types: the case's [[particle_types]] (spheres matched by diameter), or one type of `material`.
     sp.types = read_particle_types(r, names);
     const bool by_type = !sp.types.empty();
     if (by_type && in.has("material"))
@@ -53,8 +46,13 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         sp.types.push_back(BasicType{"imported", 0.0, it->second});
         im.material = it->second;
     }
+}
 
-    // Bond parameters: [bonds] rules by the types' size pairs, or one inline rule [import.bond].
+/// The bond parameters: [bonds] rules by the types' size pairs, or one inline rule [import.bond].
+void read_import_bonds(ConfigReader& r, ConfigReader& in, const std::string& file, CaseSpec& spec) {
+    ImportSpec& im = spec.import;
+    ImportedSpecimen& sp = im.specimen;
+    const bool by_type = !im.material.has_value();
     const bool has_inline = in.has("bond");
     const bool has_section = r.has("bonds");
     if (has_inline && has_section)
@@ -107,20 +105,12 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         spec.bond_table_csv = bs.table_csv;
         spec.bond_group = bs.group;
     }
-    in.finish();
+}
 
-    // The files.
-    const std::vector<SphereLine> spheres = read_sphere_text(im.spheres_txt);
-    sp.spheres.reserve(spheres.size());
-    for (const SphereLine& s : spheres)
-        sp.spheres.push_back(ImportedSphere{
-            s.position, s.radius, by_type ? match_type(s, sp.types, im.spheres_txt) : std::uint16_t{0}});
-    if (!im.bonds_txt.empty())
-        for (const BondLine& b : read_bond_text(im.bonds_txt, spheres.size()))
-            sp.bonds.emplace_back(b.i, b.j);
-
+/// The moving top plane and the fixed bottom one; no sphere centre may lie beyond either.
+void read_press_planes(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                       const std::vector<SphereLine>& spheres, WallPressSpec& ws) {
     ConfigReader w = r.table("wall_press");
-    WallPressSpec& ws = spec.wall_press;
     const std::string wm = w.string("wall_material");
     auto it = names.find(wm);
     if (it == names.end()) w.fail("wall_material", "unknown material \"" + wm + "\"");
@@ -144,6 +134,32 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         w.fail("top_z_m", "the top plane is below a sphere centre (highest centre at z = " +
                               std::to_string(highest) + " m)");
     w.finish();
+}
+
+}  // namespace
+
+void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                     const std::string& file, CaseSpec& spec) {
+    ImportSpec& im = spec.import;
+    ImportedSpecimen& sp = im.specimen;
+    ConfigReader in = r.table("import");
+    im.spheres_txt = resolve_relative_to(file, in.string("spheres_txt"));
+    if (in.has("bonds_txt")) im.bonds_txt = resolve_relative_to(file, in.string("bonds_txt"));
+    read_import_types(r, in, names, im);
+    read_import_bonds(r, in, file, spec);
+    in.finish();
+
+    // The files.
+    const bool by_type = !im.material.has_value();
+    const std::vector<SphereLine> spheres = read_sphere_text(im.spheres_txt);
+    sp.spheres.reserve(spheres.size());
+    for (const SphereLine& s : spheres)
+        sp.spheres.push_back(ImportedSphere{
+            s.position, s.radius, by_type ? match_type(s, sp.types, im.spheres_txt) : std::uint16_t{0}});
+    if (!im.bonds_txt.empty())
+        for (const BondLine& b : read_bond_text(im.bonds_txt, spheres.size()))
+            sp.bonds.emplace_back(b.i, b.j);
+    read_press_planes(r, names, spheres, spec.wall_press);
 }
 
 void insert_wall_press(toml::table& root, const CaseSpec& spec) {

@@ -165,6 +165,71 @@ SpecimenCase read_specimen_case(const toml::table& root, const std::string& file
     return c;
 }
 
+namespace {
+
+/// specimen.counts = {type = n, ...}: a count per particle type.
+void read_type_counts(ConfigReader& s, SpecimenCase& c) {
+    SpecimenSpec& sp = c.specimen;
+    ConfigReader counts = s.table("counts");
+    std::size_t total = 0;
+    for (const BasicType& t : c.types) {
+        const auto n = static_cast<std::size_t>(counts.integer_or(t.name, 0, 0, 100000000));
+        sp.counts.push_back(n);
+        total += n;
+    }
+    counts.finish();
+    if (total == 0) s.fail("counts", "all counts are zero: the specimen would be empty");
+    if (s.has("fill_fraction"))
+        s.fail("fill_fraction", "only used with volume_fractions (counts fix the fill fraction)");
+}
+
+/// specimen.volume_fractions and fill_fraction: the counts that fill the envelope so.
+void read_volume_fractions(ConfigReader& s, SpecimenCase& c) {
+    SpecimenSpec& sp = c.specimen;
+    ConfigReader fr = s.table("volume_fractions");
+    double sum = 0.0;
+    for (const BasicType& t : c.types) {
+        const double f = fr.number_or(t.name, 0.0, Range::closed(0.0, 1.0));
+        c.volume_fractions.push_back(f);
+        sum += f;
+    }
+    fr.finish();
+    if (std::abs(sum - 1.0) > 1e-6)
+        s.fail("volume_fractions",
+               "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
+    c.target_fill_fraction = s.number("fill_fraction", Range::open_closed(0.0, 1.0));
+    if (*c.target_fill_fraction > 0.64)
+        s.fail("fill_fraction",
+               "a random packing of spheres cannot exceed about 0.64; the method reaches 0.62 reliably");
+    // The same cap as for counts: a huge envelope must be refused here, not exhaust memory later.
+    for (std::size_t k = 0; k < c.types.size(); ++k) {
+        const double n = c.volume_fractions[k] * *c.target_fill_fraction * sp.envelope.volume() /
+                         (pi / 6.0 * std::pow(c.types[k].diameter, 3));
+        if (!(n <= 1e8))
+            s.fail("volume_fractions", "type \"" + c.types[k].name + "\" would need " + std::to_string(n) +
+                                           " particles; at most 100000000 per type");
+    }
+    sp.counts = counts_from_fractions(sp.envelope, c.types, c.volume_fractions, *c.target_fill_fraction);
+    std::size_t total = 0;
+    for (auto n : sp.counts) total += n;
+    if (total == 0) s.fail("fill_fraction", "the fractions and fill fraction give zero particles");
+}
+
+/// [specimen.packing]: the packing's growth and relaxation.
+void read_packing_settings(ConfigReader& s, SpecimenSpec& sp) {
+    ConfigReader pk = s.table_or_empty("packing");
+    PackingSettings& ps = sp.packing;
+    ps.initial_fill = pk.number_or("initial_fill", ps.initial_fill, Range::open(0.0, 0.4));
+    ps.growth_step = pk.number_or("growth_step", ps.growth_step, Range::open_closed(0.0, 0.5));
+    ps.relaxation = pk.number_or("relaxation", ps.relaxation, Range::open(0.0, 2.0));
+    ps.max_sweeps = pk.integer_or("max_sweeps", ps.max_sweeps, 1, 100000000);
+    pk.finish();
+    ps.final_max_overlap = std::min(ps.final_max_overlap, 0.5 * sp.max_overlap_ratio);
+    ps.stage_tolerance = std::max(ps.stage_tolerance, ps.final_max_overlap);
+}
+
+}  // namespace
+
 void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
                          const std::string& file, SpecimenCase& c) {
     c.types = read_particle_types(r, names);
@@ -190,45 +255,9 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
     if (polyhedron) {
         read_polyhedron_counts(s, c, by_counts);
     } else if (by_counts) {
-        ConfigReader counts = s.table("counts");
-        std::size_t total = 0;
-        for (const BasicType& t : c.types) {
-            const auto n = static_cast<std::size_t>(counts.integer_or(t.name, 0, 0, 100000000));
-            sp.counts.push_back(n);
-            total += n;
-        }
-        counts.finish();
-        if (total == 0) s.fail("counts", "all counts are zero: the specimen would be empty");
-        if (s.has("fill_fraction"))
-            s.fail("fill_fraction", "only used with volume_fractions (counts fix the fill fraction)");
+        read_type_counts(s, c);
     } else {
-        ConfigReader fr = s.table("volume_fractions");
-        double sum = 0.0;
-        for (const BasicType& t : c.types) {
-            const double f = fr.number_or(t.name, 0.0, Range::closed(0.0, 1.0));
-            c.volume_fractions.push_back(f);
-            sum += f;
-        }
-        fr.finish();
-        if (std::abs(sum - 1.0) > 1e-6)
-            s.fail("volume_fractions",
-                   "the fractions must add up to 1 (they add up to " + std::to_string(sum) + ")");
-        c.target_fill_fraction = s.number("fill_fraction", Range::open_closed(0.0, 1.0));
-        if (*c.target_fill_fraction > 0.64)
-            s.fail("fill_fraction",
-                   "a random packing of spheres cannot exceed about 0.64; the method reaches 0.62 reliably");
-        // The same cap as for counts: a huge envelope must be refused here, not exhaust memory later.
-        for (std::size_t k = 0; k < c.types.size(); ++k) {
-            const double n = c.volume_fractions[k] * *c.target_fill_fraction * sp.envelope.volume() /
-                             (pi / 6.0 * std::pow(c.types[k].diameter, 3));
-            if (!(n <= 1e8))
-                s.fail("volume_fractions", "type \"" + c.types[k].name + "\" would need " +
-                                               std::to_string(n) + " particles; at most 100000000 per type");
-        }
-        sp.counts = counts_from_fractions(sp.envelope, c.types, c.volume_fractions, *c.target_fill_fraction);
-        std::size_t total = 0;
-        for (auto n : sp.counts) total += n;
-        if (total == 0) s.fail("fill_fraction", "the fractions and fill fraction give zero particles");
+        read_volume_fractions(s, c);
     }
     double solid = 0.0;
     for (std::size_t k = 0; k < c.types.size(); ++k)
@@ -246,17 +275,7 @@ void read_specimen_parts(ConfigReader& r, const std::map<std::string, MaterialIn
     sp.ore_density = s.optional_number("ore_density_kg_m3", Range::positive());
     sp.max_overlap_ratio = s.number_or("max_overlap_ratio", 0.02, Range::open_closed(0.0, 0.5));
     sp.mean_overlap_ratio = s.number_or("mean_overlap_ratio", 0.005, Range::open_closed(0.0, 0.5));
-    {
-        ConfigReader pk = s.table_or_empty("packing");
-        PackingSettings& ps = sp.packing;
-        ps.initial_fill = pk.number_or("initial_fill", ps.initial_fill, Range::open(0.0, 0.4));
-        ps.growth_step = pk.number_or("growth_step", ps.growth_step, Range::open_closed(0.0, 0.5));
-        ps.relaxation = pk.number_or("relaxation", ps.relaxation, Range::open(0.0, 2.0));
-        ps.max_sweeps = pk.integer_or("max_sweeps", ps.max_sweeps, 1, 100000000);
-        pk.finish();
-        ps.final_max_overlap = std::min(ps.final_max_overlap, 0.5 * sp.max_overlap_ratio);
-        ps.stage_tolerance = std::max(ps.stage_tolerance, ps.final_max_overlap);
-    }
+    read_packing_settings(s, sp);
     s.finish();
 }
 

@@ -88,8 +88,10 @@ TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
     return r;
 }
 
-ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt, int threads) {
-    const ImpactSpec& s = spec.impact;
+namespace {
+
+/// The one or two spheres, `gap` apart along z (the wall is the plane z = 0).
+ParticleStore impact_spheres(const ImpactSpec& s, const MaterialTable& mt) {
     ParticleStore store;
     const double half_gap = s.wall_target ? s.gap : 0.5 * s.gap;
     auto add = [&](const ImpactBody& b, double z) {
@@ -104,19 +106,11 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
     };
     add(s.projectile, s.projectile.radius + half_gap);
     if (!s.wall_target) add(s.target, -s.target.radius - half_gap);
+    return store;
+}
 
-    const ImpactPair pair = impact_pair(spec, mt);
-    ImpactResult res;
-    res.dt = dt;
-    res.hertz = hertz_prediction(pair);
-    const MaterialIndex other = s.wall_target ? s.wall_material : s.target.material;
-    res.elastic = mt.pair(s.projectile.material, other).restitution == 1.0;
-    const double t_c_est =
-        hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs,
-                               std::max(pair.approach_speed, 1e-12));
-    const double gap_time = pair.approach_speed > 0.0 ? s.gap / pair.approach_speed : 0.0;
-    const double max_time = spec.time.max_time.value_or(gap_time + 20.0 * t_c_est);
-
+SimulationSettings impact_settings(const CaseSpec& spec, double dt, int threads, double max_time) {
+    const ImpactSpec& s = spec.impact;
     SimulationSettings ss;
     ss.dt = dt;
     ss.gravity = spec.gravity;
@@ -128,50 +122,45 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
                          2.0 * max_time * (max_contact_speed(s) + spec.gravity.norm() * max_time);
     ss.domain_lo = Vec3::Constant(-reach);
     ss.domain_hi = Vec3::Constant(reach);
-    Simulation sim(std::move(store), mt, ss);
+    return ss;
+}
+
+/// Signed overlap and force of the one contact, from the positions (so gaps are negative too).
+ImpactSample sample_contact(const Simulation& sim, const ImpactSpec& s) {
+    const ParticleStore& p = sim.particles();
+    ImpactSample out;
+    out.time = sim.time();
+    Vec3 f = Vec3::Zero();
     if (s.wall_target) {
-        PlaneWall w;
-        w.name = "target";
-        w.normal = Vec3::UnitZ();
-        w.material = s.wall_material;
-        sim.add_wall(w);
-    }
-
-    // Signed overlap and force of the one contact, from the positions (so gaps are negative too).
-    auto sample = [&]() {
-        const ParticleStore& p = sim.particles();
-        ImpactSample out;
-        out.time = sim.time();
-        Vec3 f = Vec3::Zero();
-        if (s.wall_target) {
-            out.overlap = p.radius[0] - p.position[0].z();
-            const BoundaryContactState& c = sim.wall_contact(0, 0);
-            out.normal_force = c.normal_force;
-            f = c.force;
-        } else {
-            out.overlap = p.radius[0] + p.radius[1] - (p.position[0] - p.position[1]).norm();
-            const auto& nl = sim.neighbors();
-            for (std::size_t k = 0; k < nl.size(); ++k) {
-                out.normal_force = sim.pair_normal_force()[k];
-                f = sim.pair_force(k);
-                if (nl.pair_i[k] != p.index_of(0)) f = -f;
-            }
+        out.overlap = p.radius[0] - p.position[0].z();
+        const BoundaryContactState& c = sim.wall_contact(0, 0);
+        out.normal_force = c.normal_force;
+        f = c.force;
+    } else {
+        out.overlap = p.radius[0] + p.radius[1] - (p.position[0] - p.position[1]).norm();
+        const auto& nl = sim.neighbors();
+        for (std::size_t k = 0; k < nl.size(); ++k) {
+            out.normal_force = sim.pair_normal_force()[k];
+            f = sim.pair_force(k);
+            if (nl.pair_i[k] != p.index_of(0)) f = -f;
         }
-        Vec3 n = s.wall_target ? Vec3::UnitZ() : Vec3((p.position[0] - p.position[1]).normalized());
-        out.tangential_force = (f - f.dot(n) * n).norm();
-        return out;
-    };
+    }
+    Vec3 n = s.wall_target ? Vec3::UnitZ() : Vec3((p.position[0] - p.position[1]).normalized());
+    out.tangential_force = (f - f.dot(n) * n).norm();
+    return out;
+}
 
-    sim.refresh_forces();  // initialises the contact state sampled below
-    const Vec3 v_rel0 = s.projectile.velocity - (s.wall_target ? Vec3::Zero() : s.target.velocity);
-    ImpactSample prev = sample();
+/// Steps until the spheres separate (or max_time), recording the series, the peaks and the contact's
+/// duration (its start and end interpolated to the zero crossings of the overlap).
+void run_to_separation(Simulation& sim, const ImpactSpec& s, double max_time, ImpactResult& res) {
+    ImpactSample prev = sample_contact(sim, s);
     if (s.time_series) res.series.push_back(prev);
     bool in_contact = prev.overlap > 0.0;
     double t_start = in_contact ? 0.0 : -1.0;
     if (prev.overlap == 0.0) t_start = 0.0;
     while (sim.time() < max_time) {
         sim.step();
-        ImpactSample cur = sample();
+        ImpactSample cur = sample_contact(sim, s);
         if (s.time_series && sim.step_count() % static_cast<std::uint64_t>(s.series_every) == 0)
             res.series.push_back(cur);
         res.max_overlap = std::max(res.max_overlap, cur.overlap);
@@ -189,6 +178,11 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
         }
         prev = cur;
     }
+}
+
+/// The spheres' velocities after the run and the normal coefficient of restitution.
+void record_rebound(const Simulation& sim, const ImpactSpec& s, ImpactResult& res) {
+    const Vec3 v_rel0 = s.projectile.velocity - (s.wall_target ? Vec3::Zero() : s.target.velocity);
     const ParticleStore& p = sim.particles();
     const std::size_t i0 = p.index_of(0);
     res.rebound_velocity = p.velocity[i0];
@@ -202,6 +196,35 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
     }
     res.restitution_normal = v_rel0.z() != 0.0 ? -v_rel1.z() / v_rel0.z() : 0.0;
     res.steps = sim.step_count();
+}
+
+}  // namespace
+
+ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt, int threads) {
+    const ImpactSpec& s = spec.impact;
+    const ImpactPair pair = impact_pair(spec, mt);
+    ImpactResult res;
+    res.dt = dt;
+    res.hertz = hertz_prediction(pair);
+    const MaterialIndex other = s.wall_target ? s.wall_material : s.target.material;
+    res.elastic = mt.pair(s.projectile.material, other).restitution == 1.0;
+    const double t_c_est =
+        hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs,
+                               std::max(pair.approach_speed, 1e-12));
+    const double gap_time = pair.approach_speed > 0.0 ? s.gap / pair.approach_speed : 0.0;
+    const double max_time = spec.time.max_time.value_or(gap_time + 20.0 * t_c_est);
+
+    Simulation sim(impact_spheres(s, mt), mt, impact_settings(spec, dt, threads, max_time));
+    if (s.wall_target) {
+        PlaneWall w;
+        w.name = "target";
+        w.normal = Vec3::UnitZ();
+        w.material = s.wall_material;
+        sim.add_wall(w);
+    }
+    sim.refresh_forces();  // initialises the contact state sampled below
+    run_to_separation(sim, s, max_time, res);
+    record_rebound(sim, s, res);
     return res;
 }
 

@@ -141,31 +141,12 @@ void reduce_platen_curve(PlatenTestResult& r, PlatenTest test) {
     }
 }
 
-PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials, const Envelope& envelope,
-                                 const PlatenTestSetup& setup, const PlatenFrameWriter& frame) {
-    const PlatenTestSpec& spec = setup.test;
-    PlatenTestResult r;
-    const ParticleStore& p0 = specimen.particles;
-    r.geometry = platen_geometry(spec.test, envelope, p0);
-    const PlatenGeometry& g = r.geometry;
-    const Vec3 axis = g.axis;
-    const int axis_index = spec.test == PlatenTest::brazilian ? 0 : 2;
-    // Plain ints, not a structured binding: the lambda below captures them (clang before 16 cannot
-    // capture a binding).
-    const std::pair<int, int> lateral = lateral_axes(spec.test);
-    const int lat_a = lateral.first;
-    const int lat_b = lateral.second;
-    const auto [lo_s, hi_s] = extent(p0, axis);
-    double mass = 0.0;
-    for (double m : p0.mass) mass += m;
-    r.bulk_density = g.volume > 0.0 ? mass / g.volume : 0.0;
-    r.platen_speed = spec.strain_rate * g.gap;
-    r.dt = setup.dt;
-    r.bonds = specimen.bonds.size();
-    const MidStrains gauges(p0, axis, axis_index);
+namespace {
 
-    // Domain: the specimen's box grown by its size and 1 m on every side: fragments the failure throws off
-    // the free surface fly at metres per second while the test runs on (a particle beyond it has blown up).
+/// The engine's settings for the test: the specimen's box grown by its size and 1 m on every side as the
+/// domain (fragments the failure throws off the free surface fly at metres per second while the test runs
+/// on; a particle beyond it has blown up).
+SimulationSettings platen_settings(const PlatenTestSetup& setup, const ParticleStore& p0) {
     Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
     Vec3 hi = -lo;
     for (std::size_t k = 0; k < p0.size(); ++k) {
@@ -182,17 +163,109 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
     s.max_overlap_ratio = setup.max_overlap_ratio;
     s.neighbor.skin = setup.neighbor_skin;
     s.bonded_contact = setup.bonded_contact;
-    Simulation sim(std::move(specimen.particles), std::move(materials), s);
+    return s;
+}
+
+/// The curve's rows: platen forces and stress, the mid-specimen strains, the bonds broken by mode so far.
+class CurveSampler {
+public:
+    CurveSampler(const PlatenTestSpec& spec, const PlatenGeometry& g, double platen_speed,
+                 const ParticleStore& p0)
+        : m_spec(spec), m_geometry(g), m_speed(platen_speed),
+          m_axis_index(spec.test == PlatenTest::brazilian ? 0 : 2), m_lateral(lateral_axes(spec.test)),
+          m_gauges(p0, g.axis, m_axis_index) {}
+
+    PlatenCurvePoint sample(const Simulation& sim) {
+        const ParticleStore& p = sim.particles();
+        const Vec3& axis = m_geometry.axis;
+        PlatenCurvePoint c;
+        c.time = sim.time();
+        c.travel = m_speed * sim.time();
+        c.strain = c.travel / m_geometry.gap;
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            c.force_bottom += sim.wall_contact(0, k).force.dot(axis);
+            c.force_top -= sim.wall_contact(1, k).force.dot(axis);
+        }
+        const double f = 0.5 * (c.force_top + c.force_bottom);
+        c.stress = m_spec.test == PlatenTest::brazilian
+                       ? 2.0 * f / (pi * m_geometry.diameter * m_geometry.thickness)
+                       : f / m_geometry.area;
+        const Vec3 e = m_gauges.strains(p);
+        c.axial_strain_mid = -e[m_axis_index];
+        c.lateral_strain_mid = 0.5 * (e[m_lateral.first] + e[m_lateral.second]);
+        c.volumetric_strain = c.axial_strain_mid - 2.0 * c.lateral_strain_mid;
+        const std::vector<BondBreakEvent>& log = sim.bonds().breaks;
+        for (; m_seen_breaks < log.size(); ++m_seen_breaks) {
+            if (log[m_seen_breaks].mode == BondFailure::tension) ++m_tension;
+            if (log[m_seen_breaks].mode == BondFailure::shear) ++m_shear;
+        }
+        c.broken_tension = m_tension;
+        c.broken_shear = m_shear;
+        return c;
+    }
+
+private:
+    const PlatenTestSpec& m_spec;
+    const PlatenGeometry& m_geometry;
+    double m_speed;
+    int m_axis_index;
+    std::pair<int, int> m_lateral;
+    MidStrains m_gauges;
+    std::size_t m_seen_breaks = 0;
+    std::size_t m_tension = 0, m_shear = 0;
+};
+
+/// ParaView frames every `every` of platen strain (none without a writer or with every <= 0), and one at
+/// the end.
+class FrameSchedule {
+public:
+    FrameSchedule(const PlatenFrameWriter& writer, double every, double speed, double gap)
+        : m_writer(writer), m_every(every), m_speed(speed), m_gap(gap) {}
+    void offer(const Simulation& sim, bool last) {
+        if (!m_writer || m_every <= 0.0) return;
+        const double strain = m_speed * sim.time() / m_gap;
+        if (last || strain >= m_next) {
+            m_writer(m_index++, sim);
+            m_next = (std::floor(strain / m_every + 1e-9) + 1.0) * m_every;
+        }
+    }
+
+private:
+    const PlatenFrameWriter& m_writer;
+    double m_every, m_speed, m_gap;
+    double m_next = 0.0;
+    int m_index = 0;
+};
+
+}  // namespace
+
+PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials, const Envelope& envelope,
+                                 const PlatenTestSetup& setup, const PlatenFrameWriter& frame) {
+    const PlatenTestSpec& spec = setup.test;
+    PlatenTestResult r;
+    const ParticleStore& p0 = specimen.particles;
+    r.geometry = platen_geometry(spec.test, envelope, p0);
+    const PlatenGeometry& g = r.geometry;
+    const auto [lo_s, hi_s] = extent(p0, g.axis);
+    double mass = 0.0;
+    for (double m : p0.mass) mass += m;
+    r.bulk_density = g.volume > 0.0 ? mass / g.volume : 0.0;
+    r.platen_speed = spec.strain_rate * g.gap;
+    r.dt = setup.dt;
+    r.bonds = specimen.bonds.size();
+    CurveSampler sampler(spec, g, r.platen_speed, p0);
+
+    Simulation sim(std::move(specimen.particles), std::move(materials), platen_settings(setup, p0));
     sim.set_bonds(std::move(specimen.bonds));
     sim.add_wall(PlaneWall{.name = "platen_fixed",
-                           .point = lo_s * axis,
-                           .normal = axis,
+                           .point = lo_s * g.axis,
+                           .normal = g.axis,
                            .velocity = Vec3::Zero(),
                            .material = spec.platen_material});
     sim.add_wall(PlaneWall{.name = "platen_moving",
-                           .point = hi_s * axis,
-                           .normal = -axis,
-                           .velocity = -r.platen_speed * axis,
+                           .point = hi_s * g.axis,
+                           .normal = -g.axis,
+                           .velocity = -r.platen_speed * g.axis,
                            .material = spec.platen_material});
 
     const double step_strain = r.platen_speed * setup.dt / g.gap;
@@ -200,59 +273,19 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
         std::max(1.0, std::round(spec.curve_interval_strain / std::max(step_strain, 1e-300))));
     const std::uint64_t max_steps = static_cast<std::uint64_t>(
         std::ceil(std::min(spec.max_strain / step_strain, spec.max_time / setup.dt)));
-    std::size_t seen_breaks = 0;
-    std::size_t tension = 0, shear = 0;
-
-    auto sample = [&] {
-        const ParticleStore& p = sim.particles();
-        PlatenCurvePoint c;
-        c.time = sim.time();
-        c.travel = r.platen_speed * sim.time();
-        c.strain = c.travel / g.gap;
-        for (std::size_t k = 0; k < p.size(); ++k) {
-            c.force_bottom += sim.wall_contact(0, k).force.dot(axis);
-            c.force_top -= sim.wall_contact(1, k).force.dot(axis);
-        }
-        const double f = 0.5 * (c.force_top + c.force_bottom);
-        c.stress =
-            spec.test == PlatenTest::brazilian ? 2.0 * f / (pi * g.diameter * g.thickness) : f / g.area;
-        const Vec3 e = gauges.strains(p);
-        c.axial_strain_mid = -e[axis_index];
-        c.lateral_strain_mid = 0.5 * (e[lat_a] + e[lat_b]);
-        c.volumetric_strain = c.axial_strain_mid - 2.0 * c.lateral_strain_mid;
-        const std::vector<BondBreakEvent>& log = sim.bonds().breaks;
-        for (; seen_breaks < log.size(); ++seen_breaks) {
-            if (log[seen_breaks].mode == BondFailure::tension) ++tension;
-            if (log[seen_breaks].mode == BondFailure::shear) ++shear;
-        }
-        c.broken_tension = tension;
-        c.broken_shear = shear;
-        r.curve.push_back(c);
-    };
 
     sim.refresh_forces();
-    sample();
-    int frame_index = 0;
-    const double frame_every = spec.frame_interval_strain;
-    double next_frame = 0.0;
-    auto maybe_frame = [&](bool last) {
-        if (!frame || frame_every <= 0.0) return;
-        const double strain = r.platen_speed * sim.time() / g.gap;
-        if (last || strain >= next_frame) {
-            frame(frame_index++, sim);
-            next_frame = (std::floor(strain / frame_every + 1e-9) + 1.0) * frame_every;
-        }
-    };
-    maybe_frame(false);
+    r.curve.push_back(sampler.sample(sim));
+    FrameSchedule frames(frame, spec.frame_interval_strain, r.platen_speed, g.gap);
+    frames.offer(sim, false);
     double peak = 0.0;
     r.end_reason = "max_strain";
     while (sim.step_count() < max_steps) {
-        const std::uint64_t n = std::min(every, max_steps - sim.step_count());
-        sim.run_steps(n);
-        sample();
+        sim.run_steps(std::min(every, max_steps - sim.step_count()));
+        r.curve.push_back(sampler.sample(sim));
         const PlatenCurvePoint& c = r.curve.back();
         peak = std::max(peak, c.stress);
-        maybe_frame(false);
+        frames.offer(sim, false);
         if (peak > 0.0 && c.stress < spec.stop_load_fraction * peak &&
             c.broken_tension + c.broken_shear > 0) {
             r.reached_stop = true;
@@ -263,10 +296,10 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
     if (!r.reached_stop && sim.step_count() >= max_steps &&
         spec.max_time / setup.dt < spec.max_strain / step_strain)
         r.end_reason = "max_time";
-    maybe_frame(true);
+    frames.offer(sim, true);
     r.steps = sim.step_count();
-    r.broken_tension = tension;
-    r.broken_shear = shear;
+    r.broken_tension = r.curve.back().broken_tension;
+    r.broken_shear = r.curve.back().broken_shear;
     r.state_hash = summarise_wall_press(sim, 0.0).state_hash;
     reduce_platen_curve(r, spec.test);
     return r;
