@@ -92,6 +92,7 @@ orebreak_module(analysis DEPENDS state neighbor SOURCES
   analysis/psd.cpp
   analysis/score.cpp
   analysis/replicate_stats.cpp
+  analysis/score_band.cpp
   analysis/size_selection.cpp
   analysis/breakage_fit.cpp
   analysis/specimen_stats.cpp
