@@ -227,6 +227,14 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
                                : std::cbrt(e.x() * e.y() * e.z());
     w.original_size = d.number_or("original_size_mm", nominal * 1e3, Range::positive()) * 1e-3;
     w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
+    w.bootstrap_samples =
+        static_cast<int>(d.integer_or("bootstrap_samples", w.bootstrap_samples, 0, 1000000));
+    if (w.bootstrap_samples > 0 && w.bootstrap_samples < 100)
+        d.fail("bootstrap_samples",
+               "must be 0 (no band) or at least 100 (the 5th and 95th percentiles "
+               "need some 5 resamples beyond each), got " +
+                   std::to_string(w.bootstrap_samples));
+    w.lumps_per_test = static_cast<int>(d.integer_or("lumps_per_test", w.lumps_per_test, 1, 1000));
     if (d.has("measured_psd_csv")) {
         spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
         if (!is_existing_file(spec.measured_psd_csv))
@@ -523,7 +531,9 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
                   {"size_measure", name_of(size_measure_names, w.size_measure)},
                   {"sieves_mm", std::move(sieves)},
                   {"original_size_mm", w.original_size * 1e3},
-                  {"frame_interval_s", w.frame_interval}};
+                  {"frame_interval_s", w.frame_interval},
+                  {"bootstrap_samples", w.bootstrap_samples},
+                  {"lumps_per_test", w.lumps_per_test}};
     // Absolute paths: the resolved file lives in the output directory, not beside the case.
     if (!spec.measured_psd_csv.empty())
         d.insert("measured_psd_csv",

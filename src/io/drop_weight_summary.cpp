@@ -157,6 +157,10 @@ nlohmann::json spread_json(const DropWeightTestSummary& t) {
     return j;
 }
 
+nlohmann::json quantiles_json(const ScoreQuantiles& q) {
+    return {{"median", q.median}, {"p05", q.p05}, {"p95", q.p95}};
+}
+
 nlohmann::json test_json(const DropWeightSummary& s, const DropWeightTestSummary& t) {
     const DropWeightResult& res = *t.result;
     nlohmann::json j;
@@ -176,10 +180,30 @@ nlohmann::json test_json(const DropWeightSummary& s, const DropWeightTestSummary
         j["score_paper_classes"] = t.score->paper_score;
         j["score_all_classes"] = opt(t.score->all_classes_score);
     }
+    if (t.score_band) {
+        nlohmann::json band = quantiles_json(t.score_band->score);
+        band["samples"] = t.score_band->resamples;
+        band["lumps_per_test"] = t.score_band->lumps_per_test;
+        j["score_band"] = band;
+        j["floor"] = quantiles_json(t.score_band->floor);
+        j["floor_verdict"] = floor_verdict_name(t.score_band->verdict);
+    }
     return j;
 }
 
 }  // namespace
+
+const char* floor_verdict_name(FloorVerdict v) {
+    switch (v) {
+        case FloorVerdict::below_floor:
+            return "below_floor";
+        case FloorVerdict::within_floor:
+            return "within_floor";
+        case FloorVerdict::above_floor:
+            return "above_floor";
+    }
+    return "within_floor";
+}
 
 std::string drop_weight_summary_json(const DropWeightSummary& summary) {
     nlohmann::json j;

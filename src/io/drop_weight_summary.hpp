@@ -9,7 +9,10 @@
 // hash; docs/models/drop_weight.md), replicate_spread (per class mean and sd of the replicates' retained
 // %, of their largest fragment, their t10s) and, when the test was scored against a measured PSD,
 // score_paper_classes, score_all_classes and (more than one replicate) replicate_spread's
-// paper_classes_sd_pct, score_paper_classes_mean and score_paper_classes_sd.
+// paper_classes_sd_pct, score_paper_classes_mean and score_paper_classes_sd; when scored with more than
+// one replicate and drop_weight.bootstrap_samples > 0, the band of the score of resampled tests
+// (analysis/score_band.hpp): score_band {median, p05, p95, samples, lumps_per_test}, floor {median, p05,
+// p95} and floor_verdict ("below_floor", "within_floor", "above_floor").
 //
 // Read back: per test tests[i].label, tests[i].t10, tests[i].t_family, tests[i].original_size_mm and per
 // replicate tests[i].replicates[r].specific_energy_kwh_t. The test's Ecs is the mean over its replicates
@@ -18,6 +21,7 @@
 #include "analysis/psd.hpp"
 #include "analysis/replicate_stats.hpp"
 #include "analysis/score.hpp"
+#include "analysis/score_band.hpp"
 #include "scenario/drop_weight.hpp"
 
 #include <optional>
@@ -33,6 +37,7 @@ struct DropWeightTestSummary {
     ReplicateSpread spread;
     std::optional<EnergyScore> score;                  ///< when the test was scored against a measured PSD
     std::optional<ReplicateScoreSpread> score_spread;  ///< scored, with more than one replicate
+    std::optional<ScoreBand> score_band;  ///< scored, more than one replicate, bootstrap_samples > 0
 };
 
 /// Everything summary.json holds.
@@ -43,6 +48,9 @@ struct DropWeightSummary {
     std::vector<std::string> type_names;  ///< particle types by index (bonds_broken.by_pair's keys)
     std::vector<DropWeightTestSummary> tests;
 };
+
+/// summary.json's name of a verdict: "below_floor", "within_floor", "above_floor".
+const char* floor_verdict_name(FloorVerdict v);
 
 /// summary.json's text (2-space indented, keys sorted, a final newline).
 std::string drop_weight_summary_json(const DropWeightSummary& summary);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <ostream>
+#include <string>
 #include <vector>
 
 namespace ob {
@@ -47,6 +48,30 @@ void print_class_rows(std::ostream& out, const std::vector<const DropWeightTestS
         }
         out << "\n";
     }
+}
+
+/// The verdict in words.
+std::string verdict_words(const ScoreBand& b) {
+    switch (b.verdict) {
+        case FloorVerdict::below_floor:
+            return "lies below it: closer to the test than two tests of the model are to each other";
+        case FloorVerdict::within_floor:
+            return fmt::format(
+                "lies within it: indistinguishable from the test at the test's own sample size "
+                "({} lumps)",
+                b.lumps_per_test);
+        case FloorVerdict::above_floor:
+            return fmt::format(
+                "lies above it: distinguishable from the test at the test's own sample size "
+                "({} lumps)",
+                b.lumps_per_test);
+    }
+    return "";
+}
+
+/// "1.62 (90 %: 1.10-2.30)".
+std::string band_text(const ScoreQuantiles& q) {
+    return fmt::format("{:.2f} (90 %: {:.2f}-{:.2f})", q.median, q.p05, q.p95);
 }
 
 struct LumpTotals {
@@ -100,9 +125,16 @@ void print_score_table(std::ostream& out, const DropWeightSummary& summary,
         if (spread)
             out << fmt::format(", replicates {:.2f} +- {:.2f}", t->score_spread->paper_score.mean,
                                t->score_spread->paper_score.sd);
+        if (const ScoreBand* b = t->score_band ? &*t->score_band : nullptr)
+            out << fmt::format(", {}-lump tests {}", b->lumps_per_test, band_text(b->score));
         if (const std::optional<double> p = paper_score_at(paper, s))
             out << fmt::format("   [paper: {:.2f}]", *p);
         out << "\n";
+        if (const ScoreBand* b = t->score_band ? &*t->score_band : nullptr)
+            out << fmt::format(
+                "    floor (two {}-lump tests of the model, {} resamples): {}; the tests' "
+                "median score {}\n",
+                b->lumps_per_test, b->resamples, band_text(b->floor), verdict_words(*b));
     }
 }
 

@@ -3,8 +3,10 @@
 // (io/drop_weight_summary.hpp): a Table 6 style comparison of each scored test with the measured PSD in
 // the paper's 8 classes (with more than one replicate, each class's sample standard deviation over the
 // replicates), each scored test's scores, beside them the score of the case's reference PSD at the same
-// energy (drop_weight.paper_psd_csv: the seed paper's own simulated PSD, its Table 6), and one line per
-// test over its lumps.
+// energy (drop_weight.paper_psd_csv: the seed paper's own simulated PSD, its Table 6), with more than one
+// replicate the band of resampled tests' scores and, on a line of its own, the floor (two resampled tests
+// against each other) and whether the band's median lies within it (analysis/score_band.hpp), and one
+// line per test over its lumps.
 #include "analysis/score.hpp"
 #include "io/drop_weight_summary.hpp"
 

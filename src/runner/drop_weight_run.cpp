@@ -3,6 +3,7 @@
 #include "analysis/fragments.hpp"
 #include "analysis/replicate_stats.hpp"
 #include "analysis/score.hpp"
+#include "analysis/score_band.hpp"
 #include "io/atomic_file.hpp"
 #include "io/case_config.hpp"
 #include "io/drop_weight_summary.hpp"
@@ -242,9 +243,11 @@ DropWeightSummary unscored_summary(const CaseSpec& spec, const std::string& case
 }
 
 /// Scores the tests whose energy the measured table has (a note on `err` for each other one) into
-/// `summary`; with more than one replicate also each replicate on its own.
-void score_tests(DropWeightSummary& summary, const PsdTable& simulated, const PsdTable& measured,
-                 std::ostream& err) {
+/// `summary`; with more than one replicate also each replicate on its own and, unless
+/// drop_weight.bootstrap_samples is 0, the band of resampled tests and its floor, drawn from the seed
+/// specimen.seed + the test's index.
+void score_tests(const CaseSpec& spec, DropWeightSummary& summary, const PsdTable& simulated,
+                 const PsdTable& measured, std::ostream& err) {
     PsdTable scored = simulated;
     scored.series.clear();
     std::vector<std::size_t> idx;  // scored test -> test index
@@ -265,8 +268,14 @@ void score_tests(DropWeightSummary& summary, const PsdTable& simulated, const Ps
     for (std::size_t k = 0; k < idx.size(); ++k) {
         DropWeightTestSummary& t = summary.tests[idx[k]];
         t.score = scores[k];
-        if (t.result->per_replicate.size() > 1)
-            t.score_spread = replicate_score_spread(measured, scored, k, t.result->per_replicate);
+        if (t.result->per_replicate.size() < 2) continue;
+        t.score_spread = replicate_score_spread(measured, scored, k, t.result->per_replicate);
+        if (spec.drop_weight.bootstrap_samples > 0) {
+            const BootstrapSettings b{static_cast<std::size_t>(spec.drop_weight.bootstrap_samples),
+                                      static_cast<std::size_t>(spec.drop_weight.lumps_per_test),
+                                      spec.specimen.seed + idx[k]};
+            t.score_band = score_band(measured, scored, k, t.result->per_replicate, b);
+        }
     }
 }
 
@@ -362,7 +371,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
 
     DropWeightSummary summary = unscored_summary(spec, case_file, threads, results);
     out << drop_weight_report_header(summary, spec.drop_weight.replicates);
-    if (measured) score_tests(summary, simulated, *measured, err);
+    if (measured) score_tests(spec, summary, simulated, *measured, err);
     print_score_table(out, summary, paper);
     print_lump_lines(out, err, summary);
     write_file_atomic(dir / "summary.json", drop_weight_summary_json(summary));

@@ -66,6 +66,10 @@ struct DropWeightSpec {
     std::vector<double> sieves;   ///< m, descending (default: the test's series)
     double original_size = 0.0;   ///< m, for t10 (default: geometric mean of the envelope's dimensions)
     double frame_interval = 0.0;  ///< s between ParaView frames (0: only the final state)
+    /// The scored tests' band and floor (analysis/score_band.hpp): pools resampled (0: none) and lumps per
+    /// pool (the measured test's lumps). The band is analysis of the lumps: it changes no result of theirs.
+    int bootstrap_samples = 2000;
+    int lumps_per_test = 10;
 };
 
 /// Settings shared with the rest of the case.

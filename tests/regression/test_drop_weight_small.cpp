@@ -284,3 +284,56 @@ TEST(DropWeightSmall, PaperScoresComeFromTheCaseFile) {
 }
 
 }  // namespace
+
+namespace {
+
+// With two lumps per energy the scored tests carry the band of resampled 10-lump tests and the floor
+// (analysis/score_band.hpp, tested on its own in test_score_band), in summary.json and in the printed
+// table, the same bits on one thread and on two (the lumps run side by side on two: the same lumps, and
+// the bootstrap has no threads); drop_weight.bootstrap_samples = 0 leaves them out. Regression only for
+// the values: p05 <= median <= p95 of each.
+TEST(DropWeightSmall, ScoredTestsCarryTheirBandAndFloor) {
+    const auto dir = ob::test::temp_dir("orebreak_dwt_score_band");
+    std::filesystem::remove_all(dir);
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    auto run = [&](const std::string& name, const std::string& threads, const std::string& samples) {
+        return test::cli({"run", file, "--out", (dir / name).string(), "--threads", threads, "--set",
+                          "drop_weight.max_time_s=0.0002", "--set", "drop_weight.replicates=2", "--set",
+                          "drop_weight.bootstrap_samples=" + samples});
+    };
+    const auto one = run("one", "1", "500");
+    ASSERT_EQ(one.code, 0) << one.err;
+    const auto two = run("two", "2", "500");
+    ASSERT_EQ(two.code, 0) << two.err;
+    const auto off = run("off", "1", "0");
+    ASSERT_EQ(off.code, 0) << off.err;
+    EXPECT_NE(one.out.find("    floor (two 10-lump tests of the model, 500 resamples): "), std::string::npos)
+        << one.out;
+    EXPECT_NE(one.out.find(", 10-lump tests "), std::string::npos) << one.out;
+    EXPECT_EQ(off.out.find("floor (two"), std::string::npos) << off.out;
+    std::ifstream j1(dir / "one" / "summary.json"), j2(dir / "two" / "summary.json"),
+        j0(dir / "off" / "summary.json");
+    const nlohmann::json s1 = nlohmann::json::parse(j1), s2 = nlohmann::json::parse(j2),
+                         s0 = nlohmann::json::parse(j0);
+    ASSERT_EQ(s1["tests"].size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+        const nlohmann::json& t = s1["tests"][k];
+        ASSERT_TRUE(t.contains("score_band")) << k;
+        EXPECT_EQ(t["score_band"]["samples"], 500);
+        EXPECT_EQ(t["score_band"]["lumps_per_test"], 10);
+        for (const char* key : {"score_band", "floor"}) {
+            EXPECT_LE(t[key]["p05"].get<double>(), t[key]["median"].get<double>()) << key;
+            EXPECT_LE(t[key]["median"].get<double>(), t[key]["p95"].get<double>()) << key;
+        }
+        EXPECT_TRUE(t["floor_verdict"] == "below_floor" || t["floor_verdict"] == "within_floor" ||
+                    t["floor_verdict"] == "above_floor");
+        EXPECT_EQ(t["score_band"], s2["tests"][k]["score_band"]);
+        EXPECT_EQ(t["floor"], s2["tests"][k]["floor"]);
+        EXPECT_EQ(t["floor_verdict"], s2["tests"][k]["floor_verdict"]);
+        EXPECT_FALSE(s0["tests"][k].contains("score_band"));
+        EXPECT_FALSE(s0["tests"][k].contains("floor"));
+        EXPECT_EQ(t["score_paper_classes"], s0["tests"][k]["score_paper_classes"]);
+    }
+}
+
+}  // namespace

@@ -63,6 +63,13 @@ DropWeightSummary summary_of(const DropWeightResult& res, bool scored) {
         rs.paper_classes_pct.sd = std::vector<double>(8, 0.5);
         rs.paper_score = {1.6, 0.2};
         t.score_spread = rs;
+        ScoreBand band;
+        band.resamples = 2000;
+        band.lumps_per_test = 10;
+        band.score = {1.7, 1.1, 2.4};
+        band.floor = {0.9, 0.4, 1.6};
+        band.verdict = FloorVerdict::above_floor;
+        t.score_band = band;
     }
     s.tests.push_back(t);
     return s;
@@ -123,6 +130,37 @@ TEST(DropWeightSummaryJson, WritesTheLumpsTheSpreadAndTheScores) {
     EXPECT_EQ(st["replicate_spread"]["score_paper_classes_mean"], 1.6);
     EXPECT_EQ(st["replicate_spread"]["score_paper_classes_sd"], 0.2);
     EXPECT_EQ(st["replicate_spread"]["paper_classes_sd_pct"].size(), 8u);
+    EXPECT_FALSE(t.contains("score_band"));
+    EXPECT_FALSE(t.contains("floor"));
+    EXPECT_FALSE(t.contains("floor_verdict"));
+}
+
+// The band and the floor of a scored test (analysis/score_band.hpp) as written, and a summary that holds
+// them still reads back as one without them.
+TEST(DropWeightSummaryJson, WritesTheScoreBandAndTheFloorAndReadsBack) {
+    const DropWeightResult res = two_lump_test();
+    const std::string text = drop_weight_summary_json(summary_of(res, true));
+    const nlohmann::json j = nlohmann::json::parse(text);
+    const nlohmann::json& t = j["tests"][0];
+    EXPECT_EQ(t["score_band"]["median"], 1.7);
+    EXPECT_EQ(t["score_band"]["p05"], 1.1);
+    EXPECT_EQ(t["score_band"]["p95"], 2.4);
+    EXPECT_EQ(t["score_band"]["samples"], 2000);
+    EXPECT_EQ(t["score_band"]["lumps_per_test"], 10);
+    EXPECT_EQ(t["floor"]["median"], 0.9);
+    EXPECT_EQ(t["floor"]["p05"], 0.4);
+    EXPECT_EQ(t["floor"]["p95"], 1.6);
+    EXPECT_EQ(t["floor_verdict"], "above_floor");
+    EXPECT_EQ(std::string(floor_verdict_name(FloorVerdict::within_floor)), "within_floor");
+    EXPECT_EQ(std::string(floor_verdict_name(FloorVerdict::below_floor)), "below_floor");
+    const std::vector<SimulatedBreakage> back = parse_drop_weight_summary(text, "summary.json");
+    const std::vector<SimulatedBreakage> plain =
+        parse_drop_weight_summary(drop_weight_summary_json(summary_of(res, false)), "summary.json");
+    ASSERT_EQ(back.size(), 1u);
+    ASSERT_EQ(plain.size(), 1u);
+    EXPECT_EQ(back[0].label, plain[0].label);
+    EXPECT_EQ(back[0].ecs_kwh_t, plain[0].ecs_kwh_t);
+    EXPECT_EQ(back[0].t.t10, plain[0].t.t10);
 }
 
 }  // namespace

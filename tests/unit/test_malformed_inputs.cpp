@@ -269,6 +269,12 @@ std::vector<Malformed> cases() {
         after_replicates("dwt_failed_lumps_word", "failed_lumps = \"ignore\"", "drop_weight.failed_lumps",
                          "\"keep\"");
         after_replicates("dwt_max_time_negative", "max_time_s = -1.0", "drop_weight.max_time_s", "positive");
+        after_replicates("dwt_bootstrap_samples_few", "bootstrap_samples = 50",
+                         "drop_weight.bootstrap_samples", "at least 100");
+        after_replicates("dwt_bootstrap_samples_negative", "bootstrap_samples = -1",
+                         "drop_weight.bootstrap_samples", "[0,");
+        after_replicates("dwt_lumps_per_test_zero", "lumps_per_test = 0", "drop_weight.lumps_per_test",
+                         "[1,");
     }
     dwt_case("dwt_recheck_negative", replaced(d, "[time]", "[time]\nrecheck_every_steps = -5"),
              {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "[time]").substr(1)) + 1) + ":",
