@@ -37,7 +37,6 @@ endfunction()
 
 orebreak_module(core SOURCES
   core/interrupt.cpp
-  core/huge_page_allocator.cpp
 )
 # Every file is compiled with the same third-party include directories and flags (OpenMP's among them),
 # so they come in once, here, and reach every module through core.

@@ -17,7 +17,6 @@
 // many non-touching pairs it holds. Contact history lives next to each pair, oriented from pair_i to pair_j,
 // and is carried across rebuilds: by storage index while the store's order is unchanged since the last
 // build (a merge of each particle's old and new i-side ranges), else by the particle-id pair.
-#include "core/huge_page_allocator.hpp"
 #include "core/types.hpp"
 #include "physics/contact/hertz_mindlin.hpp"
 #include "state/particle_store.hpp"
@@ -72,17 +71,16 @@ public:
     double skin() const { return m_skin; }
     std::size_t builds() const { return m_builds; }
 
-    // Pair arrays (index k): particles i < j and their contact history; large ones lie on huge pages
-    // (core/huge_page_allocator.hpp).
-    HugePageVector<std::uint32_t> pair_i;
-    HugePageVector<std::uint32_t> pair_j;
-    HugePageVector<ContactHistory> history;
+    // Pair arrays (index k): particles i < j and their contact history.
+    std::vector<std::uint32_t> pair_i;
+    std::vector<std::uint32_t> pair_j;
+    std::vector<ContactHistory> history;
 
     /// i-side range of particle p: pairs [i_begin[p], i_begin[p+1]).
-    HugePageVector<std::uint32_t> i_begin;
+    std::vector<std::uint32_t> i_begin;
     /// j-side pairs of particle p: j_pairs[j_begin[p] .. j_begin[p+1]), ascending pair index.
-    HugePageVector<std::uint32_t> j_begin;
-    HugePageVector<std::uint32_t> j_pairs;
+    std::vector<std::uint32_t> j_begin;
+    std::vector<std::uint32_t> j_pairs;
 
     /// Called when the particle store has been permuted: forces a rebuild and keeps history by id.
     void invalidate() { m_built = false; }
@@ -127,8 +125,8 @@ private:
     std::vector<SavedHistory> m_saved;
     std::vector<std::uint32_t> m_fill;
     // The previous list during a build (swapped in, so that neither list allocates once both are grown).
-    HugePageVector<std::uint32_t> m_old_pair_i, m_old_pair_j, m_old_i_begin;
-    HugePageVector<ContactHistory> m_old_history;
+    std::vector<std::uint32_t> m_old_pair_i, m_old_pair_j, m_old_i_begin;
+    std::vector<ContactHistory> m_old_history;
     std::vector<ParticleId> m_old_id_i, m_old_id_j;
     // Per part of the one-pass search: the j's found for its particles, in particle order.
     std::vector<std::vector<std::uint32_t>> m_part_pairs;
