@@ -107,6 +107,7 @@ orebreak_module(scenario DEPENDS engine analysis SOURCES
   scenario/specimen.cpp
   scenario/lump_draws.cpp
   scenario/drop_weight.cpp
+  scenario/drop_weight_setup.cpp
   scenario/wall_press.cpp
   scenario/platen_test.cpp
 )
