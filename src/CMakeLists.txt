@@ -116,6 +116,8 @@ orebreak_module(calibration DEPENDS scenario analysis SOURCES
   calibration/executor.cpp
   calibration/evaluation.cpp
   calibration/optimiser.cpp
+  calibration/gaussian_process.cpp
+  calibration/bayes_opt.cpp
   calibration/calibrate.cpp
 )
 target_link_libraries(orebreak_calibration PRIVATE NLopt::nlopt)

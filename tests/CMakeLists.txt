@@ -104,6 +104,7 @@ if(TARGET test_checkpoint)
   add_dependencies(test_checkpoint orebreak)
 endif()
 orebreak_test(test_calibration_config unit    calibration/test_calibration_config.cpp)
+orebreak_test(test_gp_ei           unit    calibration/test_gp_ei.cpp)
 orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp COST 90)
 # Its interruption test signals the real executable.
 if(TARGET test_calibrate)

@@ -40,8 +40,10 @@ struct ScreeningSpec {
     bool class_from_measured = true;             ///< the class was derived from the measured PSD
 };
 
-/// Derivative-free optimisers of NLopt offered by the calibration (names as NLopt spells them).
-enum class Optimiser { ln_bobyqa, ln_neldermead, ln_sbplx, ln_cobyla, gn_direct_l, gn_crs2_lm };
+/// Derivative-free optimisers of NLopt offered by the calibration (names as NLopt spells them), and gp_ei,
+/// the Bayesian optimisation of calibration/bayes_opt.hpp (a Gaussian-process surrogate and the expected
+/// improvement; "GP_EI").
+enum class Optimiser { ln_bobyqa, ln_neldermead, ln_sbplx, ln_cobyla, gn_direct_l, gn_crs2_lm, gp_ei };
 
 struct OptimiseSpec {
     Optimiser algorithm = Optimiser::ln_bobyqa;
@@ -54,7 +56,12 @@ struct OptimiseSpec {
     double initial_step = 0.25;  ///< first step, as a fraction of each parameter's (log-)range
     double xtol_rel = 1e-3;      ///< relative tolerance on the scaled parameters
     double ftol_abs = 1e-3;      ///< absolute tolerance on the objective (percentage points)
-    std::uint64_t seed = 1;      ///< NLopt's random seed (used by the GN_* algorithms)
+    std::uint64_t seed = 1;      ///< NLopt's random seed (used by the GN_* algorithms), GP_EI's design seed
+    // GP_EI only (calibration/bayes_opt.hpp):
+    int initial_points = 0;      ///< size of the Latin-hypercube design (0: max(2 d + 2, 8), d parameters)
+    int batch = 1;               ///< points per round after the design (kriging believer)
+    double ei_tolerance = 0.01;  ///< objective units: a round whose largest EI is below it is "converged"
+    int patience = 3;            ///< stop after this many converged rounds in a row
 };
 
 enum class CalibrationMode { optimise, sweep };

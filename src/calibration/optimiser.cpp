@@ -35,6 +35,8 @@ std::string optimiser_name(Optimiser a) {
             return "GN_DIRECT_L";
         case Optimiser::gn_crs2_lm:
             return "GN_CRS2_LM";
+        case Optimiser::gp_ei:
+            return "GP_EI";
     }
     return "?";
 }
@@ -55,6 +57,8 @@ nlopt::algorithm nlopt_algorithm(Optimiser a) {
             return nlopt::GN_DIRECT_L;
         case Optimiser::gn_crs2_lm:
             return nlopt::GN_CRS2_LM;
+        case Optimiser::gp_ei:  // not an NLopt algorithm: calibrate.cpp runs minimise_gp_ei instead
+            break;
     }
     return nlopt::LN_BOBYQA;
 }

@@ -1,0 +1,55 @@
+#pragma once
+// GP_EI: Bayesian optimisation of a noisy objective on the unit box (docs/calibration.md, "GP_EI").
+//
+// 1. Design: the first min(initial_points, max_evaluations) points of a maximin Latin hypercube of
+//    initial_points points (gaussian_process.hpp, seeded by `seed`), evaluated as one batch.
+// 2. Rounds: a GP with a noise term is fitted to every evaluation so far (hyperparameters by maximum
+//    likelihood, restarts seeded by seed and the round); f* is the smallest posterior mean over the
+//    evaluated points ("plug-in" EI for noisy objectives, Picheny, Wagner & Ginsbourger 2013, Struct.
+//    Multidisc. Optim. 48:607); the next point maximises EI(x) against f* (multistart NLopt from seeded
+//    points and the point of f*). With batch = q > 1 the q points of a round are picked one by one, each
+//    after adding the previous picks to the GP with their posterior mean as value, the hyperparameters
+//    kept (the "kriging believer" of Ginsbourger, Le Riche & Carraro 2010); a round is one batch of the
+//    objective.
+// 3. Stop: when the round's largest EI (its first pick's) is below ei_tolerance for `patience` rounds in a
+//    row (that round's points are not evaluated), on the evaluation budget, or when the objective returns
+//    nullopt (the wall-time budget).
+// 4. Answer: of the evaluated points, the one with the smallest posterior mean of the final GP, with that
+//    mean and its standard deviation.
+//
+// Everything is a deterministic function of the objective's values: the points asked with budget k are
+// the first k of those asked with any larger budget, so an interrupted run replayed from its history asks
+// for the same points in the same order.
+#include "calibration/calibration_spec.hpp"
+#include "calibration/gaussian_process.hpp"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ob {
+
+/// The design size of OptimiseSpec::initial_points for d parameters (0 there: max(2 d + 2, 8)).
+int gp_initial_points(const OptimiseSpec& o, std::size_t d);
+
+struct GpEiOutcome {
+    std::vector<std::vector<double>> u;  ///< every evaluated point, in order (unit box)
+    std::vector<double> y;               ///< their objective values
+    std::size_t best = 0;                ///< index into u of the answer
+    double best_mean = 0.0;              ///< the final GP's posterior mean there
+    double best_sd = 0.0;                ///< and its standard deviation
+    GpHyper hyper;                       ///< of the final GP
+    std::vector<double> max_ei;          ///< per round, the largest EI
+    std::string stop_reason;
+};
+
+/// Evaluates a batch of unit-box points; nullopt stops the optimisation (nothing of the batch recorded).
+using BatchObjective =
+    std::function<std::optional<std::vector<double>>(const std::vector<std::vector<double>>& u)>;
+
+/// Minimises f over [0, 1]^d with the settings of `o` (initial_points, batch, ei_tolerance, patience,
+/// max_evaluations, seed). Nothing is evaluated (u empty) when the objective stops the design batch.
+GpEiOutcome minimise_gp_ei(const OptimiseSpec& o, std::size_t d, const BatchObjective& f);
+
+}  // namespace ob

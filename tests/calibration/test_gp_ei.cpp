@@ -1,0 +1,244 @@
+// The Bayesian optimisation of `orebreak calibrate` (algorithm = "GP_EI", calibration/bayes_opt.hpp) on
+// analytic functions: the Gaussian process, the Latin-hypercube design, the expected improvement, the
+// optimiser end to end and its replay after an interruption. No simulation; fast.
+#include "calibration/bayes_opt.hpp"
+#include "calibration/gaussian_process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <random>
+
+using namespace ob;
+
+namespace {
+
+/// N(0, 1) by Box-Muller from mt19937_64's raw bits (the same draws on every platform).
+struct Normal {
+    std::mt19937_64 rng;
+    explicit Normal(std::uint64_t seed) : rng(seed) {}
+    double unit() { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
+    double operator()() {
+        const double a = unit(), b = unit();
+        return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * std::numbers::pi * b);
+    }
+};
+
+double wavy(double x) { return std::sin(6.0 * x) + 0.5 * x; }
+
+// Noise-free data with noise variance 0 (only the 1e-10 s2 jitter): the posterior mean reproduces every
+// training value and the posterior sd vanishes there. Reference: the GP conditional (R&W eq. 2.19) is an
+// interpolant when K has no noise term. Tolerances: 1e-6 relative (the jitter perturbs the solve by about
+// 1e-10 times cond(K)); sd below 1e-4 sqrt(s2) (the jitter alone leaves sd ~ 1e-5 sqrt(s2)).
+TEST(GaussianProcess, InterpolatesNoiseFreeData) {
+    std::vector<std::vector<double>> x;
+    std::vector<double> y;
+    for (int i = 0; i < 8; ++i) {
+        x.push_back({(i + 0.5) / 8.0});
+        y.push_back(wavy(x.back()[0]));
+    }
+    const GaussianProcess gp(x, y, GpHyper{1.0, {0.2}, 0.0});
+    ASSERT_TRUE(gp.ok());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        const GpPrediction p = gp.predict(x[i]);
+        EXPECT_NEAR(p.mean, y[i], 1e-6 * std::max(1.0, std::abs(y[i]))) << "point " << i;
+        EXPECT_LT(p.sd, 1e-4) << "point " << i;
+    }
+}
+
+// Between the points: 12 noise-free samples of sin(6x) + x/2 on [0, 1], hyperparameters by maximum
+// likelihood; at the 11 midpoints the posterior mean is within 0.01 of the function (0.5 % of its range,
+// about 2) and within three posterior sd plus 1e-3 (the GP's own error bar holds). Why 0.01: the spacing
+// 1/12 is a fifth of the function's period 2 pi / 6, where a Matern-5/2 interpolant's error is of order
+// f'''' h^4 / 384 ~ 1e-3; the bound leaves ten times that.
+TEST(GaussianProcess, RecoversAKnownFunctionBetweenThePoints) {
+    std::vector<std::vector<double>> x;
+    std::vector<double> y;
+    for (int i = 0; i < 12; ++i) {
+        x.push_back({i / 11.0});
+        y.push_back(wavy(x.back()[0]));
+    }
+    const GaussianProcess gp = fit_gaussian_process(x, y, GpFitOptions{});
+    ASSERT_TRUE(gp.ok());
+    double worst = 0.0;
+    for (int i = 0; i < 11; ++i) {
+        const double xm = (i + 0.5) / 11.0;
+        const GpPrediction p = gp.predict({xm});
+        const double err = std::abs(p.mean - wavy(xm));
+        worst = std::max(worst, err);
+        EXPECT_LT(err, 0.01) << "x = " << xm;
+        EXPECT_LT(err, 3.0 * p.sd + 1e-3) << "x = " << xm << ", sd " << p.sd;
+    }
+    std::cout << "largest midpoint error " << worst << ", length scale " << gp.hyper().length[0] << "\n";
+}
+
+// The likelihood fit finds the noise: 100 samples of sin(6x) on [0, 1] plus N(0, 0.1^2) noise (seeded).
+// Reference: the true noise variance 0.01. Tolerance: the relative standard error of a variance estimated
+// from n residuals is sqrt(2 / n) = 0.14 for n = 100; three of them, |fitted / 0.01 - 1| <= 0.42.
+TEST(GaussianProcess, LikelihoodFitFindsTheNoiseVariance) {
+    Normal noise(7);
+    std::vector<std::vector<double>> x;
+    std::vector<double> y;
+    const int n = 100;
+    for (int i = 0; i < n; ++i) {
+        x.push_back({(i + 0.5) / n});
+        y.push_back(std::sin(6.0 * x.back()[0]) + 0.1 * noise());
+    }
+    const GaussianProcess gp = fit_gaussian_process(x, y, GpFitOptions{});
+    ASSERT_TRUE(gp.ok());
+    const double ratio = gp.hyper().noise_var / 0.01;
+    std::cout << "fitted noise variance / true: " << ratio << "\n";
+    EXPECT_LE(std::abs(ratio - 1.0), 3.0 * std::sqrt(2.0 / n));
+}
+
+// The design: every stratum [k/n, (k+1)/n) of every dimension holds exactly one point; the same seed gives
+// the same design and another seed another; the maximin choice of 20 candidates spreads the points at least
+// as well as the first candidate alone (the same random stream). Exact checks.
+TEST(LatinHypercube, OnePointPerStratumReproducibleAndMaximin) {
+    const std::size_t n = 10, d = 3;
+    const auto a = latin_hypercube(n, d, 5);
+    ASSERT_EQ(a.size(), n);
+    for (std::size_t j = 0; j < d; ++j) {
+        std::vector<int> count(n, 0);
+        for (const auto& p : a) {
+            ASSERT_GE(p[j], 0.0);
+            ASSERT_LT(p[j], 1.0);
+            ++count[static_cast<std::size_t>(std::floor(p[j] * n))];
+        }
+        for (std::size_t k = 0; k < n; ++k) EXPECT_EQ(count[k], 1) << "dimension " << j << ", stratum " << k;
+    }
+    EXPECT_EQ(latin_hypercube(n, d, 5), a);
+    EXPECT_NE(latin_hypercube(n, d, 6), a);
+    const auto min_dist = [](const std::vector<std::vector<double>>& pts) {
+        double m = 1e300;
+        for (std::size_t i = 0; i < pts.size(); ++i)
+            for (std::size_t k = i + 1; k < pts.size(); ++k) {
+                double s = 0.0;
+                for (std::size_t j = 0; j < pts[i].size(); ++j) s += std::pow(pts[i][j] - pts[k][j], 2);
+                m = std::min(m, s);
+            }
+        return m;
+    };
+    EXPECT_GE(min_dist(a), min_dist(latin_hypercube(n, d, 5, 1)));
+}
+
+// EI = (f* - mu) Phi(z) + sd phi(z), z = (f* - mu) / sd, against tabulated normal values (10 digits):
+// Phi(2.5) = 0.9937903347, phi(2.5) = 0.0175283005, Phi(-0.6) = 0.2742531178, phi(0.6) = 0.3332246029,
+// phi(0) = 0.3989422804. Tolerance 1e-9 (the tables' last digit).
+TEST(ExpectedImprovement, MatchesTheClosedForm) {
+    EXPECT_NEAR(expected_improvement(1.0, 0.5, 0.2), 0.5 * 0.9937903347 + 0.2 * 0.0175283005, 1e-9);
+    EXPECT_NEAR(expected_improvement(1.0, 1.3, 0.5), -0.3 * 0.2742531178 + 0.5 * 0.3332246029, 1e-9);
+    EXPECT_NEAR(expected_improvement(0.0, 0.0, 1.0), 0.3989422804, 1e-9);
+    EXPECT_DOUBLE_EQ(expected_improvement(1.0, 0.25, 0.0), 0.75);
+    EXPECT_DOUBLE_EQ(expected_improvement(1.0, 1.5, 0.0), 0.0);
+}
+
+/// The analytic test objective: f(u) = sum_j a_j (u_j - c_j)^2 + sigma N(0, 1), minimum 0 at c.
+struct NoisyQuadratic {
+    std::vector<double> a{1.0, 2.0, 1.5, 1.0}, c{0.3, 0.7, 0.45, 0.6};
+    double sigma = 0.01;
+    Normal noise{11};
+    int calls = 0;
+    double truth(const std::vector<double>& u) const {
+        double s = 0.0;
+        for (std::size_t j = 0; j < u.size(); ++j) s += a[j] * (u[j] - c[j]) * (u[j] - c[j]);
+        return s;
+    }
+    std::vector<double> operator()(const std::vector<std::vector<double>>& us) {
+        std::vector<double> y;
+        for (const auto& u : us) {
+            y.push_back(truth(u) + sigma * noise());
+            ++calls;
+        }
+        return y;
+    }
+};
+
+// End to end in 4 dimensions: the noisy quadratic above (sigma = 0.01), 40 evaluations at most (a design of
+// 10). Reference: the minimiser c. Tolerance from the noise and the curvature: two points whose true values
+// differ by less than about 2 sigma cannot be ranked by one noisy observation each, and the GP, averaging
+// many nearby observations, should do at least that well: the answer's true excess f - f_min must be below
+// 2 sigma = 0.02, i.e. |u_j - c_j| <= sqrt(0.02 / a_j) (0.10 to 0.14) along each axis; and the GP's mean
+// there must lie within 3 sigma plus 3 posterior sd of the true value.
+TEST(GpEi, FindsTheMinimiserOfANoisyQuadraticIn4D) {
+    NoisyQuadratic f;
+    OptimiseSpec o;
+    o.algorithm = Optimiser::gp_ei;
+    o.max_evaluations = 40;
+    o.ei_tolerance = 1e-4;
+    o.seed = 3;
+    const GpEiOutcome r = minimise_gp_ei(o, 4, [&](const auto& us) { return std::optional(f(us)); });
+    ASSERT_FALSE(r.u.empty());
+    EXPECT_LE(f.calls, 40);
+    EXPECT_EQ(static_cast<int>(r.u.size()), f.calls);
+    const std::vector<double>& u = r.u[r.best];
+    const double excess = f.truth(u);
+    std::cout << "GP_EI: " << f.calls << " evaluations (" << r.stop_reason << "), best (" << u[0] << ", "
+              << u[1] << ", " << u[2] << ", " << u[3] << "), true excess " << excess << ", GP mean "
+              << r.best_mean << " +- " << r.best_sd << ", noise sd " << std::sqrt(r.hyper.noise_var) << "\n";
+    EXPECT_LE(excess, 2.0 * f.sigma);
+    EXPECT_LE(std::abs(r.best_mean - excess), 3.0 * f.sigma + 3.0 * r.best_sd);
+}
+
+// Resume: a run stopped after 12 evaluations (the objective returns nullopt, as the wall-time budget does,
+// in the middle of the rounds of 2), rerun with the first run's values replayed, asks for the same points
+// in the same order as a run never stopped, and evaluates only the rest. Exact comparison (the points are
+// a deterministic function of the values). Also: the two picks of a batch differ.
+TEST(GpEi, ResumedRunAsksForTheSamePointsAsAnUninterruptedOne) {
+    OptimiseSpec o;
+    o.algorithm = Optimiser::gp_ei;
+    o.max_evaluations = 16;
+    o.batch = 2;
+    o.initial_points = 8;
+    o.ei_tolerance = 0.0;
+    o.seed = 9;
+    const auto objective = [](const std::vector<double>& u) {
+        return std::pow(u[0] - 0.2, 2) + 2.0 * std::pow(u[1] - 0.6, 2) + 0.5 * std::pow(u[2] - 0.5, 2);
+    };
+    std::vector<std::vector<double>> full;
+    const GpEiOutcome whole = minimise_gp_ei(o, 3, [&](const auto& us) {
+        std::vector<double> y;
+        for (const auto& u : us) {
+            full.push_back(u);
+            y.push_back(objective(u));
+        }
+        return std::optional(y);
+    });
+    ASSERT_EQ(full.size(), 16u);
+    for (std::size_t i = 8; i + 1 < full.size(); i += 2) EXPECT_NE(full[i], full[i + 1]) << "batch at " << i;
+
+    std::vector<std::vector<double>> first;
+    const GpEiOutcome stopped =
+        minimise_gp_ei(o, 3, [&](const auto& us) -> std::optional<std::vector<double>> {
+            if (first.size() + us.size() > 12) return std::nullopt;
+            std::vector<double> y;
+            for (const auto& u : us) {
+                first.push_back(u);
+                y.push_back(objective(u));
+            }
+            return y;
+        });
+    ASSERT_EQ(first.size(), 12u);
+    EXPECT_EQ(stopped.stop_reason, "wall-time budget reached");
+
+    std::vector<std::vector<double>> asked;
+    int fresh = 0;
+    const GpEiOutcome resumed = minimise_gp_ei(o, 3, [&](const auto& us) {
+        std::vector<double> y;
+        for (const auto& u : us) {
+            asked.push_back(u);
+            if (std::find(first.begin(), first.end(), u) == first.end()) ++fresh;
+            y.push_back(objective(u));
+        }
+        return std::optional(y);
+    });
+    EXPECT_EQ(asked, full);
+    EXPECT_EQ(fresh, 4);
+    EXPECT_EQ(resumed.best, whole.best);
+    EXPECT_EQ(resumed.best_mean, whole.best_mean);
+}
+
+}  // namespace
