@@ -126,6 +126,7 @@ endif()
 # Opt-in validation (several minutes): ctest --preset release -L validation
 orebreak_test(test_paper_dwt validation validation/test_paper_dwt.cpp)
 orebreak_test(test_calibrate_independent validation validation/test_calibrate_independent.cpp)
+orebreak_test(test_calibrate_gp_ei validation validation/test_calibrate_gp_ei.cpp)
 
 # The Python module's tests (pytest, tests/python/), label `python`: one ctest test per file, each with its
 # own pytest temporary directory under tests/tmp.

@@ -1,9 +1,11 @@
 #include "calibration/calibrate.hpp"
 
+#include "calibration/bayes_opt.hpp"
 #include "calibration/optimiser.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -264,10 +266,60 @@ std::vector<EvaluationRecord> run_sweep(Driver& d, const Stage2Base& base, Calib
     return stage2;
 }
 
+/// Stage 2 with GP_EI: the design and every round are one batch of evaluations.
+std::vector<EvaluationRecord> run_gp_ei(Driver& d, const Stage2Base& base, CalibrationOutcome& out) {
+    const CalibrationSpec& spec = d.spec;
+    const OptimiseSpec& o = spec.optimise;
+    std::vector<EvaluationRecord> stage2;
+    d.log(fmt::format(
+        "stage 2: GP_EI on {} parameter(s), a design of {} point(s), batches of {}, at most {} "
+        "evaluations",
+        spec.parameters.size(), gp_initial_points(o, spec.parameters.size()), o.batch, o.max_evaluations));
+    double computing = 0.0;  // wall s computing (not replaying) since this run started or resumed
+    const auto objective =
+        [&](const std::vector<std::vector<double>>& us) -> std::optional<std::vector<double>> {
+        std::vector<Driver::Request> reqs;
+        bool fresh = false;
+        for (const auto& u : us) {
+            std::vector<double> values;
+            for (std::size_t k = 0; k < u.size(); ++k) values.push_back(from_unit(spec.parameters[k], u[k]));
+            reqs.push_back(stage2_request(spec, base, values));
+            fresh = fresh || !d.history.find("optimise", join_overrides(reqs.back().overrides));
+        }
+        if (fresh) {
+            // Rank 0's clock decides, so every rank stops at the same batch.
+            const bool over = o.max_wall_time > 0.0 && computing >= o.max_wall_time;
+            if (d.exec.broadcast(over ? "1" : "0") == "1") return std::nullopt;
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::vector<EvaluationRecord> rs = d.evaluate(reqs, "optimise", d.plan.fit);
+        computing += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<double> ys;
+        for (const EvaluationRecord& r : rs) {
+            stage2.push_back(r);
+            ys.push_back(r.objective);
+        }
+        return ys;
+    };
+    const GpEiOutcome go = minimise_gp_ei(o, spec.parameters.size(), objective);
+    out.stop_reason = go.stop_reason;
+    out.optimiser_calls = static_cast<int>(go.u.size());
+    if (!go.u.empty()) {
+        out.gp = CalibrationOutcome::GpSummary{go.best_mean, go.best_sd, go.hyper, go.max_ei};
+        // The answer first: with GP_EI choose_best takes stage 2's first record.
+        std::rotate(stage2.begin(), stage2.begin() + static_cast<std::ptrdiff_t>(go.best),
+                    stage2.begin() + static_cast<std::ptrdiff_t>(go.best) + 1);
+        d.log(fmt::format("  GP_EI: best posterior mean {:.4f} +- {:.4f} at evaluation {} (observed {:.4f})",
+                          go.best_mean, go.best_sd, stage2.front().evaluation, stage2.front().objective));
+    }
+    return stage2;
+}
+
 /// Stage 2 with the optimiser (one evaluation at a time; its jobs in parallel), then the optional polish
 /// from its best point.
 std::vector<EvaluationRecord> run_optimise(Driver& d, const Stage2Base& base, CalibrationOutcome& out) {
     const CalibrationSpec& spec = d.spec;
+    if (spec.optimise.algorithm == Optimiser::gp_ei) return run_gp_ei(d, base, out);
     std::vector<EvaluationRecord> stage2;
     d.log(fmt::format("stage 2: {} on {} parameter(s), at most {} evaluations",
                       optimiser_name(spec.optimise.algorithm), spec.parameters.size(),
@@ -318,14 +370,16 @@ std::vector<EvaluationRecord> run_optimise(Driver& d, const Stage2Base& base, Ca
     return stage2;
 }
 
-/// The best point: lowest objective of stage 2 (first one on ties), else stage 1's chosen candidate;
+/// The best point: lowest objective of stage 2 (first one on ties; with GP_EI the first record, which
+/// run_gp_ei made the one of smallest posterior mean), else stage 1's chosen candidate;
 /// and its overrides.
 void choose_best(const CalibrationSpec& spec, const std::vector<EvaluationRecord>& stage2,
                  const Stage2Base& base, CalibrationOutcome& out) {
     if (!stage2.empty()) {
         out.best = stage2.front();
-        for (const auto& r : stage2)
-            if (r.objective < out.best.objective) out.best = r;
+        if (!out.gp)
+            for (const auto& r : stage2)
+                if (r.objective < out.best.objective) out.best = r;
     } else if (out.chosen) {
         out.best = out.screening[*out.chosen];
     } else {

@@ -8,6 +8,10 @@
 // "passing_score" the passing score (mean |sim - meas| of the % passing each measured sieve). A point that
 // fails numerically gets J = failure_penalty * sum_e w_e (the optimiser then steers away from it).
 //
+// With optimise.algorithm = GP_EI (calibration/bayes_opt.hpp) stage 2 is a Bayesian optimisation; its
+// design and each round are batches (in parallel across ranks), and its best point is the evaluated point
+// with the smallest posterior mean of the surrogate, not the smallest (luckiest) observation.
+//
 // With optimise.polish, a second (local) NLopt run starts from the first one's best point: global, then
 // local. Its evaluations are recorded as stage "polish"; a point the first run already evaluated is taken
 // from the history, not recomputed.
@@ -18,6 +22,7 @@
 // interrupted calibration resumes where it stopped. On one process the points of a batch (screening,
 // sweep) are evaluated and recorded one by one, so an interruption loses at most the point in progress.
 #include "calibration/calibration_spec.hpp"
+#include "calibration/gaussian_process.hpp"
 #include "calibration/evaluation.hpp"
 #include "calibration/executor.hpp"
 
@@ -80,7 +85,16 @@ struct CalibrationOutcome {
     int optimiser_calls = 0;
     std::string polish_stop_reason;  ///< of the polish (empty: none ran)
     int polish_calls = 0;
-    EvaluationRecord best;                    ///< the best point of stage 2 (or of stage 1 alone)
+    /// With GP_EI: the final GP's posterior mean and standard deviation at the best point, its
+    /// hyperparameters and each round's largest expected improvement (calibration/bayes_opt.hpp).
+    struct GpSummary {
+        double mean = 0.0, sd = 0.0;
+        GpHyper hyper;
+        std::vector<double> max_ei;
+    };
+    std::optional<GpSummary> gp;
+    EvaluationRecord
+        best;  ///< the best point of stage 2 (with GP_EI the smallest posterior mean), or stage 1's
     EvaluationRecord final_record;            ///< the best point at every energy
     std::vector<std::string> best_overrides;  ///< base + candidate + parameters
     std::vector<PointOutcome> final_outcome;  ///< the final point's PSDs (empty when replayed)

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -82,6 +83,9 @@ void print_outcome(const CalibrationSpec& spec, const CalibrationPlan& plan, con
     };
     line("fit", plan.fit);
     line("hold-out", plan.holdout);
+    if (res.gp)
+        out << fmt::format("  GP posterior at the best point: {:.4f} +- {:.4f} (noise sd {:.4f})\n",
+                           res.gp->mean, res.gp->sd, std::sqrt(res.gp->hyper.noise_var));
     if (!res.stop_reason.empty()) out << "  stage 2 stopped: " << res.stop_reason << "\n";
     if (!res.polish_stop_reason.empty()) out << "  polish stopped: " << res.polish_stop_reason << "\n";
     out << "  outputs: " << dir.string() << "/{history.csv,summary.json,best_case.toml}\n";

@@ -44,8 +44,9 @@ CaseSpec try_case(const CalibrationSpec& spec, const std::vector<std::string>& o
 }
 
 Optimiser optimiser(const std::string& s) {
-    for (Optimiser a : {Optimiser::ln_bobyqa, Optimiser::ln_neldermead, Optimiser::ln_sbplx,
-                        Optimiser::ln_cobyla, Optimiser::gn_direct_l, Optimiser::gn_crs2_lm})
+    for (Optimiser a :
+         {Optimiser::ln_bobyqa, Optimiser::ln_neldermead, Optimiser::ln_sbplx, Optimiser::ln_cobyla,
+          Optimiser::gn_direct_l, Optimiser::gn_crs2_lm, Optimiser::gp_ei})
         if (optimiser_name(a) == s) return a;
     return Optimiser::ln_bobyqa;
 }
@@ -294,6 +295,17 @@ void read_polish(ConfigReader& o, std::size_t parameters, OptimiseSpec& os) {
                "only used with polish = \"LN_...\"");
 }
 
+/// [optimise] with algorithm = "GP_EI": its own keys; the NLopt step, tolerance and polish keys are errors.
+void read_gp_ei(ConfigReader& o, OptimiseSpec& os) {
+    for (const char* k :
+         {"initial_step", "xtol_rel", "ftol_abs", "polish", "polish_max_evaluations", "polish_initial_step"})
+        if (o.has(k)) o.fail(k, "not used with algorithm = \"GP_EI\"");
+    os.initial_points = static_cast<int>(o.integer_or("initial_points", 0, 2, 10000));
+    os.batch = static_cast<int>(o.integer_or("batch", 1, 1, 1000));
+    os.ei_tolerance = o.number_or("ei_tolerance", 0.01, Range::non_negative());
+    os.patience = static_cast<int>(o.integer_or("patience", 3, 1, 1000));
+}
+
 /// [optimise]: only with mode = "optimise"; without it, LN_SBPLX for one parameter.
 void read_optimise(ConfigReader& r, CalibrationSpec& s) {
     if (!r.has("optimise")) {
@@ -306,19 +318,26 @@ void read_optimise(ConfigReader& r, CalibrationSpec& s) {
     if (s.mode == CalibrationMode::sweep) o.fail("algorithm", "[optimise] is not used with mode = \"sweep\"");
     OptimiseSpec& os = s.optimise;
     os.algorithm = optimiser(o.choice_or(
-        "algorithm", {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA", "GN_DIRECT_L", "GN_CRS2_LM"},
+        "algorithm",
+        {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA", "GN_DIRECT_L", "GN_CRS2_LM", "GP_EI"},
         s.parameters.size() >= 2 ? "LN_BOBYQA" : "LN_SBPLX"));
     os.max_evaluations = static_cast<int>(o.integer_or("max_evaluations", 30, 1, 100000));
     os.max_wall_time = o.number_or("max_wall_time_s", 0.0, Range::non_negative());
-    os.initial_step = o.number_or("initial_step", 0.25, Range::open_closed(0.0, 1.0));
-    os.xtol_rel = o.number_or("xtol_rel", 1e-3, Range::non_negative());
-    os.ftol_abs = o.number_or("ftol_abs", 1e-3, Range::non_negative());
     os.seed =
         static_cast<std::uint64_t>(o.integer_or("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
-    if (os.algorithm == Optimiser::ln_bobyqa && s.parameters.size() < 2)
-        o.fail("algorithm",
-               "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
-    read_polish(o, s.parameters.size(), os);
+    if (os.algorithm == Optimiser::gp_ei) {
+        read_gp_ei(o, os);
+    } else {
+        for (const char* k : {"initial_points", "batch", "ei_tolerance", "patience"})
+            if (o.has(k)) o.fail(k, "only used with algorithm = \"GP_EI\"");
+        os.initial_step = o.number_or("initial_step", 0.25, Range::open_closed(0.0, 1.0));
+        os.xtol_rel = o.number_or("xtol_rel", 1e-3, Range::non_negative());
+        os.ftol_abs = o.number_or("ftol_abs", 1e-3, Range::non_negative());
+        if (os.algorithm == Optimiser::ln_bobyqa && s.parameters.size() < 2)
+            o.fail("algorithm",
+                   "LN_BOBYQA needs at least 2 parameters; use LN_NELDERMEAD, LN_SBPLX or LN_COBYLA for one");
+        read_polish(o, s.parameters.size(), os);
+    }
     o.finish();
 }
 

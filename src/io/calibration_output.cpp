@@ -186,6 +186,16 @@ nlohmann::json stage2_json(const CalibrationSpec& spec, const CalibrationOutcome
                        {"stop_reason", why},
                        {"optimiser_calls", out.polish_calls}};
     }
+    if (out.gp) {
+        const GpHyper& h = out.gp->hyper;
+        j["gp"] = {{"best_posterior_mean", out.gp->mean},
+                   {"best_posterior_sd", out.gp->sd},
+                   {"signal_variance", h.signal_var},
+                   {"length_scales_unit_box", h.length},
+                   {"noise_variance", h.noise_var},
+                   {"noise_sd", std::sqrt(h.noise_var)},
+                   {"max_expected_improvement_per_round", out.gp->max_ei}};
+    }
     return j;
 }
 

@@ -122,6 +122,61 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     std::filesystem::remove_all(dir);
 }
 
+// GP_EI through the driver and the history file, on impacts too short to calibrate anything (0.8 ms, one
+// replicate): a design of 3 points and EI rounds for at most 5 evaluations. The first call stops after 3
+// (--max-evaluations, the design), the second replays them unchanged (not recomputed) and continues;
+// summary.json reports the GP at the answer, which is one of the evaluated points. Regression of the
+// wiring only (reference: the history resume); the recovery is the validation test CalibrateGpEi.
+TEST(Calibrate, GpEiResumesFromTheHistory) {
+    const auto dir = test::temp_dir("orebreak_calibrate_gp_ei");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "calib.toml")
+        << "base_case = \"" << small_case << "\"\n"
+        << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
+fit_energies_kwh_t = [1.00]
+objective = "passing_score"
+[[parameters]]
+key = "bonds.strength_scale"
+min = 0.5
+max = 2.0
+log = true
+[optimise]
+algorithm = "GP_EI"
+max_evaluations = 5
+initial_points = 3
+ei_tolerance = 0
+)";
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    const auto first =
+        test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations", "3"});
+    ASSERT_EQ(first.code, 0) << first.err;
+    const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
+    ASSERT_EQ(h1.size(), 2u + 3u + 1u);  // comment, header, the design, final
+    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "2"});
+    ASSERT_EQ(second.code, 0) << second.err;
+    for (int e = 1; e <= 3; ++e)
+        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos)
+            << second.out;
+    const std::vector<std::string> h2 = lines(test::read_text(out + "/history.csv"));
+    // 2 new evaluations, and a final unless the best point is the first call's (its final row replayed)
+    ASSERT_GE(h2.size(), h1.size() + 2u);
+    ASSERT_LE(h2.size(), h1.size() + 3u);
+    for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
+    EXPECT_NE(second.out.find("GP posterior at the best point"), std::string::npos) << second.out;
+
+    std::ifstream js(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(js);
+    EXPECT_EQ(s["stage2"]["algorithm"], "GP_EI");
+    EXPECT_EQ(s["stage2"]["optimiser_calls"], 5);
+    EXPECT_EQ(s["stage2"]["stop_reason"], "evaluation budget reached");
+    EXPECT_TRUE(s["stage2"]["gp"]["best_posterior_mean"].is_number());
+    EXPECT_GE(s["stage2"]["gp"]["best_posterior_sd"].get<double>(), 0.0);
+    EXPECT_EQ(s["stage2"]["gp"]["max_expected_improvement_per_round"].size(), 2u);
+    EXPECT_EQ(s["final"]["objective"], s["best"]["objective"]);  // the same seeds: the same value
+    std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
 namespace {

@@ -150,6 +150,45 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
     }
 }
 
+// GP_EI's keys: their values when given, their defaults otherwise, and each rejected where it does not
+// belong or out of range, naming file:line:key (lines as in valid_body: [optimise] is line 16, algorithm
+// line 17, max_evaluations 18, an appended key 19).
+TEST(CalibrationConfig, GpEiKeys) {
+    std::string gp = valid_body;
+    gp.replace(gp.find("LN_BOBYQA"), 9, "GP_EI");
+    {
+        const CalibrationInput in = load_calibration(write_calibration(
+            "gp.toml", gp + "initial_points = 6\nbatch = 2\nei_tolerance = 0.2\npatience = 4\n"));
+        const OptimiseSpec& o = in.spec.optimise;
+        EXPECT_EQ(o.algorithm, Optimiser::gp_ei);
+        EXPECT_EQ(o.initial_points, 6);
+        EXPECT_EQ(o.batch, 2);
+        EXPECT_EQ(o.ei_tolerance, 0.2);
+        EXPECT_EQ(o.patience, 4);
+        const OptimiseSpec d = load_calibration(write_calibration("gp_defaults.toml", gp)).spec.optimise;
+        EXPECT_EQ(d.initial_points, 0);  // max(2 d + 2, 8)
+        EXPECT_EQ(d.batch, 1);
+        EXPECT_EQ(d.ei_tolerance, 0.01);
+        EXPECT_EQ(d.patience, 3);
+    }
+    const std::vector<std::pair<std::string, std::string>> bad{
+        {gp + "xtol_rel = 1e-3\n", ":19: optimise.xtol_rel: not used with algorithm = \"GP_EI\""},
+        {gp + "polish = \"LN_SBPLX\"\n", ":19: optimise.polish: not used with algorithm = \"GP_EI\""},
+        {std::string(valid_body) + "ei_tolerance = 0.1\n",
+         ":19: optimise.ei_tolerance: only used with algorithm = \"GP_EI\""},
+        {gp + "initial_points = 1\n", ":19: optimise.initial_points"},
+        {gp + "batch = 0\n", ":19: optimise.batch"},
+        {gp + "ei_tolerance = -0.1\n", ":19: optimise.ei_tolerance"},
+        {gp + "patience = 0\n", ":19: optimise.patience"},
+    };
+    for (std::size_t k = 0; k < bad.size(); ++k) {
+        const std::string f = write_calibration("gp_bad" + std::to_string(k) + ".toml", bad[k].first);
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2) << bad[k].second;
+        EXPECT_NE(r.err.find(f + bad[k].second), std::string::npos) << r.err;
+    }
+}
+
 // history.csv round trip: every number comes back bit for bit (17 significant digits) and text with commas
 // and percent signs survives (percent-encoding), so replayed evaluations reproduce a fresh run's summary.
 TEST(CalibrationHistory, RoundTripsExactly) {
@@ -232,6 +271,10 @@ TEST(CalibrationConfig, ExamplesAreValid) {
         EXPECT_EQ(in.spec.parameters.size(), 2u) << name;
         EXPECT_EQ(in.spec.holdout_energies.size(), 1u) << name;
     }
+    const CalibrationInput gp = load_calibration(std::string(OREBREAK_SOURCE_DIR) +
+                                                 "/examples/calibration/small_gp_calibration.toml");
+    EXPECT_EQ(gp.spec.optimise.algorithm, Optimiser::gp_ei);
+    EXPECT_EQ(gp.spec.parameters.size(), 2u);
 }
 
 }  // namespace
