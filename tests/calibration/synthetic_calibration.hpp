@@ -19,24 +19,26 @@ namespace ob::test {
 inline const std::string small_dwt_case =
     std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
 
-/// Writes `dir`/measured.csv (the truth: strength scale 0.7, 2 replicates from specimen seed `truth_seed`)
-/// and `dir`/calib.toml; returns the calibration file's path.
-inline std::string write_synthetic_calibration(const std::filesystem::path& dir, std::uint64_t truth_seed) {
+/// Writes `dir`/measured.csv (the truth: strength scale 0.7, `replicates` replicates from specimen seed
+/// `truth_seed`) and `dir`/calib.toml (the same number of replicates per evaluation); returns the
+/// calibration file's path.
+inline std::string write_synthetic_calibration(const std::filesystem::path& dir, std::uint64_t truth_seed,
+                                               int replicates = 2) {
     CaseSpec truth = load_case(small_dwt_case, {"drop_weight.max_time_s=0.003", "bonds.strength_scale=0.7"});
-    truth.drop_weight.replicates = 2;
+    truth.drop_weight.replicates = replicates;
     truth.specimen.seed = truth_seed;
     const MaterialTable mt(truth.materials, truth.material_pairs, truth.normal_damping);
     const DropWeightResult r = run_drop_weight(drop_weight_setup(truth, 2), truth.drop_weight, 2, mt);
     const std::vector<PsdAtEnergy> psd{{3600.0, r.pooled}};
-    std::ofstream(dir / "measured.csv") << psd_csv(
-        psd,
-        {"synthetic: small_dwt, strength_scale 0.7, 2 replicates from seed " + std::to_string(truth_seed)});
+    std::ofstream(dir / "measured.csv")
+        << psd_csv(psd, {"synthetic: small_dwt, strength_scale 0.7, " + std::to_string(replicates) +
+                         " replicate(s) from seed " + std::to_string(truth_seed)});
     std::ofstream(dir / "calib.toml") << "base_case = \"" << small_dwt_case << "\"\n"
                                       << "measured_psd_csv = \"measured.csv\"\n"
                                       << R"(set = ["drop_weight.max_time_s=0.003"]
 fit_energies_kwh_t = [1.00]
 objective = "passing_score"
-replicates = 2
+replicates = )" << replicates << R"(
 seed = 1
 [[parameters]]
 key = "bonds.strength_scale"

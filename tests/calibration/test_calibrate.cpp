@@ -122,6 +122,46 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     std::filesystem::remove_all(dir);
 }
 
+// The synthetic twin by GP_EI, cut to CI size: as RecoversAKnownStrengthScaleAndResumes, but one replicate
+// (specimen seed 1) for the truth and for every evaluation, and a design of 4 points with EI rounds for at
+// most 8 evaluations. Reference: the known 0.7. Tolerance: +-15 %. Why: the scan of this very objective
+// (docs/calibration.md, "Noise", column "1 replicate: passing") is 0 at 0.70, 4.7-5.1 pp at 0.65 and 0.75
+// and 8.8 pp or more at 0.60 and below and at 0.80 and above, rising outside; an answer observed below
+// 8 pp therefore lies in (0.60, 0.80), within -14 %/+14 % of 0.7. The answer is the evaluated point of
+// smallest posterior mean, so its observed objective is checked too. The 2-replicate version with a
+// resume is the opt-in validation test CalibrateGpEi. (This run: 0.713, +1.9 %, observed 1.82 pp.)
+TEST(Calibrate, GpEiRecoversAKnownStrengthScale) {
+    const auto dir = test::temp_dir("orebreak_calibrate_gp_ei_twin1");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    test::write_synthetic_calibration(dir, 1, 1);
+    std::string calib_text = test::read_text((dir / "calib.toml").string());
+    calib_text.erase(calib_text.find("[optimise]"));
+    calib_text += R"([optimise]
+algorithm = "GP_EI"
+max_evaluations = 8
+initial_points = 4
+ei_tolerance = 0.05
+patience = 2
+seed = 1
+)";
+    std::ofstream(dir / "calib.toml") << calib_text;
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    const auto run = test::cli({"calibrate", calib, "--out", out, "--threads", "2"});
+    ASSERT_EQ(run.code, 0) << run.err;
+    std::ifstream js(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(js);
+    const double recovered = s["best"]["parameters"]["bonds.strength_scale"].get<double>();
+    std::cout << "GP_EI synthetic calibration, 1 replicate: true 0.7, recovered " << recovered << " after "
+              << s["stage2"]["optimiser_calls"] << " evaluations (" << s["stage2"]["stop_reason"]
+              << "), objective " << s["best"]["objective"] << ", GP mean "
+              << s["stage2"]["gp"]["best_posterior_mean"] << " +- " << s["stage2"]["gp"]["best_posterior_sd"]
+              << "\n";
+    EXPECT_LE(std::abs(recovered / 0.7 - 1.0), 0.15) << "recovered " << recovered;
+    EXPECT_LT(s["best"]["objective"].get<double>(), 8.0);
+    std::filesystem::remove_all(dir);
+}
+
 // GP_EI through the driver and the history file, on impacts too short to calibrate anything (0.8 ms, one
 // replicate): a design of 3 points and EI rounds for at most 5 evaluations. The first call stops after 3
 // (--max-evaluations, the design), the second replays them unchanged (not recomputed) and continues;
