@@ -122,6 +122,101 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     std::filesystem::remove_all(dir);
 }
 
+// The synthetic twin by GP_EI, cut to CI size: as RecoversAKnownStrengthScaleAndResumes, but one replicate
+// (specimen seed 1) for the truth and for every evaluation, and a design of 4 points with EI rounds for at
+// most 8 evaluations. Reference: the known 0.7. Tolerance: +-15 %. Why: the scan of this very objective
+// (docs/calibration.md, "Noise", column "1 replicate: passing") is 0 at 0.70, 4.7-5.1 pp at 0.65 and 0.75
+// and 8.8 pp or more at 0.60 and below and at 0.80 and above, rising outside; an answer observed below
+// 8 pp therefore lies in (0.60, 0.80), within -14 %/+14 % of 0.7. The answer is the evaluated point of
+// smallest posterior mean, so its observed objective is checked too. The 2-replicate version with a
+// resume is the opt-in validation test CalibrateGpEi. (This run: 0.713, +1.9 %, observed 1.82 pp.)
+TEST(Calibrate, GpEiRecoversAKnownStrengthScale) {
+    const auto dir = test::temp_dir("orebreak_calibrate_gp_ei_twin1");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    test::write_synthetic_calibration(dir, 1, 1);
+    std::string calib_text = test::read_text((dir / "calib.toml").string());
+    calib_text.erase(calib_text.find("[optimise]"));
+    calib_text += R"([optimise]
+algorithm = "GP_EI"
+max_evaluations = 8
+initial_points = 4
+ei_tolerance = 0.05
+patience = 2
+seed = 1
+)";
+    std::ofstream(dir / "calib.toml") << calib_text;
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    const auto run = test::cli({"calibrate", calib, "--out", out, "--threads", "2"});
+    ASSERT_EQ(run.code, 0) << run.err;
+    std::ifstream js(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(js);
+    const double recovered = s["best"]["parameters"]["bonds.strength_scale"].get<double>();
+    std::cout << "GP_EI synthetic calibration, 1 replicate: true 0.7, recovered " << recovered << " after "
+              << s["stage2"]["optimiser_calls"] << " evaluations (" << s["stage2"]["stop_reason"]
+              << "), objective " << s["best"]["objective"] << ", GP mean "
+              << s["stage2"]["gp"]["best_posterior_mean"] << " +- " << s["stage2"]["gp"]["best_posterior_sd"]
+              << "\n";
+    EXPECT_LE(std::abs(recovered / 0.7 - 1.0), 0.15) << "recovered " << recovered;
+    EXPECT_LT(s["best"]["objective"].get<double>(), 8.0);
+    std::filesystem::remove_all(dir);
+}
+
+// GP_EI through the driver and the history file, on impacts too short to calibrate anything (0.8 ms, one
+// replicate): a design of 3 points and EI rounds for at most 5 evaluations. The first call stops after 3
+// (--max-evaluations, the design), the second replays them unchanged (not recomputed) and continues;
+// summary.json reports the GP at the answer, which is one of the evaluated points. Regression of the
+// wiring only (reference: the history resume); the recovery is the validation test CalibrateGpEi.
+TEST(Calibrate, GpEiResumesFromTheHistory) {
+    const auto dir = test::temp_dir("orebreak_calibrate_gp_ei");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "calib.toml")
+        << "base_case = \"" << small_case << "\"\n"
+        << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
+fit_energies_kwh_t = [1.00]
+objective = "passing_score"
+[[parameters]]
+key = "bonds.strength_scale"
+min = 0.5
+max = 2.0
+log = true
+[optimise]
+algorithm = "GP_EI"
+max_evaluations = 5
+initial_points = 3
+ei_tolerance = 0
+)";
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    const auto first =
+        test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations", "3"});
+    ASSERT_EQ(first.code, 0) << first.err;
+    const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
+    ASSERT_EQ(h1.size(), 2u + 3u + 1u);  // comment, header, the design, final
+    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "2"});
+    ASSERT_EQ(second.code, 0) << second.err;
+    for (int e = 1; e <= 3; ++e)
+        EXPECT_NE(second.out.find("evaluation " + std::to_string(e) + " replayed"), std::string::npos)
+            << second.out;
+    const std::vector<std::string> h2 = lines(test::read_text(out + "/history.csv"));
+    // 2 new evaluations, and a final unless the best point is the first call's (its final row replayed)
+    ASSERT_GE(h2.size(), h1.size() + 2u);
+    ASSERT_LE(h2.size(), h1.size() + 3u);
+    for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
+    EXPECT_NE(second.out.find("GP posterior at the best point"), std::string::npos) << second.out;
+
+    std::ifstream js(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(js);
+    EXPECT_EQ(s["stage2"]["algorithm"], "GP_EI");
+    EXPECT_EQ(s["stage2"]["optimiser_calls"], 5);
+    EXPECT_EQ(s["stage2"]["stop_reason"], "evaluation budget reached");
+    EXPECT_TRUE(s["stage2"]["gp"]["best_posterior_mean"].is_number());
+    EXPECT_GE(s["stage2"]["gp"]["best_posterior_sd"].get<double>(), 0.0);
+    EXPECT_EQ(s["stage2"]["gp"]["max_expected_improvement_per_round"].size(), 2u);
+    EXPECT_EQ(s["final"]["objective"], s["best"]["objective"]);  // the same seeds: the same value
+    std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
 namespace {
