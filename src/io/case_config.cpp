@@ -145,44 +145,120 @@ void read_impact(ConfigReader& r, const std::map<std::string, MaterialIndex>& na
 
 namespace {
 
+/// A path of the case file, relative to its directory unless absolute.
+std::string resolve_case_path(const std::string& file, const std::string& path) {
+    const std::string base = std::filesystem::path(file).parent_path().string();
+    const std::filesystem::path p = path;
+    return p.is_absolute()
+               ? p.string()
+               : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
+}
+
+/// drop_weight.specimen_dir: a prebuilt specimen; its particles and bonds come from the directory, the
+/// types name the pairs.
+void read_prebuilt_specimen(ConfigReader& r, ConfigReader& d,
+                            const std::map<std::string, MaterialIndex>& names, const std::string& file,
+                            CaseSpec& spec) {
+    auto resolve = [&](const std::string& path) { return resolve_case_path(file, path); };
+    spec.specimen_dir = resolve(d.string("specimen_dir"));
+    for (const char* f : {"particles.csv", "bonds.csv"})
+        if (!is_existing_file(std::filesystem::path(spec.specimen_dir) / f))
+            d.fail("specimen_dir", "no " + std::string(f) + " in " + spec.specimen_dir +
+                                       " (write one with orebreak specimen)");
+    std::optional<std::string> status;
+    try {
+        status = read_run_status(spec.specimen_dir);
+    } catch (const InputError& e) {
+        d.fail("specimen_dir", e.what());
+    }
+    if (status && *status != "complete")
+        d.fail("specimen_dir", spec.specimen_dir + " holds an unfinished specimen build (status \"" +
+                                   *status + "\"); rebuild it with orebreak specimen");
+    if (r.has("specimen"))
+        r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
+    spec.types = read_particle_types(r, names);
+    ConfigReader b = r.table_or_empty("bonds");
+    spec.bonded_contact = read_bonded_contact(b);
+    b.finish();
+    spec.specimen.envelope =
+        Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
+}
+
+/// The sieves, the fragment size measure and the size the t-family is relative to.
+void read_sieving(ConfigReader& d, CaseSpec& spec) {
+    DropWeightSpec& w = spec.drop_weight;
+    w.size_measure = d.choice_or("size_measure", size_measure_names, SizeMeasure::sieve);
+    if (d.has("sieves_mm")) {
+        for (double v : d.numbers("sieves_mm", Range::positive())) w.sieves.push_back(v * 1e-3);
+        for (std::size_t k = 1; k < w.sieves.size(); ++k)
+            if (!(w.sieves[k] < w.sieves[k - 1])) d.fail("sieves_mm", "sieves must be strictly descending");
+        if (w.sieves.empty()) d.fail("sieves_mm", "at least one sieve is needed");
+    } else {
+        w.sieves = dwt_sieve_series();
+    }
+    if (!spec.specimen_dir.empty() && !d.has("original_size_mm"))
+        d.fail("original_size_mm", "required with specimen_dir (the size the t-family is relative to)");
+    const Vec3& e = spec.specimen.envelope.size;
+    const RockPolyhedronSpec& ps = spec.specimen.envelope.polyhedron_spec;
+    // The geometric mean of the envelope's dimensions, or of a polyhedron's sieve fraction.
+    const double nominal = spec.specimen.envelope.shape == Envelope::Shape::polyhedron
+                               ? std::sqrt(ps.sieve_min * ps.sieve_max)
+                               : std::cbrt(e.x() * e.y() * e.z());
+    w.original_size = d.number_or("original_size_mm", nominal * 1e3, Range::positive()) * 1e-3;
+}
+
+/// The measured PSD and the paper's simulated one, for the scores.
+void read_psd_files(ConfigReader& d, const std::string& file, CaseSpec& spec) {
+    auto resolve = [&](const std::string& path) { return resolve_case_path(file, path); };
+    if (d.has("measured_psd_csv")) {
+        spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
+        if (!is_existing_file(spec.measured_psd_csv))
+            d.fail("measured_psd_csv", "no such file: " + spec.measured_psd_csv);
+    }
+    if (d.has("paper_psd_csv")) {
+        spec.paper_psd_csv = resolve(d.string("paper_psd_csv"));
+        if (spec.measured_psd_csv.empty())
+            d.fail("paper_psd_csv",
+                   "needs measured_psd_csv: the paper's PSD is scored against the measured one");
+        if (!is_existing_file(spec.paper_psd_csv))
+            d.fail("paper_psd_csv", "no such file: " + spec.paper_psd_csv);
+    }
+}
+
+/// [[drop_weight.tests]]: a hammer mass and the specific energy or the drop height of each test.
+void read_drop_weight_tests(ConfigReader& d, DropWeightSpec& w) {
+    for (ConfigReader t : d.tables("tests")) {
+        DropWeightTest test;
+        test.hammer_mass = t.number("hammer_mass_kg", Range::positive());
+        if (t.has("ecs_kwh_t") == t.has("drop_height_cm"))
+            t.fail("ecs_kwh_t",
+                   "give exactly one of ecs_kwh_t (the drop height then follows from the specimen mass) "
+                   "and drop_height_cm");
+        if (t.has("ecs_kwh_t")) {
+            const double ecs = t.number("ecs_kwh_t", Range::positive());
+            test.specific_energy = ecs * 3600.0;
+            char b[32];
+            std::snprintf(b, sizeof b, "%.2f", ecs);
+            test.label = b;
+        } else {
+            test.drop_height = t.number("drop_height_cm", Range::positive()) * 1e-2;
+            char b[32];
+            std::snprintf(b, sizeof b, "h%.4gcm", *test.drop_height * 100);
+            test.label = b;
+        }
+        t.finish();
+        w.tests.push_back(test);
+    }
+    if (w.tests.empty()) d.fail("tests", "at least one [[drop_weight.tests]] table is required");
+}
+
 void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
                       const std::string& file, CaseSpec& spec) {
     ConfigReader d = r.table("drop_weight");
-    const std::string base = std::filesystem::path(file).parent_path().string();
-    auto resolve = [&](const std::string& path) {
-        const std::filesystem::path p = path;
-        return p.is_absolute()
-                   ? p.string()
-                   : (std::filesystem::path(base.empty() ? "." : base) / p).lexically_normal().string();
-    };
-    if (d.has("specimen_dir")) {
-        // A prebuilt specimen: its particles and bonds come from the directory; the types name the pairs.
-        spec.specimen_dir = resolve(d.string("specimen_dir"));
-        for (const char* f : {"particles.csv", "bonds.csv"})
-            if (!is_existing_file(std::filesystem::path(spec.specimen_dir) / f))
-                d.fail("specimen_dir", "no " + std::string(f) + " in " + spec.specimen_dir +
-                                           " (write one with orebreak specimen)");
-        std::optional<std::string> status;
-        try {
-            status = read_run_status(spec.specimen_dir);
-        } catch (const InputError& e) {
-            d.fail("specimen_dir", e.what());
-        }
-        if (status && *status != "complete")
-            d.fail("specimen_dir", spec.specimen_dir + " holds an unfinished specimen build (status \"" +
-                                       *status + "\"); rebuild it with orebreak specimen");
-        if (r.has("specimen"))
-            r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
-        spec.types = read_particle_types(r, names);
-        ConfigReader b = r.table_or_empty("bonds");
-        spec.bonded_contact = read_bonded_contact(b);
-        b.finish();
-        spec.specimen.envelope =
-            Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
-    } else {
+    if (d.has("specimen_dir"))
+        read_prebuilt_specimen(r, d, names, file, spec);
+    else
         read_specimen_recipe(r, names, file, spec);
-    }
-
     DropWeightSpec& w = spec.drop_weight;
     w.hammer_material = material_ref(d, "hammer_material", names);
     w.anvil_material = material_ref(d, "anvil_material", names);
@@ -208,24 +284,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.keep_failed_lumps = d.choice_or("failed_lumps", {"stop", "keep"}, "stop") == "keep";
     w.frame_replicates = static_cast<int>(d.integer_or("frame_replicates", w.frame_replicates, 0, 1000));
     w.series_interval = d.number_or("series_interval_s", w.series_interval, Range::positive());
-    w.size_measure = d.choice_or("size_measure", size_measure_names, SizeMeasure::sieve);
-    if (d.has("sieves_mm")) {
-        for (double v : d.numbers("sieves_mm", Range::positive())) w.sieves.push_back(v * 1e-3);
-        for (std::size_t k = 1; k < w.sieves.size(); ++k)
-            if (!(w.sieves[k] < w.sieves[k - 1])) d.fail("sieves_mm", "sieves must be strictly descending");
-        if (w.sieves.empty()) d.fail("sieves_mm", "at least one sieve is needed");
-    } else {
-        w.sieves = dwt_sieve_series();
-    }
-    if (!spec.specimen_dir.empty() && !d.has("original_size_mm"))
-        d.fail("original_size_mm", "required with specimen_dir (the size the t-family is relative to)");
-    const Vec3& e = spec.specimen.envelope.size;
-    const RockPolyhedronSpec& ps = spec.specimen.envelope.polyhedron_spec;
-    // The geometric mean of the envelope's dimensions, or of a polyhedron's sieve fraction.
-    const double nominal = spec.specimen.envelope.shape == Envelope::Shape::polyhedron
-                               ? std::sqrt(ps.sieve_min * ps.sieve_max)
-                               : std::cbrt(e.x() * e.y() * e.z());
-    w.original_size = d.number_or("original_size_mm", nominal * 1e3, Range::positive()) * 1e-3;
+    read_sieving(d, spec);
     w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
     w.bootstrap_samples =
         static_cast<int>(d.integer_or("bootstrap_samples", w.bootstrap_samples, 0, 1000000));
@@ -235,42 +294,8 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
                "need some 5 resamples beyond each), got " +
                    std::to_string(w.bootstrap_samples));
     w.lumps_per_test = static_cast<int>(d.integer_or("lumps_per_test", w.lumps_per_test, 1, 1000));
-    if (d.has("measured_psd_csv")) {
-        spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
-        if (!is_existing_file(spec.measured_psd_csv))
-            d.fail("measured_psd_csv", "no such file: " + spec.measured_psd_csv);
-    }
-    if (d.has("paper_psd_csv")) {
-        spec.paper_psd_csv = resolve(d.string("paper_psd_csv"));
-        if (spec.measured_psd_csv.empty())
-            d.fail("paper_psd_csv",
-                   "needs measured_psd_csv: the paper's PSD is scored against the measured one");
-        if (!is_existing_file(spec.paper_psd_csv))
-            d.fail("paper_psd_csv", "no such file: " + spec.paper_psd_csv);
-    }
-    for (ConfigReader t : d.tables("tests")) {
-        DropWeightTest test;
-        test.hammer_mass = t.number("hammer_mass_kg", Range::positive());
-        if (t.has("ecs_kwh_t") == t.has("drop_height_cm"))
-            t.fail("ecs_kwh_t",
-                   "give exactly one of ecs_kwh_t (the drop height then follows from the specimen mass) "
-                   "and drop_height_cm");
-        if (t.has("ecs_kwh_t")) {
-            const double ecs = t.number("ecs_kwh_t", Range::positive());
-            test.specific_energy = ecs * 3600.0;
-            char b[32];
-            std::snprintf(b, sizeof b, "%.2f", ecs);
-            test.label = b;
-        } else {
-            test.drop_height = t.number("drop_height_cm", Range::positive()) * 1e-2;
-            char b[32];
-            std::snprintf(b, sizeof b, "h%.4gcm", *test.drop_height * 100);
-            test.label = b;
-        }
-        t.finish();
-        w.tests.push_back(test);
-    }
-    if (w.tests.empty()) d.fail("tests", "at least one [[drop_weight.tests]] table is required");
+    read_psd_files(d, file, spec);
+    read_drop_weight_tests(d, w);
     d.finish();
 }
 
