@@ -42,13 +42,17 @@ void Simulation::reference_pass(const Law& law, double dt, bool kick) {
     PassTotals totals{np, 0, 0};
 
     // Bonds, in bond order (a failing bond's records are zeroed; its break is processed after the pass).
-    for (std::size_t b = 0; b < blocks_of(nb); ++b) {
-        std::uint32_t failures = 0;
-        for (std::size_t k = b * step_block; k < std::min(nb, (b + 1) * step_block); ++k)
-            failures += bond_kernel(k, dt) ? 1 : 0;
-        m_bond_block_failures[b] = failures;
-        totals.failures += static_cast<int>(failures);
-    }
+    std::visit(
+        [&](const auto& bond) {
+            for (std::size_t b = 0; b < blocks_of(nb); ++b) {
+                std::uint32_t failures = 0;
+                for (std::size_t k = b * step_block; k < std::min(nb, (b + 1) * step_block); ++k)
+                    failures += bond_kernel(bond, k, dt) ? 1 : 0;
+                m_bond_block_failures[b] = failures;
+                totals.failures += static_cast<int>(failures);
+            }
+        },
+        m_settings.bond);
 
     // Pairs, in list order: a touching pair is evaluated (a bonded one adds its contact to its bond's
     // records), one that came apart is zeroed once.

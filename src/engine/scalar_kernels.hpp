@@ -183,7 +183,8 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
     power_sum += power;
 }
 
-[[gnu::flatten]] inline bool Simulation::bond_kernel(std::size_t k, double dt) {
+template <class Bond>
+[[gnu::flatten]] inline bool Simulation::bond_kernel(const Bond& bond, std::size_t k, double dt) {
     BondStore& bs = m_bonds;
     const ParticleStore& p = m_particles;
     m_bond_failed[k] = BondFailure::none;
@@ -218,7 +219,7 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
         kin.effective_inertia = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
     }
     BondState state = bs.state(k);
-    const BondResponse r = ParallelBond{}.respond(kin, params, state, dt);
+    const BondResponse r = bond.respond(kin, params, state, dt);
     bs.set_state(k, state);
     m_bond_sigma[k] = r.tensile_stress;
     m_bond_tau[k] = r.shear_stress;

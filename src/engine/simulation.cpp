@@ -242,9 +242,13 @@ EnergyLedger Simulation::energy() const {
     // Strain energy of the intact bonds, from their state (the same value respond() reports).
     const BondStore& bs = m_bonds;
     if (m_initialised)
-        e.bond_elastic = deterministic_sum(bs.size(), th, 0.0, [&](std::size_t k) {
-            return bs.intact[k] ? ParallelBond::strain_energy(bs.params[k], bs.state(k)) : 0.0;
-        });
+        std::visit(
+            [&](const auto& bond) {
+                e.bond_elastic = deterministic_sum(bs.size(), th, 0.0, [&](std::size_t k) {
+                    return bs.intact[k] ? bond.strain_energy(bs.params[k], bs.state(k)) : 0.0;
+                });
+            },
+            m_settings.bond);
     e.dissipated_contact = m_dissipated;
     e.dissipated_bond = m_dissipated_bond;
     e.dissipated_local = m_dissipated_local;

@@ -19,6 +19,7 @@
 #include "engine/work_partition.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "physics/contact/hertz_mindlin.hpp"
+#include "physics/contact/linear_spring.hpp"
 #include "physics/bond/parallel_bond.hpp"
 #include "physics/material.hpp"
 #include "state/bond_store.hpp"
@@ -33,7 +34,18 @@
 namespace ob {
 
 /// Runtime choice of the contact law; visited once per loop, never per pair.
-using ContactLaw = std::variant<HertzMindlin>;
+using ContactLaw = std::variant<HertzMindlin, LinearSpring>;
+/// The contact laws by name, in ContactLaw's order (`contact.law`, io/config_names.hpp).
+enum class ContactLawKind { hertz_mindlin, linear_spring };
+static_assert(std::variant_size_v<ContactLaw> == 2, "a ContactLaw alternative needs its ContactLawKind");
+inline ContactLawKind kind_of(const ContactLaw& law) { return static_cast<ContactLawKind>(law.index()); }
+
+/// Runtime choice of the bond law; visited once per bond loop, never per bond.
+using BondLaw = std::variant<ParallelBond>;
+/// The bond laws by name, in BondLaw's order (`bonds.law`, io/config_names.hpp).
+enum class BondLawKind { parallel_bond };
+static_assert(std::variant_size_v<BondLaw> == 1, "a BondLaw alternative needs its BondLawKind");
+inline BondLawKind kind_of(const BondLaw& law) { return static_cast<BondLawKind>(law.index()); }
 
 /// What a bonded pair does when its spheres also overlap.
 enum class BondedContact {
@@ -51,6 +63,7 @@ struct SimulationSettings {
     double dt = 0.0;              ///< time step (s)
     Vec3 gravity = Vec3::Zero();  ///< m/s^2
     ContactLaw contact = HertzMindlin{};
+    BondLaw bond = ParallelBond{};
     NeighborSettings neighbor{};
     int threads = 1;
     Vec3 domain_lo = Vec3::Constant(-1e30);  ///< particles must stay inside [domain_lo, domain_hi] (m)
@@ -267,19 +280,20 @@ private:
     void compute_forces(double history_dt, bool kick);
     /// What follows the force pass: bond breaks, external loads, local damping, the hammer's force.
     void finish_forces(double history_dt);
-    template <class Law>
-    void force_pass_with(const Law& law, double dt, bool kick);
+    template <class Law, class Bond>
+    void force_pass_with(const Law& law, const Bond& bond, double dt, bool kick);
     /// The force pass's array sizes and thread ranges, before its team starts.
     void prepare_force_pass();
     /// Keeps a finished force pass's totals for finish_forces() and the step's checks.
     void store_pass_totals(const PassTotals& totals);
     /// The force pass as run by each thread of a team (an OpenMP parallel region already started): bonds, a
     /// barrier, pairs, a barrier, then the per-particle sums; the team's totals are combined into `totals`.
-    template <class Law>
-    void force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals);
+    template <class Law, class Bond>
+    void force_pass_team(const Law& law, const Bond& bond, double dt, bool kick, PassTotals& totals);
     /// The three phases of force_pass_team for one thread (t of nt): its bond blocks, its pair blocks, its
     /// particle blocks (boundaries, sum, second half kick, checks).
-    void bond_phase(std::size_t t, std::size_t nt, double dt, int& failures);
+    template <class Bond>
+    void bond_phase(const Bond& bond, std::size_t t, std::size_t nt, double dt, int& failures);
     template <class Law>
     void pair_phase(const Law& law, std::size_t t, std::size_t nt, double dt, std::size_t& worst_pair);
     template <class Law>
@@ -291,8 +305,8 @@ private:
     /// The step's first pass and, when the list needs no rebuild (`listed` and no particle moved past its
     /// limit), the force pass in the same team: one fork and join per step instead of two. Returns true if
     /// the force pass ran.
-    template <class Law>
-    bool drift_and_force_pass(const Law& law, double dt, bool kick, bool listed);
+    template <class Law, class Bond>
+    bool drift_and_force_pass(const Law& law, const Bond& bond, double dt, bool kick, bool listed);
     /// Evaluates the pairs begin .. end-1 of one block of the force pass; returns how many touch.
     template <class Law>
     std::size_t pair_block(const Law& law, std::size_t begin, std::size_t end, double dt, double& dissipation,
@@ -315,14 +329,16 @@ private:
     void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque,
                          double& dissipation, double& power);
     /// Evaluates bond k; true if it fails in this step.
-    bool bond_kernel(std::size_t k, double dt);
+    template <class Bond>
+    bool bond_kernel(const Bond& bond, std::size_t k, double dt);
     /// Power of the damped bonds' damping forces and moments at the velocities after the step's second kick
     /// (W, > 0 when dissipating); see the definition.
     double bond_damping_power();
     /// Whether bonds k .. k+lane_count-1 can be evaluated as one batch (undamped, some intact).
     bool bond_batch_applies(std::size_t k) const;
     /// Evaluates bonds k .. k+lane_count-1 at once (the same bits as bond_kernel); returns the failures.
-    int bond_batch(std::size_t k, double dt);
+    template <class Bond>
+    int bond_batch(const Bond& bond, std::size_t k, double dt);
     void process_bond_breaks(double dt);
     void apply_local_damping();
     /// Orientations of particles k .. k+count-1 (count <= 4) by their angular velocity over dt, in lanes.

@@ -75,35 +75,41 @@ void Simulation::process_bond_breaks(double dt) {
     BondStore& bs = m_bonds;
     const ParticleStore& p = m_particles;
     const std::size_t nb = bs.size();
-    for (std::size_t k = 0; k < nb; ++k) {
-        if (k % step_block == 0 && m_bond_block_failures[k / step_block] == 0) {  // none in this block
-            k += step_block - 1;
-            continue;
-        }
-        if (m_bond_failed[k] == BondFailure::none) continue;
-        // The state still holds the forces at the break: that strain energy leaves with the bond.
-        const double released = ParallelBond::strain_energy(bs.params[k], bs.state(k));
-        bs.intact[k] = 0;
-        bs.failure[k] = m_bond_failed[k];
-        bs.broken_time[k] = m_time + dt;
-        m_bond_released += released;
-        const std::uint32_t i = bs.index_a[k];
-        const std::uint32_t j = bs.index_b[k];
-        const Vec3 nrm = (p.position[i] - p.position[j]).normalized();
-        const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
-        BondBreakEvent e;
-        e.time = m_time + dt;
-        e.step = m_steps + 1;
-        e.bond = static_cast<std::uint32_t>(k);
-        e.id_a = bs.id_a[k];
-        e.id_b = bs.id_b[k];
-        e.mode = m_bond_failed[k];
-        e.tensile_stress = m_bond_sigma[k];
-        e.shear_stress = m_bond_tau[k];
-        e.energy_released = released;
-        e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * nrm;
-        bs.breaks.push_back(e);
-    }
+    // The bond law's strain energy: visited once, outside the loop.
+    std::visit(
+        [&](const auto& bond) {
+            for (std::size_t k = 0; k < nb; ++k) {
+                if (k % step_block == 0 &&
+                    m_bond_block_failures[k / step_block] == 0) {  // none in this block
+                    k += step_block - 1;
+                    continue;
+                }
+                if (m_bond_failed[k] == BondFailure::none) continue;
+                // The state still holds the forces at the break: that strain energy leaves with the bond.
+                const double released = bond.strain_energy(bs.params[k], bs.state(k));
+                bs.intact[k] = 0;
+                bs.failure[k] = m_bond_failed[k];
+                bs.broken_time[k] = m_time + dt;
+                m_bond_released += released;
+                const std::uint32_t i = bs.index_a[k];
+                const std::uint32_t j = bs.index_b[k];
+                const Vec3 nrm = (p.position[i] - p.position[j]).normalized();
+                const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
+                BondBreakEvent e;
+                e.time = m_time + dt;
+                e.step = m_steps + 1;
+                e.bond = static_cast<std::uint32_t>(k);
+                e.id_a = bs.id_a[k];
+                e.id_b = bs.id_b[k];
+                e.mode = m_bond_failed[k];
+                e.tensile_stress = m_bond_sigma[k];
+                e.shear_stress = m_bond_tau[k];
+                e.energy_released = released;
+                e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * nrm;
+                bs.breaks.push_back(e);
+            }
+        },
+        m_settings.bond);
     m_bond_failures = 0;
 }
 

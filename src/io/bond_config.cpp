@@ -140,6 +140,14 @@ BondedContact read_bonded_contact(ConfigReader& table) {
     return table.choice_or("bonded_contact", bonded_contact_names, BondedContact::additive);
 }
 
+BondLaw read_bond_law(ConfigReader& table) {
+    switch (table.choice_or("law", bond_law_names, BondLawKind::parallel_bond)) {
+        case BondLawKind::parallel_bond:
+            break;
+    }
+    return ParallelBond{};
+}
+
 BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, const std::string& base_dir) {
     BondSpec spec;
     BondFormationRules& rules = spec.rules;
@@ -148,6 +156,7 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
 
     const double default_damping = b.number_or("damping_ratio", 0.0, Range::closed(0.0, 10.0));
     spec.bonded_contact = read_bonded_contact(b);
+    spec.law = read_bond_law(b);
     if (b.has("contact_radius_offset_mm") && b.has("contact_radius_factor"))
         b.fail("contact_radius_factor", "give contact_radius_offset_mm or contact_radius_factor, not both");
     rules.contact_radius_offset = b.number_or("contact_radius_offset_mm", 0.0, Range::non_negative()) * 1e-3;

@@ -2,9 +2,10 @@
 // Config for basic particle types and parallel bonds:
 //   [[particle_types]]  name, diameter_mm, material
 //   [bonds]             table_csv (+ group), contact_radius_offset_mm / contact_radius_factor,
-//                       bond_radius_factor, damping_ratio, bonded_contact, stiffness_scale, strength_scale,
-//                       strength_distribution (+ weibull_modulus | strength_cov), [[bonds.pairs]] inline
-//                       rules, [bonds.all_pairs] one rule for every pair the table and inline rules leave
+//                       bond_radius_factor, damping_ratio, bonded_contact, law, stiffness_scale,
+//                       strength_scale, strength_distribution (+ weibull_modulus | strength_cov),
+//                       [[bonds.pairs]] inline rules, [bonds.all_pairs] one rule for every pair the table and
+//                       inline rules leave
 // See docs/case_file.md. Table 3 of the seed paper is read from its CSV (shared/data).
 #include "io/config_reader.hpp"
 #include "physics/material.hpp"
@@ -23,7 +24,8 @@ std::vector<BasicType> read_particle_types(ConfigReader& root,
 struct BondSpec {
     BondFormationRules rules;
     BondedContact bonded_contact = BondedContact::additive;
-    std::string table_csv;  ///< resolved path, empty if none
+    BondLaw law = ParallelBond{};  ///< `law`
+    std::string table_csv;         ///< resolved path, empty if none
     int group = 0;
 };
 
@@ -42,6 +44,10 @@ toml::table bond_rule_table(const BondPairRule& rule);
 /// The `bonded_contact` key of `table` ([bonds] or [import.bond]): what a bonded pair's contact does
 /// (BondedContact), "additive" when absent.
 BondedContact read_bonded_contact(ConfigReader& table);
+
+/// The `law` key of `table` ([bonds] or [import.bond]): the bond law, "parallel_bond" (the only one) when
+/// absent; another name is refused with the valid ones listed (io/config_names.hpp).
+BondLaw read_bond_law(ConfigReader& table);
 
 /// Reads [bonds]; relative CSV paths are resolved against `base_dir` (the case file's directory).
 /// Precedence per type pair: an inline [[bonds.pairs]] rule, then the table's row, then [bonds.all_pairs];

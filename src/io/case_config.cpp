@@ -54,12 +54,35 @@ void read_time(ConfigReader t, TimeSpec& out) {
     t.finish();
 }
 
-void read_contact(ConfigReader c, HertzMindlin& law, NormalDamping& damping) {
-    c.choice_or("law", {"hertz_mindlin"}, "hertz_mindlin");
-    damping = c.choice_or("normal_damping", normal_damping_names, NormalDamping::no_tension);
-    law.clip_attractive = damping != NormalDamping::edem;
-    law.rolling = c.choice_or("rolling", rolling_model_names, RollingModel::none);
-    law.rolling_viscous_ratio = c.number_or("rolling_viscous_ratio", 0.0, Range::non_negative());
+/// [contact]: the law and its own parameters. Each law's keys are refused under the other law.
+void read_contact(ConfigReader c, const std::vector<Material>& materials, ContactLaw& law,
+                  NormalDamping& damping) {
+    const ContactLawKind kind = c.choice_or("law", contact_law_names, ContactLawKind::hertz_mindlin);
+    auto refuse = [&](std::initializer_list<const char*> keys, const char* law_name) {
+        for (const char* k : keys)
+            if (c.has(k)) c.fail(k, std::string("only used with law = \"") + law_name + "\"");
+    };
+    if (kind == ContactLawKind::linear_spring) {
+        refuse({"normal_damping", "rolling", "rolling_viscous_ratio"}, "hertz_mindlin");
+        for (const Material& m : materials)
+            if (m.contact_yield_pressure > 0.0)
+                c.fail("law",
+                       "the linear_spring law is elastic, but material \"" + m.name +
+                           "\" sets contact_yield_pressure_mpa; remove it or use law = \"hertz_mindlin\"");
+        LinearSpring ls;
+        ls.normal_stiffness = c.number("normal_stiffness_n_m", Range::open_closed(0.0, 1.0e15));
+        ls.tangential_stiffness_ratio = c.number_or("tangential_stiffness_ratio",
+                                                    ls.tangential_stiffness_ratio, Range::closed(0.0, 10.0));
+        law = ls;
+    } else {
+        refuse({"normal_stiffness_n_m", "tangential_stiffness_ratio"}, "linear_spring");
+        HertzMindlin hm;
+        damping = c.choice_or("normal_damping", normal_damping_names, NormalDamping::no_tension);
+        hm.clip_attractive = damping != NormalDamping::edem;
+        hm.rolling = c.choice_or("rolling", rolling_model_names, RollingModel::none);
+        hm.rolling_viscous_ratio = c.number_or("rolling_viscous_ratio", 0.0, Range::non_negative());
+        law = hm;
+    }
     c.finish();
 }
 
@@ -176,6 +199,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
         spec.types = read_particle_types(r, names);
         ConfigReader b = r.table_or_empty("bonds");
         spec.bonded_contact = read_bonded_contact(b);
+        spec.bond_law = read_bond_law(b);
         b.finish();
         spec.specimen.envelope =
             Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
@@ -306,6 +330,7 @@ void read_specimen_recipe(ConfigReader& r, const std::map<std::string, MaterialI
     spec.types = parts.types;
     spec.bond_rules = parts.bonds.rules;
     spec.bonded_contact = parts.bonds.bonded_contact;
+    spec.bond_law = parts.bonds.law;
     spec.bond_table_csv = parts.bonds.table_csv;
     spec.bond_group = parts.bonds.group;
     spec.specimen = parts.specimen;
@@ -321,7 +346,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     std::map<std::string, MaterialIndex> names;
     read_materials(r, spec.materials, spec.material_pairs, names);
     read_time(r.table_or_empty("time"), spec.time);
-    read_contact(r.table_or_empty("contact"), spec.contact, spec.normal_damping);
+    read_contact(r.table_or_empty("contact"), spec.materials, spec.contact, spec.normal_damping);
     {
         ConfigReader l = r.table_or_empty("limits");
         spec.limits.max_overlap_ratio = l.number_or("max_overlap_ratio", 0.25, Range::open(0.0, 2.0));
@@ -402,6 +427,21 @@ toml::table body_table(const ImpactBody& b, const CaseSpec& spec) {
 
 namespace {
 
+/// [contact] as read_contact reads it: the law's name and its own keys.
+toml::table contact_table(const CaseSpec& spec) {
+    toml::table t{{"law", name_of(contact_law_names, kind_of(spec.contact))}};
+    if (const auto* ls = std::get_if<LinearSpring>(&spec.contact)) {
+        t.insert("normal_stiffness_n_m", ls->normal_stiffness);
+        t.insert("tangential_stiffness_ratio", ls->tangential_stiffness_ratio);
+    } else {
+        const HertzMindlin& hm = std::get<HertzMindlin>(spec.contact);
+        t.insert("normal_damping", name_of(normal_damping_names, spec.normal_damping));
+        t.insert("rolling", name_of(rolling_model_names, hm.rolling));
+        t.insert("rolling_viscous_ratio", hm.rolling_viscous_ratio);
+    }
+    return t;
+}
+
 /// The specimen recipe ([[particle_types]], [bonds], [specimen]), written so that the resolved file runs
 /// again (bond rules are written out as inline pairs, with the table's values).
 void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
@@ -412,9 +452,10 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
                                     {"material", spec.materials[t.material].name}});
     root.insert("particle_types", std::move(types));
     const std::string_view policy = name_of(bonded_contact_names, spec.bonded_contact);
+    const std::string_view bond_law = name_of(bond_law_names, kind_of(spec.bond_law));
     if (spec.specimen_dir.empty()) {
         const BondFormationRules& r = spec.bond_rules;
-        toml::table bonds{{"bonded_contact", policy}};
+        toml::table bonds{{"bonded_contact", policy}, {"law", bond_law}};
         if (r.contact_radius_factor != 1.0)
             bonds.insert("contact_radius_factor", r.contact_radius_factor);
         else
@@ -481,7 +522,7 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
                                          {"max_sweeps", sp.packing.max_sweeps}});
         root.insert("specimen", std::move(st));
     } else {
-        root.insert("bonds", toml::table{{"bonded_contact", policy}});
+        root.insert("bonds", toml::table{{"bonded_contact", policy}, {"law", bond_law}});
     }
 }
 
@@ -597,10 +638,7 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
     else
         time.insert("dt_s", "auto");  // chosen per test (drop weight): see summary.json
     root.insert("time", std::move(time));
-    root.insert("contact", toml::table{{"law", "hertz_mindlin"},
-                                       {"normal_damping", name_of(normal_damping_names, spec.normal_damping)},
-                                       {"rolling", name_of(rolling_model_names, spec.contact.rolling)},
-                                       {"rolling_viscous_ratio", spec.contact.rolling_viscous_ratio}});
+    root.insert("contact", contact_table(spec));
     root.insert("limits", toml::table{{"max_overlap_ratio", spec.limits.max_overlap_ratio}});
     if (spec.neighbor.skin > 0.0)
         root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});

@@ -29,6 +29,11 @@ inline constexpr NameTable<Scenario, 5> scenario_names{
 /// The scenario's name: the `scenario` key's value, the name of its table and of summary.json's field.
 constexpr std::string_view scenario_name(Scenario s) { return name_of(scenario_names, s); }
 
+inline constexpr NameTable<ContactLawKind, 2> contact_law_names{
+    {{"hertz_mindlin", ContactLawKind::hertz_mindlin}, {"linear_spring", ContactLawKind::linear_spring}}};
+
+inline constexpr NameTable<BondLawKind, 1> bond_law_names{{{"parallel_bond", BondLawKind::parallel_bond}}};
+
 inline constexpr NameTable<NormalDamping, 3> normal_damping_names{
     {{"no_tension", NormalDamping::no_tension},
      {"edem", NormalDamping::edem},

@@ -70,6 +70,7 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         ConfigReader b = in.table("bond");
         BondPairRule rule = read_bond_rule_values(b, 0.0, std::nullopt);
         spec.bonded_contact = read_bonded_contact(b);
+        spec.bond_law = read_bond_law(b);
         b.finish();
         if (by_type) {
             for (std::uint16_t a = 0; a < sp.types.size(); ++a)
@@ -103,6 +104,7 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
         BondSpec bs = read_bond_section(r.table("bonds"), sp.types, base.empty() ? "." : base);
         sp.rules = bs.rules;
         spec.bonded_contact = bs.bonded_contact;
+        spec.bond_law = bs.law;
         spec.bond_rules = bs.rules;
         spec.bond_table_csv = bs.table_csv;
         spec.bond_group = bs.group;
@@ -158,9 +160,11 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
         if (im.inline_rule && !rules.empty()) {
             toml::table b = bond_rule_table(rules.front());
             b.insert("bonded_contact", policy);
+            b.insert("law", name_of(bond_law_names, kind_of(spec.bond_law)));
             t.insert("bond", std::move(b));
         } else {
-            toml::table b{{"bonded_contact", policy}};
+            toml::table b{{"bonded_contact", policy},
+                          {"law", name_of(bond_law_names, kind_of(spec.bond_law))}};
             toml::array pairs;
             for (const BondPairRule& r : rules) {
                 toml::table e = bond_rule_table(r);

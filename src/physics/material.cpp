@@ -86,6 +86,7 @@ MaterialTable::MaterialTable(std::vector<Material> materials,
             if (!mu) throw std::invalid_argument("no friction for material pair " + pair_name);
             c.restitution = *e;
             c.damping_ratio = ratio(*e);
+            c.linear_damping_ratio = damping_ratio_from_restitution(*e);
             c.friction = *mu;
             c.rolling_friction = mur.value_or(0.0);
             m_pairs[a * m_n + b] = c;

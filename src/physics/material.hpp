@@ -52,6 +52,9 @@ struct PairCoefficients {
     double effective_shear = 0.0;   ///< G* (Pa)
     double restitution = 1.0;       ///< e
     double damping_ratio = 0.0;     ///< |beta| of the Hertz damping, mapped from e (normal_damping.hpp)
+    /// -ln e / sqrt(ln^2 e + pi^2): the damping ratio of a linear spring-dashpot whose restitution is e
+    /// (the linear_spring law's; 0 for e = 1)
+    double linear_damping_ratio = 0.0;
     double friction = 0.0;          ///< mu_s
     double rolling_friction = 0.0;  ///< mu_r
     double yield_pressure = 0.0;    ///< p_y (Pa) of the elastic-plastic normal contact; 0: Hertz

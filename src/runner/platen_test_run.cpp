@@ -38,7 +38,7 @@ Prepared prepare(const CaseSpec& spec, int threads) {
     p.specimen.particles = p.built.specimen.particles;
     p.specimen.bonds = p.built.specimen.bonds;
     p.report = platen_test_time_step(p.specimen, p.materials, spec.platen_test, p.built.specimen.envelope,
-                                     spec.time.criteria);
+                                     spec.time.criteria, spec.contact);
     p.dt = case_time_step(spec, p.report);
     return p;
 }

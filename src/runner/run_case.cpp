@@ -36,7 +36,10 @@ void print_impact(std::ostream& out, const std::string& case_file, double dt, co
                   const ImpactResult& r, double wall, const std::filesystem::path& dir, bool time_series) {
     out << fmt::format("impact {}: dt = {:.4g} s ({}), {} steps, {:.3f} s wall\n", case_file, dt,
                        report.governing, r.steps, wall);
-    if (!r.elastic) out << "  (the Hertz columns are the elastic e = 1 reference; this impact is damped)\n";
+    if (!r.elastic)
+        out << "  (the Hertz columns are the elastic e = 1 reference of Hertz's law; this impact is damped "
+               "or "
+               "under another law)\n";
     out << fmt::format("  {:<22} {:>14} {:>14} {:>10}\n", "", "simulated", "Hertz elastic", "diff");
     out << fmt::format("  {:<22} {:>14.6e} {:>14.6e} {:>10}\n", "max overlap [m]", r.max_overlap,
                        r.hertz.max_overlap, rel_diff(r.max_overlap, r.hertz.max_overlap));

@@ -34,7 +34,7 @@ Prepared prepare(const CaseSpec& spec) {
         throw InputError(spec.file, 0, "bonds", e.what());
     }
     p.report = wall_press_time_step(p.specimen, p.materials, spec.wall_press.wall_material,
-                                    spec.wall_press.top_speed, spec.time.criteria);
+                                    spec.wall_press.top_speed, spec.time.criteria, spec.contact);
     p.dt = case_time_step(spec, p.report);
     return p;
 }

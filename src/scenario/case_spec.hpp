@@ -92,7 +92,8 @@ struct CaseSpec {
     std::vector<Material> materials;
     std::vector<MaterialPairOverride> material_pairs;
     TimeSpec time;
-    HertzMindlin contact;
+    ContactLaw contact = HertzMindlin{};  ///< `contact.law` and its parameters
+    BondLaw bond_law = ParallelBond{};    ///< `bonds.law`
     NormalDamping normal_damping = NormalDamping::no_tension;
     LimitsSpec limits;
     NeighborSpec neighbor;
@@ -130,6 +131,7 @@ inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
     setup.bond_rules = spec.bond_rules;
     setup.bonded_contact = spec.bonded_contact;
     setup.contact = spec.contact;
+    setup.bond_law = spec.bond_law;
     setup.time = spec.time.criteria;
     setup.requested_dt = spec.time.dt;
     setup.force_dt = spec.time.force_dt;
@@ -145,6 +147,7 @@ inline WallPressSetup wall_press_setup(const CaseSpec& spec, double dt, int thre
     WallPressSetup setup;
     setup.press = spec.wall_press;
     setup.contact = spec.contact;
+    setup.bond_law = spec.bond_law;
     setup.bonded_contact = spec.bonded_contact;
     setup.dt = dt;
     setup.gravity = spec.gravity;
@@ -159,6 +162,7 @@ inline PlatenTestSetup platen_test_setup(const CaseSpec& spec, double dt, int th
     PlatenTestSetup setup;
     setup.test = spec.platen_test;
     setup.contact = spec.contact;
+    setup.bond_law = spec.bond_law;
     setup.bonded_contact = spec.bonded_contact;
     setup.dt = dt;
     setup.max_overlap_ratio = spec.limits.max_overlap_ratio;

@@ -57,17 +57,17 @@ TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specime
         t_r = std::min(t_r, rayleigh_time_step(p.radius[k], rho, m.shear_modulus(), m.poisson_ratio));
         const PairCoefficients& ch = mt.pair(p.material[k], hammer.material);
         const double m_star = p.mass[k] * hammer.mass / (p.mass[k] + hammer.mass);
-        t_c = std::min(t_c, hertz_contact_duration(m_star, p.radius[k], ch.effective_youngs, v));
+        t_c = std::min(t_c, contact_duration(setup.contact, m_star, p.radius[k], ch, v));
         const PairCoefficients& cp = mt.pair(p.material[k], p.material[k]);
-        t_c =
-            std::min(t_c, hertz_contact_duration(0.5 * p.mass[k], 0.5 * p.radius[k], cp.effective_youngs, v));
+        t_c = std::min(t_c, contact_duration(setup.contact, 0.5 * p.mass[k], 0.5 * p.radius[k], cp, v));
     }
     char d[160];
     std::snprintf(d, sizeof d, "%.3g x T_R, T_R = %.4g s (smallest particle)", setup.time.rayleigh_fraction,
                   t_r);
-    r.criteria.push_back({"rayleigh", setup.time.rayleigh_fraction * t_r, d});
-    std::snprintf(d, sizeof d, "t_c / %.3g, t_c = %.4g s at %.4g m/s", setup.time.steps_per_contact, t_c, v);
-    r.criteria.push_back({"hertz_contact", t_c / setup.time.steps_per_contact, d});
+    if (uses_rayleigh_criterion(setup.contact))
+        r.criteria.push_back({"rayleigh", setup.time.rayleigh_fraction * t_r, d});
+    r.criteria.push_back({contact_criterion_name(setup.contact), t_c / setup.time.steps_per_contact,
+                          contact_criterion_detail(setup.contact, setup.time.steps_per_contact, t_c, v)});
     add_bond_criteria(r, p, sp.bonds);
     finalise(r);
     return r;
@@ -198,6 +198,7 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     s.dt = dt;
     s.gravity = Vec3(0.0, 0.0, -g_earth);
     s.contact = setup.contact;
+    s.bond = setup.bond_law;
     s.threads = threads;
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;

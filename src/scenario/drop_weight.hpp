@@ -77,7 +77,8 @@ struct DropWeightSetup {
     std::vector<BasicType> types;
     BondFormationRules bond_rules;
     BondedContact bonded_contact = BondedContact::additive;
-    HertzMindlin contact;
+    ContactLaw contact = HertzMindlin{};
+    BondLaw bond_law = ParallelBond{};
     TimeStepSettings time;
     std::optional<double> requested_dt;
     bool force_dt = false;

@@ -1,6 +1,7 @@
 #include "scenario/impact.hpp"
 
 #include "engine/simulation.hpp"
+#include "engine/stable_step.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +21,12 @@ double max_contact_speed(const ImpactSpec& s) {
     v += s.projectile.angular_velocity.norm() * s.projectile.radius;
     if (!s.wall_target) v += s.target.angular_velocity.norm() * s.target.radius;
     return v;
+}
+
+/// The pair coefficients of the one contact.
+const PairCoefficients& impact_coefficients(const CaseSpec& spec, const MaterialTable& mt) {
+    const ImpactSpec& s = spec.impact;
+    return mt.pair(s.projectile.material, s.wall_target ? s.wall_material : s.target.material);
 }
 
 }  // namespace
@@ -61,7 +68,7 @@ TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
     TimeStepReport r;
     r.safety_factor = ts.safety_factor;
 
-    // Rayleigh: every deformable sphere.
+    // Rayleigh: every deformable sphere (Hertz only: the linear spring's stiffness is not the materials').
     std::vector<const ImpactBody*> bodies{&s.projectile};
     if (!s.wall_target) bodies.push_back(&s.target);
     double t_r = std::numeric_limits<double>::infinity();
@@ -70,20 +77,27 @@ TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
         if (m.rigid) continue;
         t_r = std::min(t_r, rayleigh_time_step(b->radius, m.density, m.shear_modulus(), m.poisson_ratio));
     }
-    std::ostringstream d;
-    d.precision(4);
-    d << ts.rayleigh_fraction << " x T_R, T_R = " << t_r << " s";
-    r.criteria.push_back({"rayleigh", ts.rayleigh_fraction * t_r, d.str()});
+    if (uses_rayleigh_criterion(spec.contact)) {
+        std::ostringstream d;
+        d.precision(4);
+        d << ts.rayleigh_fraction << " x T_R, T_R = " << t_r << " s";
+        r.criteria.push_back({"rayleigh", ts.rayleigh_fraction * t_r, d.str()});
+    }
 
-    // Hertz contact duration at the highest expected contact speed.
+    // The law's contact duration at the highest expected contact speed.
     ImpactPair pair = impact_pair(spec, mt);
     const double v = ts.max_impact_speed > 0.0 ? ts.max_impact_speed : max_contact_speed(s);
-    const double t_c =
-        hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs, v);
-    std::ostringstream h;
-    h.precision(4);
-    h << "t_c / " << ts.steps_per_contact << ", t_c = " << t_c << " s at " << v << " m/s";
-    r.criteria.push_back({"hertz_contact", t_c / ts.steps_per_contact, h.str()});
+    const double t_c = contact_duration(spec.contact, pair.effective_mass, pair.effective_radius,
+                                        impact_coefficients(spec, mt), v);
+    if (std::holds_alternative<HertzMindlin>(spec.contact)) {
+        std::ostringstream h;  // the text as it always was
+        h.precision(4);
+        h << "t_c / " << ts.steps_per_contact << ", t_c = " << t_c << " s at " << v << " m/s";
+        r.criteria.push_back({"hertz_contact", t_c / ts.steps_per_contact, h.str()});
+    } else {
+        r.criteria.push_back({contact_criterion_name(spec.contact), t_c / ts.steps_per_contact,
+                              contact_criterion_detail(spec.contact, ts.steps_per_contact, t_c, v)});
+    }
     finalise(r);
     return r;
 }
@@ -110,10 +124,11 @@ ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt
     res.dt = dt;
     res.hertz = hertz_prediction(pair);
     const MaterialIndex other = s.wall_target ? s.wall_material : s.target.material;
-    res.elastic = mt.pair(s.projectile.material, other).restitution == 1.0;
+    res.elastic = std::holds_alternative<HertzMindlin>(spec.contact) &&
+                  mt.pair(s.projectile.material, other).restitution == 1.0;
     const double t_c_est =
-        hertz_contact_duration(pair.effective_mass, pair.effective_radius, pair.effective_youngs,
-                               std::max(pair.approach_speed, 1e-12));
+        contact_duration(spec.contact, pair.effective_mass, pair.effective_radius,
+                         impact_coefficients(spec, mt), std::max(pair.approach_speed, 1e-12));
     const double gap_time = pair.approach_speed > 0.0 ? s.gap / pair.approach_speed : 0.0;
     const double max_time = spec.time.max_time.value_or(gap_time + 20.0 * t_c_est);
 

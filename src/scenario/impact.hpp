@@ -36,7 +36,8 @@ struct ImpactResult {
     std::uint64_t steps = 0;
     double dt = 0.0;
     HertzPrediction hertz;
-    bool elastic = false;  ///< restitution 1 for the pair: the Hertz prediction applies exactly
+    bool elastic =
+        false;  ///< Hertz's law and restitution 1 for the pair: the Hertz prediction applies exactly
     std::vector<ImpactSample> series;
 };
 

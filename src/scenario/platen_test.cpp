@@ -112,10 +112,10 @@ PlatenGeometry platen_geometry(PlatenTest test, const Envelope& envelope, const 
 
 TimeStepReport platen_test_time_step(const BuiltSpecimen& specimen, const MaterialTable& materials,
                                      const PlatenTestSpec& spec, const Envelope& envelope,
-                                     const TimeStepSettings& criteria) {
+                                     const TimeStepSettings& criteria, const ContactLaw& law) {
     const PlatenGeometry g = platen_geometry(spec.test, envelope, specimen.particles);
-    return wall_press_time_step(specimen, materials, spec.platen_material, spec.strain_rate * g.gap,
-                                criteria);
+    return wall_press_time_step(specimen, materials, spec.platen_material, spec.strain_rate * g.gap, criteria,
+                                law);
 }
 
 void reduce_platen_curve(PlatenTestResult& r, PlatenTest test) {
@@ -176,6 +176,7 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
     SimulationSettings s;
     s.dt = setup.dt;
     s.contact = setup.contact;
+    s.bond = setup.bond_law;
     s.threads = setup.threads;
     s.domain_lo = lo - size;
     s.domain_hi = hi + size;

@@ -47,7 +47,8 @@ struct PlatenTestSpec {
 
 struct PlatenTestSetup {
     PlatenTestSpec test;
-    HertzMindlin contact;
+    ContactLaw contact = HertzMindlin{};
+    BondLaw bond_law = ParallelBond{};
     BondedContact bonded_contact = BondedContact::additive;
     double dt = 0.0;
     double max_overlap_ratio = 0.25;
@@ -108,11 +109,12 @@ using PlatenFrameWriter = std::function<void(int index, const Simulation& sim)>;
 /// The geometry of `specimen` for `test` (envelope: the specimen's, for the area, diameter and thickness).
 PlatenGeometry platen_geometry(PlatenTest test, const Envelope& envelope, const ParticleStore& particles);
 
-/// The step's criteria: the bonded specimen's (wall_press_time_step: Rayleigh, Hertz at the platen speed,
-/// bonds).
+/// The step's criteria: the bonded specimen's (wall_press_time_step: Rayleigh, the contact law's duration at
+/// the platen speed, bonds).
 TimeStepReport platen_test_time_step(const BuiltSpecimen& specimen, const MaterialTable& materials,
                                      const PlatenTestSpec& spec, const Envelope& envelope,
-                                     const TimeStepSettings& criteria);
+                                     const TimeStepSettings& criteria,
+                                     const ContactLaw& law = HertzMindlin{});
 
 /// Runs the test on `specimen` and reduces its curve (E, nu, peak). `frame` may be empty.
 PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials, const Envelope& envelope,

@@ -1,5 +1,7 @@
 #include "scenario/wall_press.hpp"
 
+#include "engine/stable_step.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -123,6 +125,7 @@ std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTabl
     s.dt = setup.dt;
     s.gravity = setup.gravity;
     s.contact = setup.contact;
+    s.bond = setup.bond_law;
     s.threads = setup.threads;
     s.domain_lo = lo - extent;
     s.domain_hi = hi + extent;
@@ -146,7 +149,7 @@ std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTabl
 
 TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const MaterialTable& mt,
                                     MaterialIndex wall_material, double speed,
-                                    const TimeStepSettings& criteria) {
+                                    const TimeStepSettings& criteria, const ContactLaw& law) {
     TimeStepReport r;
     r.safety_factor = criteria.safety_factor;
     const ParticleStore& p = specimen.particles;
@@ -157,17 +160,16 @@ TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const Materia
         const Material& m = mt.material(p.material[k]);
         t_r = std::min(t_r, rayleigh_time_step(p.radius[k], m.density, m.shear_modulus(), m.poisson_ratio));
         const PairCoefficients& cw = mt.pair(p.material[k], wall_material);
-        t_c = std::min(t_c, hertz_contact_duration(p.mass[k], p.radius[k], cw.effective_youngs, v));
+        t_c = std::min(t_c, contact_duration(law, p.mass[k], p.radius[k], cw, v));
         const PairCoefficients& cp = mt.pair(p.material[k], p.material[k]);
-        t_c =
-            std::min(t_c, hertz_contact_duration(0.5 * p.mass[k], 0.5 * p.radius[k], cp.effective_youngs, v));
+        t_c = std::min(t_c, contact_duration(law, 0.5 * p.mass[k], 0.5 * p.radius[k], cp, v));
     }
     char d[160];
     std::snprintf(d, sizeof d, "%.3g x T_R, T_R = %.4g s (smallest particle)", criteria.rayleigh_fraction,
                   t_r);
-    r.criteria.push_back({"rayleigh", criteria.rayleigh_fraction * t_r, d});
-    std::snprintf(d, sizeof d, "t_c / %.3g, t_c = %.4g s at %.4g m/s", criteria.steps_per_contact, t_c, v);
-    r.criteria.push_back({"hertz_contact", t_c / criteria.steps_per_contact, d});
+    if (uses_rayleigh_criterion(law)) r.criteria.push_back({"rayleigh", criteria.rayleigh_fraction * t_r, d});
+    r.criteria.push_back({contact_criterion_name(law), t_c / criteria.steps_per_contact,
+                          contact_criterion_detail(law, criteria.steps_per_contact, t_c, v)});
     add_bond_criteria(r, p, specimen.bonds);
     finalise(r);
     return r;

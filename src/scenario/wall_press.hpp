@@ -58,7 +58,8 @@ struct WallPressSpec {
 
 struct WallPressSetup {
     WallPressSpec press;
-    HertzMindlin contact;
+    ContactLaw contact = HertzMindlin{};
+    BondLaw bond_law = ParallelBond{};
     BondedContact bonded_contact = BondedContact::additive;
     double dt = 0.0;
     Vec3 gravity = Vec3::Zero();
@@ -74,11 +75,11 @@ double wall_press_top(const WallPressSpec& press, const ParticleStore& p);
 std::unique_ptr<Simulation> make_wall_press(BuiltSpecimen specimen, MaterialTable materials,
                                             const WallPressSetup& setup);
 
-/// Rayleigh (smallest sphere), Hertz at the top plane's speed (sphere on the plane and on its twin) and
-/// the bond criteria.
+/// Rayleigh (smallest sphere), the contact law's duration at the top plane's speed (sphere on the plane
+/// and on its twin; engine/stable_step.hpp) and the bond criteria.
 TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const MaterialTable& materials,
                                     MaterialIndex wall_material, double speed,
-                                    const TimeStepSettings& criteria);
+                                    const TimeStepSettings& criteria, const ContactLaw& law = HertzMindlin{});
 
 struct WallPressSummary {
     std::size_t particles = 0;

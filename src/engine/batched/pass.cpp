@@ -93,8 +93,8 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
     return moved;
 }
 
-template <class Law>
-bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool listed) {
+template <class Law, class Bond>
+bool Simulation::drift_and_force_pass(const Law& law, const Bond& bond, double dt, bool kick, bool listed) {
     VerletList& nl = m_neighbors;
     const Vec3* x_build = listed ? nl.position_at_build().data() : nullptr;
     const double limit2 = nl.rebuild_limit2();
@@ -118,7 +118,7 @@ bool Simulation::drift_and_force_pass(const Law& law, double dt, bool kick, bool
         if (listed) {
             // Every thread sees the same flag after the barrier, so the whole team takes the same branch.
 #pragma omp barrier
-            if (moved.load(std::memory_order_relaxed) == 0) force_pass_team(law, dt, kick, totals);
+            if (moved.load(std::memory_order_relaxed) == 0) force_pass_team(law, bond, dt, kick, totals);
         }
     }
     m_step_team_seconds += omp_get_wtime() - team_start;
@@ -147,30 +147,33 @@ void Simulation::rotate_four(std::size_t k, std::size_t count, double dt) {
 
 bool Simulation::batched_drift_and_forces(double dt, bool kick, bool listed) {
     bool done = false;
-    std::visit([&](const auto& law) { done = drift_and_force_pass(law, dt, kick, listed); },
-               m_settings.contact);
+    // The contact and bond laws, visited once per pass: the loops are instantiated per pair of laws.
+    std::visit(
+        [&](const auto& law, const auto& bond) { done = drift_and_force_pass(law, bond, dt, kick, listed); },
+        m_settings.contact, m_settings.bond);
     return done;
 }
 
 void Simulation::batched_force_pass(double dt, bool kick) {
-    std::visit([&](const auto& law) { force_pass_with(law, dt, kick); }, m_settings.contact);
+    std::visit([&](const auto& law, const auto& bond) { force_pass_with(law, bond, dt, kick); },
+               m_settings.contact, m_settings.bond);
 }
 
-template <class Law>
-void Simulation::force_pass_with(const Law& law, double dt, bool kick) {
+template <class Law, class Bond>
+void Simulation::force_pass_with(const Law& law, const Bond& bond, double dt, bool kick) {
     prepare_force_pass();
     PassTotals totals{m_neighbors.size(), 0, 0};
     const double team_start = omp_get_wtime();
 #pragma omp parallel num_threads(m_settings.threads)
-    force_pass_team(law, dt, kick, totals);
+    force_pass_team(law, bond, dt, kick, totals);
     m_step_team_seconds += omp_get_wtime() - team_start;
     store_pass_totals(totals);
 }
 
 // The three phases are forced inline into the team's body: as one function the compiler keeps the team's
 // values in registers across them (the bonded peer case on 2 threads is slower with calls).
-template <class Law>
-void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotals& totals) {
+template <class Law, class Bond>
+void Simulation::force_pass_team(const Law& law, const Bond& bond, double dt, bool kick, PassTotals& totals) {
     // Thread t takes the parts t, t + T, ... (T = the threads the runtime gave: part t when it gave all).
     const auto t0 = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
@@ -178,7 +181,7 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
         m_neighbors.size();  // the first pair over the overlap limit, as a serial scan finds
     int my_failures = 0;
     int my_flags = 0;
-    bond_phase(t0, nt, dt, my_failures);
+    bond_phase(bond, t0, nt, dt, my_failures);
     // A bonded pair adds its contact to the force its bond wrote (see m_records): all bonds first.
 #pragma omp barrier
     pair_phase(law, t0, nt, dt, my_worst);
@@ -192,8 +195,9 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
     }
 }
 
-[[gnu::always_inline]] inline void Simulation::bond_phase(std::size_t t0, std::size_t nt, double dt,
-                                                          int& my_failures) {
+template <class Bond>
+[[gnu::always_inline]] inline void Simulation::bond_phase(const Bond& bond, std::size_t t0, std::size_t nt,
+                                                          double dt, int& my_failures) {
     const ParticleStore& p = m_particles;
     const BondStore& bs = m_bonds;
     const std::size_t nb = bs.size();
@@ -215,10 +219,10 @@ void Simulation::force_pass_team(const Law& law, double dt, bool kick, PassTotal
                     }
                 }
                 if (k % batch_lanes == 0 && k + batch_lanes <= end && bond_batch_applies(k)) {
-                    my_failures += bond_batch(k, dt);
+                    my_failures += bond_batch(bond, k, dt);
                     k += batch_lanes;
                 } else {
-                    my_failures += bond_kernel(k, dt) ? 1 : 0;
+                    my_failures += bond_kernel(bond, k, dt) ? 1 : 0;
                     ++k;
                 }
             }
@@ -449,7 +453,8 @@ template <class Law>
     V3<T> tangential;
     T max_overlap{};
     for (int l = 0; l < batch_lanes; ++l) {
-        const PairCoefficients& pc = m_materials.pair(p.material[ia[l]], p.material[ib[l]]);
+        const HertzCoefficients<double> pc =
+            law.lane_coefficients(m_materials.pair(p.material[ia[l]], p.material[ib[l]]));
         c.effective_youngs[l] = pc.effective_youngs;
         c.effective_shear[l] = pc.effective_shear;
         c.damping_ratio[l] = pc.damping_ratio;
@@ -502,7 +507,8 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
 // Bonds k .. k+batch_lanes-1 at once (k a multiple of batch_lanes: one group of BondStore::state_groups): the
 // same generic update as bond_kernel (physics/bond/parallel_bond.hpp), one bond per lane, so every result has
 // the bits the scalar kernel gives it. Lanes of broken bonds are computed and discarded.
-[[gnu::flatten]] int Simulation::bond_batch(std::size_t k, double dt) {
+template <class Bond>
+[[gnu::flatten]] int Simulation::bond_batch(const Bond& bond, std::size_t k, double dt) {
     using T = Lanes;
     BondStore& bs = m_bonds;
     const ParticleStore& p = m_particles;
@@ -519,7 +525,7 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     const BondParameterLanes& prm = m_bond_parameter_groups[k / batch_lanes];
     BondLanes<T> s = group;
     T sigma, tau;
-    advance_bond(m, prm.radius, prm.normal_stiffness, prm.shear_stiffness, dt, s, sigma, tau);
+    bond.advance(m, prm.radius, prm.normal_stiffness, prm.shear_stiffness, dt, s, sigma, tau);
     const V3<T> f = s.normal_force * m.normal + s.shear_force;
     const V3<T> mt = s.twisting_moment * m.normal + s.bending_moment;
     V3<T> ti, tj;
@@ -530,7 +536,7 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     group = {sel(intact, s.normal_force, group.normal_force), sel(intact, s.shear_force, group.shear_force),
              sel(intact, s.twisting_moment, group.twisting_moment),
              sel(intact, s.bending_moment, group.bending_moment), sel(intact, s.normal, group.normal)};
-    // Failure (ParallelBond::failure_mode's test, lane by lane).
+    // Failure (the law's failure_mode test, lane by lane).
     const Mask4 fails = intact & ((sigma >= prm.tensile_strength) | (tau >= prm.shear_strength));
     const Mask4 transmits = intact & ~fails;  // its records get the results, the others zeros
     int failures = 0;
@@ -541,7 +547,7 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
         m_bond_sigma[q] = sigma[l];
         m_bond_tau[q] = tau[l];
         if (!fails[l]) continue;
-        m_bond_failed[q] = ParallelBond::failure_mode(bs.params[q], sigma[l], tau[l]);
+        m_bond_failed[q] = bond.failure_mode(bs.params[q], sigma[l], tau[l]);
         ++failures;
     }
     const V3<T> zero{T{}, T{}, T{}};  // +0, as Contribution{}

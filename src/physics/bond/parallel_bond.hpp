@@ -203,6 +203,14 @@ inline BondLanes<T> bond_lanes(const BondState& s) {
 }
 
 struct ParallelBond {
+    /// The incremental update for any lane type T (double, or four bonds in F64x4): the one that respond()
+    /// and the engine's batches of undamped bonds both run (advance_bond).
+    template <class T>
+    static void advance(const BondMotion<T>& k, T radius, T normal_stiffness, T shear_stiffness, double dt,
+                        BondLanes<T>& s, T& sigma, T& tau) {
+        advance_bond(k, radius, normal_stiffness, shear_stiffness, dt, s, sigma, tau);
+    }
+
     /// Stresses of a bond state (Eqs. 3-4 with the corrected bending term).
     static void stresses(const BondParameters& p, const BondState& s, double& sigma, double& tau) {
         bond_stresses(p.radius, bond_lanes<double>(s), sigma, tau);
@@ -236,8 +244,8 @@ struct ParallelBond {
                              lanes_of<double>(k.relative_angular_velocity),
                              lanes_of<double>(k.mean_angular_velocity)};
         BondLanes<double> st = bond_lanes<double>(s);
-        advance_bond(m, p.radius, p.normal_stiffness, p.shear_stiffness, dt, st, out.tensile_stress,
-                     out.shear_stress);
+        advance<double>(m, p.radius, p.normal_stiffness, p.shear_stiffness, dt, st, out.tensile_stress,
+                        out.shear_stress);
         s = {st.normal_force, vec3_of(st.shear_force), st.twisting_moment, vec3_of(st.bending_moment),
              vec3_of(st.normal)};
         out.failure = failure_mode(p, out.tensile_stress, out.shear_stress);

@@ -80,6 +80,12 @@ struct ContactResponse {
                                      ///< tangential stiffness grows under a sheared spring (header)
 };
 
+/// Tangent stiffnesses of a contact at its current overlap (N/m), for the stable-step estimates.
+struct ContactStiffness {
+    double normal = 0.0;
+    double shear = 0.0;
+};
+
 /// Rotates a history vector into the plane normal to n, keeping its magnitude (MUSEN's projection).
 /// Any lane type (core/lanes.hpp); a zero vector stays zero.
 template <class T>
@@ -289,6 +295,18 @@ struct HertzMindlin {
                        : hertz_mindlin_sliding(m, c, tangential, dt, clip_attractive);
     }
 
+    /// The coefficients evaluate() reads, from the pair table's (the batches load them lane by lane).
+    static HertzCoefficients<double> lane_coefficients(const PairCoefficients& c) {
+        return {c.effective_youngs, c.effective_shear, c.damping_ratio, c.friction, c.yield_pressure};
+    }
+
+    /// Tangent stiffnesses at overlap d: S_n = 2 E* sqrt(R* d), S_t = 8 G* sqrt(R* d) (N/m).
+    static ContactStiffness tangent_stiffness(const PairCoefficients& c, double effective_radius,
+                                              double overlap) {
+        const double a = std::sqrt(effective_radius * overlap);
+        return {2.0 * c.effective_youngs * a, 8.0 * c.effective_shear * a};
+    }
+
     /// Elastic normal force 4/3 E* sqrt(R*) d^{3/2} (N).
     static double normal_elastic_force(double e_star, double r_star, double overlap) {
         return 4.0 / 3.0 * e_star * std::sqrt(r_star) * overlap * std::sqrt(overlap);
@@ -307,8 +325,7 @@ struct HertzMindlin {
             k.overlap,     v3(n),         v3(k.relative_velocity), v3(k.damping_velocity),
             v3(k.lever_i), v3(k.lever_j), k.effective_radius,      k.effective_mass};
         V3<double> tangential = v3(h.tangential);
-        const HertzCoefficients<double> hc{c.effective_youngs, c.effective_shear, c.damping_ratio, c.friction,
-                                           c.yield_pressure};
+        const HertzCoefficients<double> hc = lane_coefficients(c);
         const HertzResult<double> r =
             evaluate<double>(m, hc, tangential, h.max_overlap, dt, c.yield_pressure > 0.0);
         h.tangential = vec3_of(tangential);
@@ -374,13 +391,24 @@ struct HertzMindlin {
 };
 
 /// A contact law the engine can evaluate four contacts at a time: batches() says whether evaluate() is the
-/// whole law as configured, and evaluate() runs on lanes with the same bits as on one contact.
+/// whole law as configured, lane_coefficients() what evaluate() reads of a pair's coefficients, and
+/// evaluate() runs on lanes with the same bits as on one contact.
 template <class Law>
 concept LaneContactLaw = requires(const Law& law, const HertzMotion<F64x4>& m,
                                   const HertzCoefficients<F64x4>& c, V3<F64x4>& tangential,
-                                  F64x4& max_overlap, double dt) {
+                                  F64x4& max_overlap, double dt, const PairCoefficients& pc) {
     { law.batches() } -> std::convertible_to<bool>;
+    { law.lane_coefficients(pc) } -> std::same_as<HertzCoefficients<double>>;
     law.evaluate(m, c, tangential, max_overlap, dt, true);
+};
+
+/// What every contact law gives besides respond(): whether it reads ContactKinematics::rolling_inertia, and
+/// its tangent stiffness at an overlap, which the running step check sums (engine/stable_step.cpp). The
+/// engine's visits require it, so a law without its own stiffness does not compile there.
+template <class Law>
+concept ContactLawStiffness = requires(const Law& law, const PairCoefficients& c, double r, double d) {
+    { law.uses_rolling_inertia() } -> std::convertible_to<bool>;
+    { law.tangent_stiffness(c, r, d) } -> std::same_as<ContactStiffness>;
 };
 
 }  // namespace ob
