@@ -2,7 +2,8 @@
 // against the reference force pass (engine/reference_pass.cpp: serial, one bond and one pair at a time).
 // Shared fixture: a bonded block of two sphere types on a floor, struck by a falling hammer, so that one
 // run has bonds (undamped in batches, a damped pair type one at a time), bonded pairs in contact, breaks,
-// pair contacts, wall and hammer contacts. Tolerance: none. The two run the same IEEE operations in the
+// pair contacts, wall and hammer contacts, under Hertz-Mindlin (elastic and elastic-plastic) and the linear
+// spring-dashpot law. Tolerance: none. The two run the same IEEE operations in the
 // same order, so every bit of the particle states, the break log, the hammer and the ledger must agree.
 #include "engine/simulation.hpp"
 #include "integrate/time_step.hpp"
@@ -32,6 +33,7 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 struct Fixture {
     BondedContact policy = BondedContact::additive;
     double yield_pressure = 0.0;  ///< of the ore: > 0 runs the elastic-plastic contact batches
+    bool linear_spring = false;   ///< the linear spring-dashpot law instead of Hertz-Mindlin
 };
 
 Simulation struck_block(const Fixture& f, ForceBackend backend, int threads) {
@@ -77,6 +79,8 @@ Simulation struck_block(const Fixture& f, ForceBackend backend, int threads) {
     s.threads = threads;
     s.force_backend = backend;
     s.bonded_contact = f.policy;
+    // k_n of the order of Hertz's tangent stiffness at the overlaps of the run (2 E* sqrt(R* d) ~ 1e6 N/m).
+    if (f.linear_spring) s.contact = LinearSpring{.normal_stiffness = 2e6, .tangential_stiffness_ratio = 0.4};
     s.gravity = Vec3(0, 0, -9.81);
     const BondStepLimits lim = bond_time_step_limits(p, bonds);
     s.dt = 0.3 * std::min(lim.translational, lim.rotational);
@@ -93,11 +97,11 @@ Simulation struck_block(const Fixture& f, ForceBackend backend, int threads) {
     return sim;
 }
 
-class ForceBackends : public ::testing::TestWithParam<std::tuple<BondedContact, double, int>> {};
+class ForceBackends : public ::testing::TestWithParam<std::tuple<BondedContact, double, int, bool>> {};
 
 TEST_P(ForceBackends, BatchedEqualsReferenceBitForBit) {
-    const auto [policy, yield, threads] = GetParam();
-    const Fixture f{policy, yield};
+    const auto [policy, yield, threads, linear] = GetParam();
+    const Fixture f{policy, yield, linear};
     Simulation a = struck_block(f, ForceBackend::reference, 1);
     Simulation b = struck_block(f, ForceBackend::batched, threads);
     // The fixture exercises what it should: pair contacts (the most at once over the run), breaks, the
@@ -138,9 +142,11 @@ TEST_P(ForceBackends, BatchedEqualsReferenceBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, ForceBackends,
-                         ::testing::Values(std::tuple{BondedContact::additive, 0.0, 1},
-                                           std::tuple{BondedContact::additive, 0.0, 2},
-                                           std::tuple{BondedContact::bond_only, 0.0, 2},
-                                           std::tuple{BondedContact::additive, 1.5e9, 2}));
+                         ::testing::Values(std::tuple{BondedContact::additive, 0.0, 1, false},
+                                           std::tuple{BondedContact::additive, 0.0, 2, false},
+                                           std::tuple{BondedContact::bond_only, 0.0, 2, false},
+                                           std::tuple{BondedContact::additive, 1.5e9, 2, false},
+                                           std::tuple{BondedContact::additive, 0.0, 1, true},
+                                           std::tuple{BondedContact::additive, 0.0, 2, true}));
 
 }  // namespace

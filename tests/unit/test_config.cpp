@@ -115,6 +115,45 @@ TEST(Config, ValidCaseChecksAndPrintsCriteria) {
     EXPECT_NE(r.out.find("chosen step"), std::string::npos);
 }
 
+// A case with law = "linear_spring" checks (its step criterion is the law's: linear_contact, no Rayleigh),
+// runs, and its config.resolved.toml names the law with its parameters and reads back to the same law.
+// Reference: the example's values. Exact.
+TEST(Config, LinearSpringCaseChecksRunsAndResolvesAgain) {
+    const std::string f = example("contact_laws/linear_spring_binary.toml");
+    const CliResult c = cli({"check", f});
+    EXPECT_EQ(c.code, 0) << c.err;
+    EXPECT_NE(c.out.find("linear_contact"), std::string::npos) << c.out;
+    EXPECT_EQ(c.out.find("name = 'rayleigh'"), std::string::npos) << c.out;  // not among the criteria
+    const auto out = ob::test::temp_dir("orebreak_linear_spring_run");
+    std::filesystem::remove_all(out);
+    const CliResult r = cli({"run", f, "--out", out.string()});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string resolved = (out / "config.resolved.toml").string();
+    const CaseSpec again = read_case(parse_toml_text(read_text(resolved), resolved), resolved);
+    ASSERT_TRUE(std::holds_alternative<LinearSpring>(again.contact));
+    EXPECT_EQ(std::get<LinearSpring>(again.contact).normal_stiffness, 1.0e7);
+    EXPECT_EQ(std::get<LinearSpring>(again.contact).tangential_stiffness_ratio, 0.2857142857142857);
+    std::filesystem::remove_all(out);
+}
+
+// bonds.law: "parallel_bond" when absent or given, written back to config.resolved.toml; another name is
+// an input error listing the valid ones (the malformed-input table holds its file:line).
+TEST(Config, BondLawKeyIsReadAndWrittenBack) {
+    const std::string f = example("drop_weight/small_dwt.toml");
+    const CaseSpec s = load_case(f, {"bonds.law=\"parallel_bond\""});
+    EXPECT_EQ(kind_of(s.bond_law), BondLawKind::parallel_bond);
+    std::ostringstream text;
+    text << resolved_case_table(s, TimeStepReport{}, 0.0) << "\n";
+    EXPECT_NE(text.str().find("law = 'parallel_bond'"), std::string::npos) << text.str();
+    try {
+        load_case(f, {"bonds.law=\"hertz_mindlin\""});
+        ADD_FAILURE() << "an unknown bond law was accepted";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.key(), "bonds.law");
+        EXPECT_NE(std::string(e.what()).find("\"parallel_bond\""), std::string::npos) << e.what();
+    }
+}
+
 TEST(Config, SetOverridesAreValidatedLikeTheFile) {
     const std::string f = example("chung_ooi/test1_glass.toml");
     const CaseSpec s = load_case(f, {"impact.projectile.radius_m=0.02", "materials.0.restitution=0.5"});

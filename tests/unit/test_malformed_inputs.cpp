@@ -198,6 +198,36 @@ std::vector<Malformed> cases() {
     glass_case("negative_skin", g + "\n[neighbor]\nskin_m = -1e-4\n",
                {"{0}:", "neighbor.skin_m", "(0, 0.1]"});
     glass_case("huge_skin", g + "\n[neighbor]\nskin_m = 5.0\n", {"{0}:", "neighbor.skin_m", "(0, 0.1]"});
+    // [contact]: the law's name and each law's own keys (physics/contact/linear_spring.hpp).
+    auto contact_case = [&](const std::string& name, const std::string& table, const std::string& line_of,
+                            const std::string& key, const std::string& word) {
+        const std::string text = g + "\n[contact]\n" + table;
+        glass_case(name, text, {"{0}" + at(text, "\n" + line_of), key, word});
+    };
+    const std::string linear = "law = \"linear_spring\"\n";
+    contact_case("contact_law_unknown", "law = \"hooke\"\n", "law", "contact.law", "\"linear_spring\"");
+    contact_case("linear_stiffness_missing", linear, "[contact]", "contact.normal_stiffness_n_m", "missing");
+    contact_case("linear_stiffness_zero", linear + "normal_stiffness_n_m = 0\n", "normal_stiffness_n_m",
+                 "contact.normal_stiffness_n_m", "(0,");
+    contact_case("linear_stiffness_huge", linear + "normal_stiffness_n_m = 1e16\n", "normal_stiffness_n_m",
+                 "contact.normal_stiffness_n_m", "(0,");
+    contact_case("linear_ratio_negative",
+                 linear + "normal_stiffness_n_m = 1e7\ntangential_stiffness_ratio = -1\n",
+                 "tangential_stiffness_ratio", "contact.tangential_stiffness_ratio", "[0, 10]");
+    contact_case("linear_with_rolling", linear + "normal_stiffness_n_m = 1e7\nrolling = \"epsd\"\n",
+                 "rolling", "contact.rolling", "only used");
+    contact_case("linear_with_normal_damping",
+                 linear + "normal_stiffness_n_m = 1e7\nnormal_damping = \"edem\"\n", "normal_damping",
+                 "contact.normal_damping", "only used");
+    contact_case("hertz_with_linear_stiffness", "normal_stiffness_n_m = 1e7\n", "normal_stiffness_n_m",
+                 "contact.normal_stiffness_n_m", "only used");
+    {
+        const std::string text =
+            replaced(g, "poisson_ratio = 0.20", "poisson_ratio = 0.20\ncontact_yield_pressure_mpa = 500") +
+            "\n[contact]\n" + linear + "normal_stiffness_n_m = 1e7\n";
+        glass_case("linear_with_yield_pressure", text,
+                   {"{0}" + at(text, "\nlaw ="), "contact.law", "elastic"});
+    }
     glass_case("skin_word", g + "\n[neighbor]\nskin_m = \"large\"\n",
                {"{0}:", "neighbor.skin_m", "\"auto\""});
     glass_case("unknown_neighbor_key", g + "\n[neighbor]\nevery = 10\n",
@@ -374,6 +404,8 @@ std::vector<Malformed> cases() {
                  "bonds.pairs[0].tensile_strength_mpa", "exactly one", 5);
         // The scatter keys, in [bonds] (after contact_radius_offset_mm); a missing one is named at [bonds].
         const std::string off = "contact_radius_offset_mm = 0.1";
+        bond_key("bond_law_unknown", off, off + "\nlaw = \"hertz_mindlin\"", "bonds.law", "\"parallel_bond\"",
+                 1);
         bond_key("scatter_unknown_distribution", off, off + "\nstrength_distribution = \"gaussian\"",
                  "bonds.strength_distribution", "\"weibull\"", 1);
         bond_key("scatter_weibull_without_modulus", off, off + "\nstrength_distribution = \"weibull\"",

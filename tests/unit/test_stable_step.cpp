@@ -1,8 +1,8 @@
 // The running step limit (engine/stable_step.hpp) against its closed form: two touching spheres at a
 // known overlap, a sphere pressed on a wall, and a bonded chain (where it must equal the set-up bond
 // criteria of integrate/time_step.hpp, which use the same Gershgorin sums). Expected values are computed
-// here from the Hertz tangent stiffness k_n = 2 E* sqrt(R* delta), k_t = 8 G* sqrt(R* delta); the
-// tolerance is rounding (1e-12).
+// here from the Hertz tangent stiffness k_n = 2 E* sqrt(R* delta), k_t = 8 G* sqrt(R* delta) (and the linear
+// spring's own k_n, k_t); the tolerance is rounding (1e-12).
 #include "engine/stable_step.hpp"
 #include "integrate/time_step.hpp"
 
@@ -50,6 +50,29 @@ TEST(RunningStepLimits, TwoTouchingSpheresMatchTheHertzTangentStiffness) {
     q.position[1] = Vec3(2 * R - 16 * delta, 0, 0);
     sim.refresh_forces();
     EXPECT_NEAR(running_step_limits(sim).translational, 0.5 * l.translational, 1e-9 * l.translational);
+}
+
+// Under the linear spring law the sums take its own k_n and k_t, whatever the overlap and the materials'
+// moduli: sqrt(2 m / max(k_n, k_t)) and sqrt(2 I / (k_t R^2)); a Hertz stiffness here would give another
+// value, so a wrong stiffness in the step check fails this test. Tolerance: rounding.
+TEST(RunningStepLimits, TheLinearSpringLawUsesItsOwnStiffness) {
+    const double delta = 2e-6, kn = 3e6, ratio = 0.4;
+    ParticleStore p;
+    p.add({.position = Vec3(0, 0, 0), .radius = R, .density = RHO});
+    p.add({.position = Vec3(2 * R - delta, 0, 0), .radius = R, .density = RHO});
+    SimulationSettings s;
+    s.dt = 1e-9;
+    s.contact = LinearSpring{.normal_stiffness = kn, .tangential_stiffness_ratio = ratio};
+    Simulation sim(p, ore(), s);
+    sim.refresh_forces();
+    const RunningStepLimits l = running_step_limits(sim);
+    const double m = sim.particles().mass[0], inertia = sim.particles().inertia[0];
+    EXPECT_NEAR(l.translational, std::sqrt(2.0 * m / kn), 1e-12 * l.translational);
+    EXPECT_NEAR(l.rotational, std::sqrt(2.0 * inertia / (ratio * kn * R * R)), 1e-12 * l.rotational);
+    ParticleStore& q = sim.particles_for_setup();
+    q.position[1] = Vec3(2 * R - 16 * delta, 0, 0);
+    sim.refresh_forces();
+    EXPECT_NEAR(running_step_limits(sim).translational, l.translational, 1e-12 * l.translational);
 }
 
 TEST(RunningStepLimits, ASpherePressedOnAWallUsesItsOwnRadius) {
