@@ -5,6 +5,8 @@
 //   Hertz:      t_c = 2.87 (m*^2 / (R* E*^2 v))^{1/5} at the highest expected impact speed v
 //   Bond/spring (Gershgorin): min_i sqrt(2 m_i / sum_j K_ij), and the rotational analogue
 // The stable step is  safety * min(rayleigh_fraction * T_R, t_c / steps_per_contact, bond criteria).
+// Rayleigh and the Hertz t_c are Hertz-Mindlin's; which contact criterion a contact law takes (the linear
+// spring's t_c = pi sqrt(m*/k_n), no Rayleigh) is chosen per law in engine/stable_step.hpp.
 #include <limits>
 #include <optional>
 #include <string>
