@@ -148,6 +148,7 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     s.dt = dt;
     s.gravity = Vec3(0.0, 0.0, -g_earth);
     s.contact = setup.contact;
+    s.bond = setup.bond_law;
     s.threads = threads;
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;
