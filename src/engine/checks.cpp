@@ -12,7 +12,7 @@
 namespace ob {
 
 void Simulation::check_state() const {
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     const std::size_t n = p.size();
     const Vec3 lo = m_settings.domain_lo;
     const Vec3 hi = m_settings.domain_hi;
@@ -32,13 +32,14 @@ void Simulation::check_state() const {
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads) reduction(min : worst_pair)
     for (std::size_t k = 0; k < np; ++k) {
         const double rmin = std::min(p.radius[nl.pair_i[k]], p.radius[nl.pair_j[k]]);
-        if (m_pair_overlap[k] > limit * rmin) worst_pair = std::min(worst_pair, k);
+        if (m_state.pair_overlap[k] > limit * rmin) worst_pair = std::min(worst_pair, k);
     }
-    if (!any && worst_pair == nl.size() && (!m_hammer || std::isfinite(m_hammer->velocity))) return;
+    if (!any && worst_pair == nl.size() && (!m_state.hammer || std::isfinite(m_state.hammer->velocity)))
+        return;
 
     std::ostringstream msg;
     msg.precision(6);
-    msg << "numerical failure at t = " << m_time << " s (step " << m_steps << "): ";
+    msg << "numerical failure at t = " << m_state.time << " s (step " << m_state.steps << "): ";
     for (std::size_t k = 0; k < n; ++k) {
         if (has_flag(m_flags[k], ParticleCheck::non_finite)) {
             msg << "particle " << p.id[k] << " has a non-finite position or velocity. Likely cause: the time "
@@ -66,8 +67,9 @@ void Simulation::check_state() const {
     if (worst_pair < nl.size()) {
         const auto i = nl.pair_i[worst_pair];
         const auto j = nl.pair_j[worst_pair];
-        msg << "particles " << p.id[i] << " and " << p.id[j] << " overlap by " << m_pair_overlap[worst_pair]
-            << " m, more than " << limit << " of the smaller radius. Likely cause: impact speed too high for "
+        msg << "particles " << p.id[i] << " and " << p.id[j] << " overlap by "
+            << m_state.pair_overlap[worst_pair] << " m, more than " << limit
+            << " of the smaller radius. Likely cause: impact speed too high for "
             << "the stiffness, or a time step too large; lower time.dt_s, or raise limits.max_overlap_ratio "
             << "if this is intended.";
         throw NumericalError(msg.str());

@@ -34,11 +34,11 @@ void Simulation::reference_force_pass(double dt, bool kick) {
 template <class Law>
 void Simulation::reference_pass(const Law& law, double dt, bool kick) {
     prepare_force_pass();
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     const VerletList& nl = m_neighbors;
     const std::size_t n = p.size();
     const std::size_t np = nl.size();
-    const std::size_t nb = m_bonds.size();
+    const std::size_t nb = m_state.bonds.size();
     PassTotals totals{np, 0, 0};
 
     // Bonds, in bond order (a failing bond's records are zeroed; its break is processed after the pass).
@@ -66,7 +66,7 @@ void Simulation::reference_pass(const Law& law, double dt, bool kick) {
             const double rsum = p.radius[i] + p.radius[j];
             const bool overlapping =
                 !((p.position[i] - p.position[j]).squaredNorm() >= rsum * rsum);  // NaN: yes
-            const bool touch = overlapping && !(bond_only && m_bonds.find_intact(i, j) >= 0);
+            const bool touch = overlapping && !(bond_only && m_state.bonds.find_intact(i, j) >= 0);
             if (touch) {
                 pair_kernel(law, k, dt, dissipation, totals.worst_pair);
                 ++touching;

@@ -17,15 +17,15 @@ inline void Simulation::clear_pair(std::size_t k) {
         m_records[m_pair_i_slot[k]] = Contribution{};
         m_records[m_pair_j_slot[k]] = Contribution{};
     }
-    m_pair_overlap[k] = 0.0;
-    m_pair_normal_force[k] = 0.0;
-    m_pair_energy[k] = 0.0;
+    m_state.pair_overlap[k] = 0.0;
+    m_state.pair_normal_force[k] = 0.0;
+    m_state.pair_energy[k] = 0.0;
 }
 
 template <class Law>
 [[gnu::flatten]] inline void Simulation::pair_kernel(const Law& law, std::size_t k, double dt,
                                                      double& dissipation, std::size_t& worst_pair) {
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     VerletList& nl = m_neighbors;
     const std::uint32_t i = nl.pair_i[k];
     const std::uint32_t j = nl.pair_j[k];
@@ -35,8 +35,8 @@ template <class Law>
         lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), ri, rj, p.mass[i], p.mass[j],
         lanes_of<double>(p.velocity[i]), lanes_of<double>(p.velocity[j]),
         lanes_of<double>(p.angular_velocity[i]), lanes_of<double>(p.angular_velocity[j]),
-        lanes_of<double>(m_velocity_end[i]), lanes_of<double>(m_velocity_end[j]),
-        lanes_of<double>(m_angular_velocity_end[i]), lanes_of<double>(m_angular_velocity_end[j]));
+        lanes_of<double>(m_state.velocity_end[i]), lanes_of<double>(m_state.velocity_end[j]),
+        lanes_of<double>(m_state.angular_velocity_end[i]), lanes_of<double>(m_state.angular_velocity_end[j]));
     ContactKinematics kin;
     kin.overlap = m.overlap;
     kin.normal = vec3_of(m.normal);
@@ -46,8 +46,8 @@ template <class Law>
     kin.damping_velocity = vec3_of(m.damping_velocity);
     kin.angular_velocity_i = p.angular_velocity[i];
     kin.angular_velocity_j = p.angular_velocity[j];
-    kin.damping_angular_velocity_i = m_angular_velocity_end[i];
-    kin.damping_angular_velocity_j = m_angular_velocity_end[j];
+    kin.damping_angular_velocity_i = m_state.angular_velocity_end[i];
+    kin.damping_angular_velocity_j = m_state.angular_velocity_end[j];
     kin.effective_radius = m.effective_radius;
     kin.effective_mass = m.effective_mass;
     if (law.uses_rolling_inertia()) {
@@ -61,42 +61,42 @@ template <class Law>
         store_pair(k, r.force, r.torque_i, r.torque_j);
     else
         add_pair(k, r.force, r.torque_i, r.torque_j);
-    m_pair_overlap[k] = kin.overlap;
-    m_pair_normal_force[k] = r.normal_force;
-    m_pair_energy[k] = r.elastic_energy;
+    m_state.pair_overlap[k] = kin.overlap;
+    m_state.pair_normal_force[k] = r.normal_force;
+    m_state.pair_energy[k] = r.elastic_energy;
     dissipation += r.dissipation_power;
     if (kin.overlap > m_settings.max_overlap_ratio * std::min(ri, rj)) worst_pair = std::min(worst_pair, k);
 }
 
 inline bool Simulation::clear_of_walls(std::size_t a) const {
-    const Vec3& x = m_particles.position[a];
-    const double r = m_particles.radius[a];
+    const Vec3& x = m_state.particles.position[a];
+    const double r = m_state.particles.radius[a];
     bool clear = true;
-    for (const PlaneWall& wall : m_walls) clear = clear && (x - wall.point).dot(wall.normal) - r >= 0.0;
+    for (const PlaneWall& wall : m_state.walls) clear = clear && (x - wall.point).dot(wall.normal) - r >= 0.0;
     return clear;
 }
 
 template <class Law>
 inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& f, Vec3& t,
                                         double& dissipation, double& power_sum) {
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     const MaterialTable& mt = m_materials;
-    const std::size_t nw = m_walls.size();
+    const std::size_t nw = m_state.walls.size();
     double energy = 0.0;
     double diss = 0.0;
     double power = 0.0;
     const double r = p.radius[a];
     // A particle that touched no boundary at the last evaluation has all-zero entries already;
     // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
-    const bool touched_before = m_boundary_touching[a] != 0;
+    const bool touched_before = m_state.boundary_touching[a] != 0;
     bool touching_now = false;
     for (std::size_t w = 0; w < nw; ++w) {
-        const PlaneWall& wall = m_walls[w];
+        const PlaneWall& wall = m_state.walls[w];
         const double gap = (p.position[a] - wall.point).dot(wall.normal) - r;
-        BoundaryContactState& st = m_wall_state[w][a];
+        BoundaryContactState& st = m_state.wall_state[w][a];
         if (gap >= 0.0) {
             if (touched_before) {
-                m_wall_history[w][a] = ContactHistory{};
+                m_state.wall_history[w][a] = ContactHistory{};
                 st = BoundaryContactState{};
             }
             continue;
@@ -108,14 +108,14 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
         kin.lever_i = -(r - kin.overlap) * wall.normal;
         kin.angular_velocity_i = p.angular_velocity[a];
         kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - wall.velocity;
-        kin.damping_angular_velocity_i = m_angular_velocity_end[a];
+        kin.damping_angular_velocity_i = m_state.angular_velocity_end[a];
         kin.damping_velocity =
-            m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
+            m_state.velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - wall.velocity;
         kin.effective_radius = r;
         kin.effective_mass = p.mass[a];
         kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
         const ContactResponse res =
-            law.respond(kin, mt.pair(p.material[a], wall.material), m_wall_history[w][a], dt);
+            law.respond(kin, mt.pair(p.material[a], wall.material), m_state.wall_history[w][a], dt);
         f += res.force;
         t += res.torque_i;
         energy += res.elastic_energy;
@@ -125,10 +125,10 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
         st.normal_force = res.normal_force;
         st.force = res.force;
     }
-    m_hammer_axial[a] = 0.0;
-    if (m_hammer) {
-        const GuidedCylinder& hm = *m_hammer;
-        BoundaryContactState& st = m_hammer_state[a];
+    m_state.hammer_axial[a] = 0.0;
+    if (m_state.hammer) {
+        const GuidedCylinder& hm = *m_state.hammer;
+        BoundaryContactState& st = m_state.hammer_state[a];
         bool touching = false;
         // A sphere more than its radius below the face cannot touch the hammer (most of the lump, and
         // every fragment on the anvil): the closest-point search is skipped, with the same outcome.
@@ -151,20 +151,21 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
                     const Vec3 v_hammer = hm.velocity * hm.axis;
                     kin.relative_velocity =
                         p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
-                    kin.damping_angular_velocity_i = m_angular_velocity_end[a];
-                    const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_hammer_acceleration) * hm.axis;
-                    kin.damping_velocity =
-                        m_velocity_end[a] + kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
+                    kin.damping_angular_velocity_i = m_state.angular_velocity_end[a];
+                    const Vec3 v_hammer_end =
+                        (hm.velocity + 0.5 * dt * m_state.hammer_acceleration) * hm.axis;
+                    kin.damping_velocity = m_state.velocity_end[a] +
+                                           kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
                     kin.effective_radius = r;
                     kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
                     kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
                     const ContactResponse res =
-                        law.respond(kin, mt.pair(p.material[a], hm.material), m_hammer_history[a], dt);
+                        law.respond(kin, mt.pair(p.material[a], hm.material), m_state.hammer_history[a], dt);
                     f += res.force;
                     t += res.torque_i;
                     energy += res.elastic_energy;
                     diss += res.dissipation_power;
-                    m_hammer_axial[a] = -res.force.dot(hm.axis);
+                    m_state.hammer_axial[a] = -res.force.dot(hm.axis);
                     st.overlap = kin.overlap;
                     st.normal_force = res.normal_force;
                     st.force = res.force;
@@ -172,21 +173,21 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
             }
         }
         if (!touching && touched_before) {
-            m_hammer_history[a] = ContactHistory{};
+            m_state.hammer_history[a] = ContactHistory{};
             st = BoundaryContactState{};
         }
         touching_now = touching_now || touching;
     }
-    m_boundary_touching[a] = touching_now ? 1 : 0;
-    m_boundary_energy[a] = energy;
+    m_state.boundary_touching[a] = touching_now ? 1 : 0;
+    m_state.boundary_energy[a] = energy;
     dissipation += diss;
     power_sum += power;
 }
 
 template <class Bond>
 [[gnu::flatten]] inline bool Simulation::bond_kernel(const Bond& bond, std::size_t k, double dt) {
-    BondStore& bs = m_bonds;
-    const ParticleStore& p = m_particles;
+    BondStore& bs = m_state.bonds;
+    const ParticleStore& p = m_state.particles;
     m_bond_failed[k] = BondFailure::none;
     if (!bs.intact[k]) {
         // Zero again, as a batch stores its broken lanes: the bond's pair may have added a contact.
@@ -221,8 +222,8 @@ template <class Bond>
     BondState state = bs.state(k);
     const BondResponse r = bond.respond(kin, params, state, dt);
     bs.set_state(k, state);
-    m_bond_sigma[k] = r.tensile_stress;
-    m_bond_tau[k] = r.shear_stress;
+    m_state.bond_sigma[k] = r.tensile_stress;
+    m_state.bond_tau[k] = r.shear_stress;
     m_bond_failed[k] = r.failure;
     store_bond(k, r.force, r.torque_i, r.torque_j);  // zero if it fails now
     if (params.damping_ratio > 0.0) {

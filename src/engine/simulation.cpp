@@ -10,7 +10,7 @@
 namespace ob {
 
 Simulation::Simulation(ParticleStore particles, MaterialTable materials, SimulationSettings settings)
-    : m_particles(std::move(particles)), m_materials(std::move(materials)), m_settings(settings),
+    : m_state{.particles = std::move(particles)}, m_materials(std::move(materials)), m_settings(settings),
       m_neighbors(NeighborSettings{settings.neighbor.skin, settings.threads}) {
     if (!(m_settings.dt > 0.0)) throw std::invalid_argument("Simulation: time step must be positive");
 }
@@ -18,12 +18,12 @@ Simulation::Simulation(ParticleStore particles, MaterialTable materials, Simulat
 void Simulation::add_wall(const PlaneWall& wall) {
     PlaneWall w = wall;
     w.normal.normalize();
-    m_walls.push_back(w);
+    m_state.walls.push_back(w);
     m_initialised = false;
 }
 
 void Simulation::set_bonds(BondStore bonds) {
-    m_bonds = std::move(bonds);
+    m_state.bonds = std::move(bonds);
     m_initialised = false;
 }
 
@@ -35,35 +35,36 @@ void Simulation::add_external_load(const ExternalLoad& load) {
 void Simulation::set_hammer(const GuidedCylinder& hammer) {
     GuidedCylinder h = hammer;
     h.axis.normalize();
-    m_hammer = h;
+    m_state.hammer = h;
     m_initialised = false;
 }
 
 void Simulation::initialise() {
-    const std::size_t n = m_particles.size();
+    const std::size_t n = m_state.particles.size();
     // The lanes gather particle fields with signed 32-bit indices (3 per Vec3: gather_lanes).
     if (n > std::size_t{INT32_MAX} / 3)
         throw std::invalid_argument("Simulation: more than 715 million particles (the engine's index limit)");
-    m_wall_history.assign(m_walls.size(), std::vector<ContactHistory>(n));
-    m_wall_state.assign(m_walls.size(), std::vector<BoundaryContactState>(n));
-    m_hammer_history.assign(m_hammer ? n : 0, ContactHistory{});
-    m_hammer_state.assign(m_hammer ? n : 0, BoundaryContactState{});
-    m_boundary_touching.assign(n, 0);
-    m_velocity_end = m_particles.velocity;
-    m_angular_velocity_end = m_particles.angular_velocity;
-    m_boundary_energy.assign(n, 0.0);
-    m_hammer_axial.assign(n, 0.0);
+    m_state.wall_history.assign(m_state.walls.size(), std::vector<ContactHistory>(n));
+    m_state.wall_state.assign(m_state.walls.size(), std::vector<BoundaryContactState>(n));
+    m_state.hammer_history.assign(m_state.hammer ? n : 0, ContactHistory{});
+    m_state.hammer_state.assign(m_state.hammer ? n : 0, BoundaryContactState{});
+    m_state.boundary_touching.assign(n, 0);
+    m_state.velocity_end = m_state.particles.velocity;
+    m_state.angular_velocity_end = m_state.particles.angular_velocity;
+    m_state.boundary_energy.assign(n, 0.0);
+    m_state.hammer_axial.assign(n, 0.0);
     m_flags.assign(n, 0);
     m_local_power.assign(n, 0.0);
-    m_bonds.index(m_particles);
-    const std::size_t nb = m_bonds.size();
+    m_state.bonds.index(m_state.particles);
+    const std::size_t nb = m_state.bonds.size();
     layout_bond_slots();
-    m_bond_sigma.assign(nb, 0.0);
-    m_bond_tau.assign(nb, 0.0);
+    m_state.bond_sigma.assign(nb, 0.0);
+    m_state.bond_tau.assign(nb, 0.0);
     m_bond_failed.assign(nb, BondFailure::none);
     m_bond_failures = 0;
     m_bond_damped = false;
-    for (const BondParameters& q : m_bonds.params) m_bond_damped = m_bond_damped || q.damping_ratio > 0.0;
+    for (const BondParameters& q : m_state.bonds.params)
+        m_bond_damped = m_bond_damped || q.damping_ratio > 0.0;
     m_plastic_contacts = false;
     for (std::size_t a = 0; a < m_materials.size(); ++a)
         for (std::size_t b = 0; b < m_materials.size(); ++b)
@@ -73,7 +74,7 @@ void Simulation::initialise() {
                         .yield_pressure > 0.0;
     for (const ExternalLoad& l : m_loads)
         if (l.particle >= n) throw std::invalid_argument("Simulation: external load on a missing particle");
-    m_neighbors.build(m_particles);
+    m_neighbors.build(m_state.particles);
     m_initialised = true;
     compute_forces(0.0, false);  // evaluate at t = 0 without advancing any contact history
     check_state();
@@ -84,9 +85,9 @@ void Simulation::refresh_forces() {
         initialise();
         return;
     }
-    if (m_neighbors.needs_rebuild(m_particles)) m_neighbors.build(m_particles);
-    m_velocity_end = m_particles.velocity;
-    m_angular_velocity_end = m_particles.angular_velocity;
+    if (m_neighbors.needs_rebuild(m_state.particles)) m_neighbors.build(m_state.particles);
+    m_state.velocity_end = m_state.particles.velocity;
+    m_state.angular_velocity_end = m_state.particles.angular_velocity;
     compute_forces(0.0, false);
 }
 
@@ -121,7 +122,7 @@ void Simulation::step() {
     // Boundaries: the hammer's first half kick; walls and hammer drift (the first pass does not read them).
     move_boundaries(dt);
     // Particles' half kick and drift, then forces in the same team when the list still holds.
-    const bool listed = m_neighbors.built_for(m_particles.size());
+    const bool listed = m_neighbors.built_for(m_state.particles.size());
     if (drift_and_forces(dt, fused, listed)) {
         finish_forces(dt);
     } else {
@@ -129,46 +130,48 @@ void Simulation::step() {
         compute_forces(dt, fused);
     }
     if (!fused) kick_particles();
-    if (m_hammer) m_hammer->kick(0.5 * dt, m_hammer_acceleration);  // the hammer's second half kick
-    m_time += dt;
-    ++m_steps;
+    if (m_state.hammer)
+        m_state.hammer->kick(0.5 * dt, m_state.hammer_acceleration);  // the hammer's second half kick
+    m_state.time += dt;
+    ++m_state.steps;
 
     book_ledger(dt);
     book_timing(step_start);
     // The pass flagged NaN/Inf, domain exits and runaway overlaps; check_state() finds and reports them.
     if (!fused || m_pass_flags != 0 || m_pass_worst_pair < m_neighbors.size() ||
-        (m_hammer && !std::isfinite(m_hammer->velocity)))
+        (m_state.hammer && !std::isfinite(m_state.hammer->velocity)))
         check_state();
 }
 
 void Simulation::move_boundaries(double dt) {
-    if (m_hammer) m_hammer->kick(0.5 * dt, m_hammer_acceleration);
-    for (PlaneWall& w : m_walls) w.drift(dt);
-    if (m_hammer) m_hammer->drift(dt);
+    if (m_state.hammer) m_state.hammer->kick(0.5 * dt, m_state.hammer_acceleration);
+    for (PlaneWall& w : m_state.walls) w.drift(dt);
+    if (m_state.hammer) m_state.hammer->drift(dt);
 }
 
 void Simulation::rebuild_neighbors() {
     const double build_start = omp_get_wtime();
-    m_neighbors.build(m_particles);
+    m_neighbors.build(m_state.particles);
     m_timing.neighbor_build += omp_get_wtime() - build_start;
     ++m_timing.neighbor_builds;
 }
 
 void Simulation::book_ledger(double dt) {
     // Dissipation and boundary work over the step (fixed-order sums of the pass's block sums).
-    m_dissipated +=
+    m_state.dissipated_contact +=
         (sum_in_order(m_pair_dissipation_blocks) + sum_in_order(m_boundary_dissipation_blocks)) * dt;
-    m_boundary_work += sum_in_order(m_boundary_power_blocks) * dt;
-    if (m_bond_damped) m_dissipated_bond += dt * bond_damping_power();
+    m_state.boundary_work += sum_in_order(m_boundary_power_blocks) * dt;
+    if (m_bond_damped) m_state.dissipated_bond += dt * bond_damping_power();
     if (m_settings.local_damping > 0.0)
-        m_dissipated_local += dt * deterministic_sum(
-                                       m_local_power.size(), m_settings.threads, 0.0,
-                                       [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
+        m_state.dissipated_local +=
+            dt * deterministic_sum(
+                     m_local_power.size(), m_settings.threads, 0.0,
+                     [&](std::size_t k) { return m_local_power[k]; }, m_reduce_scratch);
     // Work of the external loads over the step (force times the step's mean velocity).
     for (const ExternalLoad& l : m_loads) {
-        const std::size_t k = m_particles.index_of(l.particle);
-        m_boundary_work +=
-            dt * (l.force.dot(m_particles.velocity[k]) + l.torque.dot(m_particles.angular_velocity[k]));
+        const std::size_t k = m_state.particles.index_of(l.particle);
+        m_state.boundary_work += dt * (l.force.dot(m_state.particles.velocity[k]) +
+                                       l.torque.dot(m_state.particles.angular_velocity[k]));
     }
 }
 
@@ -214,13 +217,13 @@ void Simulation::compute_forces(double history_dt, bool kick) {
 
 Vec3 Simulation::bond_force(std::size_t k) const {
     // The kernels' F_n n + F_t (the state's normal is the one they used).
-    if (!m_bonds.intact[k]) return Vec3::Zero();
-    const BondState s = m_bonds.state(k);
+    if (!m_state.bonds.intact[k]) return Vec3::Zero();
+    const BondState s = m_state.bonds.state(k);
     return s.normal_force * s.normal + s.shear_force;
 }
 
 EnergyLedger Simulation::energy() const {
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     const int th = m_settings.threads;
     const Vec3 g = m_settings.gravity;
     EnergyLedger e;
@@ -231,16 +234,16 @@ EnergyLedger Simulation::energy() const {
     });
     e.gravitational = deterministic_sum(p.size(), th, 0.0,
                                         [&](std::size_t k) { return -p.mass[k] * g.dot(p.position[k]); });
-    e.contact_elastic =
-        deterministic_sum(m_pair_energy.size(), th, 0.0, [&](std::size_t k) { return m_pair_energy[k]; }) +
-        deterministic_sum(m_boundary_energy.size(), th, 0.0,
-                          [&](std::size_t k) { return m_boundary_energy[k]; });
-    if (m_hammer) {
-        e.hammer_kinetic = 0.5 * m_hammer->mass * m_hammer->velocity * m_hammer->velocity;
-        e.gravitational += -m_hammer->mass * g.dot(m_hammer->base_centre);
+    e.contact_elastic = deterministic_sum(m_state.pair_energy.size(), th, 0.0,
+                                          [&](std::size_t k) { return m_state.pair_energy[k]; }) +
+                        deterministic_sum(m_state.boundary_energy.size(), th, 0.0,
+                                          [&](std::size_t k) { return m_state.boundary_energy[k]; });
+    if (m_state.hammer) {
+        e.hammer_kinetic = 0.5 * m_state.hammer->mass * m_state.hammer->velocity * m_state.hammer->velocity;
+        e.gravitational += -m_state.hammer->mass * g.dot(m_state.hammer->base_centre);
     }
     // Strain energy of the intact bonds, from their state (the same value respond() reports).
-    const BondStore& bs = m_bonds;
+    const BondStore& bs = m_state.bonds;
     if (m_initialised)
         std::visit(
             [&](const auto& bond) {
@@ -249,11 +252,11 @@ EnergyLedger Simulation::energy() const {
                 });
             },
             m_settings.bond);
-    e.dissipated_contact = m_dissipated;
-    e.dissipated_bond = m_dissipated_bond;
-    e.dissipated_local = m_dissipated_local;
-    e.bond_energy_released = m_bond_released;
-    e.boundary_work = m_boundary_work;
+    e.dissipated_contact = m_state.dissipated_contact;
+    e.dissipated_bond = m_state.dissipated_bond;
+    e.dissipated_local = m_state.dissipated_local;
+    e.bond_energy_released = m_state.bond_released;
+    e.boundary_work = m_state.boundary_work;
     return e;
 }
 

@@ -138,34 +138,35 @@ struct BoundaryContactState {
     Vec3 force = Vec3::Zero();  ///< on the particle (N)
 };
 
-/// Everything of a Simulation that a later step reads: with the same settings, materials and external
-/// loads (the case's), import_state() of an export_state() continues the run bit for bit (checkpoints,
-/// docs/checkpoints.md). The per-pair and per-bond results of the last evaluation are included because
-/// output and energy() read them between steps; scratch that every step rewrites before reading is not.
-struct SimulationState {
-    ParticleStore particles;  ///< storage order as it was (the neighbour list's indices refer to it)
+/// The dynamic state a Simulation carries from one step to the next: held as one member
+/// (Simulation::m_state) that the step code reads and writes, and exported whole (SimulationState). With the
+/// same settings, materials and external loads (the case's), import_state() of an export_state() continues
+/// the run bit for bit (checkpoints, docs/checkpoints.md). The per-pair and per-bond results of the last
+/// evaluation are included because output and energy() read them between steps; scratch that every step
+/// rewrites before reading is not.
+struct DynamicState {
+    ParticleStore particles;  ///< storage order as it is (the neighbour list's indices refer to it)
     std::vector<PlaneWall> walls;
     std::optional<GuidedCylinder> hammer;
     BondStore bonds;  ///< with states, intact flags, failures and the break log
-    VerletListState neighbors;
     double time = 0.0;
     std::uint64_t steps = 0;
     // Boundary contacts: history and last state per wall and particle, and per particle with the hammer.
-    std::vector<std::vector<ContactHistory>> wall_history;
+    std::vector<std::vector<ContactHistory>> wall_history;  ///< [wall][particle]
     std::vector<std::vector<BoundaryContactState>> wall_state;
     std::vector<ContactHistory> hammer_history;
     std::vector<BoundaryContactState> hammer_state;
+    /// Per particle: 1 if the last evaluation found a wall or hammer contact. When 0, all the particle's
+    /// wall and hammer history/state entries above are zero (only the boundary kernels write them).
     std::vector<std::uint8_t> boundary_touching;
-    std::vector<double> boundary_energy;
-    std::vector<double> hammer_axial;
-    double hammer_axial_force = 0.0;
+    std::vector<double> boundary_energy;  ///< per particle, elastic energy of its boundary contacts (J)
+    std::vector<double> hammer_axial;  ///< per particle, its contact force on the hammer along the axis (N)
+    double hammer_axial_force = 0.0;   ///< their sum at the last evaluation (N)
     double hammer_acceleration = 0.0;  ///< the hammer's half kick at the next step uses it
+    /// End-of-step velocity estimates v + F/m dt/2 for the viscous terms (see ContactKinematics).
     std::vector<Vec3> velocity_end, angular_velocity_end;
-    // The last evaluation's per-pair (neighbour-list order) and per-bond results. A bonded pair and its bond
-    // share one result (bond + contact, see Simulation::m_records): both entries hold it.
-    std::vector<Vec3> pair_force, pair_torque_i, pair_torque_j;
+    // The last evaluation's per-pair (neighbour-list order) and per-bond results.
     std::vector<double> pair_overlap, pair_normal_force, pair_energy;
-    std::vector<Vec3> bond_force, bond_torque_i, bond_torque_j;
     std::vector<double> bond_sigma, bond_tau;
     // The energy ledger's accumulators (J).
     double dissipated_contact = 0.0;
@@ -173,6 +174,15 @@ struct SimulationState {
     double dissipated_local = 0.0;
     double bond_released = 0.0;
     double boundary_work = 0.0;
+};
+
+/// DynamicState with the exported form of what the Simulation keeps in its own layouts: the neighbour list,
+/// and the last evaluation's forces and torques per pair and per bond (a bonded pair and its bond share one
+/// result, bond + contact, see Simulation::m_records: both entries hold it).
+struct SimulationState : DynamicState {
+    VerletListState neighbors;
+    std::vector<Vec3> pair_force, pair_torque_i, pair_torque_j;
+    std::vector<Vec3> bond_force, bond_torque_i, bond_torque_j;
 };
 
 class Simulation {
@@ -189,44 +199,44 @@ public:
     void step();
     void run_steps(std::uint64_t n);
 
-    double time() const { return m_time; }
-    std::uint64_t step_count() const { return m_steps; }
+    double time() const { return m_state.time; }
+    std::uint64_t step_count() const { return m_state.steps; }
     double dt() const { return m_settings.dt; }
     /// Changes the time step from the next step on (velocity Verlet takes a new step at any step boundary;
     /// the drop weight loop lowers it where a pinched bed needs it, see engine/stable_step.hpp).
     void set_dt(double dt);
     const SimulationSettings& settings() const { return m_settings; }
-    const ParticleStore& particles() const { return m_particles; }
+    const ParticleStore& particles() const { return m_state.particles; }
     const MaterialTable& materials() const { return m_materials; }
-    const std::vector<PlaneWall>& walls() const { return m_walls; }
-    const std::optional<GuidedCylinder>& hammer() const { return m_hammer; }
+    const std::vector<PlaneWall>& walls() const { return m_state.walls; }
+    const std::optional<GuidedCylinder>& hammer() const { return m_state.hammer; }
     const VerletList& neighbors() const { return m_neighbors; }
-    const BondStore& bonds() const { return m_bonds; }
+    const BondStore& bonds() const { return m_state.bonds; }
     /// Elastic force of bond k on its first particle at the last evaluation, F_n n + F_t from its state
     /// (zero for a broken bond; a damped bond's viscous term is not included).
     Vec3 bond_force(std::size_t k) const;
-    const std::vector<double>& bond_tensile_stress() const { return m_bond_sigma; }
-    const std::vector<double>& bond_shear_stress() const { return m_bond_tau; }
+    const std::vector<double>& bond_tensile_stress() const { return m_state.bond_sigma; }
+    const std::vector<double>& bond_shear_stress() const { return m_state.bond_tau; }
     /// Mutable particle access for set-up code (changing radii or positions): call refresh_forces() after.
     ParticleStore& particles_for_setup() {
         m_initialised = false;
-        return m_particles;
+        return m_state.particles;
     }
 
     /// Contact force of the particles on the hammer along its axis at the last step (N).
-    double hammer_axial_force() const { return m_hammer_axial_force; }
+    double hammer_axial_force() const { return m_state.hammer_axial_force; }
 
     /// Per-pair results of the last force evaluation, indexed like neighbors().
-    const std::vector<double>& pair_overlap() const { return m_pair_overlap; }
-    const std::vector<double>& pair_normal_force() const { return m_pair_normal_force; }
+    const std::vector<double>& pair_overlap() const { return m_state.pair_overlap; }
+    const std::vector<double>& pair_normal_force() const { return m_state.pair_normal_force; }
     /// Force on particle pair_i[k] from pair k (N); for a pair joined by a bond, the bond's force is included
     /// (its contact and bond share one record, see m_records).
     Vec3 pair_force(std::size_t k) const { return m_records[m_pair_i_slot[k]].force; }
     /// Contact state of particle (storage index) k with wall w, and with the hammer.
     const BoundaryContactState& wall_contact(std::size_t w, std::size_t k) const {
-        return m_wall_state[w][k];
+        return m_state.wall_state[w][k];
     }
-    const BoundaryContactState& hammer_contact(std::size_t k) const { return m_hammer_state[k]; }
+    const BoundaryContactState& hammer_contact(std::size_t k) const { return m_state.hammer_state[k]; }
 
     /// Where the steps' time went since the start or the last reset_timing().
     const StepTiming& timing() const { return m_timing; }
@@ -349,16 +359,12 @@ private:
     /// counts changed (see WorkShares).
     void prepare_splits();
 
-    ParticleStore m_particles;
+    DynamicState m_state;  // what a later step reads (export_state() copies it whole)
     MaterialTable m_materials;
     SimulationSettings m_settings;
-    std::vector<PlaneWall> m_walls;
-    std::optional<GuidedCylinder> m_hammer;
     VerletList m_neighbors;
 
     bool m_initialised = false;
-    double m_time = 0.0;
-    std::uint64_t m_steps = 0;
 
     // Results of pairs and bonds, kept where the per-particle sum reads them. A pair or bond writes one
     // record for each of its two particles: the force on that particle (the j- and b-ends' negated) and the
@@ -416,10 +422,7 @@ private:
     // 1 while pair k's results or history may be non-zero; a separated pair whose entry is 0 is skipped
     // (its zeros are already stored). Set for every pair after a neighbour-list build.
     std::vector<std::uint8_t> m_pair_active;
-    std::size_t m_pair_list_build = 0;  // VerletList::builds() the pair arrays were sized for
-    std::vector<double> m_pair_overlap;
-    std::vector<double> m_pair_normal_force;
-    std::vector<double> m_pair_energy;
+    std::size_t m_pair_list_build = 0;              // VerletList::builds() the pair arrays were sized for
     std::vector<double> m_pair_dissipation_blocks;  // per block of the force pass (fixed-order ledger sums)
     // Load balance of the passes: which thread computes which blocks (never changes a result).
     WorkShares m_force_shares, m_particle_shares;  // pairs and bonds; particles (first pass and gather)
@@ -441,46 +444,23 @@ private:
     double m_step_team_seconds = 0.0;  // this step's parallel regions of the passes, wall time
     std::vector<PartClock> m_part_busy;
     std::vector<double> m_part_seconds;
-    // Per-particle results of boundary contacts.
-    std::vector<std::vector<ContactHistory>> m_wall_history;  // [wall][particle]
-    std::vector<std::vector<BoundaryContactState>> m_wall_state;
-    std::vector<ContactHistory> m_hammer_history;
-    std::vector<BoundaryContactState> m_hammer_state;
-    // Per particle: 1 if the last evaluation found a wall or hammer contact. When 0, all the particle's
-    // wall and hammer history/state entries above are zero (only compute_boundary_forces writes them).
-    std::vector<std::uint8_t> m_boundary_touching;
-    // End-of-step velocity estimates v + F/m dt/2 for the viscous terms (see ContactKinematics).
-    std::vector<Vec3> m_velocity_end;
-    std::vector<Vec3> m_angular_velocity_end;
-    std::vector<double> m_boundary_energy;
     std::vector<double> m_boundary_dissipation_blocks;
     std::vector<double> m_boundary_power_blocks;  // power delivered by moving walls, per block of particles
-    std::vector<double> m_hammer_axial;           // per-particle axial force on the hammer
-    double m_hammer_axial_force = 0.0;
-    double m_hammer_acceleration = 0.0;
 
-    BondStore m_bonds;
     std::vector<ExternalLoad> m_loads;
     // Per bond (sized when some bond is damped): the damping force and moment on its a-end from the last
     // force pass, zero for a bond that broke in it.
     std::vector<Vec3> m_bond_damping_force;
     std::vector<Vec3> m_bond_damping_moment;
-    std::vector<double> m_bond_sigma;
-    std::vector<double> m_bond_tau;
     std::vector<BondFailure> m_bond_failed;            // this step's failures, processed in bond order
     std::vector<std::uint32_t> m_bond_block_failures;  // how many per bond block, in the last force pass
     std::size_t m_bond_failures = 0;                   // how many, in the last force pass
     bool m_bond_damped = false;                        // some bond has viscous damping
     bool m_plastic_contacts = false;    // some material pair has an elastic-plastic normal contact
     std::vector<double> m_local_power;  // per particle, local damping
-    double m_dissipated_bond = 0.0;
-    double m_dissipated_local = 0.0;
-    double m_bond_released = 0.0;
 
-    double m_dissipated = 0.0;
     std::vector<double>
         m_reduce_scratch;  // block sums of the fixed-order reductions (no allocation per step)
-    double m_boundary_work = 0.0;
     mutable std::vector<std::uint8_t> m_flags;  // per-particle check results (CheckFlags, engine/checks.hpp)
     // Checks flagged by the last force pass (OR of the per-particle flags, first pair over the overlap
     // limit).

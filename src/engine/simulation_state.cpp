@@ -14,24 +14,8 @@ namespace ob {
 
 SimulationState Simulation::export_state() const {
     SimulationState s;
-    s.particles = m_particles;
-    s.walls = m_walls;
-    s.hammer = m_hammer;
-    s.bonds = m_bonds;
+    static_cast<DynamicState&>(s) = m_state;
     s.neighbors = m_neighbors.export_state();
-    s.time = m_time;
-    s.steps = m_steps;
-    s.wall_history = m_wall_history;
-    s.wall_state = m_wall_state;
-    s.hammer_history = m_hammer_history;
-    s.hammer_state = m_hammer_state;
-    s.boundary_touching = m_boundary_touching;
-    s.boundary_energy = m_boundary_energy;
-    s.hammer_axial = m_hammer_axial;
-    s.hammer_axial_force = m_hammer_axial_force;
-    s.hammer_acceleration = m_hammer_acceleration;
-    s.velocity_end = m_velocity_end;
-    s.angular_velocity_end = m_angular_velocity_end;
     // The state keeps one force (on the first particle) and two torques per pair and per bond.
     auto split = [](const std::vector<Contribution>& records, std::size_t count, auto first, auto second,
                     std::vector<Vec3>& force, std::vector<Vec3>& torque_i, std::vector<Vec3>& torque_j) {
@@ -51,16 +35,6 @@ SimulationState Simulation::export_state() const {
     const auto bond_b = [&](std::size_t k) { return m_bond_b_slot[k]; };
     split(m_records, m_pair_j_slot.size(), pair_i, pair_j, s.pair_force, s.pair_torque_i, s.pair_torque_j);
     split(m_records, m_bond_a_slot.size(), bond_a, bond_b, s.bond_force, s.bond_torque_i, s.bond_torque_j);
-    s.pair_overlap = m_pair_overlap;
-    s.pair_normal_force = m_pair_normal_force;
-    s.pair_energy = m_pair_energy;
-    s.bond_sigma = m_bond_sigma;
-    s.bond_tau = m_bond_tau;
-    s.dissipated_contact = m_dissipated;
-    s.dissipated_bond = m_dissipated_bond;
-    s.dissipated_local = m_dissipated_local;
-    s.bond_released = m_bond_released;
-    s.boundary_work = m_boundary_work;
     return s;
 }
 
@@ -71,11 +45,12 @@ void Simulation::import_state(SimulationState s) {
     auto require = [](bool ok, const char* what) {
         if (!ok) throw std::invalid_argument(std::string("simulation state: ") + what);
     };
-    require(s.walls.size() == m_walls.size(), "another number of walls than the case has");
-    require(s.hammer.has_value() == m_hammer.has_value(),
+    require(s.walls.size() == m_state.walls.size(), "another number of walls than the case has");
+    require(s.hammer.has_value() == m_state.hammer.has_value(),
             "a hammer where the case has none, or none where it has one");
-    require(s.wall_history.size() == m_walls.size() && s.wall_state.size() == m_walls.size(), "wall arrays");
-    for (std::size_t w = 0; w < m_walls.size(); ++w)
+    require(s.wall_history.size() == m_state.walls.size() && s.wall_state.size() == m_state.walls.size(),
+            "wall arrays");
+    for (std::size_t w = 0; w < m_state.walls.size(); ++w)
         require(s.wall_history[w].size() == n && s.wall_state[w].size() == n, "wall contact arrays");
     const std::size_t nh = s.hammer ? n : 0;
     require(s.hammer_history.size() == nh && s.hammer_state.size() == nh, "hammer contact arrays");
@@ -93,30 +68,17 @@ void Simulation::import_state(SimulationState s) {
     for (const ExternalLoad& l : m_loads) require(l.particle < n, "an external load on a missing particle");
 
     // Copies go in: initialise() evaluates forces (and bond states) at a zero step, which must not stay.
-    m_particles = s.particles;
-    m_walls = std::move(s.walls);
-    m_hammer = std::move(s.hammer);
-    m_bonds = s.bonds;
+    m_state.particles = s.particles;
+    m_state.walls = s.walls;
+    m_state.hammer = s.hammer;
+    m_state.bonds = s.bonds;
     initialise();
 
-    m_particles = std::move(s.particles);
-    m_bonds = std::move(s.bonds);
-    m_bonds.index(m_particles);
-    m_split_key = {};  // new bonds: recompute the splits
+    // Then the whole state, the neighbour list and the records.
     m_neighbors.import_state(std::move(s.neighbors));
-    m_time = s.time;
-    m_steps = s.steps;
-    m_wall_history = std::move(s.wall_history);
-    m_wall_state = std::move(s.wall_state);
-    m_hammer_history = std::move(s.hammer_history);
-    m_hammer_state = std::move(s.hammer_state);
-    m_boundary_touching = std::move(s.boundary_touching);
-    m_boundary_energy = std::move(s.boundary_energy);
-    m_hammer_axial = std::move(s.hammer_axial);
-    m_hammer_axial_force = s.hammer_axial_force;
-    m_hammer_acceleration = s.hammer_acceleration;
-    m_velocity_end = std::move(s.velocity_end);
-    m_angular_velocity_end = std::move(s.angular_velocity_end);
+    m_state = std::move(static_cast<DynamicState&>(s));  // s keeps its per-pair and per-bond results
+    m_state.bonds.index(m_state.particles);
+    m_split_key = {};  // new bonds: recompute the splits
     layout_bond_slots();
     layout_records();
     for (std::size_t k = 0; k < np; ++k)
@@ -125,20 +87,10 @@ void Simulation::import_state(SimulationState s) {
     // same bits as the uninterrupted run, whose inactive pairs hold zeros and zero histories.
     m_pair_active.assign(np, 1);
     m_pair_list_build = m_neighbors.builds();
-    m_pair_overlap = std::move(s.pair_overlap);
-    m_pair_normal_force = std::move(s.pair_normal_force);
-    m_pair_energy = std::move(s.pair_energy);
     for (std::size_t k = 0; k < nb; ++k)
         store_bond(k, s.bond_force[k], s.bond_torque_i[k], s.bond_torque_j[k]);
-    m_bond_sigma = std::move(s.bond_sigma);
-    m_bond_tau = std::move(s.bond_tau);
     m_bond_failed.assign(nb, BondFailure::none);
     m_bond_failures = 0;
-    m_dissipated = s.dissipated_contact;
-    m_dissipated_bond = s.dissipated_bond;
-    m_dissipated_local = s.dissipated_local;
-    m_bond_released = s.bond_released;
-    m_boundary_work = s.boundary_work;
     m_flags.assign(n, 0);
 }
 

@@ -16,7 +16,7 @@ using engine_blocks::step_block;
 
 void Simulation::kick_particles() {
     const double h = 0.5 * m_settings.dt;
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     const std::size_t n = p.size();
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads)
     for (std::size_t k = 0; k < n; ++k) {
@@ -29,7 +29,7 @@ void Simulation::kick_particles() {
 void Simulation::finish_forces(double history_dt) {
     if (m_bond_failures > 0) process_bond_breaks(history_dt);
 
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     for (const ExternalLoad& l : m_loads) {
         const std::size_t k = p.index_of(l.particle);
         p.force[k] += l.force;
@@ -37,12 +37,13 @@ void Simulation::finish_forces(double history_dt) {
     }
     if (m_settings.local_damping > 0.0) apply_local_damping();
 
-    if (m_hammer) {
+    if (m_state.hammer) {
         const Vec3 g = m_settings.gravity;
-        m_hammer_axial_force = deterministic_sum(
-            p.size(), m_settings.threads, 0.0, [&](std::size_t k) { return m_hammer_axial[k]; },
+        m_state.hammer_axial_force = deterministic_sum(
+            p.size(), m_settings.threads, 0.0, [&](std::size_t k) { return m_state.hammer_axial[k]; },
             m_reduce_scratch);
-        m_hammer_acceleration = m_hammer_axial_force / m_hammer->mass + g.dot(m_hammer->axis);
+        m_state.hammer_acceleration =
+            m_state.hammer_axial_force / m_state.hammer->mass + g.dot(m_state.hammer->axis);
     }
 }
 
@@ -52,8 +53,8 @@ double Simulation::bond_damping_power() {
     // second kick (the same for the moment). Booked here, after that kick, with this step's levers (the
     // positions are those of the force pass). -F_d . v_d at the damping velocity v_d itself would book
     // more than the damping removes when w dt is not small (several times more near the stable step).
-    const ParticleStore& p = m_particles;
-    const BondStore& bs = m_bonds;
+    const ParticleStore& p = m_state.particles;
+    const BondStore& bs = m_state.bonds;
     return deterministic_sum(
         bs.size(), m_settings.threads, 0.0,
         [&](std::size_t k) {
@@ -72,8 +73,8 @@ double Simulation::bond_damping_power() {
 
 void Simulation::process_bond_breaks(double dt) {
     // Breaks, in bond order (deterministic): mark, log, and book the released strain energy.
-    BondStore& bs = m_bonds;
-    const ParticleStore& p = m_particles;
+    BondStore& bs = m_state.bonds;
+    const ParticleStore& p = m_state.particles;
     const std::size_t nb = bs.size();
     // The bond law's strain energy: visited once, outside the loop.
     std::visit(
@@ -89,21 +90,21 @@ void Simulation::process_bond_breaks(double dt) {
                 const double released = bond.strain_energy(bs.params[k], bs.state(k));
                 bs.intact[k] = 0;
                 bs.failure[k] = m_bond_failed[k];
-                bs.broken_time[k] = m_time + dt;
-                m_bond_released += released;
+                bs.broken_time[k] = m_state.time + dt;
+                m_state.bond_released += released;
                 const std::uint32_t i = bs.index_a[k];
                 const std::uint32_t j = bs.index_b[k];
                 const Vec3 nrm = (p.position[i] - p.position[j]).normalized();
                 const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
                 BondBreakEvent e;
-                e.time = m_time + dt;
-                e.step = m_steps + 1;
+                e.time = m_state.time + dt;
+                e.step = m_state.steps + 1;
                 e.bond = static_cast<std::uint32_t>(k);
                 e.id_a = bs.id_a[k];
                 e.id_b = bs.id_b[k];
                 e.mode = m_bond_failed[k];
-                e.tensile_stress = m_bond_sigma[k];
-                e.shear_stress = m_bond_tau[k];
+                e.tensile_stress = m_state.bond_sigma[k];
+                e.shear_stress = m_state.bond_tau[k];
                 e.energy_released = released;
                 e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * nrm;
                 bs.breaks.push_back(e);
@@ -116,15 +117,15 @@ void Simulation::process_bond_breaks(double dt) {
 void Simulation::apply_local_damping() {
     // Cundall's local damping: each force and torque component is reduced by alpha |F| opposite to the
     // velocity component. Dissipated power: alpha sum |F_c| |v_c|.
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     const double alpha = m_settings.local_damping;
     const std::size_t n = p.size();
 #pragma omp parallel for schedule(static) num_threads(m_settings.threads)
     for (std::size_t k = 0; k < n; ++k) {
         double power = 0.0;
         for (int c = 0; c < 3; ++c) {
-            const double v = m_velocity_end[k][c];
-            const double w = m_angular_velocity_end[k][c];
+            const double v = m_state.velocity_end[k][c];
+            const double w = m_state.angular_velocity_end[k][c];
             const double fd = alpha * std::abs(p.force[k][c]);
             const double td = alpha * std::abs(p.torque[k][c]);
             if (v != 0.0) {

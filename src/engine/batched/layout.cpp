@@ -12,9 +12,9 @@ namespace ob {
 using namespace engine_blocks;
 
 void Simulation::prepare_splits() {
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     const VerletList& nl = m_neighbors;
-    const BondStore& bs = m_bonds;
+    const BondStore& bs = m_state.bonds;
     const std::size_t n = p.size();
     const std::size_t np = nl.size();
     const std::size_t nb = bs.size();
@@ -67,17 +67,17 @@ void Simulation::store_pass_totals(const PassTotals& totals) {
 }
 
 void Simulation::prepare_force_pass() {
-    const std::size_t n = m_particles.size();
+    const std::size_t n = m_state.particles.size();
     const std::size_t np = m_neighbors.size();
-    const std::size_t nb = m_bonds.size();
+    const std::size_t nb = m_state.bonds.size();
     if (m_pair_list_build != m_neighbors.builds() || m_pair_j_slot.size() != np || m_records_stale) {
         // A new list (or new bonds): entries belong to other pairs now. The records are laid out again, all
         // zero; every pair is evaluated once (active), which writes all its results (a pair apart is zeroed),
         // so the other per-pair arrays need no zeroing here.
         layout_records();
-        m_pair_overlap.resize(np);
-        m_pair_normal_force.resize(np);
-        m_pair_energy.resize(np);
+        m_state.pair_overlap.resize(np);
+        m_state.pair_normal_force.resize(np);
+        m_state.pair_energy.resize(np);
         m_pair_active.assign(np, 1);
         m_pair_list_build = m_neighbors.builds();
     }
@@ -96,8 +96,8 @@ void Simulation::prepare_force_pass() {
 
 void Simulation::layout_records() {
     const VerletList& nl = m_neighbors;
-    const BondStore& bs = m_bonds;
-    const std::size_t n = m_particles.size();
+    const BondStore& bs = m_state.bonds;
+    const std::size_t n = m_state.particles.size();
     const std::size_t np = nl.size();
     const std::size_t nb = bs.size();
     const bool listed = nl.i_begin.size() == n + 1 && nl.j_begin.size() == n + 1;
@@ -157,7 +157,7 @@ void Simulation::layout_records() {
 }
 
 void Simulation::layout_bond_slots() {
-    const BondStore& bs = m_bonds;
+    const BondStore& bs = m_state.bonds;
     const std::size_t nb = bs.size();
     m_records_stale = true;
     // The batches' parameters, four bonds to a group like BondStore::state_groups.

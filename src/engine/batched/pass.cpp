@@ -50,7 +50,7 @@ constexpr std::size_t record_ahead_pairs = 4;
 
 bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, double limit2,
                             const double* limits2) {
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     const std::size_t n = p.size();
     const double h = 0.5 * dt;
     const std::vector<std::size_t>& part_blocks = m_particle_split;
@@ -65,8 +65,8 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
                 __builtin_prefetch(&p.position[f], 1);
                 __builtin_prefetch(&p.velocity[f], 1);
                 __builtin_prefetch(&p.angular_velocity[f], 1);
-                __builtin_prefetch(&m_velocity_end[f], 1);
-                __builtin_prefetch(&m_angular_velocity_end[f], 1);
+                __builtin_prefetch(&m_state.velocity_end[f], 1);
+                __builtin_prefetch(&m_state.angular_velocity_end[f], 1);
                 __builtin_prefetch(&p.orientation[f], 1);
             }
             const std::uint8_t lock = p.dof_lock[k];
@@ -79,8 +79,8 @@ bool Simulation::drift_part(std::size_t part, double dt, const Vec3* x_build, do
             p.velocity[k] = v;
             p.angular_velocity[k] = w;
             p.position[k] += dt * v;  // locked particles move at their prescribed velocity
-            m_velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
-            m_angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
+            m_state.velocity_end[k] = (lock & dof_lock_translation) ? v : Vec3(v + dv);
+            m_state.angular_velocity_end[k] = (lock & dof_lock_rotation) ? w : Vec3(w + dw);
             if (x_build && (p.position[k] - x_build[k]).squaredNorm() > (limits2 ? limits2[k] : limit2))
                 moved = true;
         }
@@ -128,7 +128,7 @@ bool Simulation::drift_and_force_pass(const Law& law, const Bond& bond, double d
 }
 
 void Simulation::rotate_four(std::size_t k, std::size_t count, double dt) {
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     // Lanes past `count` repeat the last particle and are not stored.
     std::size_t at[lane_count];
     for (std::size_t l = 0; l < lane_count; ++l) at[l] = k + std::min(l, count - 1);
@@ -198,8 +198,8 @@ void Simulation::force_pass_team(const Law& law, const Bond& bond, double dt, bo
 template <class Bond>
 [[gnu::always_inline]] inline void Simulation::bond_phase(const Bond& bond, std::size_t t0, std::size_t nt,
                                                           double dt, int& my_failures) {
-    const ParticleStore& p = m_particles;
-    const BondStore& bs = m_bonds;
+    const ParticleStore& p = m_state.particles;
+    const BondStore& bs = m_state.bonds;
     const std::size_t nb = bs.size();
     const std::size_t parts = m_particle_split.size() - 1;
     for (std::size_t part = t0; part < parts; part += nt) {
@@ -253,7 +253,7 @@ template <class Law>
 template <class Law>
 [[gnu::always_inline]] inline void Simulation::gather_phase(const Law& law, std::size_t t0, std::size_t nt,
                                                             double dt, bool kick, int& my_flags) {
-    ParticleStore& p = m_particles;
+    ParticleStore& p = m_state.particles;
     const std::size_t n = p.size();
     const double h = 0.5 * m_settings.dt;
     const Vec3 g = m_settings.gravity;
@@ -283,7 +283,7 @@ template <class Law>
                 Vec3 tb = Vec3::Zero();
                 // Most particles touch no wall now and touched none before: the kernel would add nothing and
                 // store the zeros already there (without a hammer: its test is not this cheap).
-                if (m_boundary_touching[a] || m_hammer || !clear_of_walls(a))
+                if (m_state.boundary_touching[a] || m_state.hammer || !clear_of_walls(a))
                     boundary_kernel(law, a, dt, fb, tb, diss, power);
                 Vec3 f = Vec3::Zero();
                 Vec3 t = Vec3::Zero();
@@ -385,7 +385,7 @@ inline std::size_t Simulation::pair_block(const Law& law, std::size_t begin, std
 }
 
 inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end, std::uint32_t* touching) {
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     VerletList& nl = m_neighbors;
     const std::uint32_t* pair_i = nl.pair_i.data();
     const std::uint32_t* pair_j = nl.pair_j.data();
@@ -393,13 +393,13 @@ inline std::size_t Simulation::touching_pairs(std::size_t begin, std::size_t end
     const double* r = p.radius.data();
     std::uint8_t* active = m_pair_active.data();
     std::size_t n = 0;
-    if (m_settings.bonded_contact == BondedContact::bond_only && m_bonds.size() > 0) {
+    if (m_settings.bonded_contact == BondedContact::bond_only && m_state.bonds.size() > 0) {
         // Suppressed by an intact bond (bond_only policy): no contact, history cleared.
         for (std::size_t k = begin; k < end; ++k) {
             const Vec3 d = x[pair_i[k]] - x[pair_j[k]];
             const double rsum = r[pair_i[k]] + r[pair_j[k]];
             const bool touch =
-                !(d.squaredNorm() >= rsum * rsum) && m_bonds.find_intact(pair_i[k], pair_j[k]) < 0;
+                !(d.squaredNorm() >= rsum * rsum) && m_state.bonds.find_intact(pair_i[k], pair_j[k]) < 0;
             if (touch)
                 touching[n++] = static_cast<std::uint32_t>(k);
             else if (active[k])
@@ -431,7 +431,7 @@ template <class Law>
 [[gnu::flatten]] void Simulation::pair_batch(const Law& law, const std::uint32_t* pairs, std::size_t count,
                                              double dt, double& dissipation, std::size_t& worst_pair) {
     using T = Lanes;
-    const ParticleStore& p = m_particles;
+    const ParticleStore& p = m_state.particles;
     VerletList& nl = m_neighbors;
     // A short batch repeats its last pair in the spare lanes: they compute and store the same bits as that
     // lane, and only the first `count` lanes are booked.
@@ -447,8 +447,8 @@ template <class Law>
         gather_lanes(p.position, ia), gather_lanes(p.position, ib), ri, rj, gather_lanes(p.mass, ia),
         gather_lanes(p.mass, ib), gather_lanes(p.velocity, ia), gather_lanes(p.velocity, ib),
         gather_lanes(p.angular_velocity, ia), gather_lanes(p.angular_velocity, ib),
-        gather_lanes(m_velocity_end, ia), gather_lanes(m_velocity_end, ib),
-        gather_lanes(m_angular_velocity_end, ia), gather_lanes(m_angular_velocity_end, ib));
+        gather_lanes(m_state.velocity_end, ia), gather_lanes(m_state.velocity_end, ib),
+        gather_lanes(m_state.angular_velocity_end, ia), gather_lanes(m_state.angular_velocity_end, ib));
     HertzCoefficients<T> c;
     V3<T> tangential;
     T max_overlap{};
@@ -486,9 +486,9 @@ template <class Law>
         const std::size_t k = idx[l];
         nl.history[k].tangential = vec3_of(tangential, l);
         if (m_plastic_contacts) nl.history[k].max_overlap = max_overlap[l];
-        m_pair_overlap[k] = m.overlap[l];
-        m_pair_normal_force[k] = r.normal_force[l];
-        m_pair_energy[k] = r.elastic_energy[l];
+        m_state.pair_overlap[k] = m.overlap[l];
+        m_state.pair_normal_force[k] = r.normal_force[l];
+        m_state.pair_energy[k] = r.elastic_energy[l];
         dissipation += r.dissipation_power[l];
         if (m.overlap[l] > m_settings.max_overlap_ratio * std::min(ri[l], rj[l]))
             worst_pair = std::min(worst_pair, k);
@@ -499,8 +499,8 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
     // Damped bonds take the scalar path.
     if (m_bond_group_damped[k / batch_lanes]) return false;
     std::uint32_t intact;
-    static_assert(sizeof intact == batch_lanes * sizeof m_bonds.intact[0]);
-    std::memcpy(&intact, &m_bonds.intact[k], sizeof intact);
+    static_assert(sizeof intact == batch_lanes * sizeof m_state.bonds.intact[0]);
+    std::memcpy(&intact, &m_state.bonds.intact[k], sizeof intact);
     return intact != 0;
 }
 
@@ -510,8 +510,8 @@ bool Simulation::bond_batch_applies(std::size_t k) const {
 template <class Bond>
 [[gnu::flatten]] int Simulation::bond_batch(const Bond& bond, std::size_t k, double dt) {
     using T = Lanes;
-    BondStore& bs = m_bonds;
-    const ParticleStore& p = m_particles;
+    BondStore& bs = m_state.bonds;
+    const ParticleStore& p = m_state.particles;
     std::uint32_t ia[batch_lanes], ib[batch_lanes];
     for (int l = 0; l < batch_lanes; ++l) {
         ia[l] = bs.index_a[k + l];
@@ -544,8 +544,8 @@ template <class Bond>
         const std::size_t q = k + l;
         m_bond_failed[q] = BondFailure::none;
         if (!intact[l]) continue;
-        m_bond_sigma[q] = sigma[l];
-        m_bond_tau[q] = tau[l];
+        m_state.bond_sigma[q] = sigma[l];
+        m_state.bond_tau[q] = tau[l];
         if (!fails[l]) continue;
         m_bond_failed[q] = bond.failure_mode(bs.params[q], sigma[l], tau[l]);
         ++failures;
