@@ -77,18 +77,12 @@ inline bool Simulation::clear_of_walls(std::size_t a) const {
 }
 
 template <class Law>
-inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& f, Vec3& t,
-                                        double& dissipation, double& power_sum) {
+[[gnu::always_inline]] inline bool Simulation::wall_contacts(const Law& law, std::size_t a, double dt,
+                                                             bool touched_before, BoundarySums& sums) {
     const ParticleStore& p = m_state.particles;
     const MaterialTable& mt = m_materials;
     const std::size_t nw = m_state.walls.size();
-    double energy = 0.0;
-    double diss = 0.0;
-    double power = 0.0;
     const double r = p.radius[a];
-    // A particle that touched no boundary at the last evaluation has all-zero entries already;
-    // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
-    const bool touched_before = m_state.boundary_touching[a] != 0;
     bool touching_now = false;
     for (std::size_t w = 0; w < nw; ++w) {
         const PlaneWall& wall = m_state.walls[w];
@@ -116,72 +110,87 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
         kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
         const ContactResponse res =
             law.respond(kin, mt.pair(p.material[a], wall.material), m_state.wall_history[w][a], dt);
-        f += res.force;
-        t += res.torque_i;
-        energy += res.elastic_energy;
-        diss += res.dissipation_power;
-        power += res.force.dot(wall.velocity);
+        sums.force += res.force;
+        sums.torque += res.torque_i;
+        sums.energy += res.elastic_energy;
+        sums.dissipation += res.dissipation_power;
+        sums.power += res.force.dot(wall.velocity);
         st.overlap = kin.overlap;
         st.normal_force = res.normal_force;
         st.force = res.force;
     }
-    m_state.hammer_axial[a] = 0.0;
-    if (m_state.hammer) {
-        const GuidedCylinder& hm = *m_state.hammer;
-        BoundaryContactState& st = m_state.hammer_state[a];
-        bool touching = false;
-        // A sphere more than its radius below the face cannot touch the hammer (most of the lump, and
-        // every fragment on the anvil): the closest-point search is skipped, with the same outcome.
-        if ((p.position[a] - hm.base_centre).dot(hm.axis) >= -r) {
-            const auto cp = closest_point_on_cylinder(hm, p.position[a]);
-            if (!cp) {
-                // Centre inside the hammer: flagged by check_state() as a blow-up.
-                m_flags[a] |= flag_of(ParticleCheck::inside_hammer);
-            } else {
-                const Vec3 d = p.position[a] - *cp;
-                const double dist2 = d.squaredNorm();
-                if (dist2 < r * r && dist2 > 0.0) {
-                    touching = true;
-                    const double dist = std::sqrt(dist2);
-                    ContactKinematics kin;
-                    kin.overlap = r - dist;
-                    kin.normal = d / dist;
-                    kin.lever_i = -dist * kin.normal;
-                    kin.angular_velocity_i = p.angular_velocity[a];
-                    const Vec3 v_hammer = hm.velocity * hm.axis;
-                    kin.relative_velocity =
-                        p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
-                    kin.damping_angular_velocity_i = m_state.angular_velocity_end[a];
-                    const Vec3 v_hammer_end =
-                        (hm.velocity + 0.5 * dt * m_state.hammer_acceleration) * hm.axis;
-                    kin.damping_velocity = m_state.velocity_end[a] +
-                                           kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
-                    kin.effective_radius = r;
-                    kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
-                    kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
-                    const ContactResponse res =
-                        law.respond(kin, mt.pair(p.material[a], hm.material), m_state.hammer_history[a], dt);
-                    f += res.force;
-                    t += res.torque_i;
-                    energy += res.elastic_energy;
-                    diss += res.dissipation_power;
-                    m_state.hammer_axial[a] = -res.force.dot(hm.axis);
-                    st.overlap = kin.overlap;
-                    st.normal_force = res.normal_force;
-                    st.force = res.force;
-                }
+    return touching_now;
+}
+
+template <class Law>
+[[gnu::always_inline]] inline bool Simulation::hammer_contact(const Law& law, std::size_t a, double dt,
+                                                              bool touched_before, BoundarySums& sums) {
+    const ParticleStore& p = m_state.particles;
+    const double r = p.radius[a];
+    const GuidedCylinder& hm = *m_state.hammer;
+    BoundaryContactState& st = m_state.hammer_state[a];
+    bool touching = false;
+    // A sphere more than its radius below the face cannot touch the hammer (most of the lump, and
+    // every fragment on the anvil): the closest-point search is skipped, with the same outcome.
+    if ((p.position[a] - hm.base_centre).dot(hm.axis) >= -r) {
+        const auto cp = closest_point_on_cylinder(hm, p.position[a]);
+        if (!cp) {
+            // Centre inside the hammer: flagged by check_state() as a blow-up.
+            m_flags[a] |= flag_of(ParticleCheck::inside_hammer);
+        } else {
+            const Vec3 d = p.position[a] - *cp;
+            const double dist2 = d.squaredNorm();
+            if (dist2 < r * r && dist2 > 0.0) {
+                touching = true;
+                const double dist = std::sqrt(dist2);
+                ContactKinematics kin;
+                kin.overlap = r - dist;
+                kin.normal = d / dist;
+                kin.lever_i = -dist * kin.normal;
+                kin.angular_velocity_i = p.angular_velocity[a];
+                const Vec3 v_hammer = hm.velocity * hm.axis;
+                kin.relative_velocity = p.velocity[a] + kin.angular_velocity_i.cross(kin.lever_i) - v_hammer;
+                kin.damping_angular_velocity_i = m_state.angular_velocity_end[a];
+                const Vec3 v_hammer_end = (hm.velocity + 0.5 * dt * m_state.hammer_acceleration) * hm.axis;
+                kin.damping_velocity = m_state.velocity_end[a] +
+                                       kin.damping_angular_velocity_i.cross(kin.lever_i) - v_hammer_end;
+                kin.effective_radius = r;
+                kin.effective_mass = p.mass[a] * hm.mass / (p.mass[a] + hm.mass);
+                kin.rolling_inertia = p.inertia[a] + p.mass[a] * r * r;
+                const ContactResponse res = law.respond(kin, m_materials.pair(p.material[a], hm.material),
+                                                        m_state.hammer_history[a], dt);
+                sums.force += res.force;
+                sums.torque += res.torque_i;
+                sums.energy += res.elastic_energy;
+                sums.dissipation += res.dissipation_power;
+                m_state.hammer_axial[a] = -res.force.dot(hm.axis);
+                st.overlap = kin.overlap;
+                st.normal_force = res.normal_force;
+                st.force = res.force;
             }
         }
-        if (!touching && touched_before) {
-            m_state.hammer_history[a] = ContactHistory{};
-            st = BoundaryContactState{};
-        }
-        touching_now = touching_now || touching;
     }
+    if (!touching && touched_before) {
+        m_state.hammer_history[a] = ContactHistory{};
+        st = BoundaryContactState{};
+    }
+    return touching;
+}
+
+template <class Law>
+inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& f, Vec3& t,
+                                        double& dissipation, double& power_sum) {
+    // A particle that touched no boundary at the last evaluation has all-zero entries already;
+    // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
+    const bool touched_before = m_state.boundary_touching[a] != 0;
+    BoundarySums sums{f, t};
+    bool touching_now = wall_contacts(law, a, dt, touched_before, sums);
+    m_state.hammer_axial[a] = 0.0;
+    if (m_state.hammer) touching_now = hammer_contact(law, a, dt, touched_before, sums) || touching_now;
     m_state.boundary_touching[a] = touching_now ? 1 : 0;
-    m_state.boundary_energy[a] = energy;
-    dissipation += diss;
-    power_sum += power;
+    m_state.boundary_energy[a] = sums.energy;
+    dissipation += sums.dissipation;
+    power_sum += sums.power;
 }
 
 template <class Bond>

@@ -338,6 +338,19 @@ private:
     template <class Law>
     void boundary_kernel(const Law& law, std::size_t a, double dt, Vec3& force, Vec3& torque,
                          double& dissipation, double& power);
+    /// What boundary_kernel sums over a particle's boundary contacts (in wall order, then the hammer).
+    struct BoundarySums {
+        Vec3& force;
+        Vec3& torque;
+        double energy = 0.0;
+        double dissipation = 0.0;
+        double power = 0.0;  ///< delivered by moving walls
+    };
+    /// Particle a's contacts with the walls, and with the hammer; true if it touches one.
+    template <class Law>
+    bool wall_contacts(const Law& law, std::size_t a, double dt, bool touched_before, BoundarySums& sums);
+    template <class Law>
+    bool hammer_contact(const Law& law, std::size_t a, double dt, bool touched_before, BoundarySums& sums);
     /// Evaluates bond k; true if it fails in this step.
     template <class Bond>
     bool bond_kernel(const Bond& bond, std::size_t k, double dt);

@@ -150,6 +150,65 @@ struct HertzResult {
     T normal_stiffness;      ///< S_n, for the EPSD rolling spring
 };
 
+/// The normal part of a Hertz-Mindlin contact at overlap d: the elastic force, its stiffness dF/dd, the
+/// contact radius, the stored energy, and with Plastic the plastic work's power over dt and d_max before
+/// this step (`*max_overlap` advanced).
+template <class T>
+struct HertzNormal {
+    T elastic_force, stiffness, contact_radius, energy;
+    T plastic_power{};
+    T max_overlap_before{};
+};
+
+template <class T, bool Plastic>
+[[gnu::always_inline]] inline HertzNormal<T> hertz_normal(const T& d, const T& effective_radius,
+                                                          const HertzCoefficients<T>& c, T* max_overlap,
+                                                          double dt) {
+    HertzNormal<T> out;
+    if constexpr (Plastic) {
+        out.max_overlap_before = *max_overlap;
+        const PlasticNormal<T> pn =
+            plastic_normal(d, out.max_overlap_before, effective_radius, c.effective_youngs, c.yield_pressure);
+        out.elastic_force = pn.elastic_force;
+        out.stiffness = pn.stiffness;
+        out.contact_radius = pn.contact_radius;
+        out.energy = pn.energy;
+        if (dt > 0.0)
+            out.plastic_power = (pn.plastic_work - plastic_work_at(out.max_overlap_before, effective_radius,
+                                                                   c.effective_youngs, c.yield_pressure)) /
+                                dt;
+        *max_overlap = pn.max_overlap;
+    } else {
+        out.contact_radius = lane_sqrt(effective_radius * d);
+        out.elastic_force = 4.0 / 3.0 * c.effective_youngs * out.contact_radius * d;
+        out.stiffness = 2.0 * c.effective_youngs * out.contact_radius;
+        out.energy = 0.4 * out.elastic_force * d;  // 8/15 E* sqrt(R*) d^{5/2} = 2/5 F_el d
+    }
+    return out;
+}
+
+/// The power of the tangential stiffness change over the step, (S_t - S_t,prev)/2 |d_rot|^2 / dt: S_t,prev at
+/// last step's overlap d + v_n dt (the drift along n; v_n is the mid-step velocity the drift used;
+/// elastic-plastic: with last step's d_max `before`), zero for a contact new in this step (its history is
+/// zero too).
+template <class T, bool Plastic>
+[[gnu::always_inline]] inline T stiffening_power_of(const HertzMotion<T>& k, const HertzCoefficients<T>& c,
+                                                    const T& before, const T& s_t, const V3<T>& rotated,
+                                                    double dt) {
+    if (!(dt > 0.0)) return T{};
+    const T d_prev = k.overlap + dot(k.relative_velocity, k.normal) * dt;
+    const T d_prev_touching = sel(d_prev > 0.0, d_prev, T{});
+    T radius_prev;
+    if constexpr (Plastic)
+        radius_prev =
+            plastic_normal(d_prev_touching, before, k.effective_radius, c.effective_youngs, c.yield_pressure)
+                .contact_radius;
+    else
+        radius_prev = lane_sqrt(k.effective_radius * d_prev_touching);
+    const T s_t_prev = 8.0 * c.effective_shear * radius_prev;
+    return 0.5 * (s_t - s_t_prev) * dot(rotated, rotated) / dt;
+}
+
 /// Normal force with damping and the Mindlin no-slip tangential spring with Coulomb limit (see the header
 /// comment); advances the tangential history `tangential` by dt, and with Plastic the largest overlap
 /// `*max_overlap` (the elastic-plastic normal force; Plastic = false is Hertz's and never reads it).
@@ -162,28 +221,9 @@ inline HertzResult<T> hertz_mindlin_step(const HertzMotion<T>& k, const HertzCoe
     const T d = k.overlap;
 
     // Normal: Hertz, or Thornton's elastic-perfectly plastic force with its plastic work.
-    T f_el, s_n, radius, normal_energy;
-    T plastic_power{};
-    T before{};  // d_max before this step (Plastic)
-    if constexpr (Plastic) {
-        before = *max_overlap;
-        const PlasticNormal<T> pn =
-            plastic_normal(d, before, k.effective_radius, c.effective_youngs, c.yield_pressure);
-        f_el = pn.elastic_force;
-        s_n = pn.stiffness;
-        radius = pn.contact_radius;
-        normal_energy = pn.energy;
-        if (dt > 0.0)
-            plastic_power = (pn.plastic_work - plastic_work_at(before, k.effective_radius, c.effective_youngs,
-                                                               c.yield_pressure)) /
-                            dt;
-        *max_overlap = pn.max_overlap;
-    } else {
-        radius = lane_sqrt(k.effective_radius * d);
-        f_el = 4.0 / 3.0 * c.effective_youngs * radius * d;
-        s_n = 2.0 * c.effective_youngs * radius;
-        normal_energy = 0.4 * f_el * d;  // 8/15 E* sqrt(R*) d^{5/2} = 2/5 F_el d
-    }
+    const HertzNormal<T> hn = hertz_normal<T, Plastic>(d, k.effective_radius, c, max_overlap, dt);
+    const T f_el = hn.elastic_force, s_n = hn.stiffness, radius = hn.contact_radius;
+    const T normal_energy = hn.energy, plastic_power = hn.plastic_power, before = hn.max_overlap_before;
     const T v_n = dot(k.damping_velocity, n);
     T f_damp = -damping_factor * c.damping_ratio * lane_sqrt(s_n * k.effective_mass) * v_n;
     T f_n = f_el + f_damp;
@@ -230,23 +270,8 @@ inline HertzResult<T> hertz_mindlin_step(const HertzMotion<T>& k, const HertzCoe
         const V3<T> moved = reset - rotated;
         slip_power = (-dot(f_t_slip, trial - reset) + 0.5 * s_t * dot(moved, moved)) / dt;
     }
-    // The stiffness change: S_t,prev at last step's overlap d + v_n dt (the drift along n; v_n is the
-    // mid-step velocity the drift used; elastic-plastic: with last step's d_max), zero for a contact new in
-    // this step (its history is zero too).
-    T stiffening_power{};
-    if (dt > 0.0) {
-        const T d_prev = d + dot(k.relative_velocity, n) * dt;
-        const T d_prev_touching = sel(d_prev > 0.0, d_prev, T{});
-        T radius_prev;
-        if constexpr (Plastic)
-            radius_prev = plastic_normal(d_prev_touching, before, k.effective_radius, c.effective_youngs,
-                                         c.yield_pressure)
-                              .contact_radius;
-        else
-            radius_prev = lane_sqrt(k.effective_radius * d_prev_touching);
-        const T s_t_prev = 8.0 * c.effective_shear * radius_prev;
-        stiffening_power = 0.5 * (s_t - s_t_prev) * dot(rotated, rotated) / dt;
-    }
+    // The stiffness change (stiffening_power_of).
+    const T stiffening_power = stiffening_power_of<T, Plastic>(k, c, before, s_t, rotated, dt);
     out.dissipation_power =
         out.dissipation_power + sel(slip, slip_power, -dot(f_t_damp, v_t_end)) - stiffening_power;
     const V3<T> f_t = sel(slip, f_t_slip, f_t_trial);
