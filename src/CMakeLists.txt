@@ -116,6 +116,7 @@ orebreak_module(scenario DEPENDS engine analysis SOURCES
 orebreak_module(calibration DEPENDS scenario analysis SOURCES
   calibration/executor.cpp
   calibration/evaluation.cpp
+  calibration/rock_evaluation.cpp
   calibration/optimiser.cpp
   calibration/gaussian_process.cpp
   calibration/bayes_opt.cpp

@@ -42,6 +42,29 @@ CalibrationPlan plan_calibration(const CalibrationSpec& spec) {
     return plan;
 }
 
+std::optional<double> rock_target_value(const RockTarget& t, const std::vector<RockResult>& rock) {
+    if (t.rock_case >= rock.size()) return std::nullopt;
+    const RockResult& r = rock[t.rock_case];
+    switch (t.quantity) {
+        case RockQuantity::youngs_modulus:
+            return r.youngs_modulus;
+        case RockQuantity::poisson_ratio:
+            return r.poisson_ratio;
+        case RockQuantity::ucs:
+            return r.ucs;
+        case RockQuantity::bts:
+            return r.bts;
+    }
+    return std::nullopt;
+}
+
+double rock_target_term(const RockTarget& t, const std::vector<RockResult>& rock, double penalty) {
+    const std::optional<double> x = rock_target_value(t, rock);
+    if (!x || !std::isfinite(*x)) return t.weight * penalty;
+    const double rel = (*x - t.measured) / t.measured;
+    return t.weight * 100.0 * rel * rel;
+}
+
 std::string parameter_override(const CalibrationParameter& p, double value) {
     return fmt::format("{}={:.17g}", p.key, value);
 }
@@ -71,6 +94,7 @@ struct Driver {
     double weight_sum() const {
         double w = 0.0;
         for (double v : spec.weights) w += v;
+        for (const RockTarget& t : spec.rock_targets) w += t.weight;
         return w;
     }
 
@@ -107,7 +131,25 @@ struct Driver {
         r.objective = 0.0;
         for (std::size_t k = 0; k < plan.fit.size(); ++k)
             r.objective += spec.weights[k] * terms[plan.fit[k]].value_or(0.0);
+        r.rock = po.rock;
+        for (const RockTarget& t : spec.rock_targets)
+            r.objective += rock_target_term(t, r.rock, spec.failure_penalty);
         return r;
+    }
+
+    /// The drop weight tests of `points` at `es` (none without a base case), then their rock cases, which
+    /// take the points' overrides less the base case's own (`set`).
+    std::vector<PointOutcome> points_outcome(const std::vector<std::vector<std::string>>& points,
+                                             const std::vector<double>& es) {
+        std::vector<PointOutcome> pos = spec.base_case.empty()
+                                            ? std::vector<PointOutcome>(points.size())
+                                            : evaluate_points(points, es, settings, source, measured, exec);
+        if (spec.rock_cases.empty()) return pos;
+        std::vector<std::vector<std::string>> rock_points;
+        const auto skip = static_cast<std::ptrdiff_t>(spec.base_overrides.size());
+        for (const auto& p : points) rock_points.emplace_back(p.begin() + skip, p.end());
+        evaluate_rock_cases(rock_points, spec.rock_cases, settings, source, exec, pos);
+        return pos;
     }
 
     /// Evaluates points (each: overrides, stage, candidate, parameters) at `energies`, replaying those the
@@ -157,11 +199,11 @@ struct Driver {
             // One process: point by point, each recorded as soon as it is done (an interruption loses only
             // the point in progress). The jobs and their results are those of the batch.
             for (std::size_t t = 0; t < todo.size(); ++t) {
-                pos.push_back(evaluate_points({todo[t]}, es, settings, source, measured, exec).front());
+                pos.push_back(points_outcome({todo[t]}, es).front());
                 add_record(t);
             }
         } else {
-            pos = evaluate_points(todo, es, settings, source, measured, exec);
+            pos = points_outcome(todo, es);
             for (std::size_t t = 0; t < todo.size(); ++t) add_record(t);
         }
         if (outcomes) {
@@ -412,6 +454,12 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
         stage2 = run_optimise(d, base, out);
     choose_best(spec, stage2, base, out);
 
+    // Without a drop weight case the best point's record is final: its rock runs would repeat bit for bit.
+    if (spec.base_case.empty()) {
+        d.log("final: the best point's rock results (no drop weight case to run at other energies)");
+        out.final_record = out.best;
+        return out;
+    }
     // The best point at every energy: the hold-out score and the t10 values for A, b.
     std::vector<std::size_t> all;
     for (std::size_t k = 0; k < d.plan.energies.size(); ++k) all.push_back(k);

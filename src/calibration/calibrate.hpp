@@ -6,7 +6,13 @@
 // Objective of a point: J = sum_e w_e S_e over the fit energies, S_e the paper score (mean |sim % - meas %|
 // over the 8 classes, analysis/score.hpp) of the pooled replicates at energy e, or with objective =
 // "passing_score" the passing score (mean |sim - meas| of the % passing each measured sieve). A point that
-// fails numerically gets J = failure_penalty * sum_e w_e (the optimiser then steers away from it).
+// fails numerically gets J = failure_penalty * (sum_e w_e + sum_t w_t) (the optimiser then steers away).
+//
+// Rock targets (CalibrationSpec::rock_targets) add J_rock = sum_t w_t 100 ((x_t - m_t) / m_t)^2, x_t the
+// point's simulated E, nu, UCS or BTS and m_t the measured value: a relative error of 10 % costs w_t, the
+// same as 1 percentage point of a PSD score at weight 1. A target whose quantity is not defined at the point
+// (no peak before the rock test ended) costs w_t failure_penalty. J = J_psd + J_rock; without a base case
+// (no drop weight test, no measured PSD) J = J_rock.
 //
 // With optimise.algorithm = GP_EI (calibration/bayes_opt.hpp) stage 2 is a Bayesian optimisation; its
 // design and each round are batches (in parallel across ranks), and its best point is the evaluated point
@@ -44,6 +50,8 @@ struct EvaluationRecord {
     std::vector<std::optional<double>> score, largest, t10;
     /// Per energy: the passing score (pp); recorded (and in history.csv) only with objective = passing_score.
     std::vector<std::optional<double>> passing;
+    /// Per rock case of CalibrationSpec::rock_cases: what it reported (empty when the point failed).
+    std::vector<RockResult> rock;
     double objective = 0.0;
     double wall_seconds = 0.0;  ///< summed over the evaluation's jobs
     std::string status = "ok";  ///< "ok" or "failed: <why>"
@@ -70,6 +78,11 @@ struct CalibrationPlan {
     std::optional<std::size_t> screening;
 };
 CalibrationPlan plan_calibration(const CalibrationSpec& spec);
+
+/// The simulated value of `t` in `rock` (SI), nullopt when not defined.
+std::optional<double> rock_target_value(const RockTarget& t, const std::vector<RockResult>& rock);
+/// Target t's objective term: weight x 100 x (relative error)^2, or weight x penalty when not defined.
+double rock_target_term(const RockTarget& t, const std::vector<RockResult>& rock, double penalty);
 
 /// The override that sets parameter p to `value` ("key=value", 17 significant digits: exact round trip).
 std::string parameter_override(const CalibrationParameter& p, double value);

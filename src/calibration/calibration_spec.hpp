@@ -66,13 +66,34 @@ struct OptimiseSpec {
 
 enum class CalibrationMode { optimise, sweep };
 
+/// A quantity a virtual rock test reports (scenario/platen_test.hpp): Young's modulus (the secant at half
+/// the peak, ISRM), Poisson's ratio and the UCS of a uniaxial_compression case, the BTS of a brazilian one.
+enum class RockQuantity { youngs_modulus, poisson_ratio, ucs, bts };
+
+/// A rock test case of the calibration: its file and its own overrides. Every point runs it once with
+/// the point's parameters (and screening candidate) applied after `overrides`.
+struct RockCase {
+    std::string file;                    ///< resolved path of a uniaxial_compression or brazilian case
+    std::vector<std::string> overrides;  ///< the target's `set`, applied first
+    bool uniaxial = true;                ///< uniaxial_compression (else brazilian)
+};
+
+/// One measured rock property. Its objective term is weight x 100 x ((simulated - measured) / measured)^2
+/// (calibration/calibrate.hpp).
+struct RockTarget {
+    std::size_t rock_case = 0;  ///< index into CalibrationSpec::rock_cases
+    RockQuantity quantity = RockQuantity::ucs;
+    double measured = 0.0;  ///< SI: Pa for E, UCS and BTS; 1 for Poisson's ratio
+    double weight = 1.0;
+};
+
 /// The per-energy score the objective sums (analysis/score.hpp): the seed paper's 8-class score (default)
 /// or the passing score (L1 distance of the cumulative curves over the measured sieves).
 enum class ObjectiveScore { paper_score, passing_score };
 
 struct CalibrationSpec {
-    std::string file;                         ///< the calibration file, for messages
-    std::string base_case;                    ///< resolved path of the drop_weight case
+    std::string file;       ///< the calibration file, for messages
+    std::string base_case;  ///< resolved path of the drop_weight case (empty: rock targets only, no PSD)
     std::string measured_psd_csv;             ///< resolved path (Table 2 layout)
     std::vector<std::string> base_overrides;  ///< applied to the base case in every evaluation
     std::vector<double> fit_energies;         ///< J/kg, the energies the objective sums over
@@ -88,6 +109,8 @@ struct CalibrationSpec {
     OptimiseSpec optimise;
     std::vector<std::vector<double>> sweep_points;  ///< mode sweep: parameter values per point
     double failure_penalty = 100.0;  ///< objective (per unit weight) of an evaluation that failed numerically
+    std::vector<RockCase> rock_cases;      ///< distinct (file, overrides) of the rock targets
+    std::vector<RockTarget> rock_targets;  ///< [[rock_targets]], in file order
 };
 
 }  // namespace ob

@@ -11,6 +11,7 @@
 // order and sieves them once, as run_drop_weight does: the pooled PSD is the same as `orebreak run`'s.
 #include "analysis/psd.hpp"
 #include "analysis/score.hpp"
+#include "calibration/calibration_spec.hpp"
 #include "calibration/executor.hpp"
 #include "scenario/case_spec.hpp"
 #include "scenario/specimen.hpp"
@@ -27,6 +28,8 @@ namespace ob {
 struct CaseSource {
     std::function<CaseSpec(const std::vector<std::string>& overrides)> load;
     std::function<Specimen(const CaseSpec& spec, const MaterialTable& mt)> prebuilt;  ///< reads specimen_dir
+    /// Loads another case file (a rock test case) with overrides.
+    std::function<CaseSpec(const std::string& file, const std::vector<std::string>& overrides)> load_file;
 };
 
 struct EnergyOutcome {
@@ -39,10 +42,17 @@ struct EnergyOutcome {
     std::optional<double> passing_score;  ///< passing score (pp), also needs every measured sieve simulated
 };
 
+/// What a rock test case of a point reported (nullopt: not defined, e.g. no peak before the run ended, or
+/// a quantity the other test reports). SI: Pa, Poisson's ratio 1.
+struct RockResult {
+    std::optional<double> youngs_modulus, poisson_ratio, ucs, bts;
+};
+
 struct PointOutcome {
     bool ok = true;
     std::string message;                  ///< why it failed (numerical failure or unstable step)
     std::vector<EnergyOutcome> energies;  ///< in the order asked
+    std::vector<RockResult> rock;         ///< per rock case (evaluate_rock_cases)
     double wall_seconds = 0.0;            ///< sum over its jobs (CPU-side cost of the point)
 };
 
@@ -65,5 +75,12 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
                                           const std::vector<double>& energies,
                                           const EvaluationSettings& settings, const CaseSource& source,
                                           const PsdTable& measured, Executor& exec);
+
+/// Runs every rock case at every point (one job per (point, case), all in one batch on `exec`): case c of
+/// point p is `rock_cases[c]` loaded with its own overrides, then `points[p]`. Fills each outcome's `rock`
+/// and adds the jobs' wall time; a numerical failure makes that point !ok. `outcomes` has one per point.
+void evaluate_rock_cases(const std::vector<std::vector<std::string>>& points,
+                         const std::vector<RockCase>& rock_cases, const EvaluationSettings& settings,
+                         const CaseSource& source, Executor& exec, std::vector<PointOutcome>& outcomes);
 
 }  // namespace ob

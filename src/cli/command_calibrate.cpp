@@ -8,6 +8,7 @@
 #include "io/calibration_config.hpp"
 #include "io/calibration_output.hpp"
 #include "io/case_config.hpp"
+#include "io/config_names.hpp"
 #include "io/specimen_io.hpp"
 
 #include <fmt/format.h>
@@ -83,12 +84,23 @@ void print_outcome(const CalibrationSpec& spec, const CalibrationPlan& plan, con
     };
     line("fit", plan.fit);
     line("hold-out", plan.holdout);
+    for (const RockTarget& t : spec.rock_targets) {
+        const double unit = rock_quantity_unit(t.quantity);
+        const std::optional<double> x = rock_target_value(t, f.rock);
+        out << fmt::format("  rock target {} of {}: simulated {}, measured {:.4g} (term {:.4f})\n",
+                           name_of(rock_quantity_names, t.quantity),
+                           std::filesystem::path(spec.rock_cases[t.rock_case].file).filename().string(),
+                           x ? fmt::format("{:.4g}", *x / unit) : std::string("n/a"), t.measured / unit,
+                           rock_target_term(t, f.rock, spec.failure_penalty));
+    }
     if (res.gp)
         out << fmt::format("  GP posterior at the best point: {:.4f} +- {:.4f} (noise sd {:.4f})\n",
                            res.gp->mean, res.gp->sd, std::sqrt(res.gp->hyper.noise_var));
     if (!res.stop_reason.empty()) out << "  stage 2 stopped: " << res.stop_reason << "\n";
     if (!res.polish_stop_reason.empty()) out << "  polish stopped: " << res.polish_stop_reason << "\n";
-    out << "  outputs: " << dir.string() << "/{history.csv,summary.json,best_case.toml}\n";
+    out << "  outputs: " << dir.string()
+        << (spec.base_case.empty() ? "/{history.csv,summary.json}\n"
+                                   : "/{history.csv,summary.json,best_case.toml}\n");
 }
 
 }  // namespace
@@ -122,9 +134,17 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     History history = read_history(*exec, dir, in.spec, plan);
 
     if (exec->is_root()) {
-        out << fmt::format(
-            "calibrate {}: base case {}, {} rank(s) x {} thread(s), {} replicate(s) per evaluation\n", o.file,
-            in.spec.base_case, exec->size(), threads, in.spec.replicates);
+        if (in.spec.base_case.empty())
+            out << fmt::format(
+                "calibrate {}: {} rock target(s) of {} rock test case(s), no drop weight case, "
+                "{} rank(s) x {} thread(s)\n",
+                o.file, in.spec.rock_targets.size(), in.spec.rock_cases.size(), exec->size(), threads);
+        else
+            out << fmt::format(
+                "calibrate {}: base case {}, {} replicate(s) per evaluation, {} rock target(s), {} rank(s) x "
+                "{} thread(s)\n",
+                o.file, in.spec.base_case, in.spec.replicates, in.spec.rock_targets.size(), exec->size(),
+                threads);
         if (!history.records().empty())
             out << fmt::format("  resuming: {} evaluation(s) in {}\n", history.records().size(),
                                (dir / "history.csv").string());
@@ -133,6 +153,9 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     CaseSource source;
     source.load = [&](const std::vector<std::string>& overrides) {
         return load_case(in.spec.base_case, overrides);
+    };
+    source.load_file = [](const std::string& file, const std::vector<std::string>& overrides) {
+        return load_case(file, overrides);
     };
     source.prebuilt = [](const CaseSpec& spec, const MaterialTable& mt) {
         return read_prebuilt_specimen(spec.specimen_dir, mt);
@@ -165,7 +188,8 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
 
     if (exec->is_root()) {
         write_file_atomic(dir / "history.csv", history_csv(in.spec, plan, history));
-        write_file_atomic(dir / "best_case.toml", best_case_toml(in, res.best_overrides));
+        if (!in.spec.base_case.empty())
+            write_file_atomic(dir / "best_case.toml", best_case_toml(in, res.best_overrides));
         const nlohmann::json summary = calibration_summary(in, res, history);
         write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
         print_outcome(in.spec, plan, res, dir, out);

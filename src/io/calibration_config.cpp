@@ -250,6 +250,74 @@ void read_screening(ConfigReader& r, CalibrationInput& in) {
     sc.finish();
 }
 
+/// One [[rock_targets]] table: a rock test case (with its own `set`) that reports the quantity, the measured
+/// value (> 0, in the quantity's unit) and a weight (>= 0). Targets naming the same case and `set` share one
+/// run per point.
+void read_rock_target(ConfigReader& t, const std::string& file, CalibrationSpec& s) {
+    RockCase rc;
+    rc.file = resolve_relative_to(file, t.string("case"));
+    if (t.has("set"))
+        for (const std::string& o : t.strings("set")) {
+            check_override(t, "set", o);
+            rc.overrides.push_back(o);
+        }
+    else
+        t.accept("set");
+    CaseSpec c;
+    try {
+        c = load_case(rc.file, rc.overrides);
+    } catch (const InputError& e) {
+        t.fail(t.has("set") ? "set" : "case", std::string("the rock test case does not load: ") + e.what());
+    }
+    if (!is_platen_test(c.scenario))
+        t.fail("case", "must be a uniaxial_compression or brazilian case, not " +
+                           std::string(scenario_name(c.scenario)));
+    rc.uniaxial = c.scenario == Scenario::uniaxial_compression;
+    RockTarget target;
+    target.quantity = t.choice("quantity", rock_quantity_names);
+    if (target.quantity == RockQuantity::bts && rc.uniaxial)
+        t.fail("quantity",
+               "bts_mpa is measured by a brazilian case; " + rc.file + " is uniaxial_compression");
+    if (target.quantity != RockQuantity::bts && !rc.uniaxial)
+        t.fail("quantity", std::string(name_of(rock_quantity_names, target.quantity)) +
+                               " is measured by a uniaxial_compression case; " + rc.file + " is brazilian");
+    target.measured =
+        t.number("measured",
+                 target.quantity == RockQuantity::poisson_ratio ? Range::open(0.0, 0.5) : Range::positive()) *
+        rock_quantity_unit(target.quantity);
+    target.weight = t.number_or("weight", 1.0, Range::non_negative());
+    t.finish();
+    std::size_t k = 0;
+    while (k < s.rock_cases.size() &&
+           !(s.rock_cases[k].file == rc.file && s.rock_cases[k].overrides == rc.overrides))
+        ++k;
+    if (k == s.rock_cases.size()) s.rock_cases.push_back(rc);
+    target.rock_case = k;
+    s.rock_targets.push_back(target);
+}
+
+/// [[rock_targets]]: each target once; their weights not all 0.
+void read_rock_targets(ConfigReader& r, const std::string& file, CalibrationSpec& s) {
+    if (!r.has("rock_targets")) {
+        r.accept("rock_targets");
+        return;
+    }
+    std::vector<ConfigReader> ts = r.tables("rock_targets");
+    for (ConfigReader& t : ts) {
+        read_rock_target(t, file, s);
+        const RockTarget& last = s.rock_targets.back();
+        for (std::size_t k = 0; k + 1 < s.rock_targets.size(); ++k)
+            if (s.rock_targets[k].rock_case == last.rock_case && s.rock_targets[k].quantity == last.quantity)
+                t.fail("quantity", "this case's " + std::string(name_of(rock_quantity_names, last.quantity)) +
+                                       " is a target twice");
+    }
+    if (s.base_case.empty()) {
+        double w = 0.0;
+        for (const RockTarget& t : s.rock_targets) w += t.weight;
+        if (!(w > 0.0)) ts.front().fail("weight", "without a base_case at least one weight must be > 0");
+    }
+}
+
 /// One [[parameters]] table: bounds, scale and start, a key listed once that the base case accepts.
 CalibrationParameter read_parameter(ConfigReader& p, const CalibrationSpec& s) {
     CalibrationParameter cp;
@@ -263,9 +331,22 @@ CalibrationParameter read_parameter(ConfigReader& p, const CalibrationSpec& s) {
                            Range::closed(cp.lo, cp.hi));
     for (const CalibrationParameter& q : s.parameters)
         if (q.key == cp.key) p.fail("key", "\"" + cp.key + "\" is listed twice");
-    std::vector<std::string> ov = s.base_overrides;
-    ov.push_back(fmt::format("{}={:.17g}", cp.key, cp.start));
-    try_case(s, ov, p, "key", "\"" + cp.key + "\" is not a number the base case accepts");
+    const std::string o = fmt::format("{}={:.17g}", cp.key, cp.start);
+    if (!s.base_case.empty()) {
+        std::vector<std::string> ov = s.base_overrides;
+        ov.push_back(o);
+        try_case(s, ov, p, "key", "\"" + cp.key + "\" is not a number the base case accepts");
+    }
+    for (const RockCase& c : s.rock_cases) {
+        std::vector<std::string> ov = c.overrides;
+        ov.push_back(o);
+        try {
+            load_case(c.file, ov);
+        } catch (const InputError& e) {
+            p.fail("key", "\"" + cp.key + "\" is not a number the rock test case " + c.file +
+                              " accepts: " + e.what());
+        }
+    }
     p.finish();
     return cp;
 }
@@ -391,19 +472,47 @@ void read_sweep(ConfigReader& r, CalibrationSpec& s) {
 
 }  // namespace
 
+double rock_quantity_unit(RockQuantity q) {
+    switch (q) {
+        case RockQuantity::youngs_modulus:
+            return 1e9;
+        case RockQuantity::ucs:
+        case RockQuantity::bts:
+            return 1e6;
+        case RockQuantity::poisson_ratio:
+            return 1.0;
+    }
+    return 1.0;
+}
+
 CalibrationInput load_calibration(const std::string& file) {
     const toml::table root = parse_toml_file(file);
     ConfigReader r(root, "", file);
     CalibrationInput in;
     CalibrationSpec& s = in.spec;
     s.file = file;
-    read_base_case(r, file, in);
-    read_measured(r, file, in);
+    // Without a base case the calibration fits rock targets only: no drop weight test, no measured PSD.
+    const bool psd = r.has("base_case") || !r.has("rock_targets");
+    if (psd) {
+        read_base_case(r, file, in);
+        read_measured(r, file, in);
+    } else {
+        for (const char* k : {"set", "measured_psd_csv", "fit_energies_kwh_t", "holdout_energies_kwh_t",
+                              "weights", "objective", "screening", "replicates", "seed", "original_size_mm"})
+            if (r.has(k))
+                r.fail(
+                    k,
+                    "needs a base_case (a drop weight case); without one only [[rock_targets]] are fitted");
+        r.accept("base_case");
+    }
     read_run_settings(r, s);
-    read_energies(r, in);
-    read_weights(r, s);
-    read_objective(r, in);
-    read_screening(r, in);
+    if (psd) {
+        read_energies(r, in);
+        read_weights(r, s);
+        read_objective(r, in);
+        read_screening(r, in);
+    }
+    read_rock_targets(r, file, s);
     read_parameters(r, s);
     read_optimise(r, s);
     read_sweep(r, s);

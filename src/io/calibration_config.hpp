@@ -19,4 +19,8 @@ struct CalibrationInput {
 
 CalibrationInput load_calibration(const std::string& file);
 
+/// The unit of a rock target's `measured` value, in SI per unit: 1e9 (GPa) for Young's modulus, 1e6 (MPa)
+/// for UCS and BTS, 1 for Poisson's ratio (the quantity's name in the file carries it).
+double rock_quantity_unit(RockQuantity q);
+
 }  // namespace ob

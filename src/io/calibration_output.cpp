@@ -72,6 +72,19 @@ double metres_of_mm(double mm) {
 }
 std::string num(const std::optional<double>& v) { return v ? num(*v) : std::string(); }
 
+/// A rock case's history columns (rock<k>_..., k from 1; SI values) and the result's fields they hold.
+struct RockColumn {
+    std::string name;
+    std::optional<double> RockResult::*field;
+};
+std::vector<RockColumn> rock_columns(const RockCase& c, std::size_t k) {
+    const std::string p = fmt::format("rock{}_", k + 1);
+    if (!c.uniaxial) return {{p + "bts_pa", &RockResult::bts}};
+    return {{p + "youngs_modulus_pa", &RockResult::youngs_modulus},
+            {p + "poisson_ratio", &RockResult::poisson_ratio},
+            {p + "ucs_pa", &RockResult::ucs}};
+}
+
 std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationPlan& plan) {
     std::vector<std::string> c{"evaluation", "stage", "candidate"};
     for (const auto& p : spec.parameters) c.push_back(p.key);
@@ -81,6 +94,8 @@ std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationP
     c.push_back("objective");
     for (double e : plan.energies) c.push_back("largest_mm_E" + label(e));
     for (double e : plan.energies) c.push_back("t10_E" + label(e));
+    for (std::size_t k = 0; k < spec.rock_cases.size(); ++k)
+        for (const RockColumn& rc : rock_columns(spec.rock_cases[k], k)) c.push_back(rc.name);
     for (const char* s : {"wall_time_s", "status", "overrides"}) c.push_back(s);
     return c;
 }
@@ -109,6 +124,27 @@ nlohmann::json ab_json(const std::vector<T10Point>& pts) {
     }
 }
 
+/// Per rock target of a record: its case, quantity, measured and simulated values (in the quantity's unit),
+/// the relative error and the objective term.
+nlohmann::json rock_targets_json(const CalibrationSpec& spec, const EvaluationRecord& r) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const RockTarget& t : spec.rock_targets) {
+        const double unit = rock_quantity_unit(t.quantity);
+        const std::optional<double> x = rock_target_value(t, r.rock);
+        const RockCase& c = spec.rock_cases[t.rock_case];
+        a.push_back(
+            {{"case", c.file},
+             {"set", c.overrides},
+             {"quantity", std::string(name_of(rock_quantity_names, t.quantity))},
+             {"measured", t.measured / unit},
+             {"simulated", x ? nlohmann::json(*x / unit) : nlohmann::json(nullptr)},
+             {"relative_error", x ? nlohmann::json((*x - t.measured) / t.measured) : nlohmann::json(nullptr)},
+             {"weight", t.weight},
+             {"term", rock_target_term(t, r.rock, spec.failure_penalty)}});
+    }
+    return a;
+}
+
 nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& plan,
                            const EvaluationRecord& r) {
     nlohmann::json j;
@@ -133,6 +169,7 @@ nlohmann::json record_json(const CalibrationSpec& spec, const CalibrationPlan& p
     }
     j["largest_fragment_mm_by_energy_kwh_t"] = l;
     j["t10_pct_by_energy_kwh_t"] = t;
+    if (!spec.rock_targets.empty()) j["rock_targets"] = rock_targets_json(spec, r);
     j["objective"] = r.objective;
     j["status"] = r.status;
     return j;
@@ -241,7 +278,10 @@ std::string history_csv(const CalibrationSpec& spec, const CalibrationPlan& plan
     std::string out = "# orebreak calibrate: every evaluation of " + escape(spec.file) +
                       " (rerunning with the same --out replays these rows instead of recomputing them)\n";
     const auto cols = columns(spec, plan);
-    for (std::size_t k = 0; k < cols.size(); ++k) out += (k ? "," : "") + escape(cols[k]);
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+        if (k) out += ',';
+        out += escape(cols[k]);
+    }
     out += "\n";
     for (const EvaluationRecord& r : history.records()) {
         std::vector<std::string> f{std::to_string(r.evaluation), r.stage, escape(r.candidate)};
@@ -254,6 +294,9 @@ std::string history_csv(const CalibrationSpec& spec, const CalibrationPlan& plan
         f.push_back(num(r.objective));
         for (const auto& v : r.largest) f.push_back(v ? num(*v * 1e3) : std::string());
         for (const auto& v : r.t10) f.push_back(num(v));
+        for (std::size_t k = 0; k < spec.rock_cases.size(); ++k)
+            for (const RockColumn& rc : rock_columns(spec.rock_cases[k], k))
+                f.push_back(k < r.rock.size() ? num(r.rock[k].*rc.field) : std::string());
         f.push_back(fmt::format("{:.3f}", r.wall_seconds));
         f.push_back(escape(r.status));
         f.push_back(escape(r.key));
@@ -296,6 +339,14 @@ History parse_history_csv(const std::string& text, const std::string& file, cons
             if (spec.objective == ObjectiveScore::passing_score)
                 r.passing.push_back(opt_num("passing_E" + l));
         }
+        // A failed point has no rock results (its columns are empty): as computed, `rock` stays empty.
+        if (unescape(t.text(row, "status")) == "ok")
+            for (std::size_t k = 0; k < spec.rock_cases.size(); ++k) {
+                RockResult v;
+                for (const RockColumn& rc : rock_columns(spec.rock_cases[k], k))
+                    v.*rc.field = opt_num(rc.name);
+                r.rock.push_back(v);
+            }
         r.objective = t.number(row, "objective");
         r.wall_seconds = t.number(row, "wall_time_s");
         r.status = unescape(t.text(row, "status"));
@@ -340,10 +391,12 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     const CalibrationPlan& plan = out.plan;
     nlohmann::json j;
     j["calibration_file"] = spec.file;
-    j["base_case"] = spec.base_case;
-    j["measured_psd_csv"] = spec.measured_psd_csv;
+    const bool psd = !spec.base_case.empty();
+    j["base_case"] = psd ? nlohmann::json(spec.base_case) : nlohmann::json(nullptr);
+    j["measured_psd_csv"] = psd ? nlohmann::json(spec.measured_psd_csv) : nlohmann::json(nullptr);
     j["replicates_per_evaluation"] = spec.replicates;
-    j["objective"] = std::string(name_of(objective_score_names, spec.objective));
+    j["objective"] = psd ? nlohmann::json(std::string(name_of(objective_score_names, spec.objective)))
+                         : nlohmann::json(nullptr);  // the PSD score's name; rock targets: rock_targets
     j["evaluations"] = history.records().size();
     j["fit_energies_kwh_t"] = energies_json(plan, plan.fit);
     j["holdout_energies_kwh_t"] = energies_json(plan, plan.holdout);
@@ -357,7 +410,8 @@ nlohmann::json calibration_summary(const CalibrationInput& in, const Calibration
     j["best_overrides"] = out.best_overrides;
     j["final"] = record_json(spec, plan, out.final_record);
     final_scores_json(plan, out.final_record, j);
-    j["breakage_parameters"] = breakage_parameters_json(in, plan, out.final_record);
+    if (!spec.base_case.empty())
+        j["breakage_parameters"] = breakage_parameters_json(in, plan, out.final_record);
     return j;
 }
 

@@ -74,4 +74,12 @@ inline constexpr NameTable<CalibrationMode, 2> calibration_mode_names{
 inline constexpr NameTable<ObjectiveScore, 2> objective_score_names{
     {{"paper_score", ObjectiveScore::paper_score}, {"passing_score", ObjectiveScore::passing_score}}};
 
+/// A rock target's quantity, named with the unit of its `measured` value (Young's modulus in GPa, the
+/// strengths in MPa, Poisson's ratio unitless).
+inline constexpr NameTable<RockQuantity, 4> rock_quantity_names{
+    {{"youngs_modulus_gpa", RockQuantity::youngs_modulus},
+     {"poisson_ratio", RockQuantity::poisson_ratio},
+     {"ucs_mpa", RockQuantity::ucs},
+     {"bts_mpa", RockQuantity::bts}}};
+
 }  // namespace ob

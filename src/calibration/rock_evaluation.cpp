@@ -1,0 +1,155 @@
+// The rock test cases of a calibration point (evaluate_rock_cases, calibration/evaluation.hpp): each case
+// built from its recipe, its step chosen as `orebreak run` chooses it, and the platen test run once
+// (the case's rate_check and frames are not used: the calibration needs the reductions only).
+#include "calibration/evaluation.hpp"
+
+#include "core/error.hpp"
+#include "integrate/time_step.hpp"
+#include "scenario/platen_test.hpp"
+#include "scenario/specimen.hpp"
+
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+namespace ob {
+
+namespace {
+
+struct RockJobResult {
+    enum Status : int { ok = 0, numerical = 1, fatal = 2 };
+    int status = ok;
+    std::string message;
+    double wall_seconds = 0.0;
+    RockResult values;
+};
+
+void put(std::string& s, const void* p, std::size_t n) { s.append(static_cast<const char*>(p), n); }
+
+std::string encode(const RockJobResult& r) {
+    std::string s;
+    const std::int64_t status = r.status;
+    const std::uint64_t n = r.message.size();
+    put(s, &status, sizeof status);
+    put(s, &n, sizeof n);
+    s += r.message;
+    put(s, &r.wall_seconds, sizeof r.wall_seconds);
+    for (const std::optional<double>* v :
+         {&r.values.youngs_modulus, &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
+        const double has = v->has_value() ? 1.0 : 0.0, x = v->value_or(0.0);
+        put(s, &has, sizeof has);
+        put(s, &x, sizeof x);
+    }
+    return s;
+}
+
+RockJobResult decode(const std::string& s) {
+    std::size_t pos = 0;
+    auto get = [&](void* p, std::size_t n) {
+        if (pos + n > s.size()) throw std::runtime_error("calibration: truncated rock job result");
+        std::memcpy(p, s.data() + pos, n);
+        pos += n;
+    };
+    RockJobResult r;
+    std::int64_t status = 0;
+    std::uint64_t n = 0;
+    get(&status, sizeof status);
+    r.status = static_cast<int>(status);
+    get(&n, sizeof n);
+    if (pos + n > s.size()) throw std::runtime_error("calibration: truncated rock job result");
+    r.message = s.substr(pos, n);
+    pos += n;
+    get(&r.wall_seconds, sizeof r.wall_seconds);
+    for (std::optional<double>* v :
+         {&r.values.youngs_modulus, &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
+        double has = 0.0, x = 0.0;
+        get(&has, sizeof has);
+        get(&x, sizeof x);
+        if (has != 0.0) *v = x;
+    }
+    return r;
+}
+
+/// The reductions a calibration uses. Every one is taken at or from the peak, so none is defined unless
+/// the load fell after a peak (end "post_peak"); E and nu are the uniaxial test's, BTS the brazilian's.
+RockResult rock_values(const PlatenTestResult& r, bool uniaxial) {
+    RockResult v;
+    if (!r.reached_stop || !(r.peak_stress > 0.0)) return v;
+    if (uniaxial) {
+        v.ucs = r.peak_stress;
+        if (r.youngs_modulus > 0.0) v.youngs_modulus = r.youngs_modulus;
+        v.poisson_ratio = r.poisson_ratio;
+    } else {
+        v.bts = r.peak_stress;
+    }
+    return v;
+}
+
+RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const EvaluationSettings& settings) {
+    RockJobResult r;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        if (settings.poll) settings.poll();
+        const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+        Specimen sp = build_specimen(spec.specimen, spec.types, mt, spec.bond_rules, settings.threads);
+        BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
+        const TimeStepReport report =
+            platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria, spec.contact);
+        const double dt = choose_time_step(spec.time.dt, spec.time.force_dt, report);
+        PlatenTestSetup setup = platen_test_setup(spec, dt, settings.threads);
+        setup.test.rate_check = false;
+        setup.test.frame_interval_strain = 0.0;
+        r.values = rock_values(run_platen_test(std::move(b), mt, sp.envelope, setup), uniaxial);
+        if (settings.poll) settings.poll();
+    } catch (const Interrupted&) {
+        throw;  // abandoned: not a result of the point
+    } catch (const NumericalError& e) {
+        r.status = RockJobResult::numerical;
+        r.message = e.what();
+    } catch (const std::domain_error& e) {  // a requested step above the stable one
+        r.status = RockJobResult::numerical;
+        r.message = e.what();
+    } catch (const std::exception& e) {
+        r.status = RockJobResult::fatal;
+        r.message = e.what();
+    }
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+}  // namespace
+
+void evaluate_rock_cases(const std::vector<std::vector<std::string>>& points,
+                         const std::vector<RockCase>& rock_cases, const EvaluationSettings& settings,
+                         const CaseSource& source, Executor& exec, std::vector<PointOutcome>& outcomes) {
+    if (rock_cases.empty()) return;
+    // Planned on every rank: the same job list everywhere; job j is (point j / cases, case j % cases).
+    std::vector<CaseSpec> specs;
+    for (const auto& point : points)
+        for (const RockCase& c : rock_cases) {
+            std::vector<std::string> ov = c.overrides;
+            ov.insert(ov.end(), point.begin(), point.end());
+            specs.push_back(source.load_file(c.file, ov));
+        }
+    const std::size_t nc = rock_cases.size();
+    const std::vector<std::string> raw = exec.run(specs.size(), [&](std::size_t j) {
+        return encode(run_rock_job(specs[j], rock_cases[j % nc].uniaxial, settings));
+    });
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        PointOutcome& po = outcomes[p];
+        po.rock.assign(nc, RockResult{});
+        for (std::size_t c = 0; c < nc; ++c) {
+            const RockJobResult r = decode(raw[p * nc + c]);
+            po.wall_seconds += r.wall_seconds;
+            if (r.status == RockJobResult::fatal) throw std::runtime_error(r.message);
+            if (r.status == RockJobResult::numerical) {
+                if (po.ok) po.message = r.message;
+                po.ok = false;
+                continue;
+            }
+            po.rock[c] = r.values;
+        }
+    }
+}
+
+}  // namespace ob
