@@ -26,6 +26,25 @@ std::string write_calibration(const std::string& name, const std::string& body) 
     return file;
 }
 
+const std::string ucs_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/ucs.toml";
+const std::string brazilian_case = std::string(OREBREAK_SOURCE_DIR) + "/examples/rock_tests/brazilian.toml";
+
+/// A calibration file without a base case (rock targets only).
+std::string write_rock_calibration(const std::string& name, const std::string& body) {
+    const auto dir = test::temp_dir("orebreak_calib_config");
+    std::filesystem::create_directories(dir);
+    const auto file = (dir / name).string();
+    std::ofstream(file) << body;
+    return file;
+}
+
+/// A rock-only file: one UCS target (lines 1-5) and one parameter (lines 6-9).
+std::string rock_body() {
+    return "[[rock_targets]]\ncase = \"" + ucs_case +
+           "\"\nquantity = \"ucs_mpa\"\nmeasured = 40.0\nweight = 1.0\n"
+           "[[parameters]]\nkey = \"bonds.strength_scale\"\nmin = 1000.0\nmax = 4000.0\n";
+}
+
 const char* valid_body = R"(fit_energies_kwh_t = [0.10, 1.00]
 holdout_energies_kwh_t = [0.25]
 [screening]
@@ -150,6 +169,90 @@ TEST(CalibrationConfig, MalformedFilesExitTwoNamingFileLineAndKey) {
     }
 }
 
+// Rock targets: each target's case, quantity, measured value (converted to SI) and weight; targets of the
+// same case and set share one rock case; with a base case they sit beside the PSD, without one alone.
+TEST(CalibrationConfig, ReadsRockTargets) {
+    const std::string targets = "[[rock_targets]]\ncase = \"" + ucs_case +
+                                "\"\nquantity = \"ucs_mpa\"\nmeasured = 40.0\n"
+                                "[[rock_targets]]\ncase = \"" +
+                                ucs_case +
+                                "\"\nquantity = \"youngs_modulus_gpa\"\nmeasured = 2.5\nweight = 0.5\n"
+                                "[[rock_targets]]\ncase = \"" +
+                                ucs_case +
+                                "\"\nquantity = \"poisson_ratio\"\nmeasured = 0.2\n"
+                                "[[rock_targets]]\ncase = \"" +
+                                brazilian_case + "\"\nquantity = \"bts_mpa\"\nmeasured = 5.0\nweight = 2.0\n";
+    const CalibrationInput in = load_calibration(write_calibration("rock.toml", valid_body + targets));
+    const CalibrationSpec& s = in.spec;
+    EXPECT_FALSE(s.base_case.empty());
+    EXPECT_EQ(s.fit_energies.size(), 2u);
+    ASSERT_EQ(s.rock_cases.size(), 2u);
+    EXPECT_TRUE(s.rock_cases[0].uniaxial);
+    EXPECT_FALSE(s.rock_cases[1].uniaxial);
+    ASSERT_EQ(s.rock_targets.size(), 4u);
+    EXPECT_EQ(s.rock_targets[0].quantity, RockQuantity::ucs);
+    EXPECT_EQ(s.rock_targets[0].measured, 40.0e6);
+    EXPECT_EQ(s.rock_targets[0].weight, 1.0);
+    EXPECT_EQ(s.rock_targets[1].rock_case, 0u);
+    EXPECT_EQ(s.rock_targets[1].measured, 2.5e9);
+    EXPECT_EQ(s.rock_targets[1].weight, 0.5);
+    EXPECT_EQ(s.rock_targets[2].measured, 0.2);
+    EXPECT_EQ(s.rock_targets[3].rock_case, 1u);
+    EXPECT_EQ(s.rock_targets[3].measured, 5.0e6);
+
+    const CalibrationInput alone = load_calibration(write_rock_calibration("rock_only.toml", rock_body()));
+    EXPECT_TRUE(alone.spec.base_case.empty());
+    EXPECT_TRUE(alone.spec.fit_energies.empty());
+    ASSERT_EQ(alone.spec.rock_targets.size(), 1u);
+    EXPECT_TRUE(plan_calibration(alone.spec).energies.empty());
+
+    // The objective term: weight x 100 x (relative error)^2; a quantity not defined costs weight x penalty.
+    const RockTarget& e = s.rock_targets[1];
+    RockResult r;
+    r.youngs_modulus = 2.0e9;  // -20 %
+    EXPECT_NEAR(rock_target_term(e, {r}, 100.0), 0.5 * 100.0 * 0.04, 1e-12);
+    EXPECT_EQ(rock_target_term(e, {RockResult{}}, 100.0), 50.0);
+}
+
+// Malformed rock targets exit 2 naming file:line:key (lines of rock_body(): [[rock_targets]] 1, case 2,
+// quantity 3, measured 4, weight 5, [[parameters]] 6, key 7).
+TEST(CalibrationConfig, MalformedRockTargetsExitTwoNamingFileLineAndKey) {
+    const std::string small_dwt = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    auto edit = [](std::string body, const std::string& from, const std::string& to) {
+        body.replace(body.find(from), from.size(), to);
+        return body;
+    };
+    const std::string b = rock_body();
+    const std::vector<std::pair<std::string, std::string>> bad{
+        {edit(b, "\"ucs_mpa\"", "\"ucs\""), ":3: rock_targets[0].quantity"},
+        {edit(b, "measured = 40.0", "measured = 0.0"), ":4: rock_targets[0].measured"},
+        {edit(b, "measured = 40.0", "measured = -40.0"), ":4: rock_targets[0].measured"},
+        {edit(edit(b, "\"ucs_mpa\"", "\"poisson_ratio\""), "measured = 40.0", "measured = 0.6"),
+         ":4: rock_targets[0].measured"},
+        {edit(b, "weight = 1.0", "weight = -1.0"), ":5: rock_targets[0].weight"},
+        {edit(b, "weight = 1.0", "weight = 0.0"),
+         ":5: rock_targets[0].weight: without a base_case at least one weight must be > 0"},
+        {edit(b, ucs_case, small_dwt),
+         ":2: rock_targets[0].case: must be a uniaxial_compression or brazilian case, not drop_weight"},
+        {edit(b, "\"ucs_mpa\"", "\"bts_mpa\""),
+         ":3: rock_targets[0].quantity: bts_mpa is measured by a brazilian case"},
+        {edit(b, ucs_case, brazilian_case),
+         ":3: rock_targets[0].quantity: ucs_mpa is measured by a uniaxial_compression case"},
+        {edit(b, "weight = 1.0", "weight = 1.0\nmeassured = 3.0"),
+         ":6: rock_targets[0].meassured: unknown key"},
+        {edit(b, "bonds.strength_scale", "bonds.strenght_scale"), ":7: parameters[0].key"},
+        {"fit_energies_kwh_t = [1.0]\n" + b, ":1: fit_energies_kwh_t: needs a base_case"},
+        {b + "[[rock_targets]]\ncase = \"" + ucs_case + "\"\nquantity = \"ucs_mpa\"\nmeasured = 30.0\n",
+         ":12: rock_targets[1].quantity: this case's ucs_mpa is a target twice"},
+    };
+    for (std::size_t k = 0; k < bad.size(); ++k) {
+        const std::string f = write_rock_calibration("rock_bad" + std::to_string(k) + ".toml", bad[k].first);
+        const auto r = test::cli({"calibrate", f, "--out", "/tmp/unused"});
+        EXPECT_EQ(r.code, 2) << bad[k].second;
+        EXPECT_NE(r.err.find(f + bad[k].second), std::string::npos) << r.err;
+    }
+}
+
 // GP_EI's keys: their values when given, their defaults otherwise, and each rejected where it does not
 // belong or out of range, naming file:line:key (lines as in valid_body: [optimise] is line 16, algorithm
 // line 17, max_evaluations 18, an appended key 19).
@@ -256,6 +359,44 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     ASSERT_EQ(backp.records().size(), 1u);
     EXPECT_EQ(backp.records().front().passing, r.passing);
     EXPECT_EQ(backp.records().front().objective, r.objective);
+
+    // With rock targets their results round trip too (SI columns rock<k>_..., bit for bit); a failed
+    // record has none.
+    const CalibrationInput rin = load_calibration(write_calibration(
+        "valid_rock.toml", std::string(valid_body) + "[[rock_targets]]\ncase = \"" + brazilian_case +
+                               "\"\nquantity = \"bts_mpa\"\nmeasured = 5.0\n[[rock_targets]]\ncase = \"" +
+                               ucs_case + "\"\nquantity = \"ucs_mpa\"\nmeasured = 40.0\n"));
+    History hr;
+    EvaluationRecord q = r;
+    q.status = "ok";
+    q.passing.clear();
+    RockResult disc, cylinder;
+    disc.bts = 1.0e7 / 3.0;
+    cylinder.youngs_modulus = 2.0e10 / 7.0;
+    cylinder.ucs = 4.0e7 / 3.0;  // Poisson's ratio not defined: an empty field
+    q.rock = {disc, cylinder};
+    hr.add(q);
+    EvaluationRecord failed = r;
+    failed.key = "x=2";
+    failed.passing.clear();
+    hr.add(failed);
+    const std::string rtext = history_csv(rin.spec, plan, hr);
+    EXPECT_NE(rtext.find("rock1_bts_pa,rock2_youngs_modulus_pa,rock2_poisson_ratio,rock2_ucs_pa"),
+              std::string::npos)
+        << rtext;
+    const History backr = parse_history_csv(rtext, "history.csv", rin.spec, plan);
+    ASSERT_EQ(backr.records().size(), 2u);
+    const auto& rr = backr.records()[0].rock;
+    ASSERT_EQ(rr.size(), 2u);
+    EXPECT_EQ(rr[0].bts, disc.bts);
+    EXPECT_FALSE(rr[0].ucs);
+    EXPECT_EQ(rr[1].youngs_modulus, cylinder.youngs_modulus);
+    EXPECT_EQ(rr[1].ucs, cylinder.ucs);
+    EXPECT_FALSE(rr[1].poisson_ratio);
+    EXPECT_TRUE(backr.records()[1].rock.empty());
+    EXPECT_EQ(history_csv(rin.spec, plan, backr), rtext);
+    // The columns of a calibration without rock targets differ: its history is refused.
+    EXPECT_THROW(parse_history_csv(rtext, "history.csv", in.spec, plan), InputError);
 }
 
 }  // namespace
@@ -271,6 +412,12 @@ TEST(CalibrationConfig, ExamplesAreValid) {
         EXPECT_EQ(in.spec.parameters.size(), 2u) << name;
         EXPECT_EQ(in.spec.holdout_energies.size(), 1u) << name;
     }
+    const CalibrationInput rock =
+        load_calibration(std::string(OREBREAK_SOURCE_DIR) + "/examples/calibration/ucs_target.toml");
+    EXPECT_TRUE(rock.spec.base_case.empty());
+    EXPECT_EQ(rock.spec.rock_cases.size(), 1u);
+    EXPECT_EQ(rock.spec.rock_targets.size(), 2u);
+    EXPECT_EQ(rock.spec.sweep_points.size(), 5u);
     const CalibrationInput gp = load_calibration(std::string(OREBREAK_SOURCE_DIR) +
                                                  "/examples/calibration/small_gp_calibration.toml");
     EXPECT_EQ(gp.spec.optimise.algorithm, Optimiser::gp_ei);
