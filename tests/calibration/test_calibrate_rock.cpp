@@ -180,4 +180,37 @@ TEST(CalibrateRock, RecoversAStiffnessScaleFromAYoungsModulusTarget) {
     std::filesystem::remove_all(dir);
 }
 
+// Beside a PSD: a drop weight base case (the small cube, short impacts at 1.00 kWh/t) and a UCS target, one
+// sweep point. The objective is the sum of the PSD score and the rock term, and the rock case takes the
+// point's parameter but not the base case's own `set`. Reference: the definitions
+// (calibration/calibrate.hpp); tolerance: 1e-12 relative (one sum of two doubles, re-added here).
+TEST(CalibrateRock, PsdScoreAndRockTermsAdd) {
+    const auto dir = test::temp_dir("orebreak_calibrate_rock_psd");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    std::ofstream(calib) << fmt::format(
+        "base_case = \"{}/examples/drop_weight/small_dwt.toml\"\nset = [\"drop_weight.max_time_s=0.001\"]\n"
+        "fit_energies_kwh_t = [1.00]\nmode = \"sweep\"\n[[rock_targets]]\ncase = \"{}\"\nset = {}\n"
+        "quantity = \"ucs_mpa\"\nmeasured = 70.0\nweight = 2.0\n[[parameters]]\n"
+        "key = \"materials.gold_ore.friction\"\nmin = 0.4\nmax = 0.6\n[[sweep.points]]\nvalues = [0.45]\n",
+        OREBREAK_SOURCE_DIR, ucs_case, toml_list(small_cylinder));
+    const auto run = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    ASSERT_EQ(run.code, 0) << run.err << run.out;
+    const nlohmann::json s = summary(out);
+    const nlohmann::json& f = s["final"];
+    const double score = f["score_by_energy_kwh_t"]["1.00"].get<double>();
+    const double term = f["rock_targets"][0]["term"].get<double>();
+    const double rel = f["rock_targets"][0]["relative_error"].get<double>();
+    EXPECT_NEAR(term, 2.0 * 100.0 * rel * rel, 1e-12 * term);
+    EXPECT_NEAR(f["objective"].get<double>(), score + term, 1e-12 * (score + term));
+    EXPECT_EQ(f["objective"], s["best"]["objective"]);  // the final rerun repeats the point bit for bit
+    // The rock run is the target's case with the point's friction, without drop_weight.max_time_s.
+    const RockResult t = truth({"materials.gold_ore.friction=0.45000000000000001"});
+    ASSERT_TRUE(t.ucs);
+    EXPECT_EQ(f["rock_targets"][0]["simulated"].get<double>(), *t.ucs / 1e6);
+    EXPECT_TRUE(std::filesystem::exists(out + "/best_case.toml"));
+    std::filesystem::remove_all(dir);
+}
+
 }  // namespace
