@@ -108,7 +108,8 @@ void print_outcome(const CalibrationSpec& spec, const CalibrationPlan& plan, con
 CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     CLI::App* c = app.add_subcommand(
         "calibrate",
-        "Calibrate a drop weight case against a measured PSD: screening of parameter groups, then NLopt or a "
+        "Calibrate a drop weight case against a measured PSD and/or rock test targets (E, nu, UCS, BTS): "
+        "screening of parameter groups, then NLopt or a "
         "sweep; resumable (rerun with the same --out; Ctrl-C / SIGTERM abandons the evaluation in progress "
         "and "
         "exits with 130 / 143, history.csv keeping every finished one); runs over MPI ranks under mpirun");
