@@ -1,6 +1,7 @@
 // The rock test cases of a calibration point (evaluate_rock_cases, calibration/evaluation.hpp): each case
 // built from its recipe, its step chosen as `orebreak run` chooses it, and the platen test run once
-// (the case's rate_check and frames are not used: the calibration needs the reductions only).
+// (the case's rate_check and frames are not used: the calibration needs the reductions only; the frame
+// callback polls for a signal).
 #include "calibration/evaluation.hpp"
 
 #include "core/error.hpp"
@@ -98,9 +99,11 @@ RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const Evaluation
         const double dt = choose_time_step(spec.time.dt, spec.time.force_dt, report);
         PlatenTestSetup setup = platen_test_setup(spec, dt, settings.threads);
         setup.test.rate_check = false;
-        setup.test.frame_interval_strain = 0.0;
-        r.values = rock_values(run_platen_test(std::move(b), mt, sp.envelope, setup), uniaxial);
-        if (settings.poll) settings.poll();
+        // No files: the frame callback only polls (a signal abandons the run within one curve row).
+        setup.test.frame_interval_strain = settings.poll ? setup.test.curve_interval_strain : 0.0;
+        PlatenFrameWriter poll;
+        if (settings.poll) poll = [&](int, const Simulation&) { settings.poll(); };
+        r.values = rock_values(run_platen_test(std::move(b), mt, sp.envelope, setup, poll), uniaxial);
     } catch (const Interrupted&) {
         throw;  // abandoned: not a result of the point
     } catch (const NumericalError& e) {
