@@ -57,7 +57,8 @@ ImportedSpecimen tiled(const ImportedSpecimen& one, int tiles) {
 std::unique_ptr<Simulation> peer_block(const std::string& physics, int tiles, int threads,
                                        double* skin = nullptr) {
     const CaseSpec spec = peer_case(physics);
-    BuiltSpecimen sp = build_imported_specimen(tiled(spec.import.specimen, tiles), spec.materials);
+    BuiltSpecimen sp = build_imported_specimen(
+        tiled(std::get<WallPressCase>(spec.scenario).import.specimen, tiles), spec.materials);
     const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
     if (skin) *skin = setup.neighbor_skin;
     std::unique_ptr<Simulation> sim = make_wall_press(

@@ -26,7 +26,7 @@ namespace {
 
 void resolved_reads_again(const ob::CaseSpec& spec) {
     // The drop weight's step is chosen per test, after the build.
-    if (spec.scenario != ob::Scenario::impact) return;
+    if (!std::holds_alternative<ob::ImpactCase>(spec.scenario)) return;
     const ob::MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const ob::TimeStepReport report = ob::impact_time_step(spec, mt);
     double dt = 0.0;

@@ -76,30 +76,38 @@ RunResult run_with(RunOptions options, const py::object& progress,
     return r;
 }
 
+/// The drop-weight part of a case; for another scenario its defaults (the properties read as for an empty
+/// drop-weight part).
+DropWeightCase drop_weight_part(const LoadedCase& c) {
+    if (const auto* dw = std::get_if<DropWeightCase>(&c.spec.scenario)) return *dw;
+    return {};
+}
+
 void bind_loaded_case(py::module_& m) {
     py::class_<LoadedCase>(m, "Case", "A validated case file (load_case)")
         .def_readonly("file", &LoadedCase::file)
         .def_readonly("overrides", &LoadedCase::overrides, "the overrides as key.path=value")
         .def_property_readonly(
-            "scenario", [](const LoadedCase& c) { return std::string(scenario_name(c.spec.scenario)); })
+            "scenario", [](const LoadedCase& c) { return std::string(scenario_name(scenario_of(c.spec))); })
         .def_property_readonly("replicates",
-                               [](const LoadedCase& c) { return c.spec.drop_weight.replicates; })
+                               [](const LoadedCase& c) { return drop_weight_part(c).drop_weight.replicates; })
         .def_property_readonly(
             "test_labels",
             [](const LoadedCase& c) {
                 std::vector<std::string> v;
-                for (const DropWeightTest& t : c.spec.drop_weight.tests) v.push_back(t.label);
+                for (const DropWeightTest& t : drop_weight_part(c).drop_weight.tests) v.push_back(t.label);
                 return v;
             },
             "drop_weight: each test's energy as written (kWh/t)")
         .def_property_readonly(
-            "sieves", [](const LoadedCase& c) { return to_array(c.spec.drop_weight.sieves); },
+            "sieves", [](const LoadedCase& c) { return to_array(drop_weight_part(c).drop_weight.sieves); },
             "drop_weight: the sieves, m, descending")
         .def_property_readonly(
-            "original_size", [](const LoadedCase& c) { return c.spec.drop_weight.original_size; },
+            "original_size",
+            [](const LoadedCase& c) { return drop_weight_part(c).drop_weight.original_size; },
             "drop_weight: the original size for t10, m")
         .def_property_readonly("measured_psd_csv",
-                               [](const LoadedCase& c) { return c.spec.measured_psd_csv; })
+                               [](const LoadedCase& c) { return drop_weight_part(c).measured_psd_csv; })
         .def_property_readonly(
             "resolved_toml", [](const LoadedCase& c) { return resolved_drop_weight_case(c.spec); },
             "drop_weight: every value the run uses, as config.resolved.toml records it");
@@ -137,11 +145,15 @@ void bind_specimen(py::module_& m) {
         .def_readonly("build_seconds", &CheckedSpecimen::seconds);
     m.def("_build_case_specimen", [](const LoadedCase& c, std::optional<int> threads) {
         const CaseSpec& s = c.spec;
+        const SpecimenRecipe* recipe = specimen_recipe(s);
+        if (!recipe)
+            throw std::invalid_argument(c.file + ": scenario " + std::string(scenario_name(scenario_of(s))) +
+                                        " builds no specimen from [specimen]");
         const int n = threads_or_default(threads);
         return without_gil([&] {
             const MaterialTable mt(s.materials, s.material_pairs,
                                    s.normal_damping);  // as the run builds lumps
-            return build_checked_specimen(c.file, s.specimen, s.types, mt, s.bond_rules, n);
+            return build_checked_specimen(c.file, recipe->specimen, recipe->types, mt, recipe->bond_rules, n);
         });
     });
     m.def("_build_specimen_file",

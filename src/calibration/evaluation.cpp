@@ -113,14 +113,15 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
         const CaseSpec& spec = p.spec;
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         DropWeightSetup setup = drop_weight_setup(spec, settings.threads);
-        DropWeightSpec dw = spec.drop_weight;
+        const DropWeightCase& base = std::get<DropWeightCase>(spec.scenario);
+        DropWeightSpec dw = base.drop_weight;
         if (job.replicate < 0) {
             setup.prebuilt = source.prebuilt(spec, mt);
             dw.replicates = settings.replicates;
         } else {
             // Replicate r alone: run_drop_weight's replicate r is built with seed s0 + r.
             setup.specimen.seed =
-                settings.seed.value_or(spec.specimen.seed) + static_cast<std::uint64_t>(job.replicate);
+                settings.seed.value_or(base.recipe.specimen.seed) + static_cast<std::uint64_t>(job.replicate);
             dw.replicates = 1;
         }
         StepHook hook;
@@ -152,11 +153,12 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
 
 std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec,
                                                     const std::vector<double>& energies) {
+    const std::vector<DropWeightTest>& tests = std::get<DropWeightCase>(spec.scenario).drop_weight.tests;
     std::vector<std::optional<std::size_t>> out;
     for (double e : energies) {
         std::optional<std::size_t> found;
-        for (std::size_t t = 0; t < spec.drop_weight.tests.size() && !found; ++t) {
-            const auto& se = spec.drop_weight.tests[t].specific_energy;
+        for (std::size_t t = 0; t < tests.size() && !found; ++t) {
+            const auto& se = tests[t].specific_energy;
             if (se && std::abs(*se - e) <= 1e-6 * e) found = t;
         }
         out.push_back(found);
@@ -180,7 +182,7 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
                                  "the case has no test at " + std::to_string(energies[e] / 3600.0) +
                                      " kWh/t (ecs_kwh_t), which the calibration asks for");
             pp.tests.push_back(*tests[e]);
-            if (pp.spec.specimen_dir.empty())
+            if (std::get<DropWeightCase>(pp.spec.scenario).specimen_dir.empty())
                 for (int r = 0; r < settings.replicates; ++r) jobs.push_back({p, e, *tests[e], r});
             else
                 jobs.push_back({p, e, *tests[e], -1});
@@ -212,22 +214,22 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
     for (std::size_t p = 0; p < points.size(); ++p) {
         PointOutcome& po = out[p];
         if (!po.ok) continue;
-        const CaseSpec& spec = planned[p].spec;
+        const DropWeightSpec& dw = std::get<DropWeightCase>(planned[p].spec.scenario).drop_weight;
         PsdTable simulated;
         simulated.source = "calibration point";
-        simulated.aperture = spec.drop_weight.sieves;
+        simulated.aperture = dw.sieves;
         for (std::size_t e = 0; e < energies.size(); ++e) {
             EnergyOutcome eo;
-            const DropWeightTest& test = spec.drop_weight.tests[planned[p].tests[e]];
+            const DropWeightTest& test = dw.tests[planned[p].tests[e]];
             eo.energy = *test.specific_energy;
             eo.label = test.label;
             std::vector<SizedMass> pooled;
             for (const auto& rep : reps[p][e]) {
-                eo.per_replicate.push_back(sieve_fragments(rep, spec.drop_weight.sieves));
+                eo.per_replicate.push_back(sieve_fragments(rep, dw.sieves));
                 pooled.insert(pooled.end(), rep.begin(), rep.end());
             }
-            eo.pooled = sieve_fragments(pooled, spec.drop_weight.sieves);
-            eo.t10 = t_n(eo.pooled, spec.drop_weight.original_size, 10.0);
+            eo.pooled = sieve_fragments(pooled, dw.sieves);
+            eo.t10 = t_n(eo.pooled, dw.original_size, 10.0);
             bool in_measured = false;
             for (const PsdSeries& m : measured.series)
                 if (std::abs(m.energy - eo.energy) <= 1e-6 * eo.energy) in_measured = true;

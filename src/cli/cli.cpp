@@ -48,19 +48,21 @@ void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
 
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
-    if (spec.scenario == Scenario::wall_press) return check_wall_press_case(spec, o.case_file, out);
-    if (is_platen_test(spec.scenario)) return check_platen_test_case(spec, o.case_file, out);
+    if (std::holds_alternative<WallPressCase>(spec.scenario))
+        return check_wall_press_case(spec, o.case_file, out);
+    if (std::holds_alternative<PlatenCase>(spec.scenario))
+        return check_platen_test_case(spec, o.case_file, out);
     check_referenced_files(spec);
-    if (spec.scenario == Scenario::drop_weight) {
-        out << "# " << o.case_file << ": valid (drop_weight: " << spec.drop_weight.tests.size()
+    if (const auto* dw = std::get_if<DropWeightCase>(&spec.scenario)) {
+        out << "# " << o.case_file << ": valid (drop_weight: " << dw->drop_weight.tests.size()
             << " tests); the set-up step of each test for lump 0 (built now), which the run lowers where the "
                "contacts and bonds need it (time.recheck_every_steps)\n";
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         DropWeightSetup setup = drop_weight_setup(spec, 1);
-        if (!spec.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(spec.specimen_dir, mt);
-        const std::vector<TimeStepReport> reports = drop_weight_step_reports(setup, spec.drop_weight, mt);
+        if (!dw->specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(dw->specimen_dir, mt);
+        const std::vector<TimeStepReport> reports = drop_weight_step_reports(setup, dw->drop_weight, mt);
         for (std::size_t k = 0; k < reports.size(); ++k) {
-            out << "\n## test E" << spec.drop_weight.tests[k].label << "\n";
+            out << "\n## test E" << dw->drop_weight.tests[k].label << "\n";
             print_criteria(out, reports[k], choose_time_step(setup.requested_dt, setup.force_dt, reports[k]));
         }
         return 0;

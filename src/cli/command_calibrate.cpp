@@ -135,7 +135,7 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
         return load_case(in.spec.base_case, overrides);
     };
     source.prebuilt = [](const CaseSpec& spec, const MaterialTable& mt) {
-        return read_prebuilt_specimen(spec.specimen_dir, mt);
+        return read_prebuilt_specimen(std::get<DropWeightCase>(spec.scenario).specimen_dir, mt);
     };
     CalibrationHooks hooks;
     hooks.recorded = [&](const History& h) {

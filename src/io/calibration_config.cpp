@@ -70,9 +70,9 @@ void read_base_case(ConfigReader& r, const std::string& file, CalibrationInput& 
         r.accept("set");
     in.base =
         try_case(s, s.base_overrides, r, r.has("set") ? "set" : "base_case", "the base case does not load");
-    if (in.base.scenario != Scenario::drop_weight)
+    if (!std::holds_alternative<DropWeightCase>(in.base.scenario))
         r.fail("base_case",
-               "must be a drop_weight case, not " + std::string(scenario_name(in.base.scenario)));
+               "must be a drop_weight case, not " + std::string(scenario_name(scenario_of(in.base))));
 }
 
 /// measured_psd_csv, or the base case's drop_weight.measured_psd_csv when it is not given.
@@ -82,9 +82,10 @@ void read_measured(ConfigReader& r, const std::string& file, CalibrationInput& i
         s.measured_psd_csv = resolve_relative_to(file, r.string("measured_psd_csv"));
     } else {
         r.accept("measured_psd_csv");
-        if (in.base.measured_psd_csv.empty())
+        const std::string& base_csv = std::get<DropWeightCase>(in.base.scenario).measured_psd_csv;
+        if (base_csv.empty())
             r.fail("measured_psd_csv", "required: the base case names no drop_weight.measured_psd_csv");
-        s.measured_psd_csv = in.base.measured_psd_csv;
+        s.measured_psd_csv = base_csv;
     }
     in.measured = read_psd_csv(s.measured_psd_csv);
 }
@@ -161,7 +162,7 @@ void read_objective(ConfigReader& r, CalibrationInput& in) {
     if (s.objective != ObjectiveScore::passing_score) return;
     // The passing score compares the % passing every measured sieve: the case must sieve on all of them.
     PsdTable simulated;
-    simulated.aperture = in.base.drop_weight.sieves;
+    simulated.aperture = std::get<DropWeightCase>(in.base.scenario).drop_weight.sieves;
     const std::vector<double> lacks = missing_sieves(simulated, in.measured.aperture);
     if (!lacks.empty()) {
         std::string mm;

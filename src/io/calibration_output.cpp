@@ -226,7 +226,8 @@ nlohmann::json breakage_parameters_json(const CalibrationInput& in, const Calibr
     std::vector<T10Point> sim;
     for (std::size_t k = 0; k < plan.energies.size(); ++k)
         if (f.t10[k]) sim.push_back({plan.energies[k] / joule_per_kg_per_kwh_per_t, *f.t10[k]});
-    const double orig = in.spec.original_size.value_or(in.base.drop_weight.original_size);
+    const double orig =
+        in.spec.original_size.value_or(std::get<DropWeightCase>(in.base.scenario).drop_weight.original_size);
     std::vector<T10Point> meas;
     for (std::size_t s = 0; s < in.measured.series.size(); ++s) {
         const std::optional<double> t10 = t_n(psd_from_table(in.measured, s), orig, 10.0);

@@ -181,36 +181,36 @@ std::string resolve_case_path(const std::string& file, const std::string& path) 
 /// types name the pairs.
 void read_prebuilt_specimen(ConfigReader& r, ConfigReader& d,
                             const std::map<std::string, MaterialIndex>& names, const std::string& file,
-                            CaseSpec& spec) {
+                            CaseSpec& spec, DropWeightCase& dw) {
     auto resolve = [&](const std::string& path) { return resolve_case_path(file, path); };
-    spec.specimen_dir = resolve(d.string("specimen_dir"));
+    dw.specimen_dir = resolve(d.string("specimen_dir"));
     for (const char* f : {"particles.csv", "bonds.csv"})
-        if (!is_existing_file(std::filesystem::path(spec.specimen_dir) / f))
-            d.fail("specimen_dir", "no " + std::string(f) + " in " + spec.specimen_dir +
-                                       " (write one with orebreak specimen)");
+        if (!is_existing_file(std::filesystem::path(dw.specimen_dir) / f))
+            d.fail("specimen_dir",
+                   "no " + std::string(f) + " in " + dw.specimen_dir + " (write one with orebreak specimen)");
     std::optional<std::string> status;
     try {
-        status = read_run_status(spec.specimen_dir);
+        status = read_run_status(dw.specimen_dir);
     } catch (const InputError& e) {
         d.fail("specimen_dir", e.what());
     }
     if (status && *status != "complete")
-        d.fail("specimen_dir", spec.specimen_dir + " holds an unfinished specimen build (status \"" +
-                                   *status + "\"); rebuild it with orebreak specimen");
+        d.fail("specimen_dir", dw.specimen_dir + " holds an unfinished specimen build (status \"" + *status +
+                                   "\"); rebuild it with orebreak specimen");
     if (r.has("specimen"))
         r.fail("specimen", "not used with drop_weight.specimen_dir (the specimen is read from it)");
-    spec.types = read_particle_types(r, names);
+    dw.recipe.types = read_particle_types(r, names);
     ConfigReader b = r.table_or_empty("bonds");
     spec.bonded_contact = read_bonded_contact(b);
     spec.bond_law = read_bond_law(b);
     b.finish();
-    spec.specimen.envelope =
+    dw.recipe.specimen.envelope =
         Envelope{Envelope::Shape::prism, Vec3::Constant(0.04)};  // for the defaults below
 }
 
 /// The sieves, the fragment size measure and the size the t-family is relative to.
-void read_sieving(ConfigReader& d, CaseSpec& spec) {
-    DropWeightSpec& w = spec.drop_weight;
+void read_sieving(ConfigReader& d, DropWeightCase& dw) {
+    DropWeightSpec& w = dw.drop_weight;
     w.size_measure = d.choice_or("size_measure", size_measure_names, SizeMeasure::sieve);
     if (d.has("sieves_mm")) {
         for (double v : d.numbers("sieves_mm", Range::positive())) w.sieves.push_back(v * 1e-3);
@@ -220,32 +220,32 @@ void read_sieving(ConfigReader& d, CaseSpec& spec) {
     } else {
         w.sieves = dwt_sieve_series();
     }
-    if (!spec.specimen_dir.empty() && !d.has("original_size_mm"))
+    if (!dw.specimen_dir.empty() && !d.has("original_size_mm"))
         d.fail("original_size_mm", "required with specimen_dir (the size the t-family is relative to)");
-    const Vec3& e = spec.specimen.envelope.size;
-    const RockPolyhedronSpec& ps = spec.specimen.envelope.polyhedron_spec;
+    const Envelope& envelope = dw.recipe.specimen.envelope;
+    const Vec3& e = envelope.size;
+    const RockPolyhedronSpec& ps = envelope.polyhedron_spec;
     // The geometric mean of the envelope's dimensions, or of a polyhedron's sieve fraction.
-    const double nominal = spec.specimen.envelope.shape == Envelope::Shape::polyhedron
+    const double nominal = envelope.shape == Envelope::Shape::polyhedron
                                ? std::sqrt(ps.sieve_min * ps.sieve_max)
                                : std::cbrt(e.x() * e.y() * e.z());
     w.original_size = d.number_or("original_size_mm", nominal * 1e3, Range::positive()) * 1e-3;
 }
 
 /// The measured PSD and the paper's simulated one, for the scores.
-void read_psd_files(ConfigReader& d, const std::string& file, CaseSpec& spec) {
+void read_psd_files(ConfigReader& d, const std::string& file, DropWeightCase& dw) {
     auto resolve = [&](const std::string& path) { return resolve_case_path(file, path); };
     if (d.has("measured_psd_csv")) {
-        spec.measured_psd_csv = resolve(d.string("measured_psd_csv"));
-        if (!is_existing_file(spec.measured_psd_csv))
-            d.fail("measured_psd_csv", "no such file: " + spec.measured_psd_csv);
+        dw.measured_psd_csv = resolve(d.string("measured_psd_csv"));
+        if (!is_existing_file(dw.measured_psd_csv))
+            d.fail("measured_psd_csv", "no such file: " + dw.measured_psd_csv);
     }
     if (d.has("paper_psd_csv")) {
-        spec.paper_psd_csv = resolve(d.string("paper_psd_csv"));
-        if (spec.measured_psd_csv.empty())
+        dw.paper_psd_csv = resolve(d.string("paper_psd_csv"));
+        if (dw.measured_psd_csv.empty())
             d.fail("paper_psd_csv",
                    "needs measured_psd_csv: the paper's PSD is scored against the measured one");
-        if (!is_existing_file(spec.paper_psd_csv))
-            d.fail("paper_psd_csv", "no such file: " + spec.paper_psd_csv);
+        if (!is_existing_file(dw.paper_psd_csv)) d.fail("paper_psd_csv", "no such file: " + dw.paper_psd_csv);
     }
 }
 
@@ -276,14 +276,15 @@ void read_drop_weight_tests(ConfigReader& d, DropWeightSpec& w) {
     if (w.tests.empty()) d.fail("tests", "at least one [[drop_weight.tests]] table is required");
 }
 
-void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
-                      const std::string& file, CaseSpec& spec) {
+DropWeightCase read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                                const std::string& file, CaseSpec& spec) {
+    DropWeightCase dw;
     ConfigReader d = r.table("drop_weight");
     if (d.has("specimen_dir"))
-        read_prebuilt_specimen(r, d, names, file, spec);
+        read_prebuilt_specimen(r, d, names, file, spec, dw);
     else
-        read_specimen_recipe(r, names, file, spec);
-    DropWeightSpec& w = spec.drop_weight;
+        dw.recipe = read_specimen_recipe(r, names, file, spec);
+    DropWeightSpec& w = dw.drop_weight;
     w.hammer_material = material_ref(d, "hammer_material", names);
     w.anvil_material = material_ref(d, "anvil_material", names);
     if (!(spec.materials[w.hammer_material].density > 0.0))
@@ -292,7 +293,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.hammer_diameter = d.number_or("hammer_diameter_mm", 100.0, Range::positive()) * 1e-3;
     // A polyhedron's size is its sieve fraction's upper size until each lump's shape is drawn (the run
     // then checks the drawn lump against the hammer face).
-    if (spec.specimen_dir.empty() && w.hammer_diameter < spec.specimen.envelope.size.head<2>().maxCoeff())
+    if (dw.specimen_dir.empty() && w.hammer_diameter < dw.recipe.specimen.envelope.size.head<2>().maxCoeff())
         d.fail("hammer_diameter_mm", "the hammer face must be at least as wide as the specimen");
     w.replicates = static_cast<int>(d.integer_or("replicates", 1, 1, 1000));
     w.start_gap = d.number_or("start_gap_mm", 0.1, Range::non_negative()) * 1e-3;
@@ -308,7 +309,7 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
     w.keep_failed_lumps = d.choice_or("failed_lumps", {"stop", "keep"}, "stop") == "keep";
     w.frame_replicates = static_cast<int>(d.integer_or("frame_replicates", w.frame_replicates, 0, 1000));
     w.series_interval = d.number_or("series_interval_s", w.series_interval, Range::positive());
-    read_sieving(d, spec);
+    read_sieving(d, dw);
     w.frame_interval = d.number_or("frame_interval_s", 0.0, Range::non_negative());
     w.bootstrap_samples =
         static_cast<int>(d.integer_or("bootstrap_samples", w.bootstrap_samples, 0, 1000000));
@@ -318,9 +319,10 @@ void read_drop_weight(ConfigReader& r, const std::map<std::string, MaterialIndex
                "need some 5 resamples beyond each), got " +
                    std::to_string(w.bootstrap_samples));
     w.lumps_per_test = static_cast<int>(d.integer_or("lumps_per_test", w.lumps_per_test, 1, 1000));
-    read_psd_files(d, file, spec);
+    read_psd_files(d, file, dw);
     read_drop_weight_tests(d, w);
     d.finish();
+    return dw;
 }
 
 }  // namespace
@@ -356,17 +358,19 @@ void read_materials(ConfigReader& r, std::vector<Material>& materials,
     }
 }
 
-void read_specimen_recipe(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
-                          const std::string& file, CaseSpec& spec) {
+SpecimenRecipe read_specimen_recipe(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                                    const std::string& file, CaseSpec& spec) {
     SpecimenCase parts;
     read_specimen_parts(r, names, file, parts);
-    spec.types = parts.types;
-    spec.bond_rules = parts.bonds.rules;
+    SpecimenRecipe recipe;
+    recipe.types = parts.types;
+    recipe.bond_rules = parts.bonds.rules;
     spec.bonded_contact = parts.bonds.bonded_contact;
     spec.bond_law = parts.bonds.law;
-    spec.bond_table_csv = parts.bonds.table_csv;
-    spec.bond_group = parts.bonds.group;
-    spec.specimen = parts.specimen;
+    recipe.bond_table_csv = parts.bonds.table_csv;
+    recipe.bond_group = parts.bonds.group;
+    recipe.specimen = parts.specimen;
+    return recipe;
 }
 
 CaseSpec read_case(const toml::table& root, const std::string& file,
@@ -374,7 +378,7 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     ConfigReader r(root, "", file, std::move(overridden));
     CaseSpec spec;
     spec.file = file;
-    spec.scenario = r.choice("scenario", scenario_names);
+    const Scenario scenario = r.choice("scenario", scenario_names);
 
     std::map<std::string, MaterialIndex> names;
     read_materials(r, spec.materials, spec.material_pairs, names);
@@ -399,31 +403,41 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
     spec.gravity = r.vec3_or("gravity_m_s2", Vec3::Zero());
     r.accept("derived");  // written into config.resolved.toml for the record; ignored on input
 
-    switch (spec.scenario) {
-        case Scenario::impact:
-            read_impact(r, names, spec.impact);
+    switch (scenario) {
+        case Scenario::impact: {
+            ImpactCase c;
+            read_impact(r, names, c.impact);
+            spec.scenario = std::move(c);
             break;
-        case Scenario::drop_weight:
-            read_drop_weight(r, names, file, spec);
+        }
+        case Scenario::drop_weight: {
+            DropWeightCase c = read_drop_weight(r, names, file, spec);
+            spec.scenario = std::move(c);
             break;
-        case Scenario::wall_press:
-            read_wall_press(r, names, file, spec);
+        }
+        case Scenario::wall_press: {
+            WallPressCase c = read_wall_press(r, names, file, spec);
+            spec.scenario = std::move(c);
             break;
+        }
         case Scenario::uniaxial_compression:
-        case Scenario::brazilian:
-            read_platen_test(r, names, file, spec);
+        case Scenario::brazilian: {
+            PlatenCase c = read_platen_test(r, names, file, scenario, spec);
+            spec.scenario = std::move(c);
             break;
+        }
     }
-    if (r.has("checkpoint") && spec.scenario != Scenario::drop_weight)
+    auto* dw = std::get_if<DropWeightCase>(&spec.scenario);
+    if (r.has("checkpoint") && !dw)
         r.fail("checkpoint",
                "checkpoints are supported by scenario \"drop_weight\" only (an impact runs for seconds; "
                "wall_press is a timed benchmark); remove the [checkpoint] table");
-    if (spec.scenario == Scenario::drop_weight) {
+    if (dw) {
+        CheckpointSpec& cp = dw->checkpoint;
         ConfigReader c = r.table_or_empty("checkpoint");
-        spec.checkpoint.every_steps = static_cast<std::uint64_t>(c.integer_or(
-            "every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps), 0, 1000000000000));
-        spec.checkpoint.every_wall_s =
-            c.number_or("every_wall_s", spec.checkpoint.every_wall_s, Range::non_negative());
+        cp.every_steps = static_cast<std::uint64_t>(
+            c.integer_or("every_steps", static_cast<std::int64_t>(cp.every_steps), 0, 1000000000000));
+        cp.every_wall_s = c.number_or("every_wall_s", cp.every_wall_s, Range::non_negative());
         c.finish();
     }
     r.finish();
@@ -477,17 +491,18 @@ toml::table contact_table(const CaseSpec& spec) {
 
 /// The specimen recipe ([[particle_types]], [bonds], [specimen]), written so that the resolved file runs
 /// again (bond rules are written out as inline pairs, with the table's values).
-void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
+void insert_specimen_recipe(toml::table& root, const CaseSpec& spec, const SpecimenRecipe& recipe,
+                            bool prebuilt) {
     toml::array types;
-    for (const BasicType& t : spec.types)
+    for (const BasicType& t : recipe.types)
         types.push_back(toml::table{{"name", t.name},
                                     {"diameter_mm", t.diameter * 1e3},
                                     {"material", spec.materials[t.material].name}});
     root.insert("particle_types", std::move(types));
     const std::string_view policy = name_of(bonded_contact_names, spec.bonded_contact);
     const std::string_view bond_law = name_of(bond_law_names, kind_of(spec.bond_law));
-    if (spec.specimen_dir.empty()) {
-        const BondFormationRules& r = spec.bond_rules;
+    if (!prebuilt) {
+        const BondFormationRules& r = recipe.bond_rules;
         toml::table bonds{{"bonded_contact", policy}, {"law", bond_law}};
         if (r.contact_radius_factor != 1.0)
             bonds.insert("contact_radius_factor", r.contact_radius_factor);
@@ -496,7 +511,7 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
         toml::array pairs;
         for (const BondPairRule& b : r.pairs) {
             toml::table t = bond_rule_table(b);
-            t.insert("types", toml::array{spec.types[b.type_a].name, spec.types[b.type_b].name});
+            t.insert("types", toml::array{recipe.types[b.type_a].name, recipe.types[b.type_b].name});
             if (b.max_gap) t.insert("max_gap_mm", *b.max_gap * 1e3);
             pairs.push_back(std::move(t));
         }
@@ -510,7 +525,7 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
             bonds.insert("weibull_modulus", sc.weibull_modulus);
         if (sc.distribution == StrengthScatter::Distribution::lognormal) bonds.insert("strength_cov", sc.cov);
         root.insert("bonds", std::move(bonds));
-        const SpecimenSpec& sp = spec.specimen;
+        const SpecimenSpec& sp = recipe.specimen;
         toml::table st;
         const Vec3 mm = sp.envelope.size * 1e3;
         st.insert("shape", name_of(envelope_shape_names, sp.envelope.shape));
@@ -523,12 +538,13 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
             // The counts' proportions and the solid fraction; each lump's counts follow its drawn volume.
             const CountScaling& cs = *sp.count_scaling;
             toml::table shares;
-            for (std::size_t k = 0; k < spec.types.size(); ++k) {
+            for (std::size_t k = 0; k < recipe.types.size(); ++k) {
                 if (cs.from_counts)
-                    shares.insert(spec.types[k].name, static_cast<std::int64_t>(std::llround(cs.weights[k])));
+                    shares.insert(recipe.types[k].name,
+                                  static_cast<std::int64_t>(std::llround(cs.weights[k])));
                 else
-                    shares.insert(spec.types[k].name,
-                                  cs.weights[k] * pi / 6.0 * std::pow(spec.types[k].diameter, 3));
+                    shares.insert(recipe.types[k].name,
+                                  cs.weights[k] * pi / 6.0 * std::pow(recipe.types[k].diameter, 3));
             }
             st.insert(cs.from_counts ? "counts" : "volume_fractions", std::move(shares));
             st.insert("fill_fraction", cs.solid_fraction);
@@ -539,8 +555,8 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
                 st.insert("diameter_mm", mm.x());
             if (sp.envelope.shape == Envelope::Shape::cylinder) st.insert("height_mm", mm.z());
             toml::table counts;
-            for (std::size_t k = 0; k < spec.types.size(); ++k)
-                counts.insert(spec.types[k].name, static_cast<std::int64_t>(sp.counts[k]));
+            for (std::size_t k = 0; k < recipe.types.size(); ++k)
+                counts.insert(recipe.types[k].name, static_cast<std::int64_t>(sp.counts[k]));
             st.insert("counts", std::move(counts));
         }
         st.insert("seed", static_cast<std::int64_t>(sp.seed));
@@ -559,8 +575,7 @@ void insert_specimen_recipe(toml::table& root, const CaseSpec& spec) {
     }
 }
 
-void insert_impact(toml::table& root, const CaseSpec& spec) {
-    const ImpactSpec& s = spec.impact;
+void insert_impact(toml::table& root, const CaseSpec& spec, const ImpactSpec& s) {
     toml::table im{{"target", s.wall_target ? "wall" : "sphere"},
                    {"gap_m", s.gap},
                    {"time_series", s.time_series},
@@ -574,9 +589,9 @@ void insert_impact(toml::table& root, const CaseSpec& spec) {
 }
 
 /// The drop-weight sections: the specimen recipe and [drop_weight].
-void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
-    insert_specimen_recipe(root, spec);
-    const DropWeightSpec& w = spec.drop_weight;
+void insert_drop_weight(toml::table& root, const CaseSpec& spec, const DropWeightCase& dw) {
+    insert_specimen_recipe(root, spec, dw.recipe, !dw.specimen_dir.empty());
+    const DropWeightSpec& w = dw.drop_weight;
     toml::array sieves;
     for (double a : w.sieves) sieves.push_back(a * 1e3);
     toml::table d{{"hammer_material", spec.materials[w.hammer_material].name},
@@ -601,13 +616,13 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
                   {"bootstrap_samples", w.bootstrap_samples},
                   {"lumps_per_test", w.lumps_per_test}};
     // Absolute paths: the resolved file lives in the output directory, not beside the case.
-    if (!spec.measured_psd_csv.empty())
+    if (!dw.measured_psd_csv.empty())
         d.insert("measured_psd_csv",
-                 std::filesystem::absolute(spec.measured_psd_csv).lexically_normal().string());
-    if (!spec.paper_psd_csv.empty())
-        d.insert("paper_psd_csv", std::filesystem::absolute(spec.paper_psd_csv).lexically_normal().string());
-    if (!spec.specimen_dir.empty())
-        d.insert("specimen_dir", std::filesystem::absolute(spec.specimen_dir).lexically_normal().string());
+                 std::filesystem::absolute(dw.measured_psd_csv).lexically_normal().string());
+    if (!dw.paper_psd_csv.empty())
+        d.insert("paper_psd_csv", std::filesystem::absolute(dw.paper_psd_csv).lexically_normal().string());
+    if (!dw.specimen_dir.empty())
+        d.insert("specimen_dir", std::filesystem::absolute(dw.specimen_dir).lexically_normal().string());
     toml::array tests;
     for (const DropWeightTest& t : w.tests) {
         toml::table tt{{"hammer_mass_kg", t.hammer_mass}};
@@ -619,13 +634,16 @@ void insert_drop_weight(toml::table& root, const CaseSpec& spec) {
     }
     d.insert("tests", std::move(tests));
     root.insert("drop_weight", std::move(d));
+    root.insert("checkpoint",
+                toml::table{{"every_steps", static_cast<std::int64_t>(dw.checkpoint.every_steps)},
+                            {"every_wall_s", dw.checkpoint.every_wall_s}});
 }
 
 }  // namespace
 
 toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt) {
     toml::table root;
-    root.insert("scenario", scenario_name(spec.scenario));
+    root.insert("scenario", scenario_name(scenario_of(spec)));
     root.insert("gravity_m_s2", vec(spec.gravity));
     toml::array mats;
     for (const Material& m : spec.materials) {
@@ -679,24 +697,15 @@ toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& repo
         root.insert("neighbor", toml::table{{"skin_m", spec.neighbor.skin}});
     else
         root.insert("neighbor", toml::table{{"skin_m", "auto"}});
-    switch (spec.scenario) {
-        case Scenario::impact:
-            insert_impact(root, spec);
-            break;
-        case Scenario::drop_weight:
-            insert_drop_weight(root, spec);
-            root.insert("checkpoint",
-                        toml::table{{"every_steps", static_cast<std::int64_t>(spec.checkpoint.every_steps)},
-                                    {"every_wall_s", spec.checkpoint.every_wall_s}});
-            break;
-        case Scenario::wall_press:
-            insert_wall_press(root, spec);
-            break;
-        case Scenario::uniaxial_compression:
-        case Scenario::brazilian:
-            insert_specimen_recipe(root, spec);
-            insert_platen_test(root, spec);
-            break;
+    if (const auto* im = std::get_if<ImpactCase>(&spec.scenario)) {
+        insert_impact(root, spec, im->impact);
+    } else if (const auto* dw = std::get_if<DropWeightCase>(&spec.scenario)) {
+        insert_drop_weight(root, spec, *dw);
+    } else if (std::holds_alternative<WallPressCase>(spec.scenario)) {
+        insert_wall_press(root, spec);
+    } else {
+        insert_specimen_recipe(root, spec, std::get<PlatenCase>(spec.scenario).recipe, false);
+        insert_platen_test(root, spec);
     }
     // Derived values, for the record: `run` accepts and ignores a [derived] table, so the resolved
     // file can be run again as it is.

@@ -30,10 +30,10 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
 void read_materials(ConfigReader& root, std::vector<Material>& materials,
                     std::vector<MaterialPairOverride>& pairs, std::map<std::string, MaterialIndex>& names);
 
-/// Reads the specimen recipe ([[particle_types]], [bonds] and [specimen]) of `root` into `spec`'s types,
-/// bond rules, bonded_contact and specimen (scenarios drop_weight, uniaxial_compression and brazilian).
-void read_specimen_recipe(ConfigReader& root, const std::map<std::string, MaterialIndex>& names,
-                          const std::string& file, CaseSpec& spec);
+/// Reads the specimen recipe ([[particle_types]], [bonds] and [specimen]) of `root` (scenarios drop_weight,
+/// uniaxial_compression and brazilian); the bond law and the bonded-contact policy go into `spec`.
+SpecimenRecipe read_specimen_recipe(ConfigReader& root, const std::map<std::string, MaterialIndex>& names,
+                                    const std::string& file, CaseSpec& spec);
 
 /// Every value used by the run, including the chosen step and the criteria behind it.
 toml::table resolved_case_table(const CaseSpec& spec, const TimeStepReport& report, double dt);

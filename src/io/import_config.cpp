@@ -49,8 +49,8 @@ void read_import_types(ConfigReader& r, ConfigReader& in, const std::map<std::st
 }
 
 /// The bond parameters: [bonds] rules by the types' size pairs, or one inline rule [import.bond].
-void read_import_bonds(ConfigReader& r, ConfigReader& in, const std::string& file, CaseSpec& spec) {
-    ImportSpec& im = spec.import;
+void read_import_bonds(ConfigReader& r, ConfigReader& in, const std::string& file, ImportSpec& im,
+                       CaseSpec& spec) {
     ImportedSpecimen& sp = im.specimen;
     const bool by_type = !im.material.has_value();
     const bool has_inline = in.has("bond");
@@ -103,9 +103,6 @@ void read_import_bonds(ConfigReader& r, ConfigReader& in, const std::string& fil
         sp.rules = bs.rules;
         spec.bonded_contact = bs.bonded_contact;
         spec.bond_law = bs.law;
-        spec.bond_rules = bs.rules;
-        spec.bond_table_csv = bs.table_csv;
-        spec.bond_group = bs.group;
     }
 }
 
@@ -140,15 +137,16 @@ void read_press_planes(ConfigReader& r, const std::map<std::string, MaterialInde
 
 }  // namespace
 
-void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
-                     const std::string& file, CaseSpec& spec) {
-    ImportSpec& im = spec.import;
+WallPressCase read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                              const std::string& file, CaseSpec& spec) {
+    WallPressCase wp;
+    ImportSpec& im = wp.import;
     ImportedSpecimen& sp = im.specimen;
     ConfigReader in = r.table("import");
     im.spheres_txt = resolve_relative_to(file, in.string("spheres_txt"));
     if (in.has("bonds_txt")) im.bonds_txt = resolve_relative_to(file, in.string("bonds_txt"));
     read_import_types(r, in, names, im);
-    read_import_bonds(r, in, file, spec);
+    read_import_bonds(r, in, file, im, spec);
     in.finish();
 
     // The files.
@@ -161,11 +159,13 @@ void read_wall_press(ConfigReader& r, const std::map<std::string, MaterialIndex>
     if (!im.bonds_txt.empty())
         for (const BondLine& b : read_bond_text(im.bonds_txt, spheres.size()))
             sp.bonds.emplace_back(b.i, b.j);
-    read_press_planes(r, names, spheres, spec.wall_press);
+    read_press_planes(r, names, spheres, wp.wall_press);
+    return wp;
 }
 
 void insert_wall_press(toml::table& root, const CaseSpec& spec) {
-    const ImportSpec& im = spec.import;
+    const WallPressCase& wp = std::get<WallPressCase>(spec.scenario);
+    const ImportSpec& im = wp.import;
     auto abs = [](const std::string& p) { return std::filesystem::absolute(p).lexically_normal().string(); };
     toml::table t{{"spheres_txt", abs(im.spheres_txt)}};
     if (!im.bonds_txt.empty()) t.insert("bonds_txt", abs(im.bonds_txt));
@@ -201,7 +201,7 @@ void insert_wall_press(toml::table& root, const CaseSpec& spec) {
         root.insert("particle_types", std::move(types));
     }
     root.insert("import", std::move(t));
-    const WallPressSpec& w = spec.wall_press;
+    const WallPressSpec& w = wp.wall_press;
     toml::table wt{{"wall_material", spec.materials[w.wall_material].name},
                    {"bottom_z_m", w.bottom_z},
                    {"top_speed_m_s", w.top_speed},

@@ -9,12 +9,12 @@
 
 namespace ob {
 
-/// Reads [import], [[particle_types]], [bonds] or [import.bond], and [wall_press] into `spec`, reading
-/// the text files (relative paths are relative to the case file).
-void read_wall_press(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
-                     const std::string& file, CaseSpec& spec);
+/// Reads [import], [[particle_types]], [bonds] or [import.bond], and [wall_press], reading the text files
+/// (relative paths are relative to the case file); the bond law and the bonded-contact policy go into `spec`.
+WallPressCase read_wall_press(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
+                              const std::string& file, CaseSpec& spec);
 
-/// The [import] and [wall_press] tables of the resolved case (absolute paths).
+/// The [import] and [wall_press] tables of the resolved case (a wall_press case; absolute paths).
 void insert_wall_press(toml::table& root, const CaseSpec& spec);
 
 }  // namespace ob

@@ -5,19 +5,20 @@
 
 namespace ob {
 
-void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
-                      const std::string& file, CaseSpec& spec) {
-    read_specimen_recipe(r, names, file, spec);
+PlatenCase read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex>& names,
+                            const std::string& file, Scenario which, CaseSpec& spec) {
+    PlatenCase pc;
+    pc.recipe = read_specimen_recipe(r, names, file, spec);
 
-    const bool brazilian = spec.scenario == Scenario::brazilian;
-    const std::string scenario(scenario_name(spec.scenario));
-    PlatenTestSpec& t = spec.platen_test;
+    const bool brazilian = which == Scenario::brazilian;
+    const std::string scenario(scenario_name(which));
+    PlatenTestSpec& t = pc.platen_test;
     t.test = brazilian ? PlatenTest::brazilian : PlatenTest::uniaxial_compression;
     {
         // The specimen's axis is the envelope's z: the platens need it where the envelope puts it.
         ConfigReader s = r.table("specimen");
-        const Envelope& e = spec.specimen.envelope;
-        if (spec.specimen.random_rotation)
+        const Envelope& e = pc.recipe.specimen.envelope;
+        if (pc.recipe.specimen.random_rotation)
             s.fail("random_rotation",
                    "must be false for " + scenario + " (the platens load the envelope's axes)");
         if (brazilian && e.shape != Envelope::Shape::cylinder)
@@ -54,11 +55,12 @@ void read_platen_test(ConfigReader& r, const std::map<std::string, MaterialIndex
     t.frame_interval_strain =
         d.number_or("frame_interval_strain", t.frame_interval_strain, Range::closed(0.0, 0.5));
     d.finish();
+    return pc;
 }
 
 void insert_platen_test(toml::table& root, const CaseSpec& spec) {
-    const PlatenTestSpec& t = spec.platen_test;
-    root.insert(scenario_name(spec.scenario),
+    const PlatenTestSpec& t = std::get<PlatenCase>(spec.scenario).platen_test;
+    root.insert(scenario_name(scenario_of(spec)),
                 toml::table{{"platen_material", spec.materials[t.platen_material].name},
                             {"strain_rate_per_s", t.strain_rate},
                             {"stop_load_fraction", t.stop_load_fraction},

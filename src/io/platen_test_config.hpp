@@ -10,12 +10,12 @@
 
 namespace ob {
 
-/// Reads the specimen recipe and the scenario's table into `spec` (spec.scenario already set: the table is
-/// named after it).
-void read_platen_test(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
-                      const std::string& file, CaseSpec& spec);
+/// Reads the specimen recipe and the table of `scenario` (uniaxial_compression or brazilian: the table is
+/// named after it); the bond law and the bonded-contact policy go into `spec`.
+PlatenCase read_platen_test(ConfigReader& root, const std::map<std::string, MaterialIndex>& materials,
+                            const std::string& file, Scenario scenario, CaseSpec& spec);
 
-/// The scenario's table of the resolved case.
+/// The scenario's table of the resolved case (a platen case).
 void insert_platen_test(toml::table& root, const CaseSpec& spec);
 
 }  // namespace ob

@@ -13,11 +13,11 @@ namespace ob {
 
 DropWeightCheckpoints::DropWeightCheckpoints(const CaseSpec& spec, std::filesystem::path dir,
                                              const DropWeightRunControl& control)
-    : m_spec(spec), m_dir(std::move(dir)), m_control(control) {}
+    : m_case(std::get<DropWeightCase>(spec.scenario)), m_dir(std::move(dir)), m_control(control) {}
 
 std::vector<DropWeightResume> DropWeightCheckpoints::resume_points() {
-    const std::size_t n_tests = m_spec.drop_weight.tests.size();
-    const auto n_reps = static_cast<std::size_t>(m_spec.drop_weight.replicates);
+    const std::size_t n_tests = m_case.drop_weight.tests.size();
+    const auto n_reps = static_cast<std::size_t>(m_case.drop_weight.replicates);
     std::vector<DropWeightResume> resumes(n_tests);
     if (m_control.resume) {
         const DropWeightCheckpoint& c = *m_control.resume;
@@ -37,7 +37,7 @@ std::vector<DropWeightResume> DropWeightCheckpoints::resume_points() {
                     "this finished impact's record is not the one the checkpoint was written with "
                     "(its checksum differs); the run cannot be resumed, rerun it with --overwrite");
             DropWeightRun run = decode_finished_impact(bytes, p.string());
-            analyse_drop_weight_run(run, m_spec.drop_weight);
+            analyse_drop_weight_run(run, m_case.drop_weight);
             resumes[f.test].finished.push_back(std::move(run));
             m_persisted[{f.test, f.replicate}] = f;
             if (++expect_r == n_reps) expect_r = 0, ++expect_t;
@@ -68,7 +68,7 @@ void DropWeightCheckpoints::on_step(const DropWeightPoint& pt, const std::vector
 
 /// Whether a [checkpoint] trigger (steps or wall time since the last checkpoint) has come.
 bool DropWeightCheckpoints::due() const {
-    const CheckpointSpec& every = m_spec.checkpoint;
+    const CheckpointSpec& every = m_case.checkpoint;
     if (every.every_steps > 0 && m_total_steps - m_checkpoint_steps >= every.every_steps) return true;
     return every.every_wall_s > 0.0 &&
            std::chrono::duration<double>(std::chrono::steady_clock::now() - m_checkpoint_clock).count() >=
@@ -121,7 +121,7 @@ void DropWeightCheckpoints::write(const DropWeightPoint& pt, const std::vector<D
 }
 
 void DropWeightCheckpoints::stop(const DropWeightPoint& pt, int sig) const {
-    const std::string& label = m_spec.drop_weight.tests[pt.test].label;
+    const std::string& label = m_case.drop_weight.tests[pt.test].label;
     const std::string where =
         pt.simulation
             ? fmt::format("test E{}, replicate {}, t = {:.6g} s", label, pt.replicate, pt.simulation->time())

@@ -49,7 +49,7 @@ private:
     const FinishedImpactRef& persist(std::size_t test, std::size_t replicate, const DropWeightRun& run);
     [[noreturn]] void stop(const DropWeightPoint& pt, int sig) const;
 
-    const CaseSpec& m_spec;
+    const DropWeightCase& m_case;
     std::filesystem::path m_dir;
     const DropWeightRunControl& m_control;
     std::map<std::pair<std::uint32_t, std::uint32_t>, FinishedImpactRef> m_persisted;

@@ -97,8 +97,8 @@ class ProgressLine {
 public:
     ProgressLine(const CaseSpec& spec, std::size_t test, std::size_t resumed,
                  const DropWeightRunControl& control, bool tty, std::ostream& err)
-        : m_spec(spec), m_test(test), m_resumed(resumed), m_done(resumed), m_control(control), m_tty(tty),
-          m_err(err) {}
+        : m_spec(std::get<DropWeightCase>(spec.scenario).drop_weight), m_test(test), m_resumed(resumed),
+          m_done(resumed), m_control(control), m_tty(tty), m_err(err) {}
 
     void update(const LumpProgress& lp) {
         if (lp.finished) {
@@ -121,10 +121,9 @@ private:
     void draw() const {
         const double typical = m_done > m_resumed
                                    ? m_finished_simulated / static_cast<double>(m_done - m_resumed)
-                                   : m_spec.drop_weight.max_time;
-        std::string line =
-            fmt::format("\r  E = {}: {} / {} lumps done", m_spec.drop_weight.tests[m_test].label, m_done,
-                        static_cast<std::size_t>(m_spec.drop_weight.replicates));
+                                   : m_spec.max_time;
+        std::string line = fmt::format("\r  E = {}: {} / {} lumps done", m_spec.tests[m_test].label, m_done,
+                                       static_cast<std::size_t>(m_spec.replicates));
         for (const auto& [rep, r] : m_running) {
             const double left =
                 r.time > 0.0 ? r.wall_seconds * std::max(0.0, typical - r.time) / r.time : 0.0;
@@ -133,7 +132,7 @@ private:
         m_err << line << "   " << std::flush;
     }
 
-    const CaseSpec& m_spec;
+    const DropWeightSpec& m_spec;
     std::size_t m_test;
     std::size_t m_resumed;  ///< lumps finished before this process (read back from a checkpoint)
     std::size_t m_done;
@@ -177,7 +176,7 @@ PsdTable simulated_table(const std::filesystem::path& dir, const CaseSpec& spec,
                          const std::vector<DropWeightResult>& results) {
     PsdTable simulated;
     simulated.source = (dir / "psd.csv").string();
-    simulated.aperture = spec.drop_weight.sieves;
+    simulated.aperture = std::get<DropWeightCase>(spec.scenario).drop_weight.sieves;
     for (const DropWeightResult& res : results) {
         PsdSeries series;
         series.energy = test_energy(res);
@@ -227,16 +226,17 @@ void write_psd_outputs(const std::filesystem::path& dir, const std::string& case
 /// What summary.json records of each test before scoring: the results, state hashes and replicate spread.
 DropWeightSummary unscored_summary(const CaseSpec& spec, const std::string& case_file, int threads,
                                    const std::vector<DropWeightResult>& results) {
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
     DropWeightSummary s;
     s.case_file = case_file;
     s.threads = threads;
-    s.original_size = spec.drop_weight.original_size;
-    for (const BasicType& t : spec.types) s.type_names.push_back(t.name);
+    s.original_size = dw.drop_weight.original_size;
+    for (const BasicType& t : dw.recipe.types) s.type_names.push_back(t.name);
     for (const DropWeightResult& res : results) {
         DropWeightTestSummary t;
         t.result = &res;
         for (const DropWeightRun& run : res.runs) t.final_state_hashes.push_back(state_hash(run.particles));
-        t.spread = replicate_spread(res.per_replicate, spec.drop_weight.original_size);
+        t.spread = replicate_spread(res.per_replicate, dw.drop_weight.original_size);
         s.tests.push_back(std::move(t));
     }
     return s;
@@ -248,6 +248,7 @@ DropWeightSummary unscored_summary(const CaseSpec& spec, const std::string& case
 /// specimen.seed + the test's index.
 void score_tests(const CaseSpec& spec, DropWeightSummary& summary, const PsdTable& simulated,
                  const PsdTable& measured, std::ostream& err) {
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
     PsdTable scored = simulated;
     scored.series.clear();
     std::vector<std::size_t> idx;  // scored test -> test index
@@ -270,10 +271,10 @@ void score_tests(const CaseSpec& spec, DropWeightSummary& summary, const PsdTabl
         t.score = scores[k];
         if (t.result->per_replicate.size() < 2) continue;
         t.score_spread = replicate_score_spread(measured, scored, k, t.result->per_replicate);
-        if (spec.drop_weight.bootstrap_samples > 0) {
-            const BootstrapSettings b{static_cast<std::size_t>(spec.drop_weight.bootstrap_samples),
-                                      static_cast<std::size_t>(spec.drop_weight.lumps_per_test),
-                                      spec.specimen.seed + idx[k]};
+        if (dw.drop_weight.bootstrap_samples > 0) {
+            const BootstrapSettings b{static_cast<std::size_t>(dw.drop_weight.bootstrap_samples),
+                                      static_cast<std::size_t>(dw.drop_weight.lumps_per_test),
+                                      dw.recipe.specimen.seed + idx[k]};
             t.score_band = score_band(measured, scored, k, t.result->per_replicate, b);
         }
     }
@@ -281,8 +282,9 @@ void score_tests(const CaseSpec& spec, DropWeightSummary& summary, const PsdTabl
 
 /// The reference PSD's scores against the measured one (none without drop_weight.paper_psd_csv).
 std::vector<EnergyScore> paper_scores(const CaseSpec& spec, const std::optional<PsdTable>& measured) {
-    if (spec.paper_psd_csv.empty() || !measured) return {};
-    return score_psd(*measured, read_psd_csv(spec.paper_psd_csv));
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
+    if (dw.paper_psd_csv.empty() || !measured) return {};
+    return score_psd(*measured, read_psd_csv(dw.paper_psd_csv));
 }
 
 }  // namespace
@@ -309,16 +311,17 @@ std::string resolved_drop_weight_case(const CaseSpec& spec) {
 }
 
 std::uint64_t case_fingerprint(const CaseSpec& spec, const std::string& resolved) {
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
     std::string all = resolved;
     auto add = [&](const std::string& path) {
         if (path.empty()) return;
         all += "\n--- " + std::filesystem::path(path).filename().string() + "\n" + read_text_file(path);
     };
-    add(spec.measured_psd_csv);
-    add(spec.paper_psd_csv);
-    if (!spec.specimen_dir.empty()) {
-        add((std::filesystem::path(spec.specimen_dir) / "particles.csv").string());
-        add((std::filesystem::path(spec.specimen_dir) / "bonds.csv").string());
+    add(dw.measured_psd_csv);
+    add(dw.paper_psd_csv);
+    if (!dw.specimen_dir.empty()) {
+        add((std::filesystem::path(dw.specimen_dir) / "particles.csv").string());
+        add((std::filesystem::path(dw.specimen_dir) / "bonds.csv").string());
     }
     return fnv1a64(all);
 }
@@ -338,9 +341,10 @@ CheckpointCase checkpoint_case(const CaseSpec& spec, const std::string& case_fil
 int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
                          int threads, std::ostream& out, std::ostream& err,
                          const DropWeightRunControl& control, std::vector<DropWeightResult>* results_out) {
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     DropWeightSetup setup = drop_weight_setup(spec, threads);
-    if (!spec.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(spec.specimen_dir, mt);
+    if (!dw.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(dw.specimen_dir, mt);
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem()
                         : std::filesystem::path(out_dir);
@@ -350,17 +354,17 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     DropWeightCheckpoints checkpoints(spec, dir, control);
     std::vector<DropWeightResume> resumes = checkpoints.resume_points();
     std::optional<PsdTable> measured;
-    if (!spec.measured_psd_csv.empty()) measured = read_psd_csv(spec.measured_psd_csv);
+    if (!dw.measured_psd_csv.empty()) measured = read_psd_csv(dw.measured_psd_csv);
     const std::vector<EnergyScore> paper = paper_scores(spec, measured);
 
     std::vector<DropWeightResult> results;
     const StepHook hook = checkpoints.hook(results);
-    for (std::size_t ti = 0; ti < spec.drop_weight.tests.size(); ++ti) {
-        const std::filesystem::path tdir = dir / ("E" + spec.drop_weight.tests[ti].label);
+    for (std::size_t ti = 0; ti < dw.drop_weight.tests.size(); ++ti) {
+        const std::filesystem::path tdir = dir / ("E" + dw.drop_weight.tests[ti].label);
         ensure_directory(tdir / "frames");
         ProgressLine line(spec, ti, resumes[ti].finished.size(), control, tty, err);
         const Progress progress = [&line](const LumpProgress& lp) { line.update(lp); };
-        DropWeightResult res = run_drop_weight(setup, spec.drop_weight, ti, mt, frame_writer(tdir), progress,
+        DropWeightResult res = run_drop_weight(setup, dw.drop_weight, ti, mt, frame_writer(tdir), progress,
                                                hook, std::move(resumes[ti]));
         line.clear();
         write_test_files(tdir, res);
@@ -370,7 +374,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     write_psd_outputs(dir, case_file, results, simulated, measured, err);
 
     DropWeightSummary summary = unscored_summary(spec, case_file, threads, results);
-    out << drop_weight_report_header(summary, spec.drop_weight.replicates);
+    out << drop_weight_report_header(summary, dw.drop_weight.replicates);
     if (measured) score_tests(spec, summary, simulated, *measured, err);
     print_score_table(out, summary, paper);
     print_lump_lines(out, err, summary);

@@ -31,13 +31,14 @@ struct Prepared {
 };
 
 Prepared prepare(const CaseSpec& spec, int threads) {
+    const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
     Prepared p;
     p.materials = MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping);
-    p.built =
-        build_checked_specimen(spec.file, spec.specimen, spec.types, p.materials, spec.bond_rules, threads);
+    p.built = build_checked_specimen(spec.file, pc.recipe.specimen, pc.recipe.types, p.materials,
+                                     pc.recipe.bond_rules, threads);
     p.specimen.particles = p.built.specimen.particles;
     p.specimen.bonds = p.built.specimen.bonds;
-    p.report = platen_test_time_step(p.specimen, p.materials, spec.platen_test, p.built.specimen.envelope,
+    p.report = platen_test_time_step(p.specimen, p.materials, pc.platen_test, p.built.specimen.envelope,
                                      spec.time.criteria, spec.contact);
     p.dt = case_time_step(spec, p.report);
     return p;
@@ -47,7 +48,7 @@ Prepared prepare(const CaseSpec& spec, int threads) {
 
 int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, std::ostream& out) {
     const Prepared p = prepare(spec, 1);
-    out << "# " << case_file << ": valid (" << scenario_name(spec.scenario) << ": "
+    out << "# " << case_file << ": valid (" << scenario_name(scenario_of(spec)) << ": "
         << p.specimen.particles.size() << " particles, " << p.specimen.bonds.size() << " bonds)\n";
     out << resolved_case_table(spec, p.report, p.dt) << "\n\n";
     out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n",
@@ -59,6 +60,7 @@ int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, s
 
 int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
                          int threads, std::ostream& out, std::ostream& err) {
+    const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
     const auto t0 = std::chrono::steady_clock::now();
     Prepared p = prepare(spec, threads);
     const std::filesystem::path dir(out_dir);
@@ -70,7 +72,7 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
     const PlatenTestSetup setup = platen_test_setup(spec, p.dt, threads);
     const Envelope envelope = p.built.specimen.envelope;
     std::vector<std::pair<double, std::string>> frames;
-    if (spec.platen_test.frame_interval_strain > 0.0) ensure_directory(dir / "frames");
+    if (pc.platen_test.frame_interval_strain > 0.0) ensure_directory(dir / "frames");
     const PlatenFrameWriter frame = [&](int index, const Simulation& sim) {
         const std::string name = fmt::format("frames/f_{:05d}.vtu", index);
         // Per particle: its bonds broken so far, the failure pattern's map.
@@ -87,7 +89,7 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
         frames.emplace_back(sim.time(), name);
     };
     std::optional<BuiltSpecimen> copy;
-    if (spec.platen_test.rate_check) copy = p.specimen;
+    if (pc.platen_test.rate_check) copy = p.specimen;
     const PlatenTestResult r = run_platen_test(std::move(p.specimen), p.materials, envelope, setup, frame);
     if (!frames.empty()) write_file_atomic(dir / "frames.pvd", pvd_collection(frames));
     std::optional<PlatenTestResult> half;
@@ -98,28 +100,28 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    const bool ucs = spec.platen_test.test == PlatenTest::uniaxial_compression;
+    const bool ucs = pc.platen_test.test == PlatenTest::uniaxial_compression;
     write_file_atomic(dir / "curve.csv", platen_curve_csv(r));
-    const std::string title = fmt::format("{}: {}", scenario_name(spec.scenario),
+    const std::string title = fmt::format("{}: {}", scenario_name(scenario_of(spec)),
                                           std::filesystem::path(case_file).filename().string());
     write_file_atomic(dir / "curve_plot.gp",
-                      platen_curve_plot_script(r, spec.platen_test.test, title, "curve_plot.png"));
+                      platen_curve_plot_script(r, pc.platen_test.test, title, "curve_plot.png"));
     if (const std::string why = run_gnuplot((dir / "curve_plot.gp").string(), "curve_plot.png"); !why.empty())
         err << "note: no curve_plot.png: " << why << "\n";
 
     // summary.json last: it is the run's result, written only once everything else is.
-    nlohmann::json j = platen_test_json(r, spec.platen_test.test, half);
+    nlohmann::json j = platen_test_json(r, pc.platen_test.test, half);
     j["case_file"] = case_file;
-    j["scenario"] = std::string(scenario_name(spec.scenario));
+    j["scenario"] = std::string(scenario_name(scenario_of(spec)));
     j["threads"] = threads;
     j["particles"] = p.built.specimen.particles.size();
-    j["specimen_seed"] = spec.specimen.seed;
+    j["specimen_seed"] = pc.recipe.specimen.seed;
     j["wall_time_s"] = wall;
     write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
 
     out << fmt::format("{} {}: {} particles, {} bonds, dt = {:.4g} s ({}), {} steps, {:.1f} s wall\n",
-                       scenario_name(spec.scenario), case_file, j["particles"].get<std::size_t>(), r.bonds,
-                       p.dt, p.report.governing, r.steps, wall);
+                       scenario_name(scenario_of(spec)), case_file, j["particles"].get<std::size_t>(),
+                       r.bonds, p.dt, p.report.governing, r.steps, wall);
     if (ucs)
         out << fmt::format(
             "  UCS {:.4g} MPa at strain {:.4g}; E {:.4g} GPa (secant at 50 %, platens), {:.4g} GPa "

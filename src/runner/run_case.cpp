@@ -99,9 +99,10 @@ LoadedCase load_case_file(const std::string& file, const std::vector<std::string
 }
 
 void check_referenced_files(const CaseSpec& spec) {
-    if (spec.measured_psd_csv.empty()) return;
-    const PsdTable measured = read_psd_csv(spec.measured_psd_csv);
-    if (!spec.paper_psd_csv.empty()) score_psd(measured, read_psd_csv(spec.paper_psd_csv));
+    const auto* dw = std::get_if<DropWeightCase>(&spec.scenario);
+    if (!dw || dw->measured_psd_csv.empty()) return;
+    const PsdTable measured = read_psd_csv(dw->measured_psd_csv);
+    if (!dw->paper_psd_csv.empty()) score_psd(measured, read_psd_csv(dw->paper_psd_csv));
 }
 
 double case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
@@ -116,28 +117,28 @@ double case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
 RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream& out, std::ostream& err) {
     const CaseSpec& spec = c.spec;
     check_referenced_files(spec);
-    if (options.stop_after_steps && spec.scenario != Scenario::drop_weight)
+    if (options.stop_after_steps && !std::holds_alternative<DropWeightCase>(spec.scenario))
         throw InputError(c.file, 0, "--stop-after-steps",
                          "checkpoints are supported by scenario drop_weight only");
     RunOutcome outcome;
-    outcome.scenario = spec.scenario;
+    outcome.scenario = scenario_of(spec);
     outcome.dir = options.out_dir.empty()
                       ? std::filesystem::path("out") / std::filesystem::path(c.file).stem()
                       : std::filesystem::path(options.out_dir);
     const std::filesystem::path& dir = outcome.dir;
-    if (spec.scenario == Scenario::wall_press) {
+    if (std::holds_alternative<WallPressCase>(spec.scenario)) {
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_wall_press_case(spec, c.file, dir.string(), options.threads, out); });
         return outcome;
     }
-    if (is_platen_test(spec.scenario)) {
+    if (std::holds_alternative<PlatenCase>(spec.scenario)) {
         RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
         outcome.exit_code = run_dir.run(
             [&] { return run_platen_test_case(spec, c.file, dir.string(), options.threads, out, err); });
         return outcome;
     }
-    if (spec.scenario == Scenario::drop_weight) {
+    if (std::holds_alternative<DropWeightCase>(spec.scenario)) {
         DropWeightRunControl control = drop_weight_control(options);
         control.source = checkpoint_case(spec, c.file, c.text, c.overrides);
         const InterruptGuard guard;
@@ -150,6 +151,7 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const TimeStepReport report = impact_time_step(spec, mt);
     const double dt = case_time_step(spec, report);
+    const bool time_series = std::get<ImpactCase>(spec.scenario).impact.time_series;
     RunDirectory run_dir(dir, "run", c.file, options.overwrite, run_result_files);
     outcome.exit_code = run_dir.run([&] {
         std::ostringstream resolved;
@@ -161,13 +163,13 @@ RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
         // summary.json last: it is the run's result, written only once everything else is.
-        if (spec.impact.time_series) write_file_atomic(dir / "impact_series.csv", impact_series_csv(r));
+        if (time_series) write_file_atomic(dir / "impact_series.csv", impact_series_csv(r));
         nlohmann::json j = impact_summary_json(r);
         j["case_file"] = c.file;
         j["threads"] = options.threads;
         j["wall_time_s"] = wall;
         write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
-        print_impact(out, c.file, dt, report, r, wall, dir, spec.impact.time_series);
+        print_impact(out, c.file, dt, report, r, wall, dir, time_series);
         outcome.impact = r;
         return 0;
     });
@@ -192,7 +194,8 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
         const DropWeightCheckpoint& cp = *control.resume;
         const CaseSpec spec = load_case_text(cp.source.case_path, cp.source.case_text, cp.source.overrides);
         check_referenced_files(spec);
-        if (spec.scenario != Scenario::drop_weight)
+        const auto* dw = std::get_if<DropWeightCase>(&spec.scenario);
+        if (!dw)
             throw InputError(dir.string(), 0, "--resume", "the checkpoint's case is not a drop_weight case");
         if (case_fingerprint(spec, resolved_drop_weight_case(spec)) != cp.source.fingerprint)
             throw InputError(
@@ -202,7 +205,7 @@ RunOutcome resume_run(const std::filesystem::path& dir, const RunOptions& option
                 "continue bit for bit; restore the file or rerun with --overwrite");
         control.source = cp.source;
         out << fmt::format("resuming {} at step {} (test E{}, replicate {}{})\n", dir.string(),
-                           cp.total_steps, spec.drop_weight.tests.at(cp.test).label, cp.replicate,
+                           cp.total_steps, dw->drop_weight.tests.at(cp.test).label, cp.replicate,
                            cp.current ? "" : ", not started");
         return run_drop_weight_at(spec, cp.source.case_file, dir.string(), options, out, err, control,
                                   outcome);

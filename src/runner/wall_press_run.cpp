@@ -26,15 +26,16 @@ struct Prepared {
 };
 
 Prepared prepare(const CaseSpec& spec) {
+    const WallPressCase& wp = std::get<WallPressCase>(spec.scenario);
     Prepared p;
     p.materials = MaterialTable(spec.materials, spec.material_pairs, spec.normal_damping);
     try {
-        p.specimen = build_imported_specimen(spec.import.specimen, spec.materials);
+        p.specimen = build_imported_specimen(wp.import.specimen, spec.materials);
     } catch (const MissingBondRule& e) {
         throw InputError(spec.file, 0, "bonds", e.what());
     }
-    p.report = wall_press_time_step(p.specimen, p.materials, spec.wall_press.wall_material,
-                                    spec.wall_press.top_speed, spec.time.criteria, spec.contact);
+    p.report = wall_press_time_step(p.specimen, p.materials, wp.wall_press.wall_material,
+                                    wp.wall_press.top_speed, spec.time.criteria, spec.contact);
     p.dt = case_time_step(spec, p.report);
     return p;
 }
@@ -55,6 +56,7 @@ int check_wall_press_case(const CaseSpec& spec, const std::string& case_file, st
 
 int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
                         int threads, std::ostream& out) {
+    const WallPressCase& wp = std::get<WallPressCase>(spec.scenario);
     Prepared p = prepare(spec);
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem()
@@ -65,7 +67,7 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     write_file_atomic(dir / "config.resolved.toml", resolved.str());
 
     const WallPressSetup setup = wall_press_setup(spec, p.dt, threads);
-    const double top_start = wall_press_top(spec.wall_press, p.specimen.particles);
+    const double top_start = wall_press_top(wp.wall_press, p.specimen.particles);
     const std::size_t bonds = p.specimen.bonds.size();
     std::unique_ptr<Simulation> sim = make_wall_press(std::move(p.specimen), std::move(p.materials), setup);
 
@@ -73,12 +75,11 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     sim->step();
     sim->reset_timing();
     const auto t0 = std::chrono::steady_clock::now();
-    sim->run_steps(spec.wall_press.steps);
+    sim->run_steps(wp.wall_press.steps);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const WallPressSummary s = summarise_wall_press(*sim, top_start);
-    const double rate =
-        static_cast<double>(s.particles) * static_cast<double>(spec.wall_press.steps) / seconds;
+    const double rate = static_cast<double>(s.particles) * static_cast<double>(wp.wall_press.steps) / seconds;
     const std::string physics = bonds > 0 ? "parallel-bond+hertz-mindlin" : "hertz-mindlin";
 
     nlohmann::json j;
@@ -87,7 +88,7 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     j["physics"] = physics;
     j["threads"] = threads;
     j["particles"] = s.particles;
-    j["timed_steps"] = spec.wall_press.steps;
+    j["timed_steps"] = wp.wall_press.steps;
     j["steps_total"] = sim->step_count();
     j["dt_s"] = p.dt;
     j["loop_seconds"] = seconds;
@@ -117,7 +118,7 @@ int run_wall_press_case(const CaseSpec& spec, const std::string& case_file, cons
     write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
 
     out << fmt::format("RESULT orebreak {} {} {} {} {:.3f} {:.4g}\n", physics, threads, s.particles,
-                       spec.wall_press.steps, seconds, rate);
+                       wp.wall_press.steps, seconds, rate);
     out << timing_table(sim->timing());
     return 0;
 }

@@ -11,17 +11,15 @@
 
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace ob {
 
-/// The case's scenario (the `scenario` key; its names are in io/config_names.hpp).
+/// The case's scenario by name (the `scenario` key; its names are in io/config_names.hpp). The config layer
+/// reads it to pick the alternative of CaseSpec::scenario; past io/ it is derived from that alternative
+/// (scenario_of), never stored.
 enum class Scenario { impact, drop_weight, wall_press, uniaxial_compression, brazilian };
-
-/// The two scenarios of a specimen between platens (scenario/platen_test).
-constexpr bool is_platen_test(Scenario s) {
-    return s == Scenario::uniaxial_compression || s == Scenario::brazilian;
-}
 
 /// Where a value came from, for errors raised after parsing (e.g. a time step found unstable).
 struct SourceRef {
@@ -86,49 +84,91 @@ struct CheckpointSpec {
     double every_wall_s = 600.0;    ///< s of wall-clock time between checkpoints
 };
 
-struct CaseSpec {
-    std::string file;
-    Scenario scenario = Scenario::impact;
-    std::vector<Material> materials;
-    std::vector<MaterialPairOverride> material_pairs;
-    TimeSpec time;
-    ContactLaw contact = HertzMindlin{};  ///< `contact.law` and its parameters
-    BondLaw bond_law = ParallelBond{};    ///< `bonds.law`
-    NormalDamping normal_damping = NormalDamping::no_tension;
-    LimitsSpec limits;
-    NeighborSpec neighbor;
-    Vec3 gravity = Vec3::Zero();
-    ImpactSpec impact;
-
-    // Scenario drop_weight: the specimen recipe, bonds and the tests.
+/// The specimen a case builds from a recipe (scenarios drop_weight, uniaxial_compression, brazilian): the
+/// basic types, the bond formation rules and the [specimen] table.
+struct SpecimenRecipe {
     std::vector<BasicType> types;
     BondFormationRules bond_rules;
-    BondedContact bonded_contact = BondedContact::additive;
     SpecimenSpec specimen;
+    std::string bond_table_csv;  ///< resolved path of the bond table, for the record
+    int bond_group = 0;
+};
+
+/// Scenario impact: two spheres, or a sphere and a wall.
+struct ImpactCase {
+    ImpactSpec impact;
+};
+
+/// Scenario drop_weight: the specimen recipe (or a prebuilt specimen), the tests and their references.
+struct DropWeightCase {
+    SpecimenRecipe recipe;  ///< with specimen_dir: only the types (the envelope holds defaults)
     DropWeightSpec drop_weight;
     std::string measured_psd_csv;  ///< resolved path; empty if none
     std::string paper_psd_csv;     ///< resolved path of the paper's simulated PSD (its scores); empty if none
     std::string specimen_dir;      ///< resolved path of a prebuilt specimen; empty: build from [specimen]
-    std::string bond_table_csv;    ///< resolved path of the bond table, for the record
-    int bond_group = 0;
+    CheckpointSpec checkpoint;
+};
 
-    CheckpointSpec checkpoint;  ///< scenario drop_weight only
-
-    // Scenario wall_press: the imported specimen and the moving top plane.
+/// Scenario wall_press: the imported specimen and the moving top plane.
+struct WallPressCase {
     ImportSpec import;
     WallPressSpec wall_press;
+};
 
-    // Scenarios uniaxial_compression and brazilian: the specimen recipe above (types, bond_rules,
-    // specimen) and the platens.
+/// Scenarios uniaxial_compression and brazilian: one alternative for both, as they share the recipe, the
+/// platens' settings, the reader, the writer and the run; the test is `platen_test.test`, which the
+/// scenario code already branches on, so the kind is held in one place only.
+struct PlatenCase {
+    SpecimenRecipe recipe;
     PlatenTestSpec platen_test;
 };
 
-/// The drop weight test's settings taken from the case.
+/// The scenario-specific part of a case; the alternative held is the case's scenario.
+using ScenarioSpec = std::variant<ImpactCase, DropWeightCase, WallPressCase, PlatenCase>;
+
+struct CaseSpec {
+    std::string file;
+    std::vector<Material> materials;
+    std::vector<MaterialPairOverride> material_pairs;
+    TimeSpec time;
+    ContactLaw contact = HertzMindlin{};  ///< `contact.law` and its parameters
+    BondLaw bond_law = ParallelBond{};    ///< `bonds.law` (bonded scenarios)
+    BondedContact bonded_contact = BondedContact::additive;
+    NormalDamping normal_damping = NormalDamping::no_tension;
+    LimitsSpec limits;
+    NeighborSpec neighbor;
+    Vec3 gravity = Vec3::Zero();
+    ScenarioSpec scenario = ImpactCase{};
+};
+
+/// The case's scenario, read off the variant (and, for the platen tests, the test it holds).
+inline Scenario scenario_of(const CaseSpec& spec) {
+    struct Of {
+        Scenario operator()(const ImpactCase&) const { return Scenario::impact; }
+        Scenario operator()(const DropWeightCase&) const { return Scenario::drop_weight; }
+        Scenario operator()(const WallPressCase&) const { return Scenario::wall_press; }
+        Scenario operator()(const PlatenCase& c) const {
+            return c.platen_test.test == PlatenTest::brazilian ? Scenario::brazilian
+                                                               : Scenario::uniaxial_compression;
+        }
+    };
+    return std::visit(Of{}, spec.scenario);
+}
+
+/// The specimen recipe of a drop_weight or platen case; nullptr for the other scenarios.
+inline const SpecimenRecipe* specimen_recipe(const CaseSpec& spec) {
+    if (const auto* d = std::get_if<DropWeightCase>(&spec.scenario)) return &d->recipe;
+    if (const auto* p = std::get_if<PlatenCase>(&spec.scenario)) return &p->recipe;
+    return nullptr;
+}
+
+/// The drop weight test's settings taken from the case (a drop_weight case).
 inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
+    const SpecimenRecipe& recipe = std::get<DropWeightCase>(spec.scenario).recipe;
     DropWeightSetup setup;
-    setup.specimen = spec.specimen;
-    setup.types = spec.types;
-    setup.bond_rules = spec.bond_rules;
+    setup.specimen = recipe.specimen;
+    setup.types = recipe.types;
+    setup.bond_rules = recipe.bond_rules;
     setup.bonded_contact = spec.bonded_contact;
     setup.contact = spec.contact;
     setup.bond_law = spec.bond_law;
@@ -142,10 +182,10 @@ inline DropWeightSetup drop_weight_setup(const CaseSpec& spec, int threads) {
     return setup;
 }
 
-/// The wall-press settings taken from the case, with the step `dt` chosen for it.
+/// The wall-press settings taken from the case (a wall_press case), with the step `dt` chosen for it.
 inline WallPressSetup wall_press_setup(const CaseSpec& spec, double dt, int threads) {
     WallPressSetup setup;
-    setup.press = spec.wall_press;
+    setup.press = std::get<WallPressCase>(spec.scenario).wall_press;
     setup.contact = spec.contact;
     setup.bond_law = spec.bond_law;
     setup.bonded_contact = spec.bonded_contact;
@@ -157,10 +197,10 @@ inline WallPressSetup wall_press_setup(const CaseSpec& spec, double dt, int thre
     return setup;
 }
 
-/// The platen test's settings taken from the case, with the step `dt` chosen for it.
+/// The platen test's settings taken from the case (a platen case), with the step `dt` chosen for it.
 inline PlatenTestSetup platen_test_setup(const CaseSpec& spec, double dt, int threads) {
     PlatenTestSetup setup;
-    setup.test = spec.platen_test;
+    setup.test = std::get<PlatenCase>(spec.scenario).platen_test;
     setup.contact = spec.contact;
     setup.bond_law = spec.bond_law;
     setup.bonded_contact = spec.bonded_contact;

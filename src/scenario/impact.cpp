@@ -25,14 +25,14 @@ double max_contact_speed(const ImpactSpec& s) {
 
 /// The pair coefficients of the one contact.
 const PairCoefficients& impact_coefficients(const CaseSpec& spec, const MaterialTable& mt) {
-    const ImpactSpec& s = spec.impact;
+    const ImpactSpec& s = std::get<ImpactCase>(spec.scenario).impact;
     return mt.pair(s.projectile.material, s.wall_target ? s.wall_material : s.target.material);
 }
 
 }  // namespace
 
 ImpactPair impact_pair(const CaseSpec& spec, const MaterialTable& mt) {
-    const ImpactSpec& s = spec.impact;
+    const ImpactSpec& s = std::get<ImpactCase>(spec.scenario).impact;
     ImpactPair p;
     const double m1 = sphere_mass(mt, s.projectile);
     if (s.wall_target) {
@@ -63,7 +63,7 @@ HertzPrediction hertz_prediction(const ImpactPair& p) {
 }
 
 TimeStepReport impact_time_step(const CaseSpec& spec, const MaterialTable& mt) {
-    const ImpactSpec& s = spec.impact;
+    const ImpactSpec& s = std::get<ImpactCase>(spec.scenario).impact;
     const TimeStepSettings& ts = spec.time.criteria;
     TimeStepReport r;
     r.safety_factor = ts.safety_factor;
@@ -124,7 +124,7 @@ ParticleStore impact_spheres(const ImpactSpec& s, const MaterialTable& mt) {
 }
 
 SimulationSettings impact_settings(const CaseSpec& spec, double dt, int threads, double max_time) {
-    const ImpactSpec& s = spec.impact;
+    const ImpactSpec& s = std::get<ImpactCase>(spec.scenario).impact;
     SimulationSettings ss;
     ss.dt = dt;
     ss.gravity = spec.gravity;
@@ -215,7 +215,7 @@ void record_rebound(const Simulation& sim, const ImpactSpec& s, ImpactResult& re
 }  // namespace
 
 ImpactResult run_impact(const CaseSpec& spec, const MaterialTable& mt, double dt, int threads) {
-    const ImpactSpec& s = spec.impact;
+    const ImpactSpec& s = std::get<ImpactCase>(spec.scenario).impact;
     const ImpactPair pair = impact_pair(spec, mt);
     ImpactResult res;
     res.dt = dt;

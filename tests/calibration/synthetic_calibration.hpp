@@ -25,10 +25,11 @@ inline const std::string small_dwt_case =
 inline std::string write_synthetic_calibration(const std::filesystem::path& dir, std::uint64_t truth_seed,
                                                int replicates = 2) {
     CaseSpec truth = load_case(small_dwt_case, {"drop_weight.max_time_s=0.003", "bonds.strength_scale=0.7"});
-    truth.drop_weight.replicates = replicates;
-    truth.specimen.seed = truth_seed;
+    std::get<DropWeightCase>(truth.scenario).drop_weight.replicates = replicates;
+    std::get<DropWeightCase>(truth.scenario).recipe.specimen.seed = truth_seed;
     const MaterialTable mt(truth.materials, truth.material_pairs, truth.normal_damping);
-    const DropWeightResult r = run_drop_weight(drop_weight_setup(truth, 2), truth.drop_weight, 2, mt);
+    const DropWeightResult r = run_drop_weight(drop_weight_setup(truth, 2),
+                                               std::get<DropWeightCase>(truth.scenario).drop_weight, 2, mt);
     const std::vector<PsdAtEnergy> psd{{3600.0, r.pooled}};
     std::ofstream(dir / "measured.csv")
         << psd_csv(psd, {"synthetic: small_dwt, strength_scale 0.7, " + std::to_string(replicates) +

@@ -38,13 +38,14 @@ TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
     const std::vector<std::string> ov{"drop_weight.max_time_s=0.001"};
     const CaseSpec spec = load_case(small_case, ov);
     CaseSpec two = spec;
-    two.drop_weight.replicates = 2;
+    std::get<DropWeightCase>(two.scenario).drop_weight.replicates = 2;
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    const DropWeightResult ref = run_drop_weight(drop_weight_setup(two, 1), two.drop_weight, 2, mt);
+    const DropWeightResult ref =
+        run_drop_weight(drop_weight_setup(two, 1), std::get<DropWeightCase>(two.scenario).drop_weight, 2, mt);
 
     CaseSource source;
     source.load = [](const std::vector<std::string>& o) { return load_case(small_case, o); };
-    const PsdTable measured = read_psd_csv(spec.measured_psd_csv);
+    const PsdTable measured = read_psd_csv(std::get<DropWeightCase>(spec.scenario).measured_psd_csv);
     SerialExecutor exec;
     EvaluationSettings settings;
     settings.replicates = 2;
@@ -117,7 +118,7 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     EXPECT_EQ(s["final"]["objective"], s["best"]["objective"]);
     // best_case.toml loads as a case and carries the recovered value.
     const CaseSpec best = load_case(out + "/best_case.toml", {});
-    EXPECT_EQ(best.drop_weight.tests.size(), 3u);
+    EXPECT_EQ(std::get<DropWeightCase>(best.scenario).drop_weight.tests.size(), 3u);
     EXPECT_NE(test::read_text(out + "/best_case.toml").find("strength_scale = "), std::string::npos);
     std::filesystem::remove_all(dir);
 }

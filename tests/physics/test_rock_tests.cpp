@@ -147,10 +147,11 @@ CaseSpec small_ucs_case(const std::vector<std::string>& extra = {}) {
 
 PlatenTestResult run_case_spec(const CaseSpec& spec, int threads) {
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    Specimen sp = build_specimen(spec.specimen, spec.types, mt, spec.bond_rules, threads);
+    const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
+    Specimen sp = build_specimen(pc.recipe.specimen, pc.recipe.types, mt, pc.recipe.bond_rules, threads);
     BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
     const TimeStepReport report =
-        platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria);
+        platen_test_time_step(b, mt, pc.platen_test, sp.envelope, spec.time.criteria);
     return run_platen_test(std::move(b), mt, sp.envelope, platen_test_setup(spec, report.stable, threads));
 }
 
@@ -243,11 +244,12 @@ TEST(Brazilian, CentreStressOfAnElasticDiscMatchesHondros) {
                   {"bonds.strength_scale=1e6", "brazilian.rate_check=false", "brazilian.strain_rate_per_s=2",
                    "brazilian.max_strain=6e-3", "brazilian.frame_interval_strain=1e-3"});
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    Specimen sp = build_specimen(spec.specimen, spec.types, mt, spec.bond_rules, 1);
+    const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
+    Specimen sp = build_specimen(pc.recipe.specimen, pc.recipe.types, mt, pc.recipe.bond_rules, 1);
     const double d = sp.envelope.size.x(), t = sp.envelope.size.z();
     BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
     const TimeStepReport report =
-        platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria);
+        platen_test_time_step(b, mt, pc.platen_test, sp.envelope, spec.time.criteria);
     struct Frame {
         double load = 0.0;
         double alpha = 0.0;  // half the loaded arc (rad)

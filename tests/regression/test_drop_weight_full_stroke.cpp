@@ -25,8 +25,9 @@ TEST(DropWeightFullStroke, HeavyHammerComesToRestOnTheFragmentsWithoutBlowUp) {
                                            "drop_weight.replicates=2", "specimen.seed=11"});
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const DropWeightSetup setup = drop_weight_setup(spec, 2);
-    ASSERT_EQ(spec.drop_weight.tests[2].label, "1.00");
-    const DropWeightResult r = run_drop_weight(setup, spec.drop_weight, 2, mt);
+    ASSERT_EQ(std::get<DropWeightCase>(spec.scenario).drop_weight.tests[2].label, "1.00");
+    const DropWeightResult r =
+        run_drop_weight(setup, std::get<DropWeightCase>(spec.scenario).drop_weight, 2, mt);
     ASSERT_EQ(r.runs.size(), 2u);
     for (const DropWeightRun& run : r.runs) {
         SCOPED_TRACE("lump with " + std::to_string(run.bonds_formed) + " bonds");
@@ -57,8 +58,9 @@ TEST(DropWeightFullStroke, BrittleLumpLedgerCloses) {
     const CaseSpec spec = load_case(file, {"bonds.strength_scale=100", "bonds.stiffness_scale=1000"});
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const DropWeightSetup setup = drop_weight_setup(spec, 1);
-    ASSERT_EQ(spec.drop_weight.tests[0].label, "0.10");
-    const DropWeightResult r = run_drop_weight(setup, spec.drop_weight, 0, mt);
+    ASSERT_EQ(std::get<DropWeightCase>(spec.scenario).drop_weight.tests[0].label, "0.10");
+    const DropWeightResult r =
+        run_drop_weight(setup, std::get<DropWeightCase>(spec.scenario).drop_weight, 0, mt);
     ASSERT_EQ(r.runs.size(), 1u);
     const DropWeightRun& run = r.runs[0];
     EXPECT_TRUE(run.end_criterion_met()) << impact_end_name(run.end);

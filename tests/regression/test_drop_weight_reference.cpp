@@ -60,7 +60,8 @@ nlohmann::json simulate() {
     nlohmann::json j;
     j["case"] = "examples/drop_weight/small_dwt.toml with drop_weight.max_time_s=0.004";
     for (std::size_t ti : {std::size_t{0}, std::size_t{2}})
-        j["tests"].push_back(outcome(run_drop_weight(setup, spec.drop_weight, ti, mt)));
+        j["tests"].push_back(
+            outcome(run_drop_weight(setup, std::get<DropWeightCase>(spec.scenario).drop_weight, ti, mt)));
     return j;
 }
 

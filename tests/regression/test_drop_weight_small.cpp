@@ -26,10 +26,11 @@ namespace {
 TEST(DropWeightSmall, PipelineConservesMassAndClosesTheLedger) {
     const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
     const CaseSpec spec = load_case(file, {"drop_weight.max_time_s=0.004"});
-    ASSERT_EQ(spec.drop_weight.tests.size(), 3u);
+    ASSERT_EQ(std::get<DropWeightCase>(spec.scenario).drop_weight.tests.size(), 3u);
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const DropWeightSetup setup = drop_weight_setup(spec, 1);
-    const DropWeightResult r = run_drop_weight(setup, spec.drop_weight, 2, mt);  // 1.00 kWh/t
+    const DropWeightResult r =
+        run_drop_weight(setup, std::get<DropWeightCase>(spec.scenario).drop_weight, 2, mt);  // 1.00 kWh/t
     ASSERT_EQ(r.runs.size(), 1u);
     const DropWeightRun& run = r.runs[0];
     EXPECT_NEAR(run.energy.input / run.specimen_mass, 3600.0, 1e-9 * 3600.0);
@@ -162,13 +163,16 @@ TEST(DropWeightSmall, LumpsCarryTheirSeedsStrengthFactorAndPoseWhateverRunsBesid
     const CaseSpec plain = load_case(file, base);
     const CaseSpec spec = load_case(file, scattered);
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-    const DropWeightResult r0 = run_drop_weight(drop_weight_setup(plain, 2), plain.drop_weight, 0, mt);
-    const DropWeightResult side = run_drop_weight(drop_weight_setup(spec, 2), spec.drop_weight, 0, mt);
-    const DropWeightResult turn = run_drop_weight(drop_weight_setup(spec, 1), spec.drop_weight, 0, mt);
+    const DropWeightResult r0 = run_drop_weight(drop_weight_setup(plain, 2),
+                                                std::get<DropWeightCase>(plain.scenario).drop_weight, 0, mt);
+    const DropWeightResult side = run_drop_weight(drop_weight_setup(spec, 2),
+                                                  std::get<DropWeightCase>(spec.scenario).drop_weight, 0, mt);
+    const DropWeightResult turn = run_drop_weight(drop_weight_setup(spec, 1),
+                                                  std::get<DropWeightCase>(spec.scenario).drop_weight, 0, mt);
     ASSERT_EQ(side.runs.size(), 3u);
-    ASSERT_EQ(lumps_at_once(spec.drop_weight, 2, 3), 2);
+    ASSERT_EQ(lumps_at_once(std::get<DropWeightCase>(spec.scenario).drop_weight, 2, 3), 2);
     for (std::size_t r = 0; r < 3; ++r) {
-        const std::uint64_t seed = spec.specimen.seed + r;
+        const std::uint64_t seed = std::get<DropWeightCase>(spec.scenario).recipe.specimen.seed + r;
         const DropWeightRun& a = side.runs[r];
         const double f = draw_lump_strength_factor(0.3, seed);
         EXPECT_EQ(a.strength_factor, f);

@@ -41,10 +41,11 @@ ShortRun run_peer_case(int threads, std::uint64_t steps, const std::string& skin
     const CaseSpec spec =
         load_case(peer_case, {"import.bond.tensile_strength_pa=3e4", "import.bond.shear_strength_pa=3e4",
                               "neighbor.skin_m=" + skin});
-    BuiltSpecimen sp = build_imported_specimen(spec.import.specimen, spec.materials);
+    BuiltSpecimen sp =
+        build_imported_specimen(std::get<WallPressCase>(spec.scenario).import.specimen, spec.materials);
     MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     const WallPressSetup setup = wall_press_setup(spec, *spec.time.dt, threads);
-    const double top = wall_press_top(spec.wall_press, sp.particles);
+    const double top = wall_press_top(std::get<WallPressCase>(spec.scenario).wall_press, sp.particles);
     auto sim = make_wall_press(std::move(sp), std::move(mt), setup);
     ShortRun r;
     sim->refresh_forces();
@@ -55,7 +56,8 @@ ShortRun run_peer_case(int threads, std::uint64_t steps, const std::string& skin
     r.timing = sim->timing();
     r.summary = summarise_wall_press(*sim, top);
     r.list_builds = sim->neighbors().builds();
-    r.travel_expected = spec.wall_press.top_speed * setup.dt * static_cast<double>(steps);
+    r.travel_expected =
+        std::get<WallPressCase>(spec.scenario).wall_press.top_speed * setup.dt * static_cast<double>(steps);
     return r;
 }
 
@@ -269,7 +271,8 @@ TEST_F(ImportFiles, ParticleTypesMatchByDiameterAndGiveTheBondRules) {
     const auto ok = check(case_text(imp + types));
     ASSERT_EQ(ok.code, 0) << ok.err;
     const CaseSpec spec = load_case((dir / "case.toml").string(), {});
-    const BuiltSpecimen b = build_imported_specimen(spec.import.specimen, spec.materials);
+    const BuiltSpecimen b =
+        build_imported_specimen(std::get<WallPressCase>(spec.scenario).import.specimen, spec.materials);
     ASSERT_EQ(b.bonds.size(), 1u);
     EXPECT_DOUBLE_EQ(b.bonds.params[0].normal_stiffness,
                      2e8 / 0.0025);  // S = E_b / (r_i + r_j), the d2-d3 rule

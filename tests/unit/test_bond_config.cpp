@@ -315,18 +315,22 @@ TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
     resolved << resolved_case_table(a, TimeStepReport{}, 0.0) << "\n";
     const CaseSpec b =
         read_case(parse_toml_text(resolved.str(), "config.resolved.toml"), "config.resolved.toml");
-    EXPECT_EQ(b.bond_rules.strength_scatter.distribution, StrengthScatter::Distribution::lognormal);
-    EXPECT_EQ(b.bond_rules.strength_scatter.cov, 0.35);
-    ASSERT_EQ(b.bond_rules.pairs.size(), a.bond_rules.pairs.size());
-    for (const BondPairRule& r : a.bond_rules.pairs) {
-        const BondPairRule* q = b.bond_rules.find(r.type_a, r.type_b);
+    EXPECT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.strength_scatter.distribution,
+              StrengthScatter::Distribution::lognormal);
+    EXPECT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.strength_scatter.cov, 0.35);
+    ASSERT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.pairs.size(),
+              std::get<DropWeightCase>(a.scenario).recipe.bond_rules.pairs.size());
+    for (const BondPairRule& r : std::get<DropWeightCase>(a.scenario).recipe.bond_rules.pairs) {
+        const BondPairRule* q =
+            std::get<DropWeightCase>(b.scenario).recipe.bond_rules.find(r.type_a, r.type_b);
         ASSERT_NE(q, nullptr);
         EXPECT_EQ(*q->normal_modulus, *r.normal_modulus);
         EXPECT_EQ(*q->shear_modulus, *r.shear_modulus);
         EXPECT_EQ(q->tensile_strength, r.tensile_strength);
         EXPECT_EQ(q->shear_strength, r.shear_strength);
     }
-    EXPECT_EQ(a.bond_rules.find(0, 0)->tensile_strength, 4.5e7);  // 30 MPa x strength_scale 1.5
+    EXPECT_EQ(std::get<DropWeightCase>(a.scenario).recipe.bond_rules.find(0, 0)->tensile_strength,
+              4.5e7);  // 30 MPa x strength_scale 1.5
     // Without scatter the resolved file has no scatter keys (its text, which a checkpoint's fingerprint
     // covers, is as before the option existed) and reads again as "none".
     const CaseSpec plain = load_case(file, {});
@@ -335,7 +339,8 @@ TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
     EXPECT_EQ(plain_text.str().find("strength_distribution"), std::string::npos) << plain_text.str();
     const CaseSpec plain_again =
         read_case(parse_toml_text(plain_text.str(), "config.resolved.toml"), "config.resolved.toml");
-    EXPECT_EQ(plain_again.bond_rules.strength_scatter.distribution, StrengthScatter::Distribution::none);
+    EXPECT_EQ(std::get<DropWeightCase>(plain_again.scenario).recipe.bond_rules.strength_scatter.distribution,
+              StrengthScatter::Distribution::none);
 }
 
 }  // namespace

@@ -157,7 +157,7 @@ TEST(Config, BondLawKeyIsReadAndWrittenBack) {
 TEST(Config, SetOverridesAreValidatedLikeTheFile) {
     const std::string f = example("chung_ooi/test1_glass.toml");
     const CaseSpec s = load_case(f, {"impact.projectile.radius_m=0.02", "materials.0.restitution=0.5"});
-    EXPECT_EQ(s.impact.projectile.radius, 0.02);
+    EXPECT_EQ(std::get<ImpactCase>(s.scenario).impact.projectile.radius, 0.02);
     EXPECT_EQ(*s.materials[0].restitution, 0.5);
     const CliResult bad = cli({"check", f, "--set", "impact.projectile.radius_m=-1"});
     EXPECT_EQ(bad.code, 2);
@@ -398,15 +398,20 @@ TEST(ConfigNames, ABadNameListsTheAllowedOnes) {
     }
 }
 
-// The scenario is read once into its enum, for every scenario, and the resolved case writes its name
-// back (and reads again as the same scenario). Reference: the examples' `scenario` keys. Exact.
+// The scenario is read once into its alternative (named by scenario_of), for every scenario, and the
+// resolved case writes its name back (and reads again as the same scenario). Reference: the examples'
+// `scenario` keys. Exact.
 TEST(ConfigNames, ScenarioParsesToItsEnum) {
-    EXPECT_EQ(load_case(example("chung_ooi/test1_glass.toml"), {}).scenario, Scenario::impact);
-    EXPECT_EQ(load_case(example("drop_weight/small_dwt.toml"), {}).scenario, Scenario::drop_weight);
-    EXPECT_EQ(load_case(example("rock_tests/ucs.toml"), {}).scenario, Scenario::uniaxial_compression);
-    EXPECT_EQ(load_case(example("rock_tests/brazilian.toml"), {}).scenario, Scenario::brazilian);
-    EXPECT_TRUE(is_platen_test(Scenario::brazilian));
-    EXPECT_FALSE(is_platen_test(Scenario::drop_weight));
+    EXPECT_EQ(scenario_of(load_case(example("chung_ooi/test1_glass.toml"), {})), Scenario::impact);
+    EXPECT_EQ(scenario_of(load_case(example("drop_weight/small_dwt.toml"), {})), Scenario::drop_weight);
+    EXPECT_EQ(scenario_of(load_case(example("rock_tests/ucs.toml"), {})), Scenario::uniaxial_compression);
+    EXPECT_EQ(scenario_of(load_case(example("rock_tests/brazilian.toml"), {})), Scenario::brazilian);
+    // Both platen tests are the one alternative PlatenCase, told apart by the test it holds.
+    EXPECT_TRUE(
+        std::holds_alternative<PlatenCase>(load_case(example("rock_tests/brazilian.toml"), {}).scenario));
+    EXPECT_TRUE(std::holds_alternative<PlatenCase>(load_case(example("rock_tests/ucs.toml"), {}).scenario));
+    EXPECT_FALSE(
+        std::holds_alternative<PlatenCase>(load_case(example("drop_weight/small_dwt.toml"), {}).scenario));
 
     const auto dir = ob::test::temp_dir("orebreak_test_scenario");
     std::filesystem::create_directories(dir);
@@ -421,7 +426,7 @@ TEST(ConfigNames, ScenarioParsesToItsEnum) {
                       (dir / "s.txt").string() +
                       "\"\nmaterial = \"ore\"\n"
                       "[wall_press]\nwall_material = \"platen\"\ntop_speed_m_s = 1.0\nsteps = 2\n");
-    EXPECT_EQ(load_case(press, {}).scenario, Scenario::wall_press);
+    EXPECT_EQ(scenario_of(load_case(press, {})), Scenario::wall_press);
 
     const CaseSpec s = load_case(example("chung_ooi/test1_glass.toml"), {});
     const MaterialTable mt(s.materials, s.material_pairs, s.normal_damping);
@@ -430,8 +435,9 @@ TEST(ConfigNames, ScenarioParsesToItsEnum) {
     EXPECT_EQ(resolved["scenario"].value<std::string>(), "impact");
     std::ostringstream text;
     text << resolved;
-    EXPECT_EQ(read_case(parse_toml_text(text.str(), "config.resolved.toml"), "config.resolved.toml").scenario,
-              Scenario::impact);
+    EXPECT_EQ(
+        scenario_of(read_case(parse_toml_text(text.str(), "config.resolved.toml"), "config.resolved.toml")),
+        Scenario::impact);
 }
 
 }  // namespace
