@@ -148,100 +148,106 @@ BondLaw read_bond_law(ConfigReader& table) {
     return ParallelBond{};
 }
 
-BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, const std::string& base_dir) {
-    BondSpec spec;
-    BondFormationRules& rules = spec.rules;
-    for (const auto& t : types) rules.type_names.push_back(t.name);
-    if (types.empty()) b.fail("pairs", "bonds need [[particle_types]] to match their size pairs");
+namespace {
 
-    const double default_damping = b.number_or("damping_ratio", 0.0, Range::closed(0.0, 10.0));
-    spec.bonded_contact = read_bonded_contact(b);
-    spec.law = read_bond_law(b);
-    if (b.has("contact_radius_offset_mm") && b.has("contact_radius_factor"))
-        b.fail("contact_radius_factor", "give contact_radius_offset_mm or contact_radius_factor, not both");
-    rules.contact_radius_offset = b.number_or("contact_radius_offset_mm", 0.0, Range::non_negative()) * 1e-3;
-    rules.contact_radius_factor = b.number_or("contact_radius_factor", 1.0, Range::closed(1.0, 10.0));
-    const std::optional<double> radius_factor =
-        b.optional_number("bond_radius_factor", Range::open_closed(0.0, 1.0));
+/// What a rule takes when it does not give it: the section's damping_ratio and bond_radius_factor.
+struct RuleDefaults {
+    double damping = 0.0;
+    std::optional<double> radius_factor;
+};
 
-    // Table 3 CSV: d_a_mm, d_b_mm, kn_g<G>, kt_g<G>, sigma_c_pa, tau_c_pa, r0_mm; rows matched to types
-    // by diameter (to 1e-6 mm).
-    if (b.has("table_csv")) {
-        const std::filesystem::path p = b.string("table_csv");
-        spec.table_csv =
-            p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).lexically_normal().string();
-        if (!is_existing_file(spec.table_csv)) b.fail("table_csv", "no such file: " + spec.table_csv);
-        spec.group = static_cast<int>(b.integer("group", 1, 99));
-        const std::string kn = "kn_g" + std::to_string(spec.group);
-        const std::string kt = "kt_g" + std::to_string(spec.group);
-        CsvTable csv = CsvTable::read(spec.table_csv);
-        if (!csv.has_column(kn))
-            b.fail("group", "the table has no column " + kn + " for group " + std::to_string(spec.group));
-        csv.require({"d_a_mm", "d_b_mm", kt, "sigma_c_pa", "tau_c_pa", "r0_mm"});
-        for (std::size_t row = 0; row < csv.rows(); ++row) {
-            const double da = csv.number(row, "d_a_mm"), db = csv.number(row, "d_b_mm");
-            for (std::size_t ta = 0; ta < types.size(); ++ta)
-                for (std::size_t tb = ta; tb < types.size(); ++tb) {
-                    auto is = [](double d_m, double d_mm) { return std::abs(d_m * 1e3 - d_mm) < 1e-6; };
-                    const bool match = (is(types[ta].diameter, da) && is(types[tb].diameter, db)) ||
-                                       (is(types[ta].diameter, db) && is(types[tb].diameter, da));
-                    if (!match) continue;
-                    BondPairRule r;
-                    r.type_a = static_cast<std::uint16_t>(ta);
-                    r.type_b = static_cast<std::uint16_t>(tb);
-                    r.normal_stiffness = csv.number(row, kn);
-                    r.shear_stiffness = csv.number(row, kt);
-                    r.tensile_strength = csv.number(row, "sigma_c_pa");
-                    r.shear_strength = csv.number(row, "tau_c_pa");
-                    if (radius_factor)
-                        r.bond_radius_factor = *radius_factor;
-                    else
-                        r.bond_radius = csv.number(row, "r0_mm") * 1e-3;
-                    r.damping_ratio = default_damping;
-                    for (double v :
-                         {r.normal_stiffness, r.shear_stiffness, r.tensile_strength, r.shear_strength})
-                        if (!(v > 0.0))
-                            throw InputError(spec.table_csv, csv.line(row), "",
-                                             "stiffness and strength must be positive");
-                    put_rule(rules.pairs, r);
-                }
-        }
-    } else {
+/// The rule of the table row `row` for types ta, tb (columns kn, kt: the group's stiffnesses).
+BondPairRule table_rule(const CsvTable& csv, std::size_t row, std::size_t ta, std::size_t tb,
+                        const std::string& kn, const std::string& kt, const RuleDefaults& d,
+                        const std::string& table_csv) {
+    BondPairRule r;
+    r.type_a = static_cast<std::uint16_t>(ta);
+    r.type_b = static_cast<std::uint16_t>(tb);
+    r.normal_stiffness = csv.number(row, kn);
+    r.shear_stiffness = csv.number(row, kt);
+    r.tensile_strength = csv.number(row, "sigma_c_pa");
+    r.shear_strength = csv.number(row, "tau_c_pa");
+    if (d.radius_factor)
+        r.bond_radius_factor = *d.radius_factor;
+    else
+        r.bond_radius = csv.number(row, "r0_mm") * 1e-3;
+    r.damping_ratio = d.damping;
+    for (double v : {r.normal_stiffness, r.shear_stiffness, r.tensile_strength, r.shear_strength})
+        if (!(v > 0.0))
+            throw InputError(table_csv, csv.line(row), "", "stiffness and strength must be positive");
+    return r;
+}
+
+/// table_csv and group: Table 3 CSV (d_a_mm, d_b_mm, kn_g<G>, kt_g<G>, sigma_c_pa, tau_c_pa, r0_mm), rows
+/// matched to types by diameter (to 1e-6 mm).
+void read_bond_table(ConfigReader& b, const std::vector<BasicType>& types, const std::string& base_dir,
+                     const RuleDefaults& d, BondSpec& spec) {
+    if (!b.has("table_csv")) {
         b.accept("group");
         if (b.has("group")) b.fail("group", "only used with table_csv");
+        return;
     }
+    const std::filesystem::path p = b.string("table_csv");
+    spec.table_csv =
+        p.is_absolute() ? p.string() : (std::filesystem::path(base_dir) / p).lexically_normal().string();
+    if (!is_existing_file(spec.table_csv)) b.fail("table_csv", "no such file: " + spec.table_csv);
+    spec.group = static_cast<int>(b.integer("group", 1, 99));
+    const std::string kn = "kn_g" + std::to_string(spec.group);
+    const std::string kt = "kt_g" + std::to_string(spec.group);
+    CsvTable csv = CsvTable::read(spec.table_csv);
+    if (!csv.has_column(kn))
+        b.fail("group", "the table has no column " + kn + " for group " + std::to_string(spec.group));
+    csv.require({"d_a_mm", "d_b_mm", kt, "sigma_c_pa", "tau_c_pa", "r0_mm"});
+    auto is = [](double d_m, double d_mm) { return std::abs(d_m * 1e3 - d_mm) < 1e-6; };
+    for (std::size_t row = 0; row < csv.rows(); ++row) {
+        const double da = csv.number(row, "d_a_mm"), db = csv.number(row, "d_b_mm");
+        for (std::size_t ta = 0; ta < types.size(); ++ta)
+            for (std::size_t tb = ta; tb < types.size(); ++tb) {
+                const bool match = (is(types[ta].diameter, da) && is(types[tb].diameter, db)) ||
+                                   (is(types[ta].diameter, db) && is(types[tb].diameter, da));
+                if (match)
+                    put_rule(spec.rules.pairs, table_rule(csv, row, ta, tb, kn, kt, d, spec.table_csv));
+            }
+    }
+}
 
-    // Inline rules (they replace a table row of the same pair).
+/// [[bonds.pairs]]: inline rules (they replace a table row of the same pair).
+void read_inline_rules(ConfigReader& b, const std::vector<BasicType>& types, const RuleDefaults& d,
+                       BondFormationRules& rules) {
     for (ConfigReader pr : b.tables("pairs")) {
         const std::vector<std::string> names = pr.strings("types");
         if (names.size() != 2) pr.fail("types", "expected two particle type names");
         const std::uint16_t type_a = type_index(pr, "types", names[0], types);
         const std::uint16_t type_b = type_index(pr, "types", names[1], types);
-        BondPairRule r = read_bond_rule_values(pr, default_damping, radius_factor);
+        BondPairRule r = read_bond_rule_values(pr, d.damping, d.radius_factor);
         r.type_a = type_a;
         r.type_b = type_b;
         if (auto g = pr.optional_number("max_gap_mm", Range::non_negative())) r.max_gap = *g * 1e-3;
         pr.finish();
         put_rule(rules.pairs, r);
     }
+}
 
-    // One rule for every pair that neither the table nor an inline rule gives.
-    if (b.has("all_pairs")) {
-        ConfigReader ar = b.table("all_pairs");
-        const BondPairRule all = read_bond_rule_values(ar, default_damping, radius_factor);
-        ar.finish();
-        for (std::size_t ta = 0; ta < types.size(); ++ta)
-            for (std::size_t tb = ta; tb < types.size(); ++tb) {
-                if (rules.find(static_cast<std::uint16_t>(ta), static_cast<std::uint16_t>(tb))) continue;
-                BondPairRule r = all;
-                r.type_a = static_cast<std::uint16_t>(ta);
-                r.type_b = static_cast<std::uint16_t>(tb);
-                rules.pairs.push_back(r);
-            }
-    }
+/// [bonds.all_pairs]: one rule for every pair that neither the table nor an inline rule gives.
+void read_all_pairs(ConfigReader& b, const std::vector<BasicType>& types, const RuleDefaults& d,
+                    BondFormationRules& rules) {
+    if (!b.has("all_pairs")) return;
+    ConfigReader ar = b.table("all_pairs");
+    const BondPairRule all = read_bond_rule_values(ar, d.damping, d.radius_factor);
+    ar.finish();
+    for (std::size_t ta = 0; ta < types.size(); ++ta)
+        for (std::size_t tb = ta; tb < types.size(); ++tb) {
+            if (rules.find(static_cast<std::uint16_t>(ta), static_cast<std::uint16_t>(tb))) continue;
+            BondPairRule r = all;
+            r.type_a = static_cast<std::uint16_t>(ta);
+            r.type_b = static_cast<std::uint16_t>(tb);
+            rules.pairs.push_back(r);
+        }
+}
 
-    // Per-bond strength scatter (drawn when the specimen is built, from its seed).
-    StrengthScatter& scatter = rules.strength_scatter;
+/// The per-bond strength scatter (drawn when the specimen is built, from its seed).
+StrengthScatter read_strength_scatter(ConfigReader& b) {
+    StrengthScatter scatter;
     using Distribution = StrengthScatter::Distribution;
     scatter.distribution =
         b.choice_or("strength_distribution", strength_distribution_names, Distribution::none);
@@ -260,15 +266,12 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
                                             Range::closed(0.5, 100.0), "the Weibull modulus m, e.g. 3-10");
     scatter.cov = scatter_value("strength_cov", Distribution::lognormal, Range::open_closed(0.0, 10.0),
                                 "the coefficient of variation of the strength factor, e.g. 0.2-0.5");
+    return scatter;
+}
 
-    // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table, the inline
-    // rules and all_pairs, to every pair: stiffness scales k_n, k_t (or the moduli), strength scales
-    // sigma_c and tau_c.
-    const double stiffness_scale = b.number_or("stiffness_scale", 1.0, Range::positive());
-    const double strength_scale = b.number_or("strength_scale", 1.0, Range::positive());
-    for (BondPairRule& r : rules.pairs) scale_bond_rule(r, stiffness_scale, strength_scale);
-
-    // Every pair of types must be covered: any two types may end up neighbours.
+/// Every pair of types must be covered: any two types may end up neighbours.
+void check_every_pair_covered(ConfigReader& b, const std::vector<BasicType>& types,
+                              const BondFormationRules& rules) {
     for (std::size_t ta = 0; ta < types.size(); ++ta)
         for (std::size_t tb = ta; tb < types.size(); ++tb)
             if (!rules.find(static_cast<std::uint16_t>(ta), static_cast<std::uint16_t>(tb)))
@@ -278,6 +281,39 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
                            std::to_string(types[tb].diameter * 1e3) +
                            " mm); give it in a [[bonds.pairs]] entry, or one rule for every pair in "
                            "[bonds.all_pairs]");
+}
+
+}  // namespace
+
+BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, const std::string& base_dir) {
+    BondSpec spec;
+    BondFormationRules& rules = spec.rules;
+    for (const auto& t : types) rules.type_names.push_back(t.name);
+    if (types.empty()) b.fail("pairs", "bonds need [[particle_types]] to match their size pairs");
+
+    RuleDefaults defaults;
+    defaults.damping = b.number_or("damping_ratio", 0.0, Range::closed(0.0, 10.0));
+    spec.bonded_contact = read_bonded_contact(b);
+    spec.law = read_bond_law(b);
+    if (b.has("contact_radius_offset_mm") && b.has("contact_radius_factor"))
+        b.fail("contact_radius_factor", "give contact_radius_offset_mm or contact_radius_factor, not both");
+    rules.contact_radius_offset = b.number_or("contact_radius_offset_mm", 0.0, Range::non_negative()) * 1e-3;
+    rules.contact_radius_factor = b.number_or("contact_radius_factor", 1.0, Range::closed(1.0, 10.0));
+    defaults.radius_factor = b.optional_number("bond_radius_factor", Range::open_closed(0.0, 1.0));
+
+    read_bond_table(b, types, base_dir, defaults, spec);
+    read_inline_rules(b, types, defaults, rules);
+    read_all_pairs(b, types, defaults, rules);
+    rules.strength_scatter = read_strength_scatter(b);
+
+    // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table, the inline
+    // rules and all_pairs, to every pair: stiffness scales k_n, k_t (or the moduli), strength scales
+    // sigma_c and tau_c.
+    const double stiffness_scale = b.number_or("stiffness_scale", 1.0, Range::positive());
+    const double strength_scale = b.number_or("strength_scale", 1.0, Range::positive());
+    for (BondPairRule& r : rules.pairs) scale_bond_rule(r, stiffness_scale, strength_scale);
+
+    check_every_pair_covered(b, types, rules);
     b.finish();
     return spec;
 }
