@@ -37,6 +37,14 @@ struct ResumeOptions {
     std::optional<std::uint64_t> stop_after_steps;  ///< --stop-after-steps N
 };
 
+/// `run`'s options besides the case.
+struct RunCommandOptions {
+    std::string out_dir;
+    bool overwrite = false;
+    int threads = omp_get_max_threads();  // OMP_NUM_THREADS if set, else the number of processors
+    ResumeOptions resume;
+};
+
 void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
     out << "time-step criteria:\n";
     for (const auto& c : r.criteria)
@@ -84,23 +92,61 @@ int command_resume(const ResumeOptions& r, int threads, std::ostream& out, std::
     return resume_run(r.dir, options, out, err).exit_code;
 }
 
-int command_run(const CaseOptions& o, const std::string& out_dir, bool overwrite, int threads,
-                const ResumeOptions& resume, std::ostream& out, std::ostream& err) {
-    if (!resume.dir.empty()) {
-        if (!o.case_file.empty() || !o.overrides.empty() || !out_dir.empty() || overwrite)
+int command_run(const CaseOptions& o, const RunCommandOptions& r, std::ostream& out, std::ostream& err) {
+    if (!r.resume.dir.empty()) {
+        if (!o.case_file.empty() || !o.overrides.empty() || !r.out_dir.empty() || r.overwrite)
             throw InputError(
                 "", 0, "--resume",
                 "takes the case, its --set overrides and the output directory from the checkpoint; "
                 "give only --resume DIR (and --threads, --stop-after-steps)");
-        return command_resume(resume, threads, out, err);
+        return command_resume(r.resume, r.threads, out, err);
     }
     if (o.case_file.empty()) throw InputError("", 0, "case", "a case file (or --resume DIR) is required");
     RunOptions options;
-    options.out_dir = out_dir;
-    options.overwrite = overwrite;
-    options.threads = threads;
-    options.stop_after_steps = resume.stop_after_steps;
+    options.out_dir = r.out_dir;
+    options.overwrite = r.overwrite;
+    options.threads = r.threads;
+    options.stop_after_steps = r.resume.stop_after_steps;
     return run_case(load_case_file(o.case_file, o.overrides), options, out, err).exit_code;
+}
+
+/// `orebreak run`: its case (in `opts`, shared with check) and options.
+CLI::App* add_run_command(CLI::App& app, CaseOptions& opts, RunCommandOptions& r) {
+    CLI::App* run = app.add_subcommand(
+        "run",
+        "Run the scenario a case file describes and write its outputs. A drop_weight run writes checkpoints "
+        "([checkpoint] every_steps / every_wall_s) and, on Ctrl-C or SIGTERM, stops at the end of the step "
+        "with a "
+        "checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
+    run->add_option("case", opts.case_file, "Case file (TOML); not with --resume");
+    run->add_option(
+        "--out", r.out_dir,
+        "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
+    run->add_flag("--overwrite", r.overwrite, "Replace a previous run's outputs in the output directory");
+    run->add_option("--threads", r.threads,
+                    "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical "
+                    "for any count)")
+        ->check(CLI::Range(1, 1024));
+    run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
+    run->add_option(
+        "--resume", r.resume.dir,
+        "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set values "
+        "come from the checkpoint; the result equals an uninterrupted run's)");
+    run->add_option("--stop-after-steps", r.resume.stop_after_steps,
+                    "Stop as on Ctrl-C once N steps are taken over all impacts (checkpoint, status "
+                    "\"interrupted\", exit "
+                    "code 75): for testing resume")
+        ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
+    return run;
+}
+
+/// `orebreak check`.
+CLI::App* add_check_command(CLI::App& app, CaseOptions& opts) {
+    CLI::App* check =
+        app.add_subcommand("check", "Validate a case file; print the resolved values and time step");
+    check->add_option("case", opts.case_file, "Case file (TOML)")->required();
+    check->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
+    return check;
 }
 
 }  // namespace
@@ -112,41 +158,9 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     app.set_version_flag("--version", "orebreak 0.1.0");
 
     CaseOptions opts;
-    ResumeOptions resume;
-    std::string out_dir;
-    bool overwrite = false;
-    int threads = omp_get_max_threads();  // OMP_NUM_THREADS if set, else the number of processors
-
-    CLI::App* run = app.add_subcommand(
-        "run",
-        "Run the scenario a case file describes and write its outputs. A drop_weight run writes checkpoints "
-        "([checkpoint] every_steps / every_wall_s) and, on Ctrl-C or SIGTERM, stops at the end of the step "
-        "with a "
-        "checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
-    run->add_option("case", opts.case_file, "Case file (TOML); not with --resume");
-    run->add_option(
-        "--out", out_dir,
-        "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
-    run->add_flag("--overwrite", overwrite, "Replace a previous run's outputs in the output directory");
-    run->add_option("--threads", threads,
-                    "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical "
-                    "for any count)")
-        ->check(CLI::Range(1, 1024));
-    run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
-    run->add_option(
-        "--resume", resume.dir,
-        "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set values "
-        "come from the checkpoint; the result equals an uninterrupted run's)");
-    run->add_option("--stop-after-steps", resume.stop_after_steps,
-                    "Stop as on Ctrl-C once N steps are taken over all impacts (checkpoint, status "
-                    "\"interrupted\", exit "
-                    "code 75): for testing resume")
-        ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
-
-    CLI::App* check =
-        app.add_subcommand("check", "Validate a case file; print the resolved values and time step");
-    check->add_option("case", opts.case_file, "Case file (TOML)")->required();
-    check->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
+    RunCommandOptions run_opts;
+    CLI::App* run = add_run_command(app, opts, run_opts);
+    CLI::App* check = add_check_command(app, opts);
 
     SpecimenOptions specimen_opts;
     CLI::App* specimen = add_specimen_command(app, specimen_opts);
@@ -174,7 +188,7 @@ int run_cli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     }
 
     try {
-        if (*run) return command_run(opts, out_dir, overwrite, threads, resume, out, err);
+        if (*run) return command_run(opts, run_opts, out, err);
         if (*check) return command_check(opts, out);
         if (*specimen) return run_specimen_command(specimen_opts, out);
         if (*score) return run_score_command(score_opts, out);

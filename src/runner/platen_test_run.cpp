@@ -58,24 +58,14 @@ int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, s
     return 0;
 }
 
-int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
-                         int threads, std::ostream& out, std::ostream& err) {
-    const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
-    const auto t0 = std::chrono::steady_clock::now();
-    Prepared p = prepare(spec, threads);
-    const std::filesystem::path dir(out_dir);
-    ensure_directory(dir);
-    std::ostringstream resolved;
-    resolved << resolved_case_table(spec, p.report, p.dt) << "\n";
-    write_file_atomic(dir / "config.resolved.toml", resolved.str());
+namespace {
 
-    const PlatenTestSetup setup = platen_test_setup(spec, p.dt, threads);
-    const Envelope envelope = p.built.specimen.envelope;
-    std::vector<std::pair<double, std::string>> frames;
-    if (pc.platen_test.frame_interval_strain > 0.0) ensure_directory(dir / "frames");
-    const PlatenFrameWriter frame = [&](int index, const Simulation& sim) {
+/// Writes frames/f_NNNNN.vtu with each particle's broken bonds (the failure pattern's map) and lists the
+/// frames in `frames` (time, name).
+PlatenFrameWriter vtu_frame_writer(const std::filesystem::path& dir,
+                                   std::vector<std::pair<double, std::string>>& frames) {
+    return [&dir, &frames](int index, const Simulation& sim) {
         const std::string name = fmt::format("frames/f_{:05d}.vtu", index);
-        // Per particle: its bonds broken so far, the failure pattern's map.
         const ParticleStore& pp = sim.particles();
         const BondStore& b = sim.bonds();
         VtkPointArray broken{"bonds_broken", std::vector<double>(pp.size(), 0.0)};
@@ -88,40 +78,22 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
                                                     &sim.bond_shear_stress()));
         frames.emplace_back(sim.time(), name);
     };
-    std::optional<BuiltSpecimen> copy;
-    if (pc.platen_test.rate_check) copy = p.specimen;
-    const PlatenTestResult r = run_platen_test(std::move(p.specimen), p.materials, envelope, setup, frame);
-    if (!frames.empty()) write_file_atomic(dir / "frames.pvd", pvd_collection(frames));
-    std::optional<PlatenTestResult> half;
-    if (copy) {
-        PlatenTestSetup slow = setup;
-        slow.test.strain_rate *= 0.5;
-        half = run_platen_test(std::move(*copy), p.materials, envelope, slow);
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
-    const bool ucs = pc.platen_test.test == PlatenTest::uniaxial_compression;
+/// curve.csv, curve_plot.gp and (with gnuplot) curve_plot.png.
+void write_curve(const std::filesystem::path& dir, const PlatenTestResult& r, PlatenTest test,
+                 const std::string& title, std::ostream& err) {
     write_file_atomic(dir / "curve.csv", platen_curve_csv(r));
-    const std::string title = fmt::format("{}: {}", scenario_name(scenario_of(spec)),
-                                          std::filesystem::path(case_file).filename().string());
-    write_file_atomic(dir / "curve_plot.gp",
-                      platen_curve_plot_script(r, pc.platen_test.test, title, "curve_plot.png"));
+    write_file_atomic(dir / "curve_plot.gp", platen_curve_plot_script(r, test, title, "curve_plot.png"));
     if (const std::string why = run_gnuplot((dir / "curve_plot.gp").string(), "curve_plot.png"); !why.empty())
         err << "note: no curve_plot.png: " << why << "\n";
+}
 
-    // summary.json last: it is the run's result, written only once everything else is.
-    nlohmann::json j = platen_test_json(r, pc.platen_test.test, half);
-    j["case_file"] = case_file;
-    j["scenario"] = std::string(scenario_name(scenario_of(spec)));
-    j["threads"] = threads;
-    j["particles"] = p.built.specimen.particles.size();
-    j["specimen_seed"] = pc.recipe.specimen.seed;
-    j["wall_time_s"] = wall;
-    write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
-
-    out << fmt::format("{} {}: {} particles, {} bonds, dt = {:.4g} s ({}), {} steps, {:.1f} s wall\n",
-                       scenario_name(scenario_of(spec)), case_file, j["particles"].get<std::size_t>(),
-                       r.bonds, p.dt, p.report.governing, r.steps, wall);
+/// The console lines after the run's first: the strength and moduli, the broken bonds, the speed and
+/// rate checks, the outputs.
+void print_platen_result(std::ostream& out, const PlatenTestResult& r,
+                         const std::optional<PlatenTestResult>& half, bool ucs,
+                         const std::filesystem::path& dir, bool has_frames) {
     if (ucs)
         out << fmt::format(
             "  UCS {:.4g} MPa at strain {:.4g}; E {:.4g} GPa (secant at 50 %, platens), {:.4g} GPa "
@@ -142,7 +114,58 @@ int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, con
                            half->peak_stress * 1e-6,
                            100.0 * (half->peak_stress - r.peak_stress) / r.peak_stress);
     out << "  outputs: " << dir.string() << "/{summary.json,curve.csv,curve_plot.gp,config.resolved.toml"
-        << (frames.empty() ? "" : ",frames.pvd") << "}\n";
+        << (has_frames ? ",frames.pvd" : "") << "}\n";
+}
+
+}  // namespace
+
+int run_platen_test_case(const CaseSpec& spec, const std::string& case_file, const std::string& out_dir,
+                         int threads, std::ostream& out, std::ostream& err) {
+    const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
+    const auto t0 = std::chrono::steady_clock::now();
+    Prepared p = prepare(spec, threads);
+    const std::filesystem::path dir(out_dir);
+    ensure_directory(dir);
+    std::ostringstream resolved;
+    resolved << resolved_case_table(spec, p.report, p.dt) << "\n";
+    write_file_atomic(dir / "config.resolved.toml", resolved.str());
+
+    const PlatenTestSetup setup = platen_test_setup(spec, p.dt, threads);
+    const Envelope envelope = p.built.specimen.envelope;
+    std::vector<std::pair<double, std::string>> frames;
+    if (pc.platen_test.frame_interval_strain > 0.0) ensure_directory(dir / "frames");
+    const PlatenFrameWriter frame = vtu_frame_writer(dir, frames);
+    std::optional<BuiltSpecimen> copy;
+    if (pc.platen_test.rate_check) copy = p.specimen;
+    const PlatenTestResult r = run_platen_test(std::move(p.specimen), p.materials, envelope, setup, frame);
+    if (!frames.empty()) write_file_atomic(dir / "frames.pvd", pvd_collection(frames));
+    std::optional<PlatenTestResult> half;
+    if (copy) {
+        PlatenTestSetup slow = setup;
+        slow.test.strain_rate *= 0.5;
+        half = run_platen_test(std::move(*copy), p.materials, envelope, slow);
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    const std::string scenario(scenario_name(scenario_of(spec)));
+    write_curve(dir, r, pc.platen_test.test,
+                fmt::format("{}: {}", scenario, std::filesystem::path(case_file).filename().string()), err);
+
+    // summary.json last: it is the run's result, written only once everything else is.
+    nlohmann::json j = platen_test_json(r, pc.platen_test.test, half);
+    j["case_file"] = case_file;
+    j["scenario"] = scenario;
+    j["threads"] = threads;
+    j["particles"] = p.built.specimen.particles.size();
+    j["specimen_seed"] = pc.recipe.specimen.seed;
+    j["wall_time_s"] = wall;
+    write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
+
+    out << fmt::format("{} {}: {} particles, {} bonds, dt = {:.4g} s ({}), {} steps, {:.1f} s wall\n",
+                       scenario, case_file, j["particles"].get<std::size_t>(), r.bonds, p.dt,
+                       p.report.governing, r.steps, wall);
+    print_platen_result(out, r, half, pc.platen_test.test == PlatenTest::uniaxial_compression, dir,
+                        !frames.empty());
     return 0;
 }
 
