@@ -92,10 +92,12 @@ RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const Evaluation
     try {
         if (settings.poll) settings.poll();
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
-        Specimen sp = build_specimen(spec.specimen, spec.types, mt, spec.bond_rules, settings.threads);
+        const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
+        Specimen sp =
+            build_specimen(pc.recipe.specimen, pc.recipe.types, mt, pc.recipe.bond_rules, settings.threads);
         BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
         const TimeStepReport report =
-            platen_test_time_step(b, mt, spec.platen_test, sp.envelope, spec.time.criteria, spec.contact);
+            platen_test_time_step(b, mt, pc.platen_test, sp.envelope, spec.time.criteria, spec.contact);
         const double dt = choose_time_step(spec.time.dt, spec.time.force_dt, report);
         PlatenTestSetup setup = platen_test_setup(spec, dt, settings.threads);
         setup.test.rate_check = false;
