@@ -141,6 +141,7 @@ orebreak_module(io DEPENDS calibration scenario analysis engine SOURCES
   io/specimen_io.cpp
   io/specimen_config.cpp
   io/case_config.cpp
+  io/case_config_writer.cpp
   io/atomic_file.cpp
   io/run_directory.cpp
   io/checkpoint.cpp
