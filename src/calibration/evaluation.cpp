@@ -166,13 +166,13 @@ std::vector<std::optional<std::size_t>> match_tests(const CaseSpec& spec,
     return out;
 }
 
-std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::string>>& points,
-                                          const std::vector<double>& energies,
-                                          const EvaluationSettings& settings, const CaseSource& source,
-                                          const PsdTable& measured, Executor& exec) {
-    // Plan on every rank (loading a case is cheap and deterministic): the same job list everywhere.
-    std::vector<PlannedPoint> planned;
-    std::vector<Job> jobs;
+namespace {
+
+/// Every point's case loaded (cheap and deterministic, so the same on every rank) and its jobs: one per
+/// energy and replicate (or one per energy for a prebuilt specimen).
+void plan_points(const std::vector<std::vector<std::string>>& points, const std::vector<double>& energies,
+                 const EvaluationSettings& settings, const CaseSource& source,
+                 std::vector<PlannedPoint>& planned, std::vector<Job>& jobs) {
     for (std::size_t p = 0; p < points.size(); ++p) {
         PlannedPoint pp{source.load(points[p]), {}};
         const auto tests = match_tests(pp.spec, energies);
@@ -189,7 +189,57 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
         }
         planned.push_back(std::move(pp));
     }
+}
 
+/// Point `pp`'s pooled PSD, t10 and scores per energy from its replicates' fragments `reps` [energy][rep].
+void score_point(const PlannedPoint& pp, const std::vector<std::vector<std::vector<SizedMass>>>& reps,
+                 const std::vector<double>& energies, const PsdTable& measured, PointOutcome& po) {
+    const DropWeightSpec& dw = std::get<DropWeightCase>(pp.spec.scenario).drop_weight;
+    PsdTable simulated;
+    simulated.source = "calibration point";
+    simulated.aperture = dw.sieves;
+    for (std::size_t e = 0; e < energies.size(); ++e) {
+        EnergyOutcome eo;
+        const DropWeightTest& test = dw.tests[pp.tests[e]];
+        eo.energy = *test.specific_energy;
+        eo.label = test.label;
+        std::vector<SizedMass> pooled;
+        for (const auto& rep : reps[e]) {
+            eo.per_replicate.push_back(sieve_fragments(rep, dw.sieves));
+            pooled.insert(pooled.end(), rep.begin(), rep.end());
+        }
+        eo.pooled = sieve_fragments(pooled, dw.sieves);
+        eo.t10 = t_n(eo.pooled, dw.original_size, 10.0);
+        bool in_measured = false;
+        for (const PsdSeries& m : measured.series)
+            if (std::abs(m.energy - eo.energy) <= 1e-6 * eo.energy) in_measured = true;
+        if (in_measured) {
+            PsdSeries s;
+            s.energy = eo.energy;
+            s.label = eo.label;
+            s.retained_pct = eo.pooled.retained_pct;
+            simulated.series.push_back(s);
+        }
+        po.energies.push_back(std::move(eo));
+    }
+    const std::vector<EnergyScore> scores = score_psd(measured, simulated);
+    for (const EnergyScore& sc : scores)
+        for (EnergyOutcome& eo : po.energies)
+            if (std::abs(sc.energy - eo.energy) <= 1e-6 * eo.energy) {
+                eo.score = sc.paper_score;
+                eo.passing_score = sc.passing_score;
+            }
+}
+
+}  // namespace
+
+std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::string>>& points,
+                                          const std::vector<double>& energies,
+                                          const EvaluationSettings& settings, const CaseSource& source,
+                                          const PsdTable& measured, Executor& exec) {
+    std::vector<PlannedPoint> planned;
+    std::vector<Job> jobs;
+    plan_points(points, energies, settings, source, planned, jobs);
     const std::vector<std::string> raw = exec.run(jobs.size(), [&](std::size_t j) {
         return encode(run_job(planned[jobs[j].point], jobs[j], settings, source));
     });
@@ -211,45 +261,8 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
         for (auto& rep : r.replicates) reps[jobs[j].point][jobs[j].energy].push_back(std::move(rep));
     }
 
-    for (std::size_t p = 0; p < points.size(); ++p) {
-        PointOutcome& po = out[p];
-        if (!po.ok) continue;
-        const DropWeightSpec& dw = std::get<DropWeightCase>(planned[p].spec.scenario).drop_weight;
-        PsdTable simulated;
-        simulated.source = "calibration point";
-        simulated.aperture = dw.sieves;
-        for (std::size_t e = 0; e < energies.size(); ++e) {
-            EnergyOutcome eo;
-            const DropWeightTest& test = dw.tests[planned[p].tests[e]];
-            eo.energy = *test.specific_energy;
-            eo.label = test.label;
-            std::vector<SizedMass> pooled;
-            for (const auto& rep : reps[p][e]) {
-                eo.per_replicate.push_back(sieve_fragments(rep, dw.sieves));
-                pooled.insert(pooled.end(), rep.begin(), rep.end());
-            }
-            eo.pooled = sieve_fragments(pooled, dw.sieves);
-            eo.t10 = t_n(eo.pooled, dw.original_size, 10.0);
-            bool in_measured = false;
-            for (const PsdSeries& m : measured.series)
-                if (std::abs(m.energy - eo.energy) <= 1e-6 * eo.energy) in_measured = true;
-            if (in_measured) {
-                PsdSeries s;
-                s.energy = eo.energy;
-                s.label = eo.label;
-                s.retained_pct = eo.pooled.retained_pct;
-                simulated.series.push_back(s);
-            }
-            po.energies.push_back(std::move(eo));
-        }
-        const std::vector<EnergyScore> scores = score_psd(measured, simulated);
-        for (const EnergyScore& sc : scores)
-            for (EnergyOutcome& eo : po.energies)
-                if (std::abs(sc.energy - eo.energy) <= 1e-6 * eo.energy) {
-                    eo.score = sc.paper_score;
-                    eo.passing_score = sc.passing_score;
-                }
-    }
+    for (std::size_t p = 0; p < points.size(); ++p)
+        if (out[p].ok) score_point(planned[p], reps[p], energies, measured, out[p]);
     return out;
 }
 

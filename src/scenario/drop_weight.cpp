@@ -308,87 +308,116 @@ void run_in_turn(const ImpactContext& c, DropWeightResult& result, const Progres
 /// progress display) are called under one lock every `poll_steps` steps of each lump and after each lump;
 /// it sees the finished lumps of the unbroken run from replicate 0 (a lump finished out of turn waits for
 /// the ones before it), and no impact state.
-void run_side_by_side(const ImpactContext& c, DropWeightResult& result, const Progress& progress,
-                      const StepHook& hook, int at_once) {
-    constexpr std::uint64_t poll_steps = 200;
-    const int n = c.spec.replicates;
-    const int first = static_cast<int>(result.runs.size());
-    std::vector<std::optional<DropWeightRun>> done(static_cast<std::size_t>(n));
-    std::mutex lock;
-    int next = first;
-    bool stop = false;
-    std::exception_ptr failure;
-    // Moves the finished lumps that follow the unbroken run into result.runs (under the lock).
-    auto collect = [&] {
-        while (static_cast<int>(result.runs.size()) < n && done[result.runs.size()]) {
-            result.runs.push_back(std::move(*done[result.runs.size()]));
-            done[result.runs.size() - 1].reset();
-        }
-    };
-    auto call_hook = [&](std::uint64_t new_steps) {
-        if (!hook) return;
-        DropWeightPoint point;
-        point.test = c.test_index;
-        point.replicate = static_cast<int>(result.runs.size());
-        point.new_steps = new_steps;
-        point.finished = &result.runs;
-        if (point.replicate < n) hook(point);
-    };
-    auto worker = [&] {
+class SideBySide {
+public:
+    SideBySide(const ImpactContext& c, DropWeightResult& result, const Progress& progress,
+               const StepHook& hook)
+        : m_c(c), m_result(result), m_progress(progress), m_hook(hook), m_n(c.spec.replicates),
+          m_done(static_cast<std::size_t>(m_n)), m_next(static_cast<int>(result.runs.size())) {}
+
+    void run(int at_once) {
+        std::vector<std::thread> team;
+        for (int t = 0; t < at_once; ++t) team.emplace_back([this] { work(); });
+        for (std::thread& t : team) t.join();
+        if (m_failure) std::rethrow_exception(m_failure);
+    }
+
+private:
+    static constexpr std::uint64_t poll_steps = 200;
+
+    /// One thread: takes the next lump until none is left or another thread failed.
+    void work() {
         for (;;) {
             int rep;
             {
-                std::lock_guard<std::mutex> g(lock);
-                if (stop || next >= n) return;
-                rep = next++;
+                std::lock_guard<std::mutex> g(m_lock);
+                if (m_stop || m_next >= m_n) return;
+                rep = m_next++;
             }
             try {
-                const auto t0 = std::chrono::steady_clock::now();
-                Impact impact(c, rep, std::nullopt);
-                LumpProgress lp;
-                lp.replicate = rep;
-                std::uint64_t unreported = 0;
-                for (bool ended = false; !ended;) {
-                    ended = impact.step();
-                    if (++unreported < poll_steps && !ended) continue;
-                    std::lock_guard<std::mutex> g(lock);
-                    if (stop) return;
-                    const Simulation& sim = impact.simulation();
-                    if (progress) {
-                        lp.time = sim.time();
-                        lp.steps = sim.step_count();
-                        lp.bonds_broken = sim.bonds().breaks.size();
-                        lp.wall_seconds = seconds_since(t0);
-                        progress(lp);
-                    }
-                    call_hook(unreported);
-                    unreported = 0;
-                }
-                DropWeightRun run = impact.finish();
-                run.wall_seconds = seconds_since(t0);
-                std::lock_guard<std::mutex> g(lock);
-                if (progress) {
-                    lp.finished = true;
-                    lp.time = run.simulated_time;
-                    lp.steps = run.steps;
-                    lp.wall_seconds = run.wall_seconds;
-                    progress(lp);
-                }
-                done[static_cast<std::size_t>(rep)] = std::move(run);
-                collect();
-                call_hook(0);
+                if (!run_lump(rep)) return;
             } catch (...) {
-                std::lock_guard<std::mutex> g(lock);
-                if (!failure) failure = std::current_exception();
-                stop = true;
+                std::lock_guard<std::mutex> g(m_lock);
+                if (!m_failure) m_failure = std::current_exception();
+                m_stop = true;
                 return;
             }
         }
-    };
-    std::vector<std::thread> team;
-    for (int t = 0; t < at_once; ++t) team.emplace_back(worker);
-    for (std::thread& t : team) t.join();
-    if (failure) std::rethrow_exception(failure);
+    }
+
+    /// Lump `rep` to its end; false if the run was stopped meanwhile.
+    bool run_lump(int rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        Impact impact(m_c, rep, std::nullopt);
+        LumpProgress lp;
+        lp.replicate = rep;
+        std::uint64_t unreported = 0;
+        for (bool ended = false; !ended;) {
+            ended = impact.step();
+            if (++unreported < poll_steps && !ended) continue;
+            std::lock_guard<std::mutex> g(m_lock);
+            if (m_stop) return false;
+            const Simulation& sim = impact.simulation();
+            if (m_progress) {
+                lp.time = sim.time();
+                lp.steps = sim.step_count();
+                lp.bonds_broken = sim.bonds().breaks.size();
+                lp.wall_seconds = seconds_since(t0);
+                m_progress(lp);
+            }
+            call_hook(unreported);
+            unreported = 0;
+        }
+        DropWeightRun run = impact.finish();
+        run.wall_seconds = seconds_since(t0);
+        std::lock_guard<std::mutex> g(m_lock);
+        if (m_progress) {
+            lp.finished = true;
+            lp.time = run.simulated_time;
+            lp.steps = run.steps;
+            lp.wall_seconds = run.wall_seconds;
+            m_progress(lp);
+        }
+        m_done[static_cast<std::size_t>(rep)] = std::move(run);
+        collect();
+        call_hook(0);
+        return true;
+    }
+
+    /// Moves the finished lumps that follow the unbroken run into result.runs (under the lock).
+    void collect() {
+        while (static_cast<int>(m_result.runs.size()) < m_n && m_done[m_result.runs.size()]) {
+            m_result.runs.push_back(std::move(*m_done[m_result.runs.size()]));
+            m_done[m_result.runs.size() - 1].reset();
+        }
+    }
+
+    /// The hook, told of the unbroken run's finished lumps (under the lock).
+    void call_hook(std::uint64_t new_steps) {
+        if (!m_hook) return;
+        DropWeightPoint point;
+        point.test = m_c.test_index;
+        point.replicate = static_cast<int>(m_result.runs.size());
+        point.new_steps = new_steps;
+        point.finished = &m_result.runs;
+        if (point.replicate < m_n) m_hook(point);
+    }
+
+    const ImpactContext& m_c;
+    DropWeightResult& m_result;
+    const Progress& m_progress;
+    const StepHook& m_hook;
+    const int m_n;
+    std::vector<std::optional<DropWeightRun>> m_done;
+    std::mutex m_lock;
+    int m_next;
+    bool m_stop = false;
+    std::exception_ptr m_failure;
+};
+
+void run_side_by_side(const ImpactContext& c, DropWeightResult& result, const Progress& progress,
+                      const StepHook& hook, int at_once) {
+    SideBySide(c, result, progress, hook).run(at_once);
 }
 
 }  // namespace
