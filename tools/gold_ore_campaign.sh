@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The gold-ore calibration campaign (validation/gold_ore/, docs/validation.md), resumable: each finished
+# evaluation is in validation/gold_ore/<run>/history.csv, and running this again replays them and goes on.
+#   nohup bash tools/gold_ore_campaign.sh > validation/gold_ore/campaign.log 2>&1 &
+#   bash tools/gold_ore_campaign.sh holdout          # the hold-out run (fitted on 0.10 and 1.00 kWh/t)
+# One process, every lump on all the cores (--threads): each evaluation is recorded as it ends, so an
+# interrupted campaign loses at most the evaluation in progress. On a cluster, `mpirun -n N` on the same
+# command deals the 30 lumps of an evaluation (the 10 design points' 300 at once) to N ranks; the design's
+# points are then recorded together when the batch ends.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+which=${1:-campaign}
+case "$which" in
+  campaign | holdout) ;;
+  *) echo "usage: tools/gold_ore_campaign.sh [campaign|holdout]" >&2; exit 2 ;;
+esac
+bash tools/setup.sh
+cmake --preset release > /dev/null
+cmake --build --preset release
+exec build/release/src/orebreak calibrate "validation/gold_ore/$which.toml" --out "validation/gold_ore/$which"
