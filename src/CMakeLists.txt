@@ -83,6 +83,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_property(SOURCE engine/batched/pass.cpp APPEND PROPERTY COMPILE_OPTIONS -fschedule-insns -fsched-pressure)
 endif()
 
+# GCC 12 reports a maybe-uninitialized lane inside Eigen's small Householder products once they are
+# vectorised with AVX-512 (_mm512_insertf64x4 in avx512fintrin.h): a false positive in the library's
+# code, not in these files'.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE scenario/lump_draws.cpp calibration/gaussian_process.cpp APPEND PROPERTY COMPILE_OPTIONS
+    -Wno-maybe-uninitialized)
+endif()
+
 # Pure functions of the stores (the specimen statistics count contacts with a neighbour list).
 orebreak_module(analysis DEPENDS state neighbor SOURCES
   analysis/bond_statistics.cpp

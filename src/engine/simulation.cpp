@@ -10,8 +10,9 @@
 namespace ob {
 
 Simulation::Simulation(ParticleStore particles, MaterialTable materials, SimulationSettings settings)
-    : m_state{.particles = std::move(particles)}, m_materials(std::move(materials)), m_settings(settings),
+    : m_materials(std::move(materials)), m_settings(settings),
       m_neighbors(NeighborSettings{settings.neighbor.skin, settings.threads}) {
+    m_state.particles = std::move(particles);
     if (!(m_settings.dt > 0.0)) throw std::invalid_argument("Simulation: time step must be positive");
 }
 

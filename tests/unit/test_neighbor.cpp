@@ -282,7 +282,9 @@ TEST(VerletList, FastParticlesGetWiderMargins) {
     ASSERT_NE(nl.rebuild_limits2(), nullptr);
     EXPECT_GT(widest, 5.0) << "the fast particles should get much wider margins";
     for (std::size_t k = 1; k < p.size(); ++k)
-        if (k % 100 != 0) EXPECT_EQ(margin[k], 0.5 * skin) << k;
+        if (k % 100 != 0) {
+            EXPECT_EQ(margin[k], 0.5 * skin) << k;
+        }
     const auto oracle = ob::brute_force_pairs(p, margin);
     EXPECT_EQ(list_pairs(nl), PairSet(oracle.begin(), oracle.end()));
     expect_consistent(nl, p.size());

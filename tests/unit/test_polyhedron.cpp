@@ -173,7 +173,9 @@ TEST(Polyhedron, SampledAndPushedSpheresAreInside) {
             const Vec3 x = 1.5 * (uniform3(rng) - Vec3::Constant(0.5)).cwiseProduct(d.size);
             const Vec3 y = x + d.push_inside(x, r);
             EXPECT_LE(d.protrusion(y, r), tol);
-            if (d.protrusion(x, r) <= 0.0) EXPECT_EQ(y, x);
+            if (d.protrusion(x, r) <= 0.0) {
+                EXPECT_EQ(y, x);
+            }
         }
     }
 }

@@ -536,8 +536,8 @@ template <class Bond>
     group = {sel(intact, s.normal_force, group.normal_force), sel(intact, s.shear_force, group.shear_force),
              sel(intact, s.twisting_moment, group.twisting_moment),
              sel(intact, s.bending_moment, group.bending_moment), sel(intact, s.normal, group.normal)};
-    // Failure (the law's failure_mode test, lane by lane).
-    const Mask4 fails = intact & ((sigma >= prm.tensile_strength) | (tau >= prm.shear_strength));
+    // Failure: the law's test (failure_mode's), lane by lane.
+    const Mask4 fails = intact & bond.reaches_strength(sigma, tau, prm.tensile_strength, prm.shear_strength);
     const Mask4 transmits = intact & ~fails;  // its records get the results, the others zeros
     int failures = 0;
     for (int l = 0; l < batch_lanes; ++l) {

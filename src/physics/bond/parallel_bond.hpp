@@ -34,6 +34,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace ob {
 
@@ -225,10 +226,22 @@ struct ParallelBond {
                       s.twisting_moment * s.twisting_moment / ktw + s.bending_moment.squaredNorm() / kb);
     }
 
+    /// Whether a bond at stresses (sigma, tau) fails: sigma >= sigma_c or tau >= tau_c (false for NaN). Over
+    /// T = double or the 4-wide lanes (a mask), so the batched bond pass tests exactly what failure_mode
+    /// does.
+    template <class T>
+    static auto reaches_strength(const T& sigma, const T& tau, const T& tensile_strength,
+                                 const T& shear_strength) {
+        if constexpr (std::is_same_v<T, double>)
+            return sigma >= tensile_strength || tau >= shear_strength;
+        else
+            return (sigma >= tensile_strength) | (tau >= shear_strength);
+    }
+
     /// Failure mode of a bond at stresses (sigma, tau): the criterion exceeded by the larger ratio
     /// (tension on a tie), none if neither is reached.
     static BondFailure failure_mode(const BondParameters& p, double sigma, double tau) {
-        if (!(sigma >= p.tensile_strength || tau >= p.shear_strength)) return BondFailure::none;
+        if (!reaches_strength(sigma, tau, p.tensile_strength, p.shear_strength)) return BondFailure::none;
         return sigma / p.tensile_strength >= tau / p.shear_strength ? BondFailure::tension
                                                                     : BondFailure::shear;
     }
