@@ -256,7 +256,8 @@ PlatenTestResult run_platen_test(BuiltSpecimen specimen, MaterialTable materials
     r.bonds = specimen.bonds.size();
     CurveSampler sampler(spec, g, r.platen_speed, p0);
 
-    Simulation sim(std::move(specimen.particles), std::move(materials), platen_settings(setup, p0));
+    const SimulationSettings settings = platen_settings(setup, p0);  // before the particles move out
+    Simulation sim(std::move(specimen.particles), std::move(materials), settings);
     sim.set_bonds(std::move(specimen.bonds));
     sim.add_wall(PlaneWall{.name = "platen_fixed",
                            .point = lo_s * g.axis,
