@@ -1,9 +1,9 @@
 #include "calibration/evaluation.hpp"
+#include "calibration/job_outcome.hpp"
 
 #include "core/error.hpp"
 #include "scenario/drop_weight.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -108,8 +108,7 @@ struct PlannedPoint {
 JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSettings& settings,
                   const CaseSource& source) {
     JobResult r;
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
+    run_recorded(r, [&] {
         const CaseSpec& spec = p.spec;
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         DropWeightSetup setup = drop_weight_setup(spec, settings.threads);
@@ -133,19 +132,7 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
                 frs.push_back({run.fragment_sizes[f], run.fragments.fragments[f].mass});
             r.replicates.push_back(std::move(frs));
         }
-    } catch (const Interrupted&) {
-        throw;  // abandoned: not a result of the point
-    } catch (const NumericalError& e) {
-        r.status = JobResult::numerical;
-        r.message = e.what();
-    } catch (const std::domain_error& e) {  // a requested step above the stable one
-        r.status = JobResult::numerical;
-        r.message = e.what();
-    } catch (const std::exception& e) {
-        r.status = JobResult::fatal;
-        r.message = e.what();
-    }
-    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    });
     return r;
 }
 

@@ -3,13 +3,13 @@
 // (the case's rate_check and frames are not used: the calibration needs the reductions only; the frame
 // callback polls for a signal).
 #include "calibration/evaluation.hpp"
+#include "calibration/job_outcome.hpp"
 
 #include "core/error.hpp"
 #include "integrate/time_step.hpp"
 #include "scenario/platen_test.hpp"
 #include "scenario/specimen.hpp"
 
-#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -88,8 +88,7 @@ RockResult rock_values(const PlatenTestResult& r, bool uniaxial) {
 
 RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const EvaluationSettings& settings) {
     RockJobResult r;
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
+    run_recorded(r, [&] {
         if (settings.poll) settings.poll();
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
@@ -106,19 +105,7 @@ RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const Evaluation
         PlatenFrameWriter poll;
         if (settings.poll) poll = [&](int, const Simulation&) { settings.poll(); };
         r.values = rock_values(run_platen_test(std::move(b), mt, sp.envelope, setup, poll), uniaxial);
-    } catch (const Interrupted&) {
-        throw;  // abandoned: not a result of the point
-    } catch (const NumericalError& e) {
-        r.status = RockJobResult::numerical;
-        r.message = e.what();
-    } catch (const std::domain_error& e) {  // a requested step above the stable one
-        r.status = RockJobResult::numerical;
-        r.message = e.what();
-    } catch (const std::exception& e) {
-        r.status = RockJobResult::fatal;
-        r.message = e.what();
-    }
-    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    });
     return r;
 }
 
