@@ -113,6 +113,7 @@ orebreak_module(scenario DEPENDS engine analysis SOURCES
   scenario/heterogeneity.cpp
   scenario/packing.cpp
   scenario/specimen.cpp
+  scenario/specimen_build.cpp
   scenario/lump_draws.cpp
   scenario/drop_weight.cpp
   scenario/drop_weight_setup.cpp
@@ -170,7 +171,6 @@ orebreak_module(runner DEPENDS io SOURCES
   runner/drop_weight_report.cpp
   runner/drop_weight_run.cpp
   runner/run_case.cpp
-  runner/specimen_build.cpp
 )
 
 if(OREBREAK_FUZZ)

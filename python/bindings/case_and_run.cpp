@@ -7,7 +7,7 @@
 #include "io/specimen_config.hpp"
 #include "io/specimen_io.hpp"
 #include "runner/run_case.hpp"
-#include "runner/specimen_build.hpp"
+#include "scenario/specimen_build.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>

@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "integrate/time_step.hpp"
 #include "scenario/platen_test.hpp"
-#include "scenario/specimen.hpp"
+#include "scenario/specimen_build.hpp"
 
 #include <cstring>
 #include <stdexcept>
@@ -92,8 +92,11 @@ RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const Evaluation
         if (settings.poll) settings.poll();
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         const PlatenCase& pc = std::get<PlatenCase>(spec.scenario);
-        Specimen sp =
-            build_specimen(pc.recipe.specimen, pc.recipe.types, mt, pc.recipe.bond_rules, settings.threads);
+        // Built and checked as `orebreak run` builds it: a packing over the overlap limits is a numerical
+        // failure of the point.
+        Specimen sp = build_checked_specimen(spec.file, pc.recipe.specimen, pc.recipe.types, mt,
+                                             pc.recipe.bond_rules, settings.threads)
+                          .specimen;
         BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
         const TimeStepReport report =
             platen_test_time_step(b, mt, pc.platen_test, sp.envelope, spec.time.criteria, spec.contact);

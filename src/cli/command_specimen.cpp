@@ -5,7 +5,7 @@
 #include "io/run_directory.hpp"
 #include "io/specimen_config.hpp"
 #include "io/specimen_io.hpp"
-#include "runner/specimen_build.hpp"
+#include "scenario/specimen_build.hpp"
 
 #include <fmt/format.h>
 #include <omp.h>

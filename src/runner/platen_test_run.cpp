@@ -8,7 +8,7 @@
 #include "io/psd_plot.hpp"
 #include "io/vtk.hpp"
 #include "runner/run_case.hpp"
-#include "runner/specimen_build.hpp"
+#include "scenario/specimen_build.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 // Scenarios uniaxial_compression and brazilian as `orebreak run` and `check` do them: the specimen built
-// (runner/specimen_build), the step chosen, the test run (and, with rate_check, run again at half the
+// (scenario/specimen_build), the step chosen, the test run (and, with rate_check, run again at half the
 // strain rate), and the outputs: curve.csv, curve_plot.gp (+ .png with gnuplot), frames/ (ParaView),
 // config.resolved.toml and summary.json.
 #include "scenario/case_spec.hpp"

@@ -1,4 +1,4 @@
-#include "runner/specimen_build.hpp"
+#include "scenario/specimen_build.hpp"
 
 #include "core/error.hpp"
 
