@@ -74,6 +74,7 @@ orebreak_module(engine DEPENDS integrate neighbor physics state SOURCES
   engine/batched/pass.cpp
   engine/simulation_state.cpp
   engine/stable_step.cpp
+  engine/crushing.cpp
 )
 # The engine's batch kernels (bond_batch, pair_batch) keep more vectors live than the registers hold. GCC's
 # scheduling before register allocation, pressure-aware, spills less there: the bonded peer case runs

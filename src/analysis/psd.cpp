@@ -117,4 +117,20 @@ ClassSpread class_spread(std::span<const std::vector<double>> rows) {
     return out;
 }
 
+void add_crushed_fines(std::vector<SizedMass>& items, double diameter, double mass,
+                       const ParticleCrushing& crushing, std::span<const double> apertures) {
+    const std::size_t m = apertures.size();
+    if (m == 0) {  // the pan only
+        items.push_back({0.0, mass});
+        return;
+    }
+    double above = 1.0;  // the fraction passing the class's upper aperture
+    for (std::size_t c = 0; c <= m; ++c) {
+        const double lower = c < m ? crushing.passing_fraction(apertures[c], diameter) : 0.0;
+        const double fraction = above - lower;
+        if (fraction > 0.0) items.push_back({c < m ? apertures[c] : 0.5 * apertures[m - 1], mass * fraction});
+        above = lower;
+    }
+}
+
 }  // namespace ob

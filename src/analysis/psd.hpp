@@ -10,6 +10,8 @@
 // t_n = P(D_orig / n), read from the sieve curve by interpolation linear in ln(size) between adjacent
 // sieves (semi-log, as the curves are plotted); above the top sieve the curve runs to 100 % at the largest
 // fragment size; below the finest sieve it is not defined (the pan is not sized).
+#include "physics/particle_crushing.hpp"
+
 #include <optional>
 #include <span>
 #include <vector>
@@ -44,6 +46,13 @@ struct Psd {
 /// negative or non-finite size or mass, or zero total mass.
 Psd sieve_fragments(std::span<const SizedMass> fragments, std::span<const double> apertures);
 
+/// Appends the sieve items of one crushed grain of diameter `diameter` (m) and mass `mass` (kg): in each
+/// class below the grain's diameter, an item at the class's lower aperture (at half the finest aperture
+/// for the pan) carrying the mass fraction passing(upper) - passing(lower) of the crushed grain's product
+/// (physics/particle_crushing.hpp; the top class has no upper aperture: passing 1). The items add up to
+/// `mass`; sieve_fragments counts each as a fragment.
+void add_crushed_fines(std::vector<SizedMass>& items, double diameter, double mass,
+                       const ParticleCrushing& crushing, std::span<const double> apertures);
 /// Mean and sample standard deviation (n - 1; 0 for one value) per class of equal-length rows, e.g. the
 /// retained % of each replicate. Throws std::invalid_argument on no rows or rows of unequal length.
 struct ClassSpread {

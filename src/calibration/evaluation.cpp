@@ -126,12 +126,8 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
         StepHook hook;
         if (settings.poll) hook = [&](const DropWeightPoint&) { settings.poll(); };
         const DropWeightResult res = run_drop_weight(setup, dw, job.test, mt, {}, {}, hook);
-        for (const DropWeightRun& run : res.runs) {
-            std::vector<SizedMass> frs;
-            for (std::size_t f = 0; f < run.fragments.fragments.size(); ++f)
-                frs.push_back({run.fragment_sizes[f], run.fragments.fragments[f].mass});
-            r.replicates.push_back(std::move(frs));
-        }
+        for (const DropWeightRun& run : res.runs)
+            r.replicates.push_back(lump_sieve_items(run, mt, dw.sieves));
     });
     return r;
 }

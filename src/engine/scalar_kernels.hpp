@@ -182,6 +182,7 @@ inline void Simulation::boundary_kernel(const Law& law, std::size_t a, double dt
                                         double& dissipation, double& power_sum) {
     // A particle that touched no boundary at the last evaluation has all-zero entries already;
     // not re-storing them saves ~90 B of memory traffic per wall and particle each step.
+    if (!m_state.dust.empty() && m_state.dust[a]) return;  // its entries were zeroed as it turned to dust
     const bool touched_before = m_state.boundary_touching[a] != 0;
     BoundarySums sums{f, t};
     bool touching_now = wall_contacts(law, a, dt, touched_before, sums);

@@ -75,7 +75,9 @@ void Simulation::initialise() {
                         .yield_pressure > 0.0;
     for (const ExternalLoad& l : m_loads)
         if (l.particle >= n) throw std::invalid_argument("Simulation: external load on a missing particle");
-    m_neighbors.build(m_state.particles);
+    if (!m_state.crushing_force.empty() && m_state.crushing_force.size() != n)
+        throw std::invalid_argument("Simulation: the crushing forces do not fit the particles");
+    m_neighbors.build(m_state.particles, m_state.dust);
     m_initialised = true;
     compute_forces(0.0, false);  // evaluate at t = 0 without advancing any contact history
     check_state();
@@ -86,7 +88,7 @@ void Simulation::refresh_forces() {
         initialise();
         return;
     }
-    if (m_neighbors.needs_rebuild(m_state.particles)) m_neighbors.build(m_state.particles);
+    if (m_neighbors.needs_rebuild(m_state.particles)) m_neighbors.build(m_state.particles, m_state.dust);
     m_state.velocity_end = m_state.particles.velocity;
     m_state.angular_velocity_end = m_state.particles.angular_velocity;
     compute_forces(0.0, false);
@@ -142,6 +144,7 @@ void Simulation::step() {
     if (!fused || m_pass_flags != 0 || m_pass_worst_pair < m_neighbors.size() ||
         (m_state.hammer && !std::isfinite(m_state.hammer->velocity)))
         check_state();
+    if (!m_state.crushing_force.empty()) crush_particles();
 }
 
 void Simulation::move_boundaries(double dt) {
@@ -152,7 +155,7 @@ void Simulation::move_boundaries(double dt) {
 
 void Simulation::rebuild_neighbors() {
     const double build_start = omp_get_wtime();
-    m_neighbors.build(m_state.particles);
+    m_neighbors.build(m_state.particles, m_state.dust);
     m_timing.neighbor_build += omp_get_wtime() - build_start;
     ++m_timing.neighbor_builds;
 }
@@ -258,6 +261,7 @@ EnergyLedger Simulation::energy() const {
     e.dissipated_local = m_state.dissipated_local;
     e.bond_energy_released = m_state.bond_released;
     e.boundary_work = m_state.boundary_work;
+    e.crushed_energy = m_state.crushed_energy;
     return e;
 }
 

@@ -98,12 +98,15 @@ struct EnergyLedger {
     double dissipated_local = 0.0;      ///< local (Cundall) damping, accumulated
     double bond_energy_released = 0.0;  ///< strain energy the bonds held when they broke, accumulated
     double boundary_work = 0.0;         ///< work done on the particles by moving walls and loads, accumulated
+    /// Kinetic and contact energy the particles held when they crushed, accumulated (their bonds' strain
+    /// energy is in bond_energy_released).
+    double crushed_energy = 0.0;
 
     /// Total mechanical energy plus what has left it; constant for a closed system.
     double balance() const {
         return kinetic_translational + kinetic_rotational + gravitational + contact_elastic + bond_elastic +
                hammer_kinetic + dissipated_contact + dissipated_bond + dissipated_local +
-               bond_energy_released - boundary_work;
+               bond_energy_released + crushed_energy - boundary_work;
     }
 };
 
@@ -136,6 +139,15 @@ struct BoundaryContactState {
     double overlap = 0.0;       ///< m, > 0 when in contact
     double normal_force = 0.0;  ///< N
     Vec3 force = Vec3::Zero();  ///< on the particle (N)
+};
+
+/// One crushed particle (engine/crushing.cpp).
+struct CrushEvent {
+    double time = 0.0;  ///< s
+    std::uint64_t step = 0;
+    ParticleId id = 0;
+    double force = 0.0;     ///< N, the contact force that crushed it
+    double diameter = 0.0;  ///< m, the grain's diameter before it crushed
 };
 
 /// The dynamic state a Simulation carries from one step to the next: held as one member
@@ -174,6 +186,15 @@ struct DynamicState {
     double dissipated_local = 0.0;
     double bond_released = 0.0;
     double boundary_work = 0.0;
+    // Crushable particles (Simulation::set_crushing): per particle the contact force that crushes it (N,
+    // +inf for one that cannot; empty when none can) and the radius ratio of its remnant, the dust, the
+    // crushes in order, and the energy the crushes released (J, accumulated).
+    std::vector<double> crushing_force;
+    std::vector<double> remnant_ratio;
+    std::vector<std::uint8_t> dust;  ///< per particle, 1 once crushed below the dust diameter
+    double dust_diameter = 0.0;      ///< m: a remnant smaller than this is dust
+    std::vector<CrushEvent> crushes;
+    double crushed_energy = 0.0;
 };
 
 /// DynamicState with the exported form of what the Simulation keeps in its own layouts: the neighbour list,
@@ -194,6 +215,21 @@ public:
     /// Installs the bonds (their ends are particle ids of this simulation).
     void set_bonds(BondStore bonds);
     void add_external_load(const ExternalLoad& load);
+    /// Makes the particles crushable. Per storage index: `force`, the largest contact normal force the
+    /// particle survives (N; +inf: it never crushes), and `remnant_ratio` in (0, 1], the radius of what is
+    /// left of it over its radius. A particle whose largest contact normal force reaches its crushing force
+    /// at the end of a step crushes: its bonds break (BondFailure::crushed) and it goes on as its remnant,
+    /// a sphere of the same mass and the smaller radius that keeps carrying load, as strong as the grain
+    /// was (its crushing force scales with the square of its diameter). A remnant crushes again in the
+    /// same way; one that would be smaller than `dust_diameter` (m) is dust instead: held where it is,
+    /// out of the neighbour list and every boundary contact. The forces are evaluated again at once, and
+    /// the contact and kinetic energy the crushes released go to EnergyLedger::crushed_energy
+    /// (engine/crushing.cpp). Throws std::invalid_argument unless the arrays have one valid value per
+    /// particle.
+    void set_crushing(std::vector<double> force, std::vector<double> remnant_ratio, double dust_diameter);
+    /// Whether some particle can crush (set_crushing was called), and the crushes so far, in order.
+    bool crushable() const { return !m_state.crushing_force.empty(); }
+    const std::vector<CrushEvent>& crushes() const { return m_state.crushes; }
 
     /// Advances one time step (initialises forces on the first call).
     void step();
@@ -363,6 +399,16 @@ private:
     template <class Bond>
     int bond_batch(const Bond& bond, std::size_t k, double dt);
     void process_bond_breaks(double dt);
+    /// After a step: crushes the particles whose largest contact force reached their crushing force, and
+    /// evaluates the forces again if some did.
+    void crush_particles();
+    /// Crushes particle a under `force`: breaks its bonds and leaves its remnant, or dust; true for dust.
+    bool crush_particle(std::size_t a, double force);
+    /// Particle a turns to dust: held, out of every boundary contact (the list follows at its rebuild).
+    void turn_to_dust(std::size_t a);
+    /// The contact energy (pairs and boundaries) and the particles' kinetic energy now (J).
+    double crush_sensitive_energy() const;
+    std::vector<double> m_crush_load;  // per particle, the largest contact normal force (crush_particles)
     void apply_local_damping();
     /// Orientations of particles k .. k+count-1 (count <= 4) by their angular velocity over dt, in lanes.
     void rotate_four(std::size_t k, std::size_t count, double dt);

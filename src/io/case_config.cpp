@@ -86,6 +86,29 @@ void read_contact(ConfigReader c, const std::vector<Material>& materials, Contac
     c.finish();
 }
 
+/// The crushable-particle keys of a [[materials]] entry (physics/particle_crushing.hpp): all or none of
+/// strength, reference diameter and modulus; the fines exponent and the remnant ratio are optional.
+void read_crushing(ConfigReader& m, Material& mat) {
+    const char* keys[] = {"crush_strength_mpa", "crush_reference_diameter_mm", "crush_weibull_modulus",
+                          "crush_fines_exponent", "crush_remnant_ratio"};
+    bool any = false;
+    for (const char* k : keys) any = any || m.has(k);
+    if (!any) return;
+    if (mat.rigid)
+        for (const char* k : keys)
+            if (m.has(k)) m.fail(k, "a rigid material does not crush; remove the key or set rigid = false");
+    if (!m.has("crush_strength_mpa"))
+        m.fail(m.has("crush_reference_diameter_mm") ? "crush_reference_diameter_mm" : "crush_weibull_modulus",
+               "crushable particles need crush_strength_mpa as well");
+    ParticleCrushing c;
+    c.characteristic_strength = m.number("crush_strength_mpa", Range::open_closed(0.0, 1.0e5)) * 1.0e6;
+    c.reference_diameter = m.number("crush_reference_diameter_mm", Range::open_closed(0.0, 1.0e4)) * 1.0e-3;
+    c.weibull_modulus = m.number("crush_weibull_modulus", Range::open_closed(0.0, 100.0));
+    c.fines_exponent = m.number_or("crush_fines_exponent", c.fines_exponent, Range::open_closed(0.0, 10.0));
+    c.remnant_ratio = m.number_or("crush_remnant_ratio", c.remnant_ratio, Range::open(0.0, 1.0));
+    mat.crushing = c;
+}
+
 Material read_material(ConfigReader m) {
     Material mat;
     mat.name = m.string("name");
@@ -114,6 +137,7 @@ Material read_material(ConfigReader m) {
         mat.contact_yield_pressure =
             m.number("contact_yield_pressure_mpa", Range::open_closed(0.0, 1.0e5)) * 1.0e6;
     }
+    read_crushing(m, mat);
     m.finish();
     return mat;
 }
@@ -382,6 +406,12 @@ CaseSpec read_case(const toml::table& root, const std::string& file,
 
     std::map<std::string, MaterialIndex> names;
     read_materials(r, spec.materials, spec.material_pairs, names);
+    if (scenario != Scenario::drop_weight)
+        for (const Material& m : spec.materials)
+            if (m.crushing)
+                r.fail("scenario", "material \"" + m.name +
+                                       "\" sets crush_strength_mpa, but crushable particles are built for "
+                                       "scenario = \"drop_weight\" only; remove the crush_ keys");
     read_time(r.table_or_empty("time"), spec.time);
     read_contact(r.table_or_empty("contact"), spec.materials, spec.contact, spec.normal_damping);
     {

@@ -226,6 +226,13 @@ toml::array materials_array(const std::vector<Material>& materials) {
         put_optional(t, "rolling_friction", m.rolling_friction);
         if (m.contact_yield_pressure > 0.0)
             t.insert("contact_yield_pressure_mpa", m.contact_yield_pressure / 1.0e6);
+        if (m.crushing) {
+            t.insert("crush_strength_mpa", m.crushing->characteristic_strength / 1.0e6);
+            t.insert("crush_reference_diameter_mm", m.crushing->reference_diameter * 1.0e3);
+            t.insert("crush_weibull_modulus", m.crushing->weibull_modulus);
+            t.insert("crush_fines_exponent", m.crushing->fines_exponent);
+            t.insert("crush_remnant_ratio", m.crushing->remnant_ratio);
+        }
         mats.push_back(std::move(t));
     }
     return mats;

@@ -28,8 +28,8 @@ static_assert(sizeof(BondParameters) == 6 * sizeof(double), "BondParameters chan
 static_assert(sizeof(BondState) == 11 * sizeof(double), "BondState changed: update serialize()");
 static_assert(sizeof(BoundaryContactState) == 5 * sizeof(double),
               "BoundaryContactState changed: update serialize()");
-static_assert(sizeof(EnergyLedger) == 11 * sizeof(double), "EnergyLedger changed: update serialize()");
-static_assert(sizeof(EnergyAccount) == 8 * sizeof(double), "EnergyAccount changed: update serialize()");
+static_assert(sizeof(EnergyLedger) == 12 * sizeof(double), "EnergyLedger changed: update serialize()");
+static_assert(sizeof(EnergyAccount) == 9 * sizeof(double), "EnergyAccount changed: update serialize()");
 
 // ---- archives: one field list per type (serialize) drives both writing and reading ----
 
@@ -112,6 +112,8 @@ template <class Ar>
 void serialize(Ar& ar, BondState& s);
 template <class Ar>
 void serialize(Ar& ar, BondBreakEvent& e);
+template <class Ar>
+void serialize(Ar& ar, CrushEvent& e);
 template <class Ar>
 void serialize(Ar& ar, EnergyLedger& e);
 template <class Ar>
@@ -223,12 +225,16 @@ template <class Ar>
 void serialize(Ar& ar, EnergyLedger& e) {
     ar(e.kinetic_translational), ar(e.kinetic_rotational), ar(e.gravitational), ar(e.contact_elastic),
         ar(e.hammer_kinetic), ar(e.bond_elastic), ar(e.dissipated_contact), ar(e.dissipated_bond),
-        ar(e.dissipated_local), ar(e.bond_energy_released), ar(e.boundary_work);
+        ar(e.dissipated_local), ar(e.bond_energy_released), ar(e.boundary_work), ar(e.crushed_energy);
+}
+template <class Ar>
+void serialize(Ar& ar, CrushEvent& e) {
+    ar(e.time), ar(e.step), ar(e.id), ar(e.force), ar(e.diameter);
 }
 template <class Ar>
 void serialize(Ar& ar, EnergyAccount& e) {
     ar(e.input), ar(e.delivered), ar(e.bond_released), ar(e.contact_dissipated), ar(e.bond_dissipated),
-        ar(e.kinetic_left), ar(e.elastic_left), ar(e.closure);
+        ar(e.kinetic_left), ar(e.elastic_left), ar(e.crushed), ar(e.closure);
 }
 
 template <class Ar>
@@ -287,7 +293,8 @@ void simulation(Ar& ar, SimulationState& s) {
         ar(s.pair_torque_i), ar(s.pair_torque_j), ar(s.pair_overlap), ar(s.pair_normal_force),
         ar(s.pair_energy), ar(s.bond_force), ar(s.bond_torque_i), ar(s.bond_torque_j), ar(s.bond_sigma),
         ar(s.bond_tau), ar(s.dissipated_contact), ar(s.dissipated_bond), ar(s.dissipated_local),
-        ar(s.bond_released), ar(s.boundary_work);
+        ar(s.bond_released), ar(s.boundary_work), ar(s.crushing_force), ar(s.remnant_ratio), ar(s.dust),
+        ar(s.dust_diameter), ar(s.crushes), ar(s.crushed_energy);
 }
 
 /// A run's own values (set-up, end, energy account, frames) and its particles and bonds; the analysis
@@ -306,6 +313,7 @@ void run_values(Ar& ar, DropWeightRun& r) {
     r.bonds_formed = static_cast<std::size_t>(formed);
     particles(ar, r.particles);
     bonds(ar, r.bonds);
+    ar(r.crushable), ar(r.crushes);
 }
 
 template <class Ar>

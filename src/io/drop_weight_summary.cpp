@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace ob {
@@ -82,6 +83,7 @@ nlohmann::json ledger_json(const EnergyAccount& e) {
             {"bond_damping_j", e.bond_dissipated},
             {"kinetic_left_j", e.kinetic_left},
             {"elastic_left_j", e.elastic_left},
+            {"crushed_particles_j", e.crushed},
             {"closure_fraction_of_input", e.closure}};
 }
 
@@ -93,7 +95,21 @@ nlohmann::json bonds_broken_json(const DropWeightRun& run, const std::vector<std
     return {{"total", run.bonds_broken},
             {"tension", run.broken_tension},
             {"shear", run.broken_shear},
+            {"with_a_crushed_particle", run.bonds_broken - run.broken_tension - run.broken_shear},
             {"by_pair", by_pair}};
+}
+
+/// tests[i].replicates[r].crushing: the particles that crushed (sieved as their fines).
+nlohmann::json crushing_json(const DropWeightRun& run) {
+    std::set<ParticleId> grains;
+    for (const CrushEvent& c : run.crushes) grains.insert(c.id);
+    double mass = 0.0;
+    for (ParticleId id : grains) mass += run.particles.mass[run.particles.index_of(id)];
+    return {{"crushable", run.crushable},
+            {"particles_crushed", grains.size()},
+            {"crushes", run.crushes.size()},
+            {"crushed_mass_kg", mass},
+            {"crushed_fraction_of_mass", run.specimen_mass > 0.0 ? mass / run.specimen_mass : 0.0}};
 }
 
 /// tests[i].replicates[r]: one lump.
@@ -119,6 +135,7 @@ nlohmann::json replicate_json(const DropWeightResult& res, std::size_t r, const 
         {"energy_ledger", ledger_json(run.energy)},
         {"bonds_formed", run.bonds_formed},
         {"bonds_broken", bonds_broken_json(run, type_names)},
+        {"crushing", crushing_json(run)},
         {"fragments", run.fragments.fragments.size()},
         {"largest_fragment_mm", res.per_replicate[r].largest_size * 1e3},
         {"dt_s", run.dt},

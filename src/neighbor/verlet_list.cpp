@@ -59,7 +59,7 @@ struct VerletList::CellGrid {
     }
 };
 
-void VerletList::build(const ParticleStore& p) {
+void VerletList::build(const ParticleStore& p, std::span<const std::uint8_t> absent) {
     const std::size_t n = p.size();
     if (n > std::numeric_limits<std::uint32_t>::max() / 2)
         throw std::length_error("VerletList: too many particles");
@@ -94,7 +94,7 @@ void VerletList::build(const ParticleStore& p) {
     }
     const CellGrid grid = choose_grid(p, r_max, lo, hi);
     bin_particles(p, grid);
-    search_pairs(p, grid);
+    search_pairs(p, grid, absent);
     assemble_pairs(p);
     // Histories: by storage index when the particles are where they were at the last build (the usual
     // case: a merge of each particle's old and new i-side ranges), else by id pair.
@@ -179,7 +179,8 @@ void VerletList::bin_particles(const ParticleStore& p, const CellGrid& grid) {
     }
 }
 
-void VerletList::search_pairs(const ParticleStore& p, const CellGrid& grid) {
+void VerletList::search_pairs(const ParticleStore& p, const CellGrid& grid,
+                              std::span<const std::uint8_t> absent) {
     // One pass of the search: the particles are split into contiguous parts, each part writes the j's of
     // its particles, in particle order, to its own buffer (every candidate is written and the write
     // position advances only for a neighbour: no branch on the outcome). Then the parts are concatenated
@@ -256,6 +257,13 @@ void VerletList::search_pairs(const ParticleStore& p, const CellGrid& grid) {
                 // Ascending j: a row's particles come cell by cell, so the j's need sorting.
                 std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first),
                           buf.begin() + static_cast<std::ptrdiff_t>(w));
+                if (!absent.empty()) {  // an absent particle has no pairs
+                    if (absent[a]) w = first;
+                    const auto kept = std::remove_if(buf.begin() + static_cast<std::ptrdiff_t>(first),
+                                                     buf.begin() + static_cast<std::ptrdiff_t>(w),
+                                                     [&](std::uint32_t b) { return absent[b] != 0; });
+                    w = static_cast<std::size_t>(kept - buf.begin());
+                }
                 m_count[a] = static_cast<std::uint32_t>(w - first);
             }
         }

@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace ob {
@@ -52,7 +53,9 @@ public:
 
     /// Rebuilds from scratch, carrying the contact history of pairs present before. Keeps the previous
     /// list's arrays as scratch (no allocation once both are grown).
-    void build(const ParticleStore& p);
+    /// `absent` (empty, or one entry per particle): particles with a non-zero entry get no pairs (crushed
+    /// grains turned to dust, engine/crushing.cpp).
+    void build(const ParticleStore& p, std::span<const std::uint8_t> absent = {});
     /// True when some particle has moved more than its margin since the last build (or never built).
     bool needs_rebuild(const ParticleStore& p) const;
 
@@ -141,7 +144,7 @@ private:
     /// m_cell_of, m_cell_start and m_cell_particles (and the sparse grid's keys and rows).
     void bin_particles(const ParticleStore& p, const CellGrid& grid);
     /// The search: each part's j's in m_part_pairs, each particle's count in m_count.
-    void search_pairs(const ParticleStore& p, const CellGrid& grid);
+    void search_pairs(const ParticleStore& p, const CellGrid& grid, std::span<const std::uint8_t> absent);
     /// pair_i, pair_j, i_begin and the ids at build from the parts' buffers, then the j-side CSR.
     void assemble_pairs(const ParticleStore& p);
     bool same_storage_order(const ParticleStore& p) const;

@@ -13,6 +13,7 @@
 // Limiting contact pressure p_y of a pair: the smaller of the partners' values that are set (> 0), the one
 // that yields first; 0 (Hertz) when neither sets one.
 #include "core/types.hpp"
+#include "physics/particle_crushing.hpp"
 #include "physics/contact/normal_damping.hpp"
 
 #include <optional>
@@ -33,6 +34,8 @@ struct Material {
     /// Limiting contact pressure p_y of the elastic-perfectly plastic normal contact (Pa); 0: Hertz
     /// (elastic).
     double contact_yield_pressure = 0.0;
+    /// Crushable basic particles of this material (physics/particle_crushing.hpp); none: unbreakable.
+    std::optional<ParticleCrushing> crushing;
 
     double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
 };

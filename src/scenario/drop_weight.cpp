@@ -63,11 +63,15 @@ HammerSample hammer_sample(const Simulation& sim) {
             sim.dt()};
 }
 
-/// Bonds broken in the last `window` seconds (the break log is in time order).
-std::size_t breaks_within(const BondStore& b, double now, double window) {
-    const auto first = std::upper_bound(b.breaks.begin(), b.breaks.end(), now - window,
-                                        [](double t, const BondBreakEvent& e) { return t < e.time; });
-    return static_cast<std::size_t>(b.breaks.end() - first);
+/// Bonds broken and particles crushed in the last `window` seconds (both logs are in time order).
+std::size_t breaks_within(const Simulation& sim, double now, double window) {
+    const std::vector<BondBreakEvent>& b = sim.bonds().breaks;
+    const std::vector<CrushEvent>& c = sim.crushes();
+    const auto first_break = std::upper_bound(b.begin(), b.end(), now - window,
+                                              [](double t, const BondBreakEvent& e) { return t < e.time; });
+    const auto first_crush = std::upper_bound(c.begin(), c.end(), now - window,
+                                              [](double t, const CrushEvent& e) { return t < e.time; });
+    return static_cast<std::size_t>(b.end() - first_break) + static_cast<std::size_t>(c.end() - first_crush);
 }
 
 /// The fastest particle's speed and the largest kinetic energy of translation of one particle.
@@ -118,6 +122,9 @@ public:
         m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_run.dt, m_hammer_start,
                                              std::move(is.specimen.particles), std::move(is.specimen.bonds),
                                              c.threads));
+        if (!is.crushing.force.empty())
+            m_sim->set_crushing(std::move(is.crushing.force), std::move(is.crushing.remnant_ratio),
+                                c.spec.sieves.back());  // a remnant that would pass every sieve is dust
         m_sim->refresh_forces();
         m_loop.e0 = m_sim->energy();
         m_loop.hammer_e0 = hammer_energy(m_hammer_start);
@@ -153,6 +160,16 @@ public:
         } else {
             sim.step();
         }
+        if (!(sim.hammer()->base_centre.z() > 0.0)) {
+            // Nothing is left under the hammer (the hammer has no contact of its own with the anvil).
+            const std::string why = "the hammer reached the anvil at t = " + std::to_string(sim.time()) +
+                                    " s: the bed under it was crushed to dust; raise "
+                                    "materials.crush_strength_mpa or lower the energy";
+            if (!spec.keep_failed_lumps) throw NumericalError(why);
+            m_run.end = ImpactEnd::numerical_failure;
+            m_run.failure = why;
+            return true;
+        }
         if (sim.hammer_axial_force() > 0.0) m_loop.touched = true;
         const int every = m_c.setup.recheck_every_steps;
         if (every > 0 && sim.step_count() % static_cast<std::uint64_t>(every) == 0) recheck();
@@ -176,7 +193,7 @@ public:
         const bool rebounding = vh > v_rest && sim.hammer_axial_force() < h.mass * g_earth;
         const bool at_rest = sim.time() - m_loop.moving_at >= spec.quiet_time;
         if ((rebounding || at_rest) &&
-            static_cast<double>(breaks_within(sim.bonds(), sim.time(), spec.quiet_time)) <=
+            static_cast<double>(breaks_within(sim, sim.time(), spec.quiet_time)) <=
                 spec.quiet_break_fraction * static_cast<double>(m_run.bonds_formed)) {
             m_run.end = rebounding ? ImpactEnd::hammer_rebounding : ImpactEnd::hammer_at_rest;
             return true;
@@ -202,7 +219,10 @@ public:
         m_run.energy.bond_dissipated = e1.dissipated_bond;
         m_run.energy.kinetic_left = e1.kinetic_translational + e1.kinetic_rotational;
         m_run.energy.elastic_left = e1.contact_elastic + e1.bond_elastic;
+        m_run.energy.crushed = e1.crushed_energy;
         m_run.energy.closure = (e1.balance() - m_loop.e0.balance()) / m_run.energy.input;
+        m_run.crushes = sim.crushes();
+        m_run.crushable = sim.crushable();
 
         m_run.particles = sim.particles();
         m_run.bonds = sim.bonds();
@@ -453,6 +473,29 @@ void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec) {
     run.fragment_sizes = fragment_sizes(run.particles, run.fragments, spec.size_measure);
 }
 
+std::vector<SizedMass> lump_sieve_items(const DropWeightRun& run, const MaterialTable& mt,
+                                        std::span<const double> sieves) {
+    // A crushed particle's remnant (or dust) is a one-particle fragment: its mass goes on the sieves as the
+    // crushed grain's fines instead.
+    std::vector<std::uint8_t> crushed(run.particles.size(), 0);
+    for (const CrushEvent& c : run.crushes) crushed[c.id] = 1;
+    std::vector<SizedMass> items;
+    for (std::size_t f = 0; f < run.fragments.fragments.size(); ++f) {
+        const Fragment& fr = run.fragments.fragments[f];
+        if (fr.particle_count == 1 && crushed[fr.particles.front()]) continue;
+        items.push_back({run.fragment_sizes[f], fr.mass});
+    }
+    // A grain's first crush has its diameter (its remnant's crush again later).
+    const ParticleStore& p = run.particles;
+    for (const CrushEvent& c : run.crushes) {
+        if (crushed[c.id] != 1) continue;
+        crushed[c.id] = 2;
+        const std::size_t a = p.index_of(c.id);
+        add_crushed_fines(items, c.diameter, p.mass[a], *mt.material(p.material[a]).crushing, sieves);
+    }
+    return items;
+}
+
 int lumps_at_once(const DropWeightSpec& spec, int threads, std::size_t lumps_left) {
     const int left =
         static_cast<int>(std::min<std::size_t>(lumps_left, static_cast<std::size_t>(spec.replicates)));
@@ -490,9 +533,7 @@ DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightS
     }
     std::vector<SizedMass> pooled;
     for (const DropWeightRun& run : result.runs) {
-        std::vector<SizedMass> mine;
-        for (std::size_t f = 0; f < run.fragments.fragments.size(); ++f)
-            mine.push_back({run.fragment_sizes[f], run.fragments.fragments[f].mass});
+        const std::vector<SizedMass> mine = lump_sieve_items(run, mt, spec.sieves);
         result.per_replicate.push_back(sieve_fragments(mine, spec.sieves));
         pooled.insert(pooled.end(), mine.begin(), mine.end());
     }

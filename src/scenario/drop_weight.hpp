@@ -22,6 +22,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,7 @@ struct EnergyAccount {
     double bond_dissipated = 0.0;     ///< J, bond damping
     double kinetic_left = 0.0;        ///< J, particles at the end
     double elastic_left = 0.0;        ///< J, contacts and bonds at the end
+    double crushed = 0.0;             ///< J, kinetic and contact energy of the particles as they crushed
     double closure = 0.0;             ///< (change of total - dissipation) / input: 0 when the ledger closes
 };
 
@@ -167,6 +169,10 @@ struct DropWeightRun {
     std::map<std::pair<std::uint16_t, std::uint16_t>, std::pair<std::size_t, std::size_t>> broken_by_pair;
     ParticleStore particles;  ///< final state
     BondStore bonds;
+    bool crushable = false;  ///< some particle could crush
+    /// The particles that crushed, in order; each is sieved as its fines, not as a fragment
+    /// (lump_sieve_items)
+    std::vector<CrushEvent> crushes;
     FragmentSet fragments;
     std::vector<double> fragment_sizes;                  ///< m, per fragment, the chosen measure
     std::vector<std::pair<double, std::string>> frames;  ///< (time, file) written through `frame`
@@ -180,6 +186,12 @@ struct DropWeightRun {
     /// hammer face fell from above the anvil (drop height + its start height) and h_f its final height.
     double net_specific_energy(double hammer_mass) const;
 };
+
+/// What lump `run` puts on the sieves: its fragments (size by the case's measure, mass), and for each
+/// crushed particle its fines instead of its one-particle fragment (add_crushed_fines, with its material's
+/// crushing product).
+std::vector<SizedMass> lump_sieve_items(const DropWeightRun& run, const MaterialTable& mt,
+                                        std::span<const double> sieves);
 
 /// The words of an end, for the summary ("hammer at rest, breakage stopped", ...).
 const char* impact_end_name(ImpactEnd end);

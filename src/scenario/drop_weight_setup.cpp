@@ -138,6 +138,8 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
     out.hammer = aim_hammer(setup, spec, test, out.specimen, mt, out.run, report);
     out.run.dt = choose_time_step(setup.requested_dt, setup.force_dt, report);
     out.run.min_dt = out.run.dt;
+    out.crushing =
+        draw_crushing(out.specimen.particles, mt, setup.specimen.seed + static_cast<std::uint64_t>(rep));
     return out;
 }
 

@@ -21,6 +21,7 @@ struct ImpactSetup {
     Specimen specimen;
     GuidedCylinder hammer;
     DropWeightRun run;
+    CrushingDraw crushing;  ///< per particle (draw_crushing); empty: none crush
 };
 
 /// Lump `rep` of `test` set up: laid on the anvil, the hammer over it, the step chosen (all to `run`).

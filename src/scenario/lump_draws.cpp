@@ -5,6 +5,8 @@
 #include "scenario/polyhedron.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -21,10 +23,11 @@ Quat face_down(int face) {
     return Quat::FromTwoVectors(normals[face], -Vec3::UnitZ());
 }
 
-/// The streams of a lump's seed for its strength factor and its pose (apart from the packing's, the
-/// rotation's and the bond scatter's).
+/// The streams of a lump's seed for its strength factor, its pose and its crushing forces (apart from the
+/// packing's, the rotation's and the bond scatter's).
 constexpr std::uint64_t lump_strength_stream = 0x3C6EF372FE94F82Bull;
 constexpr std::uint64_t lump_pose_stream = 0x9B05688C2B3E6C1Full;
+constexpr std::uint64_t lump_crushing_stream = 0x510E527FADE682D1ull;
 
 }  // namespace
 
@@ -74,6 +77,25 @@ double draw_lump_strength_factor(double cov, std::uint64_t lump_seed) {
     if (!(cov > 0.0)) return 1.0;
     Rng rng(lump_seed ^ lump_strength_stream);
     return unit_mean_lognormal(rng, cov);
+}
+
+CrushingDraw draw_crushing(const ParticleStore& particles, const MaterialTable& materials,
+                           std::uint64_t lump_seed) {
+    bool any = false;
+    for (std::size_t k = 0; k < particles.size(); ++k)
+        any = any || materials.material(particles.material[k]).crushing;
+    if (!any) return {};
+    Rng rng(lump_seed ^ lump_crushing_stream);
+    CrushingDraw d;
+    d.force.assign(particles.size(), std::numeric_limits<double>::infinity());
+    d.remnant_ratio.assign(particles.size(), 1.0);
+    for (std::size_t k = 0; k < particles.size(); ++k) {
+        const std::optional<ParticleCrushing>& c = materials.material(particles.material[k]).crushing;
+        if (!c) continue;
+        d.force[k] = c->crushing_force(2.0 * particles.radius[k], rng.uniform());
+        d.remnant_ratio[k] = c->remnant_ratio;
+    }
+    return d;
 }
 
 }  // namespace ob

@@ -1,10 +1,14 @@
 #pragma once
 // What a drop weight lump draws from its seed, apart from its packing: the pose it is laid on the anvil in
-// and its strength factor. Each draw has its own stream of the seed, so adding one never changes another.
+// its strength factor and its grains' crushing forces. Each draw has its own stream of the seed, so adding
+// one never changes another.
 #include "core/types.hpp"
+#include "physics/material.hpp"
 #include "scenario/envelope.hpp"
+#include "state/particle_store.hpp"
 
 #include <cstdint>
+#include <vector>
 
 namespace ob {
 
@@ -40,5 +44,17 @@ LumpPoseDraw draw_lump_pose(LumpPose pose, std::uint64_t lump_seed, const Envelo
 /// A lump's strength factor, lognormal with mean 1 and coefficient of variation `cov`, drawn from its seed
 /// (1 when cov is 0).
 double draw_lump_strength_factor(double cov, std::uint64_t lump_seed);
+
+/// Per particle (storage order) of a lump, from its seed's own stream: the crushing force and remnant
+/// ratio (Simulation::set_crushing). A particle of a crushable material gets
+/// ParticleCrushing::crushing_force(2 r, u) for one uniform draw u (Weibull strength with its size effect,
+/// physics/particle_crushing.hpp) and the material's remnant ratio; any other +inf and 1 (and no draw).
+/// Both empty when no particle's material is crushable.
+struct CrushingDraw {
+    std::vector<double> force;
+    std::vector<double> remnant_ratio;
+};
+CrushingDraw draw_crushing(const ParticleStore& particles, const MaterialTable& materials,
+                           std::uint64_t lump_seed);
 
 }  // namespace ob

@@ -341,3 +341,49 @@ TEST(DropWeightSmall, ScoredTestsCarryTheirBandAndFloor) {
 }
 
 }  // namespace
+
+namespace {
+
+// Crushable grains (docs/models/particle_crushing.md) on the small example at 1.00 kWh/t, full stroke (the
+// bonds of the full-stroke test, grains of sigma0 = 1000 MPa at 1 mm, m = 6): grains crush; every bond of a
+// crushed grain is broken; the sieves hold the lump's whole mass (fragments plus the crushed grains'
+// fines, to rounding); the ledger closes within 2 % of the input; the run is the same on 1 and 2 threads
+// (every position and the crush log, bit for bit). Regression only for the counts.
+TEST(DropWeightSmall, CrushableGrainsConserveMassAndAreThreadIndependent) {
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const CaseSpec spec = load_case(
+        file,
+        {"bonds.strength_scale=30", "bonds.stiffness_scale=30", "materials.gold_ore.crush_strength_mpa=1000",
+         "materials.gold_ore.crush_reference_diameter_mm=1", "materials.gold_ore.crush_weibull_modulus=6",
+         "materials.gold_ore.crush_fines_exponent=0.8"});
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    const DropWeightSpec& dw = std::get<DropWeightCase>(spec.scenario).drop_weight;
+    const DropWeightResult one = run_drop_weight(drop_weight_setup(spec, 1), dw, 2, mt);
+    const DropWeightResult two = run_drop_weight(drop_weight_setup(spec, 2), dw, 2, mt);
+    ASSERT_EQ(one.runs.size(), 1u);
+    const DropWeightRun& run = one.runs[0];
+    EXPECT_TRUE(run.crushable);
+    EXPECT_GT(run.crushes.size(), 0u);
+    EXPECT_TRUE(run.end_criterion_met()) << impact_end_name(run.end);
+    EXPECT_LT(std::abs(run.energy.closure), 0.02);
+    EXPECT_GT(run.energy.crushed, 0.0);
+    for (const CrushEvent& c : run.crushes) {
+        const std::size_t a = run.particles.index_of(c.id);
+        for (std::size_t k = 0; k < run.bonds.size(); ++k)
+            if (run.bonds.id_a[k] == c.id || run.bonds.id_b[k] == c.id) {
+                ASSERT_EQ(run.bonds.intact[k], 0) << "bond " << k << " of crushed grain " << c.id;
+            }
+        EXPECT_LT(run.particles.radius[a], 0.5 * c.diameter + 1e-15);
+    }
+    EXPECT_NEAR(one.pooled.total_mass, run.specimen_mass, 1e-12 * run.specimen_mass);
+    const DropWeightRun& other = two.runs[0];
+    EXPECT_TRUE(run.particles.position == other.particles.position);
+    EXPECT_TRUE(run.particles.radius == other.particles.radius);
+    ASSERT_EQ(run.crushes.size(), other.crushes.size());
+    for (std::size_t k = 0; k < run.crushes.size(); ++k) {
+        EXPECT_EQ(run.crushes[k].id, other.crushes[k].id);
+        EXPECT_EQ(run.crushes[k].step, other.crushes[k].step);
+    }
+}
+
+}  // namespace

@@ -187,6 +187,11 @@ std::vector<Malformed> cases() {
                {"{0}" + std::string(":") +
                     std::to_string(std::stoi(at(g, "poisson_ratio = 0.20").substr(1)) + 1) + ":",
                 "materials[0].contact_yield_pressure_mpa", "(0,"});
+    glass_case("crush_outside_drop_weight",
+               replaced(g, "poisson_ratio = 0.20",
+                        "poisson_ratio = 0.20\ncrush_strength_mpa = 300\ncrush_reference_diameter_mm = 1\n"
+                        "crush_weibull_modulus = 6"),
+               {"{0}" + at(g, "\nscenario"), "scenario", "drop_weight"});
     glass_case("negative_radius", replaced(g, "radius_m = 0.010", "radius_m = -0.010"),
                {"{0}" + at(g, "radius_m"), "impact.projectile.radius_m", "positive"});
     glass_case("zero_integer", replaced(g, "target = \"sphere\"", "target = \"sphere\"\nseries_every = 0"),
@@ -264,6 +269,30 @@ std::vector<Malformed> cases() {
              replaced(d, "rigid = true", "rigid = true\ncontact_yield_pressure_mpa = 500"),
              {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "rigid = true").substr(1)) + 1) + ":",
               "contact_yield_pressure_mpa", "does not yield"});
+    {
+        const std::string ore = "restitution = 0.5\nfriction = 0.5\n";
+        auto crushable = [&](const std::string& keys) { return replaced(d, ore, ore + keys); };
+        const std::string zero =
+            crushable("crush_strength_mpa = 0\ncrush_reference_diameter_mm = 1\ncrush_weibull_modulus = 6\n");
+        dwt_case("crush_strength_zero", zero,
+                 {"{0}" + at(zero, "crush_strength_mpa"), "materials[0].crush_strength_mpa", "(0,"});
+        const std::string no_strength = crushable("crush_weibull_modulus = 6\n");
+        dwt_case("crush_without_strength", no_strength,
+                 {"{0}" + at(no_strength, "crush_weibull_modulus"), "materials[0].crush_weibull_modulus",
+                  "crush_strength_mpa"});
+        const std::string no_modulus =
+            crushable("crush_strength_mpa = 300\ncrush_reference_diameter_mm = 1\n");
+        dwt_case("crush_without_modulus", no_modulus,
+                 {"{0}:", "materials[0].crush_weibull_modulus", "missing"});
+        const std::string remnant = crushable(
+            "crush_strength_mpa = 300\ncrush_reference_diameter_mm = 1\ncrush_weibull_modulus = 6\n"
+            "crush_remnant_ratio = 1.0\n");
+        dwt_case("crush_remnant_whole", remnant,
+                 {"{0}" + at(remnant, "crush_remnant_ratio"), "materials[0].crush_remnant_ratio", "(0, 1)"});
+        const std::string rigid = replaced(d, "rigid = true", "rigid = true\ncrush_strength_mpa = 300");
+        dwt_case("crush_on_rigid", rigid,
+                 {"{0}" + at(rigid, "crush_strength_mpa"), "crush_strength_mpa", "does not crush"});
+    }
     dwt_case(
         "dwt_sieves_ascending", replaced(d, "replicates = 1", "replicates = 1\nsieves_mm = [1.0, 2.0]"),
         {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "replicates = 1").substr(1)) + 1) + ":",

@@ -72,7 +72,8 @@ struct BondKinematics {
     double effective_inertia = 0.0;                 ///< I* (kg m^2)
 };
 
-enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2 };
+/// How a bond broke: by its own stresses, or because one of its particles crushed (engine/crushing.cpp).
+enum class BondFailure : std::uint8_t { none = 0, tension = 1, shear = 2, crushed = 3 };
 
 struct BondResponse {
     Vec3 force = Vec3::Zero();     ///< on i (N)
