@@ -75,9 +75,9 @@ void Simulation::crush_particles() {
     bool dust = false;
     for (std::size_t a = 0; a < n; ++a)  // in storage order: deterministic
         if (m_crush_load[a] >= m_state.crushing_force[a]) dust = crush_particle(a, m_crush_load[a]) || dust;
-    // The forces at the remnants' radii (no history advances), for the next step's first half kick; the
-    // list again first when dust left it.
-    if (dust) rebuild_neighbors();
+    // The forces at the remnants' radii (no history advances), for the next step's first half kick, after
+    // the dust left the list.
+    if (dust) m_neighbors.drop_pairs_of(m_state.dust);
     m_state.velocity_end = m_state.particles.velocity;
     m_state.angular_velocity_end = m_state.particles.angular_velocity;
     compute_forces(0.0, false);

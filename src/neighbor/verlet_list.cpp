@@ -104,6 +104,45 @@ void VerletList::build(const ParticleStore& p, std::span<const std::uint8_t> abs
         carry_history_by_id();
 }
 
+void VerletList::drop_pairs_of(std::span<const std::uint8_t> absent) {
+    const std::size_t n = i_begin.size() - 1;
+    std::uint32_t w = 0;
+    std::uint32_t from = i_begin[0];
+    for (std::size_t a = 0; a < n; ++a) {
+        const std::uint32_t to = i_begin[a + 1];
+        i_begin[a] = w;
+        for (std::uint32_t k = from; k < to; ++k) {
+            if (absent[pair_i[k]] || absent[pair_j[k]]) continue;
+            pair_i[w] = pair_i[k];
+            pair_j[w] = pair_j[k];
+            history[w] = history[k];
+            m_id_i_at_build[w] = m_id_i_at_build[k];
+            m_id_j_at_build[w] = m_id_j_at_build[k];
+            ++w;
+        }
+        from = to;
+    }
+    i_begin[n] = w;
+    pair_i.resize(w);
+    pair_j.resize(w);
+    history.resize(w);
+    m_id_i_at_build.resize(w);
+    m_id_j_at_build.resize(w);
+    build_j_side(n);
+    ++m_builds;
+}
+
+void VerletList::build_j_side(std::size_t n) {
+    // j-side CSR, ascending pair index within each particle.
+    const std::size_t npairs = pair_i.size();
+    j_begin.assign(n + 1, 0);
+    for (std::size_t k = 0; k < npairs; ++k) ++j_begin[pair_j[k] + 1];
+    for (std::size_t a = 0; a < n; ++a) j_begin[a + 1] += j_begin[a];
+    j_pairs.resize(npairs);
+    m_fill.assign(j_begin.begin(), j_begin.end() - 1);
+    for (std::size_t k = 0; k < npairs; ++k) j_pairs[m_fill[pair_j[k]]++] = static_cast<std::uint32_t>(k);
+}
+
 void VerletList::swap_in_old_list() {
     pair_i.swap(m_old_pair_i);
     pair_j.swap(m_old_pair_j);
@@ -297,12 +336,7 @@ void VerletList::assemble_pairs(const ParticleStore& p) {
                 }
         }
     }
-    // j-side CSR, ascending pair index within each particle.
-    for (std::size_t k = 0; k < npairs; ++k) ++j_begin[pair_j[k] + 1];
-    for (std::size_t a = 0; a < n; ++a) j_begin[a + 1] += j_begin[a];
-    j_pairs.resize(npairs);
-    m_fill.assign(j_begin.begin(), j_begin.end() - 1);
-    for (std::size_t k = 0; k < npairs; ++k) j_pairs[m_fill[pair_j[k]]++] = static_cast<std::uint32_t>(k);
+    build_j_side(n);
 }
 
 void VerletList::build_sparse_cells(std::uint32_t nx, std::uint32_t ny, std::uint32_t nz) {

@@ -87,6 +87,10 @@ public:
 
     /// Called when the particle store has been permuted: forces a rebuild and keeps history by id.
     void invalidate() { m_built = false; }
+    /// Removes the pairs of the particles with a non-zero `absent` entry (one per particle), keeping the
+    /// others' order and history and the build's positions: what build(p, absent) would list, without the
+    /// search. Counts as a build (builds() advances).
+    void drop_pairs_of(std::span<const std::uint8_t> absent);
 
     /// The list as a later step needs it, and its restoration (the settings are this object's own).
     /// import_state throws std::invalid_argument if the arrays are inconsistent.
@@ -145,6 +149,8 @@ private:
     void bin_particles(const ParticleStore& p, const CellGrid& grid);
     /// The search: each part's j's in m_part_pairs, each particle's count in m_count.
     void search_pairs(const ParticleStore& p, const CellGrid& grid, std::span<const std::uint8_t> absent);
+    /// j_begin and j_pairs from pair_j, for n particles.
+    void build_j_side(std::size_t n);
     /// pair_i, pair_j, i_begin and the ids at build from the parts' buffers, then the j-side CSR.
     void assemble_pairs(const ParticleStore& p);
     bool same_storage_order(const ParticleStore& p) const;

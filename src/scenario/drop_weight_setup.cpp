@@ -155,6 +155,14 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;
     s.neighbor.skin = setup.neighbor_skin;
+    if (!(s.neighbor.skin > 0.0) && !particles.empty()) {
+        // The engine's own choice, 0.4 of the smallest radius, fixed at the lump's: crushed grains' remnants
+        // would shrink it at each build (the results do not depend on the skin, only how often the list
+        // is rebuilt).
+        double r_min = particles.radius[0];
+        for (double r : particles.radius) r_min = std::min(r_min, r);
+        s.neighbor.skin = 0.4 * r_min;
+    }
     // The domain is a blow-up guard, not the test's shroud: a sphere squeezed out of the pinched bed can
     // leave at a few hundred m/s (docs/models/drop_weight.md, "Overlaps and ejected particles") and is
     // still a fragment, so the box holds 300 m/s over the safety limit max_time (at least 1 m). A far-flung

@@ -530,3 +530,36 @@ TEST(VerletList, ImportRefusesJSideListsThatDoNotMatchThePairs) {
             << e.what();
     }
 }
+
+namespace {
+
+// Absent particles (crushed grains turned to dust): a build that leaves them out and a full build whose
+// pairs of theirs are dropped afterwards give the same list, index for index, with the same histories; no
+// pair names an absent particle.
+TEST(VerletList, AbsentParticlesGetNoPairsBuiltOrDropped) {
+    const ParticleStore p = random_cloud(600, 12 * mm, 5);
+    std::vector<std::uint8_t> absent(p.size(), 0);
+    for (std::size_t k = 0; k < p.size(); k += 7) absent[k] = 1;
+    VerletList built(ob::NeighborSettings{0.3 * mm, 2});
+    built.build(p, absent);
+    VerletList dropped(ob::NeighborSettings{0.3 * mm, 2});
+    dropped.build(p);
+    for (std::size_t k = 0; k < dropped.size(); ++k) dropped.history[k].tangential = Vec3(1.0 * k, 0, 0);
+    const std::size_t builds = dropped.builds();
+    dropped.drop_pairs_of(absent);
+    EXPECT_EQ(dropped.builds(), builds + 1);
+    EXPECT_GT(built.size(), 0u);
+    EXPECT_EQ(built.pair_i, dropped.pair_i);
+    EXPECT_EQ(built.pair_j, dropped.pair_j);
+    EXPECT_EQ(built.i_begin, dropped.i_begin);
+    EXPECT_EQ(built.j_begin, dropped.j_begin);
+    EXPECT_EQ(built.j_pairs, dropped.j_pairs);
+    double last = -1.0;
+    for (std::size_t k = 0; k < dropped.size(); ++k) {
+        EXPECT_FALSE(absent[dropped.pair_i[k]] || absent[dropped.pair_j[k]]);
+        EXPECT_GT(dropped.history[k].tangential.x(), last);  // the kept pairs' histories, in order
+        last = dropped.history[k].tangential.x();
+    }
+}
+
+}  // namespace
