@@ -110,8 +110,8 @@ public:
             m_run = std::move(resume->run);
             m_hammer_start = resume->hammer_start;
             m_loop = resume->loop;
-            m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_loop.dt, m_hammer_start,
-                                                 ParticleStore{}, BondStore{}, c.threads));
+            m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_loop.dt, m_run.neighbor_skin,
+                                                 m_hammer_start, ParticleStore{}, BondStore{}, c.threads));
             m_sim->import_state(std::move(resume->simulation));
             return;
         }
@@ -119,9 +119,9 @@ public:
         m_run = std::move(is.run);
         m_hammer_start = is.hammer;
         m_loop.dt = m_run.dt;
-        m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_run.dt, m_hammer_start,
-                                             std::move(is.specimen.particles), std::move(is.specimen.bonds),
-                                             c.threads));
+        m_sim.emplace(make_impact_simulation(c.setup, c.spec, c.mt, m_run.dt, m_run.neighbor_skin,
+                                             m_hammer_start, std::move(is.specimen.particles),
+                                             std::move(is.specimen.bonds), c.threads));
         if (!is.crushing.force.empty())
             m_sim->set_crushing(std::move(is.crushing.force), std::move(is.crushing.remnant_ratio),
                                 c.spec.sieves.back());  // a remnant that would pass every sieve is dust

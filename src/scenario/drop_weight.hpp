@@ -149,11 +149,12 @@ struct DropWeightRun {
     /// polyhedron: its facet's index
     int pose_face = 0;
     LumpShape shape;
-    double pose_turn = 0.0;                ///< rad, the turn about the vertical after the face was laid down
-    double hammer_start_height = 0.0;      ///< m, the hammer face above the anvil at t = 0
-    double dt = 0.0;                       ///< s, the set-up step (the largest the run takes)
-    double min_dt = 0.0;                   ///< s, the smallest step the re-checks chose
-    double max_particle_speed = 0.0;       ///< m/s, the fastest particle seen (sampled at the re-checks)
+    double pose_turn = 0.0;            ///< rad, the turn about the vertical after the face was laid down
+    double hammer_start_height = 0.0;  ///< m, the hammer face above the anvil at t = 0
+    double dt = 0.0;                   ///< s, the set-up step (the largest the run takes)
+    double min_dt = 0.0;               ///< s, the smallest step the re-checks chose
+    double neighbor_skin = 0.0;        ///< m, the neighbour list's skin (the case's, or set up from the lump)
+    double max_particle_speed = 0.0;   ///< m/s, the fastest particle seen (sampled at the re-checks)
     double max_particle_speed_time = 0.0;  ///< s, when it was seen
     double max_particle_energy = 0.0;  ///< J, the largest kinetic energy of translation of one particle seen
     double deepest_overlap_ratio = 0.0;  ///< largest overlap / smaller radius seen at the re-checks

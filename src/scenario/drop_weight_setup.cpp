@@ -138,14 +138,23 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
     out.hammer = aim_hammer(setup, spec, test, out.specimen, mt, out.run, report);
     out.run.dt = choose_time_step(setup.requested_dt, setup.force_dt, report);
     out.run.min_dt = out.run.dt;
+    out.run.neighbor_skin = setup.neighbor_skin;
+    if (!(out.run.neighbor_skin > 0.0) && !out.specimen.particles.empty()) {
+        // The engine's own choice, 0.4 of the smallest radius, fixed at the lump's: crushed grains' remnants
+        // would shrink it at each build (the results do not depend on the skin, only how often the list
+        // is rebuilt).
+        const std::vector<double>& r = out.specimen.particles.radius;
+        out.run.neighbor_skin = 0.4 * *std::min_element(r.begin(), r.end());
+    }
     out.crushing =
         draw_crushing(out.specimen.particles, mt, setup.specimen.seed + static_cast<std::uint64_t>(rep));
     return out;
 }
 
 Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeightSpec& spec,
-                                  const MaterialTable& mt, double dt, const GuidedCylinder& hammer,
-                                  ParticleStore particles, BondStore bonds, int threads) {
+                                  const MaterialTable& mt, double dt, double skin,
+                                  const GuidedCylinder& hammer, ParticleStore particles, BondStore bonds,
+                                  int threads) {
     SimulationSettings s;
     s.dt = dt;
     s.gravity = Vec3(0.0, 0.0, -g_earth);
@@ -154,15 +163,7 @@ Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeight
     s.threads = threads;
     s.bonded_contact = setup.bonded_contact;
     s.max_overlap_ratio = setup.max_overlap_ratio;
-    s.neighbor.skin = setup.neighbor_skin;
-    if (!(s.neighbor.skin > 0.0) && !particles.empty()) {
-        // The engine's own choice, 0.4 of the smallest radius, fixed at the lump's: crushed grains' remnants
-        // would shrink it at each build (the results do not depend on the skin, only how often the list
-        // is rebuilt).
-        double r_min = particles.radius[0];
-        for (double r : particles.radius) r_min = std::min(r_min, r);
-        s.neighbor.skin = 0.4 * r_min;
-    }
+    s.neighbor.skin = skin;
     // The domain is a blow-up guard, not the test's shroud: a sphere squeezed out of the pinched bed can
     // leave at a few hundred m/s (docs/models/drop_weight.md, "Overlaps and ejected particles") and is
     // still a fragment, so the box holds 300 m/s over the safety limit max_time (at least 1 m). A far-flung

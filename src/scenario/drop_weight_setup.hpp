@@ -29,8 +29,10 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
                           const DropWeightTest& test, int rep, const MaterialTable& mt);
 
 /// The impact's Simulation: the specimen's particles and bonds, the anvil and the hammer at t = 0.
+/// `skin` is the neighbour list's (m, DropWeightRun::neighbor_skin).
 Simulation make_impact_simulation(const DropWeightSetup& setup, const DropWeightSpec& spec,
-                                  const MaterialTable& mt, double dt, const GuidedCylinder& hammer,
-                                  ParticleStore particles, BondStore bonds, int threads);
+                                  const MaterialTable& mt, double dt, double skin,
+                                  const GuidedCylinder& hammer, ParticleStore particles, BondStore bonds,
+                                  int threads);
 
 }  // namespace ob

@@ -228,6 +228,29 @@ TEST(CheckpointResume, LumpsSideBySideResumeFromTheirFinishedLumps) {
     expect_same_outputs(a, b, {"summary.json", "psd.csv", "E1.00/fragments_r1.csv", "E0.25/hammer_r1.csv"});
 }
 
+// Crushable grains (docs/models/particle_crushing.md) keep their state through a checkpoint: the short case
+// with grains weak enough (sigma0 = 5 MPa at 1 mm: the example's bonds are Table 3's, soft) to crush within
+// its impacts, stopped half way and resumed: A's outputs, byte for byte, with crushes among them.
+TEST(CheckpointResume, CrushedGrainsResumeBitIdentical) {
+    const fs::path root = fresh("orebreak_ckpt_crush");
+    const fs::path a = root / "A", b = root / "B";
+    const std::vector<std::string> crush =
+        concat(short_case(1), {"--set", "materials.gold_ore.crush_strength_mpa=5", "--set",
+                               "materials.gold_ore.crush_reference_diameter_mm=1", "--set",
+                               "materials.gold_ore.crush_weibull_modulus=6"});
+    const auto ra = test::cli(concat({"run", small_case, "--out", a.string()}, crush));
+    ASSERT_EQ(ra.code, 0) << ra.err;
+    const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
+    EXPECT_GT(sa["tests"][0]["replicates"][0]["crushing"]["crushes"].get<int>(), 0) << "nothing crushed";
+    const auto b1 = test::cli(concat(
+        {"run", small_case, "--out", b.string(), "--stop-after-steps", std::to_string(total_steps(a) / 3)},
+        crush));
+    ASSERT_EQ(b1.code, 75) << b1.err;
+    const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", "1"});
+    ASSERT_EQ(b2.code, 0) << b2.err;
+    expect_same_outputs(a, b, {"summary.json", "psd.csv", "E1.00/fragments_r1.csv"});
+}
+
 /// A stopped run of the short case, one replicate of one energy at 0.2 ms (two impacts' worth of
 /// records: the first finished, the second in progress).
 fs::path stopped_run(const std::string& name, const std::string& case_file = small_case) {
