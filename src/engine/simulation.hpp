@@ -98,7 +98,7 @@ struct EnergyLedger {
     double dissipated_local = 0.0;      ///< local (Cundall) damping, accumulated
     double bond_energy_released = 0.0;  ///< strain energy the bonds held when they broke, accumulated
     double boundary_work = 0.0;         ///< work done on the particles by moving walls and loads, accumulated
-    /// Kinetic and contact energy the particles held when they crushed, accumulated (their bonds' strain
+    /// The contact and kinetic energy the crushes released, accumulated (the crushed grains' bonds' strain
     /// energy is in bond_energy_released).
     double crushed_energy = 0.0;
 
@@ -404,7 +404,8 @@ private:
     void crush_particles();
     /// Crushes particle a under `force`: breaks its bonds and leaves its remnant, or dust; true for dust.
     bool crush_particle(std::size_t a, double force);
-    /// Particle a turns to dust: held, out of every boundary contact (the list follows at its rebuild).
+    /// Particle a turns to dust: held, out of every boundary contact (crush_particles then drops its pairs
+    /// from the list).
     void turn_to_dust(std::size_t a);
     /// The contact energy (pairs and boundaries) and the particles' kinetic energy now (J).
     double crush_sensitive_energy() const;
