@@ -6,8 +6,6 @@
 // out of every contact. The fragment analysis sieves a crushed particle as the crushed grain's fines.
 #include "engine/simulation.hpp"
 
-#include "core/reduce.hpp"
-
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -35,16 +33,8 @@ void Simulation::set_crushing(std::vector<double> force, std::vector<double> rem
 }
 
 double Simulation::crush_sensitive_energy() const {
-    const ParticleStore& p = m_state.particles;
-    const int th = m_settings.threads;
-    return deterministic_sum(m_state.pair_energy.size(), th, 0.0,
-                             [&](std::size_t k) { return m_state.pair_energy[k]; }) +
-           deterministic_sum(m_state.boundary_energy.size(), th, 0.0,
-                             [&](std::size_t k) { return m_state.boundary_energy[k]; }) +
-           deterministic_sum(p.size(), th, 0.0, [&](std::size_t k) {
-               return 0.5 * (p.mass[k] * p.velocity[k].squaredNorm() +
-                             p.inertia[k] * p.angular_velocity[k].squaredNorm());
-           });
+    const EnergyLedger e = energy();
+    return e.contact_elastic + e.kinetic_translational + e.kinetic_rotational;
 }
 
 void Simulation::crush_particles() {
@@ -93,27 +83,12 @@ bool Simulation::crush_particle(std::size_t a, double force) {
         [&](const auto& bond) {
             auto release = [&](std::uint32_t k) {
                 if (!bs.intact[k]) return;
-                const double released = bond.strain_energy(bs.params[k], bs.state(k));
-                bs.intact[k] = 0;
-                bs.failure[k] = BondFailure::crushed;
-                bs.broken_time[k] = m_state.time;
-                m_state.bond_released += released;
                 if (!m_bond_damping_force.empty()) {
                     m_bond_damping_force[k] = Vec3::Zero();
                     m_bond_damping_moment[k] = Vec3::Zero();
                 }
-                BondBreakEvent e;
-                e.time = m_state.time;
-                e.step = m_state.steps;
-                e.bond = k;
-                e.id_a = bs.id_a[k];
-                e.id_b = bs.id_b[k];
-                e.mode = BondFailure::crushed;
-                e.tensile_stress = m_state.bond_sigma[k];
-                e.shear_stress = m_state.bond_tau[k];
-                e.energy_released = released;
-                e.position = p.position[a];
-                bs.breaks.push_back(e);
+                break_bond(k, BondFailure::crushed, bond.strain_energy(bs.params[k], bs.state(k)),
+                           m_state.time, m_state.steps, p.position[a]);
             };
             for (std::uint32_t s = bs.a_begin[a]; s < bs.a_begin[a + 1]; ++s) release(bs.a_bonds[s]);
             for (std::uint32_t s = bs.b_begin[a]; s < bs.b_begin[a + 1]; ++s) release(bs.b_bonds[s]);

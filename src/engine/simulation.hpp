@@ -399,6 +399,10 @@ private:
     template <class Bond>
     int bond_batch(const Bond& bond, std::size_t k, double dt);
     void process_bond_breaks(double dt);
+    /// Breaks intact bond k in `mode`: marks it, books the strain energy it `released` and logs the break
+    /// at `time`, `step` and `position`.
+    void break_bond(std::uint32_t k, BondFailure mode, double released, double time, std::uint64_t step,
+                    const Vec3& position);
     /// After a step: crushes the particles whose largest contact force reached their crushing force, and
     /// evaluates the forces again if some did.
     void crush_particles();

@@ -73,7 +73,7 @@ double Simulation::bond_damping_power() {
 
 void Simulation::process_bond_breaks(double dt) {
     // Breaks, in bond order (deterministic): mark, log, and book the released strain energy.
-    BondStore& bs = m_state.bonds;
+    const BondStore& bs = m_state.bonds;
     const ParticleStore& p = m_state.particles;
     const std::size_t nb = bs.size();
     // The bond law's strain energy: visited once, outside the loop.
@@ -87,31 +87,38 @@ void Simulation::process_bond_breaks(double dt) {
                 }
                 if (m_bond_failed[k] == BondFailure::none) continue;
                 // The state still holds the forces at the break: that strain energy leaves with the bond.
-                const double released = bond.strain_energy(bs.params[k], bs.state(k));
-                bs.intact[k] = 0;
-                bs.failure[k] = m_bond_failed[k];
-                bs.broken_time[k] = m_state.time + dt;
-                m_state.bond_released += released;
                 const std::uint32_t i = bs.index_a[k];
                 const std::uint32_t j = bs.index_b[k];
                 const Vec3 nrm = (p.position[i] - p.position[j]).normalized();
                 const double gap = (p.position[i] - p.position[j]).norm() - p.radius[i] - p.radius[j];
-                BondBreakEvent e;
-                e.time = m_state.time + dt;
-                e.step = m_state.steps + 1;
-                e.bond = static_cast<std::uint32_t>(k);
-                e.id_a = bs.id_a[k];
-                e.id_b = bs.id_b[k];
-                e.mode = m_bond_failed[k];
-                e.tensile_stress = m_state.bond_sigma[k];
-                e.shear_stress = m_state.bond_tau[k];
-                e.energy_released = released;
-                e.position = p.position[j] + (p.radius[j] + 0.5 * gap) * nrm;
-                bs.breaks.push_back(e);
+                break_bond(static_cast<std::uint32_t>(k), m_bond_failed[k],
+                           bond.strain_energy(bs.params[k], bs.state(k)), m_state.time + dt,
+                           m_state.steps + 1, p.position[j] + (p.radius[j] + 0.5 * gap) * nrm);
             }
         },
         m_settings.bond);
     m_bond_failures = 0;
+}
+
+void Simulation::break_bond(std::uint32_t k, BondFailure mode, double released, double time,
+                            std::uint64_t step, const Vec3& position) {
+    BondStore& bs = m_state.bonds;
+    bs.intact[k] = 0;
+    bs.failure[k] = mode;
+    bs.broken_time[k] = time;
+    m_state.bond_released += released;
+    BondBreakEvent e;
+    e.time = time;
+    e.step = step;
+    e.bond = k;
+    e.id_a = bs.id_a[k];
+    e.id_b = bs.id_b[k];
+    e.mode = mode;
+    e.tensile_stress = m_state.bond_sigma[k];
+    e.shear_stress = m_state.bond_tau[k];
+    e.energy_released = released;
+    e.position = position;
+    bs.breaks.push_back(e);
 }
 
 void Simulation::apply_local_damping() {
