@@ -1,11 +1,11 @@
 #include "calibration/evaluation.hpp"
+#include "calibration/job_bytes.hpp"
 #include "calibration/job_outcome.hpp"
 
 #include "core/error.hpp"
 #include "scenario/drop_weight.hpp"
 
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 
 namespace ob {
@@ -22,46 +22,8 @@ struct JobResult {
     std::vector<std::vector<SizedMass>> replicates;
 };
 
-class Bytes {
-public:
-    void put(double v) { m_s.append(reinterpret_cast<const char*>(&v), sizeof v); }
-    void put(std::uint64_t v) { m_s.append(reinterpret_cast<const char*>(&v), sizeof v); }
-    void put(const std::string& v) {
-        put(static_cast<std::uint64_t>(v.size()));
-        m_s.append(v);
-    }
-    std::string take() { return std::move(m_s); }
-
-private:
-    std::string m_s;
-};
-
-class Reader {
-public:
-    explicit Reader(const std::string& s) : m_s(s) {}
-    template <class T>
-    T get() {
-        if (m_pos + sizeof(T) > m_s.size()) throw std::runtime_error("calibration: truncated job result");
-        T v;
-        std::memcpy(&v, m_s.data() + m_pos, sizeof v);
-        m_pos += sizeof v;
-        return v;
-    }
-    std::string text() {
-        const auto n = get<std::uint64_t>();
-        if (m_pos + n > m_s.size()) throw std::runtime_error("calibration: truncated job result");
-        std::string v = m_s.substr(m_pos, n);
-        m_pos += n;
-        return v;
-    }
-
-private:
-    const std::string& m_s;
-    std::size_t m_pos = 0;
-};
-
 std::string encode(const JobResult& r) {
-    Bytes b;
+    ByteWriter b;
     b.put(static_cast<std::uint64_t>(r.status));
     b.put(r.message);
     b.put(r.wall_seconds);
@@ -77,7 +39,7 @@ std::string encode(const JobResult& r) {
 }
 
 JobResult decode(const std::string& s) {
-    Reader in(s);
+    ByteReader in(s, "job result");
     JobResult r;
     r.status = static_cast<int>(in.get<std::uint64_t>());
     r.message = in.text();

@@ -3,6 +3,7 @@
 // (the case's rate_check and frames are not used: the calibration needs the reductions only; the frame
 // callback polls for a signal).
 #include "calibration/evaluation.hpp"
+#include "calibration/job_bytes.hpp"
 #include "calibration/job_outcome.hpp"
 
 #include "core/error.hpp"
@@ -10,7 +11,6 @@
 #include "scenario/platen_test.hpp"
 #include "scenario/specimen_build.hpp"
 
-#include <cstring>
 #include <stdexcept>
 
 namespace ob {
@@ -25,47 +25,29 @@ struct RockJobResult {
     RockResult values;
 };
 
-void put(std::string& s, const void* p, std::size_t n) { s.append(static_cast<const char*>(p), n); }
-
 std::string encode(const RockJobResult& r) {
-    std::string s;
-    const std::int64_t status = r.status;
-    const std::uint64_t n = r.message.size();
-    put(s, &status, sizeof status);
-    put(s, &n, sizeof n);
-    s += r.message;
-    put(s, &r.wall_seconds, sizeof r.wall_seconds);
+    ByteWriter b;
+    b.put(static_cast<std::uint64_t>(r.status));
+    b.put(r.message);
+    b.put(r.wall_seconds);
     for (const std::optional<double>* v :
          {&r.values.youngs_modulus, &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
-        const double has = v->has_value() ? 1.0 : 0.0, x = v->value_or(0.0);
-        put(s, &has, sizeof has);
-        put(s, &x, sizeof x);
+        b.put(v->has_value() ? 1.0 : 0.0);
+        b.put(v->value_or(0.0));
     }
-    return s;
+    return b.take();
 }
 
 RockJobResult decode(const std::string& s) {
-    std::size_t pos = 0;
-    auto get = [&](void* p, std::size_t n) {
-        if (pos + n > s.size()) throw std::runtime_error("calibration: truncated rock job result");
-        std::memcpy(p, s.data() + pos, n);
-        pos += n;
-    };
+    ByteReader in(s, "rock job result");
     RockJobResult r;
-    std::int64_t status = 0;
-    std::uint64_t n = 0;
-    get(&status, sizeof status);
-    r.status = static_cast<int>(status);
-    get(&n, sizeof n);
-    if (pos + n > s.size()) throw std::runtime_error("calibration: truncated rock job result");
-    r.message = s.substr(pos, n);
-    pos += n;
-    get(&r.wall_seconds, sizeof r.wall_seconds);
+    r.status = static_cast<int>(in.get<std::uint64_t>());
+    r.message = in.text();
+    r.wall_seconds = in.get<double>();
     for (std::optional<double>* v :
          {&r.values.youngs_modulus, &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
-        double has = 0.0, x = 0.0;
-        get(&has, sizeof has);
-        get(&x, sizeof x);
+        const double has = in.get<double>();
+        const double x = in.get<double>();
         if (has != 0.0) *v = x;
     }
     return r;
