@@ -31,18 +31,32 @@ namespace ob {
 namespace {
 
 std::string fragments_csv(const DropWeightRun& run) {
+    // A lump that can crush adds crushed_diameter_m: a one-particle fragment that is a crushed grain's
+    // remnant or dust has its grain's diameter at its first crush there (the sieves take its mass as that
+    // grain's fines), every other fragment 0.
     std::string out =
         "fragment,particles,mass_kg,size_m,sieve_size_m,equivalent_volume_diameter_m,feret_max_m,"
-        "centroid_x_m,centroid_y_m,centroid_z_m\n";
+        "centroid_x_m,centroid_y_m,centroid_z_m";
+    if (run.crushable) out += ",crushed_diameter_m";
+    out += '\n';
+    std::map<ParticleId, double> first_crush;
+    for (const CrushEvent& c : run.crushes) first_crush.emplace(c.id, c.diameter);
     const auto& frs = run.fragments.fragments;
     const std::vector<double> sieve = fragment_sizes(run.particles, run.fragments, SizeMeasure::sieve);
     const std::vector<double> eqv =
         fragment_sizes(run.particles, run.fragments, SizeMeasure::equivalent_volume);
     const std::vector<double> feret = fragment_sizes(run.particles, run.fragments, SizeMeasure::feret_max);
-    for (std::size_t f = 0; f < frs.size(); ++f)
-        out += fmt::format("{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", f,
+    for (std::size_t f = 0; f < frs.size(); ++f) {
+        out += fmt::format("{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", f,
                            frs[f].particle_count, frs[f].mass, run.fragment_sizes[f], sieve[f], eqv[f],
                            feret[f], frs[f].centroid.x(), frs[f].centroid.y(), frs[f].centroid.z());
+        if (run.crushable) {
+            const auto c =
+                frs[f].particle_count == 1 ? first_crush.find(frs[f].particles.front()) : first_crush.end();
+            out += fmt::format(",{:.9g}", c == first_crush.end() ? 0.0 : c->second);
+        }
+        out += '\n';
+    }
     return out;
 }
 

@@ -24,6 +24,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <thread>
 
 using namespace ob;
@@ -242,6 +243,27 @@ TEST(CheckpointResume, CrushedGrainsResumeBitIdentical) {
     ASSERT_EQ(ra.code, 0) << ra.err;
     const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
     EXPECT_GT(sa["tests"][0]["replicates"][0]["crushing"]["crushes"].get<int>(), 0) << "nothing crushed";
+    // The fragments file marks each crushed grain (its one-particle fragment) with its first diameter.
+    {
+        std::istringstream csv(slurp(a / "E1.00/fragments_r1.csv"));
+        std::string line;
+        std::getline(csv, line);
+        ASSERT_TRUE(line.ends_with(",crushed_diameter_m")) << line;
+        int marked = 0;
+        while (std::getline(csv, line)) {
+            const double d = std::stod(line.substr(line.rfind(',') + 1));
+            if (d == 0.0) continue;
+            ++marked;
+            EXPECT_EQ(line.substr(line.find(',') + 1, 2), "1,") << "a crushed grain is a single particle";
+            EXPECT_TRUE(d == 1e-3 || d == 2e-3 || d == 3e-3) << "not a basic diameter: " << line;
+        }
+        int checked = 0;
+        for (const auto& t : sa["tests"])
+            if (t["label"] == "1.00" && ++checked)
+                EXPECT_EQ(marked, t["replicates"][1]["crushing"]["particles_crushed"].get<int>());
+        EXPECT_EQ(checked, 1);
+        EXPECT_GT(marked, 0);
+    }
     const auto b1 = test::cli(concat(
         {"run", small_case, "--out", b.string(), "--stop-after-steps", std::to_string(total_steps(a) / 3)},
         crush));
