@@ -161,6 +161,7 @@ orebreak_module(io DEPENDS calibration scenario analysis engine SOURCES
   io/platen_test_config.cpp
   io/platen_test_output.cpp
   io/calibration_config.cpp
+  io/breakage_json.cpp
   io/calibration_output.cpp
 )
 

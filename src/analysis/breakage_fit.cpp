@@ -281,4 +281,30 @@ Psd psd_from_table(const PsdTable& table, std::size_t s) {
     return psd;
 }
 
+std::vector<T10Point> table_t10_points(const PsdTable& table, double original_size) {
+    std::vector<T10Point> out;
+    for (std::size_t s = 0; s < table.series.size(); ++s)
+        if (const std::optional<double> t10 = t_n(psd_from_table(table, s), original_size, 10.0))
+            out.push_back({table.series[s].energy / joule_per_kg_per_kwh_per_t, *t10});
+    return out;
+}
+
+BreakageResponse breakage_response(std::vector<T10Point> points) {
+    BreakageResponse r;
+    r.points = std::move(points);
+    std::vector<double> energies;
+    for (const T10Point& p : r.points)
+        if (std::find(energies.begin(), energies.end(), p.ecs) == energies.end()) energies.push_back(p.ecs);
+    if (energies.size() < 3) {
+        r.note = "needs t10 at >= 3 energies, has " + std::to_string(energies.size());
+        return r;
+    }
+    try {
+        r.fit = fit_ab(r.points);
+    } catch (const std::exception& e) {
+        r.note = std::string("no fit: ") + e.what();
+    }
+    return r;
+}
+
 }  // namespace ob

@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace ob {
@@ -55,6 +56,28 @@ struct AbFit {
 
 /// Fits A and b to `points` (at least 3 distinct energies > 0, t10 in [0, 100] with one > 0).
 AbFit fit_ab(std::span<const T10Point> points, double A_max = 100.0);
+
+/// t10 of every series of `table` (relative to `original_size`, m) at its energy (kWh/t); a series whose
+/// curve does not reach original_size / 10 is left out.
+std::vector<T10Point> table_t10_points(const PsdTable& table, double original_size);
+
+/// One t10-Ecs response and its fit: `fit` when the points allow one (at least 3 distinct energies and a
+/// curve fit_ab accepts), else `note` says why not.
+struct BreakageResponse {
+    std::vector<T10Point> points;
+    std::optional<AbFit> fit;
+    std::string note;
+};
+
+/// Fits `points` as fit_ab does (A <= 100 %), catching what it refuses into `note`.
+BreakageResponse breakage_response(std::vector<T10Point> points);
+
+/// A model's breakage response beside a measured one, both relative to the same original size.
+struct BreakageComparison {
+    double original_size = 0.0;  ///< m
+    BreakageResponse simulated;
+    BreakageResponse measured;
+};
 
 /// A Psd (analysis/psd.hpp) from series `s` of a size-distribution table (percent as mass basis; the
 /// largest fragment is taken as the top sieve, so the curve is 100 % above it).

@@ -2,6 +2,7 @@
 
 #include "analysis/breakage_fit.hpp"
 #include "calibration/optimiser.hpp"
+#include "io/breakage_json.hpp"
 #include "io/config_names.hpp"
 #include "io/config_reader.hpp"
 #include "io/csv.hpp"
@@ -102,26 +103,6 @@ std::vector<std::string> columns(const CalibrationSpec& spec, const CalibrationP
 
 nlohmann::json opt(const std::optional<double>& v) {
     return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-nlohmann::json ab_json(const std::vector<T10Point>& pts) {
-    if (pts.size() < 3) return {{"note", fmt::format("needs t10 at >= 3 energies, has {}", pts.size())}};
-    try {
-        const AbFit f = fit_ab(pts);
-        nlohmann::json j{{"A", f.A},
-                         {"b", f.b},
-                         {"Ab", f.Ab},
-                         {"A_at_bound", f.A_at_bound},
-                         {"se_A", opt(f.se_A)},
-                         {"se_b", f.se_b},
-                         {"se_Ab", f.se_Ab}};
-        nlohmann::json p = nlohmann::json::array();
-        for (const T10Point& t : pts) p.push_back({{"ecs_kwh_t", t.ecs}, {"t10_pct", t.t10}});
-        j["points"] = p;
-        return j;
-    } catch (const std::exception& e) {
-        return {{"note", std::string("no fit: ") + e.what()}};
-    }
 }
 
 /// Per rock target of a record: its case, quantity, measured and simulated values (in the quantity's unit),
@@ -263,14 +244,12 @@ nlohmann::json breakage_parameters_json(const CalibrationInput& in, const Calibr
     std::vector<T10Point> sim;
     for (std::size_t k = 0; k < plan.energies.size(); ++k)
         if (f.t10[k]) sim.push_back({plan.energies[k] / joule_per_kg_per_kwh_per_t, *f.t10[k]});
-    const double orig =
+    BreakageComparison c;
+    c.original_size =
         in.spec.original_size.value_or(std::get<DropWeightCase>(in.base.scenario).drop_weight.original_size);
-    std::vector<T10Point> meas;
-    for (std::size_t s = 0; s < in.measured.series.size(); ++s) {
-        const std::optional<double> t10 = t_n(psd_from_table(in.measured, s), orig, 10.0);
-        if (t10) meas.push_back({in.measured.series[s].energy / joule_per_kg_per_kwh_per_t, *t10});
-    }
-    return {{"original_size_mm", orig * 1e3}, {"simulated", ab_json(sim)}, {"measured", ab_json(meas)}};
+    c.simulated = breakage_response(std::move(sim));
+    c.measured = breakage_response(table_t10_points(in.measured, c.original_size));
+    return breakage_comparison_json(c);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/types.hpp"
+#include "io/breakage_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -222,8 +223,28 @@ const char* floor_verdict_name(FloorVerdict v) {
     return "within_floor";
 }
 
+BreakageComparison drop_weight_breakage(const DropWeightSummary& summary, const PsdTable* measured) {
+    BreakageComparison c;
+    c.original_size = summary.original_size;
+    std::vector<T10Point> sim;
+    for (const DropWeightTestSummary& t : summary.tests) {
+        const DropWeightResult& res = *t.result;
+        if (!res.t.t10 || res.runs.empty()) continue;
+        double ecs = 0.0;
+        for (const DropWeightRun& r : res.runs) ecs += r.specific_energy / joule_per_kg_per_kwh_per_t;
+        sim.push_back({ecs / static_cast<double>(res.runs.size()), *res.t.t10});
+    }
+    c.simulated = breakage_response(std::move(sim));
+    if (measured)
+        c.measured = breakage_response(table_t10_points(*measured, c.original_size));
+    else
+        c.measured.note = "no measured table (drop_weight.measured_psd_csv)";
+    return c;
+}
+
 std::string drop_weight_summary_json(const DropWeightSummary& summary) {
     nlohmann::json j;
+    j["breakage_parameters"] = breakage_comparison_json(summary.breakage);
     j["scenario"] = "drop_weight";
     j["case_file"] = summary.case_file;
     j["threads"] = summary.threads;

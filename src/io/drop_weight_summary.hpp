@@ -12,12 +12,15 @@
 // paper_classes_sd_pct, score_paper_classes_mean and score_paper_classes_sd; when scored with more than
 // one replicate and drop_weight.bootstrap_samples > 0, the band of the score of resampled tests
 // (analysis/score_band.hpp): score_band {median, p05, p95, samples, lumps_per_test}, floor {median, p05,
-// p95} and floor_verdict ("below_floor", "within_floor", "above_floor").
+// p95} and floor_verdict ("below_floor", "within_floor", "above_floor"). At the top level,
+// breakage_parameters (io/breakage_json.hpp): the tests' t10 against their Ecs (the mean specific input
+// energy of their replicates) and its A, b fit beside the measured table's.
 //
 // Read back: per test tests[i].label, tests[i].t10, tests[i].t_family, tests[i].original_size_mm and per
 // replicate tests[i].replicates[r].specific_energy_kwh_t. The test's Ecs is the mean over its replicates
 // of the delivered specific input energy. Errors are InputError naming the file and the JSON key (e.g.
 // "tests[1].replicates[0].specific_energy_kwh_t").
+#include "analysis/breakage_fit.hpp"
 #include "analysis/psd.hpp"
 #include "analysis/replicate_stats.hpp"
 #include "analysis/score.hpp"
@@ -47,7 +50,11 @@ struct DropWeightSummary {
     double original_size = 0.0;           ///< m, the size t_n refers to
     std::vector<std::string> type_names;  ///< particle types by index (bonds_broken.by_pair's keys)
     std::vector<DropWeightTestSummary> tests;
+    BreakageComparison breakage;  ///< t10 against Ecs, simulated beside measured (drop_weight_breakage)
 };
+
+/// The tests' t10 against their Ecs, fitted, beside the `measured` table's (when there is one).
+BreakageComparison drop_weight_breakage(const DropWeightSummary& summary, const PsdTable* measured);
 
 /// summary.json's name of a verdict: "below_floor", "within_floor", "above_floor".
 const char* floor_verdict_name(FloorVerdict v);

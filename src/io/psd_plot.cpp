@@ -59,6 +59,52 @@ std::string psd_plot_script(const std::vector<PlotSeries>& series, const std::st
     return out;
 }
 
+std::string t10_plot_script(const BreakageComparison& c, const std::string& title,
+                            const std::string& png_name) {
+    struct Side {
+        const BreakageResponse* r;
+        const char* name;
+        const char* colour;
+    };
+    const Side sides[] = {{&c.simulated, "simulated", "#1f77b4"}, {&c.measured, "measured", "#d62728"}};
+    double e_max = 0.0;
+    for (const Side& s : sides)
+        for (const T10Point& p : s.r->points) e_max = std::max(e_max, p.ecs);
+    std::string out;
+    out += "# orebreak: t10 against the specific comminution energy. Run: gnuplot t10_plot.gp\n";
+    out += "set terminal pngcairo size 800,560 font ',11'\n";
+    out += fmt::format("if (!exists('outname')) outname = '{}'\nset output outname\n", png_name);
+    out += fmt::format("set title \"{}\" noenhanced\n", title);
+    out += fmt::format("set xlabel 'Ecs (kWh/t)'\nset ylabel 't10 (%, original size {:.4g} mm)'\n",
+                       c.original_size * 1e3);
+    out += fmt::format("set xrange [0:{:.6g}]\nset yrange [0:100]\nset grid\nset key left top\n",
+                       e_max > 0.0 ? 1.2 * e_max : 1.0);
+    out += "set samples 200\n";
+    std::vector<std::string> items;
+    for (std::size_t k = 0; k < 2; ++k) {
+        const Side& s = sides[k];
+        if (s.r->points.empty()) continue;
+        out += fmt::format("$t{} << EOD\n", k);
+        for (const T10Point& p : s.r->points) out += fmt::format("{:.6g} {:.6g}\n", p.ecs, p.t10);
+        out += "EOD\n";
+        items.push_back(fmt::format("$t{} using 1:2 with points pt 7 ps 1.4 lc rgb '{}' title \"{}\"", k,
+                                    s.colour, s.name));
+        if (s.r->fit) {
+            const AbFit& f = *s.r->fit;
+            items.push_back(
+                fmt::format("{:.9g} * (1 - exp(-{:.9g} * x)) with lines lw 2 lc rgb '{}' title \"{} fit: A = "
+                            "{:.1f} %, b = "
+                            "{:.3f} t/kWh, A·b = {:.1f}\"",
+                            f.A, f.b, s.colour, s.name, f.A, f.b, f.Ab));
+        }
+    }
+    if (items.empty()) return out;
+    out += "plot ";
+    for (std::size_t k = 0; k < items.size(); ++k)
+        out += items[k] + (k + 1 < items.size() ? ", \\\n     " : "\n");
+    return out;
+}
+
 std::string run_gnuplot(const std::string& script_path, const std::string& png_name) {
     const std::filesystem::path script = std::filesystem::absolute(script_path);
     // gnuplot writes a temporary file that is renamed once complete (atomic output).

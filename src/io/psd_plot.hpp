@@ -2,6 +2,7 @@
 // A gnuplot script that plots simulated against measured size distributions (cumulative % passing
 // against sieve size, log axis), with the data inline so that the script is self-contained and can be
 // rerun or edited by hand: `gnuplot psd_plot.gp` writes psd_plot.png beside it.
+#include "analysis/breakage_fit.hpp"
 #include "analysis/psd.hpp"
 #include "analysis/score.hpp"
 
@@ -34,5 +35,10 @@ namespace ob {
 /// string on success, else why not (gnuplot missing from PATH, or its exit status); the caller decides
 /// whether that matters.
 std::string run_gnuplot(const std::string& script_path, const std::string& png_name);
+
+/// The gnuplot script of t10 against Ecs writing `png_name`: the simulated and the measured points, each
+/// with its fitted curve t10 = A (1 - exp(-b Ecs)) and A·b in the legend where it has a fit.
+std::string t10_plot_script(const BreakageComparison& c, const std::string& title,
+                            const std::string& png_name);
 
 }  // namespace ob

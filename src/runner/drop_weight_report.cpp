@@ -110,6 +110,17 @@ std::string drop_weight_report_header(const DropWeightSummary& summary, int repl
                        summary.tests.size(), replicates);
 }
 
+void print_breakage_line(std::ostream& out, const BreakageComparison& breakage) {
+    auto side = [](const BreakageResponse& r) {
+        if (!r.fit) return r.note;
+        return fmt::format("A·b = {:.1f} (A = {:.1f} %, b = {:.3f} t/kWh)", r.fit->Ab, r.fit->A, r.fit->b);
+    };
+    if (breakage.simulated.points.empty()) return;
+    out << "  breakage parameters (t10 at " << fmt::format("{:.4g}", breakage.original_size * 1e3)
+        << " mm / 10): simulated " << side(breakage.simulated) << "; measured " << side(breakage.measured)
+        << "\n";
+}
+
 void print_score_table(std::ostream& out, const DropWeightSummary& summary,
                        std::span<const EnergyScore> paper) {
     const std::vector<const DropWeightTestSummary*> scored = scored_tests(summary);

@@ -5,8 +5,8 @@
 // replicates), each scored test's scores, beside them the score of the case's reference PSD at the same
 // energy (drop_weight.paper_psd_csv: the seed paper's own simulated PSD, its Table 6), with more than one
 // replicate the band of resampled tests' scores and, on a line of its own, the floor (two resampled tests
-// against each other) and whether the band's median lies within it (analysis/score_band.hpp), and one
-// line per test over its lumps.
+// against each other) and whether the band's median lies within it (analysis/score_band.hpp), a line
+// of the breakage parameters A, b, A·b (simulated beside measured), and one line per test over its lumps.
 #include "analysis/score.hpp"
 #include "io/drop_weight_summary.hpp"
 
@@ -23,6 +23,10 @@ std::string drop_weight_report_header(const DropWeightSummary& summary, int repl
 /// `paper`: the reference PSD's scores against the same measured table (none: no "[paper: ...]").
 void print_score_table(std::ostream& out, const DropWeightSummary& summary,
                        std::span<const EnergyScore> paper);
+
+/// One line of the breakage parameters: A, b and A·b of the simulated t10 against Ecs beside the measured
+/// table's, or why a side has no fit.
+void print_breakage_line(std::ostream& out, const BreakageComparison& breakage);
 
 /// Per test over its lumps: the end criterion, the energy delivered and the ledger (their worst), the
 /// fastest particle, breakage and the wall time; on `err` a warning when lumps missed the end criterion.

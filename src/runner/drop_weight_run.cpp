@@ -237,6 +237,18 @@ void write_psd_outputs(const std::filesystem::path& dir, const std::string& case
         err << "note: no psd_plot.png: " << why << "\n";
 }
 
+/// t10_plot.gp and its picture, when some test has a t10.
+void write_t10_plot(const std::filesystem::path& dir, const std::string& case_file,
+                    const BreakageComparison& breakage, std::ostream& err) {
+    if (breakage.simulated.points.empty()) return;
+    write_file_atomic(
+        dir / "t10_plot.gp",
+        t10_plot_script(breakage, "t10 against Ecs: " + std::filesystem::path(case_file).filename().string(),
+                        "t10_plot.png"));
+    if (const std::string why = run_gnuplot((dir / "t10_plot.gp").string(), "t10_plot.png"); !why.empty())
+        err << "note: no t10_plot.png: " << why << "\n";
+}
+
 /// What summary.json records of each test before scoring: the results, state hashes and replicate spread.
 DropWeightSummary unscored_summary(const CaseSpec& spec, const std::string& case_file, int threads,
                                    const std::vector<DropWeightResult>& results) {
@@ -391,11 +403,15 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     out << drop_weight_report_header(summary, dw.drop_weight.replicates);
     if (measured) score_tests(spec, summary, simulated, *measured, err);
     print_score_table(out, summary, paper);
+    summary.breakage = drop_weight_breakage(summary, measured ? &*measured : nullptr);
+    print_breakage_line(out, summary.breakage);
+    write_t10_plot(dir, case_file, summary.breakage, err);
     print_lump_lines(out, err, summary);
     write_file_atomic(dir / "summary.json", drop_weight_summary_json(summary));
     out << checkpoints.finish();  // complete: the checkpoints have served (the status says complete next)
     out << "  outputs: " << dir.string()
-        << "/{summary.json,psd.csv,psd_plot.png,E*/fragments_r*.csv,E*/hammer_r*.csv,E*/drop_weight.pvd}\n";
+        << "/{summary.json,psd.csv,psd_plot.png,t10_plot.png,E*/fragments_r*.csv,E*/hammer_r*.csv,E*/"
+           "drop_weight.pvd}\n";
     if (results_out) *results_out = std::move(results);
     return 0;
 }

@@ -5,8 +5,10 @@
 // (verification.md §6 DW-1 asks 1 %; the contact dissipation is integrated at first order in the step);
 // retained percentages add to 100. Regression only (no published reference): bonds break and the
 // largest fragment is smaller than the specimen.
+#include "analysis/breakage_fit.hpp"
 #include "cli/cli.hpp"
 #include "io/case_config.hpp"
+#include "io/psd_csv.hpp"
 #include "support/cli_runner.hpp"
 
 #include <nlohmann/json.hpp>
@@ -114,6 +116,32 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     EXPECT_EQ(spread["paper_classes_sd_pct"].size(), 8u);
     EXPECT_NE(out2.str().find("+-sd"), std::string::npos);
     EXPECT_TRUE(std::filesystem::exists(dir / "run" / "psd_plot.gp"));
+    // The breakage parameters: each test's t10 at its replicates' mean Ecs, and the measured table's t10
+    // at the case's original size (the specimen's 16 mm here) with its fit, printed and plotted.
+    const auto& bp = j["breakage_parameters"];
+    std::size_t with_t10 = 0;
+    for (const auto& t : j["tests"]) {
+        if (t["t10"].is_null()) continue;
+        double ecs = 0.0;
+        for (const auto& r : t["replicates"]) ecs += r["specific_energy_kwh_t"].get<double>();
+        ecs /= static_cast<double>(t["replicates"].size());
+        ASSERT_LT(with_t10, bp["simulated"]["points"].size());
+        const auto& pt = bp["simulated"]["points"][with_t10++];
+        EXPECT_NEAR(pt["ecs_kwh_t"].get<double>(), ecs, 1e-12);
+        EXPECT_EQ(pt["t10_pct"].get<double>(), t["t10"].get<double>());
+    }
+    EXPECT_EQ(bp["simulated"]["points"].size(), with_t10);
+    EXPECT_EQ(bp["simulated"].contains("Ab"), with_t10 == 3) << bp.dump();
+    const std::vector<T10Point> table =
+        table_t10_points(read_psd_csv(std::string(OREBREAK_SHARED_DIR) + "/data/dwt_gold_ore_table2.csv"),
+                         j["tests"][0]["original_size_mm"].get<double>() * 1e-3);
+    ASSERT_EQ(bp["measured"]["points"].size(), table.size());
+    for (std::size_t k = 0; k < table.size(); ++k)
+        EXPECT_NEAR(bp["measured"]["points"][k]["t10_pct"].get<double>(), table[k].t10, 1e-9);
+    EXPECT_NEAR(bp["measured"]["Ab"].get<double>(), fit_ab(table).Ab, 1e-9) << bp.dump();
+    EXPECT_NE(out2.str().find("breakage parameters"), std::string::npos) << out2.str();
+    if (with_t10 > 0)
+        EXPECT_NE(test::read_text(dir / "run" / "t10_plot.gp").find("exp(-"), std::string::npos);
 }
 
 }  // namespace

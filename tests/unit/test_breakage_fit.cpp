@@ -7,6 +7,7 @@
 // 1e-5 t/kWh step); t10 of Table 2 by hand (semi-log between the 4.75 and 3.35 mm sieves at 4.108 mm).
 #include "analysis/breakage_fit.hpp"
 #include "core/error.hpp"
+#include "io/breakage_json.hpp"
 #include "io/drop_weight_summary.hpp"
 #include "io/psd_csv.hpp"
 
@@ -214,6 +215,48 @@ TEST(BreakageFit, Table2) {
     EXPECT_NEAR(f.Ab, 100.0 * best_b, 1e-3);
     EXPECT_GT(f.se_b, 0.0);
     EXPECT_LT(f.se_b, 0.05);
+}
+
+// A table's t10 points are its series' t10 at their energies (the hand values above), and a breakage
+// response fits them as fit_ab does; with fewer than three energies, or data fit_ab refuses, it has no fit
+// and says why. The JSON carries the points either way.
+TEST(BreakageFit, TablePointsAndResponse) {
+    const PsdTable t = read_psd_csv(measured_csv);
+    const std::vector<T10Point> p = table_t10_points(t, fraction_original_size(45e-3, 37.5e-3));
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_NEAR(p[0].ecs, 0.10, 1e-12);
+    EXPECT_NEAR(p[2].ecs, 1.00, 1e-12);
+    EXPECT_NEAR(p[0].t10, 5.13, 0.01);
+    EXPECT_NEAR(p[1].t10, 11.71, 0.01);
+    EXPECT_NEAR(p[2].t10, 40.41, 0.01);
+    // A size below the finest sieve (t10 at 0.1 mm) is not read from the curve: no points.
+    EXPECT_TRUE(table_t10_points(t, 1e-3).empty());
+
+    const BreakageResponse r = breakage_response(p);
+    ASSERT_TRUE(r.fit.has_value()) << r.note;
+    const AbFit direct = fit_ab(p);
+    EXPECT_EQ(r.fit->b, direct.b);
+    EXPECT_EQ(r.fit->Ab, direct.Ab);
+    EXPECT_TRUE(r.note.empty());
+
+    const BreakageResponse two = breakage_response({p[0], p[1], {p[1].ecs, p[1].t10 + 1.0}});
+    EXPECT_FALSE(two.fit.has_value());
+    EXPECT_NE(two.note.find("has 2"), std::string::npos) << two.note;
+    const BreakageResponse flat = breakage_response({{0.1, 0.0}, {0.25, 0.0}, {1.0, 0.0}});
+    EXPECT_FALSE(flat.fit.has_value());
+    EXPECT_EQ(flat.note.rfind("no fit: ", 0), 0u) << flat.note;
+
+    BreakageComparison c;
+    c.original_size = 41.08e-3;
+    c.simulated = r;
+    c.measured = two;
+    const nlohmann::json j = breakage_comparison_json(c);
+    EXPECT_NEAR(j["original_size_mm"].get<double>(), 41.08, 1e-12);
+    EXPECT_EQ(j["simulated"]["Ab"].get<double>(), direct.Ab);
+    EXPECT_EQ(j["simulated"]["points"].size(), 3u);
+    EXPECT_EQ(j["measured"]["points"].size(), 3u);
+    EXPECT_FALSE(j["measured"].contains("Ab"));
+    EXPECT_EQ(j["measured"]["note"], two.note);
 }
 
 // The summary.json reader: per test the mean Ecs of the replicates and the t-family; a missing key is an
