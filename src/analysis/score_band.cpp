@@ -98,4 +98,28 @@ ScoreBand score_band(const PsdTable& measured, const PsdTable& simulated, std::s
     return out;
 }
 
+PassingBand passing_band(std::span<const Psd> lumps, std::size_t sieves, const BootstrapSettings& settings) {
+    if (settings.resamples == 0) throw std::invalid_argument("passing_band: no resamples");
+    if (settings.lumps_per_test == 0) throw std::invalid_argument("passing_band: no lumps per test");
+    const std::size_t classes = sieves + 1;
+    const std::vector<double> totals = lump_totals(lumps, classes);
+    Rng rng(settings.seed);
+    std::vector<double> mass(classes), pct(classes);
+    std::vector<std::vector<double>> passing(sieves, std::vector<double>(settings.resamples));
+    for (std::size_t b = 0; b < settings.resamples; ++b) {
+        draw_pool(rng, lumps, totals, settings.lumps_per_test, mass, pct);
+        double retained = 0.0;
+        for (std::size_t c = 0; c < sieves; ++c) {
+            retained += pct[c];
+            passing[c][b] = std::clamp(100.0 - retained, 0.0, 100.0);
+        }
+    }
+    PassingBand out;
+    for (const std::vector<double>& v : passing) {
+        out.p05.push_back(quantile(v, 0.05));
+        out.p95.push_back(quantile(v, 0.95));
+    }
+    return out;
+}
+
 }  // namespace ob

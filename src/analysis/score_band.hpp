@@ -77,4 +77,16 @@ FloorVerdict floor_verdict(double score, const ScoreQuantiles& floor);
 ScoreBand score_band(const PsdTable& measured, const PsdTable& simulated, std::size_t series,
                      std::span<const Psd> lumps, const BootstrapSettings& settings);
 
+/// The 90 % band of the cumulative passing (%) at each of `sieves` sieves (the pan has no size) over
+/// resampled n-lump pools of `lumps`, drawn as score_band draws its pools (from its own Rng of
+/// `settings.seed`): per sieve the 5th and 95th percentiles of the pools' passing.
+struct PassingBand {
+    std::vector<double> p05;
+    std::vector<double> p95;
+};
+
+/// Throws std::invalid_argument as score_band does (no lumps, a lump without masses on sieves + 1
+/// classes or of zero mass, zero resamples or zero lumps per test).
+PassingBand passing_band(std::span<const Psd> lumps, std::size_t sieves, const BootstrapSettings& settings);
+
 }  // namespace ob

@@ -47,15 +47,33 @@ std::string psd_plot_script(const std::vector<PlotSeries>& series, const std::st
             out += fmt::format("{:.6g} {:.6g}\n", series[k].size_mm[i], series[k].passing_pct[i]);
         out += "EOD\n";
     }
-    out += "plot ";
+    std::vector<std::string> items;
+    // Bands first, under the lines and points.
+    for (std::size_t k = 0; k < series.size(); ++k) {
+        const PlotSeries& s = series[k];
+        if (s.band_low_pct.empty() || s.band_low_pct.size() != s.size_mm.size() ||
+            s.band_high_pct.size() != s.size_mm.size())
+            continue;
+        out += fmt::format("$b{} << EOD\n", k);
+        for (std::size_t i = 0; i < s.size_mm.size(); ++i)
+            out += fmt::format("{:.6g} {:.6g} {:.6g}\n", s.size_mm[i], s.band_low_pct[i], s.band_high_pct[i]);
+        out += "EOD\n";
+        // One legend entry for all the bands: the shade's colour says whose it is.
+        const std::string title = items.empty() ? "title \"90 % band of resampled tests\"" : "notitle";
+        items.push_back(fmt::format(
+            "$b{} using 1:2:3 with filledcurves lc rgb '{}' fs transparent solid 0.18 noborder {}", k,
+            colours[static_cast<std::size_t>(s.colour) % 6], title));
+    }
     for (std::size_t k = 0; k < series.size(); ++k) {
         const PlotSeries& s = series[k];
         const char* c = colours[static_cast<std::size_t>(s.colour) % 6];
-        out += fmt::format("$d{} using 1:2 with {} lc rgb '{}' {} title \"{}\" noenhanced{}", k,
-                           s.measured ? "points" : "linespoints", c,
-                           s.measured ? "pt 7 ps 1.3" : "lw 2 pt 6 ps 0.8", s.label,
-                           k + 1 < series.size() ? ", \\\n     " : "\n");
+        items.push_back(fmt::format("$d{} using 1:2 with {} lc rgb '{}' {} title \"{}\" noenhanced", k,
+                                    s.measured ? "points" : "linespoints", c,
+                                    s.measured ? "pt 7 ps 1.3" : "lw 2 pt 6 ps 0.8", s.label));
     }
+    out += "plot ";
+    for (std::size_t k = 0; k < items.size(); ++k)
+        out += items[k] + (k + 1 < items.size() ? ", \\\n     " : "\n");
     return out;
 }
 

@@ -18,6 +18,8 @@ struct PlotSeries {
     std::vector<double> passing_pct;  ///< cumulative % passing each sieve
     bool measured = false;            ///< drawn as points (measured) or lines (simulated)
     int colour = 0;                   ///< series of one energy share a colour index
+    /// A simulated series' 90 % band of resampled tests (% passing per sieve; empty: none), drawn shaded
+    std::vector<double> band_low_pct, band_high_pct;
 };
 
 /// Cumulative passing of every series of a table (sieves only; the pan has no size).

@@ -205,16 +205,28 @@ bool same_energy(double measured, double simulated) {
     return std::abs(measured - simulated) <= 1e-6 * measured;
 }
 
-/// psd.csv and the plot: simulated (lines) against measured (points) at the simulated energies.
-void write_psd_outputs(const std::filesystem::path& dir, const std::string& case_file,
+/// psd.csv and the plot: simulated (lines; with more than one lump and drop_weight.bootstrap_samples > 0,
+/// the 90 % band of resampled tests of drop_weight.lumps_per_test lumps, seeded as the score's band)
+/// against measured (points) at the simulated energies.
+void write_psd_outputs(const std::filesystem::path& dir, const CaseSpec& spec, const std::string& case_file,
                        const std::vector<DropWeightResult>& results, const PsdTable& simulated,
                        const std::optional<PsdTable>& measured, std::ostream& err) {
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
     std::vector<PsdAtEnergy> psds;
     for (std::size_t k = 0; k < results.size(); ++k)
         psds.push_back({simulated.series[k].energy, results[k].pooled});
     write_file_atomic(dir / "psd.csv",
                       psd_csv(psds, {"orebreak simulated PSD, pooled replicates; " + case_file}));
     std::vector<PlotSeries> series = plot_series(simulated, false, "simulated");
+    for (std::size_t k = 0; k < results.size() && k < series.size(); ++k) {
+        if (results[k].per_replicate.size() < 2 || dw.drop_weight.bootstrap_samples <= 0) continue;
+        const BootstrapSettings b{static_cast<std::size_t>(dw.drop_weight.bootstrap_samples),
+                                  static_cast<std::size_t>(dw.drop_weight.lumps_per_test),
+                                  dw.recipe.specimen.seed + k};
+        const PassingBand band = passing_band(results[k].per_replicate, simulated.aperture.size(), b);
+        series[k].band_low_pct = band.p05;
+        series[k].band_high_pct = band.p95;
+    }
     if (measured) {
         PsdTable m = *measured;
         std::vector<PsdSeries> keep;
@@ -397,7 +409,7 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
         results.push_back(std::move(res));
     }
     const PsdTable simulated = simulated_table(dir, spec, results);
-    write_psd_outputs(dir, case_file, results, simulated, measured, err);
+    write_psd_outputs(dir, spec, case_file, results, simulated, measured, err);
 
     DropWeightSummary summary = unscored_summary(spec, case_file, threads, results);
     out << drop_weight_report_header(summary, dw.drop_weight.replicates);

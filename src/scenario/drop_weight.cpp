@@ -161,10 +161,16 @@ public:
             sim.step();
         }
         if (!(sim.hammer()->base_centre.z() > 0.0)) {
-            // Nothing is left under the hammer (the hammer has no contact of its own with the anvil).
-            const std::string why = "the hammer reached the anvil at t = " + std::to_string(sim.time()) +
-                                    " s: the bed under it was crushed to dust; raise "
-                                    "materials.crush_strength_mpa or lower the energy";
+            // Nothing is left under the hammer (the hammer has no contact of its own with the anvil): the bed
+            // was crushed to dust, or its particles were squeezed out from under the face.
+            const bool crushed = !sim.crushes().empty();
+            const std::string why =
+                "the hammer reached the anvil at t = " + std::to_string(sim.time()) + " s: " +
+                (crushed
+                     ? "the bed under it was crushed to dust or squeezed out; raise "
+                       "materials.crush_strength_mpa, stiffen or strengthen the bonds, or lower the energy"
+                     : "the particles under it were squeezed out from under its face; stiffen or "
+                       "strengthen the bonds, or lower the energy");
             if (!spec.keep_failed_lumps) throw NumericalError(why);
             m_run.end = ImpactEnd::numerical_failure;
             m_run.failure = why;

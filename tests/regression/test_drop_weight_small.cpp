@@ -115,7 +115,8 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     EXPECT_NEAR(mean_total, 100.0, 1e-9);
     EXPECT_EQ(spread["paper_classes_sd_pct"].size(), 8u);
     EXPECT_NE(out2.str().find("+-sd"), std::string::npos);
-    EXPECT_TRUE(std::filesystem::exists(dir / "run" / "psd_plot.gp"));
+    EXPECT_NE(test::read_text(dir / "run" / "psd_plot.gp").find("filledcurves"), std::string::npos)
+        << "two lumps: the plot shades the band of resampled tests";
     // The breakage parameters: each test's t10 at its replicates' mean Ecs, and the measured table's t10
     // at the case's original size (the specimen's 16 mm here) with its fit, printed and plotted.
     const auto& bp = j["breakage_parameters"];

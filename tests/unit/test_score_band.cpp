@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -155,6 +157,46 @@ TEST(ScoreBand, VerdictAgainstTheFloorsBand) {
 }
 
 // Lumps the bootstrap cannot pool, and settings it cannot use.
+/// Cumulative % passing of a lump at each sieve of the test's series.
+std::vector<double> passing_of(const Psd& p) {
+    std::vector<double> out;
+    double retained = 0.0;
+    for (std::size_t c = 0; c + 1 < p.retained_pct.size(); ++c) {
+        retained += p.retained_pct[c];
+        out.push_back(std::clamp(100.0 - retained, 0.0, 100.0));
+    }
+    return out;
+}
+
+// The passing band: identical lumps give a band of zero width on their curve; two types drawn one lump at
+// a time (n = 1) give the two curves as the band's edges (each is drawn in far more than 5 % of 4,000
+// pools); with 10-lump pools the band lies inside them and narrows.
+TEST(ScoreBand, PassingBandOfResampledPools) {
+    const std::size_t sieves = dwt_sieve_series().size();
+    const std::vector<double> a = passing_of(lump_a()), b = passing_of(lump_b());
+    const std::vector<Psd> same(4, lump_a());
+    const PassingBand zero = passing_band(same, sieves, {500, 10, 3});
+    ASSERT_EQ(zero.p05.size(), sieves);
+    for (std::size_t c = 0; c < sieves; ++c) {
+        EXPECT_NEAR(zero.p05[c], a[c], 1e-9) << c;
+        EXPECT_NEAR(zero.p95[c], a[c], 1e-9) << c;
+    }
+    const std::vector<Psd> mix{lump_a(), lump_b()};
+    const PassingBand one = passing_band(mix, sieves, {4000, 1, 3});
+    const PassingBand ten = passing_band(mix, sieves, {4000, 10, 3});
+    for (std::size_t c = 0; c < sieves; ++c) {
+        EXPECT_NEAR(one.p05[c], std::min(a[c], b[c]), 1e-9) << c;
+        EXPECT_NEAR(one.p95[c], std::max(a[c], b[c]), 1e-9) << c;
+        EXPECT_GE(ten.p05[c], one.p05[c] - 1e-9) << c;
+        EXPECT_LE(ten.p95[c], one.p95[c] + 1e-9) << c;
+        EXPECT_LE(ten.p05[c], ten.p95[c]) << c;
+        if (a[c] != b[c]) EXPECT_LT(ten.p95[c] - ten.p05[c], one.p95[c] - one.p05[c]) << c;
+    }
+    EXPECT_THROW(passing_band({}, sieves, {}), std::invalid_argument);
+    EXPECT_THROW(passing_band(mix, sieves, {0, 10, 1}), std::invalid_argument);
+    EXPECT_THROW(passing_band(mix, sieves + 1, {}), std::invalid_argument);
+}
+
 TEST(ScoreBand, RejectsLumpsWithoutMassesAndEmptySettings) {
     const PsdTable measured = table_of(measured_pct(), "measured");
     const std::vector<Psd> lumps(3, lump_a());
