@@ -205,6 +205,15 @@ bool same_energy(double measured, double simulated) {
     return std::abs(measured - simulated) <= 1e-6 * measured;
 }
 
+/// `name`.gp (the gnuplot script `script`) and the picture it draws, `name`.png; a missing gnuplot is a
+/// note on `err`, not an error.
+void write_plot(const std::filesystem::path& dir, const std::string& name, const std::string& script,
+                std::ostream& err) {
+    write_file_atomic(dir / (name + ".gp"), script);
+    if (const std::string why = run_gnuplot((dir / (name + ".gp")).string(), name + ".png"); !why.empty())
+        err << "note: no " << name << ".png: " << why << "\n";
+}
+
 /// psd.csv and the plot: simulated (lines; with more than one lump and drop_weight.bootstrap_samples > 0,
 /// the 90 % band of resampled tests of drop_weight.lumps_per_test lumps, seeded as the score's band)
 /// against measured (points) at the simulated energies.
@@ -241,24 +250,22 @@ void write_psd_outputs(const std::filesystem::path& dir, const CaseSpec& spec, c
                     p.colour = static_cast<int>(k);
         series.insert(series.end(), ms.begin(), ms.end());
     }
-    write_file_atomic(
-        dir / "psd_plot.gp",
+    write_plot(
+        dir, "psd_plot",
         psd_plot_script(series, "drop weight test: " + std::filesystem::path(case_file).filename().string(),
-                        "psd_plot.png"));
-    if (const std::string why = run_gnuplot((dir / "psd_plot.gp").string(), "psd_plot.png"); !why.empty())
-        err << "note: no psd_plot.png: " << why << "\n";
+                        "psd_plot.png"),
+        err);
 }
 
 /// t10_plot.gp and its picture, when some test has a t10.
 void write_t10_plot(const std::filesystem::path& dir, const std::string& case_file,
                     const BreakageComparison& breakage, std::ostream& err) {
     if (breakage.simulated.points.empty()) return;
-    write_file_atomic(
-        dir / "t10_plot.gp",
+    write_plot(
+        dir, "t10_plot",
         t10_plot_script(breakage, "t10 against Ecs: " + std::filesystem::path(case_file).filename().string(),
-                        "t10_plot.png"));
-    if (const std::string why = run_gnuplot((dir / "t10_plot.gp").string(), "t10_plot.png"); !why.empty())
-        err << "note: no t10_plot.png: " << why << "\n";
+                        "t10_plot.png"),
+        err);
 }
 
 /// What summary.json records of each test before scoring: the results, state hashes and replicate spread.
