@@ -2,11 +2,13 @@
 to what the run returned. Regression only.
 """
 
+import pathlib
+
 import numpy as np
 import pytest
 
 import orebreak
-from conftest import SHORT, SMALL_CASE
+from conftest import SHORT, SMALL_CASE, summary
 
 
 @pytest.fixture(scope="module")
@@ -48,3 +50,26 @@ def test_read_run(run, tables):
 def test_read_run_missing(tmp_path):
     with pytest.raises(FileNotFoundError):
         orebreak.read_run(tmp_path / "nowhere")
+
+
+def test_bond_damage_of_a_lumps_frames(tmp_path):
+    """The frames of the short case's lump read back: every bond in one place of the damage profile, its
+    broken ones those the summary counts (the last frame is the lump's end)."""
+    case = orebreak.load_case(SMALL_CASE, {**SHORT, "drop_weight.frame_interval_s": 0.0001})
+    r = orebreak.run(case, out=tmp_path / "run", threads=1)
+    frames = sorted(p for p in (pathlib.Path(r.dir) / "E1.00" / "frames").glob("r0_*.vtu")
+                    if not p.name.endswith("_hammer.vtu"))
+    assert len(frames) >= 2
+    first = orebreak.read_frame(frames[0])
+    assert first.positions.shape == (len(first.point_data["radius"]), 3)
+    d = orebreak.bond_damage(first, frames[-1], height_bands=4)
+    lump = summary(r.dir)["tests"][0]["replicates"][0]
+    assert d["total"] == lump["bonds_formed"] == len(first.bonds)
+    assert d["total_broken"] == lump["bonds_broken"]["total"] > 0
+    assert d["bonds"].shape == (4, 3)
+    assert d["bonds"].sum() == d["total"] and d["broken"].sum() == d["total_broken"]
+    f = d["broken_fraction"][~np.isnan(d["broken_fraction"])]
+    assert np.all((f >= 0) & (f <= 1))
+    assert d["height_mm"][0] == 0 and d["height_mm"][-1] > 10
+    with pytest.raises(ValueError):
+        orebreak.read_frame(frames[0].with_name(frames[0].stem + "_hammer.vtu"))
