@@ -33,7 +33,8 @@ void Simulation::set_crushing(std::vector<double> force, std::vector<double> rem
 }
 
 double Simulation::crush_sensitive_energy() const {
-    const EnergyLedger e = energy();
+    EnergyLedger e;
+    contact_and_kinetic_energy(e);
     return e.contact_elastic + e.kinetic_translational + e.kinetic_rotational;
 }
 

@@ -226,22 +226,28 @@ Vec3 Simulation::bond_force(std::size_t k) const {
     return s.normal_force * s.normal + s.shear_force;
 }
 
-EnergyLedger Simulation::energy() const {
+void Simulation::contact_and_kinetic_energy(EnergyLedger& e) const {
     const ParticleStore& p = m_state.particles;
     const int th = m_settings.threads;
-    const Vec3 g = m_settings.gravity;
-    EnergyLedger e;
     e.kinetic_translational = deterministic_sum(
         p.size(), th, 0.0, [&](std::size_t k) { return 0.5 * p.mass[k] * p.velocity[k].squaredNorm(); });
     e.kinetic_rotational = deterministic_sum(p.size(), th, 0.0, [&](std::size_t k) {
         return 0.5 * p.inertia[k] * p.angular_velocity[k].squaredNorm();
     });
-    e.gravitational = deterministic_sum(p.size(), th, 0.0,
-                                        [&](std::size_t k) { return -p.mass[k] * g.dot(p.position[k]); });
     e.contact_elastic = deterministic_sum(m_state.pair_energy.size(), th, 0.0,
                                           [&](std::size_t k) { return m_state.pair_energy[k]; }) +
                         deterministic_sum(m_state.boundary_energy.size(), th, 0.0,
                                           [&](std::size_t k) { return m_state.boundary_energy[k]; });
+}
+
+EnergyLedger Simulation::energy() const {
+    const ParticleStore& p = m_state.particles;
+    const int th = m_settings.threads;
+    const Vec3 g = m_settings.gravity;
+    EnergyLedger e;
+    contact_and_kinetic_energy(e);
+    e.gravitational = deterministic_sum(p.size(), th, 0.0,
+                                        [&](std::size_t k) { return -p.mass[k] * g.dot(p.position[k]); });
     if (m_state.hammer) {
         e.hammer_kinetic = 0.5 * m_state.hammer->mass * m_state.hammer->velocity * m_state.hammer->velocity;
         e.gravitational += -m_state.hammer->mass * g.dot(m_state.hammer->base_centre);

@@ -413,6 +413,8 @@ private:
     void turn_to_dust(std::size_t a);
     /// The contact energy (pairs and boundaries) and the particles' kinetic energy now (J).
     double crush_sensitive_energy() const;
+    /// energy()'s kinetic (translational, rotational) and contact elastic terms, into `e`.
+    void contact_and_kinetic_energy(EnergyLedger& e) const;
     std::vector<double> m_crush_load;  // per particle, the largest contact normal force (crush_particles)
     void apply_local_damping();
     /// Orientations of particles k .. k+count-1 (count <= 4) by their angular velocity over dt, in lanes.
