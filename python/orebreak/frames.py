@@ -38,7 +38,8 @@ def _arrays(block):
 
 def read_frame(path):
     """Reads one particle frame (not a ``*_hammer.vtu``). Raises ValueError when the file is not one."""
-    text = open(path, encoding="utf-8").read()
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
     if 'format="ascii"' not in text or "<UnstructuredGrid>" not in text:
         raise ValueError(f"{path}: not an ASCII VTK unstructured grid written by orebreak")
     def section(tag):
@@ -78,6 +79,8 @@ def bond_damage(first, last, height_bands=8, side_edges_mm=(0.0, 4.0, 8.0, float
         last = read_frame(last)
     if first.bonds.shape != last.bonds.shape or not _np.array_equal(first.bonds, last.bonds):
         raise ValueError("bond_damage: the two frames do not list the same bonds")
+    if not _np.array_equal(first.point_data.get("id"), last.point_data.get("id")):
+        raise ValueError("bond_damage: the two frames do not hold the same particles in the same order")
     p = first.positions
     mid = 0.5 * (p[first.bonds[:, 0]] + p[first.bonds[:, 1]])
     z0, z1 = p[:, 2].min(), p[:, 2].max()

@@ -78,8 +78,9 @@ ScoreBand score_band(const PsdTable& measured, const PsdTable& simulated, std::s
                      std::span<const Psd> lumps, const BootstrapSettings& settings);
 
 /// The 90 % band of the cumulative passing (%) at each of `sieves` sieves (the pan has no size) over
-/// resampled n-lump pools of `lumps`, drawn as score_band draws its pools (from its own Rng of
-/// `settings.seed`): per sieve the 5th and 95th percentiles of the pools' passing.
+/// resampled n-lump pools of `lumps`, drawn the way score_band draws its pools, from an Rng of
+/// `settings.seed` (one pool per resample, so not the same pools as score_band's): per sieve the 5th and
+/// 95th percentiles of the pools' passing.
 struct PassingBand {
     std::vector<double> p05;
     std::vector<double> p95;

@@ -428,9 +428,9 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     print_lump_lines(out, err, summary);
     write_file_atomic(dir / "summary.json", drop_weight_summary_json(summary));
     out << checkpoints.finish();  // complete: the checkpoints have served (the status says complete next)
-    out << "  outputs: " << dir.string()
-        << "/{summary.json,psd.csv,psd_plot.png,t10_plot.png,E*/fragments_r*.csv,E*/hammer_r*.csv,E*/"
-           "drop_weight.pvd}\n";
+    out << "  outputs: " << dir.string() << "/{summary.json,psd.csv,psd_plot.png,"
+        << (summary.breakage.simulated.points.empty() ? "" : "t10_plot.png,")
+        << "E*/fragments_r*.csv,E*/hammer_r*.csv,E*/drop_weight.pvd}\n";
     if (results_out) *results_out = std::move(results);
     return 0;
 }

@@ -156,7 +156,6 @@ TEST(ScoreBand, VerdictAgainstTheFloorsBand) {
     EXPECT_EQ(floor_verdict(0.0, {0.0, 0.0, 0.0}), FloorVerdict::within_floor);
 }
 
-// Lumps the bootstrap cannot pool, and settings it cannot use.
 /// Cumulative % passing of a lump at each sieve of the test's series.
 std::vector<double> passing_of(const Psd& p) {
     std::vector<double> out;
@@ -194,9 +193,11 @@ TEST(ScoreBand, PassingBandOfResampledPools) {
     }
     EXPECT_THROW(passing_band({}, sieves, {}), std::invalid_argument);
     EXPECT_THROW(passing_band(mix, sieves, {0, 10, 1}), std::invalid_argument);
+    EXPECT_THROW(passing_band(mix, sieves, {100, 0, 1}), std::invalid_argument);
     EXPECT_THROW(passing_band(mix, sieves + 1, {}), std::invalid_argument);
 }
 
+// Lumps the bootstrap cannot pool, and settings it cannot use.
 TEST(ScoreBand, RejectsLumpsWithoutMassesAndEmptySettings) {
     const PsdTable measured = table_of(measured_pct(), "measured");
     const std::vector<Psd> lumps(3, lump_a());
