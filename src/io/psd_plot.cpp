@@ -12,6 +12,18 @@ extern char** environ;
 
 namespace ob {
 
+namespace {
+
+/// gnuplot's plot command over `items`, one per continued line.
+std::string plot_command(const std::vector<std::string>& items) {
+    std::string out = "plot ";
+    for (std::size_t k = 0; k < items.size(); ++k)
+        out += items[k] + (k + 1 < items.size() ? ", \\\n     " : "\n");
+    return out;
+}
+
+}  // namespace
+
 std::vector<PlotSeries> plot_series(const PsdTable& table, bool measured, const std::string& prefix) {
     std::vector<PlotSeries> out;
     for (std::size_t s = 0; s < table.series.size(); ++s) {
@@ -71,10 +83,7 @@ std::string psd_plot_script(const std::vector<PlotSeries>& series, const std::st
                                     s.measured ? "points" : "linespoints", c,
                                     s.measured ? "pt 7 ps 1.3" : "lw 2 pt 6 ps 0.8", s.label));
     }
-    out += "plot ";
-    for (std::size_t k = 0; k < items.size(); ++k)
-        out += items[k] + (k + 1 < items.size() ? ", \\\n     " : "\n");
-    return out;
+    return out + plot_command(items);
 }
 
 std::string t10_plot_script(const BreakageComparison& c, const std::string& title,
@@ -117,10 +126,7 @@ std::string t10_plot_script(const BreakageComparison& c, const std::string& titl
         }
     }
     if (items.empty()) return out;
-    out += "plot ";
-    for (std::size_t k = 0; k < items.size(); ++k)
-        out += items[k] + (k + 1 < items.size() ? ", \\\n     " : "\n");
-    return out;
+    return out + plot_command(items);
 }
 
 std::string run_gnuplot(const std::string& script_path, const std::string& png_name) {
