@@ -29,3 +29,30 @@ def test_sweep_then_table6(tmp_path):
     text = run_script("table6_comparison.py", "--run", out / "scale_2", cwd=tmp_path)
     assert "E = 1.00 kWh/t: score" in text and "(paper 1.66)" in text
     assert (out / "scale_2" / "table6_comparison.png").stat().st_size > 10_000
+
+
+def run_half_size(*args, cwd):
+    script = SOURCE_DIR / "tools" / "half_size_particles.py"
+    env = {**os.environ, "OREBREAK": os.environ.get("OREBREAK_BINARY", "orebreak")}
+    return subprocess.run([sys.executable, str(script), *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, env=env)
+
+
+def test_half_size_particles_halves_the_types_and_multiplies_the_counts(tmp_path):
+    p = run_half_size("check", SOURCE_DIR / "examples" / "rock_tests" / "ucs.toml", cwd=tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    command = p.stdout.splitlines()[0]
+    for s in ("particle_types.0.diameter_mm=0.5", "particle_types.1.diameter_mm=1 ",
+              "particle_types.2.diameter_mm=1.5", "specimen.counts.d1=4024", "specimen.counts.d2=2416",
+              "specimen.counts.d3=3224", "bonds.contact_radius_offset_mm=0.05",
+              "validation/resolution/bond_parameters_half_size.csv"):
+        assert s in command, command
+    assert "valid" in p.stdout
+
+
+def test_half_size_particles_refuses_a_case_without_table3(tmp_path):
+    p = run_half_size("check", SOURCE_DIR / "examples" / "chung_ooi" / "test1_glass.toml", cwd=tmp_path)
+    assert p.returncode == 2
+    assert "table_csv" in p.stderr
+    p = run_half_size("simulate", SOURCE_DIR / "examples" / "rock_tests" / "ucs.toml", cwd=tmp_path)
+    assert p.returncode == 2 and "usage" in p.stderr

@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""Run a case built on the seed paper's Table 3 with basic particles of half the size.
+
+    python3 tools/half_size_particles.py run CASE.toml [orebreak run arguments ...]
+    python3 tools/half_size_particles.py check CASE.toml [--set ...]
+
+The same rock at a finer resolution (docs/validation.md, "Basic particles of half the size"): every
+particle type's diameter halves, the specimen's counts grow eightfold (the same solid fraction in the same
+envelope), the bond contact radius offset halves, and the bonds come from
+validation/resolution/bond_parameters_half_size.csv (Table 3 with the bond lengths halved: stiffnesses per
+unit area doubled, strengths kept, r0 halved). Everything else, `--set` overrides included, is passed to
+`orebreak run` (or `check`) unchanged; $OREBREAK names the binary (default build/release/src/orebreak). Prints the command before running it.
+"""
+import os
+import pathlib
+import sys
+import tomllib
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+HALF_TABLE = ROOT / "validation" / "resolution" / "bond_parameters_half_size.csv"
+TABLE3_NAME = "bond_parameters_table3.csv"
+
+
+def fail(message):
+    print(f"half_size_particles: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def overrides(case_path):
+    with open(case_path, "rb") as f:
+        case = tomllib.load(f)
+    bonds = case.get("bonds", {})
+    if not str(bonds.get("table_csv", "")).endswith(TABLE3_NAME):
+        fail(f"{case_path}: [bonds] table_csv is not the seed paper's {TABLE3_NAME}; "
+             "the half-size table is Table 3's")
+    types = case.get("particle_types", [])
+    if sorted(t.get("diameter_mm") for t in types) != [1.0, 2.0, 3.0]:
+        fail(f"{case_path}: the particle types are not Table 3's 1 / 2 / 3 mm")
+    counts = case.get("specimen", {}).get("counts")
+    if not counts:
+        fail(f"{case_path}: [specimen] counts is missing (the half-size case multiplies it by 8)")
+    table = os.path.relpath(HALF_TABLE, pathlib.Path(case_path).resolve().parent)
+    sets = [f"bonds.table_csv={table}"]
+    sets += [f"particle_types.{i}.diameter_mm={t['diameter_mm'] / 2:g}" for i, t in enumerate(types)]
+    sets += [f"specimen.counts.{name}={8 * n}" for name, n in counts.items()]
+    if "contact_radius_offset_mm" in bonds:
+        sets.append(f"bonds.contact_radius_offset_mm={bonds['contact_radius_offset_mm'] / 2:g}")
+    return [arg for s in sets for arg in ("--set", s)]
+
+
+def main():
+    if len(sys.argv) >= 2 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        sys.exit(0)
+    if len(sys.argv) < 3 or sys.argv[1] not in ("run", "check"):
+        fail("usage: half_size_particles.py run|check CASE.toml [arguments ...]")
+    subcommand, case = sys.argv[1], sys.argv[2]
+    if not os.path.isfile(case):
+        fail(f"{case}: no such case file")
+    binary = os.environ.get("OREBREAK", str(ROOT / "build" / "release" / "src" / "orebreak"))
+    command = [binary, subcommand, case] + overrides(case) + sys.argv[3:]
+    print(" ".join(command), flush=True)
+    os.execv(binary, command)
+
+
+if __name__ == "__main__":
+    main()
