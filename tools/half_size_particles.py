@@ -6,10 +6,11 @@
 
 The same rock at a finer resolution (docs/validation.md, "Basic particles of half the size"): every
 particle type's diameter halves, the specimen's counts grow eightfold (the same solid fraction in the same
-envelope), the bond contact radius offset halves, and the bonds come from
-validation/resolution/bond_parameters_half_size.csv (Table 3 with the bond lengths halved: stiffnesses per
-unit area doubled, strengths kept, r0 halved). Everything else, `--set` overrides included, is passed to
-`orebreak run` (or `check`) unchanged; $OREBREAK names the binary (default build/release/src/orebreak). Prints the command before running it.
+envelope), the bond contact radius offset and a crushable material's reference diameter halve, and the
+bonds come from validation/resolution/bond_parameters_half_size.csv (Table 3 with the bond lengths halved:
+stiffnesses per unit area doubled, strengths kept, r0 halved). Everything else, `--set` overrides
+included, is passed to `orebreak run` (or `check`) unchanged; $OREBREAK names the binary (default
+build/release/src/orebreak). Prints the command before running it.
 """
 import os
 import pathlib
@@ -45,6 +46,12 @@ def overrides(case_path):
     sets += [f"specimen.counts.{name}={8 * n}" for name, n in counts.items()]
     if "contact_radius_offset_mm" in bonds:
         sets.append(f"bonds.contact_radius_offset_mm={bonds['contact_radius_offset_mm'] / 2:g}")
+    # A crushable basic particle keeps its strength relative to its size: the law's reference diameter
+    # halves with the particles (the Weibull size effect would otherwise make the small spheres stronger
+    # than the contacts' overlap allows, and they pinch instead of crushing).
+    for i, m in enumerate(case.get("materials", [])):
+        if "crush_reference_diameter_mm" in m:
+            sets.append(f"materials.{i}.crush_reference_diameter_mm={m['crush_reference_diameter_mm'] / 2:g}")
     return [arg for s in sets for arg in ("--set", s)]
 
 

@@ -56,3 +56,16 @@ def test_half_size_particles_refuses_a_case_without_table3(tmp_path):
     assert "table_csv" in p.stderr
     p = run_half_size("simulate", SOURCE_DIR / "examples" / "rock_tests" / "ucs.toml", cwd=tmp_path)
     assert p.returncode == 2 and "usage" in p.stderr
+
+
+def test_half_size_particles_halves_the_crushing_reference_diameter():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("half_size", SOURCE_DIR / "tools" / "half_size_particles.py")
+    half_size = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(half_size)
+    args = half_size.overrides(str(SOURCE_DIR / "examples" / "drop_weight" / "paper_dwt.toml"))
+    sets = args[1::2]
+    assert args[0::2] == ["--set"] * len(sets)
+    assert "materials.0.crush_reference_diameter_mm=0.5" in sets
+    assert "specimen.counts.d1=20000" in sets and "particle_types.2.diameter_mm=1.5" in sets
