@@ -14,6 +14,8 @@ build/release/src/orebreak). Prints the command before running it.
 """
 import os
 import pathlib
+import shlex
+import shutil
 import sys
 import tomllib
 
@@ -28,22 +30,34 @@ def fail(message):
 
 
 def overrides(case_path):
-    with open(case_path, "rb") as f:
-        case = tomllib.load(f)
+    try:
+        with open(case_path, "rb") as f:
+            case = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        fail(f"{case_path}: {e}")
     bonds = case.get("bonds", {})
     if not str(bonds.get("table_csv", "")).endswith(TABLE3_NAME):
         fail(f"{case_path}: [bonds] table_csv is not the seed paper's {TABLE3_NAME}; "
              "the half-size table is Table 3's")
+    if "pairs" in bonds:
+        fail(f"{case_path}: [[bonds.pairs]] is given; its rules (lengths, radii, stiffnesses) are not "
+             "scaled here")
+    if "specimen_dir" in case.get("drop_weight", {}) or "import" in case:
+        fail(f"{case_path}: the specimen is read from files (drop_weight.specimen_dir or [import]); "
+             "only a specimen built from [specimen] can be rebuilt at half the size")
     types = case.get("particle_types", [])
-    if sorted(t.get("diameter_mm") for t in types) != [1.0, 2.0, 3.0]:
-        fail(f"{case_path}: the particle types are not Table 3's 1 / 2 / 3 mm")
-    counts = case.get("specimen", {}).get("counts")
-    if not counts:
-        fail(f"{case_path}: [specimen] counts is missing (the half-size case multiplies it by 8)")
+    diameters = [t.get("diameter_mm") for t in types]
+    if None in diameters or sorted(diameters) != [1.0, 2.0, 3.0]:
+        fail(f"{case_path}: [[particle_types]] diameter_mm are {diameters}, not Table 3's 1 / 2 / 3 mm")
+    specimen = case.get("specimen", {})
+    counts = specimen.get("counts")
+    if counts is None and "volume_fractions" not in specimen:
+        fail(f"{case_path}: [specimen] has neither counts nor volume_fractions")
     table = os.path.relpath(HALF_TABLE, pathlib.Path(case_path).resolve().parent)
     sets = [f"bonds.table_csv={table}"]
-    sets += [f"particle_types.{i}.diameter_mm={t['diameter_mm'] / 2:g}" for i, t in enumerate(types)]
-    sets += [f"specimen.counts.{name}={8 * n}" for name, n in counts.items()]
+    sets += [f"particle_types.{i}.diameter_mm={d / 2:g}" for i, d in enumerate(diameters)]
+    # volume_fractions give eight times the counts by themselves once the diameters halve.
+    sets += [f"specimen.counts.{name}={8 * n}" for name, n in (counts or {}).items()]
     if "contact_radius_offset_mm" in bonds:
         sets.append(f"bonds.contact_radius_offset_mm={bonds['contact_radius_offset_mm'] / 2:g}")
     # A crushable basic particle keeps its strength relative to its size: the law's reference diameter
@@ -64,9 +78,11 @@ def main():
     subcommand, case = sys.argv[1], sys.argv[2]
     if not os.path.isfile(case):
         fail(f"{case}: no such case file")
-    binary = os.environ.get("OREBREAK", str(ROOT / "build" / "release" / "src" / "orebreak"))
+    binary = shutil.which(os.environ.get("OREBREAK", str(ROOT / "build" / "release" / "src" / "orebreak")))
+    if binary is None:
+        fail("no orebreak binary: build it (cmake --build --preset release) or name it in $OREBREAK")
     command = [binary, subcommand, case] + overrides(case) + sys.argv[3:]
-    print(" ".join(command), flush=True)
+    print(shlex.join(command), flush=True)
     os.execv(binary, command)
 
 

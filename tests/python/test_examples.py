@@ -41,31 +41,73 @@ def run_half_size(*args, cwd):
 def test_half_size_particles_halves_the_types_and_multiplies_the_counts(tmp_path):
     p = run_half_size("check", SOURCE_DIR / "examples" / "rock_tests" / "ucs.toml", cwd=tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
-    command = p.stdout.splitlines()[0]
+    command, *report = p.stdout.splitlines()
     for s in ("particle_types.0.diameter_mm=0.5", "particle_types.1.diameter_mm=1 ",
               "particle_types.2.diameter_mm=1.5", "specimen.counts.d1=4024", "specimen.counts.d2=2416",
               "specimen.counts.d3=3224", "bonds.contact_radius_offset_mm=0.05",
               "validation/resolution/bond_parameters_half_size.csv"):
         assert s in command, command
-    assert "valid" in p.stdout
+    assert any("ucs.toml: valid" in line for line in report), p.stdout
 
 
-def test_half_size_particles_refuses_a_case_without_table3(tmp_path):
-    p = run_half_size("check", SOURCE_DIR / "examples" / "chung_ooi" / "test1_glass.toml", cwd=tmp_path)
-    assert p.returncode == 2
-    assert "table_csv" in p.stderr
-    p = run_half_size("simulate", SOURCE_DIR / "examples" / "rock_tests" / "ucs.toml", cwd=tmp_path)
+def test_half_size_particles_refuses_what_it_cannot_scale(tmp_path):
+    case = SOURCE_DIR / "examples" / "rock_tests" / "ucs.toml"
+    text = case.read_text()
+    pairs = tmp_path / "pairs.toml"
+    pairs.write_text(text.replace("[specimen]", """[[bonds.pairs]]
+types = ["d1", "d2"]
+normal_stiffness_n_m3 = 1e12
+shear_to_normal_stiffness_ratio = 0.5
+tensile_strength_mpa = 50
+shear_to_tensile_strength_ratio = 1
+
+[specimen]"""))
+    sizes = tmp_path / "sizes.toml"
+    sizes.write_text(text.replace("diameter_mm = 3.0", "diameter_mm = 2.5"))
+    broken = tmp_path / "broken.toml"
+    broken.write_text(text + "\n[specimen\n")
+    for path, words in ((SOURCE_DIR / "examples" / "chung_ooi" / "test1_glass.toml", "table_csv"),
+                        (pairs, "[[bonds.pairs]]"), (sizes, "diameter_mm are [1.0, 2.0, 2.5]"),
+                        (broken, "broken.toml")):
+        p = run_half_size("check", path, cwd=tmp_path)
+        assert p.returncode == 2, (path, p.stdout, p.stderr)
+        assert p.stderr.startswith("half_size_particles: ") and words in p.stderr, p.stderr
+        assert p.stdout == "", p.stdout  # refused before orebreak was started
+    p = run_half_size("simulate", case, cwd=tmp_path)
     assert p.returncode == 2 and "usage" in p.stderr
 
 
-def test_half_size_particles_halves_the_crushing_reference_diameter():
+def load_half_size():
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("half_size", SOURCE_DIR / "tools" / "half_size_particles.py")
+    spec = importlib.util.spec_from_file_location("half_size",
+                                                  SOURCE_DIR / "tools" / "half_size_particles.py")
     half_size = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(half_size)
-    args = half_size.overrides(str(SOURCE_DIR / "examples" / "drop_weight" / "paper_dwt.toml"))
+    return half_size
+
+
+def test_half_size_particles_halves_the_crushing_reference_diameter():
+    args = load_half_size().overrides(str(SOURCE_DIR / "examples" / "drop_weight" / "paper_dwt.toml"))
     sets = args[1::2]
     assert args[0::2] == ["--set"] * len(sets)
     assert "materials.0.crush_reference_diameter_mm=0.5" in sets
     assert "specimen.counts.d1=20000" in sets and "particle_types.2.diameter_mm=1.5" in sets
+
+
+def read_table(path):
+    lines = [line for line in path.read_text().splitlines() if line and not line.startswith("#")]
+    header = lines[0].split(",")
+    return header, [[float(x) for x in line.split(",")] for line in lines[1:]]
+
+
+def test_half_size_table_is_table3_with_the_bonds_halved():
+    from conftest import SHARED_DIR
+
+    header, table3 = read_table(SHARED_DIR / "data" / "bond_parameters_table3.csv")
+    half_header, half = read_table(load_half_size().HALF_TABLE)
+    assert half_header == header and len(half) == len(table3)
+    for row, half_row in zip(table3, half):
+        for name, value, half_value in zip(header, row, half_row):
+            factor = 2.0 if name.startswith(("kn_", "kt_")) else 1.0 if name.endswith("_pa") else 0.5
+            assert abs(half_value - factor * value) <= 1e-12 * abs(value), (name, row, half_row)
