@@ -3,6 +3,9 @@
 # evaluation is in validation/gold_ore/<run>/history.csv, and running this again replays them and goes on.
 #   nohup bash tools/gold_ore_campaign.sh > validation/gold_ore/campaign.log 2>&1 &
 #   bash tools/gold_ore_campaign.sh holdout          # the hold-out run (fitted on 0.10 and 1.00 kWh/t)
+# The hold-out run starts from the campaign's design points when it has no history of its own: the same
+# Latin hypercube, whose lumps at 0.10 and 1.00 kWh/t the campaign has already run
+# (tools/reuse_design_points.py).
 # One process, every lump on all the cores (--threads): each evaluation is recorded as it ends, so an
 # interrupted campaign loses at most the evaluation in progress. On a cluster, `mpirun -n N` on the same
 # command deals the 30 lumps of an evaluation (the 10 design points' 300 at once) to N ranks; the design's
@@ -17,4 +20,9 @@ esac
 bash tools/setup.sh
 cmake --preset release > /dev/null
 cmake --build --preset release
+if [[ $which == holdout && ! -e validation/gold_ore/holdout/history.csv &&
+      -e validation/gold_ore/campaign/history.csv ]]; then
+  python3 tools/reuse_design_points.py validation/gold_ore/campaign.toml validation/gold_ore/campaign \
+    validation/gold_ore/holdout.toml validation/gold_ore/holdout
+fi
 exec build/release/src/orebreak calibrate "validation/gold_ore/$which.toml" --out "validation/gold_ore/$which"
