@@ -13,11 +13,12 @@ TARGET.toml --out TARGET_OUT` then replays them and goes on with its own surroga
 calibration of docs/validation.md (fitted on 0.10 and 1.00 kWh/t, 0.25 predicted) starts this way from
 the main campaign's design.
 
-Only finished design rows (status ok, the source's evaluations 1 .. initial_points of stage optimise) are
-copied, renumbered in order; a failed one is left for the target to compute (its failure may lie at an
-energy the target does not run). `wall_time_s` stays the source's (it covers the source's energies).
-Refuses, with exit code 2, a pair whose design or lumps could differ, a target energy the source did not
-fit, and a TARGET_OUT that already has a history.
+The design is the first initial_points optimise rows of the source (fewer if the target's max_evaluations
+is smaller); its finished ones (status ok) are copied, renumbered in order; a failed one is left for the
+target to compute (its failure may lie at an energy the target does not run). `wall_time_s` stays the
+source's (it covers the source's energies). Refuses, with exit code 2, a pair whose design or lumps could
+differ, a target fit energy the source did not fit, a source whose design is not finished, and a
+TARGET_OUT that already has a history.
 """
 import os
 import pathlib
@@ -30,6 +31,7 @@ import tomllib
 FREE_TOP = {"fit_energies_kwh_t", "holdout_energies_kwh_t", "weights"}
 FREE_OPTIMISE = {"max_evaluations", "batch", "ei_tolerance", "patience", "max_wall_time_s"}
 PATH_KEYS = {"base_case", "measured_psd_csv"}
+DEFAULT_MAX_EVALUATIONS = 30  # [optimise] max_evaluations when not given (src/io/calibration_config.cpp)
 
 
 def fail(message):
@@ -134,10 +136,18 @@ def main():
     if history.exists():
         fail(f"{history} exists already: the target has its own history (remove it to start it again)")
 
-    rows = read_history(pathlib.Path(source_out) / "history.csv", columns(source))
-    design = int(source["optimise"]["initial_points"])
-    rows = [r for r in rows
-            if r["stage"] == "optimise" and int(r["evaluation"]) <= design and r["status"] == "ok"]
+    source_history = pathlib.Path(source_out) / "history.csv"
+    rows = [r for r in read_history(source_history, columns(source)) if r["stage"] == "optimise"]
+    # The design is the first initial_points points (fewer when max_evaluations is smaller), the first
+    # optimise rows in the file's order (a resumed run may have numbered a final row between them).
+    opt = target["optimise"]
+    design = min(int(opt["initial_points"]), int(opt.get("max_evaluations", DEFAULT_MAX_EVALUATIONS)))
+    if len(rows) < design:
+        fail(f"{source_history}: {len(rows)} of the {design} design points are finished; run "
+             f"{source_file} through its design first")
+    rows = [r for r in rows[:design] if r["status"] == "ok"]
+    if not rows:
+        fail(f"{source_history}: none of the {design} design points finished without a failure")
     fit_labels = [label(e) for e in target["fit_energies_kwh_t"]]
     # The target's other energies (its hold-out) are left empty, as its own optimise rows have them.
     unfitted = {f"{c}{e}" for e in map(label, energies(target)) if e not in fit_labels
@@ -159,6 +169,7 @@ def main():
     fd, tmp = tempfile.mkstemp(dir=history.parent, prefix=".history.csv.")
     with os.fdopen(fd, "w") as f:
         f.write(text)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, history)
     print(f"reuse_design_points: {history}: {len(rows)} design point(s) of {source_out}/history.csv")
 

@@ -43,8 +43,9 @@ def rows(path):
 
 
 def test_reused_design_points_replay_and_equal_the_computed_ones(tmp_path):
-    (tmp_path / "source.toml").write_text(calibration([0.10, 1.00]))
-    (tmp_path / "target.toml").write_text(calibration([1.00], holdout=[0.10], extra="weights = [2.0]\n"))
+    (tmp_path / "source.toml").write_text(calibration([0.10, 0.25, 1.00]))
+    (tmp_path / "target.toml").write_text(calibration([1.00, 0.10], holdout=[0.25],
+                                                      extra="weights = [2.0, 0.5]\n"))
     orebreak("calibrate", "source.toml", "--out", "source", "--threads", "2", cwd=tmp_path)
     p = reuse("source.toml", "source", "target.toml", "target", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
@@ -53,8 +54,11 @@ def test_reused_design_points_replay_and_equal_the_computed_ones(tmp_path):
     seeded = rows(tmp_path / "target" / "history.csv")
     assert [r["evaluation"] for r in seeded] == ["1", "2", "3"]
     for r in seeded:
-        assert float(r["objective"]) == 2.0 * float(r["passing_E1.00"])
-        assert r["passing_E0.10"] == "" and r["score_E0.10"] == ""  # the target's hold-out: not fitted
+        fitted = 0.0 + 2.0 * float(r["passing_E1.00"]) + 0.5 * float(r["passing_E0.10"])
+        assert float(r["objective"]) == fitted
+        assert r["passing_E0.25"] == "" and r["score_E0.25"] == ""  # the target's hold-out: not fitted
+    # The points' lumps differ, so equal rows below are not equal by accident.
+    assert len({(r["largest_mm_E1.00"], r["largest_mm_E0.10"]) for r in seeded}) == 3
 
     log = orebreak("calibrate", "target.toml", "--out", "target", "--threads", "2", cwd=tmp_path)
     for e in (1, 2, 3):
@@ -71,17 +75,22 @@ def test_reused_design_points_replay_and_equal_the_computed_ones(tmp_path):
 
 def test_reuse_refuses_a_different_design_or_an_existing_history(tmp_path):
     (tmp_path / "source.toml").write_text(calibration([0.10, 1.00]))
-    (tmp_path / "source").mkdir()
     (tmp_path / "wider.toml").write_text(calibration([1.00], strength_max=4.0))
     (tmp_path / "nm.toml").write_text(calibration([1.00], algorithm="NELDER_MEAD"))
     (tmp_path / "other_energy.toml").write_text(calibration([0.25]))
     (tmp_path / "ok.toml").write_text(calibration([1.00]))
     (tmp_path / "ok").mkdir()
     (tmp_path / "ok" / "history.csv").write_text("# kept\n")
+    (tmp_path / "fresh.toml").write_text(calibration([1.00]))
+    # The source's design cut short: two of its three points.
+    orebreak("calibrate", "source.toml", "--out", "source", "--threads", "2", "--max-evaluations", "2",
+             cwd=tmp_path)
     cases = {"wider.toml": "`parameters` differs", "nm.toml": "not \"GP_EI\"",
-             "other_energy.toml": "fit energy 0.25", "ok.toml": "exists already"}
+             "other_energy.toml": "fit energy 0.25", "ok.toml": "exists already",
+             "fresh.toml": "2 of the 3 design points are finished"}
     for target, message in cases.items():
         p = reuse("source.toml", "source", target, target.removesuffix(".toml"), cwd=tmp_path)
         assert p.returncode == 2 and p.stderr.startswith("reuse_design_points: "), p.stderr
         assert message in p.stderr, p.stderr
     assert (tmp_path / "ok" / "history.csv").read_text() == "# kept\n"
+    assert not (tmp_path / "fresh" / "history.csv").exists()
