@@ -108,6 +108,7 @@ if(TARGET test_checkpoint)
 endif()
 orebreak_test(test_calibration_config unit    calibration/test_calibration_config.cpp)
 orebreak_test(test_gp_ei           unit    calibration/test_gp_ei.cpp)
+orebreak_test(test_executor        unit    calibration/test_executor.cpp)
 orebreak_test(test_calibrate       calibration calibration/test_calibrate.cpp COST 90)
 orebreak_test(test_calibrate_rock  calibration calibration/test_calibrate_rock.cpp COST 30)
 # Its interruption test signals the real executable.

@@ -6,8 +6,8 @@
 # The hold-out run starts from the campaign's design points when it has no history of its own: the same
 # Latin hypercube, whose lumps at 0.10 and 1.00 kWh/t the campaign has already run
 # (tools/reuse_design_points.py).
-# One process, every lump on all the cores (--threads): each evaluation is recorded as it ends, so an
-# interrupted campaign loses at most the evaluation in progress. On a cluster, `mpirun -n N` on the same
+# One process, one single-thread lump per core side by side (calibrate's default --at-once): each evaluation
+# is recorded as it ends, so an interrupted campaign loses at most the evaluation in progress. On a cluster, `mpirun -n N` on the same
 # command deals the 30 lumps of an evaluation (the 10 design points' 300 at once) to N ranks; the design's
 # points are then recorded together when the batch ends.
 set -euo pipefail

@@ -5,7 +5,9 @@
 #include "core/error.hpp"
 #include "scenario/drop_weight.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 namespace ob {
@@ -121,12 +123,19 @@ void plan_points(const std::vector<std::vector<std::string>>& points, const std:
     for (std::size_t p = 0; p < points.size(); ++p) {
         PlannedPoint pp{source.load(points[p]), {}};
         const auto tests = match_tests(pp.spec, energies);
-        for (std::size_t e = 0; e < energies.size(); ++e) {
+        // The highest energy's lumps first: they take longest, and side by side (LocalExecutor) the last
+        // jobs then leave little of a core idle. The results do not depend on the order.
+        std::vector<std::size_t> order(energies.size());
+        std::iota(order.begin(), order.end(), std::size_t{0});
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t a, std::size_t b) { return energies[a] > energies[b]; });
+        pp.tests.resize(energies.size());
+        for (std::size_t e : order) {
             if (!tests[e])
                 throw InputError(pp.spec.file, 0, "drop_weight.tests",
                                  "the case has no test at " + std::to_string(energies[e] / 3600.0) +
                                      " kWh/t (ecs_kwh_t), which the calibration asks for");
-            pp.tests.push_back(*tests[e]);
+            pp.tests[e] = *tests[e];
             if (std::get<DropWeightCase>(pp.spec.scenario).specimen_dir.empty())
                 for (int r = 0; r < settings.replicates; ++r) jobs.push_back({p, e, *tests[e], r});
             else

@@ -1,9 +1,50 @@
 #include "calibration/executor.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <exception>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace ob {
+
+std::vector<std::string> LocalExecutor::run(std::size_t n,
+                                            const std::function<std::string(std::size_t)>& job) {
+    std::vector<std::string> out(n);
+    std::mutex lock;
+    std::size_t next = 0;
+    std::exception_ptr failure;
+    auto work = [&] {
+        for (;;) {
+            std::size_t j;
+            {
+                const std::lock_guard<std::mutex> g(lock);
+                if (failure || next >= n) return;
+                j = next++;
+            }
+            try {
+                std::string r = job(j);
+                const std::lock_guard<std::mutex> g(lock);
+                out[j] = std::move(r);
+            } catch (...) {
+                const std::lock_guard<std::mutex> g(lock);
+                if (!failure) failure = std::current_exception();
+                return;
+            }
+        }
+    };
+    const std::size_t threads = std::min(n, static_cast<std::size_t>(m_at_once));
+    if (threads <= 1) {
+        work();
+    } else {
+        std::vector<std::thread> team;
+        for (std::size_t t = 0; t < threads; ++t) team.emplace_back(work);
+        for (std::thread& t : team) t.join();
+    }
+    if (failure) std::rethrow_exception(failure);
+    return out;
+}
 
 bool launched_by_mpi() {
     // Open MPI, MPICH / Hydra and PMIx launchers.

@@ -1,5 +1,5 @@
 #pragma once
-// Where the jobs of a calibration run: one process (SerialExecutor) or the ranks of an MPI job
+// Where the jobs of a calibration run: one process (LocalExecutor) or the ranks of an MPI job
 // (make_mpi_executor, built with OREBREAK_MPI). Every rank runs the same driver code (SPMD): the list of
 // jobs is the same on every rank, job j runs on rank j mod size with that rank's OpenMP threads, and every
 // rank then holds every job's result, so the driver (and NLopt, which is deterministic) takes the same path
@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace ob {
 
@@ -25,17 +26,22 @@ public:
     virtual std::string broadcast(const std::string& value) = 0;
 };
 
-class SerialExecutor final : public Executor {
+/// One process: jobs 0 .. n-1 on `at_once` threads side by side, each thread taking the next job as it
+/// finishes one (a job then runs with the OpenMP threads its caller gave it: the calibration gives each
+/// threads / at_once). Results are returned in job order, whichever finished first. An exception a job lets
+/// out (an interruption) stops the others from taking more; the first one is rethrown once the jobs
+/// already started have returned.
+class LocalExecutor final : public Executor {
 public:
+    explicit LocalExecutor(int at_once = 1) : m_at_once(at_once < 1 ? 1 : at_once) {}
     int rank() const override { return 0; }
     int size() const override { return 1; }
-    std::vector<std::string> run(std::size_t n, const std::function<std::string(std::size_t)>& job) override {
-        std::vector<std::string> out;
-        out.reserve(n);
-        for (std::size_t j = 0; j < n; ++j) out.push_back(job(j));
-        return out;
-    }
+    int at_once() const { return m_at_once; }
+    std::vector<std::string> run(std::size_t n, const std::function<std::string(std::size_t)>& job) override;
     std::string broadcast(const std::string& value) override { return value; }
+
+private:
+    int m_at_once;
 };
 
 /// Whether this build has MPI support (CMake option OREBREAK_MPI).

@@ -37,14 +37,30 @@ CalibrationInput load_with_overrides(const CalibrateOptions& o) {
     return in;
 }
 
-/// MPI ranks under mpirun (when built with MPI), else one serial rank.
-std::unique_ptr<Executor> make_executor() {
-    if (!launched_by_mpi()) return std::make_unique<SerialExecutor>();
+/// MPI ranks under mpirun (when built with MPI), each running its jobs one at a time with `threads`
+/// threads; else one process running --at-once jobs side by side (default: `threads`), each with
+/// threads / at_once threads. Returns the executor and the threads of one job.
+std::pair<std::unique_ptr<Executor>, int> make_executor(const CalibrateOptions& o) {
+    if (!launched_by_mpi()) {
+        const int threads = o.threads.value_or(std::max(1, omp_get_num_procs()));
+        const int at_once = o.at_once.value_or(threads);
+        if (at_once > threads)
+            throw InputError(
+                "", 0, "--at-once",
+                fmt::format("{} jobs side by side need as many threads at least (--threads is {})", at_once,
+                            threads));
+        return {std::make_unique<LocalExecutor>(at_once), threads / at_once};
+    }
     if (!mpi_built())
         throw InputError(
             "", 0, "mpirun",
             "this orebreak was built without MPI (CMake option OREBREAK_MPI); run it without mpirun");
-    return make_mpi_executor();
+    if (o.at_once)
+        throw InputError("", 0, "--at-once",
+                         "under mpirun each rank runs its jobs one at a time: start one rank per job slot");
+    std::unique_ptr<Executor> exec = make_mpi_executor();
+    const int threads = o.threads.value_or(std::max(1, omp_get_num_procs() / exec->size()));
+    return {std::move(exec), threads};
 }
 
 /// Resume: rank 0 reads the history; every rank parses the same text.
@@ -118,6 +134,10 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
         ->required();
     c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")
         ->check(CLI::Range(1, 1024));
+    c->add_option("--at-once", o.at_once,
+                  "Without mpirun: jobs (lumps, rock tests) run side by side, each with threads / N threads "
+                  "(default: --threads, one thread each)")
+        ->check(CLI::Range(1, 1024));
     c->add_option("--max-evaluations", o.max_evaluations, "Override optimise.max_evaluations")
         ->check(CLI::Range(1, 100000));
     c->add_option("--polish-max-evaluations", o.polish_max_evaluations,
@@ -128,24 +148,24 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
 
 int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ostream& err) {
     CalibrationInput in = load_with_overrides(o);
-    std::unique_ptr<Executor> exec = make_executor();
-    const int threads = o.threads.value_or(std::max(1, omp_get_num_procs() / exec->size()));
+    auto [exec, threads] = make_executor(o);
     const std::filesystem::path dir = o.out_dir;
     const CalibrationPlan plan = plan_calibration(in.spec);
     History history = read_history(*exec, dir, in.spec, plan);
 
     if (exec->is_root()) {
+        const auto* local = dynamic_cast<const LocalExecutor*>(exec.get());
+        const std::string layout =
+            local ? fmt::format("one process, {} job(s) at once x {} thread(s)", local->at_once(), threads)
+                  : fmt::format("{} rank(s) x {} thread(s)", exec->size(), threads);
         if (in.spec.base_case.empty())
             out << fmt::format(
-                "calibrate {}: {} rock target(s) of {} rock test case(s), no drop weight case, "
-                "{} rank(s) x {} thread(s)\n",
-                o.file, in.spec.rock_targets.size(), in.spec.rock_cases.size(), exec->size(), threads);
+                "calibrate {}: {} rock target(s) of {} rock test case(s), no drop weight case, {}\n", o.file,
+                in.spec.rock_targets.size(), in.spec.rock_cases.size(), layout);
         else
             out << fmt::format(
-                "calibrate {}: base case {}, {} replicate(s) per evaluation, {} rock target(s), {} rank(s) x "
-                "{} thread(s)\n",
-                o.file, in.spec.base_case, in.spec.replicates, in.spec.rock_targets.size(), exec->size(),
-                threads);
+                "calibrate {}: base case {}, {} replicate(s) per evaluation, {} rock target(s), {}\n", o.file,
+                in.spec.base_case, in.spec.replicates, in.spec.rock_targets.size(), layout);
         if (!history.records().empty())
             out << fmt::format("  resuming: {} evaluation(s) in {}\n", history.records().size(),
                                (dir / "history.csv").string());

@@ -14,6 +14,7 @@ struct CalibrateOptions {
     std::string file;
     std::string out_dir;
     std::optional<int> threads;                 ///< per rank; default: the cores / ranks
+    std::optional<int> at_once;                 ///< jobs side by side in one process; default: threads
     std::optional<int> max_evaluations;         ///< overrides optimise.max_evaluations
     std::optional<int> polish_max_evaluations;  ///< overrides optimise.polish_max_evaluations
 };

@@ -33,7 +33,8 @@ std::vector<std::string> lines(const std::string& text) {
 
 // An evaluation splits a point into one job per replicate (seed s0 + r) and pools them; the pooled PSD must
 // be exactly the one run_drop_weight gives with the same replicates in one call (what `orebreak run`
-// reports). Reference: run_drop_weight itself; tolerance: none (same arithmetic in the same order).
+// reports). Reference: run_drop_weight itself; tolerance: none (same arithmetic in the same order), also with
+// the jobs two at a time (LocalExecutor(2), one thread each).
 TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
     const std::vector<std::string> ov{"drop_weight.max_time_s=0.001"};
     const CaseSpec spec = load_case(small_case, ov);
@@ -46,7 +47,7 @@ TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
     CaseSource source;
     source.load = [](const std::vector<std::string>& o) { return load_case(small_case, o); };
     const PsdTable measured = read_psd_csv(std::get<DropWeightCase>(spec.scenario).measured_psd_csv);
-    SerialExecutor exec;
+    LocalExecutor exec;
     EvaluationSettings settings;
     settings.replicates = 2;
     const auto po = evaluate_points({ov}, {3600.0}, settings, source, measured, exec);
@@ -59,6 +60,14 @@ TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
     ASSERT_EQ(e.per_replicate.size(), 2u);
     EXPECT_EQ(e.per_replicate[1].retained_pct, ref.per_replicate[1].retained_pct);
     ASSERT_TRUE(e.score.has_value());
+
+    // Two jobs side by side, one thread each: the same bits.
+    LocalExecutor two_at_once(2);
+    settings.threads = 1;
+    const auto side = evaluate_points({ov}, {3600.0}, settings, source, measured, two_at_once);
+    ASSERT_TRUE(side[0].ok) << side[0].message;
+    EXPECT_EQ(side[0].energies.front().pooled.retained_mass, e.pooled.retained_mass);
+    EXPECT_EQ(side[0].energies.front().score, e.score);
 }
 
 }  // namespace
@@ -90,6 +99,10 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations",
                                   "2", "--polish-max-evaluations", "1"});
     ASSERT_EQ(first.code, 0) << first.err;
+    EXPECT_NE(first.out.find("one process, 2 job(s) at once x 1 thread(s)"), std::string::npos) << first.out;
+    const auto crowded = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--at-once", "3"});
+    EXPECT_EQ(crowded.code, 2);
+    EXPECT_NE(crowded.err.find("--at-once"), std::string::npos) << crowded.err;
     const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
     // comment, header, 2 optimiser evaluations, final (the polish's one evaluation is the best point: taken
     // from the history, not recomputed)
@@ -192,6 +205,10 @@ ei_tolerance = 0
     const auto first =
         test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations", "3"});
     ASSERT_EQ(first.code, 0) << first.err;
+    EXPECT_NE(first.out.find("one process, 2 job(s) at once x 1 thread(s)"), std::string::npos) << first.out;
+    const auto crowded = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--at-once", "3"});
+    EXPECT_EQ(crowded.code, 2);
+    EXPECT_NE(crowded.err.find("--at-once"), std::string::npos) << crowded.err;
     const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
     ASSERT_EQ(h1.size(), 2u + 3u + 1u);  // comment, header, the design, final
     const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "2"});

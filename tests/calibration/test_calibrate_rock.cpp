@@ -33,7 +33,7 @@ RockResult truth(const std::vector<std::string>& overrides) {
     source.load_file = [](const std::string& f, const std::vector<std::string>& o) {
         return load_case(f, o);
     };
-    SerialExecutor exec;
+    LocalExecutor exec;
     EvaluationSettings settings;
     std::vector<PointOutcome> po(1);
     evaluate_rock_cases({overrides}, {RockCase{ucs_case, small_cylinder, true}}, settings, source, exec, po);
