@@ -180,7 +180,7 @@ struct Driver {
         std::vector<double> es;
         for (std::size_t k : energies) es.push_back(plan.energies[k]);
         std::vector<PointOutcome> pos;
-        auto add_record = [&](std::size_t t) {
+        auto add_record = [&](std::size_t t, std::optional<double> elapsed) {
             const Request& rq = reqs[todo_index[t]];
             EvaluationRecord r =
                 record(pos[t], energies, stage, rq.candidate, rq.parameters, join_overrides(rq.overrides));
@@ -190,21 +190,25 @@ struct Driver {
             std::string params;
             for (std::size_t k = 0; k < r.parameters.size(); ++k)
                 params += fmt::format(" {}={:.5g}", spec.parameters[k].key, r.parameters[k]);
-            log(fmt::format("  [{}] evaluation {}{}{}: objective {:.4f} ({}, {:.1f} s)", stage, r.evaluation,
+            const std::string took =
+                elapsed ? fmt::format("{:.1f} s of jobs, {:.1f} s elapsed", r.wall_seconds, *elapsed)
+                        : fmt::format("{:.1f} s of jobs", r.wall_seconds);
+            log(fmt::format("  [{}] evaluation {}{}{}: objective {:.4f} ({}, {})", stage, r.evaluation,
                             r.candidate.empty() ? "" : " " + r.candidate, params, r.objective, r.status,
-                            r.wall_seconds));
+                            took));
             out[todo_index[t]] = std::move(r);
         };
         if (exec.size() == 1) {
             // One process: point by point, each recorded as soon as it is done (an interruption loses only
             // the point in progress). The jobs and their results are those of the batch.
             for (std::size_t t = 0; t < todo.size(); ++t) {
+                const auto t0 = std::chrono::steady_clock::now();
                 pos.push_back(points_outcome({todo[t]}, es).front());
-                add_record(t);
+                add_record(t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
             }
         } else {
             pos = points_outcome(todo, es);
-            for (std::size_t t = 0; t < todo.size(); ++t) add_record(t);
+            for (std::size_t t = 0; t < todo.size(); ++t) add_record(t, std::nullopt);
         }
         if (outcomes) {
             outcomes->assign(reqs.size(), PointOutcome{});

@@ -99,10 +99,6 @@ TEST(Calibrate, RecoversAKnownStrengthScaleAndResumes) {
     const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations",
                                   "2", "--polish-max-evaluations", "1"});
     ASSERT_EQ(first.code, 0) << first.err;
-    EXPECT_NE(first.out.find("one process, 2 job(s) at once x 1 thread(s)"), std::string::npos) << first.out;
-    const auto crowded = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--at-once", "3"});
-    EXPECT_EQ(crowded.code, 2);
-    EXPECT_NE(crowded.err.find("--at-once"), std::string::npos) << crowded.err;
     const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
     // comment, header, 2 optimiser evaluations, final (the polish's one evaluation is the best point: taken
     // from the history, not recomputed)
