@@ -113,6 +113,7 @@ orebreak_module(scenario DEPENDS engine analysis SOURCES
   scenario/polyhedron.cpp
   scenario/heterogeneity.cpp
   scenario/packing.cpp
+  scenario/packing_cache.cpp
   scenario/specimen.cpp
   scenario/specimen_build.cpp
   scenario/lump_draws.cpp

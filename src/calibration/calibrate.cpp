@@ -445,6 +445,7 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
     d.settings.replicates = spec.replicates;
     d.settings.seed = spec.seed;
     d.settings.threads = threads;
+    d.settings.packings = std::make_shared<PackingCache>();  // lump r's packing serves every energy and point
     d.settings.poll = hooks.poll;
     CalibrationOutcome out;
     out.plan = d.plan;

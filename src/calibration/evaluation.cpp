@@ -76,6 +76,7 @@ JobResult run_job(const PlannedPoint& p, const Job& job, const EvaluationSetting
         const CaseSpec& spec = p.spec;
         const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
         DropWeightSetup setup = drop_weight_setup(spec, settings.threads);
+        setup.packings = settings.packings;
         const DropWeightCase& base = std::get<DropWeightCase>(spec.scenario);
         DropWeightSpec dw = base.drop_weight;
         if (job.replicate < 0) {

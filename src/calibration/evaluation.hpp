@@ -60,6 +60,8 @@ struct EvaluationSettings {
     int replicates = 1;
     std::optional<std::uint64_t> seed;
     int threads = 1;  ///< OpenMP threads per job (per rank)
+    /// The lumps' packings kept across jobs and points (null: each job packs its lump); the same bits.
+    std::shared_ptr<PackingCache> packings;
     /// Called after every simulated step; it may throw Interrupted to abandon the evaluation (a signal):
     /// the exception passes through evaluate_points untouched.
     std::function<void()> poll;

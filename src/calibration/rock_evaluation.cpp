@@ -77,7 +77,7 @@ RockJobResult run_rock_job(const CaseSpec& spec, bool uniaxial, const Evaluation
         // Built and checked as `orebreak run` builds it: a packing over the overlap limits is a numerical
         // failure of the point.
         Specimen sp = build_checked_specimen(spec.file, pc.recipe.specimen, pc.recipe.types, mt,
-                                             pc.recipe.bond_rules, settings.threads)
+                                             pc.recipe.bond_rules, settings.threads, settings.packings.get())
                           .specimen;
         BuiltSpecimen b{std::move(sp.particles), std::move(sp.bonds)};
         const TimeStepReport report =

@@ -21,6 +21,7 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -93,6 +94,9 @@ struct DropWeightSetup {
     int recheck_every_steps = 10;
     double neighbor_skin = 0.0;  ///< m; 0 = the engine's choice
     int threads = 1;
+    /// Where the lumps' packings are kept for the run's other tests (or a calibration's other points); null:
+    /// each lump is packed anew. Either way the same bits (scenario/packing_cache.hpp).
+    std::shared_ptr<PackingCache> packings;
 };
 
 struct EnergyAccount {

@@ -52,7 +52,7 @@ Specimen lay_lump(const DropWeightSetup& setup, const DropWeightSpec& spec, int 
     } else {
         SpecimenSpec ss = setup.specimen;
         ss.seed = seed;
-        sp = build_specimen(ss, setup.types, mt, setup.bond_rules, setup.threads);
+        sp = build_specimen(ss, setup.types, mt, setup.bond_rules, setup.threads, setup.packings.get());
         if (!sp.packing.converged)
             throw NumericalError("the specimen packing did not relax within specimen.packing.max_sweeps (" +
                                  std::to_string(sp.packing.sweeps) +

@@ -32,7 +32,8 @@ std::vector<std::size_t> scaled_counts(const CountScaling& c, const std::vector<
 }
 
 Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& types,
-                        const MaterialTable& mt, const BondFormationRules& rules, int threads) {
+                        const MaterialTable& mt, const BondFormationRules& rules, int threads,
+                        PackingCache* packings) {
     // A polyhedron is drawn from the seed; its counts follow its volume.
     const Envelope envelope = spec.envelope.drawn_for(spec.seed);
     if (spec.count_scaling && spec.count_scaling->weights.size() != types.size())
@@ -69,7 +70,8 @@ Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& 
         }
     PackingSettings ps = spec.packing;
     ps.threads = threads;
-    out.packing = pack_spheres(envelope, radii, spec.seed, ps);
+    out.packing = packings ? packings->pack(envelope, radii, spec.seed, ps)
+                           : pack_spheres(envelope, radii, spec.seed, ps);
 
     // Density: given, derived from the ore density (mass = ore density x envelope volume), or the material's.
     if (spec.particle_density) {

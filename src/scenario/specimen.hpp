@@ -8,6 +8,7 @@
 #include "scenario/bonding.hpp"
 #include "scenario/envelope.hpp"
 #include "scenario/packing.hpp"
+#include "scenario/packing_cache.hpp"
 #include "state/bond_store.hpp"
 #include "state/particle_store.hpp"
 
@@ -60,8 +61,10 @@ struct Specimen {
 };
 
 /// Builds the specimen; throws std::invalid_argument for impossible specs and std::runtime_error if the
-/// packing does not meet the overlap limits.
+/// packing does not meet the overlap limits. With `packings` the packing comes from that cache when it
+/// holds it (the same bits as packing it again).
 Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& types,
-                        const MaterialTable& materials, const BondFormationRules& rules, int threads);
+                        const MaterialTable& materials, const BondFormationRules& rules, int threads,
+                        PackingCache* packings = nullptr);
 
 }  // namespace ob

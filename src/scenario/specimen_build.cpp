@@ -10,11 +10,11 @@ namespace ob {
 
 CheckedSpecimen build_checked_specimen(const std::string& file, const SpecimenSpec& spec,
                                        const std::vector<BasicType>& types, const MaterialTable& materials,
-                                       const BondFormationRules& rules, int threads) {
+                                       const BondFormationRules& rules, int threads, PackingCache* packings) {
     CheckedSpecimen c;
     const auto t0 = std::chrono::steady_clock::now();
     try {
-        c.specimen = build_specimen(spec, types, materials, rules, threads);
+        c.specimen = build_specimen(spec, types, materials, rules, threads, packings);
     } catch (const std::invalid_argument& e) {
         throw InputError(file, 0, "specimen", e.what());
     } catch (const MissingBondRule& e) {

@@ -18,9 +18,11 @@ struct CheckedSpecimen {
 };
 
 /// Builds the specimen. An impossible spec or a type pair without a bond rule is InputError at `file`
-/// (keys "specimen" / "bonds"); a packing over the overlap limits is NumericalError.
+/// (keys "specimen" / "bonds"); a packing over the overlap limits is NumericalError. `packings`: as
+/// build_specimen's.
 CheckedSpecimen build_checked_specimen(const std::string& file, const SpecimenSpec& spec,
                                        const std::vector<BasicType>& types, const MaterialTable& materials,
-                                       const BondFormationRules& rules, int threads);
+                                       const BondFormationRules& rules, int threads,
+                                       PackingCache* packings = nullptr);
 
 }  // namespace ob

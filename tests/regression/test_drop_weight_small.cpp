@@ -222,6 +222,33 @@ TEST(DropWeightSmall, LumpsCarryTheirSeedsStrengthFactorAndPoseWhateverRunsBesid
     EXPECT_NE(side.runs[0].strength_factor, side.runs[1].strength_factor);
 }
 
+// The run's tests share the lumps' packings (lump r has seed s0 + r at every energy): with a packing cache
+// the second test packs nothing, and both tests end with the bits of a run that packs every lump anew.
+TEST(DropWeightSmall, TestsShareTheLumpsPackingsBitForBit) {
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const CaseSpec spec = load_case(
+        file, {"drop_weight.max_time_s=0.0002", "drop_weight.replicates=2", "drop_weight.start_gap_mm=0"});
+    const DropWeightSpec& dw = std::get<DropWeightCase>(spec.scenario).drop_weight;
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    DropWeightSetup shared = drop_weight_setup(spec, 2);
+    shared.packings = std::make_shared<PackingCache>();
+    for (std::size_t ti = 0; ti < 2; ++ti) {
+        const DropWeightResult cached = run_drop_weight(shared, dw, ti, mt);
+        const DropWeightResult fresh = run_drop_weight(drop_weight_setup(spec, 2), dw, ti, mt);
+        ASSERT_EQ(cached.runs.size(), 2u);
+        for (std::size_t r = 0; r < 2; ++r) {
+            EXPECT_EQ(cached.runs[r].steps, fresh.runs[r].steps);
+            EXPECT_TRUE(cached.runs[r].particles.position == fresh.runs[r].particles.position)
+                << ti << " " << r;
+            EXPECT_TRUE(cached.runs[r].particles.velocity == fresh.runs[r].particles.velocity)
+                << ti << " " << r;
+            EXPECT_EQ(cached.runs[r].bonds_broken, fresh.runs[r].bonds_broken);
+        }
+    }
+    EXPECT_EQ(shared.packings->misses(), 2u);
+    EXPECT_EQ(shared.packings->hits(), 2u);
+}
+
 }  // namespace
 
 namespace {
