@@ -1,5 +1,6 @@
 #include "analysis/fragment_size.hpp"
 
+#include <omp.h>
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -461,13 +462,14 @@ double fragment_size(SizeMeasure measure, std::span<const Vec3> centres, std::sp
 }
 
 std::vector<double> fragment_sizes(const ParticleStore& particles, const FragmentSet& fragments,
-                                   SizeMeasure measure, const SieveSearch& search) {
+                                   SizeMeasure measure, const SieveSearch& search, int threads) {
     const std::size_t n = fragments.fragments.size();
+    const int team = threads > 0 ? threads : omp_get_max_threads();
     std::vector<double> sizes(n, 0.0);
     // Each fragment is sized on its own, in its own slot: the result is the same for any thread count.
     // Exceptions cannot leave an OpenMP region, so the first one (by fragment) is kept and rethrown.
     std::vector<std::exception_ptr> errors(n);
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team)
     for (std::size_t k = 0; k < n; ++k) {
         try {
             const Fragment& frag = fragments.fragments[k];

@@ -76,8 +76,9 @@ double fragment_size(SizeMeasure measure, std::span<const Vec3> centres, std::sp
                      const SieveSearch& search = {});
 
 /// The size of every fragment of `fragments` (particles of `particles`), in fragment order. Fragments
-/// are independent, so they are sized in parallel with the same result for any thread count.
+/// are independent, so they are sized in parallel on `threads` threads (0: OpenMP's default) with the
+/// same result for any thread count.
 std::vector<double> fragment_sizes(const ParticleStore& particles, const FragmentSet& fragments,
-                                   SizeMeasure measure, const SieveSearch& search = {});
+                                   SizeMeasure measure, const SieveSearch& search = {}, int threads = 0);
 
 }  // namespace ob

@@ -445,7 +445,9 @@ CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource
     d.settings.replicates = spec.replicates;
     d.settings.seed = spec.seed;
     d.settings.threads = threads;
-    d.settings.packings = std::make_shared<PackingCache>();  // lump r's packing serves every energy and point
+    // Lump r's packing serves every energy and point (and a rock case's every point).
+    d.settings.packings = std::make_shared<PackingCache>(
+        std::max<std::size_t>(64, static_cast<std::size_t>(spec.replicates) + spec.rock_cases.size()));
     d.settings.poll = hooks.poll;
     CalibrationOutcome out;
     out.plan = d.plan;

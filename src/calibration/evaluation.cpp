@@ -195,8 +195,11 @@ std::vector<PointOutcome> evaluate_points(const std::vector<std::vector<std::str
     std::vector<PlannedPoint> planned;
     std::vector<Job> jobs;
     plan_points(points, energies, settings, source, planned, jobs);
+    // The jobs that run at once share the rank's threads.
+    EvaluationSettings job_settings = settings;
+    job_settings.threads = std::max(1, settings.threads / exec.side_by_side(jobs.size()));
     const std::vector<std::string> raw = exec.run(jobs.size(), [&](std::size_t j) {
-        return encode(run_job(planned[jobs[j].point], jobs[j], settings, source));
+        return encode(run_job(planned[jobs[j].point], jobs[j], job_settings, source));
     });
 
     std::vector<PointOutcome> out(points.size());

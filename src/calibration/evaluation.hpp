@@ -59,7 +59,8 @@ struct PointOutcome {
 struct EvaluationSettings {
     int replicates = 1;
     std::optional<std::uint64_t> seed;
-    int threads = 1;  ///< OpenMP threads per job (per rank)
+    int threads =
+        1;  ///< OpenMP threads of a rank, shared by the jobs it runs at once (Executor::side_by_side)
     /// The lumps' packings kept across jobs and points (null: each job packs its lump); the same bits.
     std::shared_ptr<PackingCache> packings;
     /// Called after every simulated step; it may throw Interrupted to abandon the evaluation (a signal):

@@ -34,12 +34,17 @@ std::vector<std::string> LocalExecutor::run(std::size_t n,
             }
         }
     };
-    const std::size_t threads = std::min(n, static_cast<std::size_t>(m_at_once));
+    const auto threads = static_cast<std::size_t>(side_by_side(n));
     if (threads <= 1) {
         work();
     } else {
         std::vector<std::thread> team;
-        for (std::size_t t = 0; t < threads; ++t) team.emplace_back(work);
+        try {
+            for (std::size_t t = 0; t < threads; ++t) team.emplace_back(work);
+        } catch (...) {  // a thread that could not start: the started ones take no new job and are joined
+            const std::lock_guard<std::mutex> g(lock);
+            if (!failure) failure = std::current_exception();
+        }
         for (std::thread& t : team) t.join();
     }
     if (failure) std::rethrow_exception(failure);

@@ -5,6 +5,7 @@
 // rank then holds every job's result, so the driver (and NLopt, which is deterministic) takes the same path
 // on every rank and only rank 0 writes files. A job's result depends only on its inputs (the engine is
 // bit-identical for any thread count), so a run on N ranks gives the serial run's results exactly.
+#include <algorithm>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -24,11 +25,17 @@ public:
                                          const std::function<std::string(std::size_t)>& job) = 0;
     /// Rank 0's `value` on every rank.
     virtual std::string broadcast(const std::string& value) = 0;
+    /// How many of a batch of `n` jobs this rank runs at once (their OpenMP threads divide the rank's).
+    virtual int side_by_side(std::size_t n) const {
+        (void)n;
+        return 1;
+    }
 };
 
 /// One process: jobs 0 .. n-1 on `at_once` threads side by side, each thread taking the next job as it
 /// finishes one (a job then runs with the OpenMP threads its caller gave it: the calibration gives each
-/// threads / at_once). Results are returned in job order, whichever finished first. An exception a job lets
+/// the rank's threads / side_by_side(n), so a batch of fewer jobs than at_once keeps every core busy).
+/// Results are returned in job order, whichever finished first. An exception a job lets
 /// out (an interruption) stops the others from taking more; the first one is rethrown once the jobs
 /// already started have returned.
 class LocalExecutor final : public Executor {
@@ -39,6 +46,9 @@ public:
     int at_once() const { return m_at_once; }
     std::vector<std::string> run(std::size_t n, const std::function<std::string(std::size_t)>& job) override;
     std::string broadcast(const std::string& value) override { return value; }
+    int side_by_side(std::size_t n) const override {
+        return static_cast<int>(std::max<std::size_t>(1, std::min(n, static_cast<std::size_t>(m_at_once))));
+    }
 
 private:
     int m_at_once;

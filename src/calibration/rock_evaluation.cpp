@@ -11,6 +11,7 @@
 #include "scenario/platen_test.hpp"
 #include "scenario/specimen_build.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace ob {
@@ -109,8 +110,11 @@ void evaluate_rock_cases(const std::vector<std::vector<std::string>>& points,
             specs.push_back(source.load_file(c.file, ov));
         }
     const std::size_t nc = rock_cases.size();
+    // The jobs that run at once share the rank's threads.
+    EvaluationSettings job_settings = settings;
+    job_settings.threads = std::max(1, settings.threads / exec.side_by_side(specs.size()));
     const std::vector<std::string> raw = exec.run(specs.size(), [&](std::size_t j) {
-        return encode(run_rock_job(specs[j], rock_cases[j % nc].uniaxial, settings));
+        return encode(run_rock_job(specs[j], rock_cases[j % nc].uniaxial, job_settings));
     });
     for (std::size_t p = 0; p < points.size(); ++p) {
         PointOutcome& po = outcomes[p];

@@ -38,8 +38,8 @@ CalibrationInput load_with_overrides(const CalibrateOptions& o) {
 }
 
 /// MPI ranks under mpirun (when built with MPI), each running its jobs one at a time with `threads`
-/// threads; else one process running --at-once jobs side by side (default: `threads`), each with
-/// threads / at_once threads. Returns the executor and the threads of one job.
+/// threads; else one process running up to --at-once jobs side by side (default: `threads`), which share
+/// its threads. Returns the executor and the threads of a rank.
 std::pair<std::unique_ptr<Executor>, int> make_executor(const CalibrateOptions& o) {
     if (!launched_by_mpi()) {
         const int threads = o.threads.value_or(std::max(1, omp_get_num_procs()));
@@ -49,7 +49,7 @@ std::pair<std::unique_ptr<Executor>, int> make_executor(const CalibrateOptions& 
                 "", 0, "--at-once",
                 fmt::format("{} jobs side by side need as many threads at least (--threads is {})", at_once,
                             threads));
-        return {std::make_unique<LocalExecutor>(at_once), threads / at_once};
+        return {std::make_unique<LocalExecutor>(at_once), threads};
     }
     if (!mpi_built())
         throw InputError(
@@ -135,8 +135,8 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")
         ->check(CLI::Range(1, 1024));
     c->add_option("--at-once", o.at_once,
-                  "Without mpirun: jobs (lumps, rock tests) run side by side, each with threads / N threads "
-                  "(default: --threads, one thread each)")
+                  "Without mpirun: up to N jobs (lumps, rock tests) run side by side, sharing --threads "
+                  "(default: as many as --threads, one thread each)")
         ->check(CLI::Range(1, 1024));
     c->add_option("--max-evaluations", o.max_evaluations, "Override optimise.max_evaluations")
         ->check(CLI::Range(1, 100000));
@@ -155,9 +155,9 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
 
     if (exec->is_root()) {
         const auto* local = dynamic_cast<const LocalExecutor*>(exec.get());
-        const std::string layout =
-            local ? fmt::format("one process, {} job(s) at once x {} thread(s)", local->at_once(), threads)
-                  : fmt::format("{} rank(s) x {} thread(s)", exec->size(), threads);
+        const std::string layout = local ? fmt::format("one process, up to {} job(s) at once on {} thread(s)",
+                                                       local->at_once(), threads)
+                                         : fmt::format("{} rank(s) x {} thread(s)", exec->size(), threads);
         if (in.spec.base_case.empty())
             out << fmt::format(
                 "calibrate {}: {} rock target(s) of {} rock test case(s), no drop weight case, {}\n", o.file,

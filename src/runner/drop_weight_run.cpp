@@ -390,7 +390,9 @@ int run_drop_weight_case(const CaseSpec& spec, const std::string& case_file, con
     const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
     DropWeightSetup setup = drop_weight_setup(spec, threads);
     if (!dw.specimen_dir.empty()) setup.prebuilt = read_prebuilt_specimen(dw.specimen_dir, mt);
-    setup.packings = std::make_shared<PackingCache>();  // lump r's packing serves every test
+    // Lump r's packing serves every test.
+    setup.packings = std::make_shared<PackingCache>(
+        std::max<std::size_t>(64, static_cast<std::size_t>(dw.drop_weight.replicates)));
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(case_file).stem()
                         : std::filesystem::path(out_dir);

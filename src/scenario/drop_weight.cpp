@@ -232,7 +232,7 @@ public:
 
         m_run.particles = sim.particles();
         m_run.bonds = sim.bonds();
-        analyse_drop_weight_run(m_run, m_c.spec);
+        analyse_drop_weight_run(m_run, m_c.spec, m_c.threads);
         return std::move(m_run);
     }
 
@@ -469,14 +469,14 @@ double DropWeightRun::net_specific_energy(double hammer_mass) const {
            specimen_mass;
 }
 
-void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec) {
+void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec, int threads) {
     const BreakCounts bc = count_breaks(run.bonds, run.particles);
     run.bonds_broken = bc.total;
     run.broken_tension = bc.tension;
     run.broken_shear = bc.shear;
     run.broken_by_pair = bc.by_pair;
     run.fragments = find_fragments(run.particles, run.bonds);
-    run.fragment_sizes = fragment_sizes(run.particles, run.fragments, spec.size_measure);
+    run.fragment_sizes = fragment_sizes(run.particles, run.fragments, spec.size_measure, {}, threads);
 }
 
 std::vector<SizedMass> lump_sieve_items(const DropWeightRun& run, const MaterialTable& mt,

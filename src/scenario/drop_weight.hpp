@@ -295,7 +295,8 @@ DropWeightResult run_drop_weight(const DropWeightSetup& setup, const DropWeightS
 int lumps_at_once(const DropWeightSpec& spec, int threads, std::size_t lumps_left);
 
 /// The analysis of a finished run from its final particles and bonds: break counts, fragments and their
-/// sizes (pure functions of the state: a run read back from a checkpoint gets the same values).
-void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec);
+/// sizes (pure functions of the state: a run read back from a checkpoint gets the same values), on
+/// `threads` threads (0: OpenMP's default).
+void analyse_drop_weight_run(DropWeightRun& run, const DropWeightSpec& spec, int threads = 0);
 
 }  // namespace ob

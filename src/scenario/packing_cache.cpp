@@ -17,9 +17,9 @@ bool PackingCache::Key::operator==(const Key& o) const {
            p.max_vertex_reach == q.max_vertex_reach;
 }
 
-std::shared_ptr<const PackingResult> PackingCache::find(const Key& key) const {
+const PackingCache::Entry* PackingCache::find(const Key& key) const {
     for (const Entry& e : m_entries)
-        if (e.key == key) return e.result;
+        if (e.key == key) return &e;
     return nullptr;
 }
 
@@ -34,22 +34,40 @@ PackingResult PackingCache::pack(const Envelope& envelope, const std::vector<dou
     key.settings = settings;
     key.settings.threads = 0;
     key.settings.parallel_threshold = 0;
+    std::promise<std::shared_ptr<const PackingResult>> mine;
+    Shared result;
+    bool packer = false;
     {
         const std::lock_guard<std::mutex> g(m_lock);
-        if (auto r = find(key)) {
+        if (const Entry* e = find(key)) {
             ++m_hits;
-            return *r;
+            result = e->result;
+        } else {
+            ++m_misses;
+            result = mine.get_future().share();
+            m_entries.push_back({key, result});
+            if (m_entries.size() > m_capacity) m_entries.pop_front();
+            packer = true;
         }
-        ++m_misses;
     }
-    // Packed outside the lock: two lumps asking for the same packing at once both pack it (the same bits).
-    auto result = std::make_shared<const PackingResult>(pack_spheres(envelope, radii, seed, settings));
-    const std::lock_guard<std::mutex> g(m_lock);
-    if (!find(key)) {
-        m_entries.push_back({std::move(key), result});
-        if (m_entries.size() > m_capacity) m_entries.pop_front();
+    if (packer) {
+        try {
+            mine.set_value(
+                std::make_shared<const PackingResult>(pack_spheres(envelope, radii, seed, settings)));
+        } catch (...) {
+            // Not kept: whoever asks next packs (and fails) again; those waiting get the same exception.
+            {
+                const std::lock_guard<std::mutex> g(m_lock);
+                for (auto it = m_entries.begin(); it != m_entries.end(); ++it)
+                    if (it->key == key) {
+                        m_entries.erase(it);
+                        break;
+                    }
+            }
+            mine.set_exception(std::current_exception());
+        }
     }
-    return *result;
+    return *result.get();
 }
 
 std::size_t PackingCache::hits() const {

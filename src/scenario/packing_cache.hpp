@@ -4,13 +4,14 @@
 // settings is the one already made, bit for bit. A drop weight run's tests (lump r has seed s0 + r at
 // every energy) and a calibration's points (whose parameters rarely touch the packing) then pack each
 // lump once instead of once per energy and point. Thread-safe: the lumps of a calibration run side by
-// side.
+// side: a packing asked for while another lump packs it waits for that one.
 #include "scenario/envelope.hpp"
 #include "scenario/packing.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -41,11 +42,12 @@ private:
         PackingSettings settings;  ///< threads and parallel_threshold zeroed: the result ignores them
         bool operator==(const Key& o) const;
     };
+    using Shared = std::shared_future<std::shared_ptr<const PackingResult>>;
     struct Entry {
         Key key;
-        std::shared_ptr<const PackingResult> result;
+        Shared result;  ///< ready once its first asker has packed it
     };
-    std::shared_ptr<const PackingResult> find(const Key& key) const;  ///< under m_lock
+    const Entry* find(const Key& key) const;  ///< under m_lock
 
     std::size_t m_capacity;
     mutable std::mutex m_lock;

@@ -34,7 +34,7 @@ std::vector<std::string> lines(const std::string& text) {
 // An evaluation splits a point into one job per replicate (seed s0 + r) and pools them; the pooled PSD must
 // be exactly the one run_drop_weight gives with the same replicates in one call (what `orebreak run`
 // reports). Reference: run_drop_weight itself; tolerance: none (same arithmetic in the same order), also with
-// the jobs two at a time (LocalExecutor(2), one thread each).
+// two energies' jobs two at a time (LocalExecutor(2), one thread each) and the packings kept.
 TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
     const std::vector<std::string> ov{"drop_weight.max_time_s=0.001"};
     const CaseSpec spec = load_case(small_case, ov);
@@ -61,13 +61,23 @@ TEST(Calibrate, ReplicateJobsPoolToTheDropWeightRunsPsd) {
     EXPECT_EQ(e.per_replicate[1].retained_pct, ref.per_replicate[1].retained_pct);
     ASSERT_TRUE(e.score.has_value());
 
-    // Two jobs side by side, one thread each: the same bits.
+    // Two energies, their jobs two at a time (the highest energy's first) on one thread each, the packings
+    // kept between them: each energy's pool is still run_drop_weight's.
+    const DropWeightResult ref_025 =
+        run_drop_weight(drop_weight_setup(two, 1), std::get<DropWeightCase>(two.scenario).drop_weight, 1, mt);
     LocalExecutor two_at_once(2);
-    settings.threads = 1;
-    const auto side = evaluate_points({ov}, {3600.0}, settings, source, measured, two_at_once);
+    settings.threads = 2;
+    settings.packings = std::make_shared<PackingCache>();
+    const auto side = evaluate_points({ov}, {900.0, 3600.0}, settings, source, measured, two_at_once);
     ASSERT_TRUE(side[0].ok) << side[0].message;
-    EXPECT_EQ(side[0].energies.front().pooled.retained_mass, e.pooled.retained_mass);
-    EXPECT_EQ(side[0].energies.front().score, e.score);
+    ASSERT_EQ(side[0].energies.size(), 2u);
+    EXPECT_EQ(side[0].energies[0].pooled.retained_mass, ref_025.pooled.retained_mass);
+    EXPECT_EQ(side[0].energies[0].per_replicate[1].retained_pct, ref_025.per_replicate[1].retained_pct);
+    EXPECT_EQ(side[0].energies[1].pooled.retained_mass, e.pooled.retained_mass);
+    EXPECT_EQ(side[0].energies[1].per_replicate[1].retained_pct, ref.per_replicate[1].retained_pct);
+    EXPECT_EQ(side[0].energies[1].score, e.score);
+    EXPECT_EQ(settings.packings->misses(), 2u);  // lumps 0 and 1, packed once for both energies
+    EXPECT_EQ(settings.packings->hits(), 2u);
 }
 
 }  // namespace
@@ -201,7 +211,8 @@ ei_tolerance = 0
     const auto first =
         test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--max-evaluations", "3"});
     ASSERT_EQ(first.code, 0) << first.err;
-    EXPECT_NE(first.out.find("one process, 2 job(s) at once x 1 thread(s)"), std::string::npos) << first.out;
+    EXPECT_NE(first.out.find("one process, up to 2 job(s) at once on 2 thread(s)"), std::string::npos)
+        << first.out;
     const auto crowded = test::cli({"calibrate", calib, "--out", out, "--threads", "2", "--at-once", "3"});
     EXPECT_EQ(crowded.code, 2);
     EXPECT_NE(crowded.err.find("--at-once"), std::string::npos) << crowded.err;

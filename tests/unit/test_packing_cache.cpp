@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace ob {
@@ -74,6 +76,24 @@ TEST(PackingCache, TellsPolyhedraApartByTheirSeed) {
     EXPECT_EQ(cache.hits(), 1u);
     expect_same(cache.pack(e.drawn_for(6), r, 6, s), pack_spheres(e.drawn_for(6), r, 6, s));
     EXPECT_EQ(cache.misses(), 2u);
+}
+
+TEST(PackingCache, PacksOnceForLumpsAskingAtOnceAndKeepsNoFailure) {
+    PackingCache cache;
+    const PackingSettings s;
+    PackingResult a, b;
+    std::thread t1([&] { a = cache.pack(prism(), radii(), 9, s); });
+    std::thread t2([&] { b = cache.pack(prism(), radii(), 9, s); });
+    t1.join();
+    t2.join();
+    expect_same(a, b);
+    EXPECT_EQ(cache.misses(), 1u);  // the second waited for the first's packing (or found it made)
+    EXPECT_EQ(cache.hits(), 1u);
+    // A sphere larger than the envelope: pack_spheres refuses it, every time it is asked.
+    const std::vector<double> huge(3, 0.02);
+    EXPECT_THROW((void)cache.pack(prism(), huge, 1, s), std::invalid_argument);
+    EXPECT_THROW((void)cache.pack(prism(), huge, 1, s), std::invalid_argument);
+    EXPECT_EQ(cache.misses(), 3u);
 }
 
 }  // namespace
