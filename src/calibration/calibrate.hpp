@@ -123,8 +123,9 @@ struct CalibrationHooks {
     std::function<void()> poll;
 };
 
-/// Runs the calibration. `history` holds the records of an earlier run to replay (empty for a fresh run)
-/// and receives the new ones.
+/// Runs the calibration on `threads` OpenMP threads per rank (shared by the jobs a rank runs at once,
+/// Executor::side_by_side). `history` holds the records of an earlier run to replay (empty for a fresh
+/// run) and receives the new ones.
 CalibrationOutcome run_calibration(const CalibrationSpec& spec, const CaseSource& source,
                                    const PsdTable& measured, int threads, Executor& exec, History& history,
                                    const CalibrationHooks& hooks);

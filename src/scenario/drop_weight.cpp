@@ -343,7 +343,13 @@ public:
 
     void run(int at_once) {
         std::vector<std::thread> team;
-        for (int t = 0; t < at_once; ++t) team.emplace_back([this] { work(); });
+        try {
+            for (int t = 0; t < at_once; ++t) team.emplace_back([this] { work(); });
+        } catch (...) {  // a thread that could not start: the started ones take no new lump and are joined
+            const std::lock_guard<std::mutex> g(m_lock);
+            if (!m_failure) m_failure = std::current_exception();
+            m_stop = true;
+        }
         for (std::thread& t : team) t.join();
         if (m_failure) std::rethrow_exception(m_failure);
     }

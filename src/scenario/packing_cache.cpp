@@ -37,6 +37,7 @@ PackingResult PackingCache::pack(const Envelope& envelope, const std::vector<dou
     std::promise<std::shared_ptr<const PackingResult>> mine;
     Shared result;
     bool packer = false;
+    std::uint64_t id = 0;
     {
         const std::lock_guard<std::mutex> g(m_lock);
         if (const Entry* e = find(key)) {
@@ -45,7 +46,8 @@ PackingResult PackingCache::pack(const Envelope& envelope, const std::vector<dou
         } else {
             ++m_misses;
             result = mine.get_future().share();
-            m_entries.push_back({key, result});
+            id = ++m_next_id;
+            m_entries.push_back({key, result, id});
             if (m_entries.size() > m_capacity) m_entries.pop_front();
             packer = true;
         }
@@ -59,7 +61,7 @@ PackingResult PackingCache::pack(const Envelope& envelope, const std::vector<dou
             {
                 const std::lock_guard<std::mutex> g(m_lock);
                 for (auto it = m_entries.begin(); it != m_entries.end(); ++it)
-                    if (it->key == key) {
+                    if (it->id == id) {
                         m_entries.erase(it);
                         break;
                     }

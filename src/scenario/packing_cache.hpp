@@ -4,7 +4,8 @@
 // settings is the one already made, bit for bit. A drop weight run's tests (lump r has seed s0 + r at
 // every energy) and a calibration's points (whose parameters rarely touch the packing) then pack each
 // lump once instead of once per energy and point. Thread-safe: the lumps of a calibration run side by
-// side: a packing asked for while another lump packs it waits for that one.
+// side: a packing asked for while another lump packs it waits for that one (unless the cache has
+// dropped it meanwhile, when it is packed again: the same bits).
 #include "scenario/envelope.hpp"
 #include "scenario/packing.hpp"
 
@@ -45,13 +46,15 @@ private:
     using Shared = std::shared_future<std::shared_ptr<const PackingResult>>;
     struct Entry {
         Key key;
-        Shared result;  ///< ready once its first asker has packed it
+        Shared result;         ///< ready once its first asker has packed it
+        std::uint64_t id = 0;  ///< which asker made the entry (a failed packing removes its own only)
     };
     const Entry* find(const Key& key) const;  ///< under m_lock
 
     std::size_t m_capacity;
     mutable std::mutex m_lock;
     std::deque<Entry> m_entries;
+    std::uint64_t m_next_id = 0;
     std::size_t m_hits = 0;
     std::size_t m_misses = 0;
 };
