@@ -148,7 +148,10 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
 
 int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ostream& err) {
     CalibrationInput in = load_with_overrides(o);
-    auto [exec, threads] = make_executor(o);
+    // Not a structured binding: the lambdas below capture `exec`, which clang 14 refuses for bindings.
+    auto made = make_executor(o);
+    const std::unique_ptr<Executor> exec = std::move(made.first);
+    const int threads = made.second;
     const std::filesystem::path dir = o.out_dir;
     const CalibrationPlan plan = plan_calibration(in.spec);
     History history = read_history(*exec, dir, in.spec, plan);
