@@ -27,6 +27,7 @@ struct PackingSettings {
     std::int64_t max_sweeps = 200000;  ///< over all stages
     int threads = 1;
     std::size_t parallel_threshold = 4096;  ///< fewer spheres run serially (identical result, less overhead)
+    bool operator==(const PackingSettings&) const = default;
 };
 
 struct PackingResult {

@@ -2,21 +2,6 @@
 
 namespace ob {
 
-bool PackingCache::Key::operator==(const Key& o) const {
-    const PackingSettings& a = settings;
-    const PackingSettings& b = o.settings;
-    const RockPolyhedronSpec& p = polyhedron;
-    const RockPolyhedronSpec& q = o.polyhedron;
-    return shape == o.shape && size == o.size && seed == o.seed && radii == o.radii &&
-           a.initial_fill == b.initial_fill && a.growth_step == b.growth_step &&
-           a.relaxation == b.relaxation && a.stage_tolerance == b.stage_tolerance &&
-           a.final_max_overlap == b.final_max_overlap && a.max_sweeps == b.max_sweeps &&
-           p.faces_min == q.faces_min && p.faces_max == q.faces_max && p.elongation_min == q.elongation_min &&
-           p.elongation_max == q.elongation_max && p.flatness_min == q.flatness_min &&
-           p.flatness_max == q.flatness_max && p.sieve_min == q.sieve_min && p.sieve_max == q.sieve_max &&
-           p.max_vertex_reach == q.max_vertex_reach;
-}
-
 const PackingCache::Entry* PackingCache::find(const Key& key) const {
     for (const Entry& e : m_entries)
         if (e.key == key) return &e;

@@ -41,7 +41,7 @@ private:
         std::vector<double> radii;
         std::uint64_t seed = 0;
         PackingSettings settings;  ///< threads and parallel_threshold zeroed: the result ignores them
-        bool operator==(const Key& o) const;
+        bool operator==(const Key&) const = default;
     };
     using Shared = std::shared_future<std::shared_ptr<const PackingResult>>;
     struct Entry {

@@ -89,6 +89,7 @@ struct RockPolyhedronSpec {
     double flatness_min = 0.6, flatness_max = 0.9;      ///< c/b
     double sieve_min = 0.0375, sieve_max = 0.045;       ///< m, the sieve fraction
     double max_vertex_reach = 2.0;                      ///< vertices beyond this ellipsoidal norm are redrawn
+    bool operator==(const RockPolyhedronSpec&) const = default;
 };
 
 /// One drawn rock polyhedron: centred on its ellipsoid's centre (the origin), the axes a >= b >= c along
