@@ -48,6 +48,8 @@ std::optional<double> rock_target_value(const RockTarget& t, const std::vector<R
     switch (t.quantity) {
         case RockQuantity::youngs_modulus:
             return r.youngs_modulus;
+        case RockQuantity::youngs_modulus_mid:
+            return r.youngs_modulus_mid;
         case RockQuantity::poisson_ratio:
             return r.poisson_ratio;
         case RockQuantity::ucs:

@@ -67,8 +67,9 @@ struct OptimiseSpec {
 enum class CalibrationMode { optimise, sweep };
 
 /// A quantity a virtual rock test reports (scenario/platen_test.hpp): Young's modulus (the secant at half
-/// the peak, ISRM), Poisson's ratio and the UCS of a uniaxial_compression case, the BTS of a brazilian one.
-enum class RockQuantity { youngs_modulus, poisson_ratio, ucs, bts };
+/// the peak, ISRM) on the platen strain or on the middle third's (where strain gauges sit), Poisson's ratio
+/// and the UCS of a uniaxial_compression case, the BTS of a brazilian one.
+enum class RockQuantity { youngs_modulus, youngs_modulus_mid, poisson_ratio, ucs, bts };
 
 /// A rock test case of the calibration: its file and its own overrides. Every point runs it once with
 /// the point's parameters (and screening candidate) applied after `overrides`.

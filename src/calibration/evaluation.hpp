@@ -45,7 +45,9 @@ struct EnergyOutcome {
 /// What a rock test case of a point reported (nullopt: not defined, e.g. no peak before the run ended, or
 /// a quantity the other test reports). SI: Pa, Poisson's ratio 1.
 struct RockResult {
-    std::optional<double> youngs_modulus, poisson_ratio, ucs, bts;
+    std::optional<double> youngs_modulus;      ///< on the platen strain
+    std::optional<double> youngs_modulus_mid;  ///< on the middle third's axial strain
+    std::optional<double> poisson_ratio, ucs, bts;
 };
 
 struct PointOutcome {

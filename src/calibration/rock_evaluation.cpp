@@ -31,8 +31,8 @@ std::string encode(const RockJobResult& r) {
     b.put(static_cast<std::uint64_t>(r.status));
     b.put(r.message);
     b.put(r.wall_seconds);
-    for (const std::optional<double>* v :
-         {&r.values.youngs_modulus, &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
+    for (const std::optional<double>* v : {&r.values.youngs_modulus, &r.values.youngs_modulus_mid,
+                                           &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
         b.put(v->has_value() ? 1.0 : 0.0);
         b.put(v->value_or(0.0));
     }
@@ -45,8 +45,8 @@ RockJobResult decode(const std::string& s) {
     r.status = static_cast<int>(in.get<std::uint64_t>());
     r.message = in.text();
     r.wall_seconds = in.get<double>();
-    for (std::optional<double>* v :
-         {&r.values.youngs_modulus, &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
+    for (std::optional<double>* v : {&r.values.youngs_modulus, &r.values.youngs_modulus_mid,
+                                     &r.values.poisson_ratio, &r.values.ucs, &r.values.bts}) {
         const double has = in.get<double>();
         const double x = in.get<double>();
         if (has != 0.0) *v = x;
@@ -62,6 +62,7 @@ RockResult rock_values(const PlatenTestResult& r, bool uniaxial) {
     if (uniaxial) {
         v.ucs = r.peak_stress;
         if (r.youngs_modulus > 0.0) v.youngs_modulus = r.youngs_modulus;
+        if (r.youngs_modulus_mid > 0.0) v.youngs_modulus_mid = r.youngs_modulus_mid;
         v.poisson_ratio = r.poisson_ratio;
     } else {
         v.bts = r.peak_stress;

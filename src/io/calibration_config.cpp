@@ -476,6 +476,7 @@ void read_sweep(ConfigReader& r, CalibrationSpec& s) {
 double rock_quantity_unit(RockQuantity q) {
     switch (q) {
         case RockQuantity::youngs_modulus:
+        case RockQuantity::youngs_modulus_mid:
             return 1e9;
         case RockQuantity::ucs:
         case RockQuantity::bts:

@@ -82,6 +82,7 @@ std::vector<RockColumn> rock_columns(const RockCase& c, std::size_t k) {
     const std::string p = fmt::format("rock{}_", k + 1);
     if (!c.uniaxial) return {{p + "bts_pa", &RockResult::bts}};
     return {{p + "youngs_modulus_pa", &RockResult::youngs_modulus},
+            {p + "youngs_modulus_mid_pa", &RockResult::youngs_modulus_mid},
             {p + "poisson_ratio", &RockResult::poisson_ratio},
             {p + "ucs_pa", &RockResult::ucs}};
 }

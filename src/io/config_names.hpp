@@ -76,8 +76,9 @@ inline constexpr NameTable<ObjectiveScore, 2> objective_score_names{
 
 /// A rock target's quantity, named with the unit of its `measured` value (Young's modulus in GPa, the
 /// strengths in MPa, Poisson's ratio unitless).
-inline constexpr NameTable<RockQuantity, 4> rock_quantity_names{
+inline constexpr NameTable<RockQuantity, 5> rock_quantity_names{
     {{"youngs_modulus_gpa", RockQuantity::youngs_modulus},
+     {"youngs_modulus_mid_gpa", RockQuantity::youngs_modulus_mid},
      {"poisson_ratio", RockQuantity::poisson_ratio},
      {"ucs_mpa", RockQuantity::ucs},
      {"bts_mpa", RockQuantity::bts}}};

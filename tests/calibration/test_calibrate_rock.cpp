@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 using namespace ob;
@@ -150,34 +151,47 @@ TEST(CalibrateRock, RecoversAStrengthScaleFromAUcsTargetAndResumes) {
 }
 
 // Synthetic truth for Young's modulus: the E of the small cylinder at the hidden bond stiffness scale
-// k* = 1.4e5 is the target; a sweep of 3 stiffness scales 1e5, 1.5e5, 2e5 must pick 1.5e5.
+// k* = 1.4e5 is the target; a sweep of 3 stiffness scales 1e5, 1.5e5, 2e5 must pick 1.5e5. Both moduli a
+// target can name are held to it: on the platen strain and on the middle third's.
 // Reference: the known k*. Tolerance: the nearest grid point, |k_best - k*| <= 1e4. Why: with common random
-// numbers E is a deterministic function of k, and an increasing, concave one: the bonds' springs (in
+// numbers E is a deterministic function of k, and a rising, nearly linear one: the bonds' springs (in
 // proportion to k) act beside the contacts' at a bonded pair and in series with the unbonded contacts along
-// the load paths, and both combinations are concave in k. For a monotone E the best grid point is one of the
-// two around k* (1e5, 1.5e5); with E concave between them, E* >= E(1e5) + 0.8 (E(1.5e5) - E(1e5)), so
-// 1.5e5 misses E* by at most a quarter of what 1e5 does. The test checks both premises on the sweep
-// (rising, and concave over its three points).
-TEST(CalibrateRock, RecoversAStiffnessScaleFromAYoungsModulusTarget) {
+// the load paths (on the platen strain, also the ends' seating), which bends it down; the middle third's
+// modulus is straighter. For a rising E the best grid point is one of the two around k* (1e5, 1.5e5). With
+// the sweep's increments D1 (1e5 to 1.5e5) and D2 (to 2e5), the parabola through the three points puts E*
+// at E(1e5) + 0.8 D1 - 0.08 (D2 - D1); when D2 < 1.5 D1 that is at least E(1e5) + 0.76 D1, past the middle
+// of the first step, so 1.5e5 misses E* by less than 1e5 does. The test checks both premises on the sweep
+// (rising, D2 < 1.5 D1).
+void recovers_stiffness_scale(const std::string& quantity, const std::string& column_name,
+                              std::optional<double> RockResult::*field) {
     const double k_true = 1.4e5;
     const RockResult t = truth({fmt::format("bonds.stiffness_scale={}", k_true)});
-    ASSERT_TRUE(t.youngs_modulus) << "the small cylinder has no peak at the truth";
-    const auto dir = test::temp_dir("orebreak_calibrate_rock_e");
+    ASSERT_TRUE(t.*field) << "the small cylinder has no peak at the truth";
+    const auto dir = test::temp_dir("orebreak_calibrate_rock_" + quantity);
     const std::string calib =
-        write_sweep(dir, "youngs_modulus_gpa", *t.youngs_modulus / 1e9, "bonds.stiffness_scale", 1e5, 2e5, 3);
+        write_sweep(dir, quantity, *(t.*field) / 1e9, "bonds.stiffness_scale", 1e5, 2e5, 3);
     const std::string out = (dir / "out").string();
     const auto run = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
     ASSERT_EQ(run.code, 0) << run.err << run.out;
     const nlohmann::json s = summary(out);
     const double recovered = s["best"]["parameters"]["bonds.stiffness_scale"].get<double>();
-    std::cout << run.out << "E target " << *t.youngs_modulus / 1e9 << " GPa at k* = " << k_true
+    std::cout << run.out << quantity << " target " << *(t.*field) / 1e9 << " GPa at k* = " << k_true
               << ": recovered " << recovered << "\n";
     EXPECT_LE(std::abs(recovered - k_true), 1e4 * (1.0 + 1e-9));
-    const std::vector<double> e = column(test::read_text(out + "/history.csv"), "rock1_youngs_modulus_pa");
+    const std::vector<double> e = column(test::read_text(out + "/history.csv"), column_name);
     ASSERT_EQ(e.size(), 3u);
     for (std::size_t k = 1; k < e.size(); ++k) EXPECT_GT(e[k], e[k - 1]) << "E not rising at " << k;
-    EXPECT_LT(e[2] - e[1], e[1] - e[0]) << "E not concave in k over the sweep";
+    EXPECT_LT(e[2] - e[1], 1.5 * (e[1] - e[0])) << "E bends up too much over the sweep";
     std::filesystem::remove_all(dir);
+}
+
+TEST(CalibrateRock, RecoversAStiffnessScaleFromAYoungsModulusTarget) {
+    recovers_stiffness_scale("youngs_modulus_gpa", "rock1_youngs_modulus_pa", &RockResult::youngs_modulus);
+}
+
+TEST(CalibrateRock, RecoversAStiffnessScaleFromAMiddleThirdModulusTarget) {
+    recovers_stiffness_scale("youngs_modulus_mid_gpa", "rock1_youngs_modulus_mid_pa",
+                             &RockResult::youngs_modulus_mid);
 }
 
 // Beside a PSD: a drop weight base case (the small cube, short impacts at 1.00 kWh/t) and a UCS target, one

@@ -181,7 +181,10 @@ TEST(CalibrationConfig, ReadsRockTargets) {
                                 ucs_case +
                                 "\"\nquantity = \"poisson_ratio\"\nmeasured = 0.2\n"
                                 "[[rock_targets]]\ncase = \"" +
-                                brazilian_case + "\"\nquantity = \"bts_mpa\"\nmeasured = 5.0\nweight = 2.0\n";
+                                brazilian_case +
+                                "\"\nquantity = \"bts_mpa\"\nmeasured = 5.0\nweight = 2.0\n" +
+                                "[[rock_targets]]\ncase = \"" + ucs_case +
+                                "\"\nquantity = \"youngs_modulus_mid_gpa\"\nmeasured = 7.5\n";
     const CalibrationInput in = load_calibration(write_calibration("rock.toml", valid_body + targets));
     const CalibrationSpec& s = in.spec;
     EXPECT_FALSE(s.base_case.empty());
@@ -189,7 +192,7 @@ TEST(CalibrationConfig, ReadsRockTargets) {
     ASSERT_EQ(s.rock_cases.size(), 2u);
     EXPECT_TRUE(s.rock_cases[0].uniaxial);
     EXPECT_FALSE(s.rock_cases[1].uniaxial);
-    ASSERT_EQ(s.rock_targets.size(), 4u);
+    ASSERT_EQ(s.rock_targets.size(), 5u);
     EXPECT_EQ(s.rock_targets[0].quantity, RockQuantity::ucs);
     EXPECT_EQ(s.rock_targets[0].measured, 40.0e6);
     EXPECT_EQ(s.rock_targets[0].weight, 1.0);
@@ -199,6 +202,9 @@ TEST(CalibrationConfig, ReadsRockTargets) {
     EXPECT_EQ(s.rock_targets[2].measured, 0.2);
     EXPECT_EQ(s.rock_targets[3].rock_case, 1u);
     EXPECT_EQ(s.rock_targets[3].measured, 5.0e6);
+    EXPECT_EQ(s.rock_targets[4].quantity, RockQuantity::youngs_modulus_mid);
+    EXPECT_EQ(s.rock_targets[4].rock_case, 0u);
+    EXPECT_EQ(s.rock_targets[4].measured, 7.5e9);
 
     const CalibrationInput alone = load_calibration(write_rock_calibration("rock_only.toml", rock_body()));
     EXPECT_TRUE(alone.spec.base_case.empty());
@@ -212,6 +218,11 @@ TEST(CalibrationConfig, ReadsRockTargets) {
     r.youngs_modulus = 2.0e9;  // -20 %
     EXPECT_NEAR(rock_target_term(e, {r}, 100.0), 0.5 * 100.0 * 0.04, 1e-12);
     EXPECT_EQ(rock_target_term(e, {RockResult{}}, 100.0), 50.0);
+    // The middle third's modulus is its own field: the platen modulus does not stand in for it.
+    const RockTarget& mid = s.rock_targets[4];
+    EXPECT_EQ(rock_target_term(mid, {r}, 100.0), 100.0);
+    r.youngs_modulus_mid = 9.0e9;  // +20 %
+    EXPECT_NEAR(rock_target_term(mid, {r}, 100.0), 100.0 * 0.04, 1e-12);
 }
 
 // Malformed rock targets exit 2 naming file:line:key (lines of rock_body(): [[rock_targets]] 1, case 2,
@@ -373,6 +384,7 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     RockResult disc, cylinder;
     disc.bts = 1.0e7 / 3.0;
     cylinder.youngs_modulus = 2.0e10 / 7.0;
+    cylinder.youngs_modulus_mid = 5.0e10 / 7.0;
     cylinder.ucs = 4.0e7 / 3.0;  // Poisson's ratio not defined: an empty field
     q.rock = {disc, cylinder};
     hr.add(q);
@@ -381,8 +393,10 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     failed.passing.clear();
     hr.add(failed);
     const std::string rtext = history_csv(rin.spec, plan, hr);
-    EXPECT_NE(rtext.find("rock1_bts_pa,rock2_youngs_modulus_pa,rock2_poisson_ratio,rock2_ucs_pa"),
-              std::string::npos)
+    EXPECT_NE(
+        rtext.find("rock1_bts_pa,rock2_youngs_modulus_pa,rock2_youngs_modulus_mid_pa,rock2_poisson_ratio,"
+                   "rock2_ucs_pa"),
+        std::string::npos)
         << rtext;
     const History backr = parse_history_csv(rtext, "history.csv", rin.spec, plan);
     ASSERT_EQ(backr.records().size(), 2u);
@@ -391,6 +405,7 @@ TEST(CalibrationHistory, RoundTripsExactly) {
     EXPECT_EQ(rr[0].bts, disc.bts);
     EXPECT_FALSE(rr[0].ucs);
     EXPECT_EQ(rr[1].youngs_modulus, cylinder.youngs_modulus);
+    EXPECT_EQ(rr[1].youngs_modulus_mid, cylinder.youngs_modulus_mid);
     EXPECT_EQ(rr[1].ucs, cylinder.ucs);
     EXPECT_FALSE(rr[1].poisson_ratio);
     EXPECT_TRUE(backr.records()[1].rock.empty());
