@@ -86,7 +86,8 @@ std::pair<std::vector<double>, double> maximise_ei(const GaussianProcess& gp, do
 
 }  // namespace
 
-GpEiOutcome minimise_gp_ei(const OptimiseSpec& o, std::size_t d, const BatchObjective& f) {
+GpEiOutcome minimise_gp_ei(const OptimiseSpec& o, std::size_t d, const BatchObjective& f,
+                           const std::function<void(const GpEiRound&)>& on_round) {
     GpEiOutcome out;
     const auto budget = static_cast<std::size_t>(std::max(o.max_evaluations, 0));
     std::vector<std::vector<double>> design =
@@ -127,7 +128,11 @@ GpEiOutcome minimise_gp_ei(const OptimiseSpec& o, std::size_t d, const BatchObje
             }
         }
         converged = out.max_ei.back() < o.ei_tolerance ? converged + 1 : 0;
-        if (converged >= std::max(o.patience, 1)) {
+        const bool stops = converged >= std::max(o.patience, 1);
+        if (on_round)
+            on_round({round, out.u.size(), star, f_star, gp.predict(out.u[star]).sd, out.max_ei.back(),
+                      converged, stops});
+        if (stops) {
             out.stop_reason = "expected improvement below ei_tolerance";
             break;
         }

@@ -44,12 +44,26 @@ struct GpEiOutcome {
     std::string stop_reason;
 };
 
+/// What one round decided, before its points are evaluated (for a progress log).
+struct GpEiRound {
+    std::size_t round = 0;      ///< from 0
+    std::size_t evaluated = 0;  ///< points evaluated before the round
+    std::size_t best = 0;       ///< index of the plug-in best (smallest posterior mean) among them
+    double best_mean = 0.0;     ///< its posterior mean, f*
+    double best_sd = 0.0;       ///< its posterior standard deviation
+    double max_ei = 0.0;        ///< the round's largest expected improvement over f*
+    int rounds_below = 0;       ///< rounds in a row with max_ei below ei_tolerance, this one included
+    bool stops = false;         ///< the rounds below reached `patience`: nothing more is evaluated
+};
+
 /// Evaluates a batch of unit-box points; nullopt stops the optimisation (nothing of the batch recorded).
 using BatchObjective =
     std::function<std::optional<std::vector<double>>(const std::vector<std::vector<double>>& u)>;
 
 /// Minimises f over [0, 1]^d with the settings of `o` (initial_points, batch, ei_tolerance, patience,
 /// max_evaluations, seed). Nothing is evaluated (u empty) when the objective stops the design batch.
-GpEiOutcome minimise_gp_ei(const OptimiseSpec& o, std::size_t d, const BatchObjective& f);
+/// `on_round`, when set, hears each round's decision before its batch is evaluated.
+GpEiOutcome minimise_gp_ei(const OptimiseSpec& o, std::size_t d, const BatchObjective& f,
+                           const std::function<void(const GpEiRound&)>& on_round = {});
 
 }  // namespace ob

@@ -229,6 +229,10 @@ ei_tolerance = 0
     ASSERT_LE(h2.size(), h1.size() + 3u);
     for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
     EXPECT_NE(second.out.find("GP posterior at the best point"), std::string::npos) << second.out;
+    // Each of the two rounds logs its decision before its point (the progress log's [gp] lines).
+    for (const char* round : {"[gp] round 1: best posterior mean", "[gp] round 2: best posterior mean"})
+        EXPECT_NE(second.out.find(round), std::string::npos) << second.out;
+    EXPECT_LT(second.out.find("[gp] round 2:"), second.out.find("evaluation 5 "));
 
     std::ifstream js(out + "/summary.json");
     const nlohmann::json s = nlohmann::json::parse(js);

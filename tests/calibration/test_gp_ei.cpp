@@ -241,4 +241,50 @@ TEST(GpEi, ResumedRunAsksForTheSamePointsAsAnUninterruptedOne) {
     EXPECT_EQ(resumed.best_mean, whole.best_mean);
 }
 
+// The round reports (the progress log's `[gp]` lines) say what the outcome says: one per round, each with
+// that round's largest EI, the points evaluated before it, a plug-in best among them, a count of rounds in
+// a row below ei_tolerance, and the stop on the round whose count reaches `patience`, after which nothing is
+// evaluated. A smooth 2-D bowl without noise, whose EI falls below 1e-3 well within the budget. Exact
+// comparisons (the reports are the same numbers the outcome keeps).
+TEST(GpEi, RoundReportsFollowTheStopRule) {
+    OptimiseSpec o;
+    o.algorithm = Optimiser::gp_ei;
+    o.max_evaluations = 40;
+    o.initial_points = 6;
+    o.ei_tolerance = 1e-3;
+    o.patience = 2;
+    o.seed = 5;
+    std::size_t calls = 0;
+    std::vector<GpEiRound> rounds;
+    const GpEiOutcome r = minimise_gp_ei(
+        o, 2,
+        [&](const auto& us) {
+            std::vector<double> y;
+            for (const auto& u : us) y.push_back(std::pow(u[0] - 0.3, 2) + 2.0 * std::pow(u[1] - 0.7, 2));
+            calls += us.size();
+            return std::optional(y);
+        },
+        [&](const GpEiRound& g) {
+            EXPECT_EQ(g.evaluated, calls) << "a report after its round's points were evaluated";
+            rounds.push_back(g);
+        });
+    ASSERT_EQ(r.stop_reason, "expected improvement below ei_tolerance");
+    ASSERT_EQ(rounds.size(), r.max_ei.size());
+    int below = 0;
+    for (std::size_t k = 0; k < rounds.size(); ++k) {
+        const GpEiRound& g = rounds[k];
+        EXPECT_EQ(g.round, k);
+        EXPECT_EQ(g.evaluated, 6 + k);
+        EXPECT_LT(g.best, g.evaluated);
+        EXPECT_GE(g.best_sd, 0.0);
+        EXPECT_EQ(g.max_ei, r.max_ei[k]);
+        below = g.max_ei < o.ei_tolerance ? below + 1 : 0;
+        EXPECT_EQ(g.rounds_below, below);
+        EXPECT_EQ(g.stops, k + 1 == rounds.size()) << "round " << k;
+    }
+    EXPECT_EQ(rounds.back().rounds_below, o.patience);
+    EXPECT_EQ(r.u.size(), calls);
+    EXPECT_EQ(calls, 6 + rounds.size() - 1) << "the stopping round's point is not evaluated";
+}
+
 }  // namespace
