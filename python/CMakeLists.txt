@@ -15,7 +15,7 @@ target_compile_definitions(_orebreak PRIVATE OREBREAK_VERSION="${PROJECT_VERSION
 set_target_properties(_orebreak PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${OREBREAK_PYTHON_DIR})
 
 # The package's Python files sit beside the compiled module in the build tree.
-set(python_files __init__.py frames.py run_directory.py)
+set(python_files __init__.py calibration_directory.py frames.py run_directory.py)
 foreach(f ${python_files})
   add_custom_command(OUTPUT ${OREBREAK_PYTHON_DIR}/${f}
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/orebreak/${f} ${OREBREAK_PYTHON_DIR}/${f}

@@ -1,8 +1,8 @@
 """orebreak from Python: cases, runs, states as NumPy arrays and the analysis functions.
 
 The compiled module ``orebreak._orebreak`` wraps the C++ library; this package adds only the conversion
-of keyword arguments (overrides as a dict), the reading of a run directory into Python objects and of
-its ParaView frames into NumPy arrays (``frames``: where a lump's bonds broke).
+of keyword arguments (overrides as a dict), the reading of a run or calibration directory into Python
+objects and of a run's ParaView frames into NumPy arrays (``frames``: where a lump's bonds broke).
 docs/python.md describes the API, its types and units.
 """
 
@@ -18,19 +18,20 @@ from ._orebreak import (  # the public API, with the functions below (__all__)
     percent_passing, psd_from_table, read_psd_csv, read_specimen, score_psd, select_sizes, sieve, sieve_size,
     sieves_above, t10_model, t_family, t_n,
 )
+from .calibration_directory import CalibrationDirectory, read_calibration
 from .frames import Frame, bond_damage, read_frame
 from .run_directory import RunDirectory, read_run
 
 __version__ = _orebreak.__version__
 
 __all__ = [
-    "AbFit", "Case", "ClassComparison", "EnergyScore", "Error", "FileError", "Fragments", "Frame",
+    "AbFit", "CalibrationDirectory", "Case", "ClassComparison", "EnergyScore", "Error", "FileError", "Fragments", "Frame",
     "ImpactResult", "InputError", "Interrupted", "KWH_PER_T", "Lump", "LumpProgress", "NumericalError", "Psd",
     "PsdSeries", "PsdTable", "RunDirectory", "RunResult", "SieveCombination", "SizeMeasure", "SizeSelection",
     "SizeSelectionSpec", "SizeSet", "Specimen", "State", "TestResult", "TFamily", "bond_damage",
     "build_specimen", "diameter_grid", "dwt_sieve_series", "fit_ab", "fraction_original_size",
     "fragment_sizes", "fragments", "load_case", "percent_passing", "psd_from_table", "read_frame",
-    "read_psd_csv", "read_run", "read_specimen", "resume", "run", "score_psd", "select_sizes", "sieve",
+    "read_calibration", "read_psd_csv", "read_run", "read_specimen", "resume", "run", "score_psd", "select_sizes", "sieve",
     "sieve_size", "sieves_above", "t10_model", "t_family", "t_n",
 ]
 

@@ -1,0 +1,121 @@
+"""A calibration's output directory (`orebreak calibrate --out DIR`) read into Python objects.
+
+history.csv becomes columns (NumPy arrays, or a pandas DataFrame when pandas is installed) and
+summary.json a dict. Both can be read while the calibration runs: history.csv grows by one row per
+finished evaluation (it is replaced atomically), summary.json appears when the calibration ends.
+"""
+
+import json
+import math
+import os
+import urllib.parse
+
+import numpy as np
+
+from . import run_directory
+
+# history.csv's columns that hold text; every other column is a number (empty: NaN).
+_TEXT_COLUMNS = ("stage", "candidate", "status", "overrides")
+
+
+def _split(line):
+    # A field's commas, percent signs and newlines are percent-encoded, so a plain split is exact.
+    return [urllib.parse.unquote(f) for f in line.rstrip("\r\n").split(",")]
+
+
+def _read_history(path):
+    """(header, {column: list of str}) of a history.csv, or None when there is none."""
+    if not os.path.exists(path):
+        return None
+    with open(path, encoding="utf-8") as f:
+        lines = [ln for ln in f if ln.strip() and not ln.startswith("#")]
+    if not lines:
+        raise ValueError(f"{path}: no header line")
+    header = _split(lines[0])
+    columns = {c: [] for c in header}
+    for n, line in enumerate(lines[1:], start=2):
+        fields = _split(line)
+        if len(fields) != len(header):
+            raise ValueError(f"{path}: row {n - 1} has {len(fields)} fields, the header {len(header)}")
+        for c, v in zip(header, fields):
+            columns[c].append(v)
+    return header, columns
+
+
+def _number(text, path, column):
+    if text == "":
+        return math.nan
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"{path}: column {column}: {text!r} is not a number") from None
+
+
+class CalibrationDirectory:
+    """What a calibration left in its directory.
+
+    path; summary (summary.json as a dict, None until the calibration has ended); history: history.csv's
+    columns, one row per evaluation (evaluation as ints, the other numbers as floats with NaN for an empty
+    field, the text columns stage, candidate, status and overrides as arrays of str; a DataFrame with
+    pandas), None when there is no history yet; parameters: the calibrated keys (history.csv's columns
+    between candidate and the first score); energies_kwh_t: the energies whose paper score the history
+    holds (score_E<label> columns); best_observed: the finished row with the smallest objective (see its
+    docstring).
+    """
+
+    def __init__(self, path):
+        self.path = os.fspath(path)
+        if not os.path.isdir(self.path):
+            raise FileNotFoundError(f"{self.path}: no such calibration directory")
+        self.summary = run_directory._json_file(os.path.join(self.path, "summary.json"))
+        history_path = os.path.join(self.path, "history.csv")
+        read = _read_history(history_path)
+        self.parameters = []
+        self.energies_kwh_t = []
+        self._rows = []
+        if read is None:
+            self.history = None
+            return
+        header, text = read
+        if header[:3] != ["evaluation", "stage", "candidate"] or "objective" not in header:
+            raise ValueError(f"{history_path}: not a calibration history (header {header[:3]} ...)")
+        scores = [c for c in header if c.startswith("score_E")]
+        first_score = header.index(scores[0]) if scores else header.index("objective")
+        self.parameters = header[3:first_score]
+        self.energies_kwh_t = [float(c[len("score_E"):]) for c in scores]
+        columns = {}
+        for c in header:
+            if c in _TEXT_COLUMNS:
+                columns[c] = np.array(text[c], dtype=object)
+            elif c == "evaluation":
+                columns[c] = np.array([int(_number(v, history_path, c)) for v in text[c]], dtype=int)
+            else:
+                columns[c] = np.array([_number(v, history_path, c) for v in text[c]], dtype=float)
+        n = len(text["evaluation"])
+        self._rows = [{c: columns[c][k] for c in header} for k in range(n)]
+        self.history = run_directory._table(columns)
+
+    def best_observed(self):
+        """The row (a dict of column: value) with the smallest objective among the finished ones (status
+        ok, any stage but final, which reruns a point already in the history), the first on ties; None
+        without one. With GP_EI the calibration's answer is the point of smallest posterior mean
+        (summary['best'] once it has ended), which need not be this row."""
+        best = None
+        for r in self._rows:
+            if r["status"] != "ok" or r["stage"] == "final" or not math.isfinite(r["objective"]):
+                continue
+            if best is None or r["objective"] < best["objective"]:
+                best = r
+        return best
+
+    def __len__(self):
+        return len(self._rows)
+
+    def __repr__(self):
+        state = "ended" if self.summary is not None else "running or stopped"
+        return f"CalibrationDirectory({self.path!r}, {len(self)} evaluation(s), {state})"
+
+
+def read_calibration(dir):
+    """Reads a calibration directory (see CalibrationDirectory)."""
+    return CalibrationDirectory(dir)
