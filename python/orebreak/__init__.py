@@ -25,14 +25,14 @@ from .run_directory import RunDirectory, read_run
 __version__ = _orebreak.__version__
 
 __all__ = [
-    "AbFit", "CalibrationDirectory", "Case", "ClassComparison", "EnergyScore", "Error", "FileError", "Fragments", "Frame",
-    "ImpactResult", "InputError", "Interrupted", "KWH_PER_T", "Lump", "LumpProgress", "NumericalError", "Psd",
-    "PsdSeries", "PsdTable", "RunDirectory", "RunResult", "SieveCombination", "SizeMeasure", "SizeSelection",
-    "SizeSelectionSpec", "SizeSet", "Specimen", "State", "TestResult", "TFamily", "bond_damage",
-    "build_specimen", "diameter_grid", "dwt_sieve_series", "fit_ab", "fraction_original_size",
-    "fragment_sizes", "fragments", "load_case", "percent_passing", "psd_from_table", "read_frame",
-    "read_calibration", "read_psd_csv", "read_run", "read_specimen", "resume", "run", "score_psd", "select_sizes", "sieve",
-    "sieve_size", "sieves_above", "t10_model", "t_family", "t_n",
+    "AbFit", "CalibrationDirectory", "Case", "ClassComparison", "EnergyScore", "Error", "FileError",
+    "Fragments", "Frame", "ImpactResult", "InputError", "Interrupted", "KWH_PER_T", "Lump", "LumpProgress",
+    "NumericalError", "Psd", "PsdSeries", "PsdTable", "RunDirectory", "RunResult", "SieveCombination",
+    "SizeMeasure", "SizeSelection", "SizeSelectionSpec", "SizeSet", "Specimen", "State", "TestResult",
+    "TFamily", "bond_damage", "build_specimen", "diameter_grid", "dwt_sieve_series", "fit_ab",
+    "fraction_original_size", "fragment_sizes", "fragments", "load_case", "percent_passing", "psd_from_table",
+    "read_calibration", "read_frame", "read_psd_csv", "read_run", "read_specimen", "resume", "run",
+    "score_psd", "select_sizes", "sieve", "sieve_size", "sieves_above", "t10_model", "t_family", "t_n",
 ]
 
 #: 1 kWh/t in J/kg.

@@ -2,13 +2,12 @@
 
 history.csv becomes columns (NumPy arrays, or a pandas DataFrame when pandas is installed) and
 summary.json a dict. Both can be read while the calibration runs: history.csv grows by one row per
-finished evaluation (it is replaced atomically), summary.json appears when the calibration ends.
+finished evaluation (it is replaced atomically), summary.json is written when the calibration ends.
 """
 
-import json
 import math
 import os
-import urllib.parse
+import re
 
 import numpy as np
 
@@ -18,17 +17,23 @@ from . import run_directory
 _TEXT_COLUMNS = ("stage", "candidate", "status", "overrides")
 
 
+# The escapes history.csv's writer uses (src/io/calibration_output.cpp): every '%' of a field is one of
+# these, so a field's commas and newlines never split it.
+_ESCAPES = {"%25": "%", "%2C": ",", "%0A": "\n"}
+
+
 def _split(line):
-    # A field's commas, percent signs and newlines are percent-encoded, so a plain split is exact.
-    return [urllib.parse.unquote(f) for f in line.rstrip("\r\n").split(",")]
+    # As the writer's reader does: fields split at commas, blanks and carriage returns trimmed.
+    fields = (f.strip(" \t\r") for f in line.rstrip("\n").split(","))
+    return [re.sub("%25|%2C|%0A", lambda m: _ESCAPES[m.group(0)], f) for f in fields]
 
 
 def _read_history(path):
     """(header, {column: list of str}) of a history.csv, or None when there is none."""
     if not os.path.exists(path):
         return None
-    with open(path, encoding="utf-8") as f:
-        lines = [ln for ln in f if ln.strip() and not ln.startswith("#")]
+    with open(path, encoding="utf-8", newline="") as f:  # a '\r' inside a field is not a line break
+        lines = [ln for ln in f.read().split("\n") if ln.strip() and not ln.startswith("#")]
     if not lines:
         raise ValueError(f"{path}: no header line")
     header = _split(lines[0])
@@ -54,7 +59,8 @@ def _number(text, path, column):
 class CalibrationDirectory:
     """What a calibration left in its directory.
 
-    path; summary (summary.json as a dict, None until the calibration has ended); history: history.csv's
+    path; summary (summary.json as a dict; None until the calibration has ended, and while a resumed one
+    runs on: when its `evaluations` is not the history's row count); history: history.csv's
     columns, one row per evaluation (evaluation as ints, the other numbers as floats with NaN for an empty
     field, the text columns stage, candidate, status and overrides as arrays of str; a DataFrame with
     pandas), None when there is no history yet; parameters: the calibrated keys (history.csv's columns
@@ -67,8 +73,8 @@ class CalibrationDirectory:
         self.path = os.fspath(path)
         if not os.path.isdir(self.path):
             raise FileNotFoundError(f"{self.path}: no such calibration directory")
-        self.summary = run_directory._json_file(os.path.join(self.path, "summary.json"))
         history_path = os.path.join(self.path, "history.csv")
+        self.summary = run_directory._json_file(os.path.join(self.path, "summary.json"))
         read = _read_history(history_path)
         self.parameters = []
         self.energies_kwh_t = []
@@ -88,18 +94,23 @@ class CalibrationDirectory:
             if c in _TEXT_COLUMNS:
                 columns[c] = np.array(text[c], dtype=object)
             elif c == "evaluation":
-                columns[c] = np.array([int(_number(v, history_path, c)) for v in text[c]], dtype=int)
+                numbers = [_number(v, history_path, c) for v in text[c]]
+                if not all(math.isfinite(x) and x == int(x) for x in numbers):
+                    raise ValueError(f"{history_path}: column evaluation: every row needs a whole number")
+                columns[c] = np.array([int(x) for x in numbers], dtype=int)
             else:
                 columns[c] = np.array([_number(v, history_path, c) for v in text[c]], dtype=float)
         n = len(text["evaluation"])
         self._rows = [{c: columns[c][k] for c in header} for k in range(n)]
         self.history = run_directory._table(columns)
+        if self.summary is not None and self.summary.get("evaluations") != n:
+            self.summary = None  # an earlier run's: the calibration was resumed and its history has grown
 
     def best_observed(self):
         """The row (a dict of column: value) with the smallest objective among the finished ones (status
         ok, any stage but final, which reruns a point already in the history), the first on ties; None
-        without one. With GP_EI the calibration's answer is the point of smallest posterior mean
-        (summary['best'] once it has ended), which need not be this row."""
+        without one. It is not always the calibration's answer (summary['best'] once it has ended): with
+        GP_EI that is the point of smallest posterior mean, and the answer never is a screening row."""
         best = None
         for r in self._rows:
             if r["status"] != "ok" or r["stage"] == "final" or not math.isfinite(r["objective"]):

@@ -350,11 +350,11 @@ std::vector<EvaluationRecord> run_gp_ei(Driver& d, const Stage2Base& base, Calib
         return ys;
     };
     const auto report = [&](const GpEiRound& r) {
-        d.log(
-            fmt::format("  [gp] round {}: best posterior mean {:.4f} +- {:.4f} (evaluation {} of {}), "
-                        "largest expected improvement {:.4g}, {} of {} round(s) below {:g}{}",
-                        r.round + 1, r.best_mean, r.best_sd, stage2[r.best].evaluation, r.evaluated, r.max_ei,
-                        r.rounds_below, std::max(o.patience, 1), o.ei_tolerance, r.stops ? ": stop" : ""));
+        d.log(fmt::format(
+            "  [gp] round {}: best posterior mean {:.4f} +- {:.4f} (evaluation {}; {} point(s) so far), "
+            "largest expected improvement {:.4g}, {} of {} round(s) below {:g}{}",
+            r.round + 1, r.best_mean, r.best_sd, stage2[r.best].evaluation, r.evaluated, r.max_ei,
+            r.rounds_below, std::max(o.patience, 1), o.ei_tolerance, r.stops ? ": stop" : ""));
     };
     const GpEiOutcome go = minimise_gp_ei(o, spec.parameters.size(), objective, report);
     out.stop_reason = go.stop_reason;

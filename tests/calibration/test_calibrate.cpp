@@ -232,7 +232,10 @@ ei_tolerance = 0
     // Each of the two rounds logs its decision before its point (the progress log's [gp] lines).
     for (const char* round : {"[gp] round 1: best posterior mean", "[gp] round 2: best posterior mean"})
         EXPECT_NE(second.out.find(round), std::string::npos) << second.out;
-    EXPECT_LT(second.out.find("[gp] round 2:"), second.out.find("evaluation 5 "));
+    // Here round 1 asks for evaluation 3's point again (replayed) and round 2 for the new evaluation 5.
+    const std::size_t round2 = second.out.find("[gp] round 2:"), fresh = second.out.find("evaluation 5 ");
+    ASSERT_NE(fresh, std::string::npos) << second.out;
+    EXPECT_LT(round2, fresh) << second.out;
 
     std::ifstream js(out + "/summary.json");
     const nlohmann::json s = nlohmann::json::parse(js);

@@ -158,10 +158,10 @@ TEST(CalibrateRock, RecoversAStrengthScaleFromAUcsTargetAndResumes) {
 // proportion to k) act beside the contacts' at a bonded pair and in series with the unbonded contacts along
 // the load paths (on the platen strain, also the ends' seating), which bends it down; the middle third's
 // modulus is straighter. For a rising E the best grid point is one of the two around k* (1e5, 1.5e5). With
-// the sweep's increments D1 (1e5 to 1.5e5) and D2 (to 2e5), the parabola through the three points puts E*
-// at E(1e5) + 0.8 D1 - 0.08 (D2 - D1); when D2 < 1.5 D1 that is at least E(1e5) + 0.76 D1, past the middle
-// of the first step, so 1.5e5 misses E* by less than 1e5 does. The test checks both premises on the sweep
-// (rising, D2 < 1.5 D1).
+// the sweep's increments D1 (1e5 to 1.5e5) and D2 (to 2e5), the parabola through the three points (an
+// approximation of E between them, not a bound) puts E* at E(1e5) + 0.8 D1 - 0.08 (D2 - D1); when
+// D2 < 1.5 D1 that is at least E(1e5) + 0.76 D1, past the middle of the first step, so 1.5e5 misses E* by
+// less than 1e5 does. The test checks both premises on the sweep (rising, D2 < 1.5 D1).
 void recovers_stiffness_scale(const std::string& quantity, const std::string& column_name,
                               std::optional<double> RockResult::*field) {
     const double k_true = 1.4e5;

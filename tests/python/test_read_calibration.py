@@ -65,6 +65,21 @@ def test_read_calibration(calibration, tables):
     assert "ended" in repr(c)
 
 
+def test_summary_of_an_earlier_run_is_not_current(calibration, tmp_path):
+    """A resumed calibration's history grows past its earlier summary.json: the summary is withheld."""
+    d = tmp_path / "resumed"
+    d.mkdir()
+    text = (calibration / "history.csv").read_text()
+    last = text.rstrip("\n").split("\n")[-1]
+    n = int(last.split(",")[0])
+    (d / "history.csv").write_text(text + last.replace(f"{n},", f"{n + 1},", 1) + "\n")
+    (d / "summary.json").write_text((calibration / "summary.json").read_text())
+    c = orebreak.read_calibration(d)
+    assert len(c) == summary(calibration)["evaluations"] + 1
+    assert c.summary is None
+    assert "running or stopped" in repr(c)
+
+
 def test_history_fields_are_decoded(tmp_path):
     """Percent-encoded text, empty numbers (NaN), a failed row that best_observed skips, no summary yet."""
     (tmp_path / "history.csv").write_text(
@@ -72,7 +87,7 @@ def test_history_fields_are_decoded(tmp_path):
         "evaluation,stage,candidate,a,score_E0.10,score_E1.00,objective,t10_E0.10,wall_time_s,status,"
         "overrides\n"
         "1,optimise,,0.5,3.0,4.0,7.0,,1.5,ok,a=0.5;b=[1%2C 2]\n"
-        "2,optimise,,0.7,,,1.0,,2.0,numerical failure: 100%25 overlap,a=0.7\n"
+        "2,optimise,,0.7,,,1.0,,2.0,numerical failure: 100%25 overlap%0Aat step 7,a=0.7;c=x\ry%252C\r\n"
         "3,optimise,,0.9,2.0,4.5,6.5,12.5,1.0,ok,a=0.9\n")
     c = orebreak.read_calibration(tmp_path)
     assert c.summary is None
@@ -80,7 +95,8 @@ def test_history_fields_are_decoded(tmp_path):
     assert c.energies_kwh_t == [0.10, 1.00]
     h = c.history
     assert h["overrides"][0] == "a=0.5;b=[1, 2]"
-    assert h["status"][1] == "numerical failure: 100% overlap"
+    assert h["status"][1] == "numerical failure: 100% overlap\nat step 7"
+    assert h["overrides"][1] == "a=0.7;c=x\ry%2C"  # a '\r' inside a field stays; its end is trimmed
     assert math.isnan(h["score_E0.10"][1]) and math.isnan(h["t10_E0.10"][0])
     assert h["t10_E0.10"][2] == 12.5
     best = c.best_observed()
@@ -93,6 +109,13 @@ def test_read_calibration_errors(tmp_path):
         orebreak.read_calibration(tmp_path / "missing")
     empty = orebreak.read_calibration(tmp_path)
     assert empty.history is None and empty.best_observed() is None and len(empty) == 0
+    (tmp_path / "history.csv").write_text("# comment\nevaluation,stage,candidate,a,objective,status\n")
+    header_only = orebreak.read_calibration(tmp_path)
+    assert len(header_only) == 0 and header_only.parameters == ["a"]
+    assert len(header_only.history["objective"]) == 0 and header_only.best_observed() is None
+    (tmp_path / "history.csv").write_text("evaluation,stage,candidate,objective\n,optimise,,1.0\n")
+    with pytest.raises(ValueError, match="column evaluation: every row needs a whole number"):
+        orebreak.read_calibration(tmp_path)
     (tmp_path / "history.csv").write_text("evaluation,stage,candidate,objective\n1,optimise,,x\n")
     with pytest.raises(ValueError, match="objective: 'x' is not a number"):
         orebreak.read_calibration(tmp_path)
