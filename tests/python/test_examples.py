@@ -1,11 +1,13 @@
-"""The two example scripts of examples/python/ run on the small case (impacts cut to 0.3 ms) and write
-their plots. Regression only: that they run and draw, not what the curves show.
+"""The example scripts of examples/python/ run (the two run scripts on the small case, impacts cut to 0.3
+ms; the progress script on the committed gold-ore campaign) and write their plots. Regression only: that
+they run and draw, not what the curves show.
 """
 
 import os
 import subprocess
 import sys
 
+import orebreak
 from conftest import SOURCE_DIR
 
 EXAMPLES = SOURCE_DIR / "examples" / "python"
@@ -111,3 +113,21 @@ def test_half_size_table_is_table3_with_the_bonds_halved():
         for name, value, half_value in zip(header, row, half_row):
             factor = 2.0 if name.startswith(("kn_", "kt_")) else 1.0 if name.endswith("_pa") else 0.5
             assert abs(half_value - factor * value) <= 1e-12 * abs(value), (name, row, half_row)
+
+
+def test_calibration_progress(tmp_path):
+    """The progress example on the committed gold-ore campaign: one table row per evaluation, the best
+    row in bold, the plot; a directory without a history is refused."""
+    campaign = SOURCE_DIR / "validation" / "gold_ore" / "campaign"
+    png = tmp_path / "progress.png"
+    text = run_script("calibration_progress.py", campaign, "--plot", png, cwd=tmp_path)
+    rows = [ln for ln in text.splitlines() if ln.startswith("| ") and ln.split()[1] not in ("eval", "---")]
+    c = orebreak.read_calibration(campaign)
+    assert len(rows) == len(c) > 0
+    best = c.best_observed()
+    assert sum("**" in r for r in rows) == 1
+    assert f"best so far: evaluation {best['evaluation']}," in text
+    assert png.stat().st_size > 10_000
+    p = subprocess.run([sys.executable, str(EXAMPLES / "calibration_progress.py"), str(tmp_path)],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "no history.csv yet" in p.stderr
