@@ -52,3 +52,16 @@ def cli(tmp_path):
 def summary(dir):
     with open(pathlib.Path(dir) / "summary.json", encoding="utf-8") as f:
         return json.load(f)
+
+
+@pytest.fixture(params=["pandas", "no pandas"])
+def tables(request, monkeypatch):
+    """read_run and read_calibration with pandas DataFrames (when pandas is installed) and with plain dicts
+    of arrays."""
+    import orebreak
+
+    if request.param == "pandas":
+        pytest.importorskip("pandas")
+    else:
+        monkeypatch.setattr(orebreak.run_directory, "_pandas", None)
+    return request.param

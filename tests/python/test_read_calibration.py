@@ -35,15 +35,6 @@ def calibration(tmp_path_factory):
     return out
 
 
-@pytest.fixture(params=["pandas", "no pandas"])
-def tables(request, monkeypatch):
-    if request.param == "pandas":
-        pytest.importorskip("pandas")
-    else:
-        monkeypatch.setattr(orebreak.run_directory, "_pandas", None)
-    return request.param
-
-
 def test_read_calibration(calibration, tables):
     c = orebreak.read_calibration(calibration)
     s = summary(calibration)

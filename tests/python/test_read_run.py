@@ -17,16 +17,6 @@ def run(tmp_path_factory):
     return orebreak.run(orebreak.load_case(SMALL_CASE, SHORT), out=out, threads=2)
 
 
-@pytest.fixture(params=["pandas", "no pandas"])
-def tables(request, monkeypatch):
-    """read_run with pandas DataFrames (when pandas is installed) and with plain dicts of arrays."""
-    if request.param == "pandas":
-        pytest.importorskip("pandas")
-    else:
-        monkeypatch.setattr(orebreak.run_directory, "_pandas", None)
-    return request.param
-
-
 def test_read_run(run, tables):
     d = orebreak.read_run(run.dir)
     assert isinstance(d.fragments[("1.00", 0)], dict) == (tables == "no pandas")
