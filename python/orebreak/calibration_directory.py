@@ -78,7 +78,7 @@ class CalibrationDirectory:
         read = _read_history(history_path)
         self.parameters = []
         self.energies_kwh_t = []
-        self._rows = []
+        self._columns = {}  # history.csv's columns as arrays, whatever `history`'s type
         if read is None:
             self.history = None
             return
@@ -100,10 +100,9 @@ class CalibrationDirectory:
                 columns[c] = np.array([int(x) for x in numbers], dtype=int)
             else:
                 columns[c] = np.array([_number(v, history_path, c) for v in text[c]], dtype=float)
-        n = len(text["evaluation"])
-        self._rows = [{c: columns[c][k] for c in header} for k in range(n)]
+        self._columns = columns
         self.history = run_directory._table(columns)
-        if self.summary is not None and self.summary.get("evaluations") != n:
+        if self.summary is not None and self.summary.get("evaluations") != len(self):
             self.summary = None  # an earlier run's: the calibration was resumed and its history has grown
 
     def best_observed(self):
@@ -111,16 +110,17 @@ class CalibrationDirectory:
         ok, any stage but final, which reruns a point already in the history), the first on ties; None
         without one. It is not always the calibration's answer (summary['best'] once it has ended): with
         GP_EI that is the point of smallest posterior mean, and the answer never is a screening row."""
+        c = self._columns
         best = None
-        for r in self._rows:
-            if r["status"] != "ok" or r["stage"] == "final" or not math.isfinite(r["objective"]):
+        for k in range(len(self)):
+            if c["status"][k] != "ok" or c["stage"][k] == "final" or not math.isfinite(c["objective"][k]):
                 continue
-            if best is None or r["objective"] < best["objective"]:
-                best = r
-        return best
+            if best is None or c["objective"][k] < c["objective"][best]:
+                best = k
+        return None if best is None else {name: column[best] for name, column in c.items()}
 
     def __len__(self):
-        return len(self._rows)
+        return len(self._columns["evaluation"]) if self._columns else 0
 
     def __repr__(self):
         state = "ended" if self.summary is not None else "running or stopped"

@@ -104,15 +104,14 @@ def test_read_calibration_errors(tmp_path):
     header_only = orebreak.read_calibration(tmp_path)
     assert len(header_only) == 0 and header_only.parameters == ["a"]
     assert len(header_only.history["objective"]) == 0 and header_only.best_observed() is None
-    (tmp_path / "history.csv").write_text("evaluation,stage,candidate,objective\n,optimise,,1.0\n")
-    with pytest.raises(ValueError, match="column evaluation: every row needs a whole number"):
-        orebreak.read_calibration(tmp_path)
-    (tmp_path / "history.csv").write_text("evaluation,stage,candidate,objective\n1,optimise,,x\n")
-    with pytest.raises(ValueError, match="objective: 'x' is not a number"):
-        orebreak.read_calibration(tmp_path)
-    (tmp_path / "history.csv").write_text("a,b\n1,2\n")
-    with pytest.raises(ValueError, match="not a calibration history"):
-        orebreak.read_calibration(tmp_path)
-    (tmp_path / "history.csv").write_text("evaluation,stage,candidate,objective\n1,optimise\n")
-    with pytest.raises(ValueError, match="row 1 has 2 fields"):
-        orebreak.read_calibration(tmp_path)
+    bad = [
+        ("evaluation,stage,candidate,objective\n,optimise,,1.0\n",
+         "column evaluation: every row needs a whole number"),
+        ("evaluation,stage,candidate,objective\n1,optimise,,x\n", "objective: 'x' is not a number"),
+        ("a,b\n1,2\n", "not a calibration history"),
+        ("evaluation,stage,candidate,objective\n1,optimise\n", "row 1 has 2 fields"),
+    ]
+    for text, message in bad:
+        (tmp_path / "history.csv").write_text(text)
+        with pytest.raises(ValueError, match=message):
+            orebreak.read_calibration(tmp_path)
