@@ -269,6 +269,19 @@ StrengthScatter read_strength_scatter(ConfigReader& b) {
     return scatter;
 }
 
+/// Flaw planes (drawn when the specimen is built, from its seed): flaw_count_mean, flaw_strength_factor.
+BondFlaws read_flaws(ConfigReader& b) {
+    BondFlaws flaws;
+    flaws.mean_count = b.number_or("flaw_count_mean", 0.0, Range::closed(0.0, 50.0));
+    if (flaws.mean_count > 0.0 && !b.has("flaw_strength_factor"))
+        b.fail("flaw_count_mean",
+               "needs flaw_strength_factor (the strength of a bond across a flaw plane "
+               "over its own, in (0, 1], e.g. 0.1-0.5)");
+    // With a mean of 0 the factor is read and unused, so that a calibration may sweep the mean down to 0.
+    flaws.strength_factor = b.number_or("flaw_strength_factor", 1.0, Range::open_closed(0.0, 1.0));
+    return flaws;
+}
+
 /// Every pair of types must be covered: any two types may end up neighbours.
 void check_every_pair_covered(ConfigReader& b, const std::vector<BasicType>& types,
                               const BondFormationRules& rules) {
@@ -305,6 +318,7 @@ BondSpec read_bond_section(ConfigReader b, const std::vector<BasicType>& types, 
     read_inline_rules(b, types, defaults, rules);
     read_all_pairs(b, types, defaults, rules);
     rules.strength_scatter = read_strength_scatter(b);
+    rules.flaws = read_flaws(b);
 
     // Global scale factors (the calibration's knobs; 1 = as given). Applied after the table, the inline
     // rules and all_pairs, to every pair: stiffness scales k_n, k_t (or the moduli), strength scales

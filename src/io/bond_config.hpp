@@ -4,6 +4,7 @@
 //   [bonds]             table_csv (+ group), contact_radius_offset_mm / contact_radius_factor,
 //                       bond_radius_factor, damping_ratio, bonded_contact, law, stiffness_scale,
 //                       strength_scale, strength_distribution (+ weibull_modulus | strength_cov),
+//                       flaw_count_mean (+ flaw_strength_factor),
 //                       [[bonds.pairs]] inline rules, [bonds.all_pairs] one rule for every pair the table and
 //                       inline rules leave
 // See docs/case_file.md. Table 3 of the seed paper is read from its CSV (shared/data).

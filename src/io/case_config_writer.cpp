@@ -66,6 +66,11 @@ toml::table recipe_bonds_table(const SpecimenRecipe& recipe, std::string_view po
     if (sc.distribution == StrengthScatter::Distribution::weibull)
         bonds.insert("weibull_modulus", sc.weibull_modulus);
     if (sc.distribution == StrengthScatter::Distribution::lognormal) bonds.insert("strength_cov", sc.cov);
+    // The flaw planes, likewise drawn again from the seed (nothing without them).
+    if (r.flaws.mean_count > 0.0) {
+        bonds.insert("flaw_count_mean", r.flaws.mean_count);
+        bonds.insert("flaw_strength_factor", r.flaws.strength_factor);
+    }
     return bonds;
 }
 

@@ -301,17 +301,19 @@ void simulation(Ar& ar, SimulationState& s) {
 /// (break counts, fragments) is recomputed by analyse_drop_weight_run.
 template <class Ar>
 void run_values(Ar& ar, DropWeightRun& r) {
-    std::uint64_t formed = r.bonds_formed;
+    std::uint64_t formed = r.bonds_formed, flaw_planes = r.flaw_planes, flaw_bonds = r.flaw_bonds;
     ar(r.specimen_mass), ar(r.lump_size), ar(r.drop_height), ar(r.impact_speed), ar(r.specific_energy),
         ar(r.strength_factor), ar(r.pose_face), ar(r.pose_turn), ar(r.hammer_start_height), ar(r.dt),
         ar(r.min_dt), ar(r.neighbor_skin), ar(r.max_particle_speed), ar(r.max_particle_speed_time),
         ar(r.max_particle_energy), ar(r.deepest_overlap_ratio), ar(r.steps), ar(r.neighbor_list_builds),
         ar(r.simulated_time), ar(r.wall_seconds), ar(r.end), ar(r.failure), ar(r.energy), ar(formed),
-        ar(r.series), ar(r.frames);
+        ar(flaw_planes), ar(flaw_bonds), ar(r.series), ar(r.frames);
     LumpShape& sh = r.shape;
     ar(sh.polyhedron), ar(sh.faces), ar(sh.stable_facets), ar(sh.elongation), ar(sh.flatness),
         ar(sh.semi_axis_a), ar(sh.semi_axis_b), ar(sh.semi_axis_c), ar(sh.sieve_size), ar(sh.volume);
     r.bonds_formed = static_cast<std::size_t>(formed);
+    r.flaw_planes = static_cast<std::size_t>(flaw_planes);
+    r.flaw_bonds = static_cast<std::size_t>(flaw_bonds);
     particles(ar, r.particles);
     bonds(ar, r.bonds);
     ar(r.crushable), ar(r.crushes);

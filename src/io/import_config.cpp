@@ -92,7 +92,8 @@ void read_import_bonds(ConfigReader& r, ConfigReader& in, const std::string& fil
         for (const char* k : {"contact_radius_offset_mm", "contact_radius_factor"})
             if (b.has(k))
                 b.fail(k, "not used by an imported specimen: import.bonds_txt lists the bonded pairs");
-        for (const char* k : {"strength_distribution", "weibull_modulus", "strength_cov"})
+        for (const char* k : {"strength_distribution", "weibull_modulus", "strength_cov", "flaw_count_mean",
+                              "flaw_strength_factor"})
             if (b.has(k)) b.fail(k, "not used by an imported specimen: its bonds are not built from a seed");
         for (ConfigReader pr : b.tables("pairs"))
             if (pr.has("max_gap_mm"))

@@ -66,6 +66,7 @@ nlohmann::json specimen_json(const Specimen& s, const SpecimenStats& st, const s
     for (const auto& [k, c] : st.bonds_by_type_pair)
         by_pair[types[k.first].name + "-" + types[k.second].name] = c;
     j["bonds_by_pair"] = by_pair;
+    j["flaws"] = {{"planes", s.flaw_planes}, {"bonds_weakened", s.flaw_bonds}};
     j["contacts"] = st.contacts;
     j["max_overlap_ratio"] = st.max_overlap_ratio;
     j["mean_overlap_ratio"] = st.mean_overlap_ratio;

@@ -97,6 +97,8 @@ Specimen lay_lump(const DropWeightSetup& setup, const DropWeightSpec& spec, int 
     std::vector<Vec3> centres(sp.particles.position.begin(), sp.particles.position.end());
     run.lump_size = fragment_size(spec.size_measure, centres, sp.particles.radius);
     run.bonds_formed = sp.bonds.size();
+    run.flaw_planes = sp.flaw_planes;
+    run.flaw_bonds = sp.flaw_bonds;
     return sp;
 }
 

@@ -1,5 +1,6 @@
 #include "scenario/heterogeneity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -39,6 +40,57 @@ void scatter_bond_strengths(BondStore& bonds, const StrengthScatter& scatter, st
         p.tensile_strength *= f;
         p.shear_strength *= f;
     }
+}
+
+int poisson_count(Rng& rng, double mean) {
+    if (!(mean >= 0.0) || mean > 700.0) throw std::invalid_argument("a Poisson mean must lie in [0, 700]");
+    if (mean == 0.0) return 0;
+    const double limit = std::exp(-mean);
+    int k = 0;
+    for (double product = rng.uniform(); product > limit; product *= rng.uniform()) ++k;
+    return k;
+}
+
+Vec3 uniform_direction(Rng& rng) {
+    for (;;) {
+        const double u = rng.uniform(-1.0, 1.0);
+        const double v = rng.uniform(-1.0, 1.0);
+        const double s = u * u + v * v;
+        if (s >= 1.0 || s == 0.0) continue;
+        const double w = 2.0 * std::sqrt(1.0 - s);
+        return Vec3(u * w, v * w, 1.0 - 2.0 * s);
+    }
+}
+
+FlawDraw weaken_flaw_planes(BondStore& bonds, const ParticleStore& particles, const BondFlaws& flaws,
+                            std::uint64_t seed) {
+    FlawDraw out;
+    if (flaws.mean_count == 0.0 || particles.size() == 0) return out;
+    if (!(flaws.strength_factor > 0.0 && flaws.strength_factor <= 1.0))
+        throw std::invalid_argument("a flaw's strength factor must lie in (0, 1]");
+    Rng rng(seed ^ flaw_stream);
+    const int count = poisson_count(rng, flaws.mean_count);
+    for (int k = 0; k < count; ++k) {
+        const auto pick =
+            std::min(particles.size() - 1,
+                     static_cast<std::size_t>(rng.uniform() * static_cast<double>(particles.size())));
+        const Vec3 normal = uniform_direction(rng);
+        out.planes.push_back({particles.position[pick], normal});
+    }
+    if (out.planes.empty()) return out;
+    for (std::size_t b = 0; b < bonds.size(); ++b) {
+        const Vec3& xa = particles.position[particles.index_of(bonds.id_a[b])];
+        const Vec3& xb = particles.position[particles.index_of(bonds.id_b[b])];
+        const bool crosses = std::any_of(out.planes.begin(), out.planes.end(), [&](const FlawPlane& f) {
+            const double sa = f.normal.dot(xa - f.point), sb = f.normal.dot(xb - f.point);
+            return (sa <= 0.0) != (sb <= 0.0) || sa == 0.0 || sb == 0.0;
+        });
+        if (!crosses) continue;
+        bonds.params[b].tensile_strength *= flaws.strength_factor;
+        bonds.params[b].shear_strength *= flaws.strength_factor;
+        ++out.bonds_weakened;
+    }
+    return out;
 }
 
 }  // namespace ob

@@ -1,6 +1,6 @@
 #pragma once
 // Heterogeneity: random factors of unit mean, for per-bond strength scatter (and other scatter of a
-// strength, e.g. lump to lump).
+// strength, e.g. lump to lump), and flaw planes that weaken the bonds crossing them.
 //
 // Weibull with shape (modulus) m and scale lambda = 1 / Gamma(1 + 1/m), by the inverse CDF:
 //     F(f) = 1 - exp(-(f/lambda)^m),   f = lambda (-ln(1 - u))^(1/m),   u uniform on (0, 1),
@@ -8,6 +8,8 @@
 // Lognormal with coefficient of variation c:
 //     f = exp(mu + sigma z),  z standard normal,  sigma^2 = ln(1 + c^2),  mu = -sigma^2 / 2,
 //     so E[f] = exp(mu + sigma^2/2) = 1 and Var[f] = (exp(sigma^2) - 1) E[f]^2 = c^2.
+// Flaw planes: a Poisson number of planes (a Poisson plane process, the usual model of a rock's joint
+// set), isotropic normals, each through a point of the specimen, weakening the bonds across them.
 // References: Weibull (1951); Yade JCFpm's Weibull-distributed bond sections ("adding rock heterogeneity");
 // ../shared/reference/dwt-validation.md, "Techniques with a record". Draws come from ob::Rng only (its
 // stream is fixed by this code; std:: distributions differ between standard libraries).
@@ -16,6 +18,7 @@
 #include "state/bond_store.hpp"
 
 #include <cstdint>
+#include <vector>
 
 namespace ob {
 
@@ -36,5 +39,34 @@ inline constexpr std::uint64_t strength_scatter_stream = 0xA5C396E1B07D4F29ull;
 /// Multiplies each bond's tensile and shear strength by one factor f, drawn in bond order from
 /// Rng(seed ^ strength_scatter_stream). Distribution none leaves the store untouched (no draw).
 void scatter_bond_strengths(BondStore& bonds, const StrengthScatter& scatter, std::uint64_t seed);
+
+/// A Poisson count of mean `mean` >= 0 (Knuth's product of uniforms; `mean` up to a few hundred).
+int poisson_count(Rng& rng, double mean);
+
+/// A unit vector uniform on the sphere (Marsaglia 1972: (u, v) uniform in the unit disc).
+Vec3 uniform_direction(Rng& rng);
+
+/// One flaw plane: n . (x - point) = 0.
+struct FlawPlane {
+    Vec3 point = Vec3::Zero();
+    Vec3 normal = Vec3::UnitZ();
+};
+
+/// The flaws' own stream: Rng(seed ^ this).
+inline constexpr std::uint64_t flaw_stream = 0x6A09E667F3BCC909ull;
+
+/// What weaken_flaw_planes did.
+struct FlawDraw {
+    std::vector<FlawPlane> planes;
+    std::size_t bonds_weakened = 0;
+};
+
+/// Draws the flaw planes from Rng(seed ^ flaw_stream): their count (poisson_count of flaws.mean_count),
+/// then per plane a particle (uniform over `particles`' storage order) whose centre it passes through and
+/// its normal (uniform_direction). A bond whose two particle centres lie strictly on opposite sides of a
+/// plane, or one of them on it, crosses it; each crossing bond's tensile and shear strength is multiplied
+/// by flaws.strength_factor once, however many planes it crosses. A mean of 0 draws nothing.
+FlawDraw weaken_flaw_planes(BondStore& bonds, const ParticleStore& particles, const BondFlaws& flaws,
+                            std::uint64_t seed);
 
 }  // namespace ob

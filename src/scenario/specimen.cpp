@@ -108,6 +108,10 @@ Specimen build_specimen(const SpecimenSpec& spec, const std::vector<BasicType>& 
     out.bonds = form_bonds(out.particles, rules, threads);
     // Per-bond strength scatter from the seed's own stream, in bond order (none: no draw, no change).
     scatter_bond_strengths(out.bonds, rules.strength_scatter, spec.seed);
+    // Flaw planes from their own stream (a mean of 0: no draw, no change).
+    const FlawDraw flaws = weaken_flaw_planes(out.bonds, out.particles, rules.flaws, spec.seed);
+    out.flaw_planes = flaws.planes.size();
+    out.flaw_bonds = flaws.bonds_weakened;
     return out;
 }
 

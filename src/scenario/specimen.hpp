@@ -58,6 +58,8 @@ struct Specimen {
     double particle_density = 0.0;
     std::string density_basis;  ///< "material", "given" or "ore_density"
     PackingResult packing;
+    std::size_t flaw_planes = 0;  ///< flaw planes drawn (BondFormationRules::flaws)
+    std::size_t flaw_bonds = 0;   ///< bonds they weakened
 };
 
 /// Builds the specimen; throws std::invalid_argument for impossible specs and std::runtime_error if the

@@ -294,9 +294,34 @@ TEST(BondConfig, StrengthScatterKeys) {
         "case.toml:7: bonds.all_pairs.shear_stiffness_n_m3: give exactly one of");
 }
 
+// The flaw keys: a Poisson mean of planes and the crossing bonds' strength factor; default none (mean 0,
+// factor 1); a mean needs its factor; with a mean of 0 a factor is accepted and unused (a calibration may
+// sweep the mean down to 0).
+TEST(BondConfig, FlawKeys) {
+    const std::string base = "[bonds]\ntable_csv = \"bond_parameters_table3.csv\"\ngroup = 2\n";
+    const BondSpec none = read(base);
+    EXPECT_EQ(none.rules.flaws.mean_count, 0.0);
+    EXPECT_EQ(none.rules.flaws.strength_factor, 1.0);
+    const BondSpec f = read(base + "flaw_count_mean = 2.5\nflaw_strength_factor = 0.2\n");
+    EXPECT_EQ(f.rules.flaws.mean_count, 2.5);
+    EXPECT_EQ(f.rules.flaws.strength_factor, 0.2);
+    const BondSpec zero = read(base + "flaw_count_mean = 0\nflaw_strength_factor = 0.2\n");
+    EXPECT_EQ(zero.rules.flaws.mean_count, 0.0);
+    try {
+        read(base + "flaw_count_mean = 1\n");
+        ADD_FAILURE() << "no error for a mean without its factor";
+    } catch (const InputError& e) {
+        EXPECT_NE(
+            std::string(e.what()).find("case.toml:4: bonds.flaw_count_mean: needs flaw_strength_factor"),
+            std::string::npos)
+            << e.what();
+    }
+}
+
 // config.resolved.toml writes the bond rules as inline pairs (SI values, ratios and MPa resolved) and the
-// scatter keys, so the rerun reads the same rules and the same scatter (and, from the same seed, builds the
-// same bonds). Reference: the first read. Tolerance: exact (values are written with full precision).
+// scatter and flaw keys, so the rerun reads the same rules, scatter and flaws (and, from the same seed,
+// builds the same bonds). Reference: the first read. Tolerance: exact (values are written with full
+// precision).
 TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
     const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
     std::ifstream in(file);
@@ -306,7 +331,8 @@ TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
     const std::string table = "table_csv = \"../../../shared/data/bond_parameters_table3.csv\"\ngroup = 2\n";
     ASSERT_NE(t.find(table), std::string::npos);
     t.replace(t.find(table), table.size(),
-              "strength_distribution = \"lognormal\"\nstrength_cov = 0.35\nstrength_scale = 1.5\n");
+              "strength_distribution = \"lognormal\"\nstrength_cov = 0.35\nstrength_scale = 1.5\n"
+              "flaw_count_mean = 3\nflaw_strength_factor = 0.25\n");
     t.replace(t.find("[specimen]"), 10,
               "[bonds.all_pairs]\nnormal_modulus_pa = 2e10\nshear_to_normal_stiffness_ratio = 0.4\n"
               "tensile_strength_mpa = 30\nshear_to_tensile_strength_ratio = 1.5\n[specimen]");
@@ -318,6 +344,8 @@ TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
     EXPECT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.strength_scatter.distribution,
               StrengthScatter::Distribution::lognormal);
     EXPECT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.strength_scatter.cov, 0.35);
+    EXPECT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.flaws.mean_count, 3.0);
+    EXPECT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.flaws.strength_factor, 0.25);
     ASSERT_EQ(std::get<DropWeightCase>(b.scenario).recipe.bond_rules.pairs.size(),
               std::get<DropWeightCase>(a.scenario).recipe.bond_rules.pairs.size());
     for (const BondPairRule& r : std::get<DropWeightCase>(a.scenario).recipe.bond_rules.pairs) {
@@ -337,6 +365,7 @@ TEST(BondConfig, ResolvedCaseKeepsTheRulesAndTheScatter) {
     std::ostringstream plain_text;
     plain_text << resolved_case_table(plain, TimeStepReport{}, 0.0);
     EXPECT_EQ(plain_text.str().find("strength_distribution"), std::string::npos) << plain_text.str();
+    EXPECT_EQ(plain_text.str().find("flaw_"), std::string::npos) << plain_text.str();
     const CaseSpec plain_again =
         read_case(parse_toml_text(plain_text.str(), "config.resolved.toml"), "config.resolved.toml");
     EXPECT_EQ(std::get<DropWeightCase>(plain_again.scenario).recipe.bond_rules.strength_scatter.distribution,

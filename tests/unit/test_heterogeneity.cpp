@@ -196,6 +196,150 @@ TEST(Heterogeneity, SpecimenBuilderScattersTheBondsFromItsSeed) {
     for (std::size_t k = 0; k < std::min(o.bonds.size(), s.bonds.size()); ++k)
         same += o.bonds.params[k].tensile_strength == s.bonds.params[k].tensile_strength;
     EXPECT_EQ(same, 0u);
+
+    // Flaw planes come after the scatter, from their own stream: the scattered specimen's bonds weakened by
+    // weaken_flaw_planes with the same seed are the flawed specimen's, bit for bit; its counts are
+    // recorded; without flaws nothing is drawn (the scattered specimen above has none).
+    BondFormationRules flawed = scattered;
+    flawed.flaws = {.mean_count = 2.0, .strength_factor = 0.3};
+    const Specimen f = build_specimen(spec, types, mt, flawed, 1);
+    BondStore expected = s.bonds;
+    const FlawDraw d = weaken_flaw_planes(expected, s.particles, flawed.flaws, spec.seed);
+    EXPECT_EQ(f.flaw_planes, d.planes.size());
+    EXPECT_EQ(f.flaw_bonds, d.bonds_weakened);
+    EXPECT_EQ(s.flaw_planes, 0u);
+    EXPECT_EQ(s.flaw_bonds, 0u);
+    ASSERT_EQ(f.bonds.size(), expected.size());
+    for (std::size_t k = 0; k < f.bonds.size(); ++k) {
+        EXPECT_EQ(f.bonds.params[k].tensile_strength, expected.params[k].tensile_strength);
+        EXPECT_EQ(f.bonds.params[k].shear_strength, expected.params[k].shear_strength);
+    }
 }
 
 }  // namespace
+
+// The Poisson count against its distribution, for means 0.5, 2 and 6 (a lump's flaw planes): the mean and
+// the variance both equal the mean, and P(0) = exp(-mean). Tolerances: 5 standard errors of each estimate
+// over n draws (mean: sqrt(mean / n); variance: sqrt((mean + 2 mean^2) / n), the Poisson's fourth central
+// moment being mean + 3 mean^2; P(0): sqrt(p (1 - p) / n)); a mean of 0 gives 0 without a draw.
+TEST(Heterogeneity, PoissonCountsFollowTheirDistribution) {
+    for (double lambda : {0.5, 2.0, 6.0}) {
+        Rng rng(400 + static_cast<std::uint64_t>(10 * lambda));
+        const double n = static_cast<double>(n_draws);
+        double sum = 0.0, sum2 = 0.0, zeros = 0.0;
+        for (std::size_t k = 0; k < n_draws; ++k) {
+            const int c = poisson_count(rng, lambda);
+            ASSERT_GE(c, 0);
+            sum += c;
+            sum2 += static_cast<double>(c) * c;
+            zeros += c == 0;
+        }
+        const double m = sum / n, var = sum2 / n - m * m, p0 = std::exp(-lambda);
+        EXPECT_NEAR(m, lambda, 5.0 * std::sqrt(lambda / n)) << "mean " << lambda;
+        EXPECT_NEAR(var, lambda, 5.0 * std::sqrt((lambda + 2.0 * lambda * lambda) / n)) << "mean " << lambda;
+        EXPECT_NEAR(zeros / n, p0, 5.0 * std::sqrt(p0 * (1.0 - p0) / n)) << "mean " << lambda;
+    }
+    Rng a(1), b(1);
+    EXPECT_EQ(poisson_count(a, 0.0), 0);
+    EXPECT_EQ(a.next(), b.next());  // no draw
+}
+
+// uniform_direction is uniform on the sphere: unit length; by Archimedes' theorem each component is
+// uniform on [-1, 1] (KS at alpha = 0.01, for z and x); the mean vector is 0 within 5 standard errors
+// (sqrt(1/3 / n) per component); a direction confined to a hemisphere or a plane fails the KS check.
+TEST(Heterogeneity, FlawNormalsAreUniformOnTheSphere) {
+    Rng rng(31);
+    std::vector<double> x(n_draws), z(n_draws);
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t k = 0; k < n_draws; ++k) {
+        const Vec3 n = uniform_direction(rng);
+        ASSERT_NEAR(n.norm(), 1.0, 1e-12);
+        x[k] = n.x();
+        z[k] = n.z();
+        sum += n;
+    }
+    auto uniform_cdf = [](double v) { return std::clamp(0.5 * (v + 1.0), 0.0, 1.0); };
+    EXPECT_LT(ks_statistic(z, uniform_cdf), ks_limit);
+    EXPECT_LT(ks_statistic(x, uniform_cdf), ks_limit);
+    const double se = std::sqrt(1.0 / 3.0 / static_cast<double>(n_draws));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / static_cast<double>(n_draws), 0.0, 5.0 * se);
+    std::vector<double> half(z);
+    for (double& v : half) v = std::abs(v);
+    EXPECT_GT(ks_statistic(half, uniform_cdf), ks_limit);
+}
+
+// weaken_flaw_planes on a cubic lattice of bonded points: exactly the bonds whose ends lie on opposite
+// sides of (or on) a drawn plane get both strengths times the factor, once however many planes they cross;
+// the planes pass through particle centres; the same seed draws the same planes, a mean of 0 changes
+// nothing. Reference: the geometry recomputed here. Tolerance: exact.
+TEST(Heterogeneity, FlawPlanesWeakenExactlyTheBondsAcrossThem) {
+    ParticleStore p;
+    const int side = 8;
+    for (int i = 0; i < side; ++i)
+        for (int j = 0; j < side; ++j)
+            for (int k = 0; k < side; ++k) {
+                ParticleInit init;
+                init.position = Vec3(i, j, k) * 1e-3 + Vec3(0.3e-3, -0.2e-3, 0.1e-3);
+                init.radius = 0.5e-3;
+                init.density = 2700.0;
+                p.add(init);
+            }
+    auto lattice_bonds = [&] {
+        BondStore b;
+        const BondParameters bp{.radius = 0.5e-3,
+                                .normal_stiffness = 1e12,
+                                .shear_stiffness = 4e11,
+                                .tensile_strength = 3e7,
+                                .shear_strength = 4.5e7};
+        auto id = [&](int i, int j, int k) { return static_cast<ParticleId>((i * side + j) * side + k); };
+        for (int i = 0; i < side; ++i)
+            for (int j = 0; j < side; ++j)
+                for (int k = 0; k < side; ++k) {
+                    if (i + 1 < side) b.add(id(i, j, k), id(i + 1, j, k), bp);
+                    if (j + 1 < side) b.add(id(i, j, k), id(i, j + 1, k), bp);
+                    if (k + 1 < side) b.add(id(i, j, k), id(i, j, k + 1), bp);
+                }
+        return b;
+    };
+    const BondFlaws flaws{.mean_count = 3.0, .strength_factor = 0.25};
+    std::size_t planes_seen = 0, multiply_crossed = 0;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        BondStore b = lattice_bonds(), again = lattice_bonds();
+        const FlawDraw d = weaken_flaw_planes(b, p, flaws, seed);
+        const FlawDraw d2 = weaken_flaw_planes(again, p, flaws, seed);
+        ASSERT_EQ(d.planes.size(), d2.planes.size());
+        planes_seen += d.planes.size();
+        std::size_t weakened = 0;
+        for (std::size_t k = 0; k < b.size(); ++k) {
+            const Vec3& xa = p.position[p.index_of(b.id_a[k])];
+            const Vec3& xb = p.position[p.index_of(b.id_b[k])];
+            int crossings = 0;
+            for (const FlawPlane& f : d.planes) {
+                const double sa = f.normal.dot(xa - f.point), sb = f.normal.dot(xb - f.point);
+                crossings += (sa < 0.0 && sb > 0.0) || (sa > 0.0 && sb < 0.0) || sa == 0.0 || sb == 0.0;
+            }
+            multiply_crossed += crossings > 1;
+            const double f = crossings > 0 ? 0.25 : 1.0;
+            EXPECT_EQ(b.params[k].tensile_strength, 3e7 * f) << "bond " << k;
+            EXPECT_EQ(b.params[k].shear_strength, 4.5e7 * f) << "bond " << k;
+            EXPECT_EQ(b.params[k].normal_stiffness, 1e12);
+            EXPECT_EQ(b.params[k].tensile_strength, again.params[k].tensile_strength);
+            weakened += crossings > 0;
+        }
+        EXPECT_EQ(d.bonds_weakened, weakened);
+        for (const FlawPlane& f : d.planes) {
+            EXPECT_NEAR(f.normal.norm(), 1.0, 1e-12);
+            EXPECT_TRUE(std::find(p.position.begin(), p.position.end(), f.point) != p.position.end());
+        }
+        if (!d.planes.empty()) {
+            EXPECT_GT(weakened, 0u);
+        }
+    }
+    EXPECT_GT(planes_seen, 6u);       // the six seeds drew planes (3 expected each)
+    EXPECT_GT(multiply_crossed, 0u);  // and some bonds crossed two of them: weakened once
+    BondStore untouched = lattice_bonds();
+    const FlawDraw none = weaken_flaw_planes(untouched, p, BondFlaws{}, 1);
+    EXPECT_TRUE(none.planes.empty());
+    EXPECT_EQ(none.bonds_weakened, 0u);
+    for (const BondParameters& q : untouched.params) EXPECT_EQ(q.tensile_strength, 3e7);
+}

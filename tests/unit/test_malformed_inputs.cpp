@@ -458,6 +458,15 @@ std::vector<Malformed> cases() {
         bond_key("scatter_cov_with_weibull", off,
                  off + "\nstrength_cov = 0.3\nstrength_distribution = \"weibull\"\nweibull_modulus = 5",
                  "bonds.strength_cov", "only used", 1);
+        bond_key("flaw_count_mean_negative", off, off + "\nflaw_count_mean = -1\nflaw_strength_factor = 0.2",
+                 "bonds.flaw_count_mean", "[0, 50]", 1);
+        bond_key("flaw_count_mean_without_factor", off, off + "\nflaw_count_mean = 2",
+                 "bonds.flaw_count_mean", "flaw_strength_factor", 1);
+        bond_key("flaw_strength_factor_above_one", off,
+                 off + "\nflaw_count_mean = 2\nflaw_strength_factor = 1.5", "bonds.flaw_strength_factor",
+                 "(0, 1]", 2);
+        bond_key("flaw_strength_factor_zero", off, off + "\nflaw_count_mean = 2\nflaw_strength_factor = 0",
+                 "bonds.flaw_strength_factor", "(0, 1]", 2);
     }
     {
         // The irregular envelope's keys, after `shape` in [specimen] (its line + 1); size_mm stays as the
