@@ -3,6 +3,7 @@
 # evaluation is in validation/gold_ore/<run>/history.csv, and running this again replays them and goes on.
 #   nohup bash tools/gold_ore_campaign.sh > validation/gold_ore/campaign.log 2>&1 &
 #   bash tools/gold_ore_campaign.sh holdout          # the hold-out run (fitted on 0.10 and 1.00 kWh/t)
+#   touch validation/gold_ore/campaign/stop          # stop after the evaluation in progress (exit 75)
 # The hold-out run starts from the campaign's design points when it has no history of its own: the same
 # Latin hypercube, whose lumps at 0.10 and 1.00 kWh/t the campaign has already run
 # (tools/reuse_design_points.py).

@@ -207,10 +207,12 @@ struct Driver {
                 const auto t0 = std::chrono::steady_clock::now();
                 pos.push_back(points_outcome({todo[t]}, es).front());
                 add_record(t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                if (hooks.may_stop) hooks.may_stop();
             }
         } else {
             pos = points_outcome(todo, es);
             for (std::size_t t = 0; t < todo.size(); ++t) add_record(t, std::nullopt);
+            if (hooks.may_stop) hooks.may_stop();
         }
         if (outcomes) {
             outcomes->assign(reqs.size(), PointOutcome{});

@@ -121,6 +121,10 @@ struct CalibrationHooks {
     /// Called after every simulated step; may throw Interrupted to abandon the evaluation in progress
     /// (EvaluationSettings::poll). The history then holds every evaluation finished before it.
     std::function<void()> poll;
+    /// Called (on every rank) where the calibration can stop without losing work: after each newly
+    /// recorded point on one process, after a batch's records under MPI. May throw Interrupted (a stop the
+    /// user asked for); the history then holds every evaluation finished.
+    std::function<void()> may_stop;
 };
 
 /// Runs the calibration on `threads` OpenMP threads per rank (shared by the jobs a rank runs at once,

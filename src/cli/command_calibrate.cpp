@@ -24,6 +24,9 @@ namespace ob {
 
 namespace {
 
+/// Thrown by the stop-file check between evaluations; becomes an Interrupted with ExitCode::stopped.
+struct StopRequested {};
+
 /// The calibration file with the command line's overrides of the evaluation budgets.
 CalibrationInput load_with_overrides(const CalibrateOptions& o) {
     CalibrationInput in = load_calibration(o.file);
@@ -127,8 +130,9 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
         "Calibrate a drop weight case against a measured PSD and/or rock test targets (E, nu, UCS, BTS): "
         "screening of parameter groups, then NLopt or a "
         "sweep; resumable (rerun with the same --out; Ctrl-C / SIGTERM abandons the evaluation in progress "
-        "and "
-        "exits with 130 / 143, history.csv keeping every finished one); runs over MPI ranks under mpirun");
+        "and exits with 130 / 143, history.csv keeping every finished one; a file named stop in the --out "
+        "directory ends the run after the evaluation in progress, removed, with exit code 75); runs over "
+        "MPI ranks under mpirun");
     c->add_option("calibration", o.file, "Calibration file (TOML, docs/calibration.md)")->required();
     c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")
         ->required();
@@ -197,9 +201,32 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
             throw Interrupted(interrupt_exit_code(sig), signal_name(sig));
     };
 
+    // A stop file, DIR/stop: the calibration ends after the evaluation in progress, which is recorded, and
+    // removes the file so that the rerun goes on. Rank 0 looks for it; every rank gets its answer.
+    const std::filesystem::path stop_file = dir / "stop";
+    hooks.may_stop = [&] {
+        std::string asked = "0";
+        if (exec->is_root()) {
+            std::error_code ec;
+            if (std::filesystem::exists(stop_file, ec)) {
+                std::filesystem::remove(stop_file, ec);
+                asked = "1";
+            }
+        }
+        if (exec->broadcast(asked) == "1") throw StopRequested();
+    };
+
     CalibrationOutcome res;
     try {
         res = run_calibration(in.spec, source, in.measured, threads, *exec, history, hooks);
+    } catch (const StopRequested&) {
+        throw Interrupted(
+            static_cast<int>(ExitCode::stopped),
+            fmt::format("calibration stopped by {} after evaluation {}: {} finished evaluation(s) are in {} "
+                        "(the stop file was removed). Resume with the same command (orebreak calibrate {} "
+                        "--out {}): they are replayed, not recomputed",
+                        stop_file.string(), history.records().size(), history.records().size(),
+                        (dir / "history.csv").string(), o.file, o.out_dir));
     } catch (const Interrupted& e) {
         throw Interrupted(
             e.exit_code(),

@@ -307,4 +307,46 @@ steps = [5]
     for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
 }
 
+// A stop file (`--out`/stop) ends `orebreak calibrate` after the evaluation in progress: that evaluation
+// is recorded, the file is removed, the exit code is 75 and the message says how to resume; the rerun
+// replays the recorded rows unchanged and finishes the sweep. The file is there from the start, so the
+// run stops after its first evaluation exactly. Reference: the history resume (regression only).
+TEST(Calibrate, StopFileEndsTheRunAfterTheEvaluationInProgress) {
+    const auto dir = test::temp_dir("orebreak_calibrate_stop_file");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir / "out");
+    std::ofstream(dir / "calib.toml")
+        << "base_case = \"" << small_case << "\"\n"
+        << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
+mode = "sweep"
+fit_energies_kwh_t = [1.00]
+[[parameters]]
+key = "bonds.strength_scale"
+min = 0.5
+max = 2.0
+log = true
+[sweep]
+steps = [3]
+)";
+    const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
+    std::ofstream(dir / "out" / "stop") << "";
+    const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    ASSERT_EQ(first.code, 75) << first.err;
+    EXPECT_NE(first.err.find("calibration stopped by " + out + "/stop after evaluation 1"), std::string::npos)
+        << first.err;
+    EXPECT_NE(first.err.find("Resume with the same command"), std::string::npos) << first.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out" / "stop"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "out" / "summary.json"));
+    const std::vector<std::string> h1 = lines(test::read_text(out + "/history.csv"));
+    ASSERT_EQ(h1.size(), 3u);  // comment, header, the one evaluation
+
+    const auto second = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    ASSERT_EQ(second.code, 0) << second.err;
+    EXPECT_NE(second.out.find("evaluation 1 replayed"), std::string::npos) << second.out;
+    const std::vector<std::string> h2 = lines(test::read_text(out + "/history.csv"));
+    ASSERT_EQ(h2.size(), 2u + 3u + 1u);  // comment, header, 3 sweep points, final
+    for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
+    std::filesystem::remove_all(dir);
+}
+
 }  // namespace
