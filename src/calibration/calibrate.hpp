@@ -122,8 +122,8 @@ struct CalibrationHooks {
     /// (EvaluationSettings::poll). The history then holds every evaluation finished before it.
     std::function<void()> poll;
     /// Called (on every rank) where the calibration can stop without losing work: after each newly
-    /// recorded point on one process, after a batch's records under MPI. May throw Interrupted (a stop the
-    /// user asked for); the history then holds every evaluation finished.
+    /// recorded point on one process, after a batch's records under MPI. May throw (a stop the user asked
+    /// for; the caller catches what it throws); the history then holds every evaluation finished.
     std::function<void()> may_stop;
 };
 

@@ -204,29 +204,35 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     // A stop file, DIR/stop: the calibration ends after the evaluation in progress, which is recorded, and
     // removes the file so that the rerun goes on. Rank 0 looks for it; every rank gets its answer.
     const std::filesystem::path stop_file = dir / "stop";
+    std::string stop_not_removed;  // why the file could not be removed (rank 0)
+    auto take_stop_file = [&] {
+        std::error_code ec;
+        if (!std::filesystem::exists(stop_file, ec)) return false;
+        if (!std::filesystem::remove(stop_file, ec) && ec) stop_not_removed = ec.message();
+        return true;
+    };
     hooks.may_stop = [&] {
-        std::string asked = "0";
-        if (exec->is_root()) {
-            std::error_code ec;
-            if (std::filesystem::exists(stop_file, ec)) {
-                std::filesystem::remove(stop_file, ec);
-                asked = "1";
-            }
-        }
-        if (exec->broadcast(asked) == "1") throw StopRequested();
+        const bool asked = exec->is_root() && take_stop_file();
+        if (exec->broadcast(asked ? "1" : "0") == "1") throw StopRequested();
     };
 
     CalibrationOutcome res;
     try {
         res = run_calibration(in.spec, source, in.measured, threads, *exec, history, hooks);
     } catch (const StopRequested&) {
+        const auto& rs = history.records();
         throw Interrupted(
             static_cast<int>(ExitCode::stopped),
             fmt::format("calibration stopped by {} after evaluation {}: {} finished evaluation(s) are in {} "
-                        "(the stop file was removed). Resume with the same command (orebreak calibrate {} "
-                        "--out {}): they are replayed, not recomputed",
-                        stop_file.string(), history.records().size(), history.records().size(),
-                        (dir / "history.csv").string(), o.file, o.out_dir));
+                        "({}). Resume with the same command (orebreak calibrate {} --out {}): they are "
+                        "replayed, not recomputed",
+                        stop_file.string(), rs.empty() ? 0 : rs.back().evaluation, rs.size(),
+                        (dir / "history.csv").string(),
+                        stop_not_removed.empty()
+                            ? std::string("the stop file was removed")
+                            : "the stop file could not be removed (" + stop_not_removed +
+                                  "): remove it before resuming, or the rerun stops after one evaluation",
+                        o.file, o.out_dir));
     } catch (const Interrupted& e) {
         throw Interrupted(
             e.exit_code(),
@@ -238,6 +244,9 @@ int run_calibrate_command(const CalibrateOptions& o, std::ostream& out, std::ost
     }
 
     if (exec->is_root()) {
+        // A stop file that arrived after the last check would stop the next calibration in this directory.
+        if (take_stop_file())
+            out << fmt::format("  {} removed: the calibration had finished\n", stop_file.string());
         write_file_atomic(dir / "history.csv", history_csv(in.spec, plan, history));
         if (!in.spec.base_case.empty())
             write_file_atomic(dir / "best_case.toml", best_case_toml(in, res.best_overrides));

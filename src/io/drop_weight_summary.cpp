@@ -135,7 +135,9 @@ nlohmann::json replicate_json(const DropWeightResult& res, std::size_t r, const 
         {"hammer_final_velocity_m_s", run.series.empty() ? 0.0 : run.series.back().velocity},
         {"energy_ledger", ledger_json(run.energy)},
         {"bonds_formed", run.bonds_formed},
-        {"flaws", {{"planes", run.flaw_planes}, {"bonds_weakened", run.flaw_bonds}}},
+        {"flaws", run.prebuilt
+                      ? nlohmann::json(nullptr)
+                      : nlohmann::json{{"planes", run.flaw_planes}, {"bonds_weakened", run.flaw_bonds}}},
         {"bonds_broken", bonds_broken_json(run, type_names)},
         {"crushing", crushing_json(run)},
         {"fragments", run.fragments.fragments.size()},

@@ -61,10 +61,10 @@ struct StrengthScatter {
     double cov = 0.0;                                ///< coefficient of variation of f, with lognormal
 };
 
-/// Pre-existing flaws (joints, veins, microcrack sets): planes through the specimen whose crossing bonds are
-/// weaker. Their number is Poisson with mean `mean_count`, each through the centre of a particle drawn
-/// uniformly and with a normal uniform on the sphere, from a stream of the specimen seed
-/// (scenario/heterogeneity.hpp; docs/models/parallel_bond.md, "Flaws").
+/// Pre-existing flaws (joints, veins, microcrack sets): planes through the specimen whose crossing bonds
+/// are weaker. Their number is Poisson with mean `mean_count` per specimen, each through the centre of a
+/// particle drawn uniformly and with a normal uniform on the sphere, from streams of the specimen seed
+/// (scenario/heterogeneity.hpp; docs/models/parallel_bond.md, "Flaw planes").
 struct BondFlaws {
     double mean_count = 0.0;       ///< Poisson mean of the planes per specimen; 0: none (no draw)
     double strength_factor = 1.0;  ///< sigma_c and tau_c of a bond crossing a plane x this, in (0, 1]

@@ -172,6 +172,7 @@ struct DropWeightRun {
     std::vector<HammerSample> series;  ///< the hammer every series_interval, and at the end
     std::size_t bonds_formed = 0, bonds_broken = 0, broken_tension = 0, broken_shear = 0;
     std::size_t flaw_planes = 0, flaw_bonds = 0;  ///< the lump's flaw planes and the bonds they weakened
+    bool prebuilt = false;  ///< the lump is drop_weight.specimen_dir's specimen (its flaws are not known)
     std::map<std::pair<std::uint16_t, std::uint16_t>, std::pair<std::size_t, std::size_t>> broken_by_pair;
     ParticleStore particles;  ///< final state
     BondStore bonds;

@@ -49,6 +49,7 @@ Specimen lay_lump(const DropWeightSetup& setup, const DropWeightSpec& spec, int 
     const std::uint64_t seed = setup.specimen.seed + static_cast<std::uint64_t>(rep);
     if (setup.prebuilt) {
         sp = *setup.prebuilt;
+        run.prebuilt = true;
     } else {
         SpecimenSpec ss = setup.specimen;
         ss.seed = seed;

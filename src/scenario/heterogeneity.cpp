@@ -62,34 +62,41 @@ Vec3 uniform_direction(Rng& rng) {
     }
 }
 
+std::size_t weaken_bonds_across(BondStore& bonds, const ParticleStore& particles,
+                                const std::vector<FlawPlane>& planes, double factor) {
+    if (!(factor > 0.0 && factor <= 1.0))
+        throw std::invalid_argument("a flaw's strength factor must lie in (0, 1]");
+    std::size_t weakened = 0;
+    if (planes.empty()) return weakened;
+    for (std::size_t b = 0; b < bonds.size(); ++b) {
+        const Vec3& xa = particles.position[particles.index_of(bonds.id_a[b])];
+        const Vec3& xb = particles.position[particles.index_of(bonds.id_b[b])];
+        const bool crosses = std::any_of(planes.begin(), planes.end(), [&](const FlawPlane& f) {
+            return (f.normal.dot(xa - f.point) > 0.0) != (f.normal.dot(xb - f.point) > 0.0);
+        });
+        if (!crosses) continue;
+        bonds.params[b].tensile_strength *= factor;
+        bonds.params[b].shear_strength *= factor;
+        ++weakened;
+    }
+    return weakened;
+}
+
 FlawDraw weaken_flaw_planes(BondStore& bonds, const ParticleStore& particles, const BondFlaws& flaws,
                             std::uint64_t seed) {
     FlawDraw out;
     if (flaws.mean_count == 0.0 || particles.size() == 0) return out;
-    if (!(flaws.strength_factor > 0.0 && flaws.strength_factor <= 1.0))
-        throw std::invalid_argument("a flaw's strength factor must lie in (0, 1]");
-    Rng rng(seed ^ flaw_stream);
-    const int count = poisson_count(rng, flaws.mean_count);
+    Rng count_rng(seed ^ flaw_count_stream);
+    Rng plane_rng(seed ^ flaw_plane_stream);
+    const int count = poisson_count(count_rng, flaws.mean_count);
     for (int k = 0; k < count; ++k) {
         const auto pick =
             std::min(particles.size() - 1,
-                     static_cast<std::size_t>(rng.uniform() * static_cast<double>(particles.size())));
-        const Vec3 normal = uniform_direction(rng);
+                     static_cast<std::size_t>(plane_rng.uniform() * static_cast<double>(particles.size())));
+        const Vec3 normal = uniform_direction(plane_rng);
         out.planes.push_back({particles.position[pick], normal});
     }
-    if (out.planes.empty()) return out;
-    for (std::size_t b = 0; b < bonds.size(); ++b) {
-        const Vec3& xa = particles.position[particles.index_of(bonds.id_a[b])];
-        const Vec3& xb = particles.position[particles.index_of(bonds.id_b[b])];
-        const bool crosses = std::any_of(out.planes.begin(), out.planes.end(), [&](const FlawPlane& f) {
-            const double sa = f.normal.dot(xa - f.point), sb = f.normal.dot(xb - f.point);
-            return (sa <= 0.0) != (sb <= 0.0) || sa == 0.0 || sb == 0.0;
-        });
-        if (!crosses) continue;
-        bonds.params[b].tensile_strength *= flaws.strength_factor;
-        bonds.params[b].shear_strength *= flaws.strength_factor;
-        ++out.bonds_weakened;
-    }
+    out.bonds_weakened = weaken_bonds_across(bonds, particles, out.planes, flaws.strength_factor);
     return out;
 }
 

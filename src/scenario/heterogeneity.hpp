@@ -8,8 +8,8 @@
 // Lognormal with coefficient of variation c:
 //     f = exp(mu + sigma z),  z standard normal,  sigma^2 = ln(1 + c^2),  mu = -sigma^2 / 2,
 //     so E[f] = exp(mu + sigma^2/2) = 1 and Var[f] = (exp(sigma^2) - 1) E[f]^2 = c^2.
-// Flaw planes: a Poisson number of planes (a Poisson plane process, the usual model of a rock's joint
-// set), isotropic normals, each through a point of the specimen, weakening the bonds across them.
+// Flaw planes: a Poisson number of planes per specimen, each through a particle centre drawn uniformly,
+// with isotropic normals, weakening the bonds across them.
 // References: Weibull (1951); Yade JCFpm's Weibull-distributed bond sections ("adding rock heterogeneity");
 // ../shared/reference/dwt-validation.md, "Techniques with a record". Draws come from ob::Rng only (its
 // stream is fixed by this code; std:: distributions differ between standard libraries).
@@ -52,8 +52,11 @@ struct FlawPlane {
     Vec3 normal = Vec3::UnitZ();
 };
 
-/// The flaws' own stream: Rng(seed ^ this).
-inline constexpr std::uint64_t flaw_stream = 0x6A09E667F3BCC909ull;
+/// The flaws' own streams: Rng(seed ^ flaw_count_stream) draws their count, Rng(seed ^ flaw_plane_stream)
+/// the planes one after the other, so the first k planes are the same for any count >= k (a higher mean
+/// adds planes to a lump and leaves those it had).
+inline constexpr std::uint64_t flaw_count_stream = 0x6A09E667F3BCC909ull;
+inline constexpr std::uint64_t flaw_plane_stream = 0xBB67AE8584CAA73Bull;
 
 /// What weaken_flaw_planes did.
 struct FlawDraw {
@@ -61,11 +64,18 @@ struct FlawDraw {
     std::size_t bonds_weakened = 0;
 };
 
-/// Draws the flaw planes from Rng(seed ^ flaw_stream): their count (poisson_count of flaws.mean_count),
-/// then per plane a particle (uniform over `particles`' storage order) whose centre it passes through and
-/// its normal (uniform_direction). A bond whose two particle centres lie strictly on opposite sides of a
-/// plane, or one of them on it, crosses it; each crossing bond's tensile and shear strength is multiplied
-/// by flaws.strength_factor once, however many planes it crosses. A mean of 0 draws nothing.
+/// Multiplies the tensile and shear strength of every bond that crosses one of `planes` by `factor`, in
+/// (0, 1], once however many it crosses; returns how many. A bond crosses a plane when its two particle
+/// centres lie on different sides: n . (x - point) > 0 on one, <= 0 on the other (a centre on the plane
+/// counts as on its negative side).
+std::size_t weaken_bonds_across(BondStore& bonds, const ParticleStore& particles,
+                                const std::vector<FlawPlane>& planes, double factor);
+
+/// Draws a specimen's flaw planes and weakens the bonds across them (weaken_bonds_across with
+/// flaws.strength_factor): their count is poisson_count(flaws.mean_count) from Rng(seed ^
+/// flaw_count_stream); plane k passes through the centre of a particle drawn uniformly over `particles`'
+/// storage order, with a normal from uniform_direction, both from Rng(seed ^ flaw_plane_stream). A mean of
+/// 0 draws nothing.
 FlawDraw weaken_flaw_planes(BondStore& bonds, const ParticleStore& particles, const BondFlaws& flaws,
                             std::uint64_t seed);
 

@@ -310,7 +310,8 @@ steps = [5]
 // A stop file (`--out`/stop) ends `orebreak calibrate` after the evaluation in progress: that evaluation
 // is recorded, the file is removed, the exit code is 75 and the message says how to resume; the rerun
 // replays the recorded rows unchanged and finishes the sweep. The file is there from the start, so the
-// run stops after its first evaluation exactly. Reference: the history resume (regression only).
+// run stops after its first evaluation exactly; one left when nothing is left to compute is removed.
+// Reference: the history resume (regression only).
 TEST(Calibrate, StopFileEndsTheRunAfterTheEvaluationInProgress) {
     const auto dir = test::temp_dir("orebreak_calibrate_stop_file");
     std::filesystem::remove_all(dir);
@@ -346,6 +347,13 @@ steps = [3]
     const std::vector<std::string> h2 = lines(test::read_text(out + "/history.csv"));
     ASSERT_EQ(h2.size(), 2u + 3u + 1u);  // comment, header, 3 sweep points, final
     for (std::size_t k = 0; k < h1.size(); ++k) EXPECT_EQ(h2[k], h1[k]) << "row " << k << " was recomputed";
+    // A stop file that finds nothing left to compute (every point replayed) is removed when the run ends,
+    // so that it cannot stop the next calibration in this directory.
+    std::ofstream(dir / "out" / "stop") << "";
+    const auto third = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
+    ASSERT_EQ(third.code, 0) << third.err;
+    EXPECT_NE(third.out.find("removed: the calibration had finished"), std::string::npos) << third.out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out" / "stop"));
     std::filesystem::remove_all(dir);
 }
 

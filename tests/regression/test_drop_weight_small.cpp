@@ -56,7 +56,7 @@ namespace {
 
 // `run` reads back a specimen written by `orebreak specimen` (drop_weight.specimen_dir): the particles
 // and bonds of the run are exactly the files' (same count, same total mass), and replicate 1 is the same
-// specimen under a random rotation (same bonds, different orientation).
+// specimen under a random rotation (same bonds, different orientation); its flaws are reported as unknown.
 TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     const auto dir = ob::test::temp_dir("orebreak_dwt_prebuilt");
     const std::string spec_file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
@@ -102,6 +102,9 @@ TEST(DropWeightSmall, RunsAPrebuiltSpecimenDirectory) {
     EXPECT_NEAR(reps[0]["specimen_mass_kg"].get<double>(), sp["mass_kg"].get<double>(), 1e-12);
     EXPECT_EQ(reps[0]["bonds_formed"], sp["bonds_total"]);
     EXPECT_EQ(reps[1]["bonds_formed"], sp["bonds_total"]);
+    // The specimen's flaws are its files' business: a prebuilt lump reports them as unknown.
+    EXPECT_TRUE(reps[0]["flaws"].is_null());
+    EXPECT_EQ(sp["flaws"]["planes"], 0);
     // Two replicates: the per-class spread is reported (mean of the replicates' retained %, sample sd),
     // the printed table has its +-sd columns, and the plot script is written.
     const auto& spread = j["tests"][0]["replicate_spread"];

@@ -246,7 +246,7 @@ TEST(Heterogeneity, PoissonCountsFollowTheirDistribution) {
 
 // uniform_direction is uniform on the sphere: unit length; by Archimedes' theorem each component is
 // uniform on [-1, 1] (KS at alpha = 0.01, for z and x); the mean vector is 0 within 5 standard errors
-// (sqrt(1/3 / n) per component); a direction confined to a hemisphere or a plane fails the KS check.
+// (sqrt(1/3 / n) per component); polar angles drawn uniformly fail the KS check.
 TEST(Heterogeneity, FlawNormalsAreUniformOnTheSphere) {
     Rng rng(31);
     std::vector<double> x(n_draws), z(n_draws);
@@ -263,15 +263,20 @@ TEST(Heterogeneity, FlawNormalsAreUniformOnTheSphere) {
     EXPECT_LT(ks_statistic(x, uniform_cdf), ks_limit);
     const double se = std::sqrt(1.0 / 3.0 / static_cast<double>(n_draws));
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / static_cast<double>(n_draws), 0.0, 5.0 * se);
-    std::vector<double> half(z);
-    for (double& v : half) v = std::abs(v);
-    EXPECT_GT(ks_statistic(half, uniform_cdf), ks_limit);
+    // The classic mistake, a polar angle drawn uniformly on [0, pi], crowds the poles: z = cos(theta) then
+    // has the arcsine law, D about 0.1 against the uniform CDF.
+    std::vector<double> wrong(n_draws);
+    Rng other(32);
+    for (double& v : wrong) v = std::cos(3.141592653589793 * other.uniform());
+    EXPECT_GT(ks_statistic(wrong, uniform_cdf), ks_limit);
 }
 
-// weaken_flaw_planes on a cubic lattice of bonded points: exactly the bonds whose ends lie on opposite
-// sides of (or on) a drawn plane get both strengths times the factor, once however many planes they cross;
-// the planes pass through particle centres; the same seed draws the same planes, a mean of 0 changes
-// nothing. Reference: the geometry recomputed here. Tolerance: exact.
+// weaken_flaw_planes on a cubic lattice of bonded points: exactly the bonds whose ends lie on different
+// sides of a drawn plane get both strengths times the factor, once however many planes they cross; the
+// planes pass through particle centres; the same seed draws the same planes, a mean of 0 changes nothing;
+// a higher mean keeps the planes of a lower one (the count and the planes have their own streams).
+// Reference: the geometry recomputed here, and a hand-placed plane whose bonds are known (below).
+// Tolerance: exact.
 TEST(Heterogeneity, FlawPlanesWeakenExactlyTheBondsAcrossThem) {
     ParticleStore p;
     const int side = 8;
@@ -316,7 +321,7 @@ TEST(Heterogeneity, FlawPlanesWeakenExactlyTheBondsAcrossThem) {
             int crossings = 0;
             for (const FlawPlane& f : d.planes) {
                 const double sa = f.normal.dot(xa - f.point), sb = f.normal.dot(xb - f.point);
-                crossings += (sa < 0.0 && sb > 0.0) || (sa > 0.0 && sb < 0.0) || sa == 0.0 || sb == 0.0;
+                crossings += (sa > 0.0) != (sb > 0.0);
             }
             multiply_crossed += crossings > 1;
             const double f = crossings > 0 ? 0.25 : 1.0;
@@ -337,6 +342,36 @@ TEST(Heterogeneity, FlawPlanesWeakenExactlyTheBondsAcrossThem) {
     }
     EXPECT_GT(planes_seen, 6u);       // the six seeds drew planes (3 expected each)
     EXPECT_GT(multiply_crossed, 0u);  // and some bonds crossed two of them: weakened once
+    // A hand-placed plane x = 3.5 mm (+ the lattice's offset) between layers i = 3 and i = 4: exactly the
+    // side * side = 64 bonds joining those layers cross it; a second plane through the same bonds adds
+    // nothing; a plane through a row of centres (x of layer 3 exactly) puts that layer on its negative side.
+    {
+        BondStore b = lattice_bonds();
+        const Vec3 n = Vec3::UnitX();
+        const std::vector<FlawPlane> planes{{Vec3(3.8e-3, 0, 0), n}, {Vec3(3.6e-3, 0, 0), n}};
+        EXPECT_EQ(weaken_bonds_across(b, p, planes, 0.5), static_cast<std::size_t>(side * side));
+        for (std::size_t k = 0; k < b.size(); ++k) {
+            const double xa = p.position[p.index_of(b.id_a[k])].x(),
+                         xb = p.position[p.index_of(b.id_b[k])].x();
+            const bool across = std::min(xa, xb) < 3.6e-3 && std::max(xa, xb) > 3.8e-3;
+            EXPECT_EQ(b.params[k].tensile_strength, across ? 1.5e7 : 3e7) << "bond " << k;
+        }
+        BondStore c = lattice_bonds();
+        const double layer3 = p.position[p.index_of(static_cast<ParticleId>(3 * side * side))].x();
+        EXPECT_EQ(weaken_bonds_across(c, p, {{Vec3(layer3, 0, 0), n}}, 0.5),
+                  static_cast<std::size_t>(side * side));  // the 3-4 bonds, not the 2-3 ones
+    }
+    // Nesting: with the same seed, the planes drawn at mean 2 are the first ones drawn at mean 6.
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        BondStore b2 = lattice_bonds(), b6 = lattice_bonds();
+        const FlawDraw d2 = weaken_flaw_planes(b2, p, {.mean_count = 2.0, .strength_factor = 0.5}, seed);
+        const FlawDraw d6 = weaken_flaw_planes(b6, p, {.mean_count = 6.0, .strength_factor = 0.5}, seed);
+        ASSERT_LE(d2.planes.size(), d6.planes.size());
+        for (std::size_t k = 0; k < d2.planes.size(); ++k) {
+            EXPECT_EQ(d2.planes[k].point, d6.planes[k].point);
+            EXPECT_EQ(d2.planes[k].normal, d6.planes[k].normal);
+        }
+    }
     BondStore untouched = lattice_bonds();
     const FlawDraw none = weaken_flaw_planes(untouched, p, BondFlaws{}, 1);
     EXPECT_TRUE(none.planes.empty());
