@@ -253,14 +253,9 @@ ei_tolerance = 0
 
 namespace {
 
-// SIGINT during `orebreak calibrate` (the real executable): the evaluation in progress is abandoned,
-// history.csv keeps the finished ones as a valid file, the exit code is 130 and the message says how to
-// resume; the rerun replays them (their rows, wall times included, unchanged: not recomputed) and
-// finishes the sweep with no evaluation done twice. Reference: the history resume (regression only).
-TEST(Calibrate, InterruptedBySigintKeepsTheHistoryAndTheRerunReplays) {
-    const auto dir = test::temp_dir("orebreak_calibrate_sigint");
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
+// dir/calib.toml: a sweep of bonds.strength_scale over [0.5, 2] (log) in `steps` points on the small case
+// at 1.00 kWh/t, each impact cut at 0.8 ms: about a second an evaluation.
+void write_short_sweep(const std::filesystem::path& dir, int steps) {
     std::ofstream(dir / "calib.toml")
         << "base_case = \"" << small_case << "\"\n"
         << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
@@ -272,8 +267,19 @@ min = 0.5
 max = 2.0
 log = true
 [sweep]
-steps = [5]
-)";
+steps = [)"
+        << steps << "]\n";
+}
+
+// SIGINT during `orebreak calibrate` (the real executable): the evaluation in progress is abandoned,
+// history.csv keeps the finished ones as a valid file, the exit code is 130 and the message says how to
+// resume; the rerun replays them (their rows, wall times included, unchanged: not recomputed) and
+// finishes the sweep with no evaluation done twice. Reference: the history resume (regression only).
+TEST(Calibrate, InterruptedBySigintKeepsTheHistoryAndTheRerunReplays) {
+    const auto dir = test::temp_dir("orebreak_calibrate_sigint");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    write_short_sweep(dir, 5);
     const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
     const std::string history = out + "/history.csv";
     test::ChildProcess child =
@@ -316,19 +322,7 @@ TEST(Calibrate, StopFileEndsTheRunAfterTheEvaluationInProgress) {
     const auto dir = test::temp_dir("orebreak_calibrate_stop_file");
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir / "out");
-    std::ofstream(dir / "calib.toml")
-        << "base_case = \"" << small_case << "\"\n"
-        << R"(set = ["drop_weight.max_time_s=0.0008", "drop_weight.start_gap_mm=0"]
-mode = "sweep"
-fit_energies_kwh_t = [1.00]
-[[parameters]]
-key = "bonds.strength_scale"
-min = 0.5
-max = 2.0
-log = true
-[sweep]
-steps = [3]
-)";
+    write_short_sweep(dir, 3);
     const std::string calib = (dir / "calib.toml").string(), out = (dir / "out").string();
     std::ofstream(dir / "out" / "stop") << "";
     const auto first = test::cli({"calibrate", calib, "--out", out, "--threads", "1"});
