@@ -63,6 +63,7 @@ orebreak_module(neighbor DEPENDS state SOURCES
 
 orebreak_module(integrate DEPENDS state SOURCES
   integrate/time_step.cpp
+  integrate/bond_spectrum.cpp
 )
 
 orebreak_module(engine DEPENDS integrate neighbor physics state SOURCES

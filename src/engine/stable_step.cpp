@@ -106,11 +106,24 @@ bool uses_rayleigh_criterion(const ContactLaw& law) {
     return std::visit(Rayleigh{}, law);
 }
 
+double RunningStepLimits::limit(double bond_omega_squared) const {
+    if (!(bond_omega_squared > 0.0)) return min();
+    return std::max(min(), 2.0 / std::sqrt(bond_omega_squared + contact_omega_squared));
+}
+
 RunningStepLimits running_step_limits(const Simulation& sim) {
     const ParticleStore& p = sim.particles();
     GershgorinSums sums(p.size());
     RunningStepLimits out;
     std::visit([&](const auto& law) { add_contact_stiffness(law, sim, sums, out); }, sim.settings().contact);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (sums.k_trans[i] > 0.0)
+            out.contact_omega_squared =
+                std::max(out.contact_omega_squared, 2.0 * sums.k_trans[i] / p.mass[i]);
+        if (sums.k_rot[i] > 0.0)
+            out.contact_omega_squared =
+                std::max(out.contact_omega_squared, 2.0 * sums.k_rot[i] / p.inertia[i]);
+    }
 
     add_bond_stiffness(p, sim.bonds(), sums);
     const BondStepLimits l = gershgorin_step_limits(p, sums);

@@ -10,6 +10,8 @@
 // and bounds the highest frequency by Gershgorin's theorem as the bond criteria do:
 //     dt_translational = min_i sqrt(2 m_i / sum_j max(k_n, k_t)),
 //     dt_rotational    = min_i sqrt(2 I_i / sum_j (k_t r_i^2 + k_moment)).
+// With the spectral bond criterion (time.bond_step = "spectral") the set-up network's omega_max^2 bounds the
+// bonds for the whole run, and the contacts' own Gershgorin bound is added to it (limit()).
 // The drop weight loop re-checks it every few steps and lowers (or restores) the step
 // (docs/models/drop_weight.md, "Time step").
 #include "engine/simulation.hpp"
@@ -22,7 +24,14 @@ struct RunningStepLimits {
     double translational = std::numeric_limits<double>::infinity();  ///< s
     double rotational = std::numeric_limits<double>::infinity();     ///< s
     double deepest_overlap_ratio = 0.0;  ///< largest overlap / smaller radius among the contacts now
+    /// Gershgorin's bound on omega^2 of the contacts alone (rad^2/s^2): the largest 2 k / m and 2 k_rot / I
+    /// over the spheres' contact rows, to add to the spectral bond criterion's omega_max^2 (Weyl: the
+    /// largest eigenvalue of a sum is at most the sum of the largest ones)
+    double contact_omega_squared = 0.0;
     double min() const { return std::min(translational, rotational); }
+    /// The limit on the step: min() with Gershgorin's criteria (bond_omega_squared = 0), else the larger of
+    /// min() and 2 / sqrt(bond_omega_squared + contact_omega_squared), both bounds on the same spectrum.
+    double limit(double bond_omega_squared) const;
 };
 
 // The set-up criteria per contact law (integrate/time_step.hpp; the scenarios' *_time_step):

@@ -1,5 +1,7 @@
 #include "integrate/time_step.hpp"
 
+#include "integrate/bond_spectrum.hpp"
+
 #include "core/types.hpp"
 #include "state/bond_store.hpp"
 #include "state/particle_store.hpp"
@@ -57,17 +59,29 @@ void add_bond_stiffness(const ParticleStore& p, const BondStore& b, GershgorinSu
     }
 }
 
+double damped_step_factor(double zeta) { return zeta > 0.0 ? std::sqrt(1.0 + zeta * zeta) - zeta : 1.0; }
+
 namespace {
 
 /// sqrt(2 m / k) (sqrt(1 + zeta^2) - zeta) with zeta = c / sqrt(2 k m): the damped step of a Gershgorin row.
 double damped_row_step(double m, double k, double c) {
     const double undamped = std::sqrt(2.0 * m / k);
     if (!(c > 0.0)) return undamped;
-    const double zeta = c / std::sqrt(2.0 * k * m);
-    return undamped * (std::sqrt(1.0 + zeta * zeta) - zeta);
+    return undamped * damped_step_factor(c / std::sqrt(2.0 * k * m));
 }
 
 }  // namespace
+
+double largest_damping_ratio(const ParticleStore& p, const GershgorinSums& sums) {
+    double zeta = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (sums.k_trans[i] > 0.0 && sums.c_trans[i] > 0.0)
+            zeta = std::max(zeta, sums.c_trans[i] / std::sqrt(2.0 * sums.k_trans[i] * p.mass[i]));
+        if (sums.k_rot[i] > 0.0 && sums.c_rot[i] > 0.0)
+            zeta = std::max(zeta, sums.c_rot[i] / std::sqrt(2.0 * sums.k_rot[i] * p.inertia[i]));
+    }
+    return zeta;
+}
 
 BondStepLimits gershgorin_step_limits(const ParticleStore& p, const GershgorinSums& sums) {
     BondStepLimits out;
@@ -88,11 +102,29 @@ BondStepLimits bond_time_step_limits(const ParticleStore& p, const BondStore& b)
     return gershgorin_step_limits(p, sums);
 }
 
-void add_bond_criteria(TimeStepReport& r, const ParticleStore& p, const BondStore& b) {
-    const BondStepLimits l = bond_time_step_limits(p, b);
+void add_bond_criteria(TimeStepReport& r, const ParticleStore& p, const BondStore& b, BondStepMethod method) {
+    GershgorinSums sums(p.size());
+    add_bond_stiffness(p, b, sums);
+    const BondStepLimits l = gershgorin_step_limits(p, sums);
     const bool damped = std::any_of(b.params.begin(), b.params.end(),
                                     [](const BondParameters& q) { return q.damping_ratio > 0.0; });
     const char* factor = damped ? " x (sqrt(1 + zeta^2) - zeta), bond damping" : "";
+    if (method == BondStepMethod::spectral) {
+        const BondSpectrum s = bond_network_spectrum(p, b);
+        if (!(s.omega_max_squared > 0.0)) {
+            finalise(r);
+            return;
+        }
+        const double f = damped_step_factor(largest_damping_ratio(p, sums));
+        r.bond_omega_squared = s.omega_max_squared / (f * f);
+        char d[200];
+        std::snprintf(d, sizeof d, "2 / omega_max%s, Lanczos, %d iterations%s; Gershgorin's: %.5g s", factor,
+                      s.iterations, s.converged ? "" : " (not converged: the looser bound)",
+                      std::min(l.translational, l.rotational));
+        r.criteria.push_back({"bond_spectral", 2.0 / std::sqrt(r.bond_omega_squared), d});
+        finalise(r);
+        return;
+    }
     if (std::isfinite(l.translational))
         r.criteria.push_back({"bond_translational", l.translational,
                               std::string("min sqrt(2 m / sum k)") + factor + ", Gershgorin"});

@@ -18,11 +18,16 @@ double rayleigh_time_step(double radius, double density, double shear_modulus, d
 double hertz_contact_duration(double effective_mass, double effective_radius, double effective_youngs,
                               double impact_speed);
 
+/// How the bonds' limit on the step is found: Gershgorin's row sums per sphere, or the bonded network's
+/// highest frequency (integrate/bond_spectrum.hpp), larger and exact for the linearised network.
+enum class BondStepMethod { gershgorin, spectral };
+
 struct TimeStepSettings {
     double safety_factor = 0.8;       ///< applied to the smallest criterion
     double rayleigh_fraction = 0.2;   ///< fraction of T_R allowed (EDEM: 0.1-0.4)
     double steps_per_contact = 50.0;  ///< resolution of the fastest Hertz contact
     double max_impact_speed = 0.0;    ///< m/s; 0 = derive from the scenario
+    BondStepMethod bond_step = BondStepMethod::gershgorin;
 };
 
 struct TimeStepCriterion {
@@ -36,6 +41,9 @@ struct TimeStepReport {
     double safety_factor = 1.0;
     double stable = std::numeric_limits<double>::infinity();  ///< safety * min(criteria)
     std::string governing;                                    ///< name of the smallest criterion
+    /// The spectral bond criterion's omega_max^2 (rad^2/s^2), divided by f(zeta)^2 of the most damped row
+    /// when the bonds are damped, so that its critical step is 2 / sqrt(value); 0 with Gershgorin's.
+    double bond_omega_squared = 0.0;
 };
 
 class ParticleStore;
@@ -66,8 +74,16 @@ void add_bond_stiffness(const ParticleStore& particles, const BondStore& bonds, 
 /// min_i sqrt(2 m_i / k_trans_i) f(zeta_i) and min_i sqrt(2 I_i / k_rot_i) f(zeta_i) over the particles with
 /// a non-zero sum (f as above).
 BondStepLimits gershgorin_step_limits(const ParticleStore& particles, const GershgorinSums& sums);
-/// Adds the two bond criteria to a report (no-op without intact bonds).
-void add_bond_criteria(TimeStepReport& report, const ParticleStore& particles, const BondStore& bonds);
+/// The largest damping ratio zeta_i = C_i / sqrt(2 K_i m_i) over the rows (translational and rotational) of
+/// the sums; 0 without damping.
+double largest_damping_ratio(const ParticleStore& particles, const GershgorinSums& sums);
+/// sqrt(1 + zeta^2) - zeta: the damped explicit step's fraction of the undamped one at damping ratio zeta.
+double damped_step_factor(double zeta);
+/// Adds the bond criteria to a report (no-op without intact bonds): Gershgorin's translational and
+/// rotational ones, or the spectral one ("bond_spectral", 2 / omega_max times f of the most damped row's
+/// zeta), which also sets report.bond_omega_squared.
+void add_bond_criteria(TimeStepReport& report, const ParticleStore& particles, const BondStore& bonds,
+                       BondStepMethod method = BondStepMethod::gershgorin);
 
 /// The step a run uses: the requested one if given (refused with std::domain_error when above the
 /// stable step, unless forced), else the stable one.

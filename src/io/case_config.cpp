@@ -47,6 +47,7 @@ void read_time(ConfigReader t, TimeSpec& out) {
     out.criteria.steps_per_contact =
         t.number_or("steps_per_contact", out.criteria.steps_per_contact, Range::closed(1.0, 1e9));
     out.criteria.max_impact_speed = t.number_or("max_impact_speed_m_s", 0.0, Range::non_negative());
+    out.criteria.bond_step = t.choice_or("bond_step", bond_step_names, BondStepMethod::gershgorin);
     out.force_dt = t.boolean_or("force_dt", false);
     out.max_time = t.optional_number("max_time_s", Range::positive());
     out.recheck_every_steps =

@@ -271,6 +271,7 @@ toml::table time_table(const TimeSpec& ts, double dt) {
                      {"rayleigh_fraction", ts.criteria.rayleigh_fraction},
                      {"steps_per_contact", ts.criteria.steps_per_contact},
                      {"max_impact_speed_m_s", ts.criteria.max_impact_speed},
+                     {"bond_step", name_of(bond_step_names, ts.criteria.bond_step)},
                      {"force_dt", ts.force_dt},
                      {"recheck_every_steps", ts.recheck_every_steps}};
     put_optional(time, "max_time_s", ts.max_time);

@@ -304,10 +304,10 @@ void run_values(Ar& ar, DropWeightRun& r) {
     std::uint64_t formed = r.bonds_formed, flaw_planes = r.flaw_planes, flaw_bonds = r.flaw_bonds;
     ar(r.specimen_mass), ar(r.lump_size), ar(r.drop_height), ar(r.impact_speed), ar(r.specific_energy),
         ar(r.strength_factor), ar(r.pose_face), ar(r.pose_turn), ar(r.hammer_start_height), ar(r.dt),
-        ar(r.min_dt), ar(r.neighbor_skin), ar(r.max_particle_speed), ar(r.max_particle_speed_time),
-        ar(r.max_particle_energy), ar(r.deepest_overlap_ratio), ar(r.steps), ar(r.neighbor_list_builds),
-        ar(r.simulated_time), ar(r.wall_seconds), ar(r.end), ar(r.failure), ar(r.energy), ar(formed),
-        ar(flaw_planes), ar(flaw_bonds), ar(r.prebuilt), ar(r.series), ar(r.frames);
+        ar(r.min_dt), ar(r.bond_omega_squared), ar(r.neighbor_skin), ar(r.max_particle_speed),
+        ar(r.max_particle_speed_time), ar(r.max_particle_energy), ar(r.deepest_overlap_ratio), ar(r.steps),
+        ar(r.neighbor_list_builds), ar(r.simulated_time), ar(r.wall_seconds), ar(r.end), ar(r.failure),
+        ar(r.energy), ar(formed), ar(flaw_planes), ar(flaw_bonds), ar(r.prebuilt), ar(r.series), ar(r.frames);
     LumpShape& sh = r.shape;
     ar(sh.polyhedron), ar(sh.faces), ar(sh.stable_facets), ar(sh.elongation), ar(sh.flatness),
         ar(sh.semi_axis_a), ar(sh.semi_axis_b), ar(sh.semi_axis_c), ar(sh.sieve_size), ar(sh.volume);

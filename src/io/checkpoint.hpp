@@ -28,7 +28,7 @@
 
 namespace ob {
 
-inline constexpr std::uint32_t checkpoint_format_version = 5;
+inline constexpr std::uint32_t checkpoint_format_version = 6;
 
 /// The case a checkpointed run was started from, as needed to rebuild its CaseSpec exactly.
 struct CheckpointCase {

@@ -32,6 +32,9 @@ constexpr std::string_view scenario_name(Scenario s) { return name_of(scenario_n
 inline constexpr NameTable<ContactLawKind, 2> contact_law_names{
     {{"hertz_mindlin", ContactLawKind::hertz_mindlin}, {"linear_spring", ContactLawKind::linear_spring}}};
 
+inline constexpr NameTable<BondStepMethod, 2> bond_step_names{
+    {{"gershgorin", BondStepMethod::gershgorin}, {"spectral", BondStepMethod::spectral}}};
+
 inline constexpr NameTable<BondLawKind, 1> bond_law_names{{{"parallel_bond", BondLawKind::parallel_bond}}};
 
 inline constexpr NameTable<NormalDamping, 3> normal_damping_names{

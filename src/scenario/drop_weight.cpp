@@ -46,7 +46,7 @@ TimeStepReport drop_weight_time_step(const DropWeightSetup& setup, const Specime
         r.criteria.push_back({"rayleigh", setup.time.rayleigh_fraction * t_r, d});
     r.criteria.push_back({contact_criterion_name(setup.contact), t_c / setup.time.steps_per_contact,
                           contact_criterion_detail(setup.contact, setup.time.steps_per_contact, t_c, v)});
-    add_bond_criteria(r, p, sp.bonds);
+    add_bond_criteria(r, p, sp.bonds, setup.time.bond_step);
     finalise(r);
     return r;
 }
@@ -254,7 +254,8 @@ private:
         const RunningStepLimits l = running_step_limits(sim);
         m_run.deepest_overlap_ratio = std::max(m_run.deepest_overlap_ratio, l.deepest_overlap_ratio);
         note_fastest(sim);
-        const double need = std::min(m_run.dt, m_c.setup.time.safety_factor * l.min());
+        const double need =
+            std::min(m_run.dt, m_c.setup.time.safety_factor * l.limit(m_run.bond_omega_squared));
         if (need != sim.dt()) {
             sim.set_dt(need);
             m_loop.dt = need;

@@ -157,8 +157,11 @@ struct DropWeightRun {
     double hammer_start_height = 0.0;  ///< m, the hammer face above the anvil at t = 0
     double dt = 0.0;                   ///< s, the set-up step (the largest the run takes)
     double min_dt = 0.0;               ///< s, the smallest step the re-checks chose
-    double neighbor_skin = 0.0;        ///< m, the neighbour list's skin (the case's, or set up from the lump)
-    double max_particle_speed = 0.0;   ///< m/s, the fastest particle seen (sampled at the re-checks)
+    /// time.bond_step = "spectral": the set-up bonded network's omega_max^2 (rad^2/s^2, damping folded in),
+    /// a bound for the run (bonds only break); 0 with Gershgorin's criteria
+    double bond_omega_squared = 0.0;
+    double neighbor_skin = 0.0;       ///< m, the neighbour list's skin (the case's, or set up from the lump)
+    double max_particle_speed = 0.0;  ///< m/s, the fastest particle seen (sampled at the re-checks)
     double max_particle_speed_time = 0.0;  ///< s, when it was seen
     double max_particle_energy = 0.0;  ///< J, the largest kinetic energy of translation of one particle seen
     double deepest_overlap_ratio = 0.0;  ///< largest overlap / smaller radius seen at the re-checks

@@ -141,6 +141,7 @@ ImpactSetup set_up_impact(const DropWeightSetup& setup, const DropWeightSpec& sp
     out.hammer = aim_hammer(setup, spec, test, out.specimen, mt, out.run, report);
     out.run.dt = choose_time_step(setup.requested_dt, setup.force_dt, report);
     out.run.min_dt = out.run.dt;
+    out.run.bond_omega_squared = report.bond_omega_squared;
     out.run.neighbor_skin = setup.neighbor_skin;
     if (!(out.run.neighbor_skin > 0.0) && !out.specimen.particles.empty()) {
         // The engine's own choice, 0.4 of the smallest radius, fixed at the lump's: crushed grains' remnants

@@ -170,7 +170,7 @@ TimeStepReport wall_press_time_step(const BuiltSpecimen& specimen, const Materia
     if (uses_rayleigh_criterion(law)) r.criteria.push_back({"rayleigh", criteria.rayleigh_fraction * t_r, d});
     r.criteria.push_back({contact_criterion_name(law), t_c / criteria.steps_per_contact,
                           contact_criterion_detail(law, criteria.steps_per_contact, t_c, v)});
-    add_bond_criteria(r, p, specimen.bonds);
+    add_bond_criteria(r, p, specimen.bonds, criteria.bond_step);
     finalise(r);
     return r;
 }

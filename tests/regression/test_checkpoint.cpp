@@ -273,6 +273,30 @@ TEST(CheckpointResume, CrushedGrainsResumeBitIdentical) {
     expect_same_outputs(a, b, {"summary.json", "psd.csv", "E1.00/fragments_r1.csv"});
 }
 
+// The spectral bond step (time.bond_step = "spectral") with bonds stiff enough that it governs: the set-up
+// network's omega_max^2 travels in the checkpoint (without it the running checks would fall back to
+// Gershgorin's shorter step), so a stopped and resumed run is the straight one, byte for byte.
+TEST(CheckpointResume, SpectralBondStepResumesBitIdentical) {
+    const fs::path root = fresh("orebreak_ckpt_spectral");
+    const fs::path a = root / "A", b = root / "B";
+    const std::vector<std::string> spectral =
+        concat(short_case(1), {"--set", "time.bond_step=\"spectral\"", "--set", "bonds.stiffness_scale=1e6",
+                               "--set", "bonds.strength_scale=6000"});
+    const auto ra = test::cli(concat({"run", small_case, "--out", a.string()}, spectral));
+    ASSERT_EQ(ra.code, 0) << ra.err;
+    const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
+    const nlohmann::json& lump = sa["tests"][0]["replicates"][1];
+    EXPECT_GT(lump["dt_s"].get<double>(), lump["min_dt_s"].get<double>() * (1 - 1e-12));
+    const auto b1 = test::cli(concat({"run", small_case, "--out", b.string(), "--stop-after-steps",
+                                      std::to_string(total_steps(a) * 3 / 4)},
+                                     spectral));
+    ASSERT_EQ(b1.code, 75) << b1.err;
+    const auto b2 = test::cli({"run", "--resume", b.string(), "--threads", "1"});
+    ASSERT_EQ(b2.code, 0) << b2.err;
+    expect_same_outputs(a, b,
+                        {"summary.json", "psd.csv", "E1.00/fragments_r1.csv", "E0.25/fragments_r1.csv"});
+}
+
 /// A stopped run of the short case, one replicate of one energy at 0.2 ms (two impacts' worth of
 /// records: the first finished, the second in progress).
 fs::path stopped_run(const std::string& name, const std::string& case_file = small_case) {

@@ -68,4 +68,42 @@ TEST(DropWeightFullStroke, BrittleLumpLedgerCloses) {
     EXPECT_LT(std::abs(run.energy.closure), 0.015);
 }
 
+// The spectral bond criterion (time.bond_step = "spectral") on a full stroke whose step the bonds govern:
+// the small example with rock-like bonds (Table 3 x 1e6 in stiffness, x 6000 in strength: failure strains of
+// the paper specimen's calibrated bonds), 1.00 kWh/t. The set-up step is 0.8 x 2 / omega_max, above
+// Gershgorin's (1.36 x here), and the run stays physical over the whole stroke: the end criterion is met,
+// the ledger closes within 1 % (0.41 % measured), nothing blows up (no particle carries 5 % of the input;
+// 0.3 % measured), and the running checks never raise the step above the set-up one. The hammer rebounds
+// from this small unbreakable-grained cube with most of its energy, so delivery is not asked here.
+TEST(DropWeightFullStroke, TheSpectralBondStepHoldsAStiffLumpUnderTheHeavyHammer) {
+    const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
+    const std::vector<std::string> keys = {"bonds.strength_scale=6000", "bonds.stiffness_scale=1e6",
+                                           "specimen.seed=11"};
+    std::vector<std::string> spectral = keys;
+    spectral.push_back("time.bond_step=\"spectral\"");
+    const CaseSpec spec = load_case(file, spectral);
+    const CaseSpec gershgorin = load_case(file, keys);
+    const MaterialTable mt(spec.materials, spec.material_pairs, spec.normal_damping);
+    const DropWeightCase& dw = std::get<DropWeightCase>(spec.scenario);
+    ASSERT_EQ(dw.drop_weight.tests[2].label, "1.00");
+    const std::vector<TimeStepReport> g =
+        drop_weight_step_reports(drop_weight_setup(gershgorin, 1), dw.drop_weight, mt);
+    const std::vector<TimeStepReport> sp =
+        drop_weight_step_reports(drop_weight_setup(spec, 1), dw.drop_weight, mt);
+    ASSERT_EQ(sp[2].governing, "bond_spectral");
+    EXPECT_GT(sp[2].stable, 1.3 * g[2].stable);
+
+    const DropWeightResult r = run_drop_weight(drop_weight_setup(spec, 1), dw.drop_weight, 2, mt);
+    ASSERT_EQ(r.runs.size(), 1u);
+    const DropWeightRun& run = r.runs[0];
+    EXPECT_NEAR(run.dt, sp[2].stable, 1e-12 * run.dt);
+    EXPECT_GT(run.bond_omega_squared, 0.0);
+    EXPECT_TRUE(run.end_criterion_met()) << impact_end_name(run.end);
+    EXPECT_GT(run.bonds_broken, run.bonds_formed / 2);
+    EXPECT_LT(std::abs(run.energy.closure), 0.01);
+    EXPECT_LT(run.max_particle_energy, 0.05 * run.energy.input)
+        << "fastest particle " << run.max_particle_speed << " m/s at t = " << run.max_particle_speed_time;
+    EXPECT_LE(run.min_dt, run.dt);
+}
+
 }  // namespace

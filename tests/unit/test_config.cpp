@@ -154,6 +154,22 @@ TEST(Config, BondLawKeyIsReadAndWrittenBack) {
     }
 }
 
+// time.bond_step is read (default "gershgorin"), written back to the resolved case, and "spectral" puts the
+// bond_spectral criterion in `check`'s report in place of Gershgorin's two.
+TEST(Config, BondStepKeyIsReadWrittenBackAndReported) {
+    const std::string f = example("drop_weight/small_dwt.toml");
+    EXPECT_EQ(load_case(f, {}).time.criteria.bond_step, BondStepMethod::gershgorin);
+    const CaseSpec s = load_case(f, {"time.bond_step=\"spectral\""});
+    EXPECT_EQ(s.time.criteria.bond_step, BondStepMethod::spectral);
+    std::ostringstream text;
+    text << resolved_case_table(s, TimeStepReport{}, 0.0) << "\n";
+    EXPECT_NE(text.str().find("bond_step = 'spectral'"), std::string::npos) << text.str();
+    const CliResult r = cli({"check", f, "--set", "time.bond_step=\"spectral\""});
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("bond_spectral"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("bond_rotational"), std::string::npos) << r.out;
+}
+
 TEST(Config, SetOverridesAreValidatedLikeTheFile) {
     const std::string f = example("chung_ooi/test1_glass.toml");
     const CaseSpec s = load_case(f, {"impact.projectile.radius_m=0.02", "materials.0.restitution=0.5"});
@@ -341,6 +357,7 @@ TEST(ConfigNames, EveryNameRoundTrips) {
     expect_round_trip(rolling_model_names,
                       {RollingModel::none, RollingModel::constant_torque, RollingModel::epsd});
     expect_round_trip(bonded_contact_names, {BondedContact::additive, BondedContact::bond_only});
+    expect_round_trip(bond_step_names, {BondStepMethod::gershgorin, BondStepMethod::spectral});
     using D = StrengthScatter::Distribution;
     expect_round_trip(strength_distribution_names, {D::none, D::weibull, D::lognormal});
     using S = Envelope::Shape;

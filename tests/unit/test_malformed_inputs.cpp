@@ -338,6 +338,9 @@ std::vector<Malformed> cases() {
     dwt_case("dwt_recheck_negative", replaced(d, "[time]", "[time]\nrecheck_every_steps = -5"),
              {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "[time]").substr(1)) + 1) + ":",
               "time.recheck_every_steps", "[0,"});
+    dwt_case("dwt_bond_step_unknown", replaced(d, "[time]", "[time]\nbond_step = \"lanczos\""),
+             {"{0}" + std::string(":") + std::to_string(std::stoi(at(d, "[time]").substr(1)) + 1) + ":",
+              "time.bond_step", "spectral"});
     dwt_case("dwt_missing_measured_csv", replaced(d, "dwt_gold_ore_table2.csv", "no_such_table.csv"),
              {"{0}" + at(d, "measured_psd_csv"), "drop_weight.measured_psd_csv", "no such file"});
     dwt_case("dwt_missing_paper_csv", replaced(d, "paper_simulated_psd_table6.csv", "no_such_table.csv"),

@@ -45,6 +45,13 @@ TEST(RunningStepLimits, TwoTouchingSpheresMatchTheHertzTangentStiffness) {
     EXPECT_NEAR(l.translational, std::sqrt(2.0 * m / std::max(kn, kt)), 1e-12 * l.translational);
     EXPECT_NEAR(l.rotational, std::sqrt(2.0 * inertia / (kt * R * R)), 1e-12 * l.rotational);
     EXPECT_NEAR(l.deepest_overlap_ratio, delta / R, 1e-9);
+    // The contacts' own bound on omega^2, for the spectral bond criterion: the larger row, 2 k / m or
+    // 2 k_t R^2 / I; limit() takes the larger step of Gershgorin's and 2 / sqrt(bonds' + contacts').
+    const double w2 = std::max(2.0 * std::max(kn, kt) / m, 2.0 * kt * R * R / inertia);
+    EXPECT_NEAR(l.contact_omega_squared, w2, 1e-12 * w2);
+    EXPECT_EQ(l.limit(0.0), l.min());
+    EXPECT_NEAR(l.limit(1e-3 * w2), std::max(l.min(), 2.0 / std::sqrt(1.001 * w2)), 1e-12 * l.min());
+    EXPECT_EQ(l.limit(1e3 * w2), l.min());  // a bound looser than Gershgorin's is not taken
     // Deeper overlap, stiffer contact: the limit falls as delta^(-1/4).
     ParticleStore& q = sim.particles_for_setup();
     q.position[1] = Vec3(2 * R - 16 * delta, 0, 0);
@@ -116,6 +123,8 @@ TEST(RunningStepLimits, ABondedChainWithoutContactsMatchesTheSetUpBondCriteria) 
     EXPECT_NEAR(l.translational, set_up.translational, 1e-12 * set_up.translational);
     EXPECT_NEAR(l.rotational, set_up.rotational, 1e-12 * set_up.rotational);
     EXPECT_EQ(l.deepest_overlap_ratio, 0.0);
+    EXPECT_EQ(l.contact_omega_squared, 0.0);  // bonds only: the spectral limit is the bonds' own step
+    EXPECT_NEAR(l.limit(4.0 / (1e-8 * 1e-8)), std::max(l.min(), 1e-8), 1e-12 * l.min());
 }
 
 }  // namespace
