@@ -11,7 +11,7 @@
 //     dt_translational = min_i sqrt(2 m_i / sum_j max(k_n, k_t)),
 //     dt_rotational    = min_i sqrt(2 I_i / sum_j (k_t r_i^2 + k_moment)).
 // With the spectral bond criterion (time.bond_step = "spectral") the set-up network's omega_max^2 bounds the
-// bonds for the whole run, and the contacts' own Gershgorin bound is added to it (limit()).
+// bonds for the whole run, and the contacts' own row estimate is added to it (limit()).
 // The drop weight loop re-checks it every few steps and lowers (or restores) the step
 // (docs/models/drop_weight.md, "Time step").
 #include "engine/simulation.hpp"
@@ -24,13 +24,14 @@ struct RunningStepLimits {
     double translational = std::numeric_limits<double>::infinity();  ///< s
     double rotational = std::numeric_limits<double>::infinity();     ///< s
     double deepest_overlap_ratio = 0.0;  ///< largest overlap / smaller radius among the contacts now
-    /// Gershgorin's bound on omega^2 of the contacts alone (rad^2/s^2): the largest 2 k / m and 2 k_rot / I
-    /// over the spheres' contact rows, to add to the spectral bond criterion's omega_max^2 (Weyl: the
-    /// largest eigenvalue of a sum is at most the sum of the largest ones)
+    /// The contacts' own estimate of omega^2 (rad^2/s^2): the largest 2 k / m and 2 k_rot / I over the
+    /// spheres' contact rows (the rows as above), added to the spectral bond criterion's omega_max^2 (Weyl:
+    /// the largest eigenvalue of a sum is at most the sum of the largest ones)
     double contact_omega_squared = 0.0;
     double min() const { return std::min(translational, rotational); }
     /// The limit on the step: min() with Gershgorin's criteria (bond_omega_squared = 0), else the larger of
-    /// min() and 2 / sqrt(bond_omega_squared + contact_omega_squared), both bounds on the same spectrum.
+    /// min() and 2 / sqrt(bond_omega_squared + contact_omega_squared): never shorter than the default
+    /// criteria's step (the set-up step, which the run never exceeds, already holds the bonds' exact one).
     double limit(double bond_omega_squared) const;
 };
 

@@ -1,11 +1,13 @@
 #include "integrate/bond_spectrum.hpp"
 
+#include "core/error.hpp"
 #include "core/types.hpp"
 #include "state/bond_store.hpp"
 #include "state/particle_store.hpp"
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -39,34 +41,91 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
 
 }  // namespace
 
+namespace {
+
+/// One intact bond's geometry and stiffnesses, and its product y = K_b q over its 12 degrees of freedom
+/// (q and y: u_i, t_i, u_j, t_j).
+struct BondBlock {
+    Vec3 n, li, lj;
+    double k_normal, k_shear, k_twist, k_bend;  // S_n A, S_t A, S_t J, S_n I
+
+    BondBlock(const ParticleStore& p, std::size_t i, std::size_t j, const BondParameters& bp) {
+        const Vec3 d = p.position[i] - p.position[j];
+        const double dist = d.norm();
+        n = d / dist;
+        const double gap = dist - p.radius[i] - p.radius[j];
+        li = -(p.radius[i] + 0.5 * gap) * n;
+        lj = (p.radius[j] + 0.5 * gap) * n;
+        k_normal = bp.normal_stiffness * bp.area();
+        k_shear = bp.shear_stiffness * bp.area();
+        k_twist = bp.shear_stiffness * bp.polar_inertia();
+        k_bend = bp.normal_stiffness * bp.bending_inertia();
+    }
+
+    void times(const Vec3& ui, const Vec3& ti, const Vec3& uj, const Vec3& tj, Vec3& fi, Vec3& mi, Vec3& fj,
+               Vec3& mj) const {
+        const Vec3 delta = (ui + ti.cross(li)) - (uj + tj.cross(lj));
+        const Vec3 theta = ti - tj;
+        const double dn = delta.dot(n);
+        const double tn = theta.dot(n);
+        const Vec3 f = k_normal * dn * n + k_shear * (delta - dn * n);
+        const Vec3 g = k_twist * tn * n + k_bend * (theta - tn * n);
+        fi = f;
+        mi = li.cross(f) + g;
+        fj = -f;
+        mj = -lj.cross(f) - g;
+    }
+};
+
+}  // namespace
+
 void bond_stiffness_times(const ParticleStore& p, const BondStore& b, const std::vector<double>& q,
                           std::vector<double>& y) {
     y.assign(6 * p.size(), 0.0);
     for (std::size_t k = 0; k < b.size(); ++k) {
         if (!b.intact[k]) continue;
-        const BondParameters& bp = b.params[k];
         const std::size_t i = p.index_of(b.id_a[k]);
         const std::size_t j = p.index_of(b.id_b[k]);
-        const Vec3 d = p.position[i] - p.position[j];
-        const double dist = d.norm();
-        const Vec3 n = d / dist;
-        const double gap = dist - p.radius[i] - p.radius[j];
-        const Vec3 li = -(p.radius[i] + 0.5 * gap) * n;
-        const Vec3 lj = (p.radius[j] + 0.5 * gap) * n;
         const std::size_t oi = 6 * i, oj = 6 * j;
-        const Vec3 delta = (at(q, oi) + at(q, oi + 3).cross(li)) - (at(q, oj) + at(q, oj + 3).cross(lj));
-        const Vec3 theta = at(q, oi + 3) - at(q, oj + 3);
-        const double dn = delta.dot(n);
-        const double tn = theta.dot(n);
-        const Vec3 f =
-            bp.normal_stiffness * bp.area() * dn * n + bp.shear_stiffness * bp.area() * (delta - dn * n);
-        const Vec3 g = bp.shear_stiffness * bp.polar_inertia() * tn * n +
-                       bp.normal_stiffness * bp.bending_inertia() * (theta - tn * n);
-        add_at(y, oi, f);
-        add_at(y, oi + 3, li.cross(f) + g);
-        add_at(y, oj, -f);
-        add_at(y, oj + 3, -lj.cross(f) - g);
+        Vec3 fi, mi, fj, mj;
+        BondBlock(p, i, j, b.params[k])
+            .times(at(q, oi), at(q, oi + 3), at(q, oj), at(q, oj + 3), fi, mi, fj, mj);
+        add_at(y, oi, fi);
+        add_at(y, oi + 3, mi);
+        add_at(y, oj, fj);
+        add_at(y, oj + 3, mj);
     }
+}
+
+double bond_row_bound(const ParticleStore& p, const BondStore& b) {
+    std::vector<double> rows(6 * p.size(), 0.0);
+    for (std::size_t k = 0; k < b.size(); ++k) {
+        if (!b.intact[k]) continue;
+        const std::size_t i = p.index_of(b.id_a[k]);
+        const std::size_t j = p.index_of(b.id_b[k]);
+        const BondBlock block(p, i, j, b.params[k]);
+        double scale[12];
+        for (int c = 0; c < 3; ++c) {
+            scale[c] = 1.0 / std::sqrt(p.mass[i]);
+            scale[3 + c] = 1.0 / std::sqrt(p.inertia[i]);
+            scale[6 + c] = 1.0 / std::sqrt(p.mass[j]);
+            scale[9 + c] = 1.0 / std::sqrt(p.inertia[j]);
+        }
+        // Column c of the scaled block, from the product with the c-th unit vector.
+        for (int c = 0; c < 12; ++c) {
+            Vec3 q[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+            q[c / 3][c % 3] = scale[c];
+            Vec3 y[4];
+            block.times(q[0], q[1], q[2], q[3], y[0], y[1], y[2], y[3]);
+            for (int r = 0; r < 12; ++r) {
+                const std::size_t dof = (r < 6 ? 6 * i : 6 * j) + static_cast<std::size_t>(r % 6);
+                rows[dof] += std::abs(scale[r] * y[r / 3][r % 3]);
+            }
+        }
+    }
+    double most = 0.0;
+    for (double r : rows) most = std::max(most, r);
+    return most;
 }
 
 double BondSpectrum::critical_step() const {
@@ -119,6 +178,10 @@ BondSpectrum bond_network_spectrum(const ParticleStore& p, const BondStore& b,
         tri.computeFromTridiagonal(diag, sub, Eigen::ComputeEigenvectors);
         const double theta = tri.eigenvalues()(m - 1);
         const double residual = bt * std::abs(tri.eigenvectors()(m - 1, m - 1));
+        if (!std::isfinite(theta) || !std::isfinite(residual))
+            throw NumericalError(
+                "the bonded network's stiffness is not finite (a bond between coincident "
+                "spheres, or a sphere without mass)");
         out.ritz_value = theta;
         out.omega_max_squared = theta + residual;
         // An invariant subspace (bt ~ 0) makes the Ritz values exact.
@@ -131,6 +194,8 @@ BondSpectrum bond_network_spectrum(const ParticleStore& p, const BondStore& b,
         v_prev.swap(v);
         for (std::size_t k = 0; k < n; ++k) v[k] = w[k] / bt;
     }
+    out.row_bound = bond_row_bound(p, b);
+    if (!out.converged || out.omega_max_squared > out.row_bound) out.omega_max_squared = out.row_bound;
     return out;
 }
 

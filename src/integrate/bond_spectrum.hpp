@@ -12,17 +12,25 @@
 // stiffness K sums these 12 x 12 blocks over the spheres' six degrees of freedom. Velocity Verlet on M q'' =
 // -K q is stable for
 //   dt < 2 / omega_max,   omega_max^2 = the largest eigenvalue of M^-1/2 K M^-1/2.
-// Gershgorin's row bound (time_step.hpp) replaces omega_max^2 by a row sum: where a small sphere is bonded
-// to heavy neighbours, which hardly move, that sum counts every bond twice. Lanczos' recurrence (no
-// reorthogonalisation: only the extreme Ritz value is wanted, and its convergence is what ends the loss of
-// orthogonality) gives omega_max^2 from below; the returned value adds the Ritz pair's residual, which
-// bounds the distance to the eigenvalue it converges to.
+// Gershgorin's row sums of time_step.hpp estimate omega_max^2 per sphere: where a small sphere is bonded to
+// heavy neighbours, which hardly move, they count every bond twice; they also leave out the coupling of a
+// sphere's translation and rotation through the shear spring at its lever, so they are not a bound.
+// Lanczos' recurrence (no reorthogonalisation: only the extreme Ritz value is wanted; orthogonality is lost
+// once a Ritz value has converged, and the copies it then makes are of converged values) gives omega_max^2
+// from below; the value returned adds the top Ritz pair's residual, which bounds its distance to an
+// eigenvalue. It is capped by a rigorous bound, the largest absolute row sum of M^-1/2 K M^-1/2 summed
+// bond by bond, which is also the value when Lanczos has not converged.
 //
 // As bonds break omega_max can only fall (removing a bond subtracts a positive semi-definite block, and by
 // Weyl's inequality no eigenvalue rises), so the value at set-up bounds the network for the whole run as long
-// as the geometry stays close to the set-up one (bond strains below 1e-2 change the levers by as much).
-// Locked degrees of freedom are treated as free: constraining a system lowers its eigenvalues (Cauchy's
-// interlacing), so the bound holds.
+// as the geometry stays close to the set-up one: the bond strains, below 1e-2 before a bond breaks, move the
+// levers and normals by as much, and a loaded bond's geometric stiffness, of order F / L, is that strain
+// times S A. Locked degrees of freedom are treated as free: constraining a system lowers its eigenvalues
+// (Cauchy's interlacing), so the bound holds.
+//
+// Damped bonds (c = 2 beta sqrt(m* k) per component, parallel_bond.hpp) give each component's two-body
+// mode the damping ratio beta; a network mode mixes them. The criterion takes the larger of the largest beta
+// and the most damped Gershgorin row's zeta (time_step.hpp) for the top mode: an estimate, as the rows are.
 #include <cstddef>
 #include <vector>
 
@@ -37,22 +45,30 @@ class BondStore;
 void bond_stiffness_times(const ParticleStore& particles, const BondStore& bonds,
                           const std::vector<double>& q, std::vector<double>& y);
 
+/// The largest absolute row sum of M^-1/2 K M^-1/2, each bond's 12 x 12 block's rows summed into its
+/// spheres' rows (rad^2/s^2): a rigorous upper bound on omega_max^2 (Gershgorin's theorem), looser than
+/// Lanczos' value; 0 without bonds.
+double bond_row_bound(const ParticleStore& particles, const BondStore& bonds);
+
 struct BondSpectrumSettings {
     int max_iterations = 300;         ///< Lanczos steps at most
     double relative_residual = 1e-6;  ///< converged when the top Ritz pair's residual is below this x value
 };
 
 struct BondSpectrum {
-    double omega_max_squared = 0.0;  ///< rad^2/s^2, the top Ritz value plus its residual; 0 without bonds
-    double ritz_value = 0.0;         ///< rad^2/s^2, the top Ritz value (a lower bound)
+    /// rad^2/s^2: the top Ritz value plus its residual, capped by row_bound (row_bound itself when Lanczos
+    /// did not converge); 0 without bonds
+    double omega_max_squared = 0.0;
+    double ritz_value = 0.0;  ///< rad^2/s^2, the top Ritz value (a lower bound)
+    double row_bound = 0.0;   ///< rad^2/s^2, bond_row_bound()
     int iterations = 0;
-    bool converged = false;  ///< the residual met the tolerance (else the value is the looser bound)
+    bool converged = false;  ///< the residual met the tolerance
     /// The critical step 2 / omega_max (s); infinite without bonds.
     double critical_step() const;
 };
 
 /// The largest eigenvalue of M^-1/2 K M^-1/2 over the intact bonds. Deterministic (a fixed start vector,
-/// one thread): the same value on any thread count.
+/// one thread): the same value on any thread count. Throws NumericalError when the stiffness is not finite.
 BondSpectrum bond_network_spectrum(const ParticleStore& particles, const BondStore& bonds,
                                    const BondSpectrumSettings& settings = {});
 

@@ -115,11 +115,15 @@ void add_bond_criteria(TimeStepReport& r, const ParticleStore& p, const BondStor
             finalise(r);
             return;
         }
-        const double f = damped_step_factor(largest_damping_ratio(p, sums));
+        double zeta = largest_damping_ratio(p, sums);
+        for (std::size_t k = 0; k < b.size(); ++k)
+            if (b.intact[k]) zeta = std::max(zeta, b.params[k].damping_ratio);
+        const double f = damped_step_factor(zeta);
         r.bond_omega_squared = s.omega_max_squared / (f * f);
         char d[200];
-        std::snprintf(d, sizeof d, "2 / omega_max%s, Lanczos, %d iterations%s; Gershgorin's: %.5g s", factor,
-                      s.iterations, s.converged ? "" : " (not converged: the looser bound)",
+        std::snprintf(d, sizeof d, "2 / omega_max%s, Lanczos, %d iterations%s; Gershgorin's rows: %.5g s",
+                      damped ? " x (sqrt(1 + zeta^2) - zeta), the largest beta or row zeta" : "",
+                      s.iterations, s.converged ? "" : " (not converged: the row-sum bound)",
                       std::min(l.translational, l.rotational));
         r.criteria.push_back({"bond_spectral", 2.0 / std::sqrt(r.bond_omega_squared), d});
         finalise(r);

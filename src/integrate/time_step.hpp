@@ -18,8 +18,9 @@ double rayleigh_time_step(double radius, double density, double shear_modulus, d
 double hertz_contact_duration(double effective_mass, double effective_radius, double effective_youngs,
                               double impact_speed);
 
-/// How the bonds' limit on the step is found: Gershgorin's row sums per sphere, or the bonded network's
-/// highest frequency (integrate/bond_spectrum.hpp), larger and exact for the linearised network.
+/// How the bonds' limit on the step is found: Gershgorin's row sums per sphere (an estimate), or the bonded
+/// network's highest frequency (integrate/bond_spectrum.hpp), that of the linearised network, usually the
+/// longer step.
 enum class BondStepMethod { gershgorin, spectral };
 
 struct TimeStepSettings {
@@ -41,8 +42,8 @@ struct TimeStepReport {
     double safety_factor = 1.0;
     double stable = std::numeric_limits<double>::infinity();  ///< safety * min(criteria)
     std::string governing;                                    ///< name of the smallest criterion
-    /// The spectral bond criterion's omega_max^2 (rad^2/s^2), divided by f(zeta)^2 of the most damped row
-    /// when the bonds are damped, so that its critical step is 2 / sqrt(value); 0 with Gershgorin's.
+    /// The spectral bond criterion's omega_max^2 (rad^2/s^2), divided by f(zeta)^2 when the bonds are damped,
+    /// so that its critical step is 2 / sqrt(value); 0 with Gershgorin's.
     double bond_omega_squared = 0.0;
 };
 
@@ -80,8 +81,9 @@ double largest_damping_ratio(const ParticleStore& particles, const GershgorinSum
 /// sqrt(1 + zeta^2) - zeta: the damped explicit step's fraction of the undamped one at damping ratio zeta.
 double damped_step_factor(double zeta);
 /// Adds the bond criteria to a report (no-op without intact bonds): Gershgorin's translational and
-/// rotational ones, or the spectral one ("bond_spectral", 2 / omega_max times f of the most damped row's
-/// zeta), which also sets report.bond_omega_squared.
+/// rotational ones, or the spectral one ("bond_spectral", 2 / omega_max, times f(zeta) with damped bonds,
+/// zeta the largest bond damping ratio or row zeta, integrate/bond_spectrum.hpp), which also sets
+/// report.bond_omega_squared.
 void add_bond_criteria(TimeStepReport& report, const ParticleStore& particles, const BondStore& bonds,
                        BondStepMethod method = BondStepMethod::gershgorin);
 

@@ -284,9 +284,6 @@ TEST(CheckpointResume, SpectralBondStepResumesBitIdentical) {
                                "--set", "bonds.strength_scale=6000"});
     const auto ra = test::cli(concat({"run", small_case, "--out", a.string()}, spectral));
     ASSERT_EQ(ra.code, 0) << ra.err;
-    const nlohmann::json sa = nlohmann::json::parse(slurp(a / "summary.json"));
-    const nlohmann::json& lump = sa["tests"][0]["replicates"][1];
-    EXPECT_GT(lump["dt_s"].get<double>(), lump["min_dt_s"].get<double>() * (1 - 1e-12));
     const auto b1 = test::cli(concat({"run", small_case, "--out", b.string(), "--stop-after-steps",
                                       std::to_string(total_steps(a) * 3 / 4)},
                                      spectral));

@@ -72,9 +72,10 @@ TEST(DropWeightFullStroke, BrittleLumpLedgerCloses) {
 // the small example with rock-like bonds (Table 3 x 1e6 in stiffness, x 6000 in strength: failure strains of
 // the paper specimen's calibrated bonds), 1.00 kWh/t. The set-up step is 0.8 x 2 / omega_max, above
 // Gershgorin's (1.36 x here), and the run stays physical over the whole stroke: the end criterion is met,
-// the ledger closes within 1 % (0.41 % measured), nothing blows up (no particle carries 5 % of the input;
-// 0.3 % measured), and the running checks never raise the step above the set-up one. The hammer rebounds
-// from this small unbreakable-grained cube with most of its energy, so delivery is not asked here.
+// the ledger closes within 0.01 of the input (0.0041 measured), nothing blows up (no particle carries 0.05
+// of the input; 0.003 measured), the running checks never raise the step above the set-up one and never
+// fall to Gershgorin's. The hammer rebounds from this small unbreakable-grained cube with most of its
+// energy, so delivery is not asked here.
 TEST(DropWeightFullStroke, TheSpectralBondStepHoldsAStiffLumpUnderTheHeavyHammer) {
     const std::string file = std::string(OREBREAK_SOURCE_DIR) + "/examples/drop_weight/small_dwt.toml";
     const std::vector<std::string> keys = {"bonds.strength_scale=6000", "bonds.stiffness_scale=1e6",
@@ -104,6 +105,8 @@ TEST(DropWeightFullStroke, TheSpectralBondStepHoldsAStiffLumpUnderTheHeavyHammer
     EXPECT_LT(run.max_particle_energy, 0.05 * run.energy.input)
         << "fastest particle " << run.max_particle_speed << " m/s at t = " << run.max_particle_speed_time;
     EXPECT_LE(run.min_dt, run.dt);
+    // The running checks keep the spectral bound: Gershgorin's rows would take the step below this.
+    EXPECT_GT(run.min_dt, g[2].stable);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // bounded just below the critical step 2 / omega_max and blows up just above it.
 #include "integrate/bond_spectrum.hpp"
 
+#include "core/error.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/time_step.hpp"
 #include "physics/bond/parallel_bond.hpp"
@@ -161,6 +162,9 @@ TEST(BondSpectrum, LanczosMatchesADenseEigensolverOnARandomCluster) {
         EXPECT_LE(s.ritz_value, lambda * (1 + 1e-12));
         EXPECT_GE(s.omega_max_squared, lambda * (1 - 1e-12));
         EXPECT_NEAR(s.omega_max_squared, lambda, 2e-6 * lambda) << "seed " << seed;
+        // The row-sum bound is a bound, and a loose one here.
+        EXPECT_GE(s.row_bound, lambda * (1 - 1e-12));
+        EXPECT_GT(s.row_bound, 1.2 * lambda);
         // The dynamic matrix is symmetric: K is, and the scaling is by the same M^-1/2 on both sides.
         const Eigen::MatrixXd a = dense_dynamic_matrix(c.p, c.b);
         EXPECT_LT((a - a.transpose()).cwiseAbs().maxCoeff(), 1e-12 * a.cwiseAbs().maxCoeff());
@@ -186,6 +190,17 @@ TEST(BondSpectrum, BreakingBondsNeverRaisesTheHighestFrequency) {
     const BondSpectrum none = bond_network_spectrum(c.p, c.b);
     EXPECT_EQ(none.omega_max_squared, 0.0);
     EXPECT_TRUE(std::isinf(none.critical_step()));
+}
+
+// A bond between coincident spheres has no direction: the stiffness is not finite, and the estimate stops
+// with a NumericalError instead of returning a NaN step that would read as "no bonds".
+TEST(BondSpectrum, ANonFiniteStiffnessIsANumericalError) {
+    ParticleStore p;
+    p.add({.position = Vec3(0, 0, 0), .radius = 1e-3, .density = RHO});
+    p.add({.position = Vec3(0, 0, 0), .radius = 1e-3, .density = RHO});
+    BondStore b;
+    b.add(0, 1, bond(0.5e-3, 2e13, 8e12));
+    EXPECT_THROW(bond_network_spectrum(p, b), NumericalError);
 }
 
 /// The largest total energy over `steps` steps of the cluster at `dt` relative to the start, or infinity
@@ -248,8 +263,8 @@ TEST(BondSpectrum, VelocityVerletIsStableBelowTheCriticalStepAndBlowsUpAbove) {
 }
 
 // The report: time.bond_step = "spectral" gives one criterion, bond_spectral = 2 / omega_max, and carries
-// omega_max^2; a damped network folds f(zeta) = sqrt(1 + zeta^2) - zeta of its most damped row into both.
-// Tolerance: round-off.
+// omega_max^2. Tolerance: round-off. Damped bonds shorten it (f(zeta) < 1), and the damped step it reports
+// is stable on the engine's explicit damped update.
 TEST(BondSpectrum, TheSpectralCriterionReplacesGershgorinsInTheReport) {
     Cluster c = random_cluster(8);
     const BondSpectrum s = bond_network_spectrum(c.p, c.b);
@@ -262,20 +277,18 @@ TEST(BondSpectrum, TheSpectralCriterionReplacesGershgorinsInTheReport) {
     EXPECT_NEAR(r.stable, 0.8 * s.critical_step(), 1e-12 * s.critical_step());
     EXPECT_NEAR(r.bond_omega_squared, s.omega_max_squared, 1e-12 * s.omega_max_squared);
 
-    for (std::size_t k = 0; k < c.b.size(); ++k) c.b.params[k].damping_ratio = 0.1;
-    GershgorinSums sums(c.p.size());
-    add_bond_stiffness(c.p, c.b, sums);
-    const double f = damped_step_factor(largest_damping_ratio(c.p, sums));
-    ASSERT_LT(f, 1.0);
-    TimeStepReport damped;
-    add_bond_criteria(damped, c.p, c.b, BondStepMethod::spectral);
-    EXPECT_NEAR(damped.criteria[0].value, f * s.critical_step(), 1e-12 * s.critical_step());
-    EXPECT_NEAR(damped.bond_omega_squared, s.omega_max_squared / (f * f), 1e-12 * damped.bond_omega_squared);
-
     TimeStepReport gershgorin;
     add_bond_criteria(gershgorin, c.p, c.b);
     EXPECT_EQ(gershgorin.bond_omega_squared, 0.0);
     EXPECT_EQ(gershgorin.criteria.size(), 2u);
+
+    for (std::size_t k = 0; k < c.b.size(); ++k) c.b.params[k].damping_ratio = 0.5;
+    TimeStepReport damped;
+    add_bond_criteria(damped, c.p, c.b, BondStepMethod::spectral);
+    const double step = damped.criteria[0].value;
+    EXPECT_LT(step, 0.9 * s.critical_step());
+    EXPECT_NEAR(damped.bond_omega_squared, 4.0 / (step * step), 1e-12 * damped.bond_omega_squared);
+    EXPECT_LT(energy_growth(c, 0.98 * step, 20000), 1.5);
 }
 
 }  // namespace

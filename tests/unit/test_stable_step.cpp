@@ -4,6 +4,7 @@
 // here from the Hertz tangent stiffness k_n = 2 E* sqrt(R* delta), k_t = 8 G* sqrt(R* delta) (and the linear
 // spring's own k_n, k_t); the tolerance is rounding (1e-12).
 #include "engine/stable_step.hpp"
+#include "integrate/bond_spectrum.hpp"
 #include "integrate/time_step.hpp"
 
 #include <gtest/gtest.h>
@@ -50,8 +51,9 @@ TEST(RunningStepLimits, TwoTouchingSpheresMatchTheHertzTangentStiffness) {
     const double w2 = std::max(2.0 * std::max(kn, kt) / m, 2.0 * kt * R * R / inertia);
     EXPECT_NEAR(l.contact_omega_squared, w2, 1e-12 * w2);
     EXPECT_EQ(l.limit(0.0), l.min());
-    EXPECT_NEAR(l.limit(1e-3 * w2), std::max(l.min(), 2.0 / std::sqrt(1.001 * w2)), 1e-12 * l.min());
-    EXPECT_EQ(l.limit(1e3 * w2), l.min());  // a bound looser than Gershgorin's is not taken
+    // With contacts alone the rows give 2 / sqrt(w2), so any bond term shortens the spectral sum below it.
+    EXPECT_NEAR(l.min(), 2.0 / std::sqrt(w2), 1e-12 * l.min());
+    EXPECT_EQ(l.limit(1e-3 * w2), l.min());
     // Deeper overlap, stiffer contact: the limit falls as delta^(-1/4).
     ParticleStore& q = sim.particles_for_setup();
     q.position[1] = Vec3(2 * R - 16 * delta, 0, 0);
@@ -123,8 +125,13 @@ TEST(RunningStepLimits, ABondedChainWithoutContactsMatchesTheSetUpBondCriteria) 
     EXPECT_NEAR(l.translational, set_up.translational, 1e-12 * set_up.translational);
     EXPECT_NEAR(l.rotational, set_up.rotational, 1e-12 * set_up.rotational);
     EXPECT_EQ(l.deepest_overlap_ratio, 0.0);
-    EXPECT_EQ(l.contact_omega_squared, 0.0);  // bonds only: the spectral limit is the bonds' own step
-    EXPECT_NEAR(l.limit(4.0 / (1e-8 * 1e-8)), std::max(l.min(), 1e-8), 1e-12 * l.min());
+    EXPECT_EQ(l.contact_omega_squared, 0.0);
+    // Bonds only: with the network's own omega_max^2 the limit is its critical step, here longer than
+    // Gershgorin's rows give; a bound looser than the rows is not taken.
+    const double w2 = bond_network_spectrum(sim.particles(), sim.bonds()).omega_max_squared;
+    ASSERT_GT(2.0 / std::sqrt(w2), 1.05 * l.min());
+    EXPECT_NEAR(l.limit(w2), 2.0 / std::sqrt(w2), 1e-12 * l.min());
+    EXPECT_EQ(l.limit(1e3 * w2), l.min());
 }
 
 }  // namespace
