@@ -31,7 +31,7 @@ struct RunningStepLimits {
     double min() const { return std::min(translational, rotational); }
     /// The limit on the step: min() with Gershgorin's criteria (bond_omega_squared = 0), else the larger of
     /// min() and 2 / sqrt(bond_omega_squared + contact_omega_squared): never shorter than the default
-    /// criteria's step (the set-up step, which the run never exceeds, already holds the bonds' exact one).
+    /// criteria's step (the set-up step, which the run never exceeds, already holds the bonds' own limit).
     double limit(double bond_omega_squared) const;
 };
 
