@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/types.hpp"
+#include "physics/bond/parallel_bond.hpp"
 #include "state/bond_store.hpp"
 #include "state/particle_store.hpp"
 
@@ -50,12 +51,14 @@ struct BondBlock {
     double k_normal, k_shear, k_twist, k_bend;  // S_n A, S_t A, S_t J, S_n I
 
     BondBlock(const ParticleStore& p, std::size_t i, std::size_t j, const BondParameters& bp) {
-        const Vec3 d = p.position[i] - p.position[j];
-        const double dist = d.norm();
-        n = d / dist;
-        const double gap = dist - p.radius[i] - p.radius[j];
-        li = -(p.radius[i] + 0.5 * gap) * n;
-        lj = (p.radius[j] + 0.5 * gap) * n;
+        // The bond law's own normal and levers (the motion's velocities are not needed here).
+        const V3<double> zero = lanes_of<double>(Vec3::Zero());
+        const BondMotion<double> m =
+            bond_motion<double>(lanes_of<double>(p.position[i]), lanes_of<double>(p.position[j]), p.radius[i],
+                                p.radius[j], zero, zero, zero, zero);
+        n = vec3_of(m.normal);
+        li = vec3_of(m.lever_i);
+        lj = vec3_of(m.lever_j);
         k_normal = bp.normal_stiffness * bp.area();
         k_shear = bp.shear_stiffness * bp.area();
         k_twist = bp.shear_stiffness * bp.polar_inertia();
