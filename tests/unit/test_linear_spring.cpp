@@ -4,11 +4,11 @@
 // -ln e / sqrt(pi^2 + ln^2 e)), never taken from the code's output. Inputs are of the size of a 10 mm glass
 // sphere pair (m* = 5.86 g) with k_n = 1e7 N/m.
 #include "physics/contact/linear_spring.hpp"
+#include "support/contact_lanes.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -268,46 +268,15 @@ TEST(LinearSpring, FourContactLanesAreBitIdenticalToOne) {
                 LinearSpring::lane_coefficients(coefficients(kind == 5 ? 1.0 : 0.4, kind == 1 ? 0.0 : 0.5));
             h[l] = kind == 2 || kind == 4 ? V3<double>{0, 0, 0} : rv(kind == 3 ? 1e-5 : 1e-8);
         }
-        auto lanes = [](auto get) { return F64x4{get(0), get(1), get(2), get(3)}; };
-        auto lanes3 = [&](auto get) {
-            return V3<F64x4>{lanes([&](int l) { return get(l).x; }), lanes([&](int l) { return get(l).y; }),
-                             lanes([&](int l) { return get(l).z; })};
-        };
-        const HertzMotion<F64x4> m4{lanes([&](int l) { return m[l].overlap; }),
-                                    lanes3([&](int l) { return m[l].normal; }),
-                                    lanes3([&](int l) { return m[l].relative_velocity; }),
-                                    lanes3([&](int l) { return m[l].damping_velocity; }),
-                                    lanes3([&](int l) { return m[l].lever_i; }),
-                                    lanes3([&](int l) { return m[l].lever_j; }),
-                                    lanes([&](int l) { return m[l].effective_radius; }),
-                                    lanes([&](int l) { return m[l].effective_mass; })};
-        const HertzCoefficients<F64x4> c4{lanes([&](int l) { return c[l].effective_youngs; }),
-                                          lanes([&](int l) { return c[l].effective_shear; }),
-                                          lanes([&](int l) { return c[l].damping_ratio; }),
-                                          lanes([&](int l) { return c[l].friction; }),
-                                          lanes([&](int l) { return c[l].yield_pressure; })};
-        V3<F64x4> h4 = lanes3([&](int l) { return h[l]; });
+        const HertzMotion<F64x4> m4 = ob::test::pack_motion(m);
+        const HertzCoefficients<F64x4> c4 = ob::test::pack_coefficients(c);
+        V3<F64x4> h4 = ob::test::pack_history(h);
         F64x4 unused4{};
         const HertzResult<F64x4> r4 = law.evaluate(m4, c4, h4, unused4, 1e-7, false);
         for (int l = 0; l < 4; ++l) {
             double unused = 0.0;
             const HertzResult<double> r = law.evaluate(m[l], c[l], h[l], unused, 1e-7, false);
-            auto same = [&](double a, double b, const char* what) {
-                EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0)
-                    << what << " lane " << l << " trial " << trial << ": " << a << " vs " << b;
-            };
-            auto same3 = [&](const V3<double>& a, const V3<F64x4>& b, const char* what) {
-                same(a.x, b.x[l], what);
-                same(a.y, b.y[l], what);
-                same(a.z, b.z[l], what);
-            };
-            same3(r.force, r4.force, "force");
-            same3(r.torque_i, r4.torque_i, "torque_i");
-            same3(r.torque_j, r4.torque_j, "torque_j");
-            same3(h[l], h4, "history");
-            same(r.normal_force, r4.normal_force[l], "normal force");
-            same(r.elastic_energy, r4.elastic_energy[l], "elastic energy");
-            same(r.dissipation_power, r4.dissipation_power[l], "dissipation");
+            ob::test::expect_lane_bits(r, h[l], r4, h4, l, trial);
         }
     }
 }
