@@ -45,15 +45,6 @@ struct RunCommandOptions {
     ResumeOptions resume;
 };
 
-void print_criteria(std::ostream& out, const TimeStepReport& r, double dt) {
-    out << "time-step criteria:\n";
-    for (const auto& c : r.criteria)
-        out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
-    out << fmt::format("  stable step = {:.3g} x {:.5g} s = {:.5g} s (governing: {})\n", r.safety_factor,
-                       r.stable / r.safety_factor, r.stable, r.governing);
-    out << fmt::format("  chosen step = {:.5g} s\n", dt);
-}
-
 int command_check(const CaseOptions& o, std::ostream& out) {
     const CaseSpec spec = load_case(o.case_file, o.overrides);
     if (std::holds_alternative<WallPressCase>(spec.scenario))
@@ -71,7 +62,8 @@ int command_check(const CaseOptions& o, std::ostream& out) {
         const std::vector<TimeStepReport> reports = drop_weight_step_reports(setup, dw->drop_weight, mt);
         for (std::size_t k = 0; k < reports.size(); ++k) {
             out << "\n## test E" << dw->drop_weight.tests[k].label << "\n";
-            print_criteria(out, reports[k], choose_time_step(setup.requested_dt, setup.force_dt, reports[k]));
+            write_time_step_criteria(out, reports[k],
+                                     choose_time_step(setup.requested_dt, setup.force_dt, reports[k]));
         }
         return 0;
     }
@@ -80,7 +72,7 @@ int command_check(const CaseOptions& o, std::ostream& out) {
     const double dt = case_time_step(spec, report);
     out << "# " << o.case_file << ": valid\n";
     out << resolved_case_table(spec, report, dt) << "\n\n";
-    print_criteria(out, report, dt);
+    write_time_step_criteria(out, report, dt);
     return 0;
 }
 

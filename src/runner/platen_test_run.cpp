@@ -51,10 +51,7 @@ int check_platen_test_case(const CaseSpec& spec, const std::string& case_file, s
     out << "# " << case_file << ": valid (" << scenario_name(scenario_of(spec)) << ": "
         << p.specimen.particles.size() << " particles, " << p.specimen.bonds.size() << " bonds)\n";
     out << resolved_case_table(spec, p.report, p.dt) << "\n\n";
-    out << fmt::format("time-step criteria (stable step {:.5g} s, governing: {}; chosen {:.5g} s):\n",
-                       p.report.stable, p.report.governing, p.dt);
-    for (const auto& c : p.report.criteria)
-        out << fmt::format("  {:<16} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
+    write_time_step_criteria(out, p.report, p.dt);
     return 0;
 }
 

@@ -114,6 +114,15 @@ double case_time_step(const CaseSpec& spec, const TimeStepReport& report) {
     }
 }
 
+void write_time_step_criteria(std::ostream& out, const TimeStepReport& report, double dt) {
+    out << "time-step criteria:\n";
+    for (const auto& c : report.criteria)
+        out << fmt::format("  {:<18} {:>12.5g} s   ({})\n", c.name, c.value, c.detail);
+    out << fmt::format("  stable step = {:.3g} x {:.5g} s = {:.5g} s (governing: {})\n", report.safety_factor,
+                       report.stable / report.safety_factor, report.stable, report.governing);
+    out << fmt::format("  chosen step = {:.5g} s\n", dt);
+}
+
 RunOutcome run_case(const LoadedCase& c, const RunOptions& options, std::ostream& out, std::ostream& err) {
     const CaseSpec& spec = c.spec;
     check_referenced_files(spec);

@@ -38,6 +38,10 @@ void check_referenced_files(const CaseSpec& spec);
 /// the stable one if none was requested.
 double case_time_step(const CaseSpec& spec, const TimeStepReport& report);
 
+/// `orebreak check`'s list of a step's criteria: each criterion's value and detail, the stable step with its
+/// safety factor and governing criterion, and the step `dt` chosen.
+void write_time_step_criteria(std::ostream& out, const TimeStepReport& report, double dt);
+
 struct RunOptions {
     std::string out_dir;                            ///< default: out/<case name>
     bool overwrite = false;                         ///< replace a previous run's outputs
