@@ -108,12 +108,12 @@ CLI::App* add_run_command(CLI::App& app, CaseOptions& opts, RunCommandOptions& r
         "run",
         "Run the scenario a case file describes and write its outputs. A drop_weight run writes checkpoints "
         "([checkpoint] every_steps / every_wall_s) and, on Ctrl-C or SIGTERM, stops at the end of the step "
-        "with a "
-        "checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
+        "with a checkpoint (exit code 130 / 143); continue it with --resume DIR, bit for bit");
     run->add_option("case", opts.case_file, "Case file (TOML); not with --resume");
     run->add_option(
-        "--out", r.out_dir,
-        "Output directory (default: out/<case name>); refused if it holds a previous run's outputs");
+           "--out", r.out_dir,
+           "Output directory (default: out/<case name>); refused if it holds a previous run's outputs")
+        ->type_name("DIR");
     run->add_flag("--overwrite", r.overwrite, "Replace a previous run's outputs in the output directory");
     run->add_option("--threads", r.threads,
                     "OpenMP threads (default: OMP_NUM_THREADS, else all processors; results are identical "
@@ -121,14 +121,15 @@ CLI::App* add_run_command(CLI::App& app, CaseOptions& opts, RunCommandOptions& r
         ->check(CLI::Range(1, 1024));
     run->add_option("--set", opts.overrides, "Override a case-file value: key.path=value (repeatable)");
     run->add_option(
-        "--resume", r.resume.dir,
-        "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set values "
-        "come from the checkpoint; the result equals an uninterrupted run's)");
+           "--resume", r.resume.dir,
+           "Continue the interrupted drop_weight run in DIR from its checkpoint (the case and its --set "
+           "values come from the checkpoint; the result equals an uninterrupted run's)")
+        ->type_name("DIR");
     run->add_option("--stop-after-steps", r.resume.stop_after_steps,
-                    "Stop as on Ctrl-C once N steps are taken over all impacts (checkpoint, status "
-                    "\"interrupted\", exit "
-                    "code 75): for testing resume")
-        ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
+                    "drop_weight only: stop as on Ctrl-C once N steps are taken over all impacts "
+                    "(checkpoint, status \"interrupted\", exit code 75), for testing resume")
+        ->type_name("N")
+        ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()).description(">= 1"));
     return run;
 }
 

@@ -128,24 +128,26 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     CLI::App* c = app.add_subcommand(
         "calibrate",
         "Calibrate a drop weight case against a measured PSD and/or rock test targets (E, nu, UCS, BTS): "
-        "screening of parameter groups, then NLopt or a "
-        "sweep; resumable (rerun with the same --out; Ctrl-C / SIGTERM abandons the evaluation in progress "
-        "and exits with 130 / 143, history.csv keeping every finished one; a file named stop in the --out "
-        "directory ends the run after the evaluation in progress, removed, with exit code 75); runs over "
-        "MPI ranks under mpirun");
+        "screening of parameter groups, then a sweep, one of NLopt's optimisers or Bayesian optimisation "
+        "(GP_EI). Resumable: rerun with the same --out and the finished evaluations in history.csv are "
+        "replayed. Ctrl-C / SIGTERM abandons the evaluation in progress (exit code 130 / 143). A file named "
+        "stop in the --out directory ends the run after the evaluation in progress; the file is then "
+        "removed and the exit code is 75. Under mpirun the jobs are spread over the ranks");
     c->add_option("calibration", o.file, "Calibration file (TOML, docs/calibration.md)")->required();
     c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")
-        ->required();
+        ->required()
+        ->type_name("DIR");
     c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")
         ->check(CLI::Range(1, 1024));
     c->add_option("--at-once", o.at_once,
                   "Without mpirun: up to N jobs (lumps, rock tests) run side by side, sharing --threads "
-                  "(default: as many as --threads, one thread each)")
+                  "(default: as many as --threads, one thread each; at most --threads)")
         ->check(CLI::Range(1, 1024));
     c->add_option("--max-evaluations", o.max_evaluations, "Override optimise.max_evaluations")
         ->check(CLI::Range(1, 100000));
     c->add_option("--polish-max-evaluations", o.polish_max_evaluations,
-                  "Override optimise.polish_max_evaluations (the local optimiser after the first one)")
+                  "Override optimise.polish_max_evaluations (the local optimiser after the first one; "
+                  "needs optimise.polish)")
         ->check(CLI::Range(1, 100000));
     return c;
 }

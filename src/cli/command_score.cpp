@@ -13,9 +13,15 @@ CLI::App* add_score_command(CLI::App& app, ScoreOptions& options) {
     CLI::App* score = app.add_subcommand(
         "score",
         "Score a simulated fragment size distribution against a measured one (the paper's 8 classes)");
-    score->add_option("--measured", options.measured, "Measured PSD CSV (sieve_mm, mass_g_E<e>, pct_E<e>)")
+    score
+        ->add_option("--measured", options.measured,
+                     "Measured PSD CSV: sieve_mm, pct_E<e> retained per energy, optionally mass_g_E<e>; "
+                     "the pan as sieve_mm = 0 (docs/models/fragments_and_sieving.md)")
         ->required();
-    score->add_option("--simulated", options.simulated, "Simulated PSD CSV (sieve_mm, pct_E<e>)")->required();
+    score
+        ->add_option("--simulated", options.simulated,
+                     "Simulated PSD CSV, the same layout (orebreak's psd.csv)")
+        ->required();
     return score;
 }
 

@@ -20,11 +20,12 @@ CLI::App* add_specimen_command(CLI::App& app, SpecimenOptions& o) {
     CLI::App* c =
         app.add_subcommand("specimen", "Build a bonded ore specimen (dense random packing + bonds)");
     c->add_option("spec", o.spec_file, "Specimen file (TOML)")->required();
-    c->add_option(
-        "--out", o.out_dir,
-        "Output directory (default: out/<spec name>); refused if it holds a previous build's files");
+    c->add_option("--out", o.out_dir,
+                  "Output directory (default: out/<spec name>); refused if it holds a previous build's files")
+        ->type_name("DIR");
     c->add_flag("--overwrite", o.overwrite, "Replace a previous build's files in the output directory");
-    c->add_option("--threads", o.threads, "OpenMP threads (the specimen does not depend on it)")
+    c->add_option("--threads", o.threads,
+                  "OpenMP threads (default: all processors; the specimen does not depend on it)")
         ->check(CLI::Range(1, 1024));
     c->add_option("--set", o.overrides, "Override a value: key.path=value (repeatable)");
     return c;
