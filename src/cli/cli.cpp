@@ -14,7 +14,6 @@
 #include "scenario/impact.hpp"
 
 #include <CLI/CLI.hpp>
-#include <fmt/format.h>
 #include <omp.h>
 
 #include <limits>

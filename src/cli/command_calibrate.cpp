@@ -137,7 +137,7 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
     c->add_option("--out", o.out_dir, "Output directory (history.csv, summary.json, best_case.toml)")
         ->required()
         ->type_name("DIR");
-    c->add_option("--threads", o.threads, "OpenMP threads per rank (default: cores / ranks)")
+    c->add_option("--threads", o.threads, "OpenMP threads per rank (default: processors / ranks)")
         ->check(CLI::Range(1, 1024));
     c->add_option("--at-once", o.at_once,
                   "Without mpirun: up to N jobs (lumps, rock tests) run side by side, sharing --threads "
