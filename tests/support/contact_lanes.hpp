@@ -65,6 +65,8 @@ inline void expect_lane_bits(const HertzResult<double>& r, const V3<double>& h, 
     same(r.normal_force, r4.normal_force[lane], "normal force");
     same(r.elastic_energy, r4.elastic_energy[lane], "elastic energy");
     same(r.dissipation_power, r4.dissipation_power[lane], "dissipation");
+    same(r.elastic_normal_force, r4.elastic_normal_force[lane], "elastic normal force");
+    same(r.normal_stiffness, r4.normal_stiffness[lane], "normal stiffness");
 }
 
 }  // namespace ob::test
