@@ -39,9 +39,14 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
     out += "EOD\n";
     if (ucs) {
         out += "set xlabel 'strain (1e-3; > 0 shortening / widening)'\nset ylabel 'axial stress (MPa)'\n";
-        out +=
-            fmt::format("set label 1 \"UCS {:.4g} MPa, E {:.4g} GPa, nu {:.3f}\" at graph 0.55, graph 0.1\n",
-                        r.peak_stress * 1e-6, r.youngs_modulus * 1e-9, r.poisson_ratio);
+        out += r.reached_stop
+                   ? fmt::format(
+                         "set label 1 \"UCS {:.4g} MPa, E {:.4g} GPa, nu {:.3f}\" at graph 0.55, graph 0.1\n",
+                         r.peak_stress * 1e-6, r.youngs_modulus * 1e-9, r.poisson_ratio)
+                   : fmt::format(
+                         "set label 1 \"no peak by the end ({}): largest {:.4g} MPa\" at graph 0.45, graph "
+                         "0.1\n",
+                         r.end_reason, r.peak_stress * 1e-6);
         out +=
             "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'platen strain', \\\n"
             "     $d using 3:2 with lines lw 2 lc rgb '#2ca02c' title 'axial (middle third)', \\\n"
@@ -56,7 +61,13 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
         const double k = 2.0e3 / (pi * r.geometry.diameter * r.geometry.thickness) * 1e-6;
         out += fmt::format(
             "set ytics nomirror\nset y2tics format '%.3g'\nset link y2 via y*{0:.9g} inverse y/{0:.9g}\n", k);
-        out += fmt::format("set label 1 \"BTS {:.4g} MPa\" at graph 0.6, graph 0.1\n", r.peak_stress * 1e-6);
+        out += r.reached_stop
+                   ? fmt::format("set label 1 \"BTS {:.4g} MPa\" at graph 0.6, graph 0.1\n",
+                                 r.peak_stress * 1e-6)
+                   : fmt::format(
+                         "set label 1 \"no peak by the end ({}): largest {:.4g} MPa\" at graph 0.45, "
+                         "graph 0.1\n",
+                         r.end_reason, r.peak_stress * 1e-6);
         out +=
             "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'load (right axis: 2F / (pi D t))'\n";
     }
@@ -83,15 +94,20 @@ nlohmann::json platen_test_json(const PlatenTestResult& r, PlatenTest test,
     j["bulk_density_kg_m3"] = r.bulk_density;
     j["peak_force_n"] = r.peak_force;
     j["strain_at_peak"] = r.strain_at_peak;
+    // The strength and the moduli at half of it exist only once the load has fallen after a peak; a run
+    // that ended on max_strain or max_time still rising gives its largest stress, not a strength.
+    j["peak_reached"] = r.reached_stop;
+    j["largest_stress_pa"] = r.peak_stress;
+    auto peak_value = [&](double x) { return r.reached_stop ? nlohmann::json(x) : nlohmann::json(nullptr); };
     if (ucs) {
-        j["ucs_pa"] = r.peak_stress;
-        j["youngs_modulus_pa"] = r.youngs_modulus;
-        j["youngs_modulus_mid_pa"] = r.youngs_modulus_mid;
-        j["poisson_ratio"] = r.poisson_ratio;
+        j["ucs_pa"] = peak_value(r.peak_stress);
+        j["youngs_modulus_pa"] = peak_value(r.youngs_modulus);
+        j["youngs_modulus_mid_pa"] = peak_value(r.youngs_modulus_mid);
+        j["poisson_ratio"] = peak_value(r.poisson_ratio);
         j["wave_speed_m_s"] = r.wave_speed;
         j["platen_speed_to_wave_speed"] = r.speed_ratio;
     } else {
-        j["bts_pa"] = r.peak_stress;
+        j["bts_pa"] = peak_value(r.peak_stress);
     }
     j["bonds"] = r.bonds;
     j["bonds_broken"] = {{"tension", r.broken_tension}, {"shear", r.broken_shear}};

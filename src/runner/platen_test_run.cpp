@@ -91,7 +91,14 @@ void write_curve(const std::filesystem::path& dir, const PlatenTestResult& r, Pl
 void print_platen_result(std::ostream& out, const PlatenTestResult& r,
                          const std::optional<PlatenTestResult>& half, bool ucs,
                          const std::filesystem::path& dir, bool has_frames) {
-    if (ucs)
+    if (!r.reached_stop)
+        out << fmt::format(
+            "  no {}: the specimen had not failed at the end ({}); the largest stress, {:.4g} MPa at strain "
+            "{:.4g}, is a lower bound, not a strength: raise {}.{}\n",
+            ucs ? "UCS, E or nu" : "BTS", r.end_reason, r.peak_stress * 1e-6, r.strain_at_peak,
+            ucs ? "uniaxial_compression" : "brazilian",
+            r.end_reason == "max_time" ? "max_time_s" : "max_strain");
+    else if (ucs)
         out << fmt::format(
             "  UCS {:.4g} MPa at strain {:.4g}; E {:.4g} GPa (secant at 50 %, platens), {:.4g} GPa "
             "(middle third); nu {:.3f}\n",

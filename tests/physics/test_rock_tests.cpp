@@ -333,6 +333,12 @@ TEST(RockTestRuns, WriteTheCurvesPlotsFramesAndSummaryKeys) {
             EXPECT_TRUE(j.contains(k)) << c.table << ": " << k;
         EXPECT_TRUE(j["rate_check"].contains("peak_change"));
         EXPECT_EQ(j["end_reason"], "max_strain");
+        // Stopped at 1e-3 strain, long before failure: no strength, only the largest stress, said so.
+        EXPECT_EQ(j["peak_reached"], false) << c.table;
+        EXPECT_GT(j["largest_stress_pa"].get<double>(), 0.0) << c.table;
+        EXPECT_TRUE(j[c.keys.front()].is_null()) << c.table << ": " << c.keys.front();
+        EXPECT_NE(r.out.find(c.table == "brazilian" ? "no BTS" : "no UCS"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("raise " + c.table + ".max_strain"), std::string::npos) << r.out;
         const auto again = test::cli({"check", out + "/config.resolved.toml"});
         EXPECT_EQ(again.code, 0) << again.err;
         std::filesystem::remove_all(out);
