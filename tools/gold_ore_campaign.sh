@@ -20,7 +20,15 @@ case "$which" in
 esac
 bash tools/setup.sh
 cmake --preset release > /dev/null
-cmake --build --preset release
+# Only the binary the campaign runs; the compiler's output goes to its own file, so that the campaign's log
+# (committed with its history) holds the calibration alone.
+build_log=build/release/campaign_build.log
+if ! cmake --build --preset release --target orebreak > "$build_log" 2>&1; then
+  tail -n 40 "$build_log" >&2
+  echo "gold_ore_campaign: the build failed (all of its output: $build_log)" >&2
+  exit 1
+fi
+echo "build: orebreak up to date (compiler output: $build_log)"
 if [[ $which == holdout && ! -e validation/gold_ore/holdout/history.csv &&
       -e validation/gold_ore/campaign/history.csv ]]; then
   python3 tools/reuse_design_points.py validation/gold_ore/campaign.toml validation/gold_ore/campaign \
