@@ -37,16 +37,17 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
                                0.5 * (c.force_top + c.force_bottom) * 1e-3, c.stress * 1e-6);
     }
     out += "EOD\n";
+    // Without a peak (the run ended before failing) the label gives the largest stress, not a strength.
+    const std::string no_peak =
+        fmt::format("set label 1 \"no peak by the end ({}): largest {:.4g} MPa\" at graph 0.45, graph 0.1\n",
+                    r.end_reason, r.peak_stress * 1e-6);
     if (ucs) {
         out += "set xlabel 'strain (1e-3; > 0 shortening / widening)'\nset ylabel 'axial stress (MPa)'\n";
         out += r.reached_stop
                    ? fmt::format(
                          "set label 1 \"UCS {:.4g} MPa, E {:.4g} GPa, nu {:.3f}\" at graph 0.55, graph 0.1\n",
                          r.peak_stress * 1e-6, r.youngs_modulus * 1e-9, r.poisson_ratio)
-                   : fmt::format(
-                         "set label 1 \"no peak by the end ({}): largest {:.4g} MPa\" at graph 0.45, graph "
-                         "0.1\n",
-                         r.end_reason, r.peak_stress * 1e-6);
+                   : no_peak;
         out +=
             "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'platen strain', \\\n"
             "     $d using 3:2 with lines lw 2 lc rgb '#2ca02c' title 'axial (middle third)', \\\n"
@@ -61,13 +62,9 @@ std::string platen_curve_plot_script(const PlatenTestResult& r, PlatenTest test,
         const double k = 2.0e3 / (pi * r.geometry.diameter * r.geometry.thickness) * 1e-6;
         out += fmt::format(
             "set ytics nomirror\nset y2tics format '%.3g'\nset link y2 via y*{0:.9g} inverse y/{0:.9g}\n", k);
-        out += r.reached_stop
-                   ? fmt::format("set label 1 \"BTS {:.4g} MPa\" at graph 0.6, graph 0.1\n",
-                                 r.peak_stress * 1e-6)
-                   : fmt::format(
-                         "set label 1 \"no peak by the end ({}): largest {:.4g} MPa\" at graph 0.45, "
-                         "graph 0.1\n",
-                         r.end_reason, r.peak_stress * 1e-6);
+        out += r.reached_stop ? fmt::format("set label 1 \"BTS {:.4g} MPa\" at graph 0.6, graph 0.1\n",
+                                            r.peak_stress * 1e-6)
+                              : no_peak;
         out +=
             "plot $d using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'load (right axis: 2F / (pi D t))'\n";
     }
